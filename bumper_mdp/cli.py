@@ -1,0 +1,202 @@
+"""
+``bumper-mdp``: the offline command line (solve, simulate, learn, reproduce-paper, ...).
+
+Errors are one line on stderr; bad input exits with code 2.
+"""
+
+import argparse
+import json
+import os
+import sys
+
+import numpy as np
+
+from bumper_mdp.core.direct import solve
+from bumper_mdp.core.errors import InputError, MultichainError
+from bumper_mdp.core.inverse import DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
+from bumper_mdp.core.model import format_strategy, load_model
+from bumper_mdp.core.operator import parse_strategies, simulate
+from bumper_mdp.core.presentations import write_jsonl
+from bumper_mdp.progress import Progress
+
+
+def describe_strategy(model, strategy):
+    """Show a strategy to people: ``(1,2): left_bumper -> back_turn_left, ...``."""
+    pairs = zip(model.states, model.strategy_names(strategy))
+    return format_strategy(strategy) + ': ' + ', '.join(f'{s} -> {d}' for s, d in pairs)
+
+
+def solution_json(model, sol):
+    """Build the JSON object of ``solve``: names, 1-based numbers, mean payoff."""
+    out = {'strategy': model.strategy_names(sol.strategy),
+           'strategy_index': [int(k) + 1 for k in sol.strategy],
+           'mean_payoff': sol.mean_payoff, 'method': sol.method,
+           'states': list(model.states)}
+    if sol.table:
+        out['strategies'] = [{'strategy_index': [k + 1 for k in f], 'mean_payoff': v}
+                             for f, v in sol.table]
+    if sol.multichain:
+        out['multichain'] = [str(e) for e in sol.multichain]
+    return out
+
+
+def cmd_solve(args):
+    model = load_model(args.model)
+    sol = solve(model.P, model.r, args.method)
+    if args.json:
+        print(json.dumps(solution_json(model, sol), indent=2))
+        return 0
+    if sol.table:
+        print('strategy   mean payoff V')
+        for f, v in sol.table:
+            shown = 'not unique (several closed classes)' if v is None else f'{v:.4f}'
+            print(f'{format_strategy(f):<10} {shown}')
+        for e in sol.multichain:
+            print(f'note: {e}')
+    print(f'optimal strategy {describe_strategy(model, sol.strategy)}')
+    print(f'mean payoff per step V = {sol.mean_payoff:.4f} ({sol.method})')
+    return 0
+
+
+def cmd_simulate(args):
+    model = load_model(args.model)
+    drift = load_model(args.drift_model) if args.drift_model else None
+    if drift is not None and args.drift_at is None:
+        raise InputError('--drift-at', None, 'is required with --drift-model')
+    strategies = parse_strategies(args.strategies, model.m, model.K) if args.strategies \
+        else None
+    rng = np.random.default_rng(args.seed)
+    drift_at = None if args.drift_at is None else args.drift_at - 1
+    ps = simulate(model, args.presentations, args.steps, rng, strategies, args.epsilon,
+                  drift, drift_at)
+    write_jsonl(args.out, ps, model.states, model.decisions)
+    print(f'wrote {len(ps)} presentations of {args.steps} steps to {args.out}')
+    return 0
+
+
+def read_sessions(path, model):
+    """Presentations from a JSONL file or a rosbag2 recording; ``(list, errors)``."""
+    if str(path).endswith('.jsonl') or str(path).endswith('.json'):
+        from bumper_mdp.core.presentations import read_jsonl
+        return read_jsonl(path, model.states, model.decisions)
+    from bumper_mdp.bag import read_bag_presentations
+    return read_bag_presentations(path, model.states, model.decisions)
+
+
+def learning_json(model, est, sol):
+    """Build the JSON object of ``learn``."""
+    return {'presentations': est.presentations,
+            'strategy': model.strategy_names(sol.strategy),
+            'strategy_index': [int(k) + 1 for k in sol.strategy],
+            'mean_payoff_estimate': sol.mean_payoff,
+            'payoff_estimates': est.r_hat.tolist(),
+            'transition_estimates': est.P_hat.tolist(),
+            'unvisited': [[model.states[i], model.decisions[k]] for i, k in est.unvisited()],
+            'identifiable': est.identifiable(),
+            'regressor': est.regressor, 'forgetting': est.forgetting,
+            'states': list(model.states), 'decisions': list(model.decisions)}
+
+
+def cmd_learn(args):
+    model = load_model(args.model)
+    est = OnlineEstimator(model.m, model.K, args.regressor, args.forgetting, args.prior)
+    errors = []
+    for path in args.files:
+        if not os.path.exists(path):
+            raise InputError('FILE', path, 'no such file or directory')
+        ps, errs = read_sessions(path, model)
+        errors += errs
+        with Progress(len(ps), f'learning {path}') as bar:
+            for p in ps:
+                est.update(p)
+                bar.step()
+    for e in errors:
+        print(f'warning: skipped {e}', file=sys.stderr)
+    if est.presentations == 0:
+        raise InputError('FILE', args.files, 'no valid presentation found')
+    sol = est.solve()
+    if args.json:
+        print(json.dumps(learning_json(model, est, sol), indent=2))
+        return 0
+    print(f'presentations: {est.presentations} ({len(errors)} malformed skipped)')
+    print('payoff estimates r_hat[k, i] (expected one-step payoff):')
+    for k, d in enumerate(model.decisions):
+        print(f'  decision {k + 1} {d}: ' + ', '.join(
+            f'state {i + 1} {s} = {est.r_hat[k, i]:.3f}' for i, s in enumerate(model.states)))
+    for i, k in est.unvisited():
+        print(f'  unvisited: state {i + 1} {model.states[i]}, decision {k + 1} '
+              f'{model.decisions[k]}')
+    print(f'learned strategy {describe_strategy(model, sol.strategy)}')
+    print(f'estimated mean payoff per step: {sol.mean_payoff:.4f}')
+    return 0
+
+
+def cmd_reproduce(args):
+    from bumper_mdp.paper import reproduce
+    return reproduce(args.out, args.seed, args.model)
+
+
+def cmd_bench(args):
+    from bumper_mdp.bench import run
+    return run(args.name, args.quick)
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(prog='bumper-mdp', description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest='command', required=True)
+
+    p = sub.add_parser('solve', help='optimal strategy of a model (direct problem)')
+    p.add_argument('model')
+    p.add_argument('--method', choices=['brute', 'policy-iteration'], default='brute')
+    p.add_argument('--json', action='store_true')
+    p.set_defaults(func=cmd_solve)
+
+    p = sub.add_parser('simulate', help='presentations by a simulated operator')
+    p.add_argument('model')
+    p.add_argument('--presentations', type=int, default=100)
+    p.add_argument('--steps', type=int, default=30)
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--out', required=True)
+    p.add_argument('--strategies', help='1-based pure strategies, e.g. "1,1 2,2"')
+    p.add_argument('--epsilon', type=float, default=0.0,
+                   help='probability per step of a random other decision')
+    p.add_argument('--drift-model', help='the true model from presentation --drift-at on')
+    p.add_argument('--drift-at', type=int, help='1-based presentation number')
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser('learn', help='inverse problem over presentation files')
+    p.add_argument('--model', required=True, help='model file (only its names are used)')
+    p.add_argument('files', nargs='+', help='presentations JSONL or rosbag2 (MCAP)')
+    p.add_argument('--forgetting', type=float, default=1.0)
+    p.add_argument('--regressor', choices=REGRESSORS, default=DEFAULT_REGRESSOR)
+    p.add_argument('--prior', type=float, default=1.0)
+    p.add_argument('--json', action='store_true')
+    p.set_defaults(func=cmd_learn)
+
+    p = sub.add_parser('reproduce-paper', help="the paper's model example and figures")
+    p.add_argument('--out', required=True)
+    p.add_argument('--seed', type=int, default=1)
+    p.add_argument('--model', default=None, help='default: the shipped Table 1')
+    p.set_defaults(func=cmd_reproduce)
+
+    p = sub.add_parser('bench', help='benchmarks that print figures')
+    p.add_argument('name', choices=['learning', 'solvers', 'all'])
+    p.add_argument('--quick', action='store_true', help='smaller sizes, for a smoke run')
+    p.set_defaults(func=cmd_bench)
+    return parser
+
+
+def main(argv=None):
+    """Entry point of ``bumper-mdp``."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except (InputError, MultichainError) as e:
+        print(f'bumper-mdp {args.command}: error: {e}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,174 @@
+"""
+Direct problem: the strategy with the highest steady-state mean payoff.
+
+A stationary pure strategy ``f`` is an int array of length m with 0-based decisions.
+``P^f`` takes row ``i`` from ``P[f[i]]`` and ``r^f_i = r[f[i], i]``;
+``V^f = sum_i pi_i r^f_i`` where ``pi`` is the stationary distribution of ``P^f``.
+"""
+
+from dataclasses import dataclass, field
+import itertools
+
+import numpy as np
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
+
+from bumper_mdp.core.errors import InputError, MultichainError
+
+BRUTE_FORCE_LIMIT = 1_000_000
+
+
+def closed_classes(P, tol=0.0):
+    """Return the closed communicating classes of a stochastic matrix."""
+    m = P.shape[0]
+    graph = csr_matrix(P > tol)
+    n, labels = connected_components(graph, directed=True, connection='strong')
+    if n == 1:
+        return [list(range(m))]
+    # A class is closed when no edge leaves it.
+    rows, cols = graph.nonzero()
+    leaving = labels[rows] != labels[cols]
+    open_classes = set(labels[rows[leaving]].tolist())
+    return [np.flatnonzero(labels == c).tolist() for c in range(n) if c not in open_classes]
+
+
+def strategy_chain(P, r, strategy):
+    """``(P^f, r^f)`` for a strategy: row i of each from decision ``strategy[i]``."""
+    idx = np.arange(P.shape[1])
+    f = np.asarray(strategy, dtype=int)
+    return P[f, idx, :], r[f, idx]
+
+
+def stationary_distribution(Pf, strategy=None):
+    """
+    Return the unique stationary distribution of ``Pf``.
+
+    Raises MultichainError if it is not unique.
+
+    Works for periodic chains (it solves the balance equations directly rather than
+    iterating the chain) and for chains with transient states.
+    """
+    classes = closed_classes(Pf)
+    if len(classes) > 1:
+        raise MultichainError(strategy if strategy is not None else [], classes)
+    m = Pf.shape[0]
+    A = Pf.T - np.eye(m)
+    A[0, :] = 1.0
+    b = np.zeros(m)
+    b[0] = 1.0
+    pi = np.linalg.solve(A, b)
+    pi[np.abs(pi) < 1e-15] = 0.0
+    return pi
+
+
+def mean_payoff(model_or_P, r_or_strategy, strategy=None):
+    """
+    Steady-state mean one-step payoff ``V^f``.
+
+    Call as ``mean_payoff(model, f)`` or ``mean_payoff(P, r, f)`` with arrays.
+    """
+    if strategy is None:
+        P, r, strategy = model_or_P.P, model_or_P.r, r_or_strategy
+    else:
+        P, r = model_or_P, r_or_strategy
+    Pf, rf = strategy_chain(P, r, strategy)
+    return float(stationary_distribution(Pf, strategy) @ rf)
+
+
+def all_strategies(m, K):
+    """Every pure strategy in the paper's order: (1,1), (1,2), (2,1), (2,2), ..."""
+    return itertools.product(range(K), repeat=m)
+
+
+@dataclass
+class Solution:
+    """The optimum of the direct problem, and how it was found."""
+
+    strategy: np.ndarray
+    mean_payoff: float
+    method: str
+    iterations: int = 0
+    # brute force only: (strategy tuple, V or None if multichain) for every strategy
+    table: list = field(default_factory=list)
+    multichain: list = field(default_factory=list)
+
+
+def brute_force(P, r):
+    """
+    Evaluate all ``K**m`` strategies (the paper's method and the reference).
+
+    Strategies whose chain has several closed classes get ``V = None`` and are listed
+    in ``Solution.multichain``; the optimum is taken over the others.
+    """
+    K, m = r.shape
+    if K ** m > BRUTE_FORCE_LIMIT:
+        raise InputError('method', 'brute', f'K**m = {K}**{m} strategies is over '
+                         f'{BRUTE_FORCE_LIMIT:,}; use policy-iteration')
+    table, multichain = [], []
+    best, best_v = None, -np.inf
+    for f in all_strategies(m, K):
+        try:
+            v = mean_payoff(P, r, f)
+        except MultichainError as e:
+            table.append((f, None))
+            multichain.append(e)
+            continue
+        table.append((f, v))
+        if v > best_v + 1e-12:
+            best, best_v = f, v
+    if best is None:
+        raise multichain[0]
+    return Solution(np.array(best), best_v, 'brute', len(table), table, multichain)
+
+
+def evaluate(Pf, rf, strategy=None, ref=0):
+    """
+    Average-reward evaluation: gain ``g`` and bias ``h`` with ``h[ref] = 0``.
+
+    Solves ``g + h_i = rf_i + sum_j Pf_ij h_j``. The system is singular exactly when
+    the chain has several closed classes; that is reported as MultichainError.
+    """
+    classes = closed_classes(Pf)
+    if len(classes) > 1:
+        raise MultichainError(strategy if strategy is not None else [], classes)
+    m = Pf.shape[0]
+    A = np.eye(m) - Pf
+    A[:, ref] = 1.0  # column of h[ref] (known to be 0) now carries g
+    x = np.linalg.solve(A, rf)
+    g = x[ref]
+    h = x.copy()
+    h[ref] = 0.0
+    return float(g), h
+
+
+def policy_iteration(P, r, start=None, max_iter=1000, tol=1e-9):
+    """
+    Howard's policy iteration for the average-reward criterion (unichain).
+
+    Improvement keeps the current decision unless another is better by more than
+    ``tol`` (relative to the payoff scale), so it cannot cycle between ties.
+    """
+    K, m = r.shape
+    # Greedy on the one-step payoff is a good first guess.
+    f = np.argmax(r, axis=0) if start is None else np.array(start, dtype=int)
+    idx = np.arange(m)
+    scale = tol * max(1.0, float(np.max(np.abs(r))))
+    for it in range(1, max_iter + 1):
+        Pf, rf = P[f, idx, :], r[f, idx]
+        g, h = evaluate(Pf, rf, f)
+        q = r + P @ h  # (K, m): r[k, i] + sum_j P[k, i, j] h[j]
+        best = np.argmax(q, axis=0)
+        improve = q[best, idx] > q[f, idx] + scale
+        if not improve.any():
+            return Solution(f.copy(), g, 'policy-iteration', it)
+        f = np.where(improve, best, f)
+    raise RuntimeError(f'policy iteration did not converge in {max_iter} iterations')
+
+
+def solve(P, r, method='policy-iteration'):
+    """Solve the direct problem by ``brute`` force or ``policy-iteration``."""
+    if method == 'brute':
+        return brute_force(P, r)
+    if method == 'policy-iteration':
+        return policy_iteration(P, r)
+    raise InputError('method', method, 'must be brute or policy-iteration')

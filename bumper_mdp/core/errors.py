@@ -1,0 +1,29 @@
+"""Errors raised by the core, each naming the field and the offending value."""
+
+
+class InputError(ValueError):
+    """Bad input: a file, a message or an argument that does not fit."""
+
+    def __init__(self, field, value, reason):
+        self.field = field
+        self.value = value
+        self.reason = reason
+        super().__init__(f'{field}: {reason} (got {value!r})')
+
+
+class ModelError(InputError):
+    """A model file or model arrays that are not a valid controlled Markov chain."""
+
+
+class MultichainError(ValueError):
+    """A strategy whose chain has several closed classes: no unique stationary law."""
+
+    def __init__(self, strategy, classes):
+        self.strategy = tuple(int(k) for k in strategy)
+        self.classes = [sorted(int(s) for s in c) for c in classes]
+        shown = '; '.join('{' + ', '.join(str(s + 1) for s in c) + '}'
+                          for c in self.classes)
+        super().__init__(
+            f'strategy {tuple(k + 1 for k in self.strategy)} has {len(self.classes)} '
+            f'closed classes of states ({shown}): its stationary distribution is not '
+            'unique, so its mean payoff depends on the start state')

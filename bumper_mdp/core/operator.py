@@ -1,0 +1,94 @@
+"""
+A simulated operator, and the chain it drives: the offline teaching sessions.
+
+The same :class:`ScriptedOperator` decides in ``bumper-mdp simulate`` and in the
+``scripted_operator`` node, so offline and live sessions are drawn alike.
+"""
+
+import numpy as np
+
+from bumper_mdp.core.direct import all_strategies
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.inverse import Presentation
+
+
+def parse_strategies(text, m, K):
+    """Parse ``"1,1 2,2"`` (1-based, one decision per state) into 0-based tuples."""
+    out = []
+    for word in text.split():
+        try:
+            f = tuple(int(x) - 1 for x in word.split(','))
+        except ValueError:
+            raise InputError('strategies', word, 'must be comma-separated decision '
+                             'numbers') from None
+        if len(f) != m or not all(0 <= k < K for k in f):
+            raise InputError('strategies', word, f'must have {m} decision numbers in 1..{K}')
+        out.append(f)
+    if not out:
+        raise InputError('strategies', text, 'must name at least one strategy')
+    return out
+
+
+class ScriptedOperator:
+    """
+    Picks a pure strategy per presentation; with ``epsilon`` it mixes.
+
+    With probability ``epsilon`` per step it takes a random *other* decision, as a
+    real operator who does not "feel" the strategy would.
+    """
+
+    def __init__(self, m, K, rng, strategies=None, epsilon=0.0):
+        if not 0.0 <= epsilon <= 1.0:
+            raise InputError('epsilon', epsilon, 'must be in [0, 1]')
+        self.m, self.K, self.rng = m, K, rng
+        self.strategies = list(strategies) if strategies else list(all_strategies(m, K))
+        self.epsilon = float(epsilon)
+        self.current = None
+        self.new_presentation()
+
+    def new_presentation(self):
+        """Draw the strategy demonstrated in the next presentation."""
+        self.current = self.strategies[self.rng.integers(len(self.strategies))]
+        return self.current
+
+    def decide(self, state):
+        """0-based decision in 0-based ``state``."""
+        k = self.current[state]
+        if self.K > 1 and self.epsilon > 0.0 and self.rng.random() < self.epsilon:
+            k = (k + 1 + self.rng.integers(self.K - 1)) % self.K
+        return int(k)
+
+
+def simulate(model, presentations, steps, rng, strategies=None, epsilon=0.0,
+             drift_model=None, drift_at=None):
+    """
+    Simulate ``presentations`` sessions of ``steps`` decisions by a scripted operator.
+
+    The run is continuous: each presentation starts in the state where the last one
+    ended. From presentation ``drift_at`` (0-based) on, ``drift_model`` is the truth.
+    """
+    if presentations < 1:
+        raise InputError('presentations', presentations, 'must be >= 1')
+    if steps < 1:
+        raise InputError('steps', steps, 'must be >= 1')
+    if drift_model is not None and (drift_model.states != model.states or
+                                    drift_model.decisions != model.decisions):
+        raise InputError('drift_model', drift_model.states, 'must have the same states '
+                         'and decisions as the model')
+    op = ScriptedOperator(model.m, model.K, rng, strategies, epsilon)
+    start = model.start if model.start is not None else np.full(model.m, 1.0 / model.m)
+    state = int(rng.choice(model.m, p=start))
+    out = []
+    for q in range(presentations):
+        truth = drift_model if (drift_model is not None and q >= drift_at) else model
+        op.new_presentation()
+        states, decisions, payoff = [state], [], 0.0
+        for _ in range(steps):
+            k = op.decide(state)
+            nxt = int(rng.choice(model.m, p=truth.P[k, state]))
+            payoff += truth.R[k, state, nxt]
+            decisions.append(k)
+            states.append(nxt)
+            state = nxt
+        out.append(Presentation(tuple(states), tuple(decisions), float(payoff)))
+    return out

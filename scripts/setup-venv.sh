@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Set up .venv at the repo root: ROS 2 Jazzy wheels, numpy, scipy, ..., and bumper_mdp
+# itself, laid out as an ament prefix (share/ament_index, share/bumper_mdp, and the node
+# executables in lib/bumper_mdp where `ros2 run` looks). Idempotent: a second run only
+# reinstalls what changed. Source it (it exports the environment) or run it.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+VENV="$ROOT/.venv"
+PY="${PYTHON:-python3.11}"
+command -v "$PY" >/dev/null 2>&1 || PY=python3
+
+if [ ! -x "$VENV/bin/python" ]; then
+  echo "setup: creating $VENV" >&2
+  "$PY" -m venv "$VENV"
+fi
+stamp() { sha256sum "$@" 2>/dev/null | sha256sum | cut -c1-16; }
+
+req_stamp="$(stamp "$ROOT/requirements.txt")"
+if [ "$(cat "$VENV/.requirements.stamp" 2>/dev/null)" != "$req_stamp" ]; then
+  echo "setup: installing requirements into $VENV" >&2
+  "$VENV/bin/python" -m pip install -q --disable-pip-version-check -r "$ROOT/requirements.txt"
+  echo "$req_stamp" > "$VENV/.requirements.stamp"
+fi
+
+# Reinstall the package when any of its files changed (non-editable, so data_files land
+# in the prefix exactly as colcon would put them).
+pkg_files=$(cd "$ROOT" && find bumper_mdp config launch resource setup.py setup.cfg package.xml \
+  -type f ! -name '*.pyc' 2>/dev/null | sort)
+pkg_stamp="$(cd "$ROOT" && stamp $pkg_files)"
+if [ "$(cat "$VENV/.package.stamp" 2>/dev/null)" != "$pkg_stamp" ]; then
+  echo "setup: installing bumper_mdp into $VENV" >&2
+  (cd "$ROOT" && "$VENV/bin/python" -m pip install -q --disable-pip-version-check \
+     --no-deps --no-build-isolation --force-reinstall . && rm -rf build bumper_mdp.egg-info)
+  # pip ignores setup.cfg's install_scripts (colcon honours it): put the executables
+  # where `ros2 run bumper_mdp <node>` looks, as colcon would.
+  mkdir -p "$VENV/lib/bumper_mdp"
+  "$VENV/bin/python" - "$VENV" <<'PY'
+import importlib.metadata as md, os, sys
+venv = sys.argv[1]
+for ep in md.distribution('bumper_mdp').entry_points:
+    if ep.group != 'console_scripts':
+        continue
+    module, func = ep.value.split(':')
+    path = os.path.join(venv, 'lib', 'bumper_mdp', ep.name)
+    with open(path, 'w') as f:
+        f.write(f'#!{venv}/bin/python\n# bumper_mdp executable {ep.name!r}\n'
+                f'import sys\nfrom {module} import {func}\nsys.exit({func}())\n')
+    os.chmod(path, 0o755)
+PY
+  echo "$pkg_stamp" > "$VENV/.package.stamp"
+fi
+
+# The venv is the ament prefix; DDS stays on loopback unless the caller widened it.
+export AMENT_PREFIX_PATH="$VENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+export PATH="$VENV/lib/bumper_mdp:$VENV/bin:$PATH"

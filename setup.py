@@ -1,0 +1,43 @@
+"""ament_python build of bumper_mdp (colcon build; pip install . in the venv)."""
+
+from glob import glob
+import os
+
+from setuptools import find_packages, setup
+
+package_name = 'bumper_mdp'
+
+# The rclpy nodes: ``ros2 run bumper_mdp <name>`` finds them in lib/bumper_mdp.
+NODES = {
+    'base_sim': 'bumper_mdp.nodes.base_sim:main',
+    'policy_executor': 'bumper_mdp.nodes.policy_executor:main',
+    'teleop_recorder': 'bumper_mdp.nodes.teleop_recorder:main',
+    'learner': 'bumper_mdp.nodes.learner:main',
+    'scripted_operator': 'bumper_mdp.nodes.scripted_operator:main',
+    'keyboard_teleop': 'bumper_mdp.nodes.keyboard_teleop:main',
+}
+NODES = {name: target for name, target in NODES.items()
+         if os.path.exists(os.path.join('bumper_mdp', 'nodes', name + '.py'))}
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/config/rooms', glob('config/rooms/*.yaml')),
+    ],
+    install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib', 'rosbags'],
+    zip_safe=True,
+    maintainer='bumper_mdp maintainers',
+    maintainer_email='maintainers@bumper-mdp.invalid',
+    description='Learn bumper reactions from teleoperation; hot-swap the learned strategy.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': ['bumper-mdp = bumper_mdp.cli:main'] +
+        [f'{name} = {target}' for name, target in NODES.items()],
+    },
+)

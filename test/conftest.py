@@ -1,0 +1,28 @@
+"""Shared fixtures; DDS stays on loopback in every process the tests start."""
+
+import os
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+TABLE1 = ROOT / 'config' / 'paper_table1.yaml'
+
+# Before anything imports rclpy: loopback only, a domain of our own, logs in tmp.
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
+
+
+@pytest.fixture(scope='session', autouse=True)
+def ros_log_dir(tmp_path_factory):
+    """Give every node started by the tests a log directory under tmp."""
+    path = tmp_path_factory.mktemp('ros_log')
+    os.environ['ROS_LOG_DIR'] = str(path)
+    return path
+
+
+@pytest.fixture
+def table1():
+    """Load the paper's Table 1 as a validated model."""
+    from bumper_mdp.core.model import load_model
+    return load_model(TABLE1)

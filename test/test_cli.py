@@ -1,0 +1,97 @@
+"""The offline command line: solve, simulate, learn, reproduce-paper; errors exit 2."""
+
+import csv
+import json
+import subprocess
+import sys
+
+import pytest
+
+from bumper_mdp.cli import main
+from conftest import TABLE1
+
+
+def run_json(capsys, *argv):
+    assert main(list(argv)) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+@pytest.mark.parametrize('method', ['brute', 'policy-iteration'])
+def test_solve_json(capsys, method):
+    out = run_json(capsys, 'solve', str(TABLE1), '--method', method, '--json')
+    assert out['strategy'] == ['back_turn_left', 'back_turn_right']
+    assert out['strategy_index'] == [1, 2]
+    assert out['mean_payoff'] == pytest.approx(71.148, abs=1e-3)
+    if method == 'brute':
+        assert len(out['strategies']) == 4
+
+
+def test_simulate_then_learn(tmp_path, capsys):
+    path = tmp_path / 'p.jsonl'
+    assert main(['simulate', str(TABLE1), '--presentations', '50', '--steps', '30',
+                 '--seed', '3', '--out', str(path), '--strategies', '1,1 2,2',
+                 '--epsilon', '0.1']) == 0
+    lines = path.read_text().splitlines()
+    assert len(lines) == 50
+    first = json.loads(lines[0])
+    assert len(first['states']) == 31 and len(first['decisions']) == 30
+    capsys.readouterr()
+    out = run_json(capsys, 'learn', '--model', str(TABLE1), str(path), '--json')
+    assert out['presentations'] == 50
+    assert out['strategy_index'] == [1, 2]
+    assert len(out['payoff_estimates']) == 2 and len(out['payoff_estimates'][0]) == 2
+    assert len(out['transition_estimates'][1][1]) == 2
+
+
+def test_learn_reports_bad_lines_and_uses_the_good(tmp_path, capsys):
+    path = tmp_path / 'p.jsonl'
+    main(['simulate', str(TABLE1), '--presentations', '10', '--out', str(path)])
+    lines = path.read_text().splitlines()
+    lines[3] = '{"states": ["left_bumper", "nowhere"], "decisions": ["back_turn_left"], ' \
+               '"payoff": 3}'
+    lines[6] = 'not json'
+    path.write_text('\n'.join(lines) + '\n')
+    capsys.readouterr()
+    assert main(['learn', '--model', str(TABLE1), str(path), '--json']) == 0
+    captured = capsys.readouterr()
+    out, err = json.loads(captured.out), captured.err
+    assert out['presentations'] == 8
+    assert f'{path}:4: states[1]' in err and "'nowhere'" in err
+    assert f'{path}:7: json' in err
+
+
+def test_drift_model_changes_the_payoffs(tmp_path, capsys):
+    drift = tmp_path / 'drift.yaml'
+    drift.write_text(TABLE1.read_text().replace('[[45, 79], [44, 31]]', '[[0, 0], [0, 0]]'))
+    path = tmp_path / 'p.jsonl'
+    main(['simulate', str(TABLE1), '--presentations', '20', '--strategies', '1,1',
+          '--out', str(path), '--drift-model', str(drift), '--drift-at', '11'])
+    payoffs = [json.loads(line)['payoff'] for line in path.read_text().splitlines()]
+    assert all(v > 0 for v in payoffs[:10]) and all(v == 0 for v in payoffs[10:])
+
+
+def test_reproduce_paper_writes_figures_and_csv(tmp_path, capsys):
+    assert main(['reproduce-paper', '--out', str(tmp_path), '--seed', '1']) == 0
+    for n, name in enumerate(['mean_payoffs', 'probabilities', 'payoffs', 'strategies'], 1):
+        assert (tmp_path / f'fig{n}_{name}.png').stat().st_size > 10_000
+        assert (tmp_path / f'fig{n}_{name}.csv').exists()
+    with open(tmp_path / 'fig4_strategies.csv', newline='') as f:
+        rows = list(csv.reader(f))
+    assert len(rows) == 101 and rows[-1][2] == '(1,2)'
+    assert 'true optimum (1,2)' in capsys.readouterr().out
+
+
+@pytest.mark.parametrize('argv, message', [
+    (['solve', 'no/such.yaml'], 'no/such.yaml'),
+    (['simulate', str(TABLE1), '--out', '/tmp/x.jsonl', '--strategies', '1,3'],
+     'strategies'),
+    (['simulate', str(TABLE1), '--out', '/tmp/x.jsonl', '--epsilon', '1.5'], 'epsilon'),
+    (['learn', '--model', str(TABLE1), 'missing.jsonl'], 'missing.jsonl'),
+    (['learn', '--model', str(TABLE1), str(TABLE1), '--forgetting', '0'], 'forgetting'),
+])
+def test_bad_input_is_one_line_and_exit_2(argv, message):
+    proc = subprocess.run([sys.executable, '-m', 'bumper_mdp.cli'] + argv,
+                          capture_output=True, text=True)
+    assert proc.returncode == 2
+    err = proc.stderr.strip()
+    assert '\n' not in err and message in err and 'Traceback' not in err

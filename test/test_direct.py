@@ -1,0 +1,79 @@
+"""Direct problem: stationary law, V^f, brute force and policy iteration."""
+
+import numpy as np
+import pytest
+
+from bumper_mdp.core import direct
+from bumper_mdp.core.errors import MultichainError
+from bumper_mdp.core.model import ControlledMarkovChain, random_model
+
+
+def test_table1_mean_payoffs_match_the_method_note(table1):
+    sol = direct.brute_force(table1.P, table1.r)
+    values = {f: round(v, 2) for f, v in sol.table}
+    assert values == {(0, 0): 40.77, (0, 1): 71.15, (1, 0): 31.42, (1, 1): 50.39}
+    assert tuple(sol.strategy) == (0, 1)
+
+
+def test_policy_iteration_agrees_with_brute_force_on_random_models():
+    rng = np.random.default_rng(3)
+    for trial in range(40):
+        m, K = rng.integers(2, 6), rng.integers(2, 4)
+        model = random_model(m, K, rng, density=0.6 if trial % 2 else 1.0)
+        brute = direct.brute_force(model.P, model.r)
+        pi = direct.policy_iteration(model.P, model.r)
+        assert pi.mean_payoff == pytest.approx(brute.mean_payoff, rel=1e-9)
+        assert direct.mean_payoff(model, pi.strategy) == pytest.approx(brute.mean_payoff)
+
+
+def test_stationary_distribution_solves_balance(table1):
+    Pf, _ = direct.strategy_chain(table1.P, table1.r, (0, 1))
+    pi = direct.stationary_distribution(Pf)
+    assert pi.sum() == pytest.approx(1.0)
+    assert np.allclose(Pf.T @ pi, pi)
+
+
+def periodic_model():
+    # Two states that always swap (a 2-cycle): state 1 pays 1 or 3, state 2 pays 0.
+    P = [[[0, 1], [1, 0]], [[0, 1], [1, 0]]]
+    R = [[[0, 1], [0, 0]], [[0, 3], [0, 0]]]
+    return ControlledMarkovChain(['a', 'b'], ['x', 'y'], P, R)
+
+
+def test_periodic_chain_gain_is_the_time_average():
+    model = periodic_model()
+    pi = direct.policy_iteration(model.P, model.r)
+    # half the steps are in state 1, whose best payoff is 3: gain 1.5, not 3
+    assert pi.mean_payoff == pytest.approx(1.5)
+    assert direct.brute_force(model.P, model.r).mean_payoff == pytest.approx(1.5)
+    assert pi.strategy[0] == 1
+
+
+def test_multichain_is_reported_not_solved():
+    # decision 1 keeps each state where it is: two closed classes
+    P = [[[1, 0], [0, 1]], [[0.5, 0.5], [0.5, 0.5]]]
+    R = [[[5, 0], [0, 1]], [[1, 1], [1, 1]]]
+    model = ControlledMarkovChain(['a', 'b'], ['stay', 'mix'], P, R)
+    with pytest.raises(MultichainError, match='2 closed classes') as e:
+        direct.mean_payoff(model, (0, 0))
+    assert e.value.classes == [[0], [1]]
+    sol = direct.brute_force(model.P, model.r)
+    assert [f for f, v in sol.table if v is None] == [(0, 0)]
+    assert len(sol.multichain) == 1
+    with pytest.raises(MultichainError):
+        direct.policy_iteration(model.P, model.r, start=(0, 0))
+
+
+def test_transient_states_are_fine():
+    # state 3 is transient under every decision
+    P = [[[1, 0, 0], [1, 0, 0], [0.5, 0.5, 0]]]
+    R = [[[2, 0, 0], [0, 0, 0], [0, 0, 0]]]
+    model = ControlledMarkovChain(['a', 'b', 'c'], ['x'], P, R)
+    assert direct.mean_payoff(model, (0, 0, 0)) == pytest.approx(2.0)
+
+
+def test_brute_force_refuses_huge_enumerations():
+    rng = np.random.default_rng(0)
+    model = random_model(25, 2, rng)
+    with pytest.raises(ValueError, match='policy-iteration'):
+        direct.brute_force(model.P, model.r)

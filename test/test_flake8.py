@@ -1,0 +1,14 @@
+# Copyright bumper_mdp maintainers. Licensed under the Apache License, Version 2.0.
+"""The standard ament flake8 lint test, as `ros2 pkg create` generates it."""
+
+from ament_flake8.main import main_with_errors
+import pytest
+
+
+@pytest.mark.flake8
+@pytest.mark.linter
+def test_flake8():
+    rc, errors = main_with_errors(argv=[])
+    assert rc == 0, \
+        'Found %d code style errors / warnings:\n' % len(errors) + \
+        '\n'.join(errors)

@@ -1,0 +1,138 @@
+"""Inverse problem: stages 1 to 3, RLS, the online estimator and its checkpoint."""
+
+import json
+
+import numpy as np
+import pytest
+
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.inverse import (
+    closest_pure_strategy, decision_frequencies, learn, OnlineEstimator, Presentation)
+from bumper_mdp.core.model import ControlledMarkovChain
+from bumper_mdp.core.operator import simulate
+from bumper_mdp.core.rls import RecursiveLeastSquares
+
+
+def test_rls_recovers_a_noise_free_linear_model():
+    rng = np.random.default_rng(0)
+    theta = rng.normal(size=5)
+    rls = RecursiveLeastSquares(5, initial_covariance=1e8)
+    for _ in range(50):
+        x = rng.normal(size=5)
+        rls.update(x, x @ theta)
+    assert np.allclose(rls.theta, theta, atol=1e-5)
+    assert np.allclose(rls.C, rls.C.T)
+
+
+def test_rls_forgetting_tracks_a_change_and_no_forgetting_does_not():
+    rng = np.random.default_rng(1)
+    fast, slow = RecursiveLeastSquares(2, 0.8), RecursiveLeastSquares(2, 1.0)
+    for q in range(400):
+        theta = np.array([1.0, 2.0]) if q < 200 else np.array([5.0, -1.0])
+        x = rng.normal(size=2)
+        y = x @ theta + rng.normal(scale=0.01)
+        fast.update(x, y)
+        slow.update(x, y)
+    assert np.allclose(fast.theta, [5.0, -1.0], atol=0.05)
+    assert not np.allclose(slow.theta, [5.0, -1.0], atol=0.5)
+
+
+def test_rls_covariance_bounded_without_excitation():
+    rls = RecursiveLeastSquares(3, forgetting=0.9, initial_covariance=10.0)
+    for _ in range(500):  # only the first direction is ever excited
+        rls.update([1.0, 0.0, 0.0], 2.0)
+    assert np.diag(rls.C).max() <= rls.max_variance * (1 + 1e-12)
+    assert np.all(np.linalg.eigvalsh(rls.C) > 0)
+    assert np.allclose(rls.C, rls.C.T)
+    assert rls.theta[0] == pytest.approx(2.0)
+
+
+def test_stage1_frequencies_and_closest_pure_strategy():
+    # three states; state 3 never visited; state 1 mixes 2:1
+    p = Presentation((0, 0, 0, 1, 1), (1, 1, 0, 0), 10.0)
+    freq = decision_frequencies(p, 3, 2)
+    assert freq[0].tolist() == pytest.approx([1 / 3, 2 / 3])
+    assert freq[1].tolist() == [1.0, 0.0]
+    assert np.isnan(freq[2]).all()
+    assert closest_pure_strategy(freq).tolist() == [1, 0, -1]
+
+
+def test_stage2_prior_and_unvisited_rows():
+    est = OnlineEstimator(2, 2, prior=1.0)
+    est.update(Presentation((0, 1, 1, 0), (0, 0, 0), 3.0))
+    # (k=1, i=1): one transition to 2, prior 0.5 each: (0.5, 1.5)/2
+    assert est.P_hat[0, 0].tolist() == pytest.approx([0.25, 0.75])
+    assert est.P_hat[1, 0].tolist() == [0.5, 0.5]  # never decided: uniform
+    assert est.unvisited() == [(0, 1), (1, 1)]
+    assert not est.identifiable()
+
+
+def test_transitions_regressor_converges_to_the_true_payoffs(table1):
+    rng = np.random.default_rng(2)
+    est = learn(simulate(table1, 400, 30, rng), 2, 2, regressor='transitions')
+    assert np.abs(est.R_hat - table1.R).max() < 0.5
+    assert np.abs(est.r_hat - table1.r).max() < 0.5
+
+
+def test_paper_regressor_is_biased_on_table1(table1):
+    # The method note's measurement: regressing v_q on visit counts is biased.
+    rng = np.random.default_rng(2)
+    est = learn(simulate(table1, 2000, 30, rng), 2, 2, regressor='paper')
+    assert np.abs(est.r_hat - table1.r).max() > 5.0
+
+
+def test_learns_the_optimum_of_table1(table1):
+    rng = np.random.default_rng(5)
+    est = learn(simulate(table1, 100, 30, rng), 2, 2)
+    assert tuple(est.solve().strategy) == (0, 1)
+    assert est.identifiable()
+
+
+def test_ranks_a_strategy_never_demonstrated(table1):
+    rng = np.random.default_rng(6)
+    ps = simulate(table1, 60, 30, rng, strategies=[(0, 0), (1, 1)])
+    est = learn(ps, 2, 2)
+    assert tuple(est.solve().strategy) == (0, 1)
+    assert est.best_demonstrated() in {(0, 0), (1, 1)}  # the naive baseline cannot
+
+
+def test_forgetting_follows_a_drifting_room(table1):
+    # After the drift, decisions swap their payoffs: the optimum becomes (2,1).
+    drift = ControlledMarkovChain(table1.states, table1.decisions, table1.P[::-1],
+                                  table1.R[::-1])
+    rng = np.random.default_rng(7)
+    ps = simulate(table1, 150, 30, rng, drift_model=drift, drift_at=50)
+    forgetful = learn(ps, 2, 2, forgetting=0.9)
+    assert tuple(forgetful.solve().strategy) == (1, 0)
+
+
+def test_bad_presentation_is_rejected_and_changes_nothing(table1):
+    rng = np.random.default_rng(8)
+    est = learn(simulate(table1, 5, 30, rng), 2, 2)
+    before = json.dumps(est.to_dict())
+    for bad, field in [(Presentation((0, 1), (0, 1), 1.0), 'states'),
+                       (Presentation((0, 5), (0,), 1.0), 'states[1]'),
+                       (Presentation((0, 1), (2,), 1.0), 'decisions[0]'),
+                       (Presentation((0, 1), (0,), float('nan')), 'payoff')]:
+        with pytest.raises(InputError) as e:
+            est.update(bad)
+        assert e.value.field == field
+    assert json.dumps(est.to_dict()) == before
+
+
+def test_checkpoint_round_trip_continues_identically(table1):
+    rng = np.random.default_rng(9)
+    ps = simulate(table1, 20, 30, rng)
+    whole = learn(ps, 2, 2, forgetting=0.97)
+    first = learn(ps[:10], 2, 2, forgetting=0.97)
+    resumed = OnlineEstimator.from_dict(json.loads(json.dumps(first.to_dict())))
+    for p in ps[10:]:
+        resumed.update(p)
+    assert np.allclose(resumed.r_hat, whole.r_hat)
+    assert np.allclose(resumed.P_hat, whole.P_hat)
+    assert resumed.strategies == whole.strategies
+
+
+def test_checkpoint_of_another_kind_is_refused():
+    with pytest.raises(InputError, match='format'):
+        OnlineEstimator.from_dict({'format': 'something/else'})
