@@ -32,6 +32,16 @@ def closed_classes(P, tol=0.0):
     return [np.flatnonzero(labels == c).tolist() for c in range(n) if c not in open_classes]
 
 
+def check_unichain(P, strategy=None):
+    """Raise MultichainError unless ``P`` has exactly one closed class."""
+    # Fast path: a state every row reaches in one step lies in the only closed class.
+    if (P > 0).all(axis=0).any():
+        return
+    classes = closed_classes(P)
+    if len(classes) > 1:
+        raise MultichainError(strategy if strategy is not None else [], classes)
+
+
 def strategy_chain(P, r, strategy):
     """``(P^f, r^f)`` for a strategy: row i of each from decision ``strategy[i]``."""
     idx = np.arange(P.shape[1])
@@ -48,9 +58,7 @@ def stationary_distribution(Pf, strategy=None):
     Works for periodic chains (it solves the balance equations directly rather than
     iterating the chain) and for chains with transient states.
     """
-    classes = closed_classes(Pf)
-    if len(classes) > 1:
-        raise MultichainError(strategy if strategy is not None else [], classes)
+    check_unichain(Pf, strategy)
     m = Pf.shape[0]
     A = Pf.T - np.eye(m)
     A[0, :] = 1.0
@@ -128,9 +136,7 @@ def evaluate(Pf, rf, strategy=None, ref=0):
     Solves ``g + h_i = rf_i + sum_j Pf_ij h_j``. The system is singular exactly when
     the chain has several closed classes; that is reported as MultichainError.
     """
-    classes = closed_classes(Pf)
-    if len(classes) > 1:
-        raise MultichainError(strategy if strategy is not None else [], classes)
+    check_unichain(Pf, strategy)
     m = Pf.shape[0]
     A = np.eye(m) - Pf
     A[:, ref] = 1.0  # column of h[ref] (known to be 0) now carries g
