@@ -26,3 +26,29 @@ def table1():
     """Load the paper's Table 1 as a validated model."""
     from bumper_mdp.core.model import load_model
     return load_model(TABLE1)
+
+
+@pytest.fixture(scope='module')
+def ros_node():
+    """Give the test its own rclpy node (one context per test module)."""
+    import rclpy
+    rclpy.init()
+    node = rclpy.create_node(f'test_probe_{os.getpid()}')
+    yield node
+    node.destroy_node()
+    rclpy.try_shutdown()
+
+
+@pytest.fixture
+def nodes():
+    """Start NodeProcess objects through this; all are stopped after the test."""
+    from ros_harness import NodeProcess
+    started = []
+
+    def start(*args, **kwargs):
+        p = NodeProcess(*args, **kwargs)
+        started.append(p)
+        return p
+    yield start
+    for p in started:
+        p.stop()

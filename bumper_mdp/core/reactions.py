@@ -1,0 +1,67 @@
+"""
+Reactions: the manoeuvre of each decision, and classifying what a robot did into one.
+
+A decision is "back up, then turn by ``turn_angles[k]`` radians" (positive = left,
+counter-clockwise, as in REP 103). The executor runs it; the recorder and the
+Markov world classify an observed reaction by its net heading change between the
+bump and the moment the robot drives forward again, to the nearest turn angle.
+"""
+
+from dataclasses import dataclass
+import math
+
+from bumper_mdp.core.errors import InputError
+
+
+def wrap_angle(a):
+    """Wrap an angle to [-pi, pi)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def check_turn_angles(turn_angles, decisions):
+    """Validate one finite turn angle per decision; InputError names the field."""
+    angles = [float(a) for a in turn_angles]
+    if len(angles) != len(decisions):
+        raise InputError('turn_angles', list(turn_angles), f'needs one angle per decision '
+                         f'({len(decisions)}: {list(decisions)})')
+    for k, a in enumerate(angles):
+        if not math.isfinite(a) or abs(a) > math.pi:
+            raise InputError(f'turn_angles[{k}]', a, 'must be finite, within [-pi, pi]')
+    return angles
+
+
+def classify_turn(angle, turn_angles):
+    """0-based decision whose turn angle is nearest to the observed heading change."""
+    return min(range(len(turn_angles)),
+               key=lambda k: abs(wrap_angle(angle - turn_angles[k])))
+
+
+@dataclass
+class Manoeuvre:
+    """Timed segments ``(linear m/s, angular rad/s, duration s)`` of one reaction."""
+
+    segments: list
+
+    @property
+    def duration(self):
+        """Return the manoeuvre's total duration in seconds."""
+        return sum(d for _, _, d in self.segments)
+
+    def command_at(self, t):
+        """Return ``(linear, angular)`` at ``t`` s into the manoeuvre, or None after it."""
+        for v, w, d in self.segments:
+            if t < d:
+                return v, w
+            t -= d
+        return None
+
+
+def manoeuvre(turn_angle, backup_speed, backup_duration, turn_rate):
+    """Back up straight for ``backup_duration`` s, then turn in place by ``turn_angle``."""
+    segments = []
+    if backup_duration > 0.0 and backup_speed > 0.0:
+        segments.append((-abs(backup_speed), 0.0, backup_duration))
+    if turn_angle != 0.0:
+        segments.append((0.0, math.copysign(abs(turn_rate), turn_angle),
+                         abs(turn_angle) / abs(turn_rate)))
+    return Manoeuvre(segments)

@@ -1,0 +1,206 @@
+"""
+``base_sim``: a simulated differential-drive base with front bumpers.
+
+Subscribes:
+  ``cmd_vel`` (geometry_msgs/Twist, or TwistStamped with ``enable_stamped_cmd_vel``):
+  the velocity command. The base stops when it falls silent for ``cmd_vel_timeout``.
+Publishes:
+  ``bumper`` (std_msgs/Header): one message per new contact; ``header.frame_id`` names
+  the bumper zone that fired (the state name, as the Create 3 names its hazard zones),
+  ``header.stamp`` is the contact time.
+  ``odom`` (nav_msgs/Odometry): pose and twist in ``odom`` -> ``base_link``.
+  ``coverage`` (std_msgs/Float64): area swept so far, m^2.
+  ``markers`` (visualization_msgs/MarkerArray, latched): room walls and the path.
+  ``/clock`` (rosgraph_msgs/Clock) when ``publish_clock``: simulated time, running
+  ``real_time_factor`` times faster than the wall clock.
+Services:
+  ``~/reset`` (std_srvs/Trigger): put the world back, with the current ``seed``.
+Worlds: ``room`` (polygon room from ``room_file``) or ``markov`` (a model file).
+"""
+
+import math
+import time
+
+import numpy as np
+from geometry_msgs.msg import Point, Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock as ClockMsg
+from std_msgs.msg import Float64, Header
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import Marker, MarkerArray
+
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.model import load_model
+from bumper_mdp.nodes.common import (
+    declare, declare_manoeuvre, EVENTS, LATCHED, run, STREAM)
+from bumper_mdp.resources import config_path
+from bumper_mdp.sim.markov_world import MarkovWorld
+from bumper_mdp.sim.room import load_room, RoomWorld
+
+
+class BaseSim(Node):
+    """The simulated robot base; see the module docstring for its interface."""
+
+    def __init__(self):
+        super().__init__('base_sim')
+        self.world_kind = declare(self, 'world', 'room', 'room or markov', read_only=True)
+        self.room_file = declare(self, 'room_file', '', 'room YAML (empty: the shipped '
+                                 'config/rooms/square.yaml)', read_only=True)
+        self.model_file = declare(self, 'model_file', '', 'model YAML for the markov world '
+                                  '(empty: the paper Table 1)', read_only=True)
+        self.seed = declare(self, 'seed', 0, 'random seed; applied by ~/reset')
+        self.dt = declare(self, 'time_step', 0.02, 'simulated seconds per step',
+                          read_only=True, float_range=(1e-4, 1.0))
+        self.publish_clock = declare(self, 'publish_clock', False, 'publish /clock and run '
+                                     'on simulated time', read_only=True)
+        self.rtf = declare(self, 'real_time_factor', 1.0, 'simulated seconds per wall second '
+                           '(with publish_clock)', read_only=True, float_range=(0.01, 10000.0))
+        self.odom_rate = declare(self, 'odom_rate', 20.0, 'odometry rate, Hz of sim time',
+                                 read_only=True, float_range=(0.1, 1000.0))
+        self.timeout = declare(self, 'cmd_vel_timeout', 0.5, 'stop when cmd_vel is silent '
+                               'this long (s)', float_range=(0.0, 60.0))
+        self.radius = declare(self, 'robot_radius', 0.17, 'robot disc radius (m)',
+                              read_only=True, float_range=(0.01, 2.0))
+        self.metres_per_payoff = declare(self, 'metres_per_payoff', 1.0, 'markov world: '
+                                         'forward travel per payoff unit (m)', read_only=True)
+        self.stamped = declare(self, 'enable_stamped_cmd_vel', False,
+                               'subscribe cmd_vel as TwistStamped', read_only=True)
+        self.frame_odom = declare(self, 'odom_frame', 'odom', 'odometry frame', read_only=True)
+        self.frame_base = declare(self, 'base_frame', 'base_link', 'robot frame',
+                                  read_only=True)
+        self.states = None
+        if self.world_kind == 'markov':
+            self.model = load_model(self.model_file or config_path('paper_table1.yaml'))
+            self.turn_angles = declare_manoeuvre(self, self.model.decisions)
+        elif self.world_kind == 'room':
+            self.room = load_room(self.room_file or config_path('rooms/square.yaml'))
+        else:
+            raise InputError('world', self.world_kind, 'must be room or markov')
+
+        self.bumper_pub = self.create_publisher(Header, 'bumper', EVENTS)
+        self.odom_pub = self.create_publisher(Odometry, 'odom', STREAM)
+        self.coverage_pub = self.create_publisher(Float64, 'coverage', STREAM)
+        self.marker_pub = self.create_publisher(MarkerArray, 'markers', LATCHED)
+        self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10) \
+            if self.publish_clock else None
+        msg_type = TwistStamped if self.stamped else Twist
+        self.create_subscription(msg_type, 'cmd_vel', self.on_cmd_vel, STREAM)
+        self.create_service(Trigger, '~/reset', self.on_reset)
+
+        self.reset_world()
+        self.sim_time = 0.0 if self.publish_clock else None
+        self._last_odom = -math.inf
+        self._last_markers = -math.inf
+        self._wall_start = time.monotonic()
+        period = self.dt / self.rtf if self.publish_clock else self.dt
+        # Stepping runs on the wall clock, whatever use_sim_time says: we *are* the clock.
+        self.create_timer(period, self.step, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.get_logger().info(
+            f'{self.world_kind} world ready'
+            + (f', sim time at {self.rtf:g}x real time' if self.publish_clock else ''))
+
+    # -- world ---------------------------------------------------------------------------
+    def reset_world(self):
+        """(Re)build the world from the parameters and the current seed."""
+        self.seed = self.get_parameter('seed').value
+        rng = np.random.default_rng(self.seed)
+        if self.world_kind == 'markov':
+            self.world = MarkovWorld(self.model, self.turn_angles, rng,
+                                     self.metres_per_payoff, width=2 * self.radius)
+        else:
+            self.world = RoomWorld(self.room, rng, self.radius)
+        self.cmd = (0.0, 0.0)
+        self.cmd_time = -math.inf
+        self.path = [(self.world.x, self.world.y)]
+        self.bumps = 0
+
+    def now(self):
+        """Return the current time of this world (sim time, or the node clock)."""
+        if self.sim_time is not None:
+            return Time(seconds=self.sim_time)
+        return self.get_clock().now()
+
+    def on_cmd_vel(self, msg):
+        twist = msg.twist if self.stamped else msg
+        v, w = twist.linear.x, twist.angular.z
+        if not (math.isfinite(v) and math.isfinite(w)):
+            self.get_logger().warn(f'cmd_vel ignored: non-finite linear.x={v} angular.z={w}')
+            return
+        self.cmd = (v, w)
+        self.cmd_time = self.now().nanoseconds * 1e-9
+
+    def on_reset(self, request, response):
+        self.reset_world()
+        response.success = True
+        response.message = f'world reset with seed {self.seed}'
+        self.get_logger().info(response.message)
+        return response
+
+    def step(self):
+        if self.sim_time is not None:
+            self.sim_time += self.dt
+            self.clock_pub.publish(ClockMsg(clock=self.now().to_msg()))
+        t = self.now().nanoseconds * 1e-9
+        v, w = self.cmd
+        if t - self.cmd_time > self.timeout:
+            v = w = 0.0  # a dead teleop never leaves the base driving
+        fired = self.world.step(v, w, self.dt)
+        if fired is not None:
+            self.cmd = (0.0, 0.0)  # stop on contact until the next command
+            self.bumps += 1
+            self.bumper_pub.publish(Header(stamp=self.now().to_msg(), frame_id=fired))
+        if t - self._last_odom >= 1.0 / self.odom_rate or fired is not None:
+            self._last_odom = t
+            self.publish_odom()
+        if t - self._last_markers >= 1.0:
+            self._last_markers = t
+            self.publish_markers()
+
+    # -- output --------------------------------------------------------------------------
+    def publish_odom(self):
+        w = self.world
+        msg = Odometry()
+        msg.header.stamp = self.now().to_msg()
+        msg.header.frame_id = self.frame_odom
+        msg.child_frame_id = self.frame_base
+        msg.pose.pose.position.x, msg.pose.pose.position.y = w.x, w.y
+        msg.pose.pose.orientation.z = math.sin(w.theta / 2)
+        msg.pose.pose.orientation.w = math.cos(w.theta / 2)
+        msg.twist.twist.linear.x, msg.twist.twist.angular.z = w.v, w.w
+        self.odom_pub.publish(msg)
+        self.path.append((w.x, w.y))
+        area = w.coverage.area if self.world_kind == 'room' else w.covered
+        self.coverage_pub.publish(Float64(data=area))
+
+    def publish_markers(self):
+        stamp = self.now().to_msg()
+        out = MarkerArray()
+        if self.world_kind == 'room':
+            walls = Marker(type=Marker.LINE_LIST, ns='room', id=0, action=Marker.ADD)
+            walls.header.frame_id, walls.header.stamp = self.frame_odom, stamp
+            walls.scale.x = 0.03
+            walls.color.r = walls.color.g = walls.color.b = 0.2
+            walls.color.a = 1.0
+            for a, b in self.room.segments:
+                walls.points += [Point(x=float(a[0]), y=float(a[1])),
+                                 Point(x=float(b[0]), y=float(b[1]))]
+            out.markers.append(walls)
+        path = Marker(type=Marker.LINE_STRIP, ns='path', id=1, action=Marker.ADD)
+        path.header.frame_id, path.header.stamp = self.frame_odom, stamp
+        path.scale.x = 0.02
+        path.color.b, path.color.a = 1.0, 0.8
+        path.points = [Point(x=float(x), y=float(y)) for x, y in self.path[-5000:]]
+        out.markers.append(path)
+        self.marker_pub.publish(out)
+
+
+def main(args=None):
+    """Run the base_sim node."""
+    run(BaseSim, args)
+
+
+if __name__ == '__main__':
+    main()

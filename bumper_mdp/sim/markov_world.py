@@ -1,0 +1,82 @@
+"""
+An abstract world driven by a controlled Markov chain (e.g. the paper's Table 1).
+
+The robot's reaction to a bump is classified into a decision ``k`` by its heading
+change; the next bump's state ``j`` is drawn from ``P[k, i]``, and the step's payoff
+``R[k, i, j]`` shows up as forward travel: when the robot drives forward again, its
+odometry advances by ``R[k, i, j] * metres_per_payoff`` in one step, as if it had
+driven that far, and then the next bump fires. Motion otherwise integrates the
+commanded twist, so odometry looks like a robot's.
+"""
+
+import math
+
+import numpy as np
+
+from bumper_mdp.core.reactions import classify_turn, wrap_angle
+
+
+class MarkovWorld:
+    """Same interface as :class:`bumper_mdp.sim.room.RoomWorld`."""
+
+    def __init__(self, model, turn_angles, rng, metres_per_payoff=1.0, width=0.34,
+                 start_distance=0.5):
+        self.model, self.turn_angles, self.rng = model, list(turn_angles), rng
+        self.metres_per_payoff = float(metres_per_payoff)
+        self.width = float(width)
+        self.x = self.y = self.theta = 0.0
+        self.v = self.w = 0.0
+        self.covered = 0.0
+        start = model.start if model.start is not None else np.full(model.m, 1 / model.m)
+        self.state = None                      # state of the pending bump, 0-based
+        self.next_state = int(rng.choice(model.m, p=start))
+        self.to_travel = float(start_distance)  # metres until the next bump fires
+        self.bump_heading = 0.0
+        self.reacting = False                   # the reaction to the pending bump began
+        self.last_step = None                   # (i, k, j, payoff) of the last step
+
+    @property
+    def in_contact(self):
+        """Whether the robot is held at a bump, waiting for its reaction."""
+        return self.state is not None
+
+    def _advance(self, d):
+        self.x += d * math.cos(self.theta)
+        self.y += d * math.sin(self.theta)
+        if d > 0:
+            self.covered += d * self.width
+
+    def step(self, v, w, dt):
+        """Drive at (v, w) for dt s; returns the state name of a new bump, or None."""
+        self.v, self.w = v, w
+        if self.state is not None:
+            if v <= 0.0:  # the reaction: back up and turn
+                self.reacting = self.reacting or v < 0.0 or w != 0.0
+                self.theta = wrap_angle(self.theta + w * dt)
+                self._advance(v * dt)
+                return None
+            if not self.reacting:  # still pushing against the obstacle: blocked
+                self.v = 0.0
+                return None
+            # driving forward again ends the reaction: classify it, draw the next bump
+            i = self.state
+            k = classify_turn(wrap_angle(self.theta - self.bump_heading), self.turn_angles)
+            j = int(self.rng.choice(self.model.m, p=self.model.P[k, i]))
+            payoff = float(self.model.R[k, i, j])
+            self.last_step = (i, k, j, payoff)
+            self.state, self.next_state = None, j
+            self._advance(payoff * self.metres_per_payoff)  # the whole leg, at once
+            self.to_travel = 0.0
+            return None
+        self.theta = wrap_angle(self.theta + w * dt)
+        d = v * dt
+        if d > 0 and d >= self.to_travel:
+            self._advance(self.to_travel)
+            self.state, self.bump_heading = self.next_state, self.theta
+            self.reacting = False
+            self.v = 0.0
+            return self.model.states[self.state]
+        self._advance(d)
+        if d > 0:
+            self.to_travel -= d
+        return None

@@ -1,0 +1,186 @@
+"""
+A 2-D room with polygon walls and obstacles, and a differential-drive disc robot.
+
+The robot has two front bumper zones (left: contact 0..90 degrees to the left of
+the heading, right: 0..90 degrees to the right). It stops on contact, and a move
+into a wall is refused, so it never passes through one. Coverage is the area of
+grid cells the disc has swept.
+"""
+
+from dataclasses import dataclass, field
+import math
+
+import numpy as np
+import yaml
+
+from bumper_mdp.core.errors import InputError
+
+BUMPERS = ('left_bumper', 'right_bumper')
+
+
+@dataclass
+class Room:
+    """Walls as line segments; ``outline`` and ``obstacles`` as polygons for display."""
+
+    name: str
+    outline: np.ndarray
+    obstacles: list
+    start: tuple
+    segments: np.ndarray = field(init=False)
+
+    def __post_init__(self):
+        segs = []
+        for poly in [self.outline] + list(self.obstacles):
+            segs += [(poly[n], poly[(n + 1) % len(poly)]) for n in range(len(poly))]
+        self.segments = np.array(segs, float).reshape(-1, 2, 2)
+
+    @property
+    def bounds(self):
+        """Return ``(xmin, ymin, xmax, ymax)`` of the outline."""
+        return (*self.outline.min(axis=0), *self.outline.max(axis=0))
+
+    def nearest(self, x, y):
+        """Return ``(distance, contact x, contact y)`` of the nearest wall point."""
+        a, b = self.segments[:, 0], self.segments[:, 1]
+        ab = b - a
+        p = np.array([x, y])
+        t = np.clip(np.einsum('ij,ij->i', p - a, ab) / np.einsum('ij,ij->i', ab, ab), 0, 1)
+        c = a + t[:, None] * ab
+        d = np.hypot(*(c - p).T)
+        n = int(np.argmin(d))
+        return float(d[n]), float(c[n, 0]), float(c[n, 1])
+
+    def contains(self, x, y):
+        """Whether a point is inside the outline and outside every obstacle."""
+        def inside(poly):
+            xs, ys = poly[:, 0], poly[:, 1]
+            xj, yj = np.roll(xs, 1), np.roll(ys, 1)
+            cross = ((ys > y) != (yj > y)) & \
+                (x < (xj - xs) * (y - ys) / np.where(yj == ys, 1e-12, yj - ys) + xs)
+            return bool(np.count_nonzero(cross) % 2)
+        return inside(self.outline) and not any(inside(o) for o in self.obstacles)
+
+
+def _polygon(field_name, value):
+    try:
+        poly = np.array(value, float)
+    except (TypeError, ValueError):
+        raise InputError(field_name, value, 'must be a list of [x, y] points') from None
+    if poly.ndim != 2 or poly.shape[1] != 2 or len(poly) < 3 or not np.isfinite(poly).all():
+        raise InputError(field_name, value, 'must be at least 3 finite [x, y] points')
+    return poly
+
+
+def room_from_dict(data, name='room'):
+    """Build a room from its YAML layout; InputError naming the field."""
+    if not isinstance(data, dict):
+        raise InputError('room', data, 'must be a mapping with walls and start')
+    outline = _polygon('walls', data.get('walls'))
+    obstacles = [_polygon(f'obstacles[{n}]', o) for n, o in
+                 enumerate(data.get('obstacles') or [])]
+    start = data.get('start')
+    if not (isinstance(start, list) and len(start) == 3):
+        raise InputError('start', start, 'must be [x, y, heading]')
+    room = Room(data.get('name', name), outline, obstacles, tuple(float(s) for s in start))
+    if not room.contains(*room.start[:2]):
+        raise InputError('start', start, 'must be inside the room, outside the obstacles')
+    return room
+
+
+def load_room(path):
+    """Load a room YAML file (see config/rooms)."""
+    try:
+        with open(path, encoding='utf-8') as f:
+            data = yaml.safe_load(f)
+    except OSError as e:
+        raise InputError('room_file', str(path), e.strerror or str(e)) from None
+    except yaml.YAMLError as e:
+        raise InputError('room_file', str(path), f'not valid YAML: {e}'.replace('\n', ' ')
+                         ) from None
+    return room_from_dict(data, name=str(path))
+
+
+class Coverage:
+    """Grid of swept cells; ``area`` in square metres."""
+
+    def __init__(self, bounds, radius, cell=0.05):
+        self.x0, self.y0, x1, y1 = bounds
+        self.cell = cell
+        self.grid = np.zeros((int(math.ceil((y1 - self.y0) / cell)) + 1,
+                              int(math.ceil((x1 - self.x0) / cell)) + 1), bool)
+        r = int(math.ceil(radius / cell))
+        oy, ox = np.mgrid[-r:r + 1, -r:r + 1]
+        keep = np.hypot(ox, oy) * cell <= radius
+        self.offsets = (oy[keep], ox[keep])
+
+    def sweep(self, x, y):
+        """Mark the cells under a disc centred at (x, y); returns newly covered m^2."""
+        cy = int(round((y - self.y0) / self.cell)) + self.offsets[0]
+        cx = int(round((x - self.x0) / self.cell)) + self.offsets[1]
+        ok = (cy >= 0) & (cy < self.grid.shape[0]) & (cx >= 0) & (cx < self.grid.shape[1])
+        cy, cx = cy[ok], cx[ok]
+        new = np.count_nonzero(~self.grid[cy, cx])
+        self.grid[cy, cx] = True
+        return new * self.cell ** 2
+
+    @property
+    def area(self):
+        """Return the covered area in m^2."""
+        return float(np.count_nonzero(self.grid)) * self.cell ** 2
+
+
+class RoomWorld:
+    """Differential-drive disc robot in a room; ``step`` integrates one time step."""
+
+    def __init__(self, room, rng, radius=0.17, start_jitter=0.1):
+        self.room, self.radius = room, float(radius)
+        x, y, th = room.start
+        # seeded start: a little jitter in position, any heading
+        for _ in range(100):
+            px, py = x + rng.uniform(-start_jitter, start_jitter), \
+                y + rng.uniform(-start_jitter, start_jitter)
+            if room.contains(px, py) and room.nearest(px, py)[0] > self.radius:
+                x, y = px, py
+                break
+        self.x, self.y = x, y
+        self.theta = th + rng.uniform(-math.pi, math.pi) if start_jitter > 0 else th
+        if room.nearest(self.x, self.y)[0] <= self.radius:
+            raise InputError('start', room.start, 'robot does not fit there')
+        self.coverage = Coverage(room.bounds, self.radius)
+        self.coverage.sweep(self.x, self.y)
+        self.in_contact = False
+        self.v = self.w = 0.0  # what the wheels actually do after contact handling
+
+    def bumper_of(self, cx, cy):
+        """Bumper zone hit by a contact at (cx, cy), or None if behind the robot."""
+        a = math.atan2(cy - self.y, cx - self.x) - self.theta
+        a = (a + math.pi) % (2 * math.pi) - math.pi
+        if abs(a) > math.pi / 2:
+            return None
+        return BUMPERS[0] if a >= 0 else BUMPERS[1]
+
+    def step(self, v, w, dt):
+        """Drive at (v, w) for dt s; returns the bumper that newly fired, or None."""
+        fired = None
+        n = max(1, int(math.ceil(max(abs(v) * dt / 0.01, abs(w) * dt / 0.05))))
+        h = dt / n
+        self.v, self.w = v, w
+        for _ in range(n):
+            th = self.theta + 0.5 * w * h
+            nx, ny = self.x + v * h * math.cos(th), self.y + v * h * math.sin(th)
+            d, cx, cy = self.room.nearest(nx, ny)
+            if d < self.radius:
+                zone = self.bumper_of(cx, cy)
+                if zone is not None and not self.in_contact:
+                    fired = zone
+                self.in_contact = zone is not None
+                self.theta = (self.theta + w * h + math.pi) % (2 * math.pi) - math.pi
+                self.v = 0.0
+                if zone is not None:
+                    break  # stop on contact
+                continue
+            self.in_contact = False
+            self.x, self.y = nx, ny
+            self.theta = (self.theta + w * h + math.pi) % (2 * math.pi) - math.pi
+            self.coverage.sweep(self.x, self.y)
+        return fired

@@ -1,0 +1,66 @@
+"""base_sim over DDS, with the executor driving it on simulated time."""
+
+import math
+
+from nav_msgs.msg import Odometry
+import pytest
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64, Header
+from std_srvs.srv import Trigger
+
+from bumper_mdp.nodes.common import EVENTS
+from ros_harness import spin_for, spin_until
+
+pytestmark = pytest.mark.ros
+
+
+class Watch:
+    def __init__(self, node, ns):
+        self.node, self.bumps, self.odom, self.coverage, self.clock = node, [], [], [], []
+        node.create_subscription(Header, f'/{ns}/bumper', self.bumps.append, EVENTS)
+        node.create_subscription(Odometry, f'/{ns}/odom', self.odom.append, 10)
+        node.create_subscription(Float64, f'/{ns}/coverage',
+                                 lambda m: self.coverage.append(m.data), 10)
+        node.create_subscription(Clock, '/clock', self.clock.append, 10)
+
+
+def test_room_world_bumps_covers_and_stops_without_commands(ros_node, nodes):
+    w = Watch(ros_node, 'room')
+    sim = nodes('base_sim', {'publish_clock': True, 'real_time_factor': 10.0, 'seed': 3},
+                remaps={'__ns': '/room'})
+    ex = nodes('policy_executor', {'use_sim_time': True}, remaps={'__ns': '/room'})
+    assert spin_until(ros_node, lambda: len(w.bumps) >= 3, 30), sim.output() + ex.output()
+    assert {b.frame_id for b in w.bumps} <= {'left_bumper', 'right_bumper'}
+    stamps = [b.stamp.sec + b.stamp.nanosec * 1e-9 for b in w.bumps]
+    assert stamps == sorted(stamps) and stamps[0] > 0.0  # stamped with sim time
+    for o in w.odom:  # never through a wall of the 4 m square
+        p = o.pose.pose.position
+        assert 0.17 - 1e-6 <= p.x <= 4 - 0.17 + 1e-6 and 0.17 - 1e-6 <= p.y <= 4 - 0.17 + 1e-6
+    assert w.coverage[-1] > w.coverage[0] > 0.0
+    ex.stop()
+    spin_for(ros_node, 1.0)  # > cmd_vel_timeout of sim time at 10x
+    n = len(w.odom)
+    spin_for(ros_node, 0.5)
+    still = w.odom[n:]
+    assert still and all(o.twist.twist.linear.x == 0.0 for o in still)
+    assert len({(o.pose.pose.position.x, o.pose.pose.position.y) for o in still}) == 1
+
+
+def test_markov_world_and_reset(ros_node, nodes):
+    w = Watch(ros_node, 'markov')
+    nodes('base_sim', {'world': 'markov', 'seed': 5}, remaps={'__ns': '/markov'})
+    nodes('policy_executor', {'backup_duration': 0.2, 'turn_rate': 6.0},
+          remaps={'__ns': '/markov'})
+    assert spin_until(ros_node, lambda: len(w.bumps) >= 4, 30)
+    assert {b.frame_id for b in w.bumps} <= {'left_bumper', 'right_bumper'}
+    far = max(math.hypot(o.pose.pose.position.x, o.pose.pose.position.y) for o in w.odom)
+    assert far > 20.0  # payoffs of 23..93 units show up as metres of travel
+    client = ros_node.create_client(Trigger, '/markov/base_sim/reset')
+    assert client.wait_for_service(timeout_sec=5)
+    future = client.call_async(Trigger.Request())
+    assert spin_until(ros_node, future.done, 5)
+    assert future.result().success and 'seed 5' in future.result().message
+    n = len(w.odom)
+    assert spin_until(ros_node, lambda: len(w.odom) > n + 2, 5)
+    p = w.odom[n + 1].pose.pose.position
+    assert math.hypot(p.x, p.y) < 1.0  # back at the start

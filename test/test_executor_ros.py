@@ -1,0 +1,105 @@
+"""The policy executor over DDS: reactions, hot swap between manoeuvres, late start."""
+
+import math
+import time
+
+from geometry_msgs.msg import Twist
+import pytest
+from std_msgs.msg import Header, Int32MultiArray
+
+from bumper_mdp.nodes.common import EVENTS, LATCHED, strategy_msg
+from ros_harness import spin_for, spin_until
+
+pytestmark = pytest.mark.ros
+
+FAST = {'backup_duration': 0.3, 'backup_speed': 0.2, 'turn_rate': 4.0,
+        'control_rate': 50.0}
+
+
+class Probe:
+    """Publishes bumps and strategies, records cmd_vel and active_strategy."""
+
+    def __init__(self, node, ns):
+        self.node = node
+        self.cmds, self.active = [], []
+        self.bump_pub = node.create_publisher(Header, f'/{ns}/bumper', EVENTS)
+        self.strategy_pub = node.create_publisher(Int32MultiArray, f'/{ns}/strategy', LATCHED)
+        node.create_subscription(Twist, f'/{ns}/cmd_vel', self.on_cmd, 50)
+        node.create_subscription(Int32MultiArray, f'/{ns}/active_strategy',
+                                 lambda m: self.active.append((time.monotonic(),
+                                                               list(m.data))), LATCHED)
+
+    def on_cmd(self, msg):
+        self.cmds.append((time.monotonic(), msg.linear.x, msg.angular.z))
+
+    def bump(self, state):
+        t = time.monotonic()
+        self.bump_pub.publish(Header(frame_id=state))
+        return t
+
+    def reaction(self, since, seconds=1.2):
+        """Spin; return (first command, net turn angle) of the reaction after ``since``."""
+        spin_for(self.node, seconds)
+        cmds = [c for c in self.cmds if c[0] >= since]
+        # net turn = sum of w * dt between consecutive commands (zero-order hold)
+        turn = sum(w * (t2 - t1) for (t1, _, w), (t2, _, _) in zip(cmds, cmds[1:]))
+        return cmds[0], turn, cmds
+
+
+def executor_ready(probe):
+    return spin_until(probe.node, lambda: len(probe.cmds) > 3 and probe.active, 15)
+
+
+def test_reacts_with_the_strategy_decision(ros_node, nodes):
+    probe = Probe(ros_node, 'react')
+    nodes('policy_executor', dict(FAST, initial_strategy=['back_turn_left',
+                                                          'back_turn_right']),
+          remaps={'__ns': '/react'})
+    assert executor_ready(probe)
+    assert probe.cmds[-1][1] == pytest.approx(0.25)  # cruising forward
+    first, turn, cmds = probe.reaction(probe.bump('left_bumper'))
+    assert first[1] < 0.0                      # backs up first
+    assert turn == pytest.approx(math.pi / 2, abs=0.35)  # then turns left
+    assert cmds[-1][1] > 0.0 and cmds[-1][2] == 0.0      # and drives on
+    first, turn, _ = probe.reaction(probe.bump('right_bumper'))
+    assert first[1] < 0.0 and turn == pytest.approx(-math.pi / 2, abs=0.35)
+
+
+def test_hot_swap_waits_for_the_manoeuvre_to_end(ros_node, nodes):
+    probe = Probe(ros_node, 'swap')
+    nodes('policy_executor', dict(FAST, initial_strategy=['back_turn_left',
+                                                          'back_turn_left']),
+          remaps={'__ns': '/swap'})
+    assert executor_ready(probe)
+    assert probe.active[-1][1] == [0, 0]
+    t0 = probe.bump('left_bumper')
+    spin_for(ros_node, 0.1)  # mid back-up
+    probe.strategy_pub.publish(strategy_msg((1, 1)))
+    first, turn, cmds = probe.reaction(t0)
+    assert turn == pytest.approx(math.pi / 2, abs=0.35)  # the old decision, finished
+    manoeuvre_end = next(t for t, v, w in cmds if v > 0)
+    swapped = [t for t, data in probe.active if data == [1, 1]]
+    assert swapped and swapped[0] >= manoeuvre_end - 0.05
+    _, turn, _ = probe.reaction(probe.bump('left_bumper'))
+    assert turn == pytest.approx(-math.pi / 2, abs=0.35)  # the next bump: new strategy
+
+
+def test_late_executor_gets_the_latched_strategy_and_rejects_bad_ones(ros_node, nodes):
+    probe = Probe(ros_node, 'late')
+    probe.strategy_pub.publish(strategy_msg((1, 0)))  # before the executor exists
+    spin_for(ros_node, 0.2)
+    ex = nodes('policy_executor', FAST, remaps={'__ns': '/late'})
+    assert spin_until(ros_node, lambda: probe.active and probe.active[-1][1] == [1, 0], 15)
+    # wrong length, then an unknown decision: both rejected, the active one stays
+    probe.strategy_pub.publish(strategy_msg((1, 0, 1)))
+    probe.strategy_pub.publish(strategy_msg((0, 7)))
+    spin_for(ros_node, 0.5)
+    assert probe.active[-1][1] == [1, 0]
+    _, turn, _ = probe.reaction(probe.bump('left_bumper'))
+    assert turn == pytest.approx(-math.pi / 2, abs=0.35)
+    probe.bump('no_such_bumper')
+    spin_for(ros_node, 0.3)
+    assert ex.alive()
+    out = ex.output()
+    assert 'strategy rejected: data' in out and "data[1]: unknown decision" in out
+    assert "unknown bumper frame_id 'no_such_bumper'" in out
