@@ -109,7 +109,8 @@ def declare(node, name, default, description, read_only=False, **ranges):
 
 
 def declare_names(node):
-    """Declare ``model_file``, ``states``, ``decisions``; returns the two name tuples.
+    """
+    Declare ``model_file``, ``states``, ``decisions``; returns the two name tuples.
 
     A non-empty ``model_file`` supplies the names (and wins over ``states`` and
     ``decisions``), so every node can be pointed at the same model.
