@@ -74,15 +74,6 @@ def cmd_simulate(args):
     return 0
 
 
-def read_sessions(path, model):
-    """Presentations from a JSONL file or a rosbag2 recording; ``(list, errors)``."""
-    if str(path).endswith('.jsonl') or str(path).endswith('.json'):
-        from bumper_mdp.core.presentations import read_jsonl
-        return read_jsonl(path, model.states, model.decisions)
-    from bumper_mdp.bag import read_bag_presentations
-    return read_bag_presentations(path, model.states, model.decisions)
-
-
 def learning_json(model, est, sol):
     """Build the JSON object of ``learn``."""
     return {'presentations': est.presentations,
@@ -98,13 +89,14 @@ def learning_json(model, est, sol):
 
 
 def cmd_learn(args):
+    from bumper_mdp.bag import read_presentations
     model = load_model(args.model)
     est = OnlineEstimator(model.m, model.K, args.regressor, args.forgetting, args.prior)
     errors = []
     for path in args.files:
         if not os.path.exists(path):
             raise InputError('FILE', path, 'no such file or directory')
-        ps, errs = read_sessions(path, model)
+        ps, errs = read_presentations(path, model.states, model.decisions)
         errors += errs
         with Progress(len(ps), f'learning {path}') as bar:
             for p in ps:
@@ -134,6 +126,11 @@ def cmd_learn(args):
 def cmd_reproduce(args):
     from bumper_mdp.paper import reproduce
     return reproduce(args.out, args.seed, args.model)
+
+
+def cmd_demo(args):
+    from bumper_mdp.demo import run
+    return run(args)
 
 
 def cmd_bench(args):
@@ -178,6 +175,22 @@ def build_parser():
     p.add_argument('--seed', type=int, default=1)
     p.add_argument('--model', default=None, help='default: the shipped Table 1')
     p.set_defaults(func=cmd_reproduce)
+
+    p = sub.add_parser('demo', help='the closed loop: teach, learn, hot-swap, run')
+    p.add_argument('--world', choices=['room', 'markov'], default='room')
+    p.add_argument('--model', help='model file (markov world; names for all nodes)')
+    p.add_argument('--room', help='room YAML (room world), e.g. config/rooms/corridor.yaml')
+    p.add_argument('--teach', type=int, help='presentations taught by the operator')
+    p.add_argument('--run', type=int, help='presentations driven by the learned policy')
+    p.add_argument('--bumps', type=int, help='bumps per presentation')
+    p.add_argument('--rtf', type=float, help='simulated seconds per wall second')
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--strategies', help='what the operator demonstrates, e.g. "1,1 2,2"')
+    p.add_argument('--epsilon', type=float, default=0.0, help='operator mixing')
+    p.add_argument('--out', default='out/demo', help='session files and logs')
+    p.add_argument('--summary', help='also write the summary as JSON here')
+    p.add_argument('--timeout', type=float, default=300.0, help='wall seconds per phase')
+    p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser('bench', help='benchmarks that print figures')
     p.add_argument('name', choices=['learning', 'solvers', 'all'])

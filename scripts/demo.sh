@@ -4,4 +4,4 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$ROOT/scripts/setup-venv.sh"
 cd "$ROOT"
-exec bumper-mdp reproduce-paper --out "${OUT:-out/paper}" "$@"
+exec bumper-mdp demo "$@"

@@ -74,9 +74,11 @@ def read_jsonl(path, states, decisions):
     return good, errors
 
 
-def dumps(p, states, decisions):
-    """One JSONL line (no newline) for a presentation."""
-    return json.dumps(presentation_to_obj(p, states, decisions), separators=(',', ':'))
+def dumps(p, states, decisions, extra=None):
+    """One JSONL line (no newline) for a presentation, with optional extra fields."""
+    obj = presentation_to_obj(p, states, decisions)
+    obj.update(extra or {})
+    return json.dumps(obj, separators=(',', ':'))
 
 
 class JsonlWriter:
@@ -86,9 +88,9 @@ class JsonlWriter:
         self.states, self.decisions = states, decisions
         self._f = open(path, 'a', encoding='utf-8')
 
-    def write(self, p):
-        """Append one presentation and make it durable."""
-        self._f.write(dumps(p, self.states, self.decisions) + '\n')
+    def write(self, p, extra=None):
+        """Append one presentation (and ``extra`` fields) and make it durable."""
+        self._f.write(dumps(p, self.states, self.decisions, extra) + '\n')
         self._f.flush()
         os.fsync(self._f.fileno())
 

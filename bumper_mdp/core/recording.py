@@ -1,0 +1,180 @@
+"""
+Cut a stream of bumps and odometry into presentations (no ROS).
+
+What the teleop recorder does, as plain code: each reaction is classified into a
+decision by its heading change from the bump until the robot drives forward again;
+every ``bumps_per_presentation`` bumps (or between ``start()`` and ``end()``) the
+steps so far become one presentation, whose payoff is, by ``payoff``:
+
+* ``useful_path``: forward travel in metres, back-up manoeuvres excluded;
+* ``coverage``: newly covered area in m^2;
+* ``operator_score``: the score the operator gives at the end of the presentation.
+
+Odometry and bumps arrive on different topics, so they are matched by their stamps,
+not by arrival order: a presentation ending at a bump stamped ``t`` is finished
+when odometry stamped at or after ``t`` has arrived.
+"""
+
+from collections import deque
+import math
+
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.inverse import Presentation
+from bumper_mdp.core.reactions import classify_turn, wrap_angle
+
+PAYOFFS = ('useful_path', 'coverage', 'operator_score')
+
+
+class PresentationCutter:
+    """Feed ``bump``, ``odom``, ``coverage`` and ``score``; collect ``finished``."""
+
+    def __init__(self, states, decisions, turn_angles, bumps_per_presentation=30,
+                 payoff='useful_path'):
+        if payoff not in PAYOFFS:
+            raise InputError('payoff', payoff, f'must be one of {list(PAYOFFS)}')
+        if bumps_per_presentation < 0:
+            raise InputError('bumps_per_presentation', bumps_per_presentation,
+                             'must be >= 1, or 0 for start/end by service')
+        self.states, self.decisions = tuple(states), tuple(decisions)
+        self.turn_angles = list(turn_angles)
+        self.per_presentation = int(bumps_per_presentation)
+        self.payoff_kind = payoff
+        self.recording = self.per_presentation > 0  # manual mode waits for start()
+        self.finished = []   # dicts: presentation, t_start, t_end
+        self._odom = deque(maxlen=4096)  # (t, useful path so far, yaw)
+        self._useful = 0.0
+        self._last_pose = None
+        self._coverage = 0.0
+        self._reaction = None  # [bump t, state, started]
+        self._current = None   # dict: states, decisions, t_start, coverage_start
+        self._closing = []     # presentations waiting for odometry or a score
+        self.count = 0
+
+    # -- inputs --------------------------------------------------------------------------
+    def odom(self, t, x, y, yaw, v, w):
+        """Take one odometry sample (stamp s, pose, twist)."""
+        if self._last_pose is not None:
+            px, py, pyaw = self._last_pose
+            dx, dy = x - px, y - py
+            if dx * math.cos(pyaw) + dy * math.sin(pyaw) > 0.0:
+                self._useful += math.hypot(dx, dy)
+        self._last_pose = (x, y, yaw)
+        self._odom.append((t, self._useful, yaw))
+        r = self._reaction
+        if r is not None and t > r[0]:
+            if v < 0.0 or w != 0.0:
+                r[2] = True
+            elif r[2] and v > 0.0:
+                self._decide(yaw)
+        self._try_close()
+
+    def coverage(self, area):
+        """Take the covered area so far (m^2)."""
+        self._coverage = float(area)
+
+    def score(self, value):
+        """Take the operator's score for the presentation waiting for one."""
+        if not math.isfinite(value):
+            raise InputError('operator_score', value, 'must be a finite number')
+        for c in self._closing:
+            if c['payoff'] is None and self.payoff_kind == 'operator_score':
+                c['payoff'] = float(value)
+                break
+        else:
+            raise InputError('operator_score', value, 'no presentation is waiting for a '
+                             'score')
+        self._try_close()
+
+    def bump(self, state, t):
+        """Take a bump in ``state`` (a name) stamped ``t``."""
+        if state not in self.states:
+            raise InputError('bumper.frame_id', state, f'unknown state, expected one of '
+                             f'{list(self.states)}')
+        if self._reaction is not None:  # bumped again before driving on: decide now
+            self._decide(self._yaw_at(t))
+        i = self.states.index(state)
+        if self._current is not None:
+            self._current['states'].append(i)
+            self._current['times'].append(t)
+            if self.per_presentation and \
+                    len(self._current['decisions']) >= self.per_presentation:
+                self._close(t)
+        if self._current is None and self.recording:
+            self._current = {'states': [i], 'times': [t], 'decisions': [], 't_start': t,
+                             'coverage_start': self._coverage}
+        if self._current is not None:
+            self._reaction = [t, i, False]
+
+    # -- service mode --------------------------------------------------------------------
+    def start(self):
+        """Begin a presentation at the next bump (service mode)."""
+        if self._current is not None:
+            raise InputError('start_presentation', len(self._current['decisions']),
+                             'a presentation is already running')
+        self.recording = True
+
+    def end(self):
+        """End the running presentation at its last decided bump (service mode)."""
+        cur = self._current
+        if cur is None or not cur['decisions']:
+            raise InputError('end_presentation', None if cur is None else 0,
+                             'no presentation with at least one decision is running')
+        n = len(cur['decisions'])
+        del cur['states'][n + 1:]
+        self._reaction = None
+        self._close(cur['times'][n])
+        self.recording = self.per_presentation > 0
+
+    # -- internals -----------------------------------------------------------------------
+    def _yaw_at(self, t):
+        yaw = None
+        for ts, _, y in self._odom:
+            if ts > t:
+                break
+            yaw = y
+        return yaw if yaw is not None else (self._odom[-1][2] if self._odom else 0.0)
+
+    def _useful_at(self, t):
+        """Return the useful path at ``t``, or None until odometry up to ``t`` arrived."""
+        if not self._odom or self._odom[-1][0] < t:
+            return None
+        value = self._odom[0][1]
+        for ts, u, _ in self._odom:
+            if ts > t:
+                break
+            value = u
+        return value
+
+    def _decide(self, yaw):
+        t, i, _ = self._reaction
+        self._reaction = None
+        if self._current is None:
+            return
+        k = classify_turn(wrap_angle(yaw - self._yaw_at(t)), self.turn_angles)
+        if len(self._current['decisions']) < len(self._current['states']):
+            self._current['decisions'].append(k)
+
+    def _close(self, t_end):
+        cur, self._current = self._current, None
+        cur['t_end'] = t_end
+        cur['payoff'] = (self._coverage - cur['coverage_start']
+                         if self.payoff_kind == 'coverage' else None)
+        self._closing.append(cur)
+        self._try_close()
+
+    def _try_close(self):
+        while self._closing:
+            c = self._closing[0]
+            if self.payoff_kind == 'useful_path':
+                start, end = self._useful_at(c['t_start']), self._useful_at(c['t_end'])
+                if start is None or end is None:
+                    return
+                c['payoff'] = end - start
+            if c['payoff'] is None:
+                return
+            self._closing.pop(0)
+            p = Presentation(tuple(c['states']), tuple(c['decisions']), c['payoff'])
+            p.check(len(self.states), len(self.decisions))
+            self.finished.append({'presentation': p, 't_start': c['t_start'],
+                                  't_end': c['t_end'], 'index': self.count})
+            self.count += 1

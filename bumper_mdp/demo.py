@@ -1,0 +1,239 @@
+"""
+``bumper-mdp demo``: the closed loop, every node in its own process over DDS.
+
+Phase 1: ``scripted_operator`` teaches for ``--teach`` presentations while the
+``learner`` publishes estimates and, once identifiable, its strategy. Phase 2: the
+operator hands over and ``policy_executor``, which has been running all along and
+took the learned strategy by hot swap, drives for ``--run`` presentations. The
+``teleop_recorder`` measures both phases the same way, so the summary compares the
+operator's mean payoff per bump with the learned policy's.
+"""
+
+import json
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+from bumper_mdp.core.direct import brute_force
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.model import format_strategy, load_model
+from bumper_mdp.resources import config_path
+
+NODES = ('base_sim', 'teleop_recorder', 'learner', 'policy_executor', 'scripted_operator')
+DEFAULTS = {'room': {'teach': 10, 'run': 3, 'bumps': 8, 'rtf': 60.0},
+            'markov': {'teach': 12, 'run': 4, 'bumps': 30, 'rtf': 60.0}}
+
+
+def node_executable(name):
+    """Find a node where ``ros2 run`` would: ``<prefix>/lib/bumper_mdp/<name>``."""
+    try:
+        from ament_index_python.packages import get_package_prefix
+        prefix = get_package_prefix('bumper_mdp')
+    except (ImportError, LookupError, ValueError):
+        prefix = sys.prefix
+    path = os.path.join(prefix, 'lib', 'bumper_mdp', name)
+    if not os.path.exists(path):
+        raise InputError('executable', path, 'not installed: run scripts/setup-venv.sh '
+                         '(or colcon build)')
+    return path
+
+
+def child_env(out):
+    """Environment of the node processes: inherited, DDS on loopback by default."""
+    env = os.environ.copy()
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env.setdefault('ROS_LOG_DIR', str(Path(out) / 'ros_log'))
+    prefix = sys.prefix
+    if prefix not in env.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
+        env['AMENT_PREFIX_PATH'] = os.pathsep.join(
+            p for p in (prefix, env.get('AMENT_PREFIX_PATH')) if p)
+    return env
+
+
+class Demo:
+    """Start the nodes, switch phases, collect the figures, stop the nodes."""
+
+    def __init__(self, args):
+        self.args = args
+        self.world = args.world
+        d = DEFAULTS[self.world]
+        self.teach = args.teach or d['teach']
+        self.run_n = args.run or d['run']
+        self.bumps = args.bumps or d['bumps']
+        self.rtf = args.rtf or d['rtf']
+        self.out = Path(args.out)
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.model_path = args.model or str(config_path('paper_table1.yaml'))
+        self.model = load_model(self.model_path)
+        self.procs = {}
+
+    def params(self, name):
+        common = {'use_sim_time': True, 'model_file': self.model_path}
+        p = {
+            'base_sim': {'use_sim_time': False, 'world': self.world, 'publish_clock': True,
+                         'real_time_factor': self.rtf, 'seed': self.args.seed,
+                         'time_step': 0.05,
+                         'model_file': self.model_path,
+                         'room_file': self.args.room or ''},
+            'scripted_operator': dict(common, seed=self.args.seed,
+                                      bumps_per_presentation=self.bumps,
+                                      strategies=self.args.strategies or '',
+                                      epsilon=self.args.epsilon),
+            'teleop_recorder': dict(common, bumps_per_presentation=self.bumps,
+                                    session_dir=str(self.out), session_name='demo'),
+            'learner': dict(common, checkpoint=str(self.out / 'learner_checkpoint.json')),
+            'policy_executor': dict(common, enabled=False),
+        }[name]
+        return p
+
+    def start(self):
+        env = child_env(self.out)
+        for f in (self.out / 'learner_checkpoint.json', self.out / 'demo.jsonl'):
+            f.unlink(missing_ok=True)
+        bag = self.out / 'demo'
+        if bag.exists():
+            for f in bag.iterdir():
+                f.unlink()
+            bag.rmdir()
+        params = self.write_params()
+        for name in NODES:
+            cmd = [node_executable(name), '--ros-args', '--params-file', str(params)]
+            log = open(self.out / f'{name}.log', 'w')
+            self.procs[name] = (subprocess.Popen(cmd, env=env, stdout=log,
+                                                 stderr=subprocess.STDOUT,
+                                                 start_new_session=True), log)
+
+    def write_params(self):
+        """
+        Write ``params.yaml``: config/bumper_mdp.yaml with the demo's settings merged.
+
+        A node-specific section of a parameter file wins over ``-p`` overrides (which
+        rcl files under ``/**``), so the demo's values go into the sections themselves.
+        """
+        import yaml
+        with open(config_path('bumper_mdp.yaml'), encoding='utf-8') as f:
+            data = yaml.safe_load(f)
+        for name in NODES:
+            section = data.setdefault(name, {}).setdefault('ros__parameters', {})
+            section.update(self.params(name))
+        path = self.out / 'params.yaml'
+        with open(path, 'w', encoding='utf-8') as f:
+            yaml.safe_dump(data, f, sort_keys=False)
+        return path
+
+    def stop(self):
+        for name, (proc, log) in self.procs.items():
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGINT)
+        for name, (proc, log) in self.procs.items():
+            try:
+                proc.wait(10)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+            log.close()
+
+    def check_alive(self):
+        for name, (proc, _) in self.procs.items():
+            if proc.poll() is not None:
+                tail = (self.out / f'{name}.log').read_text().strip().splitlines()[-3:]
+                raise RuntimeError(f'{name} exited with {proc.returncode}: '
+                                   + ' | '.join(tail))
+
+    def main(self):
+        """Run both phases; returns the summary dict."""
+        import rclpy
+        from bumper_mdp.demo_monitor import Monitor
+        os.environ.update(child_env(self.out))
+        self.start()
+        rclpy.init()
+        mon = Monitor(self.model)
+        wall0 = time.monotonic()
+        try:
+            self.phase(mon, 1, lambda: len(mon.presentations) >= self.teach, self.teach)
+            switch = mon.sim_now()
+            mon.set_enabled('scripted_operator', False)
+            mon.set_enabled('policy_executor', True)
+            print(f'phase 2: policy_executor drives with {mon.show(mon.active)} '
+                  f'(hot-swapped while running)', flush=True)
+            mon.phase2_from = switch
+            self.phase(mon, 2, lambda: len(mon.policy_presentations()) >= self.run_n,
+                       self.run_n)
+            wall = time.monotonic() - wall0
+            return self.summary(mon, wall)
+        finally:
+            mon.destroy_node()
+            rclpy.try_shutdown()
+            self.stop()
+
+    def phase(self, mon, n, done, total):
+        import rclpy
+        print(f'phase {n}: ' + ('scripted_operator teaches' if n == 1 else
+                                'learned policy runs') + f' for {total} presentations of '
+              f'{self.bumps} bumps', flush=True)
+        deadline = time.monotonic() + self.args.timeout
+        shown = 0
+        while not done():
+            rclpy.spin_once(mon, timeout_sec=0.05)
+            self.check_alive()
+            if time.monotonic() > deadline:
+                raise RuntimeError(f'phase {n} timed out after {self.args.timeout:.0f} s')
+            ps = mon.presentations if n == 1 else mon.policy_presentations()
+            if len(ps) > shown:
+                shown = len(ps)
+                p = ps[-1]
+                print(f'  presentation {shown}/{total}: {p["payoff"] / len(p["decisions"]):7.2f}'
+                      f' per bump; learner strategy {mon.show(mon.strategy)}', flush=True)
+
+    def summary(self, mon, wall):
+        def per_bump(ps):
+            n = sum(len(p['decisions']) for p in ps)
+            return sum(p['payoff'] for p in ps) / n if n else None
+        teach = mon.presentations[:self.teach]
+        out = {'world': self.world,
+               'presentations': len(teach),
+               'strategy': ([self.model.decisions[k] for k in mon.strategy]
+                            if mon.strategy else None),
+               'strategy_index': [k + 1 for k in mon.strategy] if mon.strategy else None,
+               'payoff_estimates': mon.payoffs,
+               'operator_mean_payoff': per_bump(teach),
+               'policy_mean_payoff': per_bump(mon.policy_presentations()),
+               'executor_strategy_index': ([k + 1 for k in mon.active]
+                                           if mon.active else None),
+               'wall_seconds': wall, 'sim_seconds': mon.sim_now(),
+               'speed_up': mon.sim_now() / wall if wall else None,
+               'session_files': [str(self.out / 'demo.jsonl'), str(self.out / 'demo')]}
+        if self.world == 'markov':
+            best = brute_force(self.model.P, self.model.r)
+            out['true_strategy_index'] = [int(k) + 1 for k in best.strategy]
+            out['true_mean_payoff'] = best.mean_payoff
+        return out
+
+
+def run(args):
+    """``bumper-mdp demo``: returns the exit code."""
+    demo = Demo(args)
+    summary = demo.main()
+    s = summary
+    print('\nsummary')
+    print(f'  world {s["world"]}: {s["presentations"]} presentations taught')
+    if s['strategy_index']:
+        print(f'  learned strategy {format_strategy([k - 1 for k in s["strategy_index"]])}: '
+              + ', '.join(f'{st} -> {d}' for st, d in zip(demo.model.states, s['strategy'])))
+    else:
+        print('  learned strategy: none yet (not identifiable)')
+    if 'true_strategy_index' in s:
+        print(f'  true optimum {format_strategy([k - 1 for k in s["true_strategy_index"]])}'
+              f' with V = {s["true_mean_payoff"]:.2f}')
+    for name in ('operator_mean_payoff', 'policy_mean_payoff'):
+        v = s[name]
+        print(f'  {name.replace("_", " ")} per bump: ' + ('n/a' if v is None else f'{v:.2f}'))
+    print(f'  {s["sim_seconds"]:.0f} s simulated in {s["wall_seconds"]:.1f} s '
+          f'({s["speed_up"]:.0f}x real time); files: {", ".join(s["session_files"])}')
+    if args.summary:
+        Path(args.summary).write_text(json.dumps(summary, indent=2))
+        print(f'  summary written to {args.summary}')
+    return 0

@@ -1,0 +1,78 @@
+"""The demo's own rclpy node: watches the loop and switches who drives."""
+
+import json
+
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+from rclpy.node import Node
+from std_msgs.msg import Float64MultiArray, Int32MultiArray, String
+
+from bumper_mdp.nodes.common import describe, LATCHED, PRESENTATIONS
+
+
+class Monitor(Node):
+    """Collects presentations, the learner's strategy and estimates, sim time."""
+
+    def __init__(self, model):
+        # No use_sim_time: waking on every /clock tick would slow the whole loop down;
+        # simulated time is read off the presentations' stamps instead.
+        super().__init__('demo_monitor')
+        self.model = model
+        self.presentations, self.strategy, self.active, self.payoffs = [], None, None, None
+        self.phase2_from = None
+        self.create_subscription(String, 'presentations', self.on_presentation,
+                                 PRESENTATIONS)
+        self.create_subscription(Int32MultiArray, 'strategy', self.on_strategy, LATCHED)
+        self.create_subscription(Int32MultiArray, 'active_strategy', self.on_active, LATCHED)
+        self.create_subscription(Float64MultiArray, 'payoff_estimates', self.on_payoffs,
+                                 LATCHED)
+
+    def on_presentation(self, msg):
+        self.presentations.append(json.loads(msg.data))
+
+    def on_strategy(self, msg):
+        self.strategy = tuple(msg.data)
+
+    def on_active(self, msg):
+        self.active = tuple(msg.data)
+
+    def on_payoffs(self, msg):
+        K, m = (d.size for d in msg.layout.dim)
+        self.payoffs = [list(msg.data[k * m:(k + 1) * m]) for k in range(K)]
+
+    def policy_presentations(self):
+        """
+        Presentations wholly after the switch to the executor.
+
+        The one running at the switch started where the last finished one ended; it
+        is part operator, part policy, so it counts for neither.
+        """
+        if self.phase2_from is None:
+            return []
+        return [p for p in self.presentations if p['t_start'] > self.phase2_from]
+
+    def sim_now(self):
+        """Return the simulated time at the end of the last presentation (s)."""
+        return self.presentations[-1]['t_end'] if self.presentations else 0.0
+
+    def show(self, strategy):
+        """Show a strategy for people."""
+        if strategy is None:
+            return 'none yet'
+        return describe(strategy, self.model.states, self.model.decisions)
+
+    def set_enabled(self, node, value, timeout=10.0):
+        """Set ``enabled`` on another node through its parameter service."""
+        import rclpy
+        client = self.create_client(SetParameters, f'{node}/set_parameters')
+        if not client.wait_for_service(timeout_sec=timeout):
+            raise RuntimeError(f'{node} has no parameter service')
+        req = SetParameters.Request(parameters=[Parameter(
+            name='enabled', value=ParameterValue(type=ParameterType.PARAMETER_BOOL,
+                                                 bool_value=value))])
+        future = client.call_async(req)
+        rclpy.spin_until_future_complete(self, future, timeout_sec=timeout)
+        result = future.result()
+        if result is None or not result.results[0].successful:
+            raise RuntimeError(f'could not set {node}.enabled={value}')
+        self.destroy_client(client)

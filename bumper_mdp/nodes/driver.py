@@ -1,0 +1,135 @@
+"""
+The driving half shared by the executor and the operators: cruise, react, cruise.
+
+A subclass says which decision to take on a bump (``choose``); this class runs its
+manoeuvre on ``cmd_vel`` and drives forward otherwise. ``enabled`` hands the robot
+to someone else: while false nothing is published.
+"""
+
+from geometry_msgs.msg import Twist, TwistStamped
+from rcl_interfaces.msg import SetParametersResult
+from rclpy.node import Node
+from std_msgs.msg import Header
+
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.reactions import check_turn_angles, manoeuvre
+from bumper_mdp.nodes.common import (
+    declare, declare_manoeuvre, declare_names, describe, EVENTS, STREAM)
+
+TUNABLE = ('forward_speed', 'backup_speed', 'backup_duration', 'turn_rate')
+
+
+class ReactiveDriver(Node):
+    """Base class: subclasses implement ``choose(state)`` -> decision or None."""
+
+    def __init__(self, name, enabled=True):
+        super().__init__(name)
+        self.states, self.decisions = declare_names(self)
+        self.turn_angles = declare_manoeuvre(self, self.decisions)
+        self.forward_speed = declare(self, 'forward_speed', 0.25, 'cruise speed (m/s)',
+                                     float_range=(0.0, 2.0))
+        self.backup_speed = declare(self, 'backup_speed', 0.2, 'back-up speed (m/s)',
+                                    float_range=(0.0, 2.0))
+        self.backup_duration = declare(self, 'backup_duration', 0.5, 'back-up time (s)',
+                                       float_range=(0.0, 10.0))
+        self.turn_rate = declare(self, 'turn_rate', 2.0, 'turn rate in place (rad/s)',
+                                 float_range=(0.01, 10.0))
+        self.enabled = declare(self, 'enabled', enabled, 'drive the robot (false: another '
+                               'operator is in control and nothing is published)')
+        rate = declare(self, 'control_rate', 20.0, 'command rate (Hz)', read_only=True,
+                       float_range=(1.0, 1000.0))
+        self.stamped = declare(self, 'enable_stamped_cmd_vel', False,
+                               'publish cmd_vel as TwistStamped', read_only=True)
+        self.active = None  # (manoeuvre, start time s, state, decision)
+        self.cruise = True
+        self.cmd_pub = self.create_publisher(TwistStamped if self.stamped else Twist,
+                                             'cmd_vel', STREAM)
+        self.create_subscription(Header, 'bumper', self.on_bump, EVENTS)
+        self.add_on_set_parameters_callback(self.on_set_parameters)
+        self.create_timer(1.0 / rate, self.on_timer)
+
+    def show(self, strategy):
+        """Show a 0-based strategy with 1-based numbers and names."""
+        return describe(strategy, self.states, self.decisions)
+
+    def now(self):
+        """Return the node clock's time in seconds (sim time with use_sim_time)."""
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    # -- to override ---------------------------------------------------------------------
+    def choose(self, state):
+        """Return the 0-based decision for 0-based ``state``, or None to wait."""
+        raise NotImplementedError
+
+    def manoeuvre_done(self):
+        """Call after each manoeuvre, before cruising on."""
+
+    # -- parameters ----------------------------------------------------------------------
+    def on_set_parameters(self, params):
+        """Apply runtime changes of the speeds, durations, angles and ``enabled``."""
+        for p in params:
+            if p.name == 'turn_angles':
+                try:
+                    check_turn_angles(p.value, self.decisions)
+                except InputError as e:
+                    return SetParametersResult(successful=False, reason=str(e))
+        for p in params:
+            if p.name == 'turn_angles':
+                self.turn_angles = check_turn_angles(p.value, self.decisions)
+            elif p.name in TUNABLE or p.name == 'enabled':
+                setattr(self, p.name, p.value)
+                if p.name == 'enabled':
+                    self.active = None
+                    self.get_logger().info(f'{"enabled" if p.value else "disabled"}')
+        return SetParametersResult(successful=True)
+
+    # -- driving -------------------------------------------------------------------------
+    def on_bump(self, msg):
+        """React to a bump: start the chosen decision's manoeuvre at once."""
+        state = msg.frame_id
+        if state not in self.states:
+            self.get_logger().warn(f'bump ignored: unknown bumper frame_id {state!r}, '
+                                   f'expected one of {list(self.states)}')
+            return
+        if not self.enabled or self.active is not None:
+            return  # mid-manoeuvre contacts are part of the manoeuvre
+        i = self.states.index(state)
+        k = self.choose(i)
+        if k is not None:
+            self.start_manoeuvre(i, k)
+
+    def start_manoeuvre(self, i, k):
+        """Run decision ``k``'s manoeuvre for a bump in state ``i``."""
+        m = manoeuvre(self.turn_angles[k], self.backup_speed, self.backup_duration,
+                      self.turn_rate)
+        self.active = (m, self.now(), i, k)
+        self.get_logger().debug(f'bump {self.states[i]}: {self.decisions[k]}')
+        first = m.command_at(0.0)
+        self.publish(*(first if first is not None else (0.0, 0.0)))
+
+    def on_timer(self):
+        """Publish the manoeuvre's command, or cruise."""
+        if not self.enabled:
+            return
+        if self.active is not None:
+            m, start, _, _ = self.active
+            cmd = m.command_at(self.now() - start)
+            if cmd is not None:
+                self.publish(*cmd)
+                return
+            self.active = None
+            self.manoeuvre_done()
+        if self.cruise:
+            self.publish(self.forward_speed, 0.0)
+
+    def publish(self, v, w):
+        """Publish one velocity command, stamped or not."""
+        twist = Twist()
+        twist.linear.x, twist.angular.z = float(v), float(w)
+        if self.stamped:
+            msg = TwistStamped(twist=twist)
+            msg.header.stamp = self.get_clock().now().to_msg()
+            msg.header.frame_id = 'base_link'
+            self.cmd_pub.publish(msg)
+        else:
+            self.cmd_pub.publish(twist)

@@ -1,0 +1,53 @@
+"""
+``scripted_operator``: an unattended operator that teaches by driving the robot.
+
+It drives like a person with a teleop would (``cmd_vel``), and on each bump picks
+its reaction from the pure strategy it demonstrates in this presentation, drawn
+anew every ``bumps_per_presentation`` bumps from ``strategies``; with ``epsilon``
+it takes a random other decision, as a real operator mixes. The options are those
+of ``bumper-mdp simulate`` (a drifting world is ``base_sim``'s ``drift_model_file``).
+"""
+
+import numpy as np
+
+from bumper_mdp.core.operator import parse_strategies, ScriptedOperator
+from bumper_mdp.nodes.common import declare, run
+from bumper_mdp.nodes.driver import ReactiveDriver
+
+
+class ScriptedOperatorNode(ReactiveDriver):
+    """Teaches with a :class:`bumper_mdp.core.operator.ScriptedOperator`."""
+
+    def __init__(self):
+        super().__init__('scripted_operator')
+        text = declare(self, 'strategies', '', '1-based pure strategies it picks from, '
+                       'e.g. "1,1 2,2" (empty: all)', read_only=True)
+        epsilon = declare(self, 'epsilon', 0.0, 'probability per bump of a random other '
+                          'decision', read_only=True, float_range=(0.0, 1.0))
+        seed = declare(self, 'seed', 0, 'random seed', read_only=True)
+        self.per_presentation = declare(self, 'bumps_per_presentation', 30, 'bumps before '
+                                        'a new strategy is drawn', read_only=True,
+                                        int_range=(1, 1_000_000))
+        m, K = len(self.states), len(self.decisions)
+        strategies = parse_strategies(text, m, K) if text.strip() else None
+        self.operator = ScriptedOperator(m, K, np.random.default_rng(seed), strategies,
+                                         epsilon)
+        self.bumps = 0
+        self.get_logger().info(f'demonstrating {self.show(self.operator.current)}')
+
+    def choose(self, state):
+        """Take the demonstrated strategy's decision (or a mixed one)."""
+        if self.bumps and self.bumps % self.per_presentation == 0:
+            self.operator.new_presentation()
+            self.get_logger().info(f'demonstrating {self.show(self.operator.current)}')
+        self.bumps += 1
+        return self.operator.decide(state)
+
+
+def main(args=None):
+    """Run the scripted_operator node."""
+    run(ScriptedOperatorNode, args)
+
+
+if __name__ == '__main__':
+    main()

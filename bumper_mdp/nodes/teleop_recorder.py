@@ -1,0 +1,189 @@
+"""
+``teleop_recorder``: turns the operator's driving into presentations.
+
+Subscribes:
+  ``bumper`` (std_msgs/Header), ``cmd_vel`` (geometry_msgs/Twist, or TwistStamped with
+  ``enable_stamped_cmd_vel``), ``odom`` (nav_msgs/Odometry), ``coverage``
+  (std_msgs/Float64), ``operator_score`` (std_msgs/Float64: the operator's score
+  for the presentation that just ended, with ``payoff: operator_score``).
+Publishes:
+  ``presentations`` (std_msgs/String, reliable, transient local): one JSON object
+  per finished presentation, the same as a line of the presentations file, plus
+  ``session``, ``index`` (0-based), ``t_start``, ``t_end`` and ``payoff_kind``.
+Services:
+  ``~/start_presentation``, ``~/end_presentation`` (std_srvs/Trigger) when
+  ``bumps_per_presentation`` is 0.
+Files (``session_dir``): ``<session>.jsonl`` (each presentation fsynced when it is
+finished) and the rosbag2 ``<session>/`` (MCAP) with every message received.
+Reactions are classified from odometry, so any teleop that publishes ``cmd_vel``
+works (teleop_twist_keyboard, a joystick, keyboard_teleop, scripted_operator).
+"""
+
+import datetime
+import json
+import math
+import os
+
+from geometry_msgs.msg import Twist, TwistStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.serialization import serialize_message
+from std_msgs.msg import Float64, Header, String
+from std_srvs.srv import Trigger
+
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.presentations import JsonlWriter, presentation_to_obj
+from bumper_mdp.core.recording import PAYOFFS, PresentationCutter
+from bumper_mdp.nodes.common import (
+    declare, declare_manoeuvre, declare_names, EVENTS, PRESENTATIONS, run, STREAM)
+
+
+def stamp_s(stamp):
+    """Return a builtin_interfaces/Time as seconds."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def yaw_of(q):
+    """Return the heading of a quaternion (rad)."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+class TeleopRecorder(Node):
+    """Watches bumps, cmd_vel and odometry; publishes and records presentations."""
+
+    def __init__(self):
+        super().__init__('teleop_recorder')
+        self.states, self.decisions = declare_names(self)
+        angles = declare_manoeuvre(self, self.decisions)
+        per = declare(self, 'bumps_per_presentation', 30, 'bumps per presentation (0: '
+                      'start and end by service)', read_only=True, int_range=(0, 1_000_000))
+        payoff = declare(self, 'payoff', 'useful_path', f'presentation payoff: one of '
+                         f'{", ".join(PAYOFFS)}', read_only=True)
+        session_dir = declare(self, 'session_dir', 'sessions', 'folder for the JSONL and '
+                              'the rosbag2 (empty: write no files)', read_only=True)
+        default_name = datetime.datetime.now().strftime('session_%Y%m%d_%H%M%S')
+        self.session = declare(self, 'session_name', '', 'session name (empty: '
+                               'session_<date>_<time>)', read_only=True) or default_name
+        stamped = declare(self, 'enable_stamped_cmd_vel', False,
+                          'subscribe cmd_vel as TwistStamped', read_only=True)
+        self.cutter = PresentationCutter(self.states, self.decisions, angles, per, payoff)
+        self.jsonl = self.bag = None
+        if session_dir:
+            os.makedirs(session_dir, exist_ok=True)
+            from bumper_mdp.bag import BagWriter
+            self.jsonl_path = os.path.join(session_dir, self.session + '.jsonl')
+            self.jsonl = JsonlWriter(self.jsonl_path, self.states, self.decisions)
+            self.bag_path = os.path.join(session_dir, self.session)
+            self.bag = BagWriter(self.bag_path)
+        self.pub = self.create_publisher(String, 'presentations', PRESENTATIONS)
+        cmd_type = TwistStamped if stamped else Twist
+        self.create_subscription(Header, 'bumper', self.on_bump, EVENTS)
+        self.create_subscription(Odometry, 'odom', self.on_odom, STREAM)
+        self.create_subscription(cmd_type, 'cmd_vel', self.on_cmd_vel, STREAM)
+        self.create_subscription(Float64, 'coverage', self.on_coverage, STREAM)
+        self.create_subscription(Float64, 'operator_score', self.on_score, STREAM)
+        self.cmd_type = 'geometry_msgs/msg/' + cmd_type.__name__
+        self.create_service(Trigger, '~/start_presentation', self.on_start)
+        self.create_service(Trigger, '~/end_presentation', self.on_end)
+        self.get_logger().info(
+            f'recording session {self.session!r}: {per or "service-cut"} bumps per '
+            f'presentation, payoff {payoff}'
+            + (f', files in {session_dir}/' if session_dir else ', no files'))
+
+    def record(self, topic, msgtype, msg):
+        if self.bag is not None:
+            self.bag.write(topic, msgtype, serialize_message(msg),
+                           self.get_clock().now().nanoseconds)
+
+    # -- inputs --------------------------------------------------------------------------
+    def on_bump(self, msg):
+        self.record(self.resolve_topic_name('bumper'), 'std_msgs/msg/Header', msg)
+        try:
+            self.cutter.bump(msg.frame_id, stamp_s(msg.stamp))
+        except InputError as e:
+            self.get_logger().warn(f'bump ignored: {e}')
+        self.flush()
+
+    def on_odom(self, msg):
+        self.record(self.resolve_topic_name('odom'), 'nav_msgs/msg/Odometry', msg)
+        p, tw = msg.pose.pose, msg.twist.twist
+        values = (p.position.x, p.position.y, tw.linear.x, tw.angular.z)
+        if not all(math.isfinite(v) for v in values):
+            self.get_logger().warn(f'odom ignored: non-finite values {values}')
+            return
+        self.cutter.odom(stamp_s(msg.header.stamp), p.position.x, p.position.y,
+                         yaw_of(p.orientation), tw.linear.x, tw.angular.z)
+        self.flush()
+
+    def on_cmd_vel(self, msg):
+        self.record(self.resolve_topic_name('cmd_vel'), self.cmd_type, msg)
+
+    def on_coverage(self, msg):
+        self.record(self.resolve_topic_name('coverage'), 'std_msgs/msg/Float64', msg)
+        if math.isfinite(msg.data):
+            self.cutter.coverage(msg.data)
+
+    def on_score(self, msg):
+        self.record(self.resolve_topic_name('operator_score'), 'std_msgs/msg/Float64', msg)
+        try:
+            self.cutter.score(msg.data)
+        except InputError as e:
+            self.get_logger().warn(f'score ignored: {e}')
+        self.flush()
+
+    def on_start(self, request, response):
+        try:
+            self.cutter.start()
+            response.success, response.message = True, 'presentation starts at the next bump'
+        except InputError as e:
+            response.success, response.message = False, str(e)
+        return response
+
+    def on_end(self, request, response):
+        try:
+            self.cutter.end()
+            response.success, response.message = True, 'presentation ended'
+        except InputError as e:
+            response.success, response.message = False, str(e)
+        self.flush()
+        return response
+
+    # -- output --------------------------------------------------------------------------
+    def flush(self):
+        """Publish and write every presentation the cutter finished."""
+        while self.cutter.finished:
+            done = self.cutter.finished.pop(0)
+            p = done['presentation']
+            obj = presentation_to_obj(p, self.states, self.decisions)
+            obj.update(session=self.session, index=done['index'], t_start=done['t_start'],
+                       t_end=done['t_end'], payoff_kind=self.cutter.payoff_kind)
+            msg = String(data=json.dumps(obj, separators=(',', ':')))
+            if self.jsonl is not None:
+                self.jsonl.write(p, extra={k: obj[k] for k in
+                                           ('session', 'index', 't_start', 't_end')})
+            self.pub.publish(msg)
+            self.record(self.resolve_topic_name('presentations'), 'std_msgs/msg/String', msg)
+            if self.bag is not None:
+                self.bag.flush()
+            self.get_logger().info(
+                f'presentation {done["index"] + 1}: {len(p.decisions)} decisions, payoff '
+                f'{p.payoff:.2f} ({p.payoff / len(p.decisions):.2f} per bump)')
+
+    def destroy_node(self):
+        """Close the files: the bag gets its summary and metadata.yaml."""
+        if self.bag is not None:
+            self.bag.close()
+            self.bag = None
+        if self.jsonl is not None:
+            self.jsonl.close()
+            self.jsonl = None
+        return super().destroy_node()
+
+
+def main(args=None):
+    """Run the teleop_recorder node."""
+    run(TeleopRecorder, args)
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,51 @@
+# Parameters of every bumper_mdp node; loaded by launch/bumper_mdp.launch.py and by
+# `bumper-mdp demo`. `/**` applies to all nodes, whatever their namespace.
+/**:
+  ros__parameters:
+    # State names are the bumper frame ids; decisions are the reactions, in model order.
+    states: [left_bumper, right_bumper]
+    decisions: [back_turn_left, back_turn_right]
+    # Heading change of each decision after backing up (rad, + = left, REP 103).
+    turn_angles: [1.5708, -1.5708]
+    forward_speed: 0.25
+    backup_speed: 0.2
+    backup_duration: 0.5
+    turn_rate: 2.0
+    enable_stamped_cmd_vel: false
+
+base_sim:
+  ros__parameters:
+    world: room               # room | markov
+    room_file: ''             # empty: config/rooms/square.yaml
+    model_file: ''            # markov world; empty: config/paper_table1.yaml
+    seed: 0
+    time_step: 0.02
+    publish_clock: false
+    real_time_factor: 1.0
+    cmd_vel_timeout: 0.5
+
+scripted_operator:
+  ros__parameters:
+    strategies: ''            # e.g. "1,1 2,2"; empty: all pure strategies
+    epsilon: 0.0
+    seed: 0
+    bumps_per_presentation: 30
+
+teleop_recorder:
+  ros__parameters:
+    bumps_per_presentation: 30
+    payoff: useful_path       # useful_path | coverage | operator_score
+    session_dir: sessions
+
+learner:
+  ros__parameters:
+    regressor: transitions    # transitions | paper
+    forgetting: 1.0
+    prior: 1.0
+    checkpoint: sessions/learner_checkpoint.json
+    require_identifiable: true
+
+policy_executor:
+  ros__parameters:
+    enabled: true
+    initial_strategy: ['']

@@ -1,0 +1,50 @@
+"""
+Bring up the whole loop on a ROS 2 install: ``ros2 launch bumper_mdp bumper_mdp.launch.py``.
+
+base_sim, scripted_operator, teleop_recorder, learner and policy_executor, each
+loading ``config/bumper_mdp.yaml``. ``operator:=keyboard`` leaves the teaching to
+you: run ``ros2 run bumper_mdp keyboard_teleop`` in a terminal (it needs one).
+``executor_enabled:=true`` lets the policy drive from the start.
+"""
+
+import os
+
+from ament_index_python.packages import get_package_share_directory
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument
+from launch.conditions import LaunchConfigurationEquals
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+from launch_ros.parameter_descriptions import ParameterValue
+
+
+def generate_launch_description():
+    """Launch the five nodes with the shared parameter file."""
+    share = get_package_share_directory('bumper_mdp')
+    params = LaunchConfiguration('params_file')
+    world = LaunchConfiguration('world')
+    use_sim_time = ParameterValue(LaunchConfiguration('use_sim_time'), value_type=bool)
+    enabled = ParameterValue(LaunchConfiguration('executor_enabled'), value_type=bool)
+    common = [params, {'use_sim_time': use_sim_time}]
+    return LaunchDescription([
+        DeclareLaunchArgument('params_file',
+                              default_value=os.path.join(share, 'config', 'bumper_mdp.yaml')),
+        DeclareLaunchArgument('world', default_value='room', description='room or markov'),
+        DeclareLaunchArgument('use_sim_time', default_value='false',
+                              description='base_sim publishes /clock, all run on it'),
+        DeclareLaunchArgument('operator', default_value='scripted',
+                              description='scripted or keyboard'),
+        DeclareLaunchArgument('executor_enabled', default_value='false'),
+        Node(package='bumper_mdp', executable='base_sim', name='base_sim',
+             parameters=[params, {'world': world,
+                                  'publish_clock': use_sim_time}], output='screen'),
+        Node(package='bumper_mdp', executable='scripted_operator', name='scripted_operator',
+             parameters=common, output='screen',
+             condition=LaunchConfigurationEquals('operator', 'scripted')),
+        Node(package='bumper_mdp', executable='teleop_recorder', name='teleop_recorder',
+             parameters=common, output='screen'),
+        Node(package='bumper_mdp', executable='learner', name='learner',
+             parameters=common, output='screen'),
+        Node(package='bumper_mdp', executable='policy_executor', name='policy_executor',
+             parameters=common + [{'enabled': enabled}], output='screen'),
+    ])

@@ -1,0 +1,125 @@
+"""Cutting bumps and odometry into presentations, without ROS."""
+
+import math
+
+import pytest
+
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.recording import PresentationCutter
+
+STATES = ('left_bumper', 'right_bumper')
+DECISIONS = ('back_turn_left', 'back_turn_right')
+ANGLES = [math.pi / 2, -math.pi / 2]
+
+
+class Drive:
+    """A scripted robot: forward legs, bumps, and reactions, as odometry."""
+
+    def __init__(self, cutter):
+        self.c, self.t, self.x, self.y, self.yaw = cutter, 0.0, 0.0, 0.0, 0.0
+
+    def sample(self, v, w):
+        self.t += 0.1
+        self.c.odom(self.t, self.x, self.y, self.yaw, v, w)
+
+    def forward(self, metres, steps=5):
+        for _ in range(steps):
+            self.x += metres / steps * math.cos(self.yaw)
+            self.y += metres / steps * math.sin(self.yaw)
+            self.sample(0.3, 0.0)
+
+    def bump(self, state, odom_first=True):
+        if odom_first:
+            self.sample(0.0, 0.0)
+            self.c.bump(state, self.t)
+        else:  # the bump overtakes the odometry stamped at the same time
+            self.t += 0.1
+            self.c.bump(state, self.t)
+            self.c.odom(self.t, self.x, self.y, self.yaw, 0.0, 0.0)
+
+    def react(self, angle):
+        for _ in range(3):  # back up 0.3 m: not useful path
+            self.x -= 0.1 * math.cos(self.yaw)
+            self.y -= 0.1 * math.sin(self.yaw)
+            self.sample(-0.2, 0.0)
+        for _ in range(4):
+            self.yaw += angle / 4
+            self.sample(0.0, math.copysign(1.0, angle))
+
+
+def test_bumps_decisions_and_useful_path():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=2)
+    d = Drive(c)
+    d.forward(1.0)                 # before the first bump: no presentation yet
+    d.bump('left_bumper')
+    d.react(math.pi / 2)           # back_turn_left
+    d.forward(2.0)
+    d.bump('right_bumper', odom_first=False)
+    d.react(-1.3)                  # nearest: back_turn_right
+    d.forward(0.5)
+    d.bump('right_bumper')
+    d.react(1.7)
+    d.forward(4.0)
+    assert len(c.finished) == 1
+    p = c.finished[0]['presentation']
+    assert p.states == (0, 1, 1) and p.decisions == (0, 1)
+    assert p.payoff == pytest.approx(2.5)  # 2.0 + 0.5; back-ups excluded
+    d.bump('left_bumper')
+    d.react(1.6)
+    d.forward(1.0)
+    d.bump('left_bumper')
+    assert len(c.finished) == 2
+    q = c.finished[1]['presentation']
+    assert q.states == (1, 0, 0) and q.decisions == (0, 0)  # shares the boundary bump
+    assert q.payoff == pytest.approx(5.0)
+
+
+def test_presentation_waits_for_odometry_up_to_its_last_bump():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=1)
+    d = Drive(c)
+    d.bump('left_bumper')
+    d.react(1.5)
+    d.forward(3.0)
+    d.t += 0.1
+    c.bump('left_bumper', d.t)   # odometry stamped d.t not here yet
+    assert c.finished == []
+    c.odom(d.t, d.x, d.y, d.yaw, 0.0, 0.0)
+    assert c.finished[0]['presentation'].payoff == pytest.approx(3.0)
+
+
+def test_service_mode_and_operator_score():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=0,
+                           payoff='operator_score')
+    d = Drive(c)
+    d.bump('left_bumper')  # not recording yet
+    d.react(1.5)
+    with pytest.raises(InputError, match='end_presentation'):
+        c.end()
+    c.start()
+    for state in ('left_bumper', 'right_bumper', 'left_bumper'):
+        d.forward(1.0)
+        d.bump(state)
+        d.react(-1.5)
+    c.end()
+    assert c.finished == []  # waits for the score
+    c.score(42.0)
+    p = c.finished[0]['presentation']
+    assert p.states == (0, 1, 0) and p.decisions == (1, 1) and p.payoff == 42.0
+    with pytest.raises(InputError, match='no presentation is waiting'):
+        c.score(1.0)
+
+
+def test_coverage_payoff_and_bad_input():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, 1, payoff='coverage')
+    d = Drive(c)
+    c.coverage(1.0)
+    d.bump('left_bumper')
+    d.react(1.5)
+    d.forward(1.0)
+    c.coverage(1.75)
+    d.bump('right_bumper')
+    assert c.finished[0]['presentation'].payoff == pytest.approx(0.75)
+    with pytest.raises(InputError, match='bumper.frame_id'):
+        c.bump('rear_bumper', 99.0)
+    with pytest.raises(InputError, match='payoff'):
+        PresentationCutter(STATES, DECISIONS, ANGLES, 1, payoff='fun')
