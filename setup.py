@@ -1,7 +1,6 @@
 """ament_python build of bumper_mdp (colcon build; pip install . in the venv)."""
 
 from glob import glob
-import os
 
 from setuptools import find_packages, setup
 
@@ -16,8 +15,6 @@ NODES = {
     'scripted_operator': 'bumper_mdp.nodes.scripted_operator:main',
     'keyboard_teleop': 'bumper_mdp.nodes.keyboard_teleop:main',
 }
-NODES = {name: target for name, target in NODES.items()
-         if os.path.exists(os.path.join('bumper_mdp', 'nodes', name + '.py'))}
 
 setup(
     name=package_name,

@@ -41,7 +41,6 @@ class ReactiveDriver(Node):
         self.stamped = declare(self, 'enable_stamped_cmd_vel', False,
                                'publish cmd_vel as TwistStamped', read_only=True)
         self.active = None  # (manoeuvre, start time s, state, decision)
-        self.cruise = True
         self.cmd_pub = self.create_publisher(TwistStamped if self.stamped else Twist,
                                              'cmd_vel', STREAM)
         self.create_subscription(Header, 'bumper', self.on_bump, EVENTS)
@@ -63,6 +62,10 @@ class ReactiveDriver(Node):
 
     def manoeuvre_done(self):
         """Call after each manoeuvre, before cruising on."""
+
+    def idle_command(self):
+        """Return the command between manoeuvres: cruise forward (None: publish nothing)."""
+        return (self.forward_speed, 0.0)
 
     # -- parameters ----------------------------------------------------------------------
     def on_set_parameters(self, params):
@@ -119,8 +122,9 @@ class ReactiveDriver(Node):
                 return
             self.active = None
             self.manoeuvre_done()
-        if self.cruise:
-            self.publish(self.forward_speed, 0.0)
+        cmd = self.idle_command()
+        if cmd is not None:
+            self.publish(*cmd)
 
     def publish(self, v, w):
         """Publish one velocity command, stamped or not."""

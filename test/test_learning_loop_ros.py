@@ -1,0 +1,110 @@
+"""
+The learning side over DDS.
+
+A scripted session on Table 1, a learner killed and restarted mid-session, and the
+recorded MCAP replayed through ``bumper-mdp learn``.
+"""
+
+import json
+
+import numpy as np
+import pytest
+from std_msgs.msg import Int32MultiArray, String
+
+from bumper_mdp.cli import main as cli
+from bumper_mdp.core.direct import brute_force
+from bumper_mdp.core.inverse import OnlineEstimator
+from bumper_mdp.nodes.common import LATCHED, PRESENTATIONS
+from conftest import TABLE1
+from ros_harness import NodeProcess, spin_for, spin_until
+
+pytestmark = pytest.mark.ros
+BUMPS = 15
+
+
+@pytest.fixture(scope='module')
+def session(ros_node, tmp_path_factory):
+    """Run a scripted session; kill -9 the learner after 3 presentations, restart it."""
+    out = tmp_path_factory.mktemp('session')
+    seen, strategies = [], []
+    ros_node.create_subscription(String, '/loop/presentations',
+                                 lambda m: seen.append(json.loads(m.data)), PRESENTATIONS)
+    ros_node.create_subscription(Int32MultiArray, '/loop/strategy',
+                                 lambda m: strategies.append(tuple(m.data)), LATCHED)
+    common = {'use_sim_time': True, 'model_file': str(TABLE1)}
+    ns = {'__ns': '/loop'}
+    checkpoint = str(out / 'learner.json')
+    procs = [
+        NodeProcess('base_sim', {'world': 'markov', 'publish_clock': True, 'seed': 11,
+                                 'real_time_factor': 40.0, 'time_step': 0.05},
+                    remaps=ns),
+        NodeProcess('scripted_operator', dict(common, seed=11, bumps_per_presentation=BUMPS,
+                                              backup_duration=0.3, turn_rate=3.0),
+                    remaps=ns),
+        NodeProcess('teleop_recorder', dict(common, bumps_per_presentation=BUMPS,
+                                            session_dir=str(out), session_name='s'),
+                    remaps=ns),
+    ]
+    learner_params = dict(common, checkpoint=checkpoint)
+    learner = NodeProcess('learner', learner_params, remaps=ns)
+    result = {'out': out, 'checkpoint': checkpoint, 'seen': seen, 'strategies': strategies}
+    try:
+        assert spin_until(ros_node, lambda: len(seen) >= 3, 60), procs[0].output()
+        spin_for(ros_node, 0.3)
+        learner.kill()  # a crash, not a clean stop
+        result['at_kill'] = json.load(open(checkpoint))['estimator']['presentations']
+        n_kill = len(seen)
+        assert spin_until(ros_node, lambda: len(seen) >= n_kill + 2, 60)  # learner down
+        learner = NodeProcess('learner', learner_params, remaps=ns)
+        result['restarted'] = learner
+        assert spin_until(ros_node, lambda: len(seen) >= 10, 90)
+        procs[1].stop()  # the operator stops: no more presentations
+        spin_for(ros_node, 1.5)
+        assert spin_until(ros_node, lambda: json.load(open(checkpoint))['estimator'][
+            'presentations'] == len(seen), 20)
+        result['learner_log'] = learner.output()
+        for p in procs[2:] + [learner, procs[0]]:
+            assert p.stop() == 0, p.output()
+        yield result
+    finally:
+        for p in procs + [learner]:
+            if p.alive():
+                p.stop()
+
+
+def test_scripted_session_learns_the_true_optimum(session, table1):
+    best = tuple(brute_force(table1.P, table1.r).strategy)
+    assert session['strategies'] and session['strategies'][-1] == best
+    # and it did not take the whole session to get there
+    assert best in session['strategies'][:3]
+
+
+def test_killed_learner_resumes_from_its_checkpoint(session):
+    assert session['at_kill'] >= 3
+    log = session['learner_log']
+    assert f'resumed from {session["checkpoint"]}: {session["at_kill"]} presentations' in log
+    est = OnlineEstimator.from_dict(json.load(open(session['checkpoint']))['estimator'])
+    # every presentation counted exactly once, including those sent while it was down
+    assert est.presentations == len(session['seen'])
+    payoffs = [p['payoff'] for p in session['seen']]
+    assert np.allclose(est.payoffs, payoffs)
+
+
+def test_recorded_mcap_replayed_gives_the_live_estimates(session, capsys):
+    from mcap.reader import make_reader
+    bag = session['out'] / 's'
+    assert (bag / 'metadata.yaml').exists()
+    with open(bag / 's.mcap', 'rb') as f:
+        topics = {c.topic for _, c, _ in make_reader(f).iter_messages()}
+    assert {'/loop/bumper', '/loop/odom', '/loop/cmd_vel', '/loop/presentations'} <= topics
+    live = OnlineEstimator.from_dict(json.load(open(session['checkpoint']))['estimator'])
+    for source in (bag, session['out'] / 's.jsonl'):
+        capsys.readouterr()
+        assert cli(['learn', '--model', str(TABLE1), str(source), '--json']) == 0
+        replay = json.loads(capsys.readouterr().out)
+        assert replay['presentations'] == live.presentations
+        assert np.allclose(replay['payoff_estimates'], live.r_hat, atol=1e-9)
+        assert np.allclose(replay['transition_estimates'], live.P_hat, atol=1e-12)
+    # the useful path per bump is one of Table 1's R entries (23 to 93) on average
+    for p in session['seen']:
+        assert 23.0 <= p['payoff'] / len(p['decisions']) <= 93.0
