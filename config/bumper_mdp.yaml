@@ -39,7 +39,7 @@ teleop_recorder:
 
 learner:
   ros__parameters:
-    regressor: transitions    # transitions | paper
+    regressor: auto           # auto | transitions | paper
     forgetting: 1.0
     prior: 1.0
     checkpoint: sessions/learner_checkpoint.json

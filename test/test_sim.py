@@ -131,3 +131,16 @@ def test_markov_world_ignores_forward_pushes_before_the_reaction(table1):
     for _ in range(5):  # an executor that has not seen the bump yet keeps pushing
         assert w.step(0.3, 0.0, 0.05) is None
     assert w.in_contact and w.last_step is None
+
+
+def test_markov_world_reaction_shorter_than_a_step_does_not_deadlock(table1):
+    # back-up and turn commands both arrive between two steps; only forward is sampled
+    w = MarkovWorld(table1, [1.0, -1.0], np.random.default_rng(0))
+    while w.step(0.3, 0.0, 0.05) is None:
+        pass
+    w.command(-0.2, 0.0)
+    w.command(0.0, 4.0)
+    w.command(0.3, 0.0)
+    w.step(0.3, 0.0, 0.05)
+    assert not w.in_contact and w.last_step is not None
+    assert w.step(0.3, 0.0, 0.05) is not None  # and the next bump comes

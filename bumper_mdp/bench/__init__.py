@@ -1,8 +1,8 @@
 """
 Benchmarks that print figures; each compares against a baseline in the same run.
 
-``bumper-mdp bench learning|solvers|all``; the ROS benchmarks (latency, simulator
-speed-up, learner update, node pipeline) are ``bumper-mdp bench ros``.
+``bumper-mdp bench learning|solvers|rooms|ros|all``; ``ros`` runs the nodes over
+DDS (latency, simulator speed-up, learner update, the node pipeline).
 """
 
 
@@ -14,4 +14,10 @@ def run(name, quick=False):
     if name in ('solvers', 'all'):
         from bumper_mdp.bench.solvers import main as solvers
         solvers(quick)
+    if name in ('rooms', 'all'):
+        from bumper_mdp.bench.rooms import main as rooms
+        rooms(quick)
+    if name in ('ros', 'all'):
+        from bumper_mdp.bench.ros import main as ros
+        ros(quick)
     return 0

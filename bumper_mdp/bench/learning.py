@@ -11,11 +11,13 @@ operator who only demonstrates (1,1) and (2,2), how often the optimum is found.
 import numpy as np
 
 from bumper_mdp.core.direct import brute_force
-from bumper_mdp.core.inverse import OnlineEstimator, REGRESSORS
+from bumper_mdp.core.inverse import OnlineEstimator
 from bumper_mdp.core.model import format_strategy, load_model
 from bumper_mdp.core.operator import simulate
 from bumper_mdp.progress import Progress
 from bumper_mdp.resources import config_path
+
+REGRESSORS = ('transitions', 'paper')
 
 
 def stable_from(chosen, best):

@@ -14,8 +14,12 @@ from bumper_mdp.core.direct import solve
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.rls import RecursiveLeastSquares
 
-REGRESSORS = ('transitions', 'paper')
-DEFAULT_REGRESSOR = 'transitions'
+REGRESSORS = ('auto', 'transitions', 'paper')
+DEFAULT_REGRESSOR = 'auto'
+#: ``auto`` takes the transitions regressor up to this many unknowns (m*m*K), the
+#: paper's above: the transitions covariance has (m*m*K)**2 entries (1.25 GB and
+#: seconds per update at m=50, K=5) and that many unknowns need far more teaching.
+AUTO_TRANSITIONS_LIMIT = 1024
 CHECKPOINT_FORMAT = 'bumper_mdp.estimator/1'
 
 
@@ -79,7 +83,10 @@ class OnlineEstimator:
     ``regressor='transitions'`` regresses ``v_q`` on the transition counts
     ``n_q[k, i, j]`` (``m*m*K`` unknowns ``R[k, i, j]``), which is exact in the model;
     ``'paper'`` regresses it on the visit counts ``n_q[k, i]`` (``m*K`` unknowns
-    ``r[k, i]``), as the paper words it. ``forgetting`` applies to the RLS and to the
+    ``r[k, i]``), as the paper words it; it is biased (the step's payoff depends on
+    the next state, which also drives the following visits) but scales. ``'auto'``
+    (the default) takes the transitions regressor while ``m*m*K`` is at most
+    ``AUTO_TRANSITIONS_LIMIT``, the paper's beyond. ``forgetting`` applies to the RLS and to the
     transition counts alike, so both follow a drifting room or operator. ``prior`` is
     the Dirichlet pseudo-count per row of ``P_hat``, spread uniformly.
     """
@@ -93,6 +100,9 @@ class OnlineEstimator:
         if not prior > 0.0:
             raise InputError('prior', prior, 'must be > 0 so unvisited rows are defined')
         self.m, self.K = int(m), int(K)
+        if regressor == 'auto':
+            regressor = 'transitions' if self.m * self.m * self.K <= AUTO_TRANSITIONS_LIMIT \
+                else 'paper'
         self.regressor = regressor
         self.forgetting = float(forgetting)
         self.prior = float(prior)

@@ -7,7 +7,6 @@ The same :class:`ScriptedOperator` decides in ``bumper-mdp simulate`` and in the
 
 import numpy as np
 
-from bumper_mdp.core.direct import all_strategies
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.inverse import Presentation
 
@@ -41,14 +40,18 @@ class ScriptedOperator:
         if not 0.0 <= epsilon <= 1.0:
             raise InputError('epsilon', epsilon, 'must be in [0, 1]')
         self.m, self.K, self.rng = m, K, rng
-        self.strategies = list(strategies) if strategies else list(all_strategies(m, K))
+        # None: any pure strategy, drawn uniformly (K**m of them: never enumerated)
+        self.strategies = list(strategies) if strategies else None
         self.epsilon = float(epsilon)
         self.current = None
         self.new_presentation()
 
     def new_presentation(self):
         """Draw the strategy demonstrated in the next presentation."""
-        self.current = self.strategies[self.rng.integers(len(self.strategies))]
+        if self.strategies is None:
+            self.current = tuple(int(k) for k in self.rng.integers(self.K, size=self.m))
+        else:
+            self.current = self.strategies[self.rng.integers(len(self.strategies))]
         return self.current
 
     def decide(self, state):

@@ -131,6 +131,16 @@ class BaseSim(Node):
             return
         self.cmd = (v, w)
         self.cmd_time = self.now().nanoseconds * 1e-9
+        self.world.command(v, w)
+
+    def destroy_node(self):
+        """Report the achieved speed-up over real time, then shut down."""
+        if self.sim_time is not None:
+            wall = time.monotonic() - self._wall_start
+            self.get_logger().info(f'simulated {self.sim_time:.1f} s in {wall:.1f} s wall: '
+                                   f'{self.sim_time / max(wall, 1e-9):.1f}x real time, '
+                                   f'{self.bumps} bumps')
+        return super().destroy_node()
 
     def on_reset(self, request, response):
         self.reset_world()
@@ -140,9 +150,18 @@ class BaseSim(Node):
         return response
 
     def step(self):
+        """Advance the world by one step (and the clock, on sim time).
+
+        No catching up when behind: a simulation that outran its controllers would
+        drop their short commands between steps, so a starved machine runs slower
+        than ``real_time_factor`` instead.
+        """
         if self.sim_time is not None:
             self.sim_time += self.dt
             self.clock_pub.publish(ClockMsg(clock=self.now().to_msg()))
+        self.tick()
+
+    def tick(self):
         t = self.now().nanoseconds * 1e-9
         v, w = self.cmd
         if t - self.cmd_time > self.timeout:

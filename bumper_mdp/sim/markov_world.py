@@ -46,6 +46,16 @@ class MarkovWorld:
         if d > 0:
             self.covered += d * self.width
 
+    def command(self, v, w):
+        """
+        Note a command as it arrives.
+
+        A reaction has begun even if all its commands fall between two steps;
+        otherwise the robot would wait at the obstacle for ever.
+        """
+        if self.state is not None and (v < 0.0 or w != 0.0):
+            self.reacting = True
+
     def step(self, v, w, dt):
         """Drive at (v, w) for dt s; returns the state name of a new bump, or None."""
         self.v, self.w = v, w

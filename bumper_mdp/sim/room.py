@@ -151,6 +151,9 @@ class RoomWorld:
         self.in_contact = False
         self.v = self.w = 0.0  # what the wheels actually do after contact handling
 
+    def command(self, v, w):
+        """Note a command as it arrives (the room needs nothing more than ``step``)."""
+
     def bumper_of(self, cx, cy):
         """Bumper zone hit by a contact at (cx, cy), or None if behind the robot."""
         a = math.atan2(cy - self.y, cx - self.x) - self.theta

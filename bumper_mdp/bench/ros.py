@@ -1,0 +1,260 @@
+"""
+Benchmarks over DDS: reaction latency, simulator speed-up, the node pipeline.
+
+Every node runs in its own process, on loopback DDS, exactly as in the demo.
+Baselines in the same run: a bare rclpy echo node for the latency, real time
+(1x) for the speed-up, and the offline core for the pipeline.
+"""
+
+import os
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from bumper_mdp.demo import child_env, node_executable
+
+ECHO = '''
+import rclpy
+from geometry_msgs.msg import Twist
+from std_msgs.msg import Header
+from bumper_mdp.nodes.common import EVENTS, STREAM
+rclpy.init()
+node = rclpy.create_node('echo')
+pub = node.create_publisher(Twist, 'cmd_vel', STREAM)
+def on_bump(msg):
+    t = Twist(); t.linear.x = -0.1; pub.publish(t)
+node.create_subscription(Header, 'bumper', on_bump, EVENTS)
+try:
+    rclpy.spin(node)
+except KeyboardInterrupt:
+    pass
+'''
+
+
+class Procs:
+    """Start node processes; stop them all with SIGINT to their process groups."""
+
+    def __init__(self, out):
+        self.out, self.env, self.procs = out, child_env(out), []
+
+    def start(self, name, params=(), cmd=None):
+        log = open(os.path.join(self.out, f'{name}-{len(self.procs)}.log'), 'w+')
+        cmd = cmd or [node_executable(name), '--ros-args'] + \
+            [a for k, v in params for a in ('-p', f'{k}:={v}')]
+        p = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT,
+                             start_new_session=True)
+        self.procs.append((p, log))
+        return p, log
+
+    def stop(self):
+        for p, _ in self.procs:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGINT)
+        for p, log in self.procs:
+            try:
+                p.wait(15)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+            log.flush()
+        self.procs = []
+
+
+def latency(samples):
+    """Measure bump -> first reaction cmd_vel, in wall time across processes."""
+    import rclpy
+    from geometry_msgs.msg import Twist
+    from std_msgs.msg import Header
+    from bumper_mdp.nodes.common import EVENTS
+    results = {}
+    with tempfile.TemporaryDirectory() as out:
+        os.environ.update(child_env(out))
+        rclpy.init()
+        node = rclpy.create_node('latency_bench')
+        got = []
+        node.create_subscription(Twist, 'cmd_vel', lambda m: got.append(
+            (time.perf_counter(), m.linear.x)), 100)
+        pub = node.create_publisher(Header, 'bumper', EVENTS)
+        try:
+            for label, cmd in (('bare rclpy echo (baseline)',
+                                [sys.executable, '-c', ECHO]),
+                               ('policy_executor', None)):
+                procs = Procs(out)
+                procs.start('policy_executor', [
+                    ('backup_duration', 0.02), ('turn_rate', 10.0),
+                    ('turn_angles', '[0.2,-0.2]'), ('control_rate', 50.0),
+                    ('forward_speed', 0.25)], cmd=cmd)
+                time.sleep(1.0)
+                lat = []
+                for n in range(samples + 20):
+                    got.clear()
+                    t0 = time.perf_counter()
+                    pub.publish(Header(frame_id='left_bumper' if n % 2 else 'right_bumper'))
+                    end = t0 + 1.0
+                    while time.perf_counter() < end:
+                        rclpy.spin_once(node, timeout_sec=0.001)
+                        hit = [t for t, v in got if v < 0]
+                        if hit:
+                            if n >= 20:  # warm-up excluded
+                                lat.append(hit[0] - t0)
+                            break
+                    t_next = time.perf_counter() + 0.08  # let the manoeuvre finish
+                    while time.perf_counter() < t_next:
+                        rclpy.spin_once(node, timeout_sec=0.005)
+                procs.stop()
+                results[label] = np.array(lat) * 1e3
+        finally:
+            node.destroy_node()
+            rclpy.try_shutdown()
+    print(f'== bump -> first reaction cmd_vel across processes ({samples} bumps, wall ms)')
+    base = results['bare rclpy echo (baseline)']
+    for label, lat in results.items():
+        print(f'  {label:<28} p50 {np.percentile(lat, 50):6.3f}  p99 '
+              f'{np.percentile(lat, 99):6.3f}  max {lat.max():6.3f}  '
+              f'(p99 / baseline p99: {np.percentile(lat, 99) / np.percentile(base, 99):.2f})')
+
+
+def achieved(log):
+    """Parse base_sim's closing line: (sim s, wall s, speed-up, bumps)."""
+    log.seek(0)
+    m = re.search(r'simulated ([\d.]+) s in ([\d.]+) s wall: ([\d.]+)x real time, (\d+) '
+                  r'bumps', log.read())
+    return tuple(float(g) for g in m.groups()) if m else None
+
+
+def speedup(seconds):
+    """
+    Measure the simulator speed-up over real time, alone and with the executor.
+
+    Seconds simulated per bump show whether the behaviour survives the speed-up:
+    it stays what it is at 5x as long as the executor keeps up.
+    """
+    print(f'== simulator speed-up over real time (wall {seconds:.0f} s each; '
+          'baseline: real time = 1x)')
+    with tempfile.TemporaryDirectory() as out:
+        for world in ('room', 'markov'):
+            for rtf, with_executor in ((10000.0, False), (5.0, True), (50.0, True),
+                                       (100.0, True), (10000.0, True)):
+                procs = Procs(out)
+                _, log = procs.start('base_sim', [('world', world), ('publish_clock', 'true'),
+                                                  ('real_time_factor', rtf),
+                                                  ('time_step', 0.05)])
+                if with_executor:
+                    procs.start('policy_executor', [('use_sim_time', 'true')])
+                time.sleep(seconds)
+                procs.stop()
+                r = achieved(log)
+                asked = 'as fast as it can' if rtf >= 10000 else f'asked {rtf:.0f}x'
+                who = 'with policy_executor' if with_executor else 'alone'
+                per_bump = f'{r[0] / r[3]:6.2f} s simulated per bump' if r[3] else 'no bumps'
+                print(f'  {world:<6} {who:<21} {asked:<18}: {r[2]:7.1f}x real time, '
+                      f'{r[3] / r[1]:6.1f} bumps per wall second, {per_bump}')
+
+
+def pipeline(presentations, steps, rtf):
+    """Run the paper experiment through base_sim, operator, recorder and learner."""
+    import json
+    import rclpy
+    from std_msgs.msg import String
+    from bumper_mdp.core.inverse import OnlineEstimator
+    from bumper_mdp.core.model import load_model
+    from bumper_mdp.core.operator import simulate
+    from bumper_mdp.nodes.common import PRESENTATIONS
+    from bumper_mdp.resources import config_path
+    model = load_model(config_path('paper_table1.yaml'))
+    t = time.perf_counter()
+    est = OnlineEstimator(2, 2)
+    for p in simulate(model, presentations, steps, np.random.default_rng(0)):
+        est.update(p)
+        est.solve()
+    offline = time.perf_counter() - t
+    with tempfile.TemporaryDirectory() as out:
+        os.environ.update(child_env(out))
+        rclpy.init()
+        node = rclpy.create_node('pipeline_bench')
+        seen = []
+        node.create_subscription(String, 'presentations', lambda m: seen.append(
+            json.loads(m.data)), PRESENTATIONS)
+        procs = Procs(out)
+        fast = [('backup_duration', 0.2), ('turn_rate', 6.0), ('use_sim_time', 'true')]
+        t0 = time.perf_counter()
+        _, simlog = procs.start('base_sim', [('world', 'markov'), ('publish_clock', 'true'),
+                                             ('real_time_factor', rtf), ('time_step', 0.05)])
+        procs.start('scripted_operator', fast + [('bumps_per_presentation', steps)])
+        procs.start('teleop_recorder', [('use_sim_time', 'true'), ('session_dir', out),
+                                        ('bumps_per_presentation', steps)])
+        _, learnlog = procs.start('learner', [('use_sim_time', 'true')])
+        while len(seen) < presentations and time.perf_counter() - t0 < 600:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        wall = time.perf_counter() - t0
+        procs.stop()
+        node.destroy_node()
+        rclpy.try_shutdown()
+        r = achieved(simlog)
+        learnlog.seek(0)
+        last = [ln for ln in learnlog.read().splitlines() if 'strategy (' in ln]
+    print(f'== the paper experiment ({presentations} x {steps}) through the node pipeline')
+    print(f'  nodes: {len(seen)} presentations in {wall:.1f} s wall '
+          f'({r[0]:.0f} s simulated, {r[2]:.1f}x real time)')
+    print(f'  offline core, same experiment (baseline): {offline:.2f} s; ratio '
+          f'{wall / offline:.0f}x')
+    if last:
+        print(f'  learner: {last[-1].split("]: ")[-1]}')
+
+
+def learner_update(repeats):
+    """Time the learner update + re-solve per presentation against batch LS."""
+    from bumper_mdp.core.inverse import OnlineEstimator, transition_counts
+    from bumper_mdp.core.model import random_model
+    from bumper_mdp.core.operator import simulate
+    print('== learner update + re-solve per presentation (30 steps each), after 100')
+    for m, K in ((2, 2), (50, 5)):
+        print(f'  m={m} K={K}: regressor auto is {OnlineEstimator(m, K).regressor}')
+    rng = np.random.default_rng(0)
+    for m, K in ((2, 2), (50, 5)):
+        model = random_model(m, K, rng)
+        ps = simulate(model, 101 + repeats, 30, rng)
+        for reg in ('transitions', 'paper'):
+            n = K * m * (m if reg == 'transitions' else 1)
+            if n * n * 8 > 4e9:
+                print(f'  m={m:3d} K={K} {reg:<11}: {n} unknowns, covariance '
+                      f'{n * n * 8 / 1e9:.1f} GB: skipped')
+                continue
+            est = OnlineEstimator(m, K, reg)
+            # the cost of an update does not depend on how many came before; the
+            # O(n**2) case is warmed up on fewer presentations to keep the bench short
+            warm = 100 if n <= 4096 else 5
+            for p in ps[:warm]:
+                est.update(p)
+            times = []
+            for p in ps[100:100 + (repeats if n <= 4096 else 3)]:
+                t = time.perf_counter()
+                est.update(p)
+                est.solve()
+                times.append(time.perf_counter() - t)
+            # baseline: re-fit by batch least squares on all presentations so far
+            X = np.array([(transition_counts(p, m, K) if reg == 'transitions' else
+                           transition_counts(p, m, K).sum(axis=2)).ravel() for p in ps])
+            y = np.array([p.payoff for p in ps])
+            t = time.perf_counter()
+            for _ in range(3):
+                np.linalg.lstsq(X, y, rcond=None)
+            batch = (time.perf_counter() - t) / 3
+            med = float(np.median(times))
+            print(f'  m={m:3d} K={K} {reg:<11}: {n:5d} unknowns, {med * 1e3:8.3f} ms '
+                  f'(p90 {np.percentile(times, 90) * 1e3:.3f}); batch least squares refit '
+                  f'{batch * 1e3:8.3f} ms, ratio {batch / med:.1f}x')
+
+
+def main(quick=False):
+    """Run the DDS benchmarks."""
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    learner_update(5 if quick else 20)
+    latency(50 if quick else 300)
+    speedup(3.0 if quick else 8.0)
+    pipeline(10 if quick else 100, 30, 60.0)
