@@ -150,7 +150,8 @@ class BaseSim(Node):
         return response
 
     def step(self):
-        """Advance the world by one step (and the clock, on sim time).
+        """
+        Advance the world by one time step, and the clock on sim time.
 
         No catching up when behind: a simulation that outran its controllers would
         drop their short commands between steps, so a starved machine runs slower
