@@ -64,3 +64,20 @@ def test_markov_world_and_reset(ros_node, nodes):
     assert spin_until(ros_node, lambda: len(w.odom) > n + 2, 5)
     p = w.odom[n + 1].pose.pose.position
     assert math.hypot(p.x, p.y) < 1.0  # back at the start
+
+
+def test_bumper_still_pressed_is_announced_again(ros_node, nodes):
+    from geometry_msgs.msg import Twist
+    w = Watch(ros_node, 'press')
+    pub = ros_node.create_publisher(Twist, '/press/cmd_vel', 10)
+    nodes('base_sim', {'world': 'markov', 'bump_repeat': 0.5}, remaps={'__ns': '/press'})
+    forward = Twist()
+    forward.linear.x = 0.3
+
+    def push():
+        pub.publish(forward)
+        return len(w.bumps) >= 3
+    assert spin_until(ros_node, push, 20)  # nobody reacts: it keeps pushing
+    assert len({b.frame_id for b in w.bumps}) == 1
+    stamps = [b.stamp.sec + b.stamp.nanosec * 1e-9 for b in w.bumps]
+    assert all(b - a >= 0.5 - 1e-6 for a, b in zip(stamps, stamps[1:]))

@@ -189,9 +189,17 @@ def pipeline(presentations, steps, rtf):
         procs.start('teleop_recorder', [('use_sim_time', 'true'), ('session_dir', out),
                                         ('bumps_per_presentation', steps)])
         _, learnlog = procs.start('learner', [('use_sim_time', 'true')])
-        while len(seen) < presentations and time.perf_counter() - t0 < 600:
+        while len(seen) < presentations and time.perf_counter() - t0 < 300:
             rclpy.spin_once(node, timeout_sec=0.1)
         wall = time.perf_counter() - t0
+        stalled = len(seen) < presentations
+        if stalled:
+            import shutil
+            keep = tempfile.mkdtemp(prefix='bumper_mdp_stall_')
+            for p, log in procs.procs:
+                log.flush()
+                shutil.copy(log.name, keep)
+            print(f'  STALLED after {len(seen)} presentations: node logs kept in {keep}')
         procs.stop()
         node.destroy_node()
         rclpy.try_shutdown()
@@ -257,4 +265,4 @@ def main(quick=False):
     learner_update(5 if quick else 20)
     latency(50 if quick else 300)
     speedup(3.0 if quick else 8.0)
-    pipeline(10 if quick else 100, 30, 60.0)
+    pipeline(10 if quick else 100, 30, 100.0)

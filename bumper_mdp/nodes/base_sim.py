@@ -24,6 +24,7 @@ import time
 import numpy as np
 from geometry_msgs.msg import Point, Twist, TwistStamped
 from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.time import Time
@@ -66,6 +67,9 @@ class BaseSim(Node):
                               read_only=True, float_range=(0.01, 2.0))
         self.metres_per_payoff = declare(self, 'metres_per_payoff', 1.0, 'markov world: '
                                          'forward travel per payoff unit (m)', read_only=True)
+        self.repeat = declare(self, 'bump_repeat', 2.0, 'repeat the bump event while the '
+                              'robot keeps pushing forward this long (s, 0: never)',
+                              float_range=(0.0, 600.0))
         self.stamped = declare(self, 'enable_stamped_cmd_vel', False,
                                'subscribe cmd_vel as TwistStamped', read_only=True)
         self.frame_odom = declare(self, 'odom_frame', 'odom', 'odometry frame', read_only=True)
@@ -89,6 +93,7 @@ class BaseSim(Node):
         msg_type = TwistStamped if self.stamped else Twist
         self.create_subscription(msg_type, 'cmd_vel', self.on_cmd_vel, STREAM)
         self.create_service(Trigger, '~/reset', self.on_reset)
+        self.add_on_set_parameters_callback(self.on_set_parameters)
 
         self.reset_world()
         self.sim_time = 0.0 if self.publish_clock else None
@@ -116,6 +121,7 @@ class BaseSim(Node):
         self.cmd_time = -math.inf
         self.path = [(self.world.x, self.world.y)]
         self.bumps = 0
+        self.pressed = None  # [zone, time of its last event] while in contact
 
     def now(self):
         """Return the current time of this world (sim time, or the node clock)."""
@@ -141,6 +147,15 @@ class BaseSim(Node):
                                    f'{self.sim_time / max(wall, 1e-9):.1f}x real time, '
                                    f'{self.bumps} bumps')
         return super().destroy_node()
+
+    def on_set_parameters(self, params):
+        """Apply runtime changes of ``cmd_vel_timeout`` and ``bump_repeat``."""
+        for p in params:
+            if p.name == 'cmd_vel_timeout':
+                self.timeout = p.value
+            elif p.name == 'bump_repeat':
+                self.repeat = p.value
+        return SetParametersResult(successful=True)
 
     def on_reset(self, request, response):
         self.reset_world()
@@ -171,6 +186,17 @@ class BaseSim(Node):
         if fired is not None:
             self.cmd = (0.0, 0.0)  # stop on contact until the next command
             self.bumps += 1
+            self.pressed = [fired, t]
+        elif self.world.in_contact and self.pressed and v > 0.0 and self.repeat > 0.0 and \
+                t - self.pressed[1] >= self.repeat:
+            # Still pushing against it: the bumper stays pressed, say so again (a real
+            # bumper reports its state; an event lost on the way must not stall the loop).
+            fired, self.pressed[1] = self.pressed[0], t
+            self.get_logger().warn(f'{fired} still pressed after {self.repeat:g} s of '
+                                   'forward commands: bump event repeated')
+        if not self.world.in_contact:
+            self.pressed = None
+        if fired is not None:
             self.bumper_pub.publish(Header(stamp=self.now().to_msg(), frame_id=fired))
         if t - self._last_odom >= 1.0 / self.odom_rate or fired is not None:
             self._last_odom = t
