@@ -181,7 +181,7 @@ def pipeline(presentations, steps, rtf):
         node.create_subscription(String, 'presentations', lambda m: seen.append(
             json.loads(m.data)), PRESENTATIONS)
         procs = Procs(out)
-        fast = [('backup_duration', 0.2), ('turn_rate', 6.0), ('use_sim_time', 'true')]
+        fast = [('backup_duration', 0.1), ('turn_rate', 8.0), ('use_sim_time', 'true')]
         t0 = time.perf_counter()
         _, simlog = procs.start('base_sim', [('world', 'markov'), ('publish_clock', 'true'),
                                              ('real_time_factor', rtf), ('time_step', 0.05)])
@@ -208,7 +208,9 @@ def pipeline(presentations, steps, rtf):
         last = [ln for ln in learnlog.read().splitlines() if 'strategy (' in ln]
     print(f'== the paper experiment ({presentations} x {steps}) through the node pipeline')
     print(f'  nodes: {len(seen)} presentations in {wall:.1f} s wall '
-          f'({r[0]:.0f} s simulated, {r[2]:.1f}x real time)')
+          f'({r[0]:.0f} s simulated, {r[2]:.1f}x real time, {r[3] / wall:.0f} bumps per wall '
+          f'second, {r[0] / max(r[3], 1):.2f} s simulated per bump; operator backs up '
+          f'0.1 s and turns at 8 rad/s)')
     print(f'  offline core, same experiment (baseline): {offline:.2f} s; ratio '
           f'{wall / offline:.0f}x')
     if last:
