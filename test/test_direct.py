@@ -77,3 +77,20 @@ def test_brute_force_refuses_huge_enumerations():
     model = random_model(25, 2, rng)
     with pytest.raises(ValueError, match='policy-iteration'):
         direct.brute_force(model.P, model.r)
+
+
+@pytest.mark.parametrize('self_loop', [None, 0.99])
+def test_iterative_evaluation_matches_the_direct_solve(self_loop):
+    rng = np.random.default_rng(11)
+    model = random_model(300, 3, rng, self_loop=self_loop)
+    assert model.m >= direct.ITERATIVE_FROM
+    sol = direct.policy_iteration(model.P, model.r)
+    Pf, rf = direct.strategy_chain(model.P, model.r, sol.strategy)
+    pi = direct.stationary_distribution(Pf)
+    assert sol.mean_payoff == pytest.approx(float(pi @ rf), rel=1e-10)
+    # optimality: no single-state change improves V (checked exactly on 20 states)
+    for i in rng.choice(model.m, 20, replace=False):
+        for k in range(model.K):
+            f = sol.strategy.copy()
+            f[i] = k
+            assert direct.mean_payoff(model, f) <= sol.mean_payoff + 1e-9

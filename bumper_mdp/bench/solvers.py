@@ -61,8 +61,11 @@ def main(quick=False):
     for kind, self_loop in (('fast-mixing dense', None), ('slowly mixing (0.99)', 0.99)):
         for m, K in sizes:
             model = random_model(m, K, rng, self_loop=self_loop)
-            tp, p = timed(policy_iteration, model.P, model.r)
-            f, gain, iters, tr = peer_rvi(model, 200_000)
+            tp, p = timed(policy_iteration, model.P, model.r, repeat=5)
+            repeat = 1 if self_loop and m >= 1000 else 3  # the slow case takes seconds
+            runs = [peer_rvi(model, 200_000) for _ in range(repeat)]
+            f, gain, iters, _ = runs[-1]
+            tr = min(r[3] for r in runs)  # best of, as for policy iteration
             v_peer = mean_payoff(model, f)
             same = np.array_equal(f, p.strategy)
             print(f'  {kind:<21} m={m:4d} K={K}: PI {tp * 1e3:8.1f} ms ({p.iterations} '

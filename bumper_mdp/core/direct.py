@@ -12,10 +12,13 @@ import itertools
 import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
+from scipy.sparse.linalg import gmres
 
 from bumper_mdp.core.errors import InputError, MultichainError
 
 BRUTE_FORCE_LIMIT = 1_000_000
+#: policy evaluation tries GMRES (with a residual check) from this many states on
+ITERATIVE_FROM = 200
 
 
 def closed_classes(P, tol=0.0):
@@ -138,9 +141,20 @@ def evaluate(Pf, rf, strategy=None, ref=0):
     """
     check_unichain(Pf, strategy)
     m = Pf.shape[0]
-    A = np.eye(m) - Pf
+    A = -Pf  # a fresh array: I - Pf built in place
+    A[np.diag_indices(m)] += 1.0
     A[:, ref] = 1.0  # column of h[ref] (known to be 0) now carries g
-    x = np.linalg.solve(A, rf)
+    x = None
+    if m >= ITERATIVE_FROM:
+        # GMRES needs a few matrix-vector products where LU needs m**3/3 flops; its
+        # answer is kept only if the residual is at round-off level.
+        x, info = gmres(A, rf, rtol=1e-13, atol=0.0, restart=60, maxiter=10)
+        scale = max(1.0, float(np.linalg.norm(rf)))
+        if info != 0 or not np.isfinite(x).all() or \
+                np.linalg.norm(A @ x - rf) > 1e-10 * scale:
+            x = None
+    if x is None:
+        x = np.linalg.solve(A, rf)
     g = x[ref]
     h = x.copy()
     h[ref] = 0.0
