@@ -41,6 +41,9 @@ class Probe:
         """Spin; return (first command, net turn angle) of the reaction after ``since``."""
         spin_for(self.node, seconds)
         cmds = [c for c in self.cmds if c[0] >= since]
+        # a cruise command or two may have left before the bump arrived: skip them
+        while cmds and cmds[0][1] > 0.0 and cmds[0][2] == 0.0:
+            cmds.pop(0)
         # net turn = sum of w * dt between consecutive commands (zero-order hold)
         turn = sum(w * (t2 - t1) for (t1, _, w), (t2, _, _) in zip(cmds, cmds[1:]))
         return cmds[0], turn, cmds
@@ -103,3 +106,26 @@ def test_late_executor_gets_the_latched_strategy_and_rejects_bad_ones(ros_node, 
     out = ex.output()
     assert 'strategy rejected: data' in out and "data[1]: unknown decision" in out
     assert "unknown bumper frame_id 'no_such_bumper'" in out
+
+
+def test_runtime_parameters_apply_to_the_next_manoeuvre(ros_node, nodes):
+    from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+    probe = Probe(ros_node, 'param')
+    nodes('policy_executor', FAST, remaps={'__ns': '/param'})
+    assert executor_ready(probe)
+    client = ros_node.create_client(SetParameters, '/param/policy_executor/set_parameters')
+    assert client.wait_for_service(timeout_sec=10)
+
+    def set_angles(values):
+        req = SetParameters.Request(parameters=[Parameter(
+            name='turn_angles', value=ParameterValue(
+                type=ParameterType.PARAMETER_DOUBLE_ARRAY, double_array_value=values))])
+        future = client.call_async(req)
+        assert spin_until(ros_node, future.done, 10)
+        return future.result().results[0]
+    bad = set_angles([1.0])  # one angle for two decisions
+    assert not bad.successful and 'turn_angles' in bad.reason
+    assert set_angles([0.8, -0.8]).successful
+    _, turn, _ = probe.reaction(probe.bump('left_bumper'))
+    assert turn == pytest.approx(0.8, abs=0.25)

@@ -46,13 +46,17 @@ def presentation_to_obj(p, states, decisions):
             'decisions': [decisions[k] for k in p.decisions], 'payoff': p.payoff}
 
 
-def parse_line(line, states, decisions):
-    """Parse one JSONL line (also the payload of the ``presentations`` topic)."""
+def load_obj(line):
+    """Decode one line's JSON; InputError ``json`` if it is not valid JSON."""
     try:
-        obj = json.loads(line)
+        return json.loads(line)
     except json.JSONDecodeError as e:
         raise InputError('json', line[:60], f'not valid JSON: {e.msg}') from None
-    return presentation_from_obj(obj, states, decisions)
+
+
+def parse_line(line, states, decisions):
+    """Parse one JSONL line (also the payload of the ``presentations`` topic)."""
+    return presentation_from_obj(load_obj(line), states, decisions)
 
 
 def read_jsonl(path, states, decisions):

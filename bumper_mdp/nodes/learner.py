@@ -28,7 +28,7 @@ from std_srvs.srv import Trigger
 
 from bumper_mdp.core.errors import InputError, MultichainError
 from bumper_mdp.core.inverse import DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
-from bumper_mdp.core.presentations import presentation_from_obj
+from bumper_mdp.core.presentations import load_obj, presentation_from_obj
 from bumper_mdp.nodes.common import (
     declare, declare_names, describe, float_array, LATCHED, PRESENTATIONS, run,
     strategy_msg, STREAM)
@@ -133,9 +133,9 @@ class Learner(Node):
     # -- learning ------------------------------------------------------------------------
     def on_presentation(self, msg):
         try:
-            obj = json.loads(msg.data)
+            obj = load_obj(msg.data)
             p = presentation_from_obj(obj, self.states, self.decisions)
-        except (ValueError, InputError) as e:
+        except InputError as e:
             self.get_logger().error(f'presentation rejected: {e}')
             return
         session, index = obj.get('session'), obj.get('index')

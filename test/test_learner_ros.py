@@ -1,0 +1,69 @@
+"""The learner node over DDS: priming, services, diagnostics, bad messages."""
+
+import json
+
+from diagnostic_msgs.msg import DiagnosticArray
+import pytest
+from std_msgs.msg import Float64MultiArray, Int32MultiArray, String
+from std_srvs.srv import Trigger
+
+from bumper_mdp.cli import main as cli
+from bumper_mdp.nodes.common import LATCHED, PRESENTATIONS
+from conftest import TABLE1
+from ros_harness import spin_for, spin_until
+
+pytestmark = pytest.mark.ros
+
+
+def call(node, name):
+    client = node.create_client(Trigger, name)
+    assert client.wait_for_service(timeout_sec=10)
+    future = client.call_async(Trigger.Request())
+    assert spin_until(node, future.done, 10)
+    return future.result()
+
+
+def test_primed_learner_publishes_at_once_and_survives_bad_messages(ros_node, nodes,
+                                                                    tmp_path):
+    prime = tmp_path / 'prime.jsonl'
+    assert cli(['simulate', str(TABLE1), '--presentations', '30', '--seed', '4',
+                '--out', str(prime)]) == 0
+    strategies, payoffs, diags = [], [], []
+    ros_node.create_subscription(Int32MultiArray, '/lrn/strategy',
+                                 lambda m: strategies.append(list(m.data)), LATCHED)
+    ros_node.create_subscription(Float64MultiArray, '/lrn/payoff_estimates',
+                                 payoffs.append, LATCHED)
+    ros_node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 10)
+    pub = ros_node.create_publisher(String, '/lrn/presentations', PRESENTATIONS)
+    checkpoint = tmp_path / 'ckpt.json'
+    learner = nodes('learner', {'prime_files': [str(prime)], 'checkpoint': str(checkpoint),
+                                'model_file': str(TABLE1)}, remaps={'__ns': '/lrn'})
+    assert spin_until(ros_node, lambda: strategies and payoffs, 20), learner.output()
+    assert strategies[-1] == [0, 1]
+    assert [d.label for d in payoffs[-1].layout.dim] == ['decision', 'state']
+
+    def status():
+        mine = [s for d in diags for s in d.status if '/lrn/learner' in s.name]
+        return {kv.key: kv.value for kv in mine[-1].values} if mine else None
+    assert spin_until(ros_node, lambda: status() and status()['presentations'] == '30', 10)
+    assert status()['identifiable'] == 'True' and status()['unvisited'] == 'none'
+    # malformed presentations: logged, nothing learned, the node lives on
+    for bad in ('not json', json.dumps({'states': ['left_bumper'], 'decisions': [],
+                                        'payoff': 1.0}),
+                json.dumps({'states': ['left_bumper', 'nowhere'],
+                            'decisions': ['back_turn_left'], 'payoff': 1.0})):
+        pub.publish(String(data=bad))
+    spin_for(ros_node, 1.5)
+    assert learner.alive() and status()['presentations'] == '30'
+    assert 'presentation rejected: json' in learner.output()
+    assert "states[1]: unknown name" in learner.output()
+    # re-publish on request; reset empties it (and its checkpoint)
+    n = len(strategies)
+    assert call(ros_node, '/lrn/learner/publish_strategy').success
+    assert spin_until(ros_node, lambda: len(strategies) > n, 5)
+    assert call(ros_node, '/lrn/learner/save').success
+    assert json.loads(checkpoint.read_text())['estimator']['presentations'] == 30
+    assert call(ros_node, '/lrn/learner/reset').success
+    assert spin_until(ros_node, lambda: status()['presentations'] == '0', 5)
+    assert json.loads(checkpoint.read_text())['estimator']['presentations'] == 0
+    assert not call(ros_node, '/lrn/learner/publish_strategy').success

@@ -1,0 +1,66 @@
+"""The package is laid out where colcon, ``ros2 run`` and ``ros2 launch`` expect it."""
+
+import ast
+import configparser
+import os
+import sys
+import xml.etree.ElementTree as ET
+
+from conftest import ROOT
+
+NODES = ('base_sim', 'policy_executor', 'teleop_recorder', 'learner', 'scripted_operator',
+         'keyboard_teleop')
+
+
+def test_package_xml_is_format_3_and_declares_every_interface_used():
+    root = ET.parse(ROOT / 'package.xml').getroot()
+    assert root.get('format') == '3' and root.findtext('name') == 'bumper_mdp'
+    assert root.find('export/build_type').text == 'ament_python'
+    exec_deps = {e.text for e in root.findall('exec_depend')}
+    test_deps = {e.text for e in root.findall('test_depend')}
+    assert {'ament_flake8', 'ament_pep257', 'python3-pytest'} <= test_deps
+    assert {'rclpy', 'python3-numpy', 'python3-scipy'} <= exec_deps
+    used = set()
+    for path in (ROOT / 'bumper_mdp').rglob('*.py'):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module:
+                top = node.module.split('.')[0]
+                if top.endswith(('_msgs', '_srvs', '_interfaces')) or top == 'rclpy':
+                    used.add(top)
+    assert used and used <= exec_deps, used - exec_deps
+
+
+def test_core_and_sim_never_import_ros():
+    for sub in ('core', 'sim'):
+        for path in (ROOT / 'bumper_mdp' / sub).rglob('*.py'):
+            text = path.read_text()
+            assert 'import rclpy' not in text and 'from rclpy' not in text, path
+            assert '_msgs' not in text.replace('n_msgs', ''), path
+
+
+def test_scripts_go_to_lib_bumper_mdp():
+    cfg = configparser.ConfigParser()
+    cfg.read(ROOT / 'setup.cfg')
+    assert cfg['develop']['script_dir'] == '$base/lib/bumper_mdp'
+    assert cfg['install']['install_scripts'] == '$base/lib/bumper_mdp'
+    assert (ROOT / 'resource' / 'bumper_mdp').exists()
+
+
+def test_venv_is_an_ament_prefix_with_the_node_executables():
+    from ament_index_python.packages import get_package_prefix, get_package_share_directory
+    os.environ['AMENT_PREFIX_PATH'] = sys.prefix
+    prefix = get_package_prefix('bumper_mdp')
+    share = get_package_share_directory('bumper_mdp')
+    assert os.path.exists(os.path.join(share, 'package.xml'))
+    assert os.path.exists(os.path.join(share, 'launch', 'bumper_mdp.launch.py'))
+    assert os.path.exists(os.path.join(share, 'config', 'paper_table1.yaml'))
+    for name in NODES + ('bumper-mdp',):
+        exe = os.path.join(prefix, 'lib', 'bumper_mdp', name)
+        assert os.access(exe, os.X_OK), exe
+
+
+def test_parameter_file_sections_are_ros_parameters():
+    import yaml
+    data = yaml.safe_load((ROOT / 'config' / 'bumper_mdp.yaml').read_text())
+    assert set(data) == {'/**', *NODES} - {'keyboard_teleop'}
+    assert all(set(v) == {'ros__parameters'} for v in data.values())
