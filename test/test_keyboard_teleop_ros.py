@@ -61,6 +61,8 @@ def test_drive_react_score_and_restore_the_terminal(ros_node):
         os.write(master, b'2')
         spin_for(ros_node, 1.2)
         reaction = [c for c in cmds if c[0] >= t0]
+        while reaction and reaction[0][1:] == (0.0, 0.0):  # held still until the key
+            reaction.pop(0)
         assert reaction[0][1] < 0.0  # backs up
         turn = sum(w * (t2 - t1) for (t1, _, w), (t2, _, _) in zip(reaction, reaction[1:]))
         assert turn == pytest.approx(-math.pi / 2, abs=0.35)
