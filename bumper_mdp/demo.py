@@ -41,6 +41,19 @@ def node_executable(name):
     return path
 
 
+def stop_processes(procs, timeout=10.0):
+    """SIGINT to each process group, as ros2 launch does; SIGKILL what hangs."""
+    for proc in procs:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGINT)
+    for proc in procs:
+        try:
+            proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
 def child_env(out):
     """Environment of the node processes: inherited, DDS on loopback by default."""
     env = os.environ.copy()
@@ -125,15 +138,8 @@ class Demo:
         return path
 
     def stop(self):
-        for name, (proc, log) in self.procs.items():
-            if proc.poll() is None:
-                os.killpg(proc.pid, signal.SIGINT)
-        for name, (proc, log) in self.procs.items():
-            try:
-                proc.wait(10)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait()
+        stop_processes([proc for proc, _ in self.procs.values()])
+        for _, log in self.procs.values():
             log.close()
 
     def check_alive(self):

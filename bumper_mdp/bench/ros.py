@@ -8,7 +8,6 @@ Baselines in the same run: a bare rclpy echo node for the latency, real time
 
 import os
 import re
-import signal
 import subprocess
 import sys
 import tempfile
@@ -16,7 +15,7 @@ import time
 
 import numpy as np
 
-from bumper_mdp.demo import child_env, node_executable
+from bumper_mdp.demo import child_env, node_executable, stop_processes
 
 ECHO = '''
 import rclpy
@@ -52,15 +51,8 @@ class Procs:
         return p, log
 
     def stop(self):
-        for p, _ in self.procs:
-            if p.poll() is None:
-                os.killpg(p.pid, signal.SIGINT)
-        for p, log in self.procs:
-            try:
-                p.wait(15)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait()
+        stop_processes([p for p, _ in self.procs], timeout=15.0)
+        for _, log in self.procs:
             log.flush()
         self.procs = []
 

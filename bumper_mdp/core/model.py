@@ -7,10 +7,11 @@ People see 1-based numbers or the names.
 """
 
 from dataclasses import dataclass
+
 import numpy as np
 import yaml
 
-from bumper_mdp.core.errors import ModelError
+from bumper_mdp.core.errors import ModelError, read_yaml
 
 ROW_SUM_TOLERANCE = 1e-9
 
@@ -151,14 +152,7 @@ def model_from_dict(data, source='model'):
 
 def load_model(path):
     """Load and validate a YAML model file (see README, 'Model files')."""
-    try:
-        with open(path, encoding='utf-8') as f:
-            data = yaml.safe_load(f)
-    except OSError as e:
-        raise ModelError('model', str(path), e.strerror or str(e)) from None
-    except yaml.YAMLError as e:
-        raise ModelError('model', str(path), f'not valid YAML: {e}'.replace('\n', ' ')
-                         ) from None
+    data = read_yaml(path, 'model', ModelError)
     try:
         return model_from_dict(data)
     except ModelError as e:

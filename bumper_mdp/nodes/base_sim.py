@@ -178,7 +178,8 @@ class BaseSim(Node):
         self.tick()
 
     def tick(self):
-        t = self.now().nanoseconds * 1e-9
+        now = self.now()  # one time for the whole step: its logic and its stamps
+        t = now.nanoseconds * 1e-9
         v, w = self.cmd
         if t - self.cmd_time > self.timeout:
             v = w = 0.0  # a dead teleop never leaves the base driving
@@ -197,7 +198,7 @@ class BaseSim(Node):
         if not self.world.in_contact:
             self.pressed = None
         if fired is not None:
-            self.bumper_pub.publish(Header(stamp=self.now().to_msg(), frame_id=fired))
+            self.bumper_pub.publish(Header(stamp=now.to_msg(), frame_id=fired))
         if t - self._last_odom >= 1.0 / self.odom_rate or fired is not None:
             self._last_odom = t
             self.publish_odom()

@@ -132,17 +132,17 @@ class TeleopRecorder(Node):
         self.flush()
 
     def on_start(self, request, response):
-        try:
-            self.cutter.start()
-            response.success, response.message = True, 'presentation starts at the next bump'
-        except InputError as e:
-            response.success, response.message = False, str(e)
-        return response
+        return self.trigger(self.cutter.start, 'presentation starts at the next bump',
+                            response)
 
     def on_end(self, request, response):
+        return self.trigger(self.cutter.end, 'presentation ended', response)
+
+    def trigger(self, action, done, response):
+        """Run a service's action; a refusal becomes ``success: false`` with the reason."""
         try:
-            self.cutter.end()
-            response.success, response.message = True, 'presentation ended'
+            action()
+            response.success, response.message = True, done
         except InputError as e:
             response.success, response.message = False, str(e)
         self.flush()

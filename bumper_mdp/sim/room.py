@@ -11,9 +11,8 @@ from dataclasses import dataclass, field
 import math
 
 import numpy as np
-import yaml
 
-from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.errors import InputError, read_yaml
 
 BUMPERS = ('left_bumper', 'right_bumper')
 
@@ -89,15 +88,7 @@ def room_from_dict(data, name='room'):
 
 def load_room(path):
     """Load a room YAML file (see config/rooms)."""
-    try:
-        with open(path, encoding='utf-8') as f:
-            data = yaml.safe_load(f)
-    except OSError as e:
-        raise InputError('room_file', str(path), e.strerror or str(e)) from None
-    except yaml.YAMLError as e:
-        raise InputError('room_file', str(path), f'not valid YAML: {e}'.replace('\n', ' ')
-                         ) from None
-    return room_from_dict(data, name=str(path))
+    return room_from_dict(read_yaml(path, 'room_file'), name=str(path))
 
 
 class Coverage:
