@@ -1,5 +1,8 @@
 # Parameters of every bumper_mdp node; loaded by launch/bumper_mdp.launch.py and by
 # `bumper-mdp demo`. `/**` applies to all nodes, whatever their namespace.
+# Keys that a launch argument sets (world, publish_clock, use_sim_time, enabled) are
+# deliberately absent from the node sections below: a node-specific section wins over
+# the launch file's overrides, which rcl files under `/**`.
 /**:
   ros__parameters:
     # State names are the bumper frame ids; decisions are the reactions, in model order.
@@ -15,12 +18,10 @@
 
 base_sim:
   ros__parameters:
-    world: room               # room | markov
     room_file: ''             # empty: config/rooms/square.yaml
     model_file: ''            # markov world; empty: config/paper_table1.yaml
     seed: 0
     time_step: 0.02
-    publish_clock: false
     real_time_factor: 1.0
     cmd_vel_timeout: 0.5
 
@@ -47,5 +48,4 @@ learner:
 
 policy_executor:
   ros__parameters:
-    enabled: true
     initial_strategy: ['']

@@ -12,8 +12,8 @@ import os
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument
-from launch.conditions import LaunchConfigurationEquals
-from launch.substitutions import LaunchConfiguration
+from launch.conditions import IfCondition
+from launch.substitutions import EqualsSubstitution, LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 
@@ -40,7 +40,8 @@ def generate_launch_description():
                                   'publish_clock': use_sim_time}], output='screen'),
         Node(package='bumper_mdp', executable='scripted_operator', name='scripted_operator',
              parameters=common, output='screen',
-             condition=LaunchConfigurationEquals('operator', 'scripted')),
+             condition=IfCondition(EqualsSubstitution(LaunchConfiguration('operator'),
+                                                      'scripted'))),
         Node(package='bumper_mdp', executable='teleop_recorder', name='teleop_recorder',
              parameters=common, output='screen'),
         Node(package='bumper_mdp', executable='learner', name='learner',

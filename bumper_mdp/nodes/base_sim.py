@@ -143,9 +143,12 @@ class BaseSim(Node):
         """Report the achieved speed-up over real time, then shut down."""
         if self.sim_time is not None:
             wall = time.monotonic() - self._wall_start
-            self.get_logger().info(f'simulated {self.sim_time:.1f} s in {wall:.1f} s wall: '
-                                   f'{self.sim_time / max(wall, 1e-9):.1f}x real time, '
-                                   f'{self.bumps} bumps')
+            text = (f'simulated {self.sim_time:.1f} s in {wall:.1f} s wall: '
+                    f'{self.sim_time / max(wall, 1e-9):.1f}x real time, {self.bumps} bumps')
+            if self.context.ok():
+                self.get_logger().info(text)
+            else:  # after Ctrl-C the context is gone, and with it /rosout
+                print(f'[base_sim] {text}', flush=True)
         return super().destroy_node()
 
     def on_set_parameters(self, params):
