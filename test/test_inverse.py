@@ -55,6 +55,11 @@ def test_stage1_frequencies_and_closest_pure_strategy():
     assert freq[1].tolist() == [1.0, 0.0]
     assert np.isnan(freq[2]).all()
     assert closest_pure_strategy(freq).tolist() == [1, 0, -1]
+    est = OnlineEstimator(3, 2)
+    est.update(p)
+    assert est.strategies == [[1, 0, -1]]
+    assert est.frequencies[0][0] == pytest.approx([1 / 3, 2 / 3])
+    assert est.frequencies[0][2] is None  # not visited: no frequency to keep
 
 
 def test_stage2_prior_and_unvisited_rows():
@@ -131,6 +136,7 @@ def test_checkpoint_round_trip_continues_identically(table1):
     assert np.allclose(resumed.r_hat, whole.r_hat)
     assert np.allclose(resumed.P_hat, whole.P_hat)
     assert resumed.strategies == whole.strategies
+    assert resumed.frequencies == whole.frequencies
 
 
 def test_checkpoint_of_another_kind_is_refused():

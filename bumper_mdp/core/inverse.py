@@ -111,6 +111,7 @@ class OnlineEstimator:
         self.counts = np.zeros((self.K, self.m, self.m))
         self.presentations = 0
         self.strategies = []  # stage 1: closest pure strategy per presentation
+        self.frequencies = []  # stage 1: freq[i][k] per presentation
         self.payoffs = []     # each presentation's total payoff
         self.steps = []       # each presentation's number of decisions
 
@@ -129,8 +130,11 @@ class OnlineEstimator:
         self.rls.update(x, p.payoff)
         self.counts *= self.forgetting
         self.counts += n
-        self.strategies.append(closest_pure_strategy(
-            decision_frequencies(p, self.m, self.K)).tolist())
+        freq = decision_frequencies(p, self.m, self.K)
+        self.strategies.append(closest_pure_strategy(freq).tolist())
+        # real operators mix: keep how much (None for a state not visited)
+        self.frequencies.append([None if np.isnan(row).any() else row.tolist()
+                                 for row in freq])
         self.payoffs.append(float(p.payoff))
         self.steps.append(len(p.decisions))
         self.presentations += 1
@@ -197,7 +201,8 @@ class OnlineEstimator:
                 'regressor': self.regressor, 'forgetting': self.forgetting,
                 'prior': self.prior, 'rls': self.rls.to_dict(),
                 'counts': self.counts.tolist(), 'presentations': self.presentations,
-                'strategies': self.strategies, 'payoffs': self.payoffs, 'steps': self.steps}
+                'strategies': self.strategies, 'frequencies': self.frequencies,
+                'payoffs': self.payoffs, 'steps': self.steps}
 
     @classmethod
     def from_dict(cls, data):
@@ -212,6 +217,7 @@ class OnlineEstimator:
             est.counts = np.array(data['counts'], float).reshape(est.K, est.m, est.m)
             est.presentations = int(data['presentations'])
             est.strategies = [list(map(int, f)) for f in data['strategies']]
+            est.frequencies = list(data.get('frequencies', []))
             est.payoffs = [float(v) for v in data['payoffs']]
             est.steps = [int(n) for n in data['steps']]
         except (KeyError, TypeError, ValueError) as e:
