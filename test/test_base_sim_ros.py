@@ -81,3 +81,25 @@ def test_bumper_still_pressed_is_announced_again(ros_node, nodes):
     assert len({b.frame_id for b in w.bumps}) == 1
     stamps = [b.stamp.sec + b.stamp.nanosec * 1e-9 for b in w.bumps]
     assert all(b - a >= 0.5 - 1e-6 for a, b in zip(stamps, stamps[1:]))
+
+
+def test_stamped_cmd_vel_and_room_markers(ros_node, nodes):
+    from geometry_msgs.msg import TwistStamped
+    from visualization_msgs.msg import MarkerArray
+    from bumper_mdp.nodes.common import LATCHED
+    w = Watch(ros_node, 'stamped')
+    stamped, markers = [], []
+    ros_node.create_subscription(TwistStamped, '/stamped/cmd_vel', stamped.append, 10)
+    ros_node.create_subscription(MarkerArray, '/stamped/markers', markers.append, LATCHED)
+    nodes('base_sim', {'enable_stamped_cmd_vel': True}, remaps={'__ns': '/stamped'})
+    nodes('policy_executor', {'enable_stamped_cmd_vel': True}, remaps={'__ns': '/stamped'})
+    assert spin_until(ros_node, lambda: len(w.odom) > 10 and stamped and markers, 20)
+    first = w.odom[0].pose.pose.position
+    assert spin_until(ros_node, lambda: math.hypot(
+        w.odom[-1].pose.pose.position.x - first.x,
+        w.odom[-1].pose.pose.position.y - first.y) > 0.1, 10)  # it drives on stamped
+    assert stamped[-1].header.frame_id == 'base_link' and stamped[-1].twist.linear.x > 0
+    walls = [m for m in markers[-1].markers if m.ns == 'room'][0]
+    assert len(walls.points) == 8  # the square's four walls as a LINE_LIST
+    assert {(p.x, p.y) for p in walls.points} == {(0, 0), (4, 0), (4, 4), (0, 4)}
+    assert any(m.ns == 'path' for m in markers[-1].markers)
