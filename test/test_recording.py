@@ -123,3 +123,15 @@ def test_coverage_payoff_and_bad_input():
         c.bump('rear_bumper', 99.0)
     with pytest.raises(InputError, match='payoff'):
         PresentationCutter(STATES, DECISIONS, ANGLES, 1, payoff='fun')
+
+
+def test_a_presentation_longer_than_the_odometry_history():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=1)
+    d = Drive(c)
+    d.forward(1.0)
+    d.bump('left_bumper')
+    d.react(1.5)
+    for _ in range(10):            # 10 m in 5,000 samples: more than the history holds
+        d.forward(1.0, steps=500)
+    d.bump('right_bumper')
+    assert c.finished[0]['presentation'].payoff == pytest.approx(10.0)

@@ -60,6 +60,7 @@ class PresentationCutter:
                 self._useful += math.hypot(dx, dy)
         self._last_pose = (x, y, yaw)
         self._odom.append((t, self._useful, yaw))
+        self._resolve_start(self._current)
         r = self._reaction
         if r is not None and t > r[0]:
             if v < 0.0 or w != 0.0:
@@ -101,7 +102,7 @@ class PresentationCutter:
                 self._close(t)
         if self._current is None and self.recording:
             self._current = {'states': [i], 'times': [t], 'decisions': [], 't_start': t,
-                             'coverage_start': self._coverage}
+                             'coverage_start': self._coverage, 'useful_start': None}
         if self._current is not None:
             self._reaction = [t, i, False]
 
@@ -145,6 +146,16 @@ class PresentationCutter:
             value = u
         return value
 
+    def _resolve_start(self, cur):
+        """
+        Read the useful path at a presentation's start as soon as odometry has it.
+
+        Done early, while that sample is still in the (bounded) odometry history: a
+        presentation can last far longer than the history does.
+        """
+        if cur is not None and cur['useful_start'] is None:
+            cur['useful_start'] = self._useful_at(cur['t_start'])
+
     def _decide(self, yaw):
         t, i, _ = self._reaction
         self._reaction = None
@@ -166,7 +177,8 @@ class PresentationCutter:
         while self._closing:
             c = self._closing[0]
             if self.payoff_kind == 'useful_path':
-                start, end = self._useful_at(c['t_start']), self._useful_at(c['t_end'])
+                self._resolve_start(c)
+                start, end = c['useful_start'], self._useful_at(c['t_end'])
                 if start is None or end is None:
                     return
                 c['payoff'] = end - start

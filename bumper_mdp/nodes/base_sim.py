@@ -18,6 +18,7 @@ Services:
 Worlds: ``room`` (polygon room from ``room_file``) or ``markov`` (a model file).
 """
 
+from collections import deque
 import math
 import time
 
@@ -119,7 +120,7 @@ class BaseSim(Node):
             self.world = RoomWorld(self.room, rng, self.radius)
         self.cmd = (0.0, 0.0)
         self.cmd_time = -math.inf
-        self.path = [(self.world.x, self.world.y)]
+        self.path = deque([(self.world.x, self.world.y)], maxlen=5000)  # shown as a marker
         self.bumps = 0
         self.pressed = None  # [zone, time of its last event] while in contact
 
@@ -242,7 +243,7 @@ class BaseSim(Node):
         path.header.frame_id, path.header.stamp = self.frame_odom, stamp
         path.scale.x = 0.02
         path.color.b, path.color.a = 1.0, 0.8
-        path.points = [Point(x=float(x), y=float(y)) for x, y in self.path[-5000:]]
+        path.points = [Point(x=float(x), y=float(y)) for x, y in self.path]
         out.markers.append(path)
         self.marker_pub.publish(out)
 

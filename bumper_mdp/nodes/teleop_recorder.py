@@ -68,6 +68,7 @@ class TeleopRecorder(Node):
                           'subscribe cmd_vel as TwistStamped', read_only=True)
         self.cutter = PresentationCutter(self.states, self.decisions, angles, per, payoff)
         self.jsonl = self.bag = None
+        self.topics = {}  # relative name -> resolved name, for the bag
         if session_dir:
             os.makedirs(session_dir, exist_ok=True)
             from bumper_mdp.bag import BagWriter
@@ -91,13 +92,17 @@ class TeleopRecorder(Node):
             + (f', files in {session_dir}/' if session_dir else ', no files'))
 
     def record(self, topic, msgtype, msg):
+        """Write a received message to the bag under its resolved topic name."""
         if self.bag is not None:
-            self.bag.write(topic, msgtype, serialize_message(msg),
+            name = self.topics.get(topic)
+            if name is None:
+                name = self.topics[topic] = self.resolve_topic_name(topic)
+            self.bag.write(name, msgtype, serialize_message(msg),
                            self.get_clock().now().nanoseconds)
 
     # -- inputs --------------------------------------------------------------------------
     def on_bump(self, msg):
-        self.record(self.resolve_topic_name('bumper'), 'std_msgs/msg/Header', msg)
+        self.record('bumper', 'std_msgs/msg/Header', msg)
         try:
             self.cutter.bump(msg.frame_id, stamp_s(msg.stamp))
         except InputError as e:
@@ -105,7 +110,7 @@ class TeleopRecorder(Node):
         self.flush()
 
     def on_odom(self, msg):
-        self.record(self.resolve_topic_name('odom'), 'nav_msgs/msg/Odometry', msg)
+        self.record('odom', 'nav_msgs/msg/Odometry', msg)
         p, tw = msg.pose.pose, msg.twist.twist
         values = (p.position.x, p.position.y, tw.linear.x, tw.angular.z)
         if not all(math.isfinite(v) for v in values):
@@ -116,15 +121,15 @@ class TeleopRecorder(Node):
         self.flush()
 
     def on_cmd_vel(self, msg):
-        self.record(self.resolve_topic_name('cmd_vel'), self.cmd_type, msg)
+        self.record('cmd_vel', self.cmd_type, msg)
 
     def on_coverage(self, msg):
-        self.record(self.resolve_topic_name('coverage'), 'std_msgs/msg/Float64', msg)
+        self.record('coverage', 'std_msgs/msg/Float64', msg)
         if math.isfinite(msg.data):
             self.cutter.coverage(msg.data)
 
     def on_score(self, msg):
-        self.record(self.resolve_topic_name('operator_score'), 'std_msgs/msg/Float64', msg)
+        self.record('operator_score', 'std_msgs/msg/Float64', msg)
         try:
             self.cutter.score(msg.data)
         except InputError as e:
@@ -162,7 +167,7 @@ class TeleopRecorder(Node):
                 self.jsonl.write(p, extra={k: obj[k] for k in
                                            ('session', 'index', 't_start', 't_end')})
             self.pub.publish(msg)
-            self.record(self.resolve_topic_name('presentations'), 'std_msgs/msg/String', msg)
+            self.record('presentations', 'std_msgs/msg/String', msg)
             if self.bag is not None:
                 self.bag.flush()
             self.get_logger().info(
