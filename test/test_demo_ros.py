@@ -1,4 +1,4 @@
-"""The main job, shortened: ``bumper-mdp demo`` in the paper's setting ends on (1,2)."""
+"""The main job in the paper's setting (default teaching, shorter run) ends on (1,2)."""
 
 import json
 import os
@@ -16,16 +16,15 @@ def test_demo_markov_world_learns_and_hot_swaps_the_optimum(tmp_path):
     summary = tmp_path / 'summary.json'
     proc = subprocess.run(
         [os.path.join(sys.prefix, 'lib', 'bumper_mdp', 'bumper-mdp'), 'demo',
-         '--world', 'markov', '--model', str(TABLE1), '--teach', '6', '--run', '2',
-         '--bumps', '15', '--out', str(tmp_path / 'out'), '--summary', str(summary),
-         '--timeout', '120'],
+         '--world', 'markov', '--model', str(TABLE1), '--run', '2',
+         '--out', str(tmp_path / 'out'), '--summary', str(summary), '--timeout', '120'],
         cwd=ROOT, env=os.environ.copy(), capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     s = json.loads(summary.read_text())
     assert s['strategy_index'] == [1, 2] and s['true_strategy_index'] == [1, 2]
     assert s['strategy'] == ['back_turn_left', 'back_turn_right']
     assert s['executor_strategy_index'] == [1, 2]  # hot-swapped into the executor
-    assert s['presentations'] == 6
+    assert s['presentations'] == 12  # the demo's default teaching
     assert len(s['payoff_estimates']) == 2 and len(s['payoff_estimates'][0]) == 2
     # the learned policy beats the operator's random teaching, near the optimum 71.15
     assert s['policy_mean_payoff'] > s['operator_mean_payoff']
