@@ -2,10 +2,12 @@
 # Set up .venv at the repo root: ROS 2 Jazzy wheels, numpy, scipy, ..., and bumper_mdp
 # itself, laid out as an ament prefix (share/ament_index, share/bumper_mdp, and the node
 # executables in lib/bumper_mdp where `ros2 run` looks). Idempotent: a second run only
-# reinstalls what changed. Source it (it exports the environment) or run it.
-set -euo pipefail
+# reinstalls what changed. Source it (it exports the environment) or run it; the work
+# runs in a subshell with errexit, so sourcing it never changes your shell's options.
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="$ROOT/.venv"
+(
+set -euo pipefail
 PY="${PYTHON:-python3.11}"
 command -v "$PY" >/dev/null 2>&1 || PY=python3
 
@@ -49,6 +51,7 @@ for ep in md.distribution('bumper_mdp').entry_points:
 PY
   echo "$pkg_stamp" > "$VENV/.package.stamp"
 fi
+) || { echo "setup: failed (see above)" >&2; return 1 2>/dev/null || exit 1; }
 
 # The venv is the ament prefix; DDS stays on loopback unless the caller widened it.
 export AMENT_PREFIX_PATH="$VENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
