@@ -24,12 +24,11 @@ TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 class BagWriter:
     """Write raw CDR messages per topic; ``flush()`` puts what was written on disk."""
 
-    def __init__(self, path, qos=None):
+    def __init__(self, path):
         self.path = str(path)
         self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
         self._connections = {}
-        self._qos = qos or {}
 
     def write(self, topic, msgtype, data, stamp_ns):
         """Write one serialized message (``msgtype`` like ``std_msgs/msg/Header``)."""

@@ -14,16 +14,10 @@ import numpy as np
 from bumper_mdp.core.direct import solve
 from bumper_mdp.core.errors import InputError, MultichainError
 from bumper_mdp.core.inverse import DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
-from bumper_mdp.core.model import format_strategy, load_model
+from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.core.operator import parse_strategies, simulate
 from bumper_mdp.core.presentations import write_jsonl
 from bumper_mdp.progress import Progress
-
-
-def describe_strategy(model, strategy):
-    """Show a strategy to people: ``(1,2): left_bumper -> back_turn_left, ...``."""
-    pairs = zip(model.states, model.strategy_names(strategy))
-    return format_strategy(strategy) + ': ' + ', '.join(f'{s} -> {d}' for s, d in pairs)
 
 
 def solution_json(model, sol):
@@ -53,7 +47,7 @@ def cmd_solve(args):
             print(f'{format_strategy(f):<10} {shown}')
         for e in sol.multichain:
             print(f'note: {e}')
-    print(f'optimal strategy {describe_strategy(model, sol.strategy)}')
+    print(f'optimal strategy {describe_strategy(sol.strategy, model.states, model.decisions)}')
     print(f'mean payoff per step V = {sol.mean_payoff:.4f} ({sol.method})')
     return 0
 
@@ -118,7 +112,8 @@ def cmd_learn(args):
     for i, k in est.unvisited():
         print(f'  unvisited: state {i + 1} {model.states[i]}, decision {k + 1} '
               f'{model.decisions[k]}')
-    print(f'learned strategy {describe_strategy(model, sol.strategy)}')
+    print(f'learned strategy '
+          f'{describe_strategy(sol.strategy, model.states, model.decisions)}')
     print(f'estimated mean payoff per step: {sol.mean_payoff:.4f}')
     return 0
 

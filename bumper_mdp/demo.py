@@ -19,7 +19,7 @@ import time
 
 from bumper_mdp.core.direct import brute_force
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.model import format_strategy, load_model
+from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.resources import config_path
 
 NODES = ('base_sim', 'teleop_recorder', 'learner', 'policy_executor', 'scripted_operator')
@@ -227,8 +227,9 @@ def run(args):
     print('\nsummary')
     print(f'  world {s["world"]}: {s["presentations"]} presentations taught')
     if s['strategy_index']:
-        print(f'  learned strategy {format_strategy([k - 1 for k in s["strategy_index"]])}: '
-              + ', '.join(f'{st} -> {d}' for st, d in zip(demo.model.states, s['strategy'])))
+        strategy = [k - 1 for k in s['strategy_index']]
+        print('  learned strategy '
+              + describe_strategy(strategy, demo.model.states, demo.model.decisions))
     else:
         print('  learned strategy: none yet (not identifiable)')
     if 'true_strategy_index' in s:

@@ -7,7 +7,8 @@ from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray, Int32MultiArray, String
 
-from bumper_mdp.nodes.common import describe, LATCHED, PRESENTATIONS
+from bumper_mdp.core.model import describe_strategy
+from bumper_mdp.nodes.common import LATCHED, PRESENTATIONS
 
 
 class Monitor(Node):
@@ -59,7 +60,7 @@ class Monitor(Node):
         """Show a strategy for people."""
         if strategy is None:
             return 'none yet'
-        return describe(strategy, self.model.states, self.model.decisions)
+        return describe_strategy(strategy, self.model.states, self.model.decisions)
 
     def set_enabled(self, node, value, timeout=10.0):
         """Set ``enabled`` on another node through its parameter service."""

@@ -12,6 +12,7 @@ import subprocess
 import sys
 import time
 
+from bumper_mdp.demo import stop_processes
 from conftest import ROOT
 
 LIB = os.path.join(sys.prefix, 'lib', 'bumper_mdp')
@@ -52,13 +53,7 @@ class NodeProcess:
 
     def stop(self, timeout=10.0):
         """SIGINT to the process group, as ros2 launch does; SIGKILL if it hangs."""
-        if self.alive():
-            os.killpg(self.proc.pid, signal.SIGINT)
-            try:
-                self.proc.wait(timeout)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.proc.pid, signal.SIGKILL)
-                self.proc.wait()
+        stop_processes([self.proc], timeout)
         self.log.close()
         return self.proc.returncode
 

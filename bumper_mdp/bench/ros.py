@@ -6,6 +6,7 @@ Baselines in the same run: a bare rclpy echo node for the latency, real time
 (1x) for the speed-up, and the offline core for the pipeline.
 """
 
+import contextlib
 import os
 import re
 import subprocess
@@ -57,6 +58,21 @@ class Procs:
         self.procs = []
 
 
+@contextlib.contextmanager
+def bench_node(name):
+    """Yield ``(node, out)``: the bench's own rclpy node, logs in a temporary folder."""
+    import rclpy
+    with tempfile.TemporaryDirectory() as out:
+        os.environ.update(child_env(out))
+        rclpy.init()
+        node = rclpy.create_node(name)
+        try:
+            yield node, out
+        finally:
+            node.destroy_node()
+            rclpy.try_shutdown()
+
+
 def latency(samples):
     """Measure bump -> first reaction cmd_vel, in wall time across processes."""
     import rclpy
@@ -64,45 +80,38 @@ def latency(samples):
     from std_msgs.msg import Header
     from bumper_mdp.nodes.common import EVENTS
     results = {}
-    with tempfile.TemporaryDirectory() as out:
-        os.environ.update(child_env(out))
-        rclpy.init()
-        node = rclpy.create_node('latency_bench')
+    with bench_node('latency_bench') as (node, out):
         got = []
         node.create_subscription(Twist, 'cmd_vel', lambda m: got.append(
             (time.perf_counter(), m.linear.x)), 100)
         pub = node.create_publisher(Header, 'bumper', EVENTS)
-        try:
-            for label, cmd in (('bare rclpy echo (baseline)',
-                                [sys.executable, '-c', ECHO]),
-                               ('policy_executor', None)):
-                procs = Procs(out)
-                procs.start('policy_executor', [
-                    ('backup_duration', 0.02), ('turn_rate', 10.0),
-                    ('turn_angles', '[0.2,-0.2]'), ('control_rate', 50.0),
-                    ('forward_speed', 0.25)], cmd=cmd)
-                time.sleep(1.0)
-                lat = []
-                for n in range(samples + 20):
-                    got.clear()
-                    t0 = time.perf_counter()
-                    pub.publish(Header(frame_id='left_bumper' if n % 2 else 'right_bumper'))
-                    end = t0 + 1.0
-                    while time.perf_counter() < end:
-                        rclpy.spin_once(node, timeout_sec=0.001)
-                        hit = [t for t, v in got if v < 0]
-                        if hit:
-                            if n >= 20:  # warm-up excluded
-                                lat.append(hit[0] - t0)
-                            break
-                    t_next = time.perf_counter() + 0.08  # let the manoeuvre finish
-                    while time.perf_counter() < t_next:
-                        rclpy.spin_once(node, timeout_sec=0.005)
-                procs.stop()
-                results[label] = np.array(lat) * 1e3
-        finally:
-            node.destroy_node()
-            rclpy.try_shutdown()
+        for label, cmd in (('bare rclpy echo (baseline)',
+                            [sys.executable, '-c', ECHO]),
+                           ('policy_executor', None)):
+            procs = Procs(out)
+            procs.start('policy_executor', [
+                ('backup_duration', 0.02), ('turn_rate', 10.0),
+                ('turn_angles', '[0.2,-0.2]'), ('control_rate', 50.0),
+                ('forward_speed', 0.25)], cmd=cmd)
+            time.sleep(1.0)
+            lat = []
+            for n in range(samples + 20):
+                got.clear()
+                t0 = time.perf_counter()
+                pub.publish(Header(frame_id='left_bumper' if n % 2 else 'right_bumper'))
+                end = t0 + 1.0
+                while time.perf_counter() < end:
+                    rclpy.spin_once(node, timeout_sec=0.001)
+                    hit = [t for t, v in got if v < 0]
+                    if hit:
+                        if n >= 20:  # warm-up excluded
+                            lat.append(hit[0] - t0)
+                        break
+                t_next = time.perf_counter() + 0.08  # let the manoeuvre finish
+                while time.perf_counter() < t_next:
+                    rclpy.spin_once(node, timeout_sec=0.005)
+            procs.stop()
+            results[label] = np.array(lat) * 1e3
     print(f'== bump -> first reaction cmd_vel across processes ({samples} bumps, wall ms)')
     base = results['bare rclpy echo (baseline)']
     for label, lat in results.items():
@@ -165,10 +174,7 @@ def pipeline(presentations, steps, rtf):
         est.update(p)
         est.solve()
     offline = time.perf_counter() - t
-    with tempfile.TemporaryDirectory() as out:
-        os.environ.update(child_env(out))
-        rclpy.init()
-        node = rclpy.create_node('pipeline_bench')
+    with bench_node('pipeline_bench') as (node, out):
         seen = []
         node.create_subscription(String, 'presentations', lambda m: seen.append(
             json.loads(m.data)), PRESENTATIONS)
@@ -193,8 +199,6 @@ def pipeline(presentations, steps, rtf):
                 shutil.copy(log.name, keep)
             print(f'  STALLED after {len(seen)} presentations: node logs kept in {keep}')
         procs.stop()
-        node.destroy_node()
-        rclpy.try_shutdown()
         r = achieved(simlog)
         learnlog.seek(0)
         last = [ln for ln in learnlog.read().splitlines() if 'strategy (' in ln]

@@ -192,6 +192,12 @@ def random_model(m, K, rng, self_loop=None, density=1.0, payoff_scale=100.0):
     return ControlledMarkovChain(names, decisions, P, R)
 
 
+def describe_strategy(strategy, states, decisions):
+    """Show a strategy to people: ``(1,2): left_bumper -> back_turn_left, ...``."""
+    return format_strategy(strategy) + ': ' + ', '.join(
+        f'{s} -> {decisions[k]}' for s, k in zip(states, strategy))
+
+
 def format_strategy(strategy):
     """Show a 0-based strategy as the paper does: ``(1,2)``; unknown entries as ``?``."""
     return '(' + ','.join('?' if k < 0 else str(int(k) + 1) for k in strategy) + ')'

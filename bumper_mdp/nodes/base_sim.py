@@ -76,7 +76,6 @@ class BaseSim(Node):
         self.frame_odom = declare(self, 'odom_frame', 'odom', 'odometry frame', read_only=True)
         self.frame_base = declare(self, 'base_frame', 'base_link', 'robot frame',
                                   read_only=True)
-        self.states = None
         if self.world_kind == 'markov':
             self.model = load_model(self.model_file or config_path('paper_table1.yaml'))
             self.turn_angles = declare_manoeuvre(self, self.model.decisions)

@@ -74,12 +74,6 @@ def strategy_from_msg(msg, states, decisions):
     return tuple(int(k) for k in data)
 
 
-def describe(strategy, states, decisions):
-    """Show a 0-based strategy to people, 1-based with names."""
-    return '(' + ','.join(str(k + 1) for k in strategy) + ') ' + ', '.join(
-        f'{s}->{decisions[k]}' for s, k in zip(states, strategy))
-
-
 def run(node_class, args=None):
     """Spin one node the way demo_nodes_py does, and shut down cleanly on Ctrl-C."""
     rclpy.init(args=args)

@@ -12,9 +12,10 @@ from rclpy.node import Node
 from std_msgs.msg import Header
 
 from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.model import describe_strategy
 from bumper_mdp.core.reactions import check_turn_angles, manoeuvre
 from bumper_mdp.nodes.common import (
-    declare, declare_manoeuvre, declare_names, describe, EVENTS, STREAM)
+    declare, declare_manoeuvre, declare_names, EVENTS, STREAM)
 
 TUNABLE = ('forward_speed', 'backup_speed', 'backup_duration', 'turn_rate')
 
@@ -49,7 +50,7 @@ class ReactiveDriver(Node):
 
     def show(self, strategy):
         """Show a 0-based strategy with 1-based numbers and names."""
-        return describe(strategy, self.states, self.decisions)
+        return describe_strategy(strategy, self.states, self.decisions)
 
     def now(self):
         """Return the node clock's time in seconds (sim time with use_sim_time)."""

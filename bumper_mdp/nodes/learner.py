@@ -28,9 +28,10 @@ from std_srvs.srv import Trigger
 
 from bumper_mdp.core.errors import InputError, MultichainError
 from bumper_mdp.core.inverse import DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
+from bumper_mdp.core.model import describe_strategy
 from bumper_mdp.core.presentations import load_obj, presentation_from_obj
 from bumper_mdp.nodes.common import (
-    declare, declare_names, describe, float_array, LATCHED, PRESENTATIONS, run,
+    declare, declare_names, float_array, LATCHED, PRESENTATIONS, run,
     strategy_msg, STREAM)
 
 CHECKPOINT_FORMAT = 'bumper_mdp.learner/1'
@@ -172,10 +173,10 @@ class Learner(Node):
         old, self.strategy = self.strategy, strategy
         self.strategy_pub.publish(strategy_msg(strategy))
         self.get_logger().info(
-            f'strategy {describe(strategy, self.states, self.decisions)} after '
+            f'strategy {describe_strategy(strategy, self.states, self.decisions)} after '
             f'{self.est.presentations} presentations'
             + ('' if old is None or old == strategy else
-               f' (was {describe(old, self.states, self.decisions)})'))
+               f' (was {describe_strategy(old, self.states, self.decisions)})'))
 
     def publish_diagnostics(self):
         est, sol = self.est, self.solution
@@ -192,7 +193,7 @@ class Learner(Node):
                   'covariance_trace': f'{est.covariance_trace:.6g}',
                   'regressor': est.regressor, 'forgetting': est.forgetting}
         if sol is not None:
-            values['strategy'] = describe(sol.strategy, self.states, self.decisions)
+            values['strategy'] = describe_strategy(sol.strategy, self.states, self.decisions)
             values['mean_payoff_estimate'] = f'{sol.mean_payoff:.6g}'
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         msg = DiagnosticArray(status=[status])
@@ -222,7 +223,7 @@ class Learner(Node):
             return response
         self.publish_strategy(tuple(int(k) for k in self.solution.strategy), force=True)
         response.success = True
-        response.message = describe(self.strategy, self.states, self.decisions)
+        response.message = describe_strategy(self.strategy, self.states, self.decisions)
         return response
 
 
