@@ -28,6 +28,8 @@ setup(
         ('share/' + package_name + '/config/rooms', glob('config/rooms/*.yaml')),
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib', 'rosbags'],
+    # as ament_python packages declare it: colcon test then runs pytest, not unittest
+    extras_require={'test': ['pytest']},
     zip_safe=True,
     maintainer='bumper_mdp maintainers',
     maintainer_email='maintainers@bumper-mdp.invalid',

@@ -11,9 +11,10 @@ import sys
 
 import numpy as np
 
-from bumper_mdp.core.direct import solve
+from bumper_mdp.core.direct import METHODS, solve
 from bumper_mdp.core.errors import InputError, MultichainError
-from bumper_mdp.core.inverse import DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
+from bumper_mdp.core.inverse import (
+    DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS)
 from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.core.operator import parse_strategies, simulate
 from bumper_mdp.core.presentations import write_jsonl
@@ -78,6 +79,7 @@ def learning_json(model, est, sol):
             'transition_estimates': est.P_hat.tolist(),
             'unvisited': [[model.states[i], model.decisions[k]] for i, k in est.unvisited()],
             'identifiable': est.identifiable(),
+            'held_back': len(est.held), 'outliers': est.outliers, 'changes': est.changes,
             'regressor': est.regressor, 'forgetting': est.forgetting,
             'states': list(model.states), 'decisions': list(model.decisions)}
 
@@ -85,16 +87,20 @@ def learning_json(model, est, sol):
 def cmd_learn(args):
     from bumper_mdp.bag import read_presentations
     model = load_model(args.model)
-    est = OnlineEstimator(model.m, model.K, args.regressor, args.forgetting, args.prior)
-    errors = []
+    est = OnlineEstimator(model.m, model.K, args.regressor, args.forgetting, args.prior,
+                          gate=args.outlier_gate)
+    errors, held = [], 0
     for path in args.files:
         if not os.path.exists(path):
             raise InputError('FILE', path, 'no such file or directory')
         ps, errs = read_presentations(path, model.states, model.decisions)
         errors += errs
         with Progress(len(ps), f'learning {path}') as bar:
-            for p in ps:
-                est.update(p)
+            for n, p in enumerate(ps, 1):
+                try:
+                    held += est.update(p).outcome == 'held'
+                except InputError as e:
+                    errors.append(f'{path}: presentation {n}: {e}')
                 bar.step()
     for e in errors:
         print(f'warning: skipped {e}', file=sys.stderr)
@@ -102,9 +108,11 @@ def cmd_learn(args):
         raise InputError('FILE', args.files, 'no valid presentation found')
     sol = est.solve()
     if args.json:
-        print(json.dumps(learning_json(model, est, sol), indent=2))
+        print(json.dumps(learning_json(model, est, sol), indent=2, allow_nan=False))
         return 0
-    print(f'presentations: {est.presentations} ({len(errors)} malformed skipped)')
+    print(f'presentations: {est.presentations} ({len(errors)} malformed or refused skipped, '
+          f'{held} held back as implausible, {est.outliers} dropped as outliers, '
+          f'{est.changes} changes of the world detected)')
     print('payoff estimates r_hat[k, i] (expected one-step payoff):')
     for k, d in enumerate(model.decisions):
         print(f'  decision {k + 1} {d}: ' + ', '.join(
@@ -124,13 +132,17 @@ def cmd_reproduce(args):
 
 
 def cmd_demo(args):
-    from bumper_mdp.demo import run
-    return run(args)
+    from bumper_mdp.demo import DemoError, run_demo
+    try:
+        return run_demo(args)
+    except DemoError as e:
+        print(f'bumper-mdp demo: {e}', file=sys.stderr)
+        return 1
 
 
 def cmd_bench(args):
-    from bumper_mdp.bench import run
-    return run(args.name, args.quick)
+    from bumper_mdp.bench import run_bench
+    return run_bench(args.name, args.quick)
 
 
 def build_parser():
@@ -139,7 +151,7 @@ def build_parser():
 
     p = sub.add_parser('solve', help='optimal strategy of a model (direct problem)')
     p.add_argument('model')
-    p.add_argument('--method', choices=['brute', 'policy-iteration'], default='brute')
+    p.add_argument('--method', choices=METHODS, default='brute')
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_solve)
 
@@ -162,6 +174,8 @@ def build_parser():
     p.add_argument('--forgetting', type=float, default=1.0)
     p.add_argument('--regressor', choices=REGRESSORS, default=DEFAULT_REGRESSOR)
     p.add_argument('--prior', type=float, default=1.0)
+    p.add_argument('--outlier-gate', type=float, default=DEFAULT_GATE,
+                   help='hold back payoffs this many standard deviations off (0: never)')
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_learn)
 

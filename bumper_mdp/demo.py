@@ -12,14 +12,11 @@ operator's mean payoff per bump with the learned policy's.
 import json
 import os
 from pathlib import Path
-import signal
-import subprocess
-import sys
 import time
 
 from bumper_mdp.core.direct import brute_force
-from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
+from bumper_mdp.processes import child_env, NodeProcess
 from bumper_mdp.resources import config_path
 
 NODES = ('base_sim', 'teleop_recorder', 'learner', 'policy_executor', 'scripted_operator')
@@ -27,43 +24,8 @@ DEFAULTS = {'room': {'teach': 10, 'run': 3, 'bumps': 8, 'rtf': 60.0},
             'markov': {'teach': 12, 'run': 4, 'bumps': 30, 'rtf': 60.0}}
 
 
-def node_executable(name):
-    """Find a node where ``ros2 run`` would: ``<prefix>/lib/bumper_mdp/<name>``."""
-    try:
-        from ament_index_python.packages import get_package_prefix
-        prefix = get_package_prefix('bumper_mdp')
-    except (ImportError, LookupError, ValueError):
-        prefix = sys.prefix
-    path = os.path.join(prefix, 'lib', 'bumper_mdp', name)
-    if not os.path.exists(path):
-        raise InputError('executable', path, 'not installed: run scripts/setup-venv.sh '
-                         '(or colcon build)')
-    return path
-
-
-def stop_processes(procs, timeout=10.0):
-    """SIGINT to each process group, as ros2 launch does; SIGKILL what hangs."""
-    for proc in procs:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGINT)
-    for proc in procs:
-        try:
-            proc.wait(timeout)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-
-
-def child_env(out):
-    """Environment of the node processes: inherited, DDS on loopback by default."""
-    env = os.environ.copy()
-    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    env.setdefault('ROS_LOG_DIR', str(Path(out) / 'ros_log'))
-    prefix = sys.prefix
-    if prefix not in env.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
-        env['AMENT_PREFIX_PATH'] = os.pathsep.join(
-            p for p in (prefix, env.get('AMENT_PREFIX_PATH')) if p)
-    return env
+class DemoError(RuntimeError):
+    """The demo could not finish: a node died or a phase timed out."""
 
 
 class Demo:
@@ -103,7 +65,6 @@ class Demo:
         return p
 
     def start(self):
-        env = child_env(self.out)
         for f in (self.out / 'learner_checkpoint.json', self.out / 'demo.jsonl'):
             f.unlink(missing_ok=True)
         bag = self.out / 'demo'
@@ -113,11 +74,7 @@ class Demo:
             bag.rmdir()
         params = self.write_params()
         for name in NODES:
-            cmd = [node_executable(name), '--ros-args', '--params-file', str(params)]
-            log = open(self.out / f'{name}.log', 'w')
-            self.procs[name] = (subprocess.Popen(cmd, env=env, stdout=log,
-                                                 stderr=subprocess.STDOUT,
-                                                 start_new_session=True), log)
+            self.procs[name] = NodeProcess(name, self.out / 'logs', params_file=params)
 
     def write_params(self):
         """
@@ -130,7 +87,7 @@ class Demo:
         with open(config_path('bumper_mdp.yaml'), encoding='utf-8') as f:
             data = yaml.safe_load(f)
         for name in NODES:
-            section = data.setdefault(name, {}).setdefault('ros__parameters', {})
+            section = data.setdefault(f'/**/{name}', {}).setdefault('ros__parameters', {})
             section.update(self.params(name))
         path = self.out / 'params.yaml'
         with open(path, 'w', encoding='utf-8') as f:
@@ -138,27 +95,27 @@ class Demo:
         return path
 
     def stop(self):
-        stop_processes([proc for proc, _ in self.procs.values()])
-        for _, log in self.procs.values():
-            log.close()
+        for proc in self.procs.values():
+            proc.close()
 
     def check_alive(self):
-        for name, (proc, _) in self.procs.items():
-            if proc.poll() is not None:
-                tail = (self.out / f'{name}.log').read_text().strip().splitlines()[-3:]
-                raise RuntimeError(f'{name} exited with {proc.returncode}: '
-                                   + ' | '.join(tail))
+        for name, proc in self.procs.items():
+            if not proc.alive():
+                tail = proc.output().strip().splitlines()[-3:]
+                raise DemoError(f'{name} exited with {proc.proc.returncode}: '
+                                + ' | '.join(tail))
 
     def main(self):
         """Run both phases; returns the summary dict."""
         import rclpy
         from bumper_mdp.demo_monitor import Monitor
         os.environ.update(child_env(self.out))
-        self.start()
-        rclpy.init()
-        mon = Monitor(self.model)
-        wall0 = time.monotonic()
+        mon = None
         try:
+            self.start()
+            rclpy.init()
+            mon = Monitor(self.model)
+            wall0 = time.monotonic()
             self.phase(mon, 1, lambda: len(mon.presentations) >= self.teach, self.teach)
             switch = mon.sim_now()
             mon.set_enabled('scripted_operator', False)
@@ -171,7 +128,8 @@ class Demo:
             wall = time.monotonic() - wall0
             return self.summary(mon, wall)
         finally:
-            mon.destroy_node()
+            if mon is not None:
+                mon.destroy_node()
             rclpy.try_shutdown()
             self.stop()
 
@@ -186,7 +144,7 @@ class Demo:
             rclpy.spin_once(mon, timeout_sec=0.05)
             self.check_alive()
             if time.monotonic() > deadline:
-                raise RuntimeError(f'phase {n} timed out after {self.args.timeout:.0f} s')
+                raise DemoError(f'phase {n} timed out after {self.args.timeout:.0f} s')
             ps = mon.presentations if n == 1 else mon.policy_presentations()
             if len(ps) > shown:
                 shown = len(ps)
@@ -219,7 +177,7 @@ class Demo:
         return out
 
 
-def run(args):
+def run_demo(args):
     """``bumper-mdp demo``: returns the exit code."""
     demo = Demo(args)
     summary = demo.main()

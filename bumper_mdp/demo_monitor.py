@@ -8,7 +8,7 @@ from rclpy.node import Node
 from std_msgs.msg import Float64MultiArray, Int32MultiArray, String
 
 from bumper_mdp.core.model import describe_strategy
-from bumper_mdp.nodes.common import LATCHED, PRESENTATIONS
+from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
 
 
 class Monitor(Node):
@@ -22,11 +22,11 @@ class Monitor(Node):
         self.presentations, self.strategy, self.active, self.payoffs = [], None, None, None
         self.phase2_from = None
         self.create_subscription(String, 'presentations', self.on_presentation,
-                                 PRESENTATIONS)
-        self.create_subscription(Int32MultiArray, 'strategy', self.on_strategy, LATCHED)
-        self.create_subscription(Int32MultiArray, 'active_strategy', self.on_active, LATCHED)
+                                 PRESENTATIONS_QOS)
+        self.create_subscription(Int32MultiArray, 'strategy', self.on_strategy, LATCHED_QOS)
+        self.create_subscription(Int32MultiArray, 'active_strategy', self.on_active, LATCHED_QOS)
         self.create_subscription(Float64MultiArray, 'payoff_estimates', self.on_payoffs,
-                                 LATCHED)
+                                 LATCHED_QOS)
 
     def on_presentation(self, msg):
         self.presentations.append(json.loads(msg.data))

@@ -18,10 +18,10 @@ from bumper_mdp.core.operator import simulate
 from bumper_mdp.progress import Progress
 from bumper_mdp.resources import config_path
 
-PRESENTATIONS, STEPS = 100, 30
+PAPER_PRESENTATIONS, PAPER_STEPS = 100, 30
 
 
-def run_experiment(model, seed, presentations=PRESENTATIONS, steps=STEPS):
+def run_experiment(model, seed, presentations=PAPER_PRESENTATIONS, steps=PAPER_STEPS):
     """Learn after every presentation; returns the per-presentation history."""
     rng = np.random.default_rng(seed)
     ps = simulate(model, presentations, steps, rng)

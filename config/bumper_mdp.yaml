@@ -1,5 +1,7 @@
 # Parameters of every bumper_mdp node; loaded by launch/bumper_mdp.launch.py and by
-# `bumper-mdp demo`. `/**` applies to all nodes, whatever their namespace.
+# `bumper-mdp demo`. `/**` applies to all nodes, whatever their namespace; `/**/learner`
+# to a node named learner in any namespace (`__ns:=/robot1` too), so one file serves
+# every robot.
 # Keys that a launch argument sets (world, publish_clock, use_sim_time, enabled) are
 # deliberately absent from the node sections below: a node-specific section wins over
 # the launch file's overrides, which rcl files under `/**`.
@@ -16,7 +18,7 @@
     turn_rate: 2.0
     enable_stamped_cmd_vel: false
 
-base_sim:
+/**/base_sim:
   ros__parameters:
     room_file: ''             # empty: config/rooms/square.yaml
     model_file: ''            # markov world; empty: config/paper_table1.yaml
@@ -25,20 +27,20 @@ base_sim:
     real_time_factor: 1.0
     cmd_vel_timeout: 0.5
 
-scripted_operator:
+/**/scripted_operator:
   ros__parameters:
     strategies: ''            # e.g. "1,1 2,2"; empty: all pure strategies
     epsilon: 0.0
     seed: 0
     bumps_per_presentation: 30
 
-teleop_recorder:
+/**/teleop_recorder:
   ros__parameters:
     bumps_per_presentation: 30
     payoff: useful_path       # useful_path | coverage | operator_score
     session_dir: sessions
 
-learner:
+/**/learner:
   ros__parameters:
     regressor: auto           # auto | transitions | paper
     forgetting: 1.0
@@ -46,6 +48,6 @@ learner:
     checkpoint: sessions/learner_checkpoint.json
     require_identifiable: true
 
-policy_executor:
+/**/policy_executor:
   ros__parameters:
     initial_strategy: ['']

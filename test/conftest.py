@@ -8,9 +8,10 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 TABLE1 = ROOT / 'config' / 'paper_table1.yaml'
 
-# Before anything imports rclpy: loopback only, a domain of our own, logs in tmp.
+# Before anything imports rclpy: loopback only, a domain of our own (0-101 are the
+# ids whose ports are safe on Linux; 0 is everyone's default), logs in tmp.
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-os.environ.setdefault('ROS_DOMAIN_ID', str(100 + os.getpid() % 100))
+os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 101))
 
 
 @pytest.fixture(scope='session', autouse=True)
@@ -40,15 +41,21 @@ def ros_node():
 
 
 @pytest.fixture
-def nodes():
-    """Start NodeProcess objects through this; all are stopped after the test."""
-    from ros_harness import NodeProcess
+def nodes(ros_log_dir):
+    """
+    Start node processes, e.g. ``start('learner', {'prior': 2.0}, remaps=...)``.
+
+    Each is a :class:`bumper_mdp.processes.NodeProcess` (the installed executable,
+    its own process group, logs under the test's ROS_LOG_DIR); all are stopped with
+    SIGINT after the test.
+    """
+    from bumper_mdp.processes import NodeProcess
     started = []
 
-    def start(*args, **kwargs):
-        p = NodeProcess(*args, **kwargs)
+    def start(name, params=None, **kwargs):
+        p = NodeProcess(name, ros_log_dir, params=params, cwd=ROOT, **kwargs)
         started.append(p)
         return p
     yield start
     for p in started:
-        p.stop()
+        p.close()

@@ -1,76 +1,12 @@
 """
-Start real nodes in their own processes and talk to them over DDS from the test.
+Talk to real nodes over DDS from the test.
 
-Each node runs as the installed executable in ``.venv/lib/bumper_mdp`` (where
-``ros2 run`` looks), in its own process group, with the test's loopback-only
-environment, and is stopped with SIGINT as a launcher would.
+The nodes themselves are started with :class:`bumper_mdp.processes.NodeProcess`
+(through the ``nodes`` fixture): the installed executables found through the ament
+index, each in its own process group, with the test's loopback-only environment.
 """
 
-import os
-import signal
-import subprocess
-import sys
 import time
-
-from bumper_mdp.demo import stop_processes
-from conftest import ROOT
-
-LIB = os.path.join(sys.prefix, 'lib', 'bumper_mdp')
-
-
-def executable(name):
-    """Path of an installed node executable; fails loudly if set-up did not run."""
-    path = os.path.join(LIB, name)
-    assert os.path.exists(path), f'{path} missing: run scripts/setup-venv.sh'
-    return path
-
-
-class NodeProcess:
-    """One node in a child process: ``NodeProcess('learner', {'param': 1})``."""
-
-    def __init__(self, name, params=None, remaps=None, args=(), log_dir=None):
-        cmd = [executable(name)] + list(args) + ['--ros-args']
-        for key, value in (params or {}).items():
-            cmd += ['-p', f'{key}:={_param(value)}']
-        for src, dst in (remaps or {}).items():
-            cmd += ['-r', f'{src}:={dst}']
-        self.name = name
-        self.log = open(os.path.join(log_dir or os.environ.get('ROS_LOG_DIR', '/tmp'),
-                                     f'{name}-{time.monotonic_ns()}.out'), 'w+')
-        self.proc = subprocess.Popen(cmd, cwd=ROOT, env=os.environ.copy(),
-                                     stdout=self.log, stderr=subprocess.STDOUT,
-                                     start_new_session=True)
-
-    def output(self):
-        """Everything the node printed so far."""
-        self.log.flush()
-        with open(self.log.name) as f:
-            return f.read()
-
-    def alive(self):
-        """Whether the process is still running."""
-        return self.proc.poll() is None
-
-    def stop(self, timeout=10.0):
-        """SIGINT to the process group, as ros2 launch does; SIGKILL if it hangs."""
-        stop_processes([self.proc], timeout)
-        self.log.close()
-        return self.proc.returncode
-
-    def kill(self):
-        """SIGKILL, as a crash would."""
-        os.killpg(self.proc.pid, signal.SIGKILL)
-        self.proc.wait()
-
-
-def _param(value):
-    if isinstance(value, bool):
-        return 'true' if value else 'false'
-    if isinstance(value, (list, tuple)):
-        return '[' + ','.join(_param(v) for v in value) + ']'
-    if isinstance(value, str):
-        return f"'{value}'" if value == '' else value
-    return repr(value)
 
 
 def spin_until(node, predicate, timeout=10.0):
@@ -90,3 +26,30 @@ def spin_for(node, seconds):
     end = time.monotonic() + seconds
     while time.monotonic() < end:
         rclpy.spin_once(node, timeout_sec=0.01)
+
+
+def call(node, srv_type, name, request=None, timeout=10.0):
+    """Call a service and return its response (assert it answers)."""
+    client = node.create_client(srv_type, name)
+    assert client.wait_for_service(timeout_sec=timeout), f'{name} not available'
+    future = client.call_async(request if request is not None else srv_type.Request())
+    assert spin_until(node, future.done, timeout), f'{name} did not answer'
+    node.destroy_client(client)
+    return future.result()
+
+
+def set_parameter(node, fqn, name, value, timeout=10.0):
+    """Set one parameter of node ``fqn`` over its service; returns the SetParametersResult."""
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.parameter import Parameter
+    req = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
+    return call(node, SetParameters, f'{fqn}/set_parameters', req, timeout).results[0]
+
+
+def get_parameters(node, fqn, names, timeout=10.0):
+    """Values of node ``fqn``'s parameters, as Python values."""
+    from rcl_interfaces.srv import GetParameters
+    from rclpy.parameter import parameter_value_to_python
+    res = call(node, GetParameters, f'{fqn}/get_parameters',
+               GetParameters.Request(names=list(names)), timeout)
+    return [parameter_value_to_python(v) for v in res.values]

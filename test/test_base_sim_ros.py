@@ -8,7 +8,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64, Header
 from std_srvs.srv import Trigger
 
-from bumper_mdp.nodes.common import EVENTS
+from bumper_mdp.nodes.common import EVENTS_QOS
 from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros
@@ -17,7 +17,7 @@ pytestmark = pytest.mark.ros
 class Watch:
     def __init__(self, node, ns):
         self.node, self.bumps, self.odom, self.coverage, self.clock = node, [], [], [], []
-        node.create_subscription(Header, f'/{ns}/bumper', self.bumps.append, EVENTS)
+        node.create_subscription(Header, f'/{ns}/bumper', self.bumps.append, EVENTS_QOS)
         node.create_subscription(Odometry, f'/{ns}/odom', self.odom.append, 10)
         node.create_subscription(Float64, f'/{ns}/coverage',
                                  lambda m: self.coverage.append(m.data), 10)
@@ -86,11 +86,11 @@ def test_bumper_still_pressed_is_announced_again(ros_node, nodes):
 def test_stamped_cmd_vel_and_room_markers(ros_node, nodes):
     from geometry_msgs.msg import TwistStamped
     from visualization_msgs.msg import MarkerArray
-    from bumper_mdp.nodes.common import LATCHED
+    from bumper_mdp.nodes.common import LATCHED_QOS
     w = Watch(ros_node, 'stamped')
     stamped, markers = [], []
     ros_node.create_subscription(TwistStamped, '/stamped/cmd_vel', stamped.append, 10)
-    ros_node.create_subscription(MarkerArray, '/stamped/markers', markers.append, LATCHED)
+    ros_node.create_subscription(MarkerArray, '/stamped/markers', markers.append, LATCHED_QOS)
     nodes('base_sim', {'enable_stamped_cmd_vel': True}, remaps={'__ns': '/stamped'})
     nodes('policy_executor', {'enable_stamped_cmd_vel': True}, remaps={'__ns': '/stamped'})
     assert spin_until(ros_node, lambda: len(w.odom) > 10 and stamped and markers, 20)

@@ -3,10 +3,10 @@
 import json
 import os
 import subprocess
-import sys
 
 import pytest
 
+from bumper_mdp.processes import node_executable
 from conftest import ROOT, TABLE1
 
 pytestmark = pytest.mark.ros
@@ -15,7 +15,7 @@ pytestmark = pytest.mark.ros
 def test_demo_markov_world_learns_and_hot_swaps_the_optimum(tmp_path):
     summary = tmp_path / 'summary.json'
     proc = subprocess.run(
-        [os.path.join(sys.prefix, 'lib', 'bumper_mdp', 'bumper-mdp'), 'demo',
+        [node_executable('bumper-mdp'), 'demo',
          '--world', 'markov', '--model', str(TABLE1), '--run', '2',
          '--out', str(tmp_path / 'out'), '--summary', str(summary), '--timeout', '120'],
         cwd=ROOT, env=os.environ.copy(), capture_output=True, text=True, timeout=300)

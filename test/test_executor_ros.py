@@ -7,7 +7,7 @@ from geometry_msgs.msg import Twist
 import pytest
 from std_msgs.msg import Header, Int32MultiArray
 
-from bumper_mdp.nodes.common import EVENTS, LATCHED, strategy_msg
+from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, strategy_msg
 from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros
@@ -22,12 +22,12 @@ class Probe:
     def __init__(self, node, ns):
         self.node = node
         self.cmds, self.active = [], []
-        self.bump_pub = node.create_publisher(Header, f'/{ns}/bumper', EVENTS)
-        self.strategy_pub = node.create_publisher(Int32MultiArray, f'/{ns}/strategy', LATCHED)
+        self.bump_pub = node.create_publisher(Header, f'/{ns}/bumper', EVENTS_QOS)
+        self.strategy_pub = node.create_publisher(Int32MultiArray, f'/{ns}/strategy', LATCHED_QOS)
         node.create_subscription(Twist, f'/{ns}/cmd_vel', self.on_cmd, 50)
         node.create_subscription(Int32MultiArray, f'/{ns}/active_strategy',
                                  lambda m: self.active.append((time.monotonic(),
-                                                               list(m.data))), LATCHED)
+                                                               list(m.data))), LATCHED_QOS)
 
     def on_cmd(self, msg):
         self.cmds.append((time.monotonic(), msg.linear.x, msg.angular.z))
@@ -95,6 +95,7 @@ def test_late_executor_gets_the_latched_strategy_and_rejects_bad_ones(ros_node, 
     assert spin_until(ros_node, lambda: probe.active and probe.active[-1][1] == [1, 0], 15)
     # wrong length, then an unknown decision: both rejected, the active one stays
     probe.strategy_pub.publish(strategy_msg((1, 0, 1)))
+    spin_for(ros_node, 0.3)  # latched depth 1: the next would replace it unsent
     probe.strategy_pub.publish(strategy_msg((0, 7)))
     spin_for(ros_node, 0.5)
     assert probe.active[-1][1] == [1, 0]
@@ -104,8 +105,9 @@ def test_late_executor_gets_the_latched_strategy_and_rejects_bad_ones(ros_node, 
     spin_for(ros_node, 0.3)
     assert ex.alive()
     out = ex.output()
-    assert 'strategy rejected: data' in out and "data[1]: unknown decision" in out
-    assert "unknown bumper frame_id 'no_such_bumper'" in out
+    assert 'strategy: message rejected (1 so far): data: must have' in out
+    assert "data[1]: unknown decision" in out
+    assert "bumper.frame_id: unknown bumper" in out and "'no_such_bumper'" in out
 
 
 def test_runtime_parameters_apply_to_the_next_manoeuvre(ros_node, nodes):

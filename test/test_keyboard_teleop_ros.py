@@ -11,9 +11,10 @@ from geometry_msgs.msg import Twist
 import pytest
 from std_msgs.msg import Float64, Header
 
-from bumper_mdp.nodes.common import EVENTS
+from bumper_mdp.nodes.common import EVENTS_QOS
 from conftest import ROOT
-from ros_harness import executable, spin_for, spin_until
+from bumper_mdp.processes import node_executable as executable
+from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros
 
@@ -32,7 +33,7 @@ def test_drive_react_score_and_restore_the_terminal(ros_node):
         (time.monotonic(), m.linear.x, m.angular.z)), 50)
     ros_node.create_subscription(Float64, '/kb/operator_score',
                                  lambda m: scores.append(m.data), 10)
-    bump = ros_node.create_publisher(Header, '/kb/bumper', EVENTS)
+    bump = ros_node.create_publisher(Header, '/kb/bumper', EVENTS_QOS)
     master, slave = os.openpty()
     before = termios.tcgetattr(slave)
     proc = subprocess.Popen([executable('keyboard_teleop'), '--ros-args', '-r', '__ns:=/kb',

@@ -8,7 +8,7 @@ from std_msgs.msg import Float64MultiArray, Int32MultiArray, String
 from std_srvs.srv import Trigger
 
 from bumper_mdp.cli import main as cli
-from bumper_mdp.nodes.common import LATCHED, PRESENTATIONS
+from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
 from conftest import TABLE1
 from ros_harness import spin_for, spin_until
 
@@ -30,11 +30,11 @@ def test_primed_learner_publishes_at_once_and_survives_bad_messages(ros_node, no
                 '--out', str(prime)]) == 0
     strategies, payoffs, diags = [], [], []
     ros_node.create_subscription(Int32MultiArray, '/lrn/strategy',
-                                 lambda m: strategies.append(list(m.data)), LATCHED)
+                                 lambda m: strategies.append(list(m.data)), LATCHED_QOS)
     ros_node.create_subscription(Float64MultiArray, '/lrn/payoff_estimates',
-                                 payoffs.append, LATCHED)
+                                 payoffs.append, LATCHED_QOS)
     ros_node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 10)
-    pub = ros_node.create_publisher(String, '/lrn/presentations', PRESENTATIONS)
+    pub = ros_node.create_publisher(String, '/lrn/presentations', PRESENTATIONS_QOS)
     checkpoint = tmp_path / 'ckpt.json'
     learner = nodes('learner', {'prime_files': [str(prime)], 'checkpoint': str(checkpoint),
                                 'model_file': str(TABLE1)}, remaps={'__ns': '/lrn'})
@@ -55,7 +55,7 @@ def test_primed_learner_publishes_at_once_and_survives_bad_messages(ros_node, no
         pub.publish(String(data=bad))
     spin_for(ros_node, 1.5)
     assert learner.alive() and status()['presentations'] == '30'
-    assert 'presentation rejected: json' in learner.output()
+    assert 'presentations: message rejected (1 so far): json' in learner.output()
     assert "states[1]: unknown name" in learner.output()
     # re-publish on request; reset empties it (and its checkpoint)
     n = len(strategies)

@@ -14,9 +14,11 @@ from std_msgs.msg import Int32MultiArray, String
 from bumper_mdp.cli import main as cli
 from bumper_mdp.core.direct import brute_force
 from bumper_mdp.core.inverse import OnlineEstimator
-from bumper_mdp.nodes.common import LATCHED, PRESENTATIONS
+from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
 from conftest import TABLE1
-from ros_harness import NodeProcess, spin_for, spin_until
+from bumper_mdp.core.journal import journal_path
+from bumper_mdp.processes import NodeProcess
+from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros
 BUMPS = 15
@@ -28,43 +30,48 @@ def session(ros_node, tmp_path_factory):
     out = tmp_path_factory.mktemp('session')
     seen, strategies = [], []
     ros_node.create_subscription(String, '/loop/presentations',
-                                 lambda m: seen.append(json.loads(m.data)), PRESENTATIONS)
+                                 lambda m: seen.append(json.loads(m.data)), PRESENTATIONS_QOS)
     ros_node.create_subscription(Int32MultiArray, '/loop/strategy',
-                                 lambda m: strategies.append(tuple(m.data)), LATCHED)
+                                 lambda m: strategies.append(tuple(m.data)), LATCHED_QOS)
     common = {'use_sim_time': True, 'model_file': str(TABLE1)}
     ns = {'__ns': '/loop'}
+    logs = out / 'logs'
     checkpoint = str(out / 'learner.json')
     procs = [
-        NodeProcess('base_sim', {'world': 'markov', 'publish_clock': True, 'seed': 11,
-                                 'real_time_factor': 40.0, 'time_step': 0.05},
+        NodeProcess('base_sim', logs, {'world': 'markov', 'publish_clock': True, 'seed': 11,
+                                       'real_time_factor': 40.0, 'time_step': 0.05},
                     remaps=ns),
-        NodeProcess('scripted_operator', dict(common, seed=11, bumps_per_presentation=BUMPS,
-                                              backup_duration=0.3, turn_rate=3.0),
-                    remaps=ns),
-        NodeProcess('teleop_recorder', dict(common, bumps_per_presentation=BUMPS,
-                                            session_dir=str(out), session_name='s'),
+        NodeProcess('scripted_operator', logs, dict(
+            common, seed=11, bumps_per_presentation=BUMPS, backup_duration=0.3,
+            turn_rate=3.0), remaps=ns),
+        NodeProcess('teleop_recorder', logs, dict(common, bumps_per_presentation=BUMPS,
+                                                  session_dir=str(out), session_name='s'),
                     remaps=ns),
     ]
     learner_params = dict(common, checkpoint=checkpoint)
-    learner = NodeProcess('learner', learner_params, remaps=ns)
+    learner = NodeProcess('learner', logs, learner_params, remaps=ns)
+    journal = journal_path(checkpoint)
+
+    def learned():
+        with open(journal) as f:
+            return [json.loads(line) for line in f]
     result = {'out': out, 'checkpoint': checkpoint, 'seen': seen, 'strategies': strategies}
     try:
         assert spin_until(ros_node, lambda: len(seen) >= 3, 60), procs[0].output()
         spin_for(ros_node, 0.3)
-        learner.kill()  # a crash, not a clean stop
-        result['at_kill'] = json.load(open(checkpoint))['estimator']['presentations']
+        learner.kill()  # a crash, not a clean stop: no snapshot was written
+        result['at_kill'] = len(learned())
         n_kill = len(seen)
         assert spin_until(ros_node, lambda: len(seen) >= n_kill + 2, 60)  # learner down
-        learner = NodeProcess('learner', learner_params, remaps=ns)
-        result['restarted'] = learner
+        learner = NodeProcess('learner', logs, learner_params, remaps=ns)
         assert spin_until(ros_node, lambda: len(seen) >= 10, 90)
         procs[1].stop()  # the operator stops: no more presentations
         spin_for(ros_node, 1.5)
-        assert spin_until(ros_node, lambda: json.load(open(checkpoint))['estimator'][
-            'presentations'] == len(seen), 20)
-        result['learner_log'] = learner.output()
+        assert spin_until(ros_node, lambda: len(learned()) == len(seen), 20)
         for p in procs[2:] + [learner, procs[0]]:
             assert p.stop() == 0, p.output()
+        result['learner_log'] = learner.output()
+        result['journal'] = learned()
         yield result
     finally:
         for p in procs + [learner]:
@@ -79,15 +86,16 @@ def test_scripted_session_learns_the_true_optimum(session, table1):
     assert best in session['strategies'][:3]
 
 
-def test_killed_learner_resumes_from_its_checkpoint(session):
+def test_killed_learner_resumes_from_its_journal(session):
     assert session['at_kill'] >= 3
-    log = session['learner_log']
-    assert f'resumed from {session["checkpoint"]}: {session["at_kill"]} presentations' in log
+    assert f'{session["at_kill"]} journal lines after it: {session["at_kill"]} ' \
+        'presentations' in session['learner_log']
     est = OnlineEstimator.from_dict(json.load(open(session['checkpoint']))['estimator'])
     # every presentation counted exactly once, including those sent while it was down
     assert est.presentations == len(session['seen'])
-    payoffs = [p['payoff'] for p in session['seen']]
-    assert np.allclose(est.payoffs, payoffs)
+    ids = [(p['session'], p['run'], p['index']) for p in session['journal']]
+    assert sorted(ids) == sorted((p['session'], p['run'], p['index'])
+                                 for p in session['seen'])
 
 
 def test_recorded_mcap_replayed_gives_the_live_estimates(session, capsys):

@@ -30,12 +30,24 @@ def test_package_xml_is_format_3_and_declares_every_interface_used():
     assert used and used <= exec_deps, used - exec_deps
 
 
+def imported_modules(path):
+    """Top-level names of every module a file imports (at any depth of its code)."""
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out |= {a.name.split('.')[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+            out.add(node.module.split('.')[0])
+    return out
+
+
 def test_core_and_sim_never_import_ros():
     for sub in ('core', 'sim'):
         for path in (ROOT / 'bumper_mdp' / sub).rglob('*.py'):
-            text = path.read_text()
-            assert 'import rclpy' not in text and 'from rclpy' not in text, path
-            assert '_msgs' not in text.replace('n_msgs', ''), path
+            ros = {m for m in imported_modules(path)
+                   if m in ('rclpy', 'launch', 'launch_ros') or
+                   m.endswith(('_msgs', '_srvs', '_interfaces'))}
+            assert not ros, (path, ros)
 
 
 def test_scripts_go_to_lib_bumper_mdp():
@@ -46,9 +58,9 @@ def test_scripts_go_to_lib_bumper_mdp():
     assert (ROOT / 'resource' / 'bumper_mdp').exists()
 
 
-def test_venv_is_an_ament_prefix_with_the_node_executables():
+def test_venv_is_an_ament_prefix_with_the_node_executables(monkeypatch):
     from ament_index_python.packages import get_package_prefix, get_package_share_directory
-    os.environ['AMENT_PREFIX_PATH'] = sys.prefix
+    monkeypatch.setenv('AMENT_PREFIX_PATH', sys.prefix)
     prefix = get_package_prefix('bumper_mdp')
     share = get_package_share_directory('bumper_mdp')
     assert os.path.exists(os.path.join(share, 'package.xml'))
@@ -62,5 +74,5 @@ def test_venv_is_an_ament_prefix_with_the_node_executables():
 def test_parameter_file_sections_are_ros_parameters():
     import yaml
     data = yaml.safe_load((ROOT / 'config' / 'bumper_mdp.yaml').read_text())
-    assert set(data) == {'/**', *NODES} - {'keyboard_teleop'}
+    assert set(data) == {'/**'} | {f'/**/{n}' for n in NODES if n != 'keyboard_teleop'}
     assert all(set(v) == {'ros__parameters'} for v in data.values())

@@ -6,7 +6,7 @@ DDS (latency, simulator speed-up, learner update, the node pipeline).
 """
 
 
-def run(name, quick=False):
+def run_bench(name, quick=False):
     """Run one benchmark group (or all) and print its figures."""
     if name in ('learning', 'all'):
         from bumper_mdp.bench.learning import main as learning

@@ -9,26 +9,25 @@ Baselines in the same run: a bare rclpy echo node for the latency, real time
 import contextlib
 import os
 import re
-import subprocess
 import sys
 import tempfile
 import time
 
 import numpy as np
 
-from bumper_mdp.demo import child_env, node_executable, stop_processes
+from bumper_mdp.processes import child_env, NodeProcess
 
 ECHO = '''
 import rclpy
 from geometry_msgs.msg import Twist
 from std_msgs.msg import Header
-from bumper_mdp.nodes.common import EVENTS, STREAM
+from bumper_mdp.nodes.common import EVENTS_QOS, STREAM_QOS
 rclpy.init()
 node = rclpy.create_node('echo')
-pub = node.create_publisher(Twist, 'cmd_vel', STREAM)
+pub = node.create_publisher(Twist, 'cmd_vel', STREAM_QOS)
 def on_bump(msg):
     t = Twist(); t.linear.x = -0.1; pub.publish(t)
-node.create_subscription(Header, 'bumper', on_bump, EVENTS)
+node.create_subscription(Header, 'bumper', on_bump, EVENTS_QOS)
 try:
     rclpy.spin(node)
 except KeyboardInterrupt:
@@ -37,24 +36,19 @@ except KeyboardInterrupt:
 
 
 class Procs:
-    """Start node processes; stop them all with SIGINT to their process groups."""
+    """The bench's node processes; stopped together with SIGINT to their groups."""
 
     def __init__(self, out):
-        self.out, self.env, self.procs = out, child_env(out), []
+        self.out, self.procs = out, []
 
     def start(self, name, params=(), cmd=None):
-        log = open(os.path.join(self.out, f'{name}-{len(self.procs)}.log'), 'w+')
-        cmd = cmd or [node_executable(name), '--ros-args'] + \
-            [a for k, v in params for a in ('-p', f'{k}:={v}')]
-        p = subprocess.Popen(cmd, env=self.env, stdout=log, stderr=subprocess.STDOUT,
-                             start_new_session=True)
-        self.procs.append((p, log))
-        return p, log
+        proc = NodeProcess(name, self.out, params=dict(params), cmd=cmd)
+        self.procs.append(proc)
+        return proc
 
     def stop(self):
-        stop_processes([p for p, _ in self.procs], timeout=15.0)
-        for _, log in self.procs:
-            log.flush()
+        for proc in self.procs:
+            proc.close()
         self.procs = []
 
 
@@ -78,13 +72,13 @@ def latency(samples):
     import rclpy
     from geometry_msgs.msg import Twist
     from std_msgs.msg import Header
-    from bumper_mdp.nodes.common import EVENTS
+    from bumper_mdp.nodes.common import EVENTS_QOS
     results = {}
     with bench_node('latency_bench') as (node, out):
         got = []
         node.create_subscription(Twist, 'cmd_vel', lambda m: got.append(
             (time.perf_counter(), m.linear.x)), 100)
-        pub = node.create_publisher(Header, 'bumper', EVENTS)
+        pub = node.create_publisher(Header, 'bumper', EVENTS_QOS)
         for label, cmd in (('bare rclpy echo (baseline)',
                             [sys.executable, '-c', ECHO]),
                            ('policy_executor', None)):
@@ -120,12 +114,14 @@ def latency(samples):
               f'(p99 / baseline p99: {np.percentile(lat, 99) / np.percentile(base, 99):.2f})')
 
 
-def achieved(log):
+def achieved(proc):
     """Parse base_sim's closing line: (sim s, wall s, speed-up, bumps)."""
-    log.seek(0)
+    text = proc.output()
     m = re.search(r'simulated ([\d.]+) s in ([\d.]+) s wall: ([\d.]+)x real time, (\d+) '
-                  r'bumps', log.read())
-    return tuple(float(g) for g in m.groups()) if m else None
+                  r'bumps', text)
+    if m is None:
+        raise RuntimeError(f'base_sim printed no closing line; its log ends: {text[-300:]}')
+    return tuple(float(g) for g in m.groups())
 
 
 def speedup(seconds):
@@ -142,14 +138,14 @@ def speedup(seconds):
             for rtf, with_executor in ((10000.0, False), (5.0, True), (50.0, True),
                                        (100.0, True), (10000.0, True)):
                 procs = Procs(out)
-                _, log = procs.start('base_sim', [('world', world), ('publish_clock', 'true'),
-                                                  ('real_time_factor', rtf),
-                                                  ('time_step', 0.05)])
+                sim = procs.start('base_sim', [('world', world), ('publish_clock', 'true'),
+                                               ('real_time_factor', rtf),
+                                               ('time_step', 0.05)])
                 if with_executor:
                     procs.start('policy_executor', [('use_sim_time', 'true')])
                 time.sleep(seconds)
                 procs.stop()
-                r = achieved(log)
+                r = achieved(sim)
                 asked = 'as fast as it can' if rtf >= 10000 else f'asked {rtf:.0f}x'
                 who = 'with policy_executor' if with_executor else 'alone'
                 per_bump = f'{r[0] / r[3]:6.2f} s simulated per bump' if r[3] else 'no bumps'
@@ -165,7 +161,7 @@ def pipeline(presentations, steps, rtf):
     from bumper_mdp.core.inverse import OnlineEstimator
     from bumper_mdp.core.model import load_model
     from bumper_mdp.core.operator import simulate
-    from bumper_mdp.nodes.common import PRESENTATIONS
+    from bumper_mdp.nodes.common import PRESENTATIONS_QOS
     from bumper_mdp.resources import config_path
     model = load_model(config_path('paper_table1.yaml'))
     t = time.perf_counter()
@@ -177,16 +173,16 @@ def pipeline(presentations, steps, rtf):
     with bench_node('pipeline_bench') as (node, out):
         seen = []
         node.create_subscription(String, 'presentations', lambda m: seen.append(
-            json.loads(m.data)), PRESENTATIONS)
+            json.loads(m.data)), PRESENTATIONS_QOS)
         procs = Procs(out)
         fast = [('backup_duration', 0.1), ('turn_rate', 8.0), ('use_sim_time', 'true')]
         t0 = time.perf_counter()
-        _, simlog = procs.start('base_sim', [('world', 'markov'), ('publish_clock', 'true'),
-                                             ('real_time_factor', rtf), ('time_step', 0.05)])
+        sim = procs.start('base_sim', [('world', 'markov'), ('publish_clock', 'true'),
+                                       ('real_time_factor', rtf), ('time_step', 0.05)])
         procs.start('scripted_operator', fast + [('bumps_per_presentation', steps)])
         procs.start('teleop_recorder', [('use_sim_time', 'true'), ('session_dir', out),
                                         ('bumps_per_presentation', steps)])
-        _, learnlog = procs.start('learner', [('use_sim_time', 'true')])
+        learner = procs.start('learner', [('use_sim_time', 'true')])
         while len(seen) < presentations and time.perf_counter() - t0 < 300:
             rclpy.spin_once(node, timeout_sec=0.1)
         wall = time.perf_counter() - t0
@@ -194,14 +190,12 @@ def pipeline(presentations, steps, rtf):
         if stalled:
             import shutil
             keep = tempfile.mkdtemp(prefix='bumper_mdp_stall_')
-            for p, log in procs.procs:
-                log.flush()
-                shutil.copy(log.name, keep)
+            for proc in procs.procs:
+                shutil.copy(proc.log_path, keep)
             print(f'  STALLED after {len(seen)} presentations: node logs kept in {keep}')
         procs.stop()
-        r = achieved(simlog)
-        learnlog.seek(0)
-        last = [ln for ln in learnlog.read().splitlines() if 'strategy (' in ln]
+        r = achieved(sim)
+        last = [ln for ln in learner.output().splitlines() if 'strategy (' in ln]
     print(f'== the paper experiment ({presentations} x {steps}) through the node pipeline')
     print(f'  nodes: {len(seen)} presentations in {wall:.1f} s wall '
           f'({r[0]:.0f} s simulated, {r[2]:.1f}x real time, {r[3] / wall:.0f} bumps per wall '

@@ -185,10 +185,14 @@ def policy_iteration(P, r, start=None, max_iter=1000, tol=1e-9):
     raise RuntimeError(f'policy iteration did not converge in {max_iter} iterations')
 
 
+#: The direct problem's solvers, by name.
+METHODS = ('policy-iteration', 'brute')
+
+
 def solve(P, r, method='policy-iteration'):
     """Solve the direct problem by ``brute`` force or ``policy-iteration``."""
     if method == 'brute':
         return brute_force(P, r)
     if method == 'policy-iteration':
         return policy_iteration(P, r)
-    raise InputError('method', method, 'must be brute or policy-iteration')
+    raise InputError('method', method, f'must be one of {list(METHODS)}')

@@ -8,7 +8,16 @@ class InputError(ValueError):
         self.field = field
         self.value = value
         self.reason = reason
-        super().__init__(f'{field}: {reason} (got {value!r})')
+        super().__init__(f'{field}: {reason} (got {shown(value)})')
+
+
+def shown(value, limit=120):
+    """``repr(value)`` cut to ``limit`` characters: a hostile value never floods a log."""
+    try:
+        text = repr(value)
+    except Exception:  # noqa: B902 - e.g. an int too long for repr
+        text = f'<{type(value).__name__}>'
+    return text if len(text) <= limit else f'{text[:limit]}... ({len(text)} chars)'
 
 
 class ModelError(InputError):

@@ -3,7 +3,7 @@ Inverse problem: estimate P and the payoffs from the operator's presentations.
 
 Stage 1: per presentation, decision frequencies per state and the closest pure
 strategy. Stage 2: transition counts with a prior. Stage 3: recursive least squares
-of each presentation's total payoff on its counts. See ``shared/notes/method.md``.
+of each presentation's total payoff on its counts. See ``docs/method.md``.
 """
 
 from dataclasses import dataclass
@@ -12,6 +12,7 @@ import numpy as np
 
 from bumper_mdp.core.direct import solve
 from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.presentations import Presentation
 from bumper_mdp.core.rls import RecursiveLeastSquares
 
 REGRESSORS = ('auto', 'transitions', 'paper')
@@ -20,35 +21,18 @@ DEFAULT_REGRESSOR = 'auto'
 #: paper's above: the transitions covariance has (m*m*K)**2 entries (1.25 GB and
 #: seconds per update at m=50, K=5) and that many unknowns need far more teaching.
 AUTO_TRANSITIONS_LIMIT = 1024
-CHECKPOINT_FORMAT = 'bumper_mdp.estimator/1'
-
-
-@dataclass(frozen=True)
-class Presentation:
-    """
-    One teaching session: ``decisions[n]`` taken in ``states[n]`` led to ``states[n+1]``.
-
-    States and decisions are 0-based indices; ``payoff`` is the session's total.
-    """
-
-    states: tuple
-    decisions: tuple
-    payoff: float
-
-    def check(self, m, K):
-        """Raise InputError naming the field if this does not fit m states, K decisions."""
-        if len(self.states) != len(self.decisions) + 1:
-            raise InputError('states', len(self.states), 'must have one entry more than '
-                             f'decisions ({len(self.decisions)})')
-        if not self.decisions:
-            raise InputError('decisions', [], 'must not be empty')
-        for field, values, n in (('states', self.states, m), ('decisions', self.decisions, K)):
-            for idx, v in enumerate(values):
-                if not (isinstance(v, (int, np.integer)) and 0 <= v < n):
-                    raise InputError(f'{field}[{idx}]', v, f'must be an index in 0..{n - 1}')
-        if not np.isfinite(self.payoff):
-            raise InputError('payoff', self.payoff, 'must be a finite number')
-        return self
+CHECKPOINT_FORMAT = 'bumper_mdp.estimator/2'
+#: The plausibility gate: innovations beyond this many predicted standard deviations.
+DEFAULT_GATE = 6.0
+#: Implausible presentations in a row that are taken as a lasting change of the world.
+CHANGE_WINDOW = 3
+#: The gate's noise never counts as less than this share of the mean |payoff|: a
+#: payoff that is exact in the model (Table 1) would otherwise make it a hair trigger.
+NOISE_FLOOR = 0.01
+#: Normalised innovations needed before the gate opens.
+WARMUP = 10
+#: An innovation estimates the noise once its variance factor 1 + x'Cx/lam is below this.
+INFORMATIVE = 10.0
 
 
 def decision_frequencies(p, m, K):
@@ -76,6 +60,15 @@ def transition_counts(p, m, K):
     return n
 
 
+@dataclass(frozen=True)
+class Step:
+    """What :meth:`OnlineEstimator.update` did with one presentation."""
+
+    outcome: str          # 'learned', 'held' (implausible, kept back) or 'change'
+    z: float              # innovation in predicted standard deviations (nan: no gate yet)
+    discarded: int = 0    # held-back presentations dropped as outliers by this one
+
+
 class OnlineEstimator:
     """
     Stages 1 to 3, fed one presentation at a time; the whole state saves and loads.
@@ -89,16 +82,32 @@ class OnlineEstimator:
     ``AUTO_TRANSITIONS_LIMIT``, the paper's beyond. ``forgetting`` applies to the RLS and to the
     transition counts alike, so both follow a drifting room or operator. ``prior`` is
     the Dirichlet pseudo-count per row of ``P_hat``, spread uniformly.
+
+    Every update is all or nothing: a presentation that does not fit, or whose
+    update would leave a non-finite number anywhere, raises InputError and changes
+    nothing. The noise variance ``s2`` of a presentation's payoff is estimated from
+    the normalised innovations ``e**2 / (1 + x'Cx/lam)`` once predictions are
+    informative; after ``WARMUP`` of them a presentation whose innovation exceeds
+    ``gate`` predicted standard deviations (the noise counted as at least
+    ``NOISE_FLOOR`` of the mean |payoff|) is implausible and held back. An isolated
+    one is dropped (``outliers``) when a plausible one follows; ``change_window`` in a
+    row are taken as a lasting change of the world (``changes``): the posterior is
+    widened and they are learned.
     """
 
     def __init__(self, m, K, regressor=DEFAULT_REGRESSOR, forgetting=1.0, prior=1.0,
-                 initial_covariance=1e4):
+                 initial_covariance=1e4, gate=DEFAULT_GATE, change_window=CHANGE_WINDOW,
+                 keep_history=True):
         if regressor not in REGRESSORS:
             raise InputError('regressor', regressor, f'must be one of {list(REGRESSORS)}')
         if not 0.0 < forgetting <= 1.0:
             raise InputError('forgetting', forgetting, 'must be in (0, 1]')
         if not prior > 0.0:
             raise InputError('prior', prior, 'must be > 0 so unvisited rows are defined')
+        if not gate >= 0.0:
+            raise InputError('gate', gate, 'must be >= 0 (0: no plausibility gate)')
+        if not change_window >= 1:
+            raise InputError('change_window', change_window, 'must be >= 1')
         self.m, self.K = int(m), int(K)
         if regressor == 'auto':
             regressor = 'transitions' if self.m * self.m * self.K <= AUTO_TRANSITIONS_LIMIT \
@@ -106,38 +115,118 @@ class OnlineEstimator:
         self.regressor = regressor
         self.forgetting = float(forgetting)
         self.prior = float(prior)
+        self.gate, self.change_window = float(gate), int(change_window)
         n = self.K * self.m * (self.m if regressor == 'transitions' else 1)
         self.rls = RecursiveLeastSquares(n, forgetting, initial_covariance)
         self.counts = np.zeros((self.K, self.m, self.m))
         self.presentations = 0
+        self.s2, self.s2_weight, self.s2_count = 0.0, 0.0, 0  # noise variance estimate
+        self.scale = 0.0      # mean |payoff| of the presentations learned
+        self.held = []        # implausible presentations kept back, in order
+        self.outliers = 0     # held-back presentations dropped
+        self.changes = 0      # lasting changes detected
+        self.keep_history = bool(keep_history)
         self.strategies = []  # stage 1: closest pure strategy per presentation
         self.frequencies = []  # stage 1: freq[i][k] per presentation
         self.payoffs = []     # each presentation's total payoff
         self.steps = []       # each presentation's number of decisions
 
     # -- updates -------------------------------------------------------------------------
+    def regressor_of(self, p):
+        """Return the regressor row of a presentation."""
+        n = transition_counts(p, self.m, self.K)
+        return n.ravel() if self.regressor == 'transitions' else n.sum(axis=2).ravel()
+
+    @property
+    def gate_open(self):
+        """Whether there are enough innovations to judge a presentation's plausibility."""
+        return self.gate > 0.0 and self.s2_count >= WARMUP and self.s2 > 0.0
+
     def update(self, p):
-        """Take one presentation (validated first: a bad one changes nothing)."""
+        """
+        Take one presentation; returns a :class:`Step`.
+
+        Raises InputError (and changes nothing) if it does not fit or its update would
+        make an estimate non-finite.
+        """
         p.check(self.m, self.K)
-        if self.rls.updates == 0:
+        z = float('nan')
+        if self.gate_open:
+            e, s = self._innovation(p)
+            with np.errstate(over='ignore'):
+                z = abs(e) / np.sqrt(max(self.s2, (NOISE_FLOOR * self.scale) ** 2) * s)
+            if z > self.gate:
+                self.held.append(p)
+                if len(self.held) < self.change_window:
+                    return Step('held', z)
+                held, self.held = self.held, []
+                self._widen(len(held[0].decisions))
+                for q in held:
+                    try:
+                        self._learn(q)
+                    except InputError:
+                        self.outliers += 1
+                self.changes += 1
+                return Step('change', z)
+        self._learn(p)
+        discarded, self.held = len(self.held), []
+        self.outliers += discarded
+        return Step('learned', z, discarded)
+
+    def _innovation(self, p):
+        theta0 = self.rls.theta if self.rls.updates else \
+            np.full(self.rls.n, p.payoff / len(p.decisions))
+        x = self.regressor_of(p)
+        nz = np.flatnonzero(x)
+        e = p.payoff - float(x[nz] @ theta0[nz])
+        return e, self.rls.innovation(x, p.payoff)[1]
+
+    def _learn(self, p):
+        x, y = self.regressor_of(p), p.payoff
+        rls = self.rls
+        theta_before = rls.theta
+        if rls.updates == 0:
             # Uninformative prior on the right scale: every unknown starts at the first
             # presentation's mean payoff per step, not at 0 (which would rank every
             # pair not yet demonstrated as worthless). Both regressors' unknowns are
             # per-step payoffs.
-            self.rls.theta[:] = p.payoff / len(p.decisions)
-        n = transition_counts(p, self.m, self.K)
-        x = n.ravel() if self.regressor == 'transitions' else n.sum(axis=2).ravel()
-        self.rls.update(x, p.payoff)
-        self.counts *= self.forgetting
-        self.counts += n
-        freq = decision_frequencies(p, self.m, self.K)
-        self.strategies.append(closest_pure_strategy(freq).tolist())
-        # real operators mix: keep how much (None for a state not visited)
-        self.frequencies.append([None if np.isnan(row).any() else row.tolist()
-                                 for row in freq])
-        self.payoffs.append(float(p.payoff))
-        self.steps.append(len(p.decisions))
+            rls.theta = np.full(rls.n, y / len(p.decisions))
+        try:
+            e, s = rls.innovation(x, y)
+            theta, C, _ = rls.proposal(x, y)
+        finally:
+            rls.theta = theta_before
+        counts = self.counts * self.forgetting + transition_counts(p, self.m, self.K)
+        s2, weight, count = self.s2, self.s2_weight, self.s2_count
+        scale = self.scale + (abs(y) - self.scale) / (self.presentations + 1)
+        if s < INFORMATIVE:
+            u = e * e / s
+            if self.gate_open:
+                u = min(u, self.gate ** 2 * s2)  # one large innovation cannot swamp it
+            weight = weight * self.forgetting + 1.0
+            s2, count = s2 + (u - s2) / weight, count + 1
+        if not (np.isfinite(theta).all() and np.isfinite(C).all() and np.isfinite(s2) and
+                np.isfinite(counts).all() and np.isfinite(scale)):
+            raise InputError('payoff', y, 'refused: the estimates would not stay finite')
+        rls.commit(theta, C)
+        self.counts, self.s2, self.s2_weight, self.s2_count = counts, s2, weight, count
+        self.scale = scale
         self.presentations += 1
+        if self.keep_history:
+            freq = decision_frequencies(p, self.m, self.K)
+            self.strategies.append(closest_pure_strategy(freq).tolist())
+            # real operators mix: keep how much (None for a state not visited)
+            self.frequencies.append([None if np.isnan(row).any() else row.tolist()
+                                     for row in freq])
+            self.payoffs.append(float(p.payoff))
+            self.steps.append(len(p.decisions))
+
+    def _widen(self, steps):
+        """Widen after a lasting change: forget the payoff fit, keep the counts as a prior."""
+        self.rls.widen()
+        total = self.counts.sum()
+        if total > steps:
+            self.counts *= steps / total
 
     # -- estimates -----------------------------------------------------------------------
     @property
@@ -196,13 +285,22 @@ class OnlineEstimator:
 
     # -- persistence ---------------------------------------------------------------------
     def to_dict(self):
-        """Whole state as plain data (JSON-ready)."""
-        return {'format': CHECKPOINT_FORMAT, 'm': self.m, 'K': self.K,
-                'regressor': self.regressor, 'forgetting': self.forgetting,
-                'prior': self.prior, 'rls': self.rls.to_dict(),
-                'counts': self.counts.tolist(), 'presentations': self.presentations,
-                'strategies': self.strategies, 'frequencies': self.frequencies,
-                'payoffs': self.payoffs, 'steps': self.steps}
+        """Whole state as plain data (JSON-ready); the history only if it is kept."""
+        out = {'format': CHECKPOINT_FORMAT, 'm': self.m, 'K': self.K,
+               'regressor': self.regressor, 'forgetting': self.forgetting,
+               'prior': self.prior, 'gate': self.gate, 'change_window': self.change_window,
+               'rls': self.rls.to_dict(), 'counts': self.counts.tolist(),
+               'presentations': self.presentations,
+               'noise': {'s2': self.s2, 'weight': self.s2_weight, 'count': self.s2_count,
+                         'scale': self.scale},
+               'held': [[list(map(int, q.states)), list(map(int, q.decisions)), q.payoff]
+                        for q in self.held],
+               'outliers': self.outliers, 'changes': self.changes,
+               'keep_history': self.keep_history}
+        if self.keep_history:
+            out.update(strategies=self.strategies, frequencies=self.frequencies,
+                       payoffs=self.payoffs, steps=self.steps)
+        return out
 
     @classmethod
     def from_dict(cls, data):
@@ -212,18 +310,31 @@ class OnlineEstimator:
                              f'not a {CHECKPOINT_FORMAT} checkpoint')
         try:
             est = cls(data['m'], data['K'], data['regressor'], data['forgetting'],
-                      data['prior'])
+                      data['prior'], gate=data['gate'], change_window=data['change_window'],
+                      keep_history=data['keep_history'])
             est.rls = RecursiveLeastSquares.from_dict(data['rls'])
             est.counts = np.array(data['counts'], float).reshape(est.K, est.m, est.m)
             est.presentations = int(data['presentations'])
-            est.strategies = [list(map(int, f)) for f in data['strategies']]
-            est.frequencies = list(data.get('frequencies', []))
-            est.payoffs = [float(v) for v in data['payoffs']]
-            est.steps = [int(n) for n in data['steps']]
+            noise = data['noise']
+            est.s2, est.s2_weight = float(noise['s2']), float(noise['weight'])
+            est.s2_count, est.scale = int(noise['count']), float(noise['scale'])
+            est.held = [Presentation(tuple(st), tuple(dc), float(v))
+                        for st, dc, v in data['held']]
+            est.outliers, est.changes = int(data['outliers']), int(data['changes'])
+            if est.keep_history:
+                est.strategies = [list(map(int, f)) for f in data['strategies']]
+                est.frequencies = list(data['frequencies'])
+                est.payoffs = [float(v) for v in data['payoffs']]
+                est.steps = [int(n) for n in data['steps']]
         except (KeyError, TypeError, ValueError) as e:
             raise InputError('checkpoint', str(e), 'missing or malformed field') from None
         if est.rls.n != est.K * est.m * (est.m if est.regressor == 'transitions' else 1):
             raise InputError('rls.n', est.rls.n, 'does not match m, K and regressor')
+        for q in est.held:
+            q.check(est.m, est.K)
+        finite = [est.rls.theta, est.rls.C, est.counts, est.s2]
+        if not all(np.isfinite(a).all() for a in finite):
+            raise InputError('checkpoint', 'estimates', 'holds non-finite numbers')
         return est
 
 

@@ -8,7 +8,7 @@ The same :class:`ScriptedOperator` decides in ``bumper-mdp simulate`` and in the
 import numpy as np
 
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.inverse import Presentation
+from bumper_mdp.core.presentations import Presentation
 
 
 def parse_strategies(text, m, K):

@@ -1,16 +1,66 @@
 """
-Presentations files (JSONL): one teaching session a line, with names.
+Presentations: the record of one teaching session, and their files (JSONL).
 
 ``{"states": [...], "decisions": [...], "payoff": v}``: ``decisions[n]`` was taken
 in ``states[n]`` and led to ``states[n+1]``, so ``states`` is one entry longer.
+Other fields are kept and ignored; on the ``presentations`` topic ``session``,
+``run`` and ``index`` name the presentation (see :func:`presentation_id`).
 """
 
+from dataclasses import dataclass
 import json
 import math
 import os
 
+import numpy as np
+
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.inverse import Presentation
+
+#: Longest session or run name accepted on the topic.
+MAX_NAME = 256
+#: Largest presentation index accepted (a JSON integer every reader keeps exactly).
+MAX_INDEX = 2**53
+
+
+@dataclass(frozen=True)
+class Presentation:
+    """
+    One teaching session: ``decisions[n]`` taken in ``states[n]`` led to ``states[n+1]``.
+
+    States and decisions are 0-based indices; ``payoff`` is the session's total.
+    """
+
+    states: tuple
+    decisions: tuple
+    payoff: float
+
+    def check(self, m, K):
+        """Raise InputError naming the field if this does not fit m states, K decisions."""
+        if len(self.states) != len(self.decisions) + 1:
+            raise InputError('states', len(self.states), 'must have one entry more than '
+                             f'decisions ({len(self.decisions)})')
+        if not self.decisions:
+            raise InputError('decisions', [], 'must not be empty')
+        for field, values, n in (('states', self.states, m), ('decisions', self.decisions, K)):
+            for idx, v in enumerate(values):
+                if not (isinstance(v, (int, np.integer)) and 0 <= v < n):
+                    raise InputError(f'{field}[{idx}]', v, f'must be an index in 0..{n - 1}')
+        if not np.isfinite(self.payoff):
+            raise InputError('payoff', self.payoff, 'must be a finite number')
+        return self
+
+
+def finite_number(field, value):
+    """``float(value)`` for a JSON number that is finite as a float; InputError if not."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InputError(field, value, 'must be a number')
+    try:
+        out = float(value)
+    except OverflowError:
+        raise InputError(field, value, 'is too large for a float') from None
+    if not math.isfinite(out):
+        raise InputError(field, value, 'must be a finite number')
+    return out
 
 
 def presentation_from_obj(obj, states, decisions):
@@ -20,10 +70,7 @@ def presentation_from_obj(obj, states, decisions):
     for field in ('states', 'decisions', 'payoff'):
         if field not in obj:
             raise InputError(field, None, 'missing')
-    payoff = obj['payoff']
-    if isinstance(payoff, bool) or not isinstance(payoff, (int, float)) or \
-            not math.isfinite(payoff):
-        raise InputError('payoff', payoff, 'must be a finite number')
+    payoff = finite_number('payoff', obj['payoff'])
     idx = []
     for field, names in (('states', states), ('decisions', decisions)):
         values = obj[field]
@@ -31,12 +78,12 @@ def presentation_from_obj(obj, states, decisions):
             raise InputError(field, values, 'must be a list of names')
         out = []
         for n, name in enumerate(values):
-            if name not in names:
+            if not isinstance(name, str) or name not in names:
                 raise InputError(f'{field}[{n}]', name, f'unknown name, expected one of '
                                  f'{list(names)}')
             out.append(names.index(name))
         idx.append(tuple(out))
-    p = Presentation(idx[0], idx[1], float(payoff))
+    p = Presentation(idx[0], idx[1], payoff)
     return p.check(len(states), len(decisions))
 
 
@@ -46,12 +93,36 @@ def presentation_to_obj(p, states, decisions):
             'decisions': [decisions[k] for k in p.decisions], 'payoff': p.payoff}
 
 
+def presentation_id(obj):
+    """
+    ``(source, index)`` of a presentation on the topic; InputError names a bad field.
+
+    ``session`` (a non-empty string) and ``index`` (an integer in 0..2**53) are
+    required; ``run`` (a string, the recorder's run) is optional. The source is
+    ``session`` or ``session#run``: presentations of one source are numbered
+    0, 1, 2, ... by its recorder.
+    """
+    session, index, run = obj.get('session'), obj.get('index'), obj.get('run', '')
+    if not isinstance(session, str) or not 0 < len(session) <= MAX_NAME:
+        raise InputError('session', session, f'must be a non-empty string of at most '
+                         f'{MAX_NAME} characters')
+    if not isinstance(run, str) or len(run) > MAX_NAME:
+        raise InputError('run', run, f'must be a string of at most {MAX_NAME} characters')
+    if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index <= MAX_INDEX:
+        raise InputError('index', index, f'must be an integer in 0..{MAX_INDEX}')
+    return (f'{session}#{run}' if run else session), index
+
+
 def load_obj(line):
-    """Decode one line's JSON; InputError ``json`` if it is not valid JSON."""
+    """Decode one line's JSON; InputError ``json`` if it is not valid or too deep."""
     try:
         return json.loads(line)
     except json.JSONDecodeError as e:
         raise InputError('json', line[:60], f'not valid JSON: {e.msg}') from None
+    except RecursionError:
+        raise InputError('json', line[:60], 'nested too deeply') from None
+    except ValueError as e:  # e.g. an integer of more digits than Python converts
+        raise InputError('json', line[:60], str(e)[:120]) from None
 
 
 def parse_line(line, states, decisions):
@@ -59,22 +130,34 @@ def parse_line(line, states, decisions):
     return presentation_from_obj(load_obj(line), states, decisions)
 
 
+def iter_lines(path):
+    """``(line number, text)`` of each non-blank line; a line not in UTF-8 is an error."""
+    with open(path, 'rb') as f:
+        for lineno, raw in enumerate(f, 1):
+            try:
+                text = raw.decode('utf-8')
+            except UnicodeDecodeError as e:
+                yield lineno, InputError('encoding', raw[:40], f'not UTF-8 ({e.reason})')
+                continue
+            if text.strip():
+                yield lineno, text
+
+
 def read_jsonl(path, states, decisions):
     """
     Read a presentations file; returns ``(presentations, errors)``.
 
-    A malformed line is reported as ``path:line: message`` and skipped; the good
-    lines are still used.
+    A malformed line is reported as ``path:line: field: reason (got value)`` and
+    skipped; the good lines are still used.
     """
     good, errors = [], []
-    with open(path, encoding='utf-8') as f:
-        for lineno, line in enumerate(f, 1):
-            if not line.strip():
-                continue
-            try:
-                good.append(parse_line(line, states, decisions))
-            except InputError as e:
-                errors.append(f'{path}:{lineno}: {e}')
+    for lineno, line in iter_lines(path):
+        try:
+            if isinstance(line, InputError):
+                raise line
+            good.append(parse_line(line, states, decisions))
+        except InputError as e:
+            errors.append(f'{path}:{lineno}: {e}')
     return good, errors
 
 
@@ -86,21 +169,36 @@ def dumps(p, states, decisions, extra=None):
 
 
 class JsonlWriter:
-    """Appends presentations, each flushed and fsynced: on disk once written."""
+    """Appends lines, each flushed and fsynced: on disk once written."""
 
-    def __init__(self, path, states, decisions):
-        self.states, self.decisions = states, decisions
+    def __init__(self, path):
+        self.path = str(path)
         self._f = open(path, 'a', encoding='utf-8')
 
-    def write(self, p, extra=None):
-        """Append one presentation (and ``extra`` fields) and make it durable."""
-        self._f.write(dumps(p, self.states, self.decisions, extra) + '\n')
+    def write_line(self, line):
+        """Append one line (no newline in it) and make it durable."""
+        self._f.write(line + '\n')
         self._f.flush()
         os.fsync(self._f.fileno())
 
     def close(self):
         """Close the file."""
         self._f.close()
+
+
+def last_index(path, session):
+    """Highest ``index`` of ``session`` in a presentations file; -1 if none or no file."""
+    best = -1
+    if not os.path.exists(path):
+        return best
+    for _, line in iter_lines(path):
+        try:
+            obj = load_obj(line) if isinstance(line, str) else None
+            if isinstance(obj, dict) and obj.get('session') == session:
+                best = max(best, presentation_id(obj)[1])
+        except InputError:
+            continue
+    return best
 
 
 def write_jsonl(path, presentations, states, decisions):

@@ -19,7 +19,7 @@ from collections import deque
 import math
 
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.inverse import Presentation
+from bumper_mdp.core.presentations import Presentation
 from bumper_mdp.core.reactions import classify_turn, wrap_angle
 
 PAYOFFS = ('useful_path', 'coverage', 'operator_score')

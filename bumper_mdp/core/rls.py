@@ -15,6 +15,10 @@ class RecursiveLeastSquares:
     next excitation would throw ``theta`` far off. The bound scales the row and
     column of a wound-up unknown (``C <- D C D``, D diagonal), which keeps ``C``
     positive definite and leaves the well-excited directions alone.
+
+    ``C`` is the covariance in units of the noise variance: the posterior of
+    ``theta`` is about ``N(theta, s2 C)`` and a prediction's variance
+    ``s2 (1 + x^T C x / lam)``.
     """
 
     def __init__(self, n, forgetting=1.0, initial_covariance=1e4, theta0=None,
@@ -31,29 +35,51 @@ class RecursiveLeastSquares:
                                   else max_variance)
         self.updates = 0
 
-    def update(self, x, y):
-        """Take one observation; returns the prediction error before the update."""
+    def innovation(self, x, y):
+        """``(e, s)``: prediction error of ``y`` and its variance factor ``1 + x'Cx/lam``."""
+        x = np.asarray(x, float)
+        nz = np.flatnonzero(x)
+        e = float(y) - float(x[nz] @ self.theta[nz])
+        s = 1.0 + float(x[nz] @ self.C[np.ix_(nz, nz)] @ x[nz]) / self.forgetting
+        return e, s
+
+    def proposal(self, x, y):
+        """``(theta, C, e)`` after taking ``(x, y)``, without changing this estimator."""
         x = np.asarray(x, float)
         nz = np.flatnonzero(x)  # regressors are sparse counts: use only the columns touched
         Cx = self.C[:, nz] @ x[nz]
         denom = self.forgetting + float(x[nz] @ Cx[nz])
         g = Cx / denom
         err = float(y) - float(x[nz] @ self.theta[nz])
-        self.theta += g * err
-        self.C -= np.outer(g, Cx)
+        theta = self.theta + g * err
+        C = self.C - np.outer(g, Cx)
         if self.forgetting < 1.0:
-            self.C /= self.forgetting
-        self.C += self.C.T
-        self.C *= 0.5
-        var = np.diag(self.C)
+            C /= self.forgetting
+        C += C.T
+        C *= 0.5
+        var = np.diag(C)
         wound = var > self.max_variance
         if wound.any():
             d = np.ones(self.n)
             d[wound] = np.sqrt(self.max_variance / var[wound])
-            self.C *= d[:, None]
-            self.C *= d[None, :]
+            C *= d[:, None]
+            C *= d[None, :]
+        return theta, C, err
+
+    def commit(self, theta, C):
+        """Take a proposal."""
+        self.theta, self.C = theta, C
         self.updates += 1
+
+    def update(self, x, y):
+        """Take one observation; returns the prediction error before the update."""
+        theta, C, err = self.proposal(x, y)
+        self.commit(theta, C)
         return err
+
+    def widen(self):
+        """Forget what the data said about ``theta`` (keep it as the prior mean)."""
+        self.C = np.eye(self.n) * self.max_variance
 
     def to_dict(self):
         """Whole state as plain data."""

@@ -25,7 +25,6 @@ import time
 import numpy as np
 from geometry_msgs.msg import Point, Twist, TwistStamped
 from nav_msgs.msg import Odometry
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.time import Time
@@ -37,7 +36,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.model import load_model
 from bumper_mdp.nodes.common import (
-    declare, declare_manoeuvre, EVENTS, LATCHED, run, STREAM)
+    declare, declare_manoeuvre, EVENTS_QOS, LATCHED_QOS, run, STREAM_QOS, subscribe)
 from bumper_mdp.resources import config_path
 from bumper_mdp.sim.markov_world import MarkovWorld
 from bumper_mdp.sim.room import load_room, RoomWorld
@@ -48,12 +47,14 @@ class BaseSim(Node):
 
     def __init__(self):
         super().__init__('base_sim')
-        self.world_kind = declare(self, 'world', 'room', 'room or markov', read_only=True)
+        self.world_kind = declare(self, 'world', 'room', 'simulated world', read_only=True,
+                                  choices=('room', 'markov'))
         self.room_file = declare(self, 'room_file', '', 'room YAML (empty: the shipped '
                                  'config/rooms/square.yaml)', read_only=True)
         self.model_file = declare(self, 'model_file', '', 'model YAML for the markov world '
                                   '(empty: the paper Table 1)', read_only=True)
-        self.seed = declare(self, 'seed', 0, 'random seed; applied by ~/reset')
+        declare(self, 'seed', 0, 'random seed; applied by ~/reset', int_range=(0, 2**31 - 1),
+                apply=lambda v: None)  # read by reset_world, so ~/reset uses the new one
         self.dt = declare(self, 'time_step', 0.02, 'simulated seconds per step',
                           read_only=True, float_range=(1e-4, 1.0))
         self.publish_clock = declare(self, 'publish_clock', False, 'publish /clock and run '
@@ -63,14 +64,16 @@ class BaseSim(Node):
         self.odom_rate = declare(self, 'odom_rate', 20.0, 'odometry rate, Hz of sim time',
                                  read_only=True, float_range=(0.1, 1000.0))
         self.timeout = declare(self, 'cmd_vel_timeout', 0.5, 'stop when cmd_vel is silent '
-                               'this long (s)', float_range=(0.0, 60.0))
+                               'this long (s)', float_range=(0.0, 60.0),
+                               apply=lambda v: setattr(self, 'timeout', v))
         self.radius = declare(self, 'robot_radius', 0.17, 'robot disc radius (m)',
                               read_only=True, float_range=(0.01, 2.0))
         self.metres_per_payoff = declare(self, 'metres_per_payoff', 1.0, 'markov world: '
                                          'forward travel per payoff unit (m)', read_only=True)
         self.repeat = declare(self, 'bump_repeat', 2.0, 'repeat the bump event while the '
                               'robot keeps pushing forward this long (s, 0: never)',
-                              float_range=(0.0, 600.0))
+                              float_range=(0.0, 600.0),
+                              apply=lambda v: setattr(self, 'repeat', v))
         self.stamped = declare(self, 'enable_stamped_cmd_vel', False,
                                'subscribe cmd_vel as TwistStamped', read_only=True)
         self.frame_odom = declare(self, 'odom_frame', 'odom', 'odometry frame', read_only=True)
@@ -78,22 +81,20 @@ class BaseSim(Node):
                                   read_only=True)
         if self.world_kind == 'markov':
             self.model = load_model(self.model_file or config_path('paper_table1.yaml'))
-            self.turn_angles = declare_manoeuvre(self, self.model.decisions)
-        elif self.world_kind == 'room':
-            self.room = load_room(self.room_file or config_path('rooms/square.yaml'))
+            self.turn_angles = declare_manoeuvre(self, self.model.decisions,
+                                                 apply=self.set_turn_angles)
         else:
-            raise InputError('world', self.world_kind, 'must be room or markov')
+            self.room = load_room(self.room_file or config_path('rooms/square.yaml'))
 
-        self.bumper_pub = self.create_publisher(Header, 'bumper', EVENTS)
-        self.odom_pub = self.create_publisher(Odometry, 'odom', STREAM)
-        self.coverage_pub = self.create_publisher(Float64, 'coverage', STREAM)
-        self.marker_pub = self.create_publisher(MarkerArray, 'markers', LATCHED)
+        self.bumper_pub = self.create_publisher(Header, 'bumper', EVENTS_QOS)
+        self.odom_pub = self.create_publisher(Odometry, 'odom', STREAM_QOS)
+        self.coverage_pub = self.create_publisher(Float64, 'coverage', STREAM_QOS)
+        self.marker_pub = self.create_publisher(MarkerArray, 'markers', LATCHED_QOS)
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10) \
             if self.publish_clock else None
         msg_type = TwistStamped if self.stamped else Twist
-        self.create_subscription(msg_type, 'cmd_vel', self.on_cmd_vel, STREAM)
+        subscribe(self, msg_type, 'cmd_vel', self.on_cmd_vel, STREAM_QOS)
         self.create_service(Trigger, '~/reset', self.on_reset)
-        self.add_on_set_parameters_callback(self.on_set_parameters)
 
         self.reset_world()
         self.sim_time = 0.0 if self.publish_clock else None
@@ -132,9 +133,9 @@ class BaseSim(Node):
     def on_cmd_vel(self, msg):
         twist = msg.twist if self.stamped else msg
         v, w = twist.linear.x, twist.angular.z
-        if not (math.isfinite(v) and math.isfinite(w)):
-            self.get_logger().warn(f'cmd_vel ignored: non-finite linear.x={v} angular.z={w}')
-            return
+        for field, value in (('linear.x', v), ('angular.z', w)):
+            if not math.isfinite(value):
+                raise InputError(f'cmd_vel.{field}', value, 'must be finite')
         self.cmd = (v, w)
         self.cmd_time = self.now().nanoseconds * 1e-9
         self.world.command(v, w)
@@ -151,14 +152,10 @@ class BaseSim(Node):
                 print(f'[base_sim] {text}', flush=True)
         return super().destroy_node()
 
-    def on_set_parameters(self, params):
-        """Apply runtime changes of ``cmd_vel_timeout`` and ``bump_repeat``."""
-        for p in params:
-            if p.name == 'cmd_vel_timeout':
-                self.timeout = p.value
-            elif p.name == 'bump_repeat':
-                self.repeat = p.value
-        return SetParametersResult(successful=True)
+    def set_turn_angles(self, angles):
+        """Markov world: classify reactions with the new angles from now on."""
+        self.turn_angles = angles
+        self.world.turn_angles = list(angles)
 
     def on_reset(self, request, response):
         self.reset_world()
@@ -249,7 +246,7 @@ class BaseSim(Node):
 
 def main(args=None):
     """Run the base_sim node."""
-    run(BaseSim, args)
+    return run(BaseSim, args)
 
 
 if __name__ == '__main__':

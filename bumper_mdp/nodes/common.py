@@ -10,7 +10,11 @@ Topic layouts (see the README's topic contract):
 * ``transition_estimates``: dims ``decision`` x ``state`` x ``next_state``.
 """
 
-import rclpy
+import math
+import signal
+import sys
+import time
+
 from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64MultiArray, Int32MultiArray, MultiArrayDimension
@@ -18,17 +22,19 @@ from std_msgs.msg import Float64MultiArray, Int32MultiArray, MultiArrayDimension
 from bumper_mdp.core.errors import InputError
 
 #: The latest strategy: latched, so a node that starts late gets it at once.
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                     durability=DurabilityPolicy.TRANSIENT_LOCAL,
-                     history=HistoryPolicy.KEEP_LAST)
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL,
+                         history=HistoryPolicy.KEEP_LAST)
 #: Bumper events: never dropped, never replayed to a late joiner (stale contacts).
-EVENTS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
-                    durability=DurabilityPolicy.VOLATILE)
+EVENTS_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.VOLATILE)
 #: Finished presentations: kept for a learner that (re)starts late; it drops repeats.
-PRESENTATIONS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
-                           durability=DurabilityPolicy.TRANSIENT_LOCAL)
+PRESENTATIONS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                               durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: Rejected messages of a topic logged one by one before the log is rate-limited.
+LOG_EVERY = 10
 #: Streams (cmd_vel, odom, coverage): the usual reliable depth 10.
-STREAM = QoSProfile(depth=10)
+STREAM_QOS = QoSProfile(depth=10)
 
 
 def labelled_array(msg_type, values, dims):
@@ -75,23 +81,107 @@ def strategy_from_msg(msg, states, decisions):
 
 
 def run(node_class, args=None):
-    """Spin one node the way demo_nodes_py does, and shut down cleanly on Ctrl-C."""
-    rclpy.init(args=args)
-    node = None
+    """
+    Spin one node the way demo_nodes_py does; returns the process's exit code.
+
+    Ctrl-C in a terminal signals the whole process group, and ``ros2 launch`` then
+    signals its nodes again: once the first SIGINT has ended the spin, further ones
+    are ignored so the cleanup (closing a bag, a last snapshot) runs to its end. A
+    node that cannot start with its parameters says why in one line and exits 2.
+    """
+    import rclpy
+    from rclpy.exceptions import ParameterException
+    stopper = _Stopper(node_class.__name__)
     try:
-        node = node_class()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
+        rclpy.init(args=args)
+        try:
+            stopper.node = node_class()
+            rclpy.spin(stopper.node)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            pass
+        except (InputError, ParameterException) as e:
+            stopper.code = 2
+            print(f'[{stopper.name()}] error: {e}', file=sys.stderr, flush=True)
+        except Exception:  # noqa: B902
+            if rclpy.ok():
+                raise
+            # rclpy's take raised while Ctrl-C shut the context down: a clean stop
+        finally:
+            stopper.stop()
+    except KeyboardInterrupt:  # a second Ctrl-C before the cleanup shielded itself
+        stopper.stop()
+    return stopper.code
+
+
+class _Stopper:
+    """Cleanup that runs once, whatever signals arrive meanwhile."""
+
+    def __init__(self, name):
+        self.node, self.code, self.done, self._name = None, 0, False, name
+
+    def name(self):
+        return self.node.get_name() if self.node is not None else self._name
+
+    def stop(self):
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        if self.done:
+            return
+        self.done = True
+        import rclpy
+        name = self.name()
+        if self.node is not None:
+            self.node.destroy_node()
         rclpy.try_shutdown()
+        if self.node is not None:
+            print(f'[{name}] stopped cleanly', flush=True)
 
 
-def declare(node, name, default, description, read_only=False, **ranges):
-    """Declare a parameter with a descriptor; returns its value."""
+def subscribe(node, msg_type, topic, callback, qos, **kwargs):
+    """
+    ``create_subscription`` whose callback can never kill the node.
+
+    A message the callback refuses (InputError) or chokes on (any exception) is
+    logged in one short line and counted in ``node.rejected[topic]``: the first
+    ``LOG_EVERY`` of a topic each, then at most one line a second with the count.
+    The node keeps its last good state because every handler validates before it
+    changes anything.
+    """
+    rejected = node.__dict__.setdefault('rejected', {})
+    rejected.setdefault(topic, 0)
+    last_log = [-math.inf]
+
+    def guarded(msg):
+        try:
+            callback(msg)
+        except Exception as e:  # noqa: B902 - whatever a message holds, the node lives on
+            rejected[topic] += 1
+            now = time.monotonic()
+            if rejected[topic] <= LOG_EVERY or now - last_log[0] >= 1.0:
+                last_log[0] = now
+                kind = '' if isinstance(e, InputError) else f'{type(e).__name__}: '
+                node.get_logger().warn(f'{topic}: message rejected ({rejected[topic]} so '
+                                       f'far): {kind}{str(e)[:300]}')
+    guarded.handler = callback
+    return node.create_subscription(msg_type, topic, guarded, qos, **kwargs)
+
+
+def declare(node, name, default, description, read_only=False, check=None, apply=None,
+            choices=None, **ranges):
+    """
+    Declare a parameter with a descriptor; returns its (checked) value.
+
+    A writable parameter must say how it takes effect: ``apply(value)`` is called
+    when it is set at run time, after ``check(value)`` (which returns the value to
+    use, or raises InputError) has passed for every parameter of the same request,
+    so a request is applied all or nothing. ``choices`` restricts a string.
+    """
     from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+    if not read_only and apply is None:
+        raise TypeError(f'{name}: a writable parameter needs apply= (or read_only=True)')
+    if choices is not None:
+        description += f' ({" | ".join(choices)})'
+        check = _choice_check(name, choices, check)
     desc = ParameterDescriptor(description=description, read_only=read_only)
     if 'float_range' in ranges:
         lo, hi = ranges['float_range']
@@ -99,7 +189,40 @@ def declare(node, name, default, description, read_only=False, **ranges):
     if 'int_range' in ranges:
         lo, hi = ranges['int_range']
         desc.integer_range = [IntegerRange(from_value=lo, to_value=hi, step=1)]
-    return node.declare_parameter(name, default, desc).value
+    value = node.declare_parameter(name, default, desc).value
+    if check is not None:
+        value = check(value)
+    if not read_only:
+        runtime = node.__dict__.get('_runtime_parameters')
+        if runtime is None:
+            runtime = node._runtime_parameters = {}
+            node.add_on_set_parameters_callback(lambda ps: _set_parameters(runtime, ps))
+        runtime[name] = (check, apply)
+    return value
+
+
+def _choice_check(name, choices, check):
+    def checked(value):
+        if value not in choices:
+            raise InputError(name, value, f'must be one of {list(choices)}')
+        return check(value) if check is not None else value
+    return checked
+
+
+def _set_parameters(runtime, params):
+    from rcl_interfaces.msg import SetParametersResult
+    todo = []
+    for p in params:
+        if p.name not in runtime:
+            continue  # read-only ones are refused by rclpy; use_sim_time is rclpy's own
+        check, apply = runtime[p.name]
+        try:
+            todo.append((apply, check(p.value) if check is not None else p.value))
+        except (InputError, TypeError, ValueError) as e:
+            return SetParametersResult(successful=False, reason=f'{p.name}: {e}')
+    for apply, value in todo:
+        apply(value)
+    return SetParametersResult(successful=True)
 
 
 def declare_names(node):
@@ -123,9 +246,14 @@ def declare_names(node):
     return check_names('states', list(states)), check_names('decisions', list(decisions))
 
 
-def declare_manoeuvre(node, decisions):
-    """Declare the reaction parameters shared by executor, recorder and Markov world."""
+def declare_manoeuvre(node, decisions, apply):
+    """
+    Declare ``turn_angles``, shared by executor, operators, recorder and Markov world.
+
+    Writable: ``apply(angles)`` gets the checked list (one distinct, finite angle per
+    decision) when it is set at run time.
+    """
     from bumper_mdp.core.reactions import check_turn_angles
-    angles = declare(node, 'turn_angles', [1.5708, -1.5708],
-                     'heading change (rad, + = left) of each decision after backing up')
-    return check_turn_angles(angles, decisions)
+    return declare(node, 'turn_angles', [1.5708, -1.5708],
+                   'heading change (rad, + = left) of each decision after backing up',
+                   check=lambda v: check_turn_angles(v, decisions), apply=apply)

@@ -6,18 +6,33 @@ manoeuvre on ``cmd_vel`` and drives forward otherwise. ``enabled`` hands the rob
 to someone else: while false nothing is published.
 """
 
+from dataclasses import dataclass
+
 from geometry_msgs.msg import Twist, TwistStamped
-from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from std_msgs.msg import Header
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.model import describe_strategy
-from bumper_mdp.core.reactions import check_turn_angles, manoeuvre
+from bumper_mdp.core.reactions import Manoeuvre, manoeuvre
 from bumper_mdp.nodes.common import (
-    declare, declare_manoeuvre, declare_names, EVENTS, STREAM)
+    declare, declare_manoeuvre, declare_names, EVENTS_QOS, STREAM_QOS, subscribe)
 
-TUNABLE = ('forward_speed', 'backup_speed', 'backup_duration', 'turn_rate')
+#: The manoeuvre's runtime-settable numbers: name, default, description, range.
+TUNABLE = (('forward_speed', 0.25, 'cruise speed (m/s)', (0.0, 2.0)),
+           ('backup_speed', 0.2, 'back-up speed (m/s)', (0.0, 2.0)),
+           ('backup_duration', 0.5, 'back-up time (s)', (0.0, 10.0)),
+           ('turn_rate', 2.0, 'turn rate in place (rad/s)', (0.01, 10.0)))
+
+
+@dataclass
+class Reaction:
+    """The manoeuvre running for one bump."""
+
+    manoeuvre: Manoeuvre
+    start: float    # node clock, s
+    state: int      # 0-based state that was bumped
+    decision: int   # 0-based decision being run
 
 
 class ReactiveDriver(Node):
@@ -26,26 +41,22 @@ class ReactiveDriver(Node):
     def __init__(self, name, enabled=True):
         super().__init__(name)
         self.states, self.decisions = declare_names(self)
-        self.turn_angles = declare_manoeuvre(self, self.decisions)
-        self.forward_speed = declare(self, 'forward_speed', 0.25, 'cruise speed (m/s)',
-                                     float_range=(0.0, 2.0))
-        self.backup_speed = declare(self, 'backup_speed', 0.2, 'back-up speed (m/s)',
-                                    float_range=(0.0, 2.0))
-        self.backup_duration = declare(self, 'backup_duration', 0.5, 'back-up time (s)',
-                                       float_range=(0.0, 10.0))
-        self.turn_rate = declare(self, 'turn_rate', 2.0, 'turn rate in place (rad/s)',
-                                 float_range=(0.01, 10.0))
+        self.turn_angles = declare_manoeuvre(self, self.decisions,
+                                             apply=lambda v: setattr(self, 'turn_angles', v))
+        self.active = None  # the Reaction running, if any
+        for key, default, description, bounds in TUNABLE:
+            setattr(self, key, declare(self, key, default, description, float_range=bounds,
+                                       apply=self._setter(key)))
         self.enabled = declare(self, 'enabled', enabled, 'drive the robot (false: another '
-                               'operator is in control and nothing is published)')
+                               'operator is in control and nothing is published)',
+                               apply=self.set_enabled)
         rate = declare(self, 'control_rate', 20.0, 'command rate (Hz)', read_only=True,
                        float_range=(1.0, 1000.0))
         self.stamped = declare(self, 'enable_stamped_cmd_vel', False,
                                'publish cmd_vel as TwistStamped', read_only=True)
-        self.active = None  # (manoeuvre, start time s, state, decision)
         self.cmd_pub = self.create_publisher(TwistStamped if self.stamped else Twist,
-                                             'cmd_vel', STREAM)
-        self.create_subscription(Header, 'bumper', self.on_bump, EVENTS)
-        self.add_on_set_parameters_callback(self.on_set_parameters)
+                                             'cmd_vel', STREAM_QOS)
+        subscribe(self, Header, 'bumper', self.on_bump, EVENTS_QOS)
         self.create_timer(1.0 / rate, self.on_timer)
 
     def show(self, strategy):
@@ -69,32 +80,24 @@ class ReactiveDriver(Node):
         return (self.forward_speed, 0.0)
 
     # -- parameters ----------------------------------------------------------------------
-    def on_set_parameters(self, params):
-        """Apply runtime changes of the speeds, durations, angles and ``enabled``."""
-        for p in params:
-            if p.name == 'turn_angles':
-                try:
-                    check_turn_angles(p.value, self.decisions)
-                except InputError as e:
-                    return SetParametersResult(successful=False, reason=str(e))
-        for p in params:
-            if p.name == 'turn_angles':
-                self.turn_angles = check_turn_angles(p.value, self.decisions)
-            elif p.name in TUNABLE or p.name == 'enabled':
-                setattr(self, p.name, p.value)
-                if p.name == 'enabled':
-                    self.active = None
-                    self.get_logger().info(f'{"enabled" if p.value else "disabled"}')
-        return SetParametersResult(successful=True)
+    def _setter(self, name):
+        return lambda value: setattr(self, name, value)
+
+    def set_enabled(self, value):
+        """Hand the robot over (false) or take it (true); a running manoeuvre is cut."""
+        self.enabled = value
+        if self.active is not None:
+            self.active = None
+            self.manoeuvre_done()
+        self.get_logger().info('enabled' if value else 'disabled')
 
     # -- driving -------------------------------------------------------------------------
     def on_bump(self, msg):
         """React to a bump: start the chosen decision's manoeuvre at once."""
         state = msg.frame_id
         if state not in self.states:
-            self.get_logger().warn(f'bump ignored: unknown bumper frame_id {state!r}, '
-                                   f'expected one of {list(self.states)}')
-            return
+            raise InputError('bumper.frame_id', state, f'unknown bumper, expected one of '
+                             f'{list(self.states)}')
         if not self.enabled or self.active is not None:
             return  # mid-manoeuvre contacts are part of the manoeuvre
         i = self.states.index(state)
@@ -106,7 +109,7 @@ class ReactiveDriver(Node):
         """Run decision ``k``'s manoeuvre for a bump in state ``i``."""
         m = manoeuvre(self.turn_angles[k], self.backup_speed, self.backup_duration,
                       self.turn_rate)
-        self.active = (m, self.now(), i, k)
+        self.active = Reaction(m, self.now(), i, k)
         self.get_logger().debug(f'bump {self.states[i]}: {self.decisions[k]}')
         first = m.command_at(0.0)
         self.publish(*(first if first is not None else (0.0, 0.0)))
@@ -116,8 +119,7 @@ class ReactiveDriver(Node):
         if not self.enabled:
             return
         if self.active is not None:
-            m, start, _, _ = self.active
-            cmd = m.command_at(self.now() - start)
+            cmd = self.active.manoeuvre.command_at(self.now() - self.active.start)
             if cmd is not None:
                 self.publish(*cmd)
                 return

@@ -18,7 +18,7 @@ import sys
 from rclpy.clock import Clock, ClockType
 from std_msgs.msg import Float64
 
-from bumper_mdp.nodes.common import run, STREAM
+from bumper_mdp.nodes.common import run, STREAM_QOS
 from bumper_mdp.nodes.driver import ReactiveDriver
 
 MOVES = {'i': (1, 0), ',': (-1, 0), 'j': (0, 1), 'l': (0, -1), 'u': (1, 1), 'o': (1, -1),
@@ -32,7 +32,7 @@ class KeyboardTeleop(ReactiveDriver):
         super().__init__('keyboard_teleop')
         self.stream = stream or sys.stdin
         self.out = sys.stdout
-        self.score_pub = self.create_publisher(Float64, 'operator_score', STREAM)
+        self.score_pub = self.create_publisher(Float64, 'operator_score', STREAM_QOS)
         self.held = (0.0, 0.0)
         self.cruising = False
         self.waiting = None   # state index of a bump awaiting the person's decision

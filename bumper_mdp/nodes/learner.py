@@ -2,39 +2,49 @@
 ``learner``: the online inverse problem, then the direct problem on its estimates.
 
 Subscribes:
-  ``presentations`` (std_msgs/String, reliable, transient local): JSON presentations
-  from the recorder; repeats (same ``session`` and ``index``) are dropped, so a
-  learner that restarts and is handed the recorder's backlog counts each once.
-Publishes:
+  ``presentations`` (std_msgs/String, reliable, transient local, depth 1000): JSON
+  presentations from the recorder, named by ``session``, ``run`` and ``index``.
+  Repeats are dropped and counted (a learner that restarts is handed the recorder's
+  backlog and counts each once); out-of-order ones fill their gap; an index that
+  skips ahead is counted as a gap (presentations lost on the way).
+Publishes (at most every ``publish_period`` s, at once when the last was longer ago):
   ``strategy`` (std_msgs/Int32MultiArray, latched): dim ``state``, 0-based decisions;
   only when it changes, or on ``~/publish_strategy``.
   ``payoff_estimates`` (std_msgs/Float64MultiArray, latched): dims ``decision`` x
   ``state``, ``r_hat[k, i]``; ``transition_estimates``: dims ``decision`` x ``state``
   x ``next_state``, ``P_hat[k, i, j]``.
-  ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): presentations seen, unvisited
-  (state, decision) pairs, covariance trace, whether the strategy is identifiable.
+  ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): what it learned, what it
+  refused, dropped or held back, and why.
 Services (std_srvs/Trigger): ``~/reset``, ``~/save``, ``~/publish_strategy``.
-The estimator is saved to ``checkpoint`` after every update and resumed from it on
-start; ``prime_files`` (JSONL or rosbag2) teach it a priori when there is none.
+Durability (``checkpoint``): every presentation taken is appended to the journal
+``<checkpoint stem>.journal.jsonl`` (fsynced) before it is learned; a snapshot
+``checkpoint`` is written every ``snapshot_every`` presentations and on stop. On
+start the snapshot is loaded and the journal after it replayed; ``prime_files``
+(JSONL or rosbag2) teach it a priori when there is neither.
 """
 
 import json
 import os
+import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.node import Node
+from rclpy.event_handler import SubscriptionEventCallbacks
 from std_msgs.msg import Float64MultiArray, Int32MultiArray, String
 from std_srvs.srv import Trigger
 
+from bumper_mdp.core.direct import METHODS
 from bumper_mdp.core.errors import InputError, MultichainError
-from bumper_mdp.core.inverse import DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
+from bumper_mdp.core.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
+from bumper_mdp.core.journal import (
+    Journal, journal_path, read_snapshot, replay, SeenIndices, write_snapshot)
 from bumper_mdp.core.model import describe_strategy
-from bumper_mdp.core.presentations import load_obj, presentation_from_obj
+from bumper_mdp.core.presentations import load_obj, presentation_from_obj, presentation_id
 from bumper_mdp.nodes.common import (
-    declare, declare_names, float_array, LATCHED, PRESENTATIONS, run,
-    strategy_msg, STREAM)
+    declare, declare_names, float_array, LATCHED_QOS, PRESENTATIONS_QOS, run,
+    strategy_msg, STREAM_QOS, subscribe)
 
-CHECKPOINT_FORMAT = 'bumper_mdp.learner/1'
+SNAPSHOT_FORMAT = 'bumper_mdp.learner/2'
 
 
 class Learner(Node):
@@ -43,110 +53,207 @@ class Learner(Node):
     def __init__(self):
         super().__init__('learner')
         self.states, self.decisions = declare_names(self)
-        self.regressor = declare(self, 'regressor', DEFAULT_REGRESSOR, 'payoff regressor: '
-                                 + ' or '.join(REGRESSORS), read_only=True)
+        self.regressor = declare(self, 'regressor', DEFAULT_REGRESSOR, 'payoff regressor',
+                                 read_only=True, choices=REGRESSORS)
         self.forgetting = declare(self, 'forgetting', 1.0, 'RLS and count forgetting '
                                   'factor (1: none)', read_only=True, float_range=(0.5, 1.0))
         self.prior = declare(self, 'prior', 1.0, 'Dirichlet pseudo-count per row of P_hat',
                              read_only=True, float_range=(1e-6, 1e6))
-        self.checkpoint = declare(self, 'checkpoint', '', 'estimator file, saved after each '
-                                  'update and resumed on start (empty: none)',
-                                  read_only=True)
+        self.gate = declare(self, 'outlier_gate', DEFAULT_GATE, 'hold back a presentation '
+                            'whose payoff is this many predicted standard deviations off '
+                            '(0: never)', read_only=True, float_range=(0.0, 1e6))
+        self.checkpoint = declare(self, 'checkpoint', '', 'snapshot file; the journal is '
+                                  'beside it (empty: nothing is saved)', read_only=True)
+        self.snapshot_every = declare(self, 'snapshot_every', 500, 'presentations between '
+                                      'snapshots', read_only=True, int_range=(1, 10**9))
+        self.max_bytes = declare(self, 'max_message_bytes', 1_000_000, 'longest '
+                                 'presentation message taken', read_only=True,
+                                 int_range=(100, 2**31 - 1))
+        self.publish_period = declare(self, 'publish_period', 0.05, 'shortest time between '
+                                      'two publications of the estimates (s)',
+                                      float_range=(0.0, 10.0),
+                                      apply=lambda v: setattr(self, 'publish_period', v))
         prime = declare(self, 'prime_files', [''], 'presentations JSONL or rosbag2 to learn '
                         'from at start, when there is no checkpoint', read_only=True)
         self.require_identifiable = declare(
             self, 'require_identifiable', True, 'publish a strategy only once every '
-            '(state, decision) pair has been seen')
-        self.method = declare(self, 'solver', 'policy-iteration', 'brute or '
-                              'policy-iteration', read_only=True)
-        self.strategy_pub = self.create_publisher(Int32MultiArray, 'strategy', LATCHED)
+            '(state, decision) pair has been seen', apply=self.set_require_identifiable)
+        self.method = declare(self, 'solver', 'policy-iteration', 'direct problem solver',
+                              read_only=True, choices=METHODS)
+        self.strategy_pub = self.create_publisher(Int32MultiArray, 'strategy', LATCHED_QOS)
         self.payoff_pub = self.create_publisher(Float64MultiArray, 'payoff_estimates',
-                                                LATCHED)
+                                                LATCHED_QOS)
         self.transition_pub = self.create_publisher(Float64MultiArray,
-                                                    'transition_estimates', LATCHED)
-        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', STREAM)
+                                                    'transition_estimates', LATCHED_QOS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', STREAM_QOS)
+        self.journal = None
         self.reset_state()
-        if self.checkpoint and os.path.exists(self.checkpoint):
-            self.load()
-        else:
-            self.prime([p for p in prime if p])
-        self.create_subscription(String, 'presentations', self.on_presentation,
-                                 PRESENTATIONS)
+        self.recover([p for p in prime if p])
+        subscribe(self, String, 'presentations', self.on_presentation, PRESENTATIONS_QOS,
+                  event_callbacks=SubscriptionEventCallbacks(message_lost=self.on_lost))
         self.create_service(Trigger, '~/reset', self.on_reset)
         self.create_service(Trigger, '~/save', self.on_save)
         self.create_service(Trigger, '~/publish_strategy', self.on_publish_strategy)
         self.create_timer(1.0, self.publish_diagnostics)
+        self.create_timer(0.05, self.publish_if_dirty)
         if self.est.presentations:
             self.publish_all(force=True)
 
     def reset_state(self):
+        """Start a new estimator with nothing learned, and fresh counters."""
         self.est = OnlineEstimator(len(self.states), len(self.decisions), self.regressor,
-                                   self.forgetting, self.prior)
-        self.seen = {}         # session -> highest index learned
-        self.strategy = None   # last published
+                                   self.forgetting, self.prior, gate=self.gate,
+                                   keep_history=False)
+        self.seen = {}          # source -> SeenIndices
+        self.counts = dict.fromkeys(('repeats', 'gaps', 'out_of_order', 'refused',
+                                     'held', 'lost'), 0)
+        self.strategy = None    # last published
         self.solution = None
+        self.dirty, self.last_publish = False, -1e9
+        self.since_snapshot = 0
+
+    def set_require_identifiable(self, value):
+        """Take effect at once: publish now if the strategy may be published now."""
+        self.require_identifiable = value
+        self.dirty = True
 
     # -- persistence ---------------------------------------------------------------------
-    def load(self):
+    def recover(self, prime):
+        """Load the snapshot, replay the journal after it; else prime from files."""
+        if not self.checkpoint:
+            self.prime(prime)
+            return
+        path = journal_path(self.checkpoint)
+        offset = 0
+        if os.path.exists(self.checkpoint):
+            offset = self.load(read_snapshot(self.checkpoint, SNAPSHOT_FORMAT))
+        replayed = 0
+        for line, _ in replay(path, offset):
+            try:
+                self.take(load_obj(line), journal=False)
+                replayed += 1
+            except InputError as e:
+                self.get_logger().warn(f'journal line refused again: {e}')
+        self.journal = Journal(path)
+        if offset or replayed:
+            self.get_logger().info(f'resumed from {self.checkpoint} and {replayed} journal '
+                                   f'lines after it: {self.est.presentations} presentations')
+        else:
+            self.prime(prime)
+        if replayed:
+            self.save()
+
+    def load(self, data):
+        """Take a snapshot's state; returns the journal offset it covers."""
         try:
-            with open(self.checkpoint, encoding='utf-8') as f:
-                data = json.load(f)
-            if data.get('format') != CHECKPOINT_FORMAT:
-                raise InputError('format', data.get('format'), f'not {CHECKPOINT_FORMAT}')
             est = OnlineEstimator.from_dict(data['estimator'])
-        except (OSError, ValueError, KeyError) as e:
-            raise InputError('checkpoint', self.checkpoint, f'unreadable: {e}') from None
-        if (est.m, est.K) != (len(self.states), len(self.decisions)) or \
-                data.get('states') != list(self.states) or \
-                data.get('decisions') != list(self.decisions):
-            raise InputError('checkpoint', self.checkpoint, 'was written for other states '
-                             f'or decisions ({data.get("states")}, {data.get("decisions")})')
-        self.est, self.seen = est, {k: int(v) for k, v in data.get('seen', {}).items()}
-        self.get_logger().info(f'resumed from {self.checkpoint}: {est.presentations} '
-                               'presentations')
+            if data.get('states') != list(self.states) or \
+                    data.get('decisions') != list(self.decisions):
+                raise InputError('checkpoint', self.checkpoint, 'was written for other '
+                                 f'states or decisions ({data.get("states")}, '
+                                 f'{data.get("decisions")})')
+            seen = {str(k): SeenIndices([[int(a), int(b)] for a, b in v])
+                    for k, v in data['seen'].items()}
+            counts = {k: int(data['counts'].get(k, 0)) for k in self.counts}
+            offset = int(data['journal_offset'])
+        except (KeyError, TypeError, ValueError, AttributeError) as e:
+            raise InputError('checkpoint', self.checkpoint, f'malformed: {e}') from None
+        self.est, self.seen, self.counts = est, seen, counts
+        return offset
 
     def save(self):
+        """Write a snapshot (atomic) covering the journal so far."""
         if not self.checkpoint:
             return
-        data = {'format': CHECKPOINT_FORMAT, 'states': list(self.states),
-                'decisions': list(self.decisions), 'seen': self.seen,
-                'estimator': self.est.to_dict()}
-        tmp = self.checkpoint + '.tmp'
-        os.makedirs(os.path.dirname(os.path.abspath(self.checkpoint)), exist_ok=True)
-        with open(tmp, 'w', encoding='utf-8') as f:
-            json.dump(data, f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, self.checkpoint)  # atomic: a crash leaves the old or the new
+        write_snapshot(self.checkpoint, {
+            'format': SNAPSHOT_FORMAT, 'states': list(self.states),
+            'decisions': list(self.decisions),
+            'seen': {k: v.runs for k, v in self.seen.items()}, 'counts': self.counts,
+            'journal_offset': self.journal.offset if self.journal else 0,
+            'estimator': self.est.to_dict()})
+        self.since_snapshot = 0
 
     def prime(self, files):
+        """Learn from presentation files (journalled like any other)."""
         from bumper_mdp.bag import read_presentations
+        from bumper_mdp.core.presentations import presentation_to_obj
         for path in files:
             ps, errors = read_presentations(path, self.states, self.decisions)
             for e in errors:
                 self.get_logger().warn(f'prime: skipped {e}')
-            for p in ps:
-                self.est.update(p)
+            for n, p in enumerate(ps):
+                obj = presentation_to_obj(p, self.states, self.decisions)
+                obj.update(session=f'prime:{path}', index=n)
+                self.take(obj)
             self.get_logger().info(f'primed from {path}: {len(ps)} presentations')
         if files:
             self.save()
 
     # -- learning ------------------------------------------------------------------------
     def on_presentation(self, msg):
-        try:
-            obj = load_obj(msg.data)
-            p = presentation_from_obj(obj, self.states, self.decisions)
-        except InputError as e:
-            self.get_logger().error(f'presentation rejected: {e}')
+        """Validate, drop repeats, journal, learn; a bad message changes nothing."""
+        if len(msg.data) > self.max_bytes:
+            raise InputError('presentations.data', f'{len(msg.data)} bytes',
+                             f'longer than max_message_bytes ({self.max_bytes})')
+        self.take(load_obj(msg.data), line=msg.data)
+
+    def take(self, obj, line=None, journal=True):
+        """Learn one decoded presentation object, unless it is a repeat."""
+        p = presentation_from_obj(obj, self.states, self.decisions)
+        source, index = presentation_id(obj)
+        seen = self.seen.get(source)
+        if seen is not None and index in seen:
+            self.counts['repeats'] += 1
+            if journal:
+                self.get_logger().info(f'repeat dropped: {source} index {index}')
             return
-        session, index = obj.get('session'), obj.get('index')
-        if isinstance(session, str) and isinstance(index, int):
-            if index <= self.seen.get(session, -1):
-                return  # a repeat from the transient-local backlog
-            self.seen[session] = index
-        self.est.update(p)
-        self.save()
-        self.publish_all()
+        if journal and self.journal is not None:
+            self.journal.append(line if line is not None else
+                                json.dumps(obj, separators=(',', ':')))
+        seen = self.seen.setdefault(source, SeenIndices())
+        before = seen.last
+        skipped = seen.add(index)
+        if skipped and (before >= 0 or index > 0):
+            self.counts['gaps'] += 1
+            if journal:
+                self.get_logger().warn(f'gap: {source} skipped {skipped} presentations '
+                                       f'before index {index}')
+        elif index < before:
+            self.counts['out_of_order'] += 1
+        try:
+            step = self.est.update(p)
+        except InputError as e:
+            self.counts['refused'] += 1
+            if journal:
+                self.get_logger().warn(f'presentation {source} {index} refused: {e}')
+            return
+        if step.outcome == 'held':
+            self.counts['held'] += 1
+            if journal:
+                self.get_logger().warn(
+                    f'presentation {source} {index} held back: payoff {p.payoff:.6g} is '
+                    f'{step.z:.1f} standard deviations from the prediction')
+        elif step.outcome == 'change' and journal:
+            self.get_logger().warn(f'the world changed: {self.est.change_window} '
+                                   'implausible presentations in a row; posterior widened')
+        self.since_snapshot += 1
+        self.dirty = True
+        if journal:
+            if self.since_snapshot >= self.snapshot_every:
+                self.save()
+            self.publish_if_dirty()
+
+    def on_lost(self, info):
+        """Count messages the middleware reports lost (a reader that fell behind)."""
+        self.counts['lost'] += info.total_count_change
+        self.get_logger().warn(f'{info.total_count_change} presentation messages lost by '
+                               'the middleware')
+
+    # -- output --------------------------------------------------------------------------
+    def publish_if_dirty(self):
+        """Publish what changed, at most every ``publish_period`` seconds."""
+        if self.dirty and time.monotonic() - self.last_publish >= self.publish_period:
+            self.publish_all()
 
     def solve(self):
         try:
@@ -157,6 +264,7 @@ class Learner(Node):
         return self.solution
 
     def publish_all(self, force=False):
+        self.dirty, self.last_publish = False, time.monotonic()
         sol = self.solve()
         self.payoff_pub.publish(float_array(self.est.r_hat, ('decision', 'state')))
         self.transition_pub.publish(float_array(self.est.P_hat,
@@ -191,7 +299,11 @@ class Learner(Node):
         values = {'presentations': est.presentations, 'identifiable': ok,
                   'unvisited': ', '.join(unvisited) or 'none',
                   'covariance_trace': f'{est.covariance_trace:.6g}',
-                  'regressor': est.regressor, 'forgetting': est.forgetting}
+                  'noise_sd': f'{est.s2 ** 0.5:.6g}',
+                  'regressor': est.regressor, 'forgetting': est.forgetting,
+                  'rejected': sum(self.__dict__.get('rejected', {}).values()),
+                  'held_back_now': len(est.held), 'outliers': est.outliers,
+                  'changes': est.changes, 'sources': len(self.seen), **self.counts}
         if sol is not None:
             values['strategy'] = describe_strategy(sol.strategy, self.states, self.decisions)
             values['mean_payoff_estimate'] = f'{sol.mean_payoff:.6g}'
@@ -202,9 +314,18 @@ class Learner(Node):
 
     # -- services ------------------------------------------------------------------------
     def on_reset(self, request, response):
+        """Forget everything; the old journal is kept beside the new one."""
         self.reset_state()
+        if self.journal is not None:
+            self.journal.close()
+            old = f'{self.journal.path}.{time.strftime("%Y%m%d_%H%M%S")}.reset'
+            os.replace(self.journal.path, old)
+            self.journal = Journal(self.journal.path)
+            response.message = f'estimator reset; old journal kept as {old}'
+        else:
+            response.message = 'estimator reset'
         self.save()
-        response.success, response.message = True, 'estimator reset'
+        response.success = True
         self.publish_diagnostics()
         return response
 
@@ -226,10 +347,18 @@ class Learner(Node):
         response.message = describe_strategy(self.strategy, self.states, self.decisions)
         return response
 
+    def destroy_node(self):
+        """Write a last snapshot, so the next start replays nothing."""
+        if self.journal is not None:
+            self.save()
+            self.journal.close()
+            self.journal = None
+        return super().destroy_node()
+
 
 def main(args=None):
     """Run the learner node."""
-    run(Learner, args)
+    return run(Learner, args)
 
 
 if __name__ == '__main__':

@@ -5,8 +5,9 @@ Subscribes:
   ``bumper`` (std_msgs/Header): ``frame_id`` names the state (bumper) that fired.
   ``strategy`` (std_msgs/Int32MultiArray, latched): the latest strategy, dim
   ``state``, ``data[i]`` = 0-based decision in state i. It is swapped in between
-  manoeuvres, never during one; a message that does not fit is rejected with a
-  logged reason and the active strategy stays.
+  manoeuvres, never during one (one that arrives mid-manoeuvre is taken when the
+  manoeuvre ends or is cut by ``enabled``; while disabled, at once); a message that
+  does not fit is rejected with a logged reason and the active strategy stays.
 Publishes:
   ``cmd_vel`` (geometry_msgs/Twist, or TwistStamped with ``enable_stamped_cmd_vel``).
   ``active_strategy`` (std_msgs/Int32MultiArray, latched): the strategy in use.
@@ -19,7 +20,7 @@ from std_msgs.msg import Int32MultiArray
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.nodes.common import (
-    declare, LATCHED, run, strategy_from_msg, strategy_msg)
+    declare, LATCHED_QOS, run, strategy_from_msg, strategy_msg, subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
 
 
@@ -32,8 +33,8 @@ class PolicyExecutor(ReactiveDriver):
                           '(empty: the first decision everywhere)', read_only=True)
         self.strategy = self.parse_initial(initial)
         self.pending = None
-        self.active_pub = self.create_publisher(Int32MultiArray, 'active_strategy', LATCHED)
-        self.create_subscription(Int32MultiArray, 'strategy', self.on_strategy, LATCHED)
+        self.active_pub = self.create_publisher(Int32MultiArray, 'active_strategy', LATCHED_QOS)
+        subscribe(self, Int32MultiArray, 'strategy', self.on_strategy, LATCHED_QOS)
         self.active_pub.publish(strategy_msg(self.strategy))
         self.get_logger().info(f'active strategy {self.show(self.strategy)}')
 
@@ -62,16 +63,11 @@ class PolicyExecutor(ReactiveDriver):
 
     def on_strategy(self, msg):
         """Validate a new strategy; apply it now, or after the running manoeuvre."""
-        try:
-            strategy = strategy_from_msg(msg, self.states, self.decisions)
-        except InputError as e:
-            self.get_logger().error(f'strategy rejected: {e}; keeping '
-                                    f'{self.show(self.strategy)}')
-            return
-        if self.active is None:
+        strategy = strategy_from_msg(msg, self.states, self.decisions)
+        if self.active is None or not self.enabled:
             self.swap(strategy)
         else:
-            self.pending = strategy  # never mid-manoeuvre
+            self.pending = strategy  # never mid-manoeuvre; taken when it ends or is cut
 
     def swap(self, strategy):
         """Make ``strategy`` the active one, logging old and new."""
@@ -86,7 +82,7 @@ class PolicyExecutor(ReactiveDriver):
 
 def main(args=None):
     """Run the policy_executor node."""
-    run(PolicyExecutor, args)
+    return run(PolicyExecutor, args)
 
 
 if __name__ == '__main__':

@@ -5,7 +5,7 @@ It drives like a person with a teleop would (``cmd_vel``), and on each bump pick
 its reaction from the pure strategy it demonstrates in this presentation, drawn
 anew every ``bumps_per_presentation`` bumps from ``strategies``; with ``epsilon``
 it takes a random other decision, as a real operator mixes. The options are those
-of ``bumper-mdp simulate`` (a drifting world is ``base_sim``'s ``drift_model_file``).
+of ``bumper-mdp simulate``.
 """
 
 import numpy as np
@@ -24,7 +24,8 @@ class ScriptedOperatorNode(ReactiveDriver):
                        'e.g. "1,1 2,2" (empty: all)', read_only=True)
         epsilon = declare(self, 'epsilon', 0.0, 'probability per bump of a random other '
                           'decision', read_only=True, float_range=(0.0, 1.0))
-        seed = declare(self, 'seed', 0, 'random seed', read_only=True)
+        seed = declare(self, 'seed', 0, 'random seed', read_only=True,
+                       int_range=(0, 2**31 - 1))
         self.per_presentation = declare(self, 'bumps_per_presentation', 30, 'bumps before '
                                         'a new strategy is drawn', read_only=True,
                                         int_range=(1, 1_000_000))
@@ -46,7 +47,7 @@ class ScriptedOperatorNode(ReactiveDriver):
 
 def main(args=None):
     """Run the scripted_operator node."""
-    run(ScriptedOperatorNode, args)
+    return run(ScriptedOperatorNode, args)
 
 
 if __name__ == '__main__':

@@ -9,12 +9,14 @@ Subscribes:
 Publishes:
   ``presentations`` (std_msgs/String, reliable, transient local): one JSON object
   per finished presentation, the same as a line of the presentations file, plus
-  ``session``, ``index`` (0-based), ``t_start``, ``t_end`` and ``payoff_kind``.
+  ``session``, ``run`` (unique to this run of the recorder), ``index`` (0-based,
+  going on after a restart), ``t_start``, ``t_end`` and ``payoff_kind``.
 Services:
   ``~/start_presentation``, ``~/end_presentation`` (std_srvs/Trigger) when
   ``bumps_per_presentation`` is 0.
 Files (``session_dir``): ``<session>.jsonl`` (each presentation fsynced when it is
-finished) and the rosbag2 ``<session>/`` (MCAP) with every message received.
+finished; a restart appends) and the rosbag2 ``<session>/`` (MCAP) with every
+message received (a restart writes ``<session>_2/``, ...).
 Reactions are classified from odometry, so any teleop that publishes ``cmd_vel``
 works (teleop_twist_keyboard, a joystick, keyboard_teleop, scripted_operator).
 """
@@ -23,6 +25,7 @@ import datetime
 import json
 import math
 import os
+import uuid
 
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
@@ -32,10 +35,11 @@ from std_msgs.msg import Float64, Header, String
 from std_srvs.srv import Trigger
 
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.presentations import JsonlWriter, presentation_to_obj
+from bumper_mdp.core.presentations import JsonlWriter, last_index, presentation_to_obj
 from bumper_mdp.core.recording import PAYOFFS, PresentationCutter
 from bumper_mdp.nodes.common import (
-    declare, declare_manoeuvre, declare_names, EVENTS, PRESENTATIONS, run, STREAM)
+    declare, declare_manoeuvre, declare_names, EVENTS_QOS, PRESENTATIONS_QOS, run, STREAM_QOS,
+    subscribe)
 
 
 def stamp_s(stamp):
@@ -54,11 +58,11 @@ class TeleopRecorder(Node):
     def __init__(self):
         super().__init__('teleop_recorder')
         self.states, self.decisions = declare_names(self)
-        angles = declare_manoeuvre(self, self.decisions)
+        angles = declare_manoeuvre(self, self.decisions, apply=self.set_turn_angles)
         per = declare(self, 'bumps_per_presentation', 30, 'bumps per presentation (0: '
                       'start and end by service)', read_only=True, int_range=(0, 1_000_000))
-        payoff = declare(self, 'payoff', 'useful_path', f'presentation payoff: one of '
-                         f'{", ".join(PAYOFFS)}', read_only=True)
+        payoff = declare(self, 'payoff', 'useful_path', 'presentation payoff',
+                         read_only=True, choices=PAYOFFS)
         session_dir = declare(self, 'session_dir', 'sessions', 'folder for the JSONL and '
                               'the rosbag2 (empty: write no files)', read_only=True)
         default_name = datetime.datetime.now().strftime('session_%Y%m%d_%H%M%S')
@@ -66,23 +70,21 @@ class TeleopRecorder(Node):
                                'session_<date>_<time>)', read_only=True) or default_name
         stamped = declare(self, 'enable_stamped_cmd_vel', False,
                           'subscribe cmd_vel as TwistStamped', read_only=True)
+        #: Unique to this run of the recorder: with ``session`` and ``index`` it names a
+        #: presentation, so a restarted recorder is never taken for its own backlog.
+        self.run_id = uuid.uuid4().hex[:12]
         self.cutter = PresentationCutter(self.states, self.decisions, angles, per, payoff)
         self.jsonl = self.bag = None
         self.topics = {}  # relative name -> resolved name, for the bag
         if session_dir:
-            os.makedirs(session_dir, exist_ok=True)
-            from bumper_mdp.bag import BagWriter
-            self.jsonl_path = os.path.join(session_dir, self.session + '.jsonl')
-            self.jsonl = JsonlWriter(self.jsonl_path, self.states, self.decisions)
-            self.bag_path = os.path.join(session_dir, self.session)
-            self.bag = BagWriter(self.bag_path)
-        self.pub = self.create_publisher(String, 'presentations', PRESENTATIONS)
+            self.open_files(session_dir)
+        self.pub = self.create_publisher(String, 'presentations', PRESENTATIONS_QOS)
         cmd_type = TwistStamped if stamped else Twist
-        self.create_subscription(Header, 'bumper', self.on_bump, EVENTS)
-        self.create_subscription(Odometry, 'odom', self.on_odom, STREAM)
-        self.create_subscription(cmd_type, 'cmd_vel', self.on_cmd_vel, STREAM)
-        self.create_subscription(Float64, 'coverage', self.on_coverage, STREAM)
-        self.create_subscription(Float64, 'operator_score', self.on_score, STREAM)
+        subscribe(self, Header, 'bumper', self.on_bump, EVENTS_QOS)
+        subscribe(self, Odometry, 'odom', self.on_odom, STREAM_QOS)
+        subscribe(self, cmd_type, 'cmd_vel', self.on_cmd_vel, STREAM_QOS)
+        subscribe(self, Float64, 'coverage', self.on_coverage, STREAM_QOS)
+        subscribe(self, Float64, 'operator_score', self.on_score, STREAM_QOS)
         self.cmd_type = 'geometry_msgs/msg/' + cmd_type.__name__
         self.create_service(Trigger, '~/start_presentation', self.on_start)
         self.create_service(Trigger, '~/end_presentation', self.on_end)
@@ -90,6 +92,33 @@ class TeleopRecorder(Node):
             f'recording session {self.session!r}: {per or "service-cut"} bumps per '
             f'presentation, payoff {payoff}'
             + (f', files in {session_dir}/' if session_dir else ', no files'))
+
+    def open_files(self, session_dir):
+        """
+        Open ``<session>.jsonl`` for appending and a new rosbag2 for this run.
+
+        A recorder restarted on the same session goes on where it stopped: its
+        indices continue after the last presentation in the JSONL, and its messages
+        go into the next bag part (``<session>``, then ``<session>_2``, ...), since a
+        closed bag cannot be reopened.
+        """
+        from bumper_mdp.bag import BagWriter
+        os.makedirs(session_dir, exist_ok=True)
+        path = os.path.join(session_dir, self.session + '.jsonl')
+        self.cutter.count = last_index(path, self.session) + 1
+        self.jsonl = JsonlWriter(path)
+        bag, part = os.path.join(session_dir, self.session), 1
+        while os.path.exists(bag):
+            part += 1
+            bag = os.path.join(session_dir, f'{self.session}_{part}')
+        self.bag = BagWriter(bag)
+        if self.cutter.count or part > 1:
+            self.get_logger().info(f'session {self.session!r} goes on at presentation '
+                                   f'{self.cutter.count + 1}, bag part {bag}')
+
+    def set_turn_angles(self, angles):
+        """Classify reactions with the new angles from the next one on."""
+        self.cutter.turn_angles = list(angles)
 
     def record(self, topic, msgtype, msg):
         """Write a received message to the bag under its resolved topic name."""
@@ -105,17 +134,15 @@ class TeleopRecorder(Node):
         self.record('bumper', 'std_msgs/msg/Header', msg)
         try:
             self.cutter.bump(msg.frame_id, stamp_s(msg.stamp))
-        except InputError as e:
-            self.get_logger().warn(f'bump ignored: {e}')
-        self.flush()
+        finally:
+            self.flush()
 
     def on_odom(self, msg):
         self.record('odom', 'nav_msgs/msg/Odometry', msg)
         p, tw = msg.pose.pose, msg.twist.twist
         values = (p.position.x, p.position.y, tw.linear.x, tw.angular.z)
         if not all(math.isfinite(v) for v in values):
-            self.get_logger().warn(f'odom ignored: non-finite values {values}')
-            return
+            raise InputError('odom', values, 'pose and twist must be finite')
         self.cutter.odom(stamp_s(msg.header.stamp), p.position.x, p.position.y,
                          yaw_of(p.orientation), tw.linear.x, tw.angular.z)
         self.flush()
@@ -125,16 +152,16 @@ class TeleopRecorder(Node):
 
     def on_coverage(self, msg):
         self.record('coverage', 'std_msgs/msg/Float64', msg)
-        if math.isfinite(msg.data):
-            self.cutter.coverage(msg.data)
+        if not math.isfinite(msg.data):
+            raise InputError('coverage.data', msg.data, 'must be finite')
+        self.cutter.coverage(msg.data)
 
     def on_score(self, msg):
         self.record('operator_score', 'std_msgs/msg/Float64', msg)
         try:
             self.cutter.score(msg.data)
-        except InputError as e:
-            self.get_logger().warn(f'score ignored: {e}')
-        self.flush()
+        finally:
+            self.flush()
 
     def on_start(self, request, response):
         return self.trigger(self.cutter.start, 'presentation starts at the next bump',
@@ -160,12 +187,13 @@ class TeleopRecorder(Node):
             done = self.cutter.finished.pop(0)
             p = done['presentation']
             obj = presentation_to_obj(p, self.states, self.decisions)
-            obj.update(session=self.session, index=done['index'], t_start=done['t_start'],
-                       t_end=done['t_end'], payoff_kind=self.cutter.payoff_kind)
-            msg = String(data=json.dumps(obj, separators=(',', ':')))
+            obj.update(session=self.session, run=self.run_id, index=done['index'],
+                       t_start=done['t_start'], t_end=done['t_end'],
+                       payoff_kind=self.cutter.payoff_kind)
+            line = json.dumps(obj, separators=(',', ':'))
+            msg = String(data=line)
             if self.jsonl is not None:
-                self.jsonl.write(p, extra={k: obj[k] for k in
-                                           ('session', 'index', 't_start', 't_end')})
+                self.jsonl.write_line(line)
             self.pub.publish(msg)
             self.record('presentations', 'std_msgs/msg/String', msg)
             if self.bag is not None:
@@ -187,7 +215,7 @@ class TeleopRecorder(Node):
 
 def main(args=None):
     """Run the teleop_recorder node."""
-    run(TeleopRecorder, args)
+    return run(TeleopRecorder, args)
 
 
 if __name__ == '__main__':

@@ -1,0 +1,136 @@
+"""
+Durable learning: an append-only journal of presentations plus snapshots.
+
+The learner appends every presentation it takes to the journal (one JSON line,
+fsynced) before it learns it, and now and then writes a snapshot of its state (the
+estimator without its history, what was seen per source, and the journal's length
+at that moment), atomically. On start it loads the snapshot and replays the journal
+after it, so the cost of persistence does not grow with the history, and after a
+crash at any moment no presentation that was learned is lost: replaying the journal
+from the start (``bumper-mdp learn``) gives the same estimates.
+"""
+
+import bisect
+from dataclasses import dataclass, field
+import json
+import os
+
+from bumper_mdp.core.errors import InputError
+
+
+def journal_path(checkpoint):
+    """Return the journal beside a snapshot: ``x.json`` -> ``x.journal.jsonl``."""
+    base = checkpoint[:-5] if checkpoint.endswith('.json') else checkpoint
+    return base + '.journal.jsonl'
+
+
+@dataclass
+class SeenIndices:
+    """
+    The indices taken from one source, as sorted disjoint ``[first, last]`` runs.
+
+    Out-of-order arrivals fill gaps; a repeat is recognised however old it is; the
+    size is the number of gaps, not of presentations.
+    """
+
+    runs: list = field(default_factory=list)
+
+    def __contains__(self, index):
+        i = bisect.bisect_right(self.runs, [index, float('inf')]) - 1
+        return i >= 0 and self.runs[i][0] <= index <= self.runs[i][1]
+
+    @property
+    def last(self):
+        """Highest index taken (-1: none)."""
+        return self.runs[-1][1] if self.runs else -1
+
+    def add(self, index):
+        """Record ``index`` (not yet in); returns how many indices it skipped ahead."""
+        skipped = max(0, index - self.last - 1)
+        i = bisect.bisect_right(self.runs, [index, float('inf')])
+        self.runs.insert(i, [index, index])
+        # merge with the neighbours it touches
+        if i + 1 < len(self.runs) and self.runs[i + 1][0] == index + 1:
+            self.runs[i][1] = self.runs.pop(i + 1)[1]
+        if i > 0 and self.runs[i - 1][1] == index - 1:
+            self.runs[i - 1][1] = self.runs.pop(i)[1]
+        return skipped
+
+    def missing(self):
+        """Count the indices below the last one never taken (gaps still open)."""
+        return sum(b[0] - a[1] - 1 for a, b in zip(self.runs, self.runs[1:])) + \
+            (self.runs[0][0] if self.runs else 0)
+
+
+class Journal:
+    """Append-only JSON lines, each fsynced; ``offset`` is the byte length so far."""
+
+    def __init__(self, path):
+        self.path = str(path)
+        os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
+        self._f = open(self.path, 'ab')
+        self.offset = self._f.tell()
+
+    def append(self, line):
+        """Append one line and make it durable before returning."""
+        data = line.encode('utf-8') + b'\n'
+        self._f.write(data)
+        self._f.flush()
+        os.fsync(self._f.fileno())
+        self.offset += len(data)
+
+    def close(self):
+        """Close the file."""
+        self._f.close()
+
+
+def replay(path, offset=0):
+    """
+    ``(line, end offset)`` of each complete line from ``offset`` on.
+
+    A last line without its newline was being written when the process died, so it
+    was never learned: it is cut off the file.
+    """
+    if not os.path.exists(path):
+        if offset:
+            raise InputError('journal', path, f'missing, but the snapshot has {offset} bytes '
+                             'of it')
+        return
+    size = os.path.getsize(path)
+    if size < offset:
+        raise InputError('journal', path, f'is {size} bytes, shorter than the {offset} the '
+                         'snapshot has learned: not the journal of this snapshot')
+    good = offset
+    with open(path, 'rb') as f:
+        f.seek(offset)
+        for raw in f:
+            if not raw.endswith(b'\n'):
+                break
+            good += len(raw)
+            yield raw.decode('utf-8', errors='replace').rstrip('\n'), good
+    if good < size:
+        with open(path, 'r+b') as f:
+            f.truncate(good)
+
+
+def write_snapshot(path, data):
+    """Write ``data`` as JSON atomically: a crash leaves the old file or the new one."""
+    tmp = path + '.tmp'
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    with open(tmp, 'w', encoding='utf-8') as f:
+        json.dump(data, f, allow_nan=False)
+        f.flush()
+        os.fsync(f.fileno())
+    os.replace(tmp, path)
+
+
+def read_snapshot(path, fmt):
+    """Read a snapshot written by :func:`write_snapshot`; InputError if unreadable."""
+    try:
+        with open(path, encoding='utf-8') as f:
+            data = json.load(f)
+    except (OSError, ValueError) as e:
+        raise InputError('checkpoint', path, f'unreadable: {str(e)[:200]}') from None
+    if not isinstance(data, dict) or data.get('format') != fmt:
+        raise InputError('checkpoint', path, f'not a {fmt} snapshot')
+    return data

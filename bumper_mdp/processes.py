@@ -1,0 +1,138 @@
+"""
+Start and stop node processes the way ``ros2 run`` and ``ros2 launch`` do.
+
+One home for it: the demo, the benchmarks and the tests all start nodes through
+:class:`NodeProcess`. Each node is the installed executable found through the ament
+index (``<prefix>/lib/bumper_mdp/<name>``, where ``ros2 run`` looks), runs in its own
+process group with the caller's environment (the wheels re-exec python to set
+``LD_LIBRARY_PATH``, so children must inherit it), DDS on loopback unless the caller
+widened it, and is stopped with SIGINT to its group, as a launcher or a terminal does.
+"""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import time
+
+from bumper_mdp.core.errors import InputError
+
+
+def node_executable(name):
+    """Find a node where ``ros2 run`` would: ``<prefix>/lib/bumper_mdp/<name>``."""
+    from bumper_mdp.resources import prefix
+    path = prefix() / 'lib' / 'bumper_mdp' / name
+    if not path.exists():
+        raise InputError('executable', str(path), 'not installed: run scripts/setup-venv.sh '
+                         '(or colcon build and source install/setup.bash)')
+    return str(path)
+
+
+def child_env(log_dir=None, base=None):
+    """Environment of node processes: inherited, DDS on loopback by default."""
+    env = dict(os.environ if base is None else base)
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    if log_dir is not None:
+        env.setdefault('ROS_LOG_DIR', str(Path(log_dir) / 'ros_log'))
+    return env
+
+
+def ros_value(value):
+    """Format a parameter value as ``-p name:=value`` wants it (YAML)."""
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, (list, tuple)):
+        return '[' + ','.join(ros_value(v) for v in value) + ']'
+    if isinstance(value, str):
+        return f"'{value}'" if value == '' or value.strip() != value else value
+    return repr(value)
+
+
+def stop_processes(procs, timeout=10.0):
+    """SIGINT to each process group, as ros2 launch does; SIGKILL what hangs."""
+    for proc in procs:
+        if proc.poll() is None:
+            with _gone():
+                os.killpg(proc.pid, signal.SIGINT)
+    for proc in procs:
+        try:
+            proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            with _gone():
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+
+
+class _gone:
+    """Ignore ProcessLookupError: the group may have exited already."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, value, tb):
+        return kind is ProcessLookupError
+
+
+class NodeProcess:
+    """
+    One node in a child process: ``NodeProcess('learner', log_dir, {'prior': 2.0})``.
+
+    ``params`` become ``-p`` overrides, ``params_file`` a ``--params-file``,
+    ``remaps`` ``-r`` rules (``{'__ns': '/robot1'}`` sets the namespace); ``cmd``
+    replaces the executable (a baseline process). Output goes to a log file.
+    """
+
+    def __init__(self, name, log_dir, params=None, params_file=None, remaps=None, args=(),
+                 env=None, cmd=None, cwd=None):
+        self.name = name
+        exe = list(cmd) if cmd else [node_executable(name)]
+        line = exe + list(args) + ['--ros-args']
+        if params_file:
+            line += ['--params-file', str(params_file)]
+        for key, value in (params or {}).items():
+            line += ['-p', f'{key}:={ros_value(value)}']
+        for src, dst in (remaps or {}).items():
+            line += ['-r', f'{src}:={dst}']
+        os.makedirs(log_dir, exist_ok=True)
+        self.log_path = os.path.join(str(log_dir), f'{name}-{time.monotonic_ns()}.log')
+        self.log = open(self.log_path, 'w+')
+        self.proc = subprocess.Popen(line, cwd=cwd, env=child_env(log_dir, env),
+                                     stdout=self.log, stderr=subprocess.STDOUT,
+                                     start_new_session=True)
+
+    @property
+    def pid(self):
+        """Process id (= its process group id)."""
+        return self.proc.pid
+
+    def output(self):
+        """Everything the node printed so far."""
+        self.log.flush()
+        with open(self.log_path, errors='replace') as f:
+            return f.read()
+
+    def alive(self):
+        """Whether the process is still running."""
+        return self.proc.poll() is None
+
+    def signal(self, sig=signal.SIGINT):
+        """Send ``sig`` to the node's process group, as a terminal does on Ctrl-C."""
+        with _gone():
+            os.killpg(self.proc.pid, sig)
+
+    def stop(self, timeout=10.0):
+        """SIGINT to the process group; SIGKILL if it hangs. Returns the exit code."""
+        stop_processes([self.proc], timeout)
+        self.log.flush()
+        return self.proc.returncode
+
+    def kill(self):
+        """SIGKILL, as a crash would."""
+        self.signal(signal.SIGKILL)
+        self.proc.wait()
+
+    def close(self):
+        """Stop it and close its log."""
+        self.stop()
+        if not self.log.closed:
+            self.log.close()
