@@ -59,3 +59,29 @@ def nodes(ros_log_dir):
     yield start
     for p in started:
         p.close()
+
+
+@pytest.fixture
+def make_node():
+    """
+    Build real rclpy nodes in this process, each with its parameters and namespace.
+
+    ``make(Learner, checkpoint='x.json')``: the node class gets its own context (so
+    nothing leaks between tests) and a unique namespace (so it talks to no one).
+    """
+    import rclpy
+    from rclpy.parameter import Parameter
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    made = []
+
+    def make(node_class, **params):
+        node = node_class(context=context, namespace=f'/inproc{os.getpid()}_{len(made)}',
+                          parameter_overrides=[Parameter(k, value=v)
+                                               for k, v in params.items()])
+        made.append(node)
+        return node
+    yield make
+    for node in made:
+        node.destroy_node()
+    context.try_shutdown()

@@ -24,8 +24,10 @@ AUTO_TRANSITIONS_LIMIT = 1024
 CHECKPOINT_FORMAT = 'bumper_mdp.estimator/2'
 #: The plausibility gate: innovations beyond this many predicted standard deviations.
 DEFAULT_GATE = 6.0
-#: Implausible presentations in a row that are taken as a lasting change of the world.
+#: Implausible presentations that are taken as a lasting change of the world when they
+#: come within CHANGE_SPAN * CHANGE_WINDOW presentations of each other.
 CHANGE_WINDOW = 3
+CHANGE_SPAN = 2
 #: The gate's noise never counts as less than this share of the mean |payoff|: a
 #: payoff that is exact in the model (Table 1) would otherwise make it a hair trigger.
 NOISE_FLOOR = 0.01
@@ -89,10 +91,11 @@ class OnlineEstimator:
     the normalised innovations ``e**2 / (1 + x'Cx/lam)`` once predictions are
     informative; after ``WARMUP`` of them a presentation whose innovation exceeds
     ``gate`` predicted standard deviations (the noise counted as at least
-    ``NOISE_FLOOR`` of the mean |payoff|) is implausible and held back. An isolated
-    one is dropped (``outliers``) when a plausible one follows; ``change_window`` in a
-    row are taken as a lasting change of the world (``changes``): the posterior is
-    widened and they are learned.
+    ``NOISE_FLOOR`` of the mean |payoff|) is implausible and held back. One that
+    stays isolated is dropped (``outliers``) once ``CHANGE_SPAN * change_window``
+    presentations have followed it; ``change_window`` of them within that span are a
+    lasting change of the world (``changes``): the posterior is widened and they are
+    learned.
     """
 
     def __init__(self, m, K, regressor=DEFAULT_REGRESSOR, forgetting=1.0, prior=1.0,
@@ -122,7 +125,8 @@ class OnlineEstimator:
         self.presentations = 0
         self.s2, self.s2_weight, self.s2_count = 0.0, 0.0, 0  # noise variance estimate
         self.scale = 0.0      # mean |payoff| of the presentations learned
-        self.held = []        # implausible presentations kept back, in order
+        self.held = []        # (offer number, presentation) kept back as implausible
+        self.offered = 0      # valid presentations offered to update()
         self.outliers = 0     # held-back presentations dropped
         self.changes = 0      # lasting changes detected
         self.keep_history = bool(keep_history)
@@ -150,28 +154,36 @@ class OnlineEstimator:
         make an estimate non-finite.
         """
         p.check(self.m, self.K)
+        self.offered += 1
+        span = CHANGE_SPAN * self.change_window
+        stale = [q for n, q in self.held if self.offered - n > span]
         z = float('nan')
         if self.gate_open:
             e, s = self._innovation(p)
             with np.errstate(over='ignore'):
                 z = abs(e) / np.sqrt(max(self.s2, (NOISE_FLOOR * self.scale) ** 2) * s)
             if z > self.gate:
-                self.held.append(p)
+                self._drop_stale(len(stale))
+                self.held.append((self.offered, p))
                 if len(self.held) < self.change_window:
-                    return Step('held', z)
+                    return Step('held', z, len(stale))
                 held, self.held = self.held, []
-                self._widen(len(held[0].decisions))
-                for q in held:
+                self._widen(len(held[0][1].decisions))
+                for _, q in held:
                     try:
                         self._learn(q)
                     except InputError:
                         self.outliers += 1
                 self.changes += 1
-                return Step('change', z)
+                return Step('change', z, len(stale))
         self._learn(p)
-        discarded, self.held = len(self.held), []
-        self.outliers += discarded
-        return Step('learned', z, discarded)
+        self._drop_stale(len(stale))
+        return Step('learned', z, len(stale))
+
+    def _drop_stale(self, n):
+        """Drop the ``n`` oldest held-back presentations: isolated outliers after all."""
+        self.held = self.held[n:]
+        self.outliers += n
 
     def _innovation(self, p):
         theta0 = self.rls.theta if self.rls.updates else \
@@ -192,15 +204,17 @@ class OnlineEstimator:
             # per-step payoffs.
             rls.theta = np.full(rls.n, y / len(p.decisions))
         try:
-            e, s = rls.innovation(x, y)
-            theta, C, _ = rls.proposal(x, y)
+            with np.errstate(all='ignore'):  # overflow shows as non-finite, refused below
+                e, s = rls.innovation(x, y)
+                theta, C, _ = rls.proposal(x, y)
         finally:
             rls.theta = theta_before
         counts = self.counts * self.forgetting + transition_counts(p, self.m, self.K)
         s2, weight, count = self.s2, self.s2_weight, self.s2_count
         scale = self.scale + (abs(y) - self.scale) / (self.presentations + 1)
         if s < INFORMATIVE:
-            u = e * e / s
+            with np.errstate(all='ignore'):
+                u = e * e / s
             if self.gate_open:
                 u = min(u, self.gate ** 2 * s2)  # one large innovation cannot swamp it
             weight = weight * self.forgetting + 1.0
@@ -293,8 +307,8 @@ class OnlineEstimator:
                'presentations': self.presentations,
                'noise': {'s2': self.s2, 'weight': self.s2_weight, 'count': self.s2_count,
                          'scale': self.scale},
-               'held': [[list(map(int, q.states)), list(map(int, q.decisions)), q.payoff]
-                        for q in self.held],
+               'held': [[n, list(map(int, q.states)), list(map(int, q.decisions)),
+                         q.payoff] for n, q in self.held], 'offered': self.offered,
                'outliers': self.outliers, 'changes': self.changes,
                'keep_history': self.keep_history}
         if self.keep_history:
@@ -318,8 +332,9 @@ class OnlineEstimator:
             noise = data['noise']
             est.s2, est.s2_weight = float(noise['s2']), float(noise['weight'])
             est.s2_count, est.scale = int(noise['count']), float(noise['scale'])
-            est.held = [Presentation(tuple(st), tuple(dc), float(v))
-                        for st, dc, v in data['held']]
+            est.held = [(int(n), Presentation(tuple(st), tuple(dc), float(v)))
+                        for n, st, dc, v in data['held']]
+            est.offered = int(data['offered'])
             est.outliers, est.changes = int(data['outliers']), int(data['changes'])
             if est.keep_history:
                 est.strategies = [list(map(int, f)) for f in data['strategies']]
@@ -330,7 +345,7 @@ class OnlineEstimator:
             raise InputError('checkpoint', str(e), 'missing or malformed field') from None
         if est.rls.n != est.K * est.m * (est.m if est.regressor == 'transitions' else 1):
             raise InputError('rls.n', est.rls.n, 'does not match m, K and regressor')
-        for q in est.held:
+        for _, q in est.held:
             q.check(est.m, est.K)
         finite = [est.rls.theta, est.rls.C, est.counts, est.s2]
         if not all(np.isfinite(a).all() for a in finite):

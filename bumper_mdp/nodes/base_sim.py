@@ -45,8 +45,8 @@ from bumper_mdp.sim.room import load_room, RoomWorld
 class BaseSim(Node):
     """The simulated robot base; see the module docstring for its interface."""
 
-    def __init__(self):
-        super().__init__('base_sim')
+    def __init__(self, **kwargs):
+        super().__init__('base_sim', **kwargs)
         self.world_kind = declare(self, 'world', 'room', 'simulated world', read_only=True,
                                   choices=('room', 'markov'))
         self.room_file = declare(self, 'room_file', '', 'room YAML (empty: the shipped '

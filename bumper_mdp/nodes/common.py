@@ -11,6 +11,7 @@ Topic layouts (see the README's topic contract):
 """
 
 import math
+import os
 import signal
 import sys
 import time
@@ -91,7 +92,7 @@ def run(node_class, args=None):
     """
     import rclpy
     from rclpy.exceptions import ParameterException
-    stopper = _Stopper(node_class.__name__)
+    stopper = _Stopper(os.path.basename(sys.argv[0]) or node_class.__name__)
     try:
         rclpy.init(args=args)
         try:

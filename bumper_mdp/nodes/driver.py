@@ -38,8 +38,8 @@ class Reaction:
 class ReactiveDriver(Node):
     """Base class: subclasses implement ``choose(state)`` -> decision or None."""
 
-    def __init__(self, name, enabled=True):
-        super().__init__(name)
+    def __init__(self, name, enabled=True, **kwargs):
+        super().__init__(name, **kwargs)
         self.states, self.decisions = declare_names(self)
         self.turn_angles = declare_manoeuvre(self, self.decisions,
                                              apply=lambda v: setattr(self, 'turn_angles', v))

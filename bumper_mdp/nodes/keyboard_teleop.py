@@ -28,8 +28,8 @@ MOVES = {'i': (1, 0), ',': (-1, 0), 'j': (0, 1), 'l': (0, -1), 'u': (1, 1), 'o':
 class KeyboardTeleop(ReactiveDriver):
     """Reads keys from the terminal (already in cbreak mode) on a steady timer."""
 
-    def __init__(self, stream=None):
-        super().__init__('keyboard_teleop')
+    def __init__(self, stream=None, **kwargs):
+        super().__init__('keyboard_teleop', enabled=True, **kwargs)
         self.stream = stream or sys.stdin
         self.out = sys.stdout
         self.score_pub = self.create_publisher(Float64, 'operator_score', STREAM_QOS)

@@ -50,8 +50,8 @@ SNAPSHOT_FORMAT = 'bumper_mdp.learner/2'
 class Learner(Node):
     """Learns from each presentation received and publishes the best strategy."""
 
-    def __init__(self):
-        super().__init__('learner')
+    def __init__(self, **kwargs):
+        super().__init__('learner', **kwargs)
         self.states, self.decisions = declare_names(self)
         self.regressor = declare(self, 'regressor', DEFAULT_REGRESSOR, 'payoff regressor',
                                  read_only=True, choices=REGRESSORS)

@@ -27,8 +27,8 @@ from bumper_mdp.nodes.driver import ReactiveDriver
 class PolicyExecutor(ReactiveDriver):
     """Runs the active strategy's reactions; hot-swaps new strategies between them."""
 
-    def __init__(self):
-        super().__init__('policy_executor')
+    def __init__(self, **kwargs):
+        super().__init__('policy_executor', **kwargs)
         initial = declare(self, 'initial_strategy', [''], 'decision names, one per state '
                           '(empty: the first decision everywhere)', read_only=True)
         self.strategy = self.parse_initial(initial)

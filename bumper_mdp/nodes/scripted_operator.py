@@ -18,8 +18,8 @@ from bumper_mdp.nodes.driver import ReactiveDriver
 class ScriptedOperatorNode(ReactiveDriver):
     """Teaches with a :class:`bumper_mdp.core.operator.ScriptedOperator`."""
 
-    def __init__(self):
-        super().__init__('scripted_operator')
+    def __init__(self, **kwargs):
+        super().__init__('scripted_operator', **kwargs)
         text = declare(self, 'strategies', '', '1-based pure strategies it picks from, '
                        'e.g. "1,1 2,2" (empty: all)', read_only=True)
         epsilon = declare(self, 'epsilon', 0.0, 'probability per bump of a random other '

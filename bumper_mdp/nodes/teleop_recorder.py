@@ -55,8 +55,8 @@ def yaw_of(q):
 class TeleopRecorder(Node):
     """Watches bumps, cmd_vel and odometry; publishes and records presentations."""
 
-    def __init__(self):
-        super().__init__('teleop_recorder')
+    def __init__(self, **kwargs):
+        super().__init__('teleop_recorder', **kwargs)
         self.states, self.decisions = declare_names(self)
         angles = declare_manoeuvre(self, self.decisions, apply=self.set_turn_angles)
         per = declare(self, 'bumps_per_presentation', 30, 'bumps per presentation (0: '

@@ -1,0 +1,124 @@
+"""
+Every writable parameter takes effect at run time; bad values are refused by name.
+
+The nodes are real rclpy nodes built in this process (``make_node``), so a set
+request goes through the same callback as ``ros2 param set``.
+"""
+
+import math
+import subprocess
+
+import pytest
+from rclpy.exceptions import ParameterException
+from rclpy.parameter import Parameter
+
+from bumper_mdp.core.presentations import dumps, Presentation
+from bumper_mdp.nodes.base_sim import BaseSim
+from bumper_mdp.nodes.learner import Learner
+from bumper_mdp.nodes.policy_executor import PolicyExecutor
+from bumper_mdp.nodes.scripted_operator import ScriptedOperatorNode
+from bumper_mdp.nodes.teleop_recorder import TeleopRecorder
+from bumper_mdp.processes import node_executable
+from conftest import ROOT, TABLE1
+
+NODE_CLASSES = (BaseSim, Learner, PolicyExecutor, ScriptedOperatorNode, TeleopRecorder)
+
+
+def set_param(node, name, value):
+    return node.set_parameters([Parameter(name, value=value)])[0]
+
+
+def writable(node):
+    return {name for name, p in node._parameters.items()
+            if not node.describe_parameter(name).read_only} - {'use_sim_time'}
+
+
+@pytest.mark.parametrize('node_class', NODE_CLASSES, ids=lambda c: c.__name__)
+def test_every_writable_parameter_has_a_runtime_effect(make_node, node_class, tmp_path):
+    extra = {'session_dir': str(tmp_path)} if node_class is TeleopRecorder else {}
+    node = make_node(node_class, **extra)
+    assert writable(node) and writable(node) == set(node._runtime_parameters)
+
+
+def test_driver_speeds_angles_and_enabled_apply_at_once(make_node):
+    ex = make_node(PolicyExecutor)
+    for name, value in (('forward_speed', 0.4), ('backup_speed', 0.3),
+                        ('backup_duration', 0.7), ('turn_rate', 3.0)):
+        assert set_param(ex, name, value).successful
+        assert getattr(ex, name) == value
+    assert set_param(ex, 'turn_angles', [0.5, -1.0]).successful
+    assert ex.turn_angles == [0.5, -1.0]
+    assert set_param(ex, 'enabled', False).successful and ex.enabled is False
+    # a request with one bad value applies none of its values
+    result = ex.set_parameters_atomically([Parameter('forward_speed', value=0.1),
+                                           Parameter('turn_angles', value=[0.5, 0.5])])
+    assert not result.successful and 'turn_angles[1]' in result.reason
+    assert ex.forward_speed == 0.4
+
+
+@pytest.mark.parametrize('angles, field', [([math.nan, 0.0], 'turn_angles[0]'),
+                                           ([1.0, 1.0], 'turn_angles[1]'),
+                                           ([1.0], 'turn_angles'),
+                                           ([4.0, 0.0], 'turn_angles[0]')])
+def test_bad_turn_angles_are_refused_by_every_node_that_has_them(make_node, tmp_path,
+                                                                 angles, field):
+    nodes = [make_node(TeleopRecorder, session_dir=''), make_node(PolicyExecutor),
+             make_node(BaseSim, world='markov', model_file=str(TABLE1))]
+    for node in nodes:
+        before = list(node.get_parameter('turn_angles').value)
+        result = set_param(node, 'turn_angles', angles)
+        assert not result.successful and result.reason.startswith(f'turn_angles: {field}:')
+        assert list(node.get_parameter('turn_angles').value) == before
+
+
+def test_recorder_and_markov_world_classify_with_new_turn_angles(make_node):
+    rec = make_node(TeleopRecorder, session_dir='')
+    assert set_param(rec, 'turn_angles', [0.7, -0.7]).successful
+    assert rec.cutter.turn_angles == [0.7, -0.7]
+    sim = make_node(BaseSim, world='markov', model_file=str(TABLE1))
+    assert set_param(sim, 'turn_angles', [0.7, -0.7]).successful
+    assert sim.world.turn_angles == [0.7, -0.7]
+
+
+def test_base_sim_seed_timeout_and_repeat(make_node):
+    sim = make_node(BaseSim)
+    result = set_param(sim, 'seed', -1)
+    assert not result.successful  # out of range: the next ~/reset would have raised
+    assert set_param(sim, 'seed', 7).successful
+    sim.reset_world()
+    assert sim.seed == 7
+    assert set_param(sim, 'cmd_vel_timeout', 2.5).successful and sim.timeout == 2.5
+    assert set_param(sim, 'bump_repeat', 0.0).successful and sim.repeat == 0.0
+
+
+@pytest.mark.parametrize('node_class, params', [
+    (BaseSim, {'seed': -1}), (ScriptedOperatorNode, {'seed': -1}),
+    (Learner, {'solver': 'bogus'}), (Learner, {'regressor': 'nope'}),
+    (BaseSim, {'world': 'moon'}), (TeleopRecorder, {'payoff': 'fun', 'session_dir': ''}),
+    (PolicyExecutor, {'turn_angles': [0.0, 0.0]})])
+def test_bad_values_at_start_are_refused_naming_the_parameter(make_node, node_class, params):
+    with pytest.raises((ParameterException, ValueError)) as e:
+        make_node(node_class, **params)
+    name = next(iter(params))
+    assert name in str(e.value)
+
+
+def test_a_node_started_with_a_bad_value_says_why_in_one_line():
+    proc = subprocess.run([node_executable('learner'), '--ros-args', '-p', 'solver:=bogus'],
+                          capture_output=True, text=True, timeout=60, cwd=ROOT)
+    assert proc.returncode == 2
+    assert "[learner] error: solver: must be one of ['policy-iteration', 'brute']" \
+        in proc.stderr
+    assert 'Traceback' not in proc.stderr + proc.stdout
+
+
+def test_learner_require_identifiable_takes_effect_at_once(make_node, table1):
+    learner = make_node(Learner, model_file=str(TABLE1), publish_period=0.0)
+    # one presentation that never decides 2 in state 2: not identifiable
+    p = Presentation((0, 1, 0, 1), (1, 0, 0), 120.0)
+    learner.take(__import__('json').loads(dumps(p, table1.states, table1.decisions,
+                                                {'session': 's', 'index': 0})))
+    assert learner.strategy is None and not learner.est.identifiable()
+    assert set_param(learner, 'require_identifiable', False).successful
+    learner.publish_if_dirty()
+    assert learner.strategy is not None
