@@ -24,6 +24,18 @@ if [ "$(cat "$VENV/.requirements.stamp" 2>/dev/null)" != "$req_stamp" ]; then
   echo "$req_stamp" > "$VENV/.requirements.stamp"
 fi
 
+# colcon in a venv of its own (it wants setuptools < 80): the colcon-install test builds
+# the package with it into a temporary workspace, as a user's `colcon build` would.
+COLCON_VENV="$ROOT/.venv-colcon"
+colcon_stamp="$(stamp "$ROOT/requirements-colcon.txt")"
+if [ "$(cat "$COLCON_VENV/.requirements.stamp" 2>/dev/null)" != "$colcon_stamp" ]; then
+  echo "setup: installing colcon into $COLCON_VENV" >&2
+  [ -x "$COLCON_VENV/bin/python" ] || "$PY" -m venv "$COLCON_VENV"
+  "$COLCON_VENV/bin/python" -m pip install -q --disable-pip-version-check \
+    -r "$ROOT/requirements-colcon.txt"
+  echo "$colcon_stamp" > "$COLCON_VENV/.requirements.stamp"
+fi
+
 # Reinstall the package when any of its files changed (non-editable, so data_files land
 # in the prefix exactly as colcon would put them).
 pkg_files=$(cd "$ROOT" && find bumper_mdp config launch resource setup.py setup.cfg package.xml \

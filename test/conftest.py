@@ -53,7 +53,8 @@ def nodes(ros_log_dir):
     started = []
 
     def start(name, params=None, **kwargs):
-        p = NodeProcess(name, ros_log_dir, params=params, cwd=ROOT, **kwargs)
+        kwargs.setdefault('cwd', ROOT)
+        p = NodeProcess(name, ros_log_dir, params=params, **kwargs)
         started.append(p)
         return p
     yield start

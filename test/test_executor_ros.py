@@ -131,3 +131,29 @@ def test_runtime_parameters_apply_to_the_next_manoeuvre(ros_node, nodes):
     assert set_angles([0.8, -0.8]).successful
     _, turn, _ = probe.reaction(probe.bump('left_bumper'))
     assert turn == pytest.approx(0.8, abs=0.25)
+
+
+def test_a_pending_strategy_survives_a_hand_over(ros_node, nodes):
+    from ros_harness import set_parameter
+    probe = Probe(ros_node, 'handover')
+    nodes('policy_executor', dict(FAST, initial_strategy=['back_turn_left',
+                                                          'back_turn_left']),
+          remaps={'__ns': '/handover'})
+    assert executor_ready(probe)
+    fqn = '/handover/policy_executor'
+    # received mid-manoeuvre, then the manoeuvre is cut by a hand-over and back
+    probe.bump('left_bumper')
+    spin_for(ros_node, 0.1)
+    probe.strategy_pub.publish(strategy_msg((1, 1)))
+    spin_for(ros_node, 0.1)
+    assert probe.active[-1][1] == [0, 0]  # pending: the manoeuvre still runs
+    assert set_parameter(ros_node, fqn, 'enabled', False).successful
+    assert spin_until(ros_node, lambda: probe.active[-1][1] == [1, 1], 5)
+    assert set_parameter(ros_node, fqn, 'enabled', True).successful
+    spin_for(ros_node, 0.3)
+    _, turn, _ = probe.reaction(probe.bump('left_bumper'))
+    assert turn == pytest.approx(-math.pi / 2, abs=0.35)  # the new strategy's decision
+    # while disabled (the operator drives), a new strategy is taken at once
+    assert set_parameter(ros_node, fqn, 'enabled', False).successful
+    probe.strategy_pub.publish(strategy_msg((0, 1)))
+    assert spin_until(ros_node, lambda: probe.active[-1][1] == [0, 1], 5)

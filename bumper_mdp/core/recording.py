@@ -186,7 +186,10 @@ class PresentationCutter:
                 return
             self._closing.pop(0)
             p = Presentation(tuple(c['states']), tuple(c['decisions']), c['payoff'])
-            p.check(len(self.states), len(self.decisions))
+            try:
+                p.check(len(self.states), len(self.decisions))
+            except InputError as e:  # dropped, so the ones after it are not held up
+                raise InputError('presentation', c['t_start'], f'dropped: {e}') from None
             self.finished.append({'presentation': p, 't_start': c['t_start'],
                                   't_end': c['t_end'], 'index': self.count})
             self.count += 1

@@ -76,6 +76,12 @@ class BaseSim(Node):
                               apply=lambda v: setattr(self, 'repeat', v))
         self.stamped = declare(self, 'enable_stamped_cmd_vel', False,
                                'subscribe cmd_vel as TwistStamped', read_only=True)
+        # a real base saturates its wheels; an absurd command must not stall the steps
+        self.max_v = declare(self, 'max_linear_speed', 2.0, 'commands are clipped to '
+                             'this speed (m/s)', read_only=True, float_range=(0.01, 10.0))
+        self.max_w = declare(self, 'max_angular_speed', 10.0, 'commands are clipped to '
+                             'this turn rate (rad/s)', read_only=True,
+                             float_range=(0.01, 100.0))
         self.frame_odom = declare(self, 'odom_frame', 'odom', 'odometry frame', read_only=True)
         self.frame_base = declare(self, 'base_frame', 'base_link', 'robot frame',
                                   read_only=True)
@@ -136,6 +142,8 @@ class BaseSim(Node):
         for field, value in (('linear.x', v), ('angular.z', w)):
             if not math.isfinite(value):
                 raise InputError(f'cmd_vel.{field}', value, 'must be finite')
+        v = min(max(v, -self.max_v), self.max_v)
+        w = min(max(w, -self.max_w), self.max_w)
         self.cmd = (v, w)
         self.cmd_time = self.now().nanoseconds * 1e-9
         self.world.command(v, w)

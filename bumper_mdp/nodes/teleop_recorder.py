@@ -42,6 +42,12 @@ from bumper_mdp.nodes.common import (
     subscribe)
 
 
+#: Odometry beyond these is refused: it would turn the useful path into infinity.
+MAX_POSITION = 1e6
+MAX_SPEED = 1e3
+MAX_AREA = 1e12
+
+
 def stamp_s(stamp):
     """Return a builtin_interfaces/Time as seconds."""
     return stamp.sec + stamp.nanosec * 1e-9
@@ -140,9 +146,16 @@ class TeleopRecorder(Node):
     def on_odom(self, msg):
         self.record('odom', 'nav_msgs/msg/Odometry', msg)
         p, tw = msg.pose.pose, msg.twist.twist
-        values = (p.position.x, p.position.y, tw.linear.x, tw.angular.z)
+        q = p.orientation
+        values = (p.position.x, p.position.y, tw.linear.x, tw.angular.z, q.x, q.y, q.z, q.w)
         if not all(math.isfinite(v) for v in values):
             raise InputError('odom', values, 'pose and twist must be finite')
+        if max(abs(v) for v in values[:2]) > MAX_POSITION or \
+                max(abs(v) for v in values[2:4]) > MAX_SPEED:
+            raise InputError('odom', values[:4], f'beyond any small robot (|x|, |y| <= '
+                             f'{MAX_POSITION:g} m, |v|, |w| <= {MAX_SPEED:g})')
+        if q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w < 1e-12:
+            raise InputError('odom.pose.orientation', values[4:], 'must be a rotation')
         self.cutter.odom(stamp_s(msg.header.stamp), p.position.x, p.position.y,
                          yaw_of(p.orientation), tw.linear.x, tw.angular.z)
         self.flush()
@@ -152,8 +165,9 @@ class TeleopRecorder(Node):
 
     def on_coverage(self, msg):
         self.record('coverage', 'std_msgs/msg/Float64', msg)
-        if not math.isfinite(msg.data):
-            raise InputError('coverage.data', msg.data, 'must be finite')
+        if not (math.isfinite(msg.data) and 0.0 <= msg.data <= MAX_AREA):
+            raise InputError('coverage.data', msg.data, f'must be an area in 0..{MAX_AREA:g} '
+                             'm^2')
         self.cutter.coverage(msg.data)
 
     def on_score(self, msg):

@@ -1,0 +1,68 @@
+"""
+Durable learning over DDS.
+
+A learner SIGKILLed at random moments, again and again, while presentations stream
+in, loses none and counts none twice, and its estimates are those of ``bumper-mdp
+learn`` on its journal, to the last bit.
+"""
+
+import json
+import random
+import time
+
+import numpy as np
+import pytest
+from std_msgs.msg import String
+
+from bumper_mdp.cli import main as cli
+from bumper_mdp.core.operator import simulate
+from bumper_mdp.core.presentations import dumps
+from bumper_mdp.nodes.common import PRESENTATIONS_QOS
+from conftest import TABLE1
+from ros_harness import spin_for, spin_until
+
+pytestmark = pytest.mark.ros
+NAMES = (('left_bumper', 'right_bumper'), ('back_turn_left', 'back_turn_right'))
+
+
+def test_random_kills_lose_nothing_and_replay_identically(ros_node, nodes, tmp_path,
+                                                          table1, capsys):
+    ps = simulate(table1, 400, 10, np.random.default_rng(12))
+    pub = ros_node.create_publisher(String, '/dur/presentations', PRESENTATIONS_QOS)
+    checkpoint = tmp_path / 'ckpt.json'
+    journal = tmp_path / 'ckpt.journal.jsonl'
+    params = {'model_file': str(TABLE1), 'checkpoint': str(checkpoint),
+              'snapshot_every': 37, 'forgetting': 0.98}
+    rng = random.Random(5)
+    learner = nodes('learner', params, remaps={'__ns': '/dur'})
+    sent, kills = 0, 0
+    next_kill = time.monotonic() + rng.uniform(0.5, 1.5)
+    while sent < len(ps) or kills < 4:
+        if sent < len(ps):
+            pub.publish(String(data=dumps(ps[sent], *NAMES,
+                                          {'session': 'dur', 'run': 'r1', 'index': sent})))
+            sent += 1
+        spin_for(ros_node, 0.004)
+        if time.monotonic() >= next_kill and kills < 4:
+            learner.kill()  # at a random moment: mid-journal-write, mid-snapshot, idle
+            kills += 1
+            learner = nodes('learner', params, remaps={'__ns': '/dur'})
+            next_kill = time.monotonic() + rng.uniform(0.8, 2.0)
+
+    def lines():
+        return journal.read_text().splitlines() if journal.exists() else []
+    assert spin_until(ros_node, lambda: len(lines()) == len(ps), 60), learner.output()
+    spin_for(ros_node, 0.5)
+    assert learner.stop() == 0
+    ids = [json.loads(line)['index'] for line in lines()]
+    assert sorted(ids) == list(range(len(ps)))  # none lost, none twice
+    snapshot = json.loads(checkpoint.read_text())
+    assert snapshot['estimator']['presentations'] == len(ps)
+    from bumper_mdp.core.inverse import OnlineEstimator
+    live = OnlineEstimator.from_dict(snapshot['estimator'])
+    capsys.readouterr()
+    assert cli(['learn', '--model', str(TABLE1), str(journal), '--forgetting', '0.98',
+                '--json']) == 0
+    offline = json.loads(capsys.readouterr().out)
+    assert np.array_equal(np.array(offline['payoff_estimates']), live.r_hat)
+    assert np.array_equal(np.array(offline['transition_estimates']), live.P_hat)
