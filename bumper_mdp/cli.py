@@ -202,7 +202,8 @@ def build_parser():
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser('bench', help='benchmarks that print figures')
-    p.add_argument('name', choices=['learning', 'solvers', 'rooms', 'ros', 'all'])
+    p.add_argument('name', choices=['learning', 'solvers', 'rooms', 'ros', 'durability',
+                                    'all'])
     p.add_argument('--quick', action='store_true', help='smaller sizes, for a smoke run')
     p.set_defaults(func=cmd_bench)
     return parser

@@ -1,8 +1,9 @@
 """
 Benchmarks that print figures; each compares against a baseline in the same run.
 
-``bumper-mdp bench learning|solvers|rooms|ros|all``; ``ros`` runs the nodes over
-DDS (latency, simulator speed-up, learner update, the node pipeline).
+``bumper-mdp bench learning|solvers|rooms|ros|durability|all``; ``ros`` runs the
+nodes over DDS (latency, simulator speed-up, learner update, the node pipeline, and
+``durability``: the learner's sustained rate with its journal on).
 """
 
 
@@ -20,4 +21,7 @@ def run_bench(name, quick=False):
     if name in ('ros', 'all'):
         from bumper_mdp.bench.ros import main as ros
         ros(quick)
+    if name in ('durability', 'ros', 'all'):
+        from bumper_mdp.bench.durability import main as durability
+        durability(quick)
     return 0
