@@ -86,13 +86,18 @@ def run(node_class, args=None):
     Spin one node the way demo_nodes_py does; returns the process's exit code.
 
     Ctrl-C in a terminal signals the whole process group, and ``ros2 launch`` then
-    signals its nodes again: once the first SIGINT has ended the spin, further ones
-    are ignored so the cleanup (closing a bag, a last snapshot) runs to its end. A
-    node that cannot start with its parameters says why in one line and exits 2.
+    signals its nodes again. rclpy's own handler shuts the context down, which ends
+    the spin at a safe point; the Python-level handler behind it does nothing, so no
+    KeyboardInterrupt is raised in the middle of rclpy's or our code, and once the
+    spin has ended further signals are ignored so the cleanup (closing a bag, a last
+    snapshot) runs to its end. A node that cannot start with its parameters says
+    why in one line and exits 2.
     """
     import rclpy
     from rclpy.exceptions import ParameterException
     stopper = _Stopper(os.path.basename(sys.argv[0]) or node_class.__name__)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _behind_rclpy)  # before init: rclpy chains to it
     try:
         rclpy.init(args=args)
         try:
@@ -109,9 +114,13 @@ def run(node_class, args=None):
             # rclpy's take raised while Ctrl-C shut the context down: a clean stop
         finally:
             stopper.stop()
-    except KeyboardInterrupt:  # a second Ctrl-C before the cleanup shielded itself
+    except KeyboardInterrupt:  # a signal before rclpy's handler was in place
         stopper.stop()
     return stopper.code
+
+
+def _behind_rclpy(signum, frame):
+    """Python-level SIGINT/SIGTERM handler: rclpy's, in front of it, does the work."""
 
 
 class _Stopper:
@@ -254,7 +263,7 @@ def declare_manoeuvre(node, decisions, apply):
     Writable: ``apply(angles)`` gets the checked list (one distinct, finite angle per
     decision) when it is set at run time.
     """
-    from bumper_mdp.core.reactions import check_turn_angles
-    return declare(node, 'turn_angles', [1.5708, -1.5708],
+    from bumper_mdp.core.reactions import check_turn_angles, DEFAULT_MANOEUVRE
+    return declare(node, 'turn_angles', list(DEFAULT_MANOEUVRE.turn_angles),
                    'heading change (rad, + = left) of each decision after backing up',
                    check=lambda v: check_turn_angles(v, decisions), apply=apply)
