@@ -21,6 +21,26 @@ PRESENTATIONS_TOPIC = 'presentations'
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
 
+def chunk_storage(writer):
+    """
+    Return the MCAP storage object behind a rosbags Writer, whose chunks ``flush`` closes.
+
+    rosbags has no public call to end a chunk early, so this reaches into its
+    storage (``close_chunk``, ``chunk.bio``, ``bio``), which requirements.txt pins;
+    if a rosbags release moves them, recording refuses to start rather than
+    silently keeping presentations in memory only.
+    """
+    storage = getattr(writer, 'storage', None)
+    missing = [name for name in ('close_chunk', 'chunk', 'bio')
+               if not hasattr(storage, name)]
+    if storage is None or missing or not hasattr(storage.chunk, 'bio'):
+        import rosbags
+        raise RuntimeError(f'rosbags {getattr(rosbags, "__version__", "?")}: its MCAP writer '
+                           f'has no {missing or ["chunk.bio"]}; bumper_mdp needs the '
+                           'rosbags version pinned in requirements.txt to flush chunks')
+    return storage
+
+
 class BagWriter:
     """Write raw CDR messages per topic; ``flush()`` puts what was written on disk."""
 
@@ -28,6 +48,7 @@ class BagWriter:
         self.path = str(path)
         self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
+        self._storage = chunk_storage(self._writer)
         self._connections = {}
 
     def write(self, topic, msgtype, data, stamp_ns):
@@ -40,9 +61,8 @@ class BagWriter:
 
     def flush(self):
         """Close the pending chunk and fsync, so everything written so far is on disk."""
-        storage = getattr(self._writer, 'storage', None)
-        if storage is not None and hasattr(storage, 'close_chunk') and \
-                storage.chunk.bio.tell():
+        storage = self._storage
+        if storage.chunk.bio.tell():
             storage.close_chunk()
             storage.bio.flush()
             os.fsync(storage.bio.fileno())

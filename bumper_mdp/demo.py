@@ -19,7 +19,7 @@ from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.processes import child_env, NodeProcess
 from bumper_mdp.resources import config_path
 
-NODES = ('base_sim', 'teleop_recorder', 'learner', 'policy_executor', 'scripted_operator')
+DEMO_NODES = ('base_sim', 'teleop_recorder', 'learner', 'policy_executor', 'scripted_operator')
 DEFAULTS = {'room': {'teach': 10, 'run': 3, 'bumps': 8, 'rtf': 60.0},
             'markov': {'teach': 12, 'run': 4, 'bumps': 30, 'rtf': 60.0}}
 
@@ -73,7 +73,7 @@ class Demo:
                 f.unlink()
             bag.rmdir()
         params = self.write_params()
-        for name in NODES:
+        for name in DEMO_NODES:
             self.procs[name] = NodeProcess(name, self.out / 'logs', params_file=params)
 
     def write_params(self):
@@ -86,7 +86,7 @@ class Demo:
         import yaml
         with open(config_path('bumper_mdp.yaml'), encoding='utf-8') as f:
             data = yaml.safe_load(f)
-        for name in NODES:
+        for name in DEMO_NODES:
             section = data.setdefault(f'/**/{name}', {}).setdefault('ros__parameters', {})
             section.update(self.params(name))
         path = self.out / 'params.yaml'
@@ -153,15 +153,17 @@ class Demo:
                       f' per bump; learner strategy {mon.show(mon.strategy)}', flush=True)
 
     def summary(self, mon, wall):
+        """Return the figures of both phases; keep the strategies 0-based on ``self``."""
         def per_bump(ps):
             n = sum(len(p['decisions']) for p in ps)
             return sum(p['payoff'] for p in ps) / n if n else None
         teach = mon.presentations[:self.teach]
+        self.learned = tuple(mon.strategy) if mon.strategy else None
         out = {'world': self.world,
                'presentations': len(teach),
-               'strategy': ([self.model.decisions[k] for k in mon.strategy]
-                            if mon.strategy else None),
-               'strategy_index': [k + 1 for k in mon.strategy] if mon.strategy else None,
+               'strategy': (self.model.strategy_names(self.learned)
+                            if self.learned else None),
+               'strategy_index': [k + 1 for k in self.learned] if self.learned else None,
                'payoff_estimates': mon.payoffs,
                'operator_mean_payoff': per_bump(teach),
                'policy_mean_payoff': per_bump(mon.policy_presentations()),
@@ -170,9 +172,11 @@ class Demo:
                'wall_seconds': wall, 'sim_seconds': mon.sim_now(),
                'speed_up': mon.sim_now() / wall if wall else None,
                'session_files': [str(self.out / 'demo.jsonl'), str(self.out / 'demo')]}
+        self.best = None
         if self.world == 'markov':
             best = brute_force(self.model.P, self.model.r)
-            out['true_strategy_index'] = [int(k) + 1 for k in best.strategy]
+            self.best = tuple(int(k) for k in best.strategy)
+            out['true_strategy_index'] = [k + 1 for k in self.best]
             out['true_mean_payoff'] = best.mean_payoff
         return out
 
@@ -180,25 +184,23 @@ class Demo:
 def run_demo(args):
     """``bumper-mdp demo``: returns the exit code."""
     demo = Demo(args)
-    summary = demo.main()
-    s = summary
+    s = demo.main()
     print('\nsummary')
     print(f'  world {s["world"]}: {s["presentations"]} presentations taught')
-    if s['strategy_index']:
-        strategy = [k - 1 for k in s['strategy_index']]
+    if demo.learned:
         print('  learned strategy '
-              + describe_strategy(strategy, demo.model.states, demo.model.decisions))
+              + describe_strategy(demo.learned, demo.model.states, demo.model.decisions))
     else:
         print('  learned strategy: none yet (not identifiable)')
-    if 'true_strategy_index' in s:
-        print(f'  true optimum {format_strategy([k - 1 for k in s["true_strategy_index"]])}'
-              f' with V = {s["true_mean_payoff"]:.2f}')
+    if demo.best:
+        print(f'  true optimum {format_strategy(demo.best)} with V = '
+              f'{s["true_mean_payoff"]:.2f}')
     for name in ('operator_mean_payoff', 'policy_mean_payoff'):
         v = s[name]
         print(f'  {name.replace("_", " ")} per bump: ' + ('n/a' if v is None else f'{v:.2f}'))
     print(f'  {s["sim_seconds"]:.0f} s simulated in {s["wall_seconds"]:.1f} s '
           f'({s["speed_up"]:.0f}x real time); files: {", ".join(s["session_files"])}')
     if args.summary:
-        Path(args.summary).write_text(json.dumps(summary, indent=2))
+        Path(args.summary).write_text(json.dumps(s, indent=2))
         print(f'  summary written to {args.summary}')
     return 0

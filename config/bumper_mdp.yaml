@@ -10,12 +10,13 @@
     # State names are the bumper frame ids; decisions are the reactions, in model order.
     states: [left_bumper, right_bumper]
     decisions: [back_turn_left, back_turn_right]
-    # Heading change of each decision after backing up (rad, + = left, REP 103).
-    turn_angles: [1.5708, -1.5708]
-    forward_speed: 0.25
-    backup_speed: 0.2
-    backup_duration: 0.5
-    turn_rate: 2.0
+    # The manoeuvre (executor, operators, recorder, Markov world) keeps its defaults
+    # from the code (`ros2 param describe`, docs/interfaces.md); to change it for all:
+    # turn_angles: [1.5708, -1.5708]   # heading change per decision, rad, + = left
+    # forward_speed: 0.25              # m/s
+    # backup_speed: 0.2                # m/s
+    # backup_duration: 0.5             # s
+    # turn_rate: 2.0                   # rad/s
     enable_stamped_cmd_vel: false
 
 /**/base_sim:

@@ -35,7 +35,8 @@ def workspace(tmp_path_factory):
     assert COLCON.exists(), f'{COLCON} missing: run scripts/setup-venv.sh'
     ws = tmp_path_factory.mktemp('ws')
     src = ws / 'src' / 'bumper_mdp'
-    files = subprocess.run(['git', 'ls-files', '-z'], cwd=ROOT, capture_output=True,
+    files = subprocess.run(['git', 'ls-files', '-z', '--cached', '--others',
+                            '--exclude-standard'], cwd=ROOT, capture_output=True,
                            check=True).stdout.decode().split('\0')
     for name in filter(None, files):
         (src / name).parent.mkdir(parents=True, exist_ok=True)

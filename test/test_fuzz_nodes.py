@@ -147,17 +147,17 @@ def check_invariants(node):
         assert np.isfinite(node.est.r_hat).all() and np.isfinite(node.est.rls.C).all()
 
 
-NODES = [(Learner, {'model_file': str(TABLE1)}),
-         (PolicyExecutor, {}),
-         (ScriptedOperatorNode, {}),
-         (TeleopRecorder, {'session_dir': ''}),
-         (BaseSim, {}),
-         (BaseSim, {'world': 'markov', 'model_file': str(TABLE1)}),
-         (KeyboardTeleop, {})]
+NODE_SETUPS = [(Learner, {'model_file': str(TABLE1)}),
+               (PolicyExecutor, {}),
+               (ScriptedOperatorNode, {}),
+               (TeleopRecorder, {'session_dir': ''}),
+               (BaseSim, {}),
+               (BaseSim, {'world': 'markov', 'model_file': str(TABLE1)}),
+               (KeyboardTeleop, {})]
 
 
-@pytest.mark.parametrize('node_class, params', NODES,
-                         ids=[f'{c.__name__}-{p.get("world", "")}' for c, p in NODES])
+@pytest.mark.parametrize('node_class, params', NODE_SETUPS,
+                         ids=[f'{c.__name__}-{p.get("world", "")}' for c, p in NODE_SETUPS])
 def test_generated_messages_are_taken_or_refused_cleanly(make_node, node_class, params):
     node = make_node(node_class, **params) if node_class is not KeyboardTeleop else \
         make_node(lambda **kw: KeyboardTeleop(stream=io.StringIO(), **kw))

@@ -69,9 +69,10 @@ def test_drive_react_score_and_restore_the_terminal(ros_node):
         assert turn == pytest.approx(-math.pi / 2, abs=0.35)
         os.write(master, b's42.5\r')
         assert spin_until(ros_node, lambda: scores == [42.5], 10)
-    finally:
+    finally:  # no assert here: it would hide the first failure
         os.killpg(proc.pid, signal.SIGINT)
-        assert proc.wait(10) == 0
+        code = proc.wait(10)
+    assert code == 0
     after = termios.tcgetattr(slave)
     assert after == before  # the terminal is restored
     os.close(master)

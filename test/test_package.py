@@ -8,8 +8,16 @@ import xml.etree.ElementTree as ET
 
 from conftest import ROOT
 
-NODES = ('base_sim', 'policy_executor', 'teleop_recorder', 'learner', 'scripted_operator',
-         'keyboard_teleop')
+
+def node_executables():
+    """Return the node executables setup.py declares (its NODES), bumper-mdp aside."""
+    tree = ast.parse((ROOT / 'setup.py').read_text())
+    nodes = next(n for n in ast.walk(tree) if isinstance(n, ast.Assign) and
+                 getattr(n.targets[0], 'id', '') == 'NODES')
+    return tuple(ast.literal_eval(nodes.value))
+
+
+NODES = node_executables()  # one home: setup.py
 
 
 def test_package_xml_is_format_3_and_declares_every_interface_used():

@@ -61,7 +61,7 @@ def test_bumps_decisions_and_useful_path():
     d.react(1.7)
     d.forward(4.0)
     assert len(c.finished) == 1
-    p = c.finished[0]['presentation']
+    p = c.finished[0].presentation
     assert p.states == (0, 1, 1) and p.decisions == (0, 1)
     assert p.payoff == pytest.approx(2.5)  # 2.0 + 0.5; back-ups excluded
     d.bump('left_bumper')
@@ -69,7 +69,7 @@ def test_bumps_decisions_and_useful_path():
     d.forward(1.0)
     d.bump('left_bumper')
     assert len(c.finished) == 2
-    q = c.finished[1]['presentation']
+    q = c.finished[1].presentation
     assert q.states == (1, 0, 0) and q.decisions == (0, 0)  # shares the boundary bump
     assert q.payoff == pytest.approx(5.0)
 
@@ -84,7 +84,7 @@ def test_presentation_waits_for_odometry_up_to_its_last_bump():
     c.bump('left_bumper', d.t)   # odometry stamped d.t not here yet
     assert c.finished == []
     c.odom(d.t, d.x, d.y, d.yaw, 0.0, 0.0)
-    assert c.finished[0]['presentation'].payoff == pytest.approx(3.0)
+    assert c.finished[0].presentation.payoff == pytest.approx(3.0)
 
 
 def test_service_mode_and_operator_score():
@@ -103,7 +103,7 @@ def test_service_mode_and_operator_score():
     c.end()
     assert c.finished == []  # waits for the score
     c.score(42.0)
-    p = c.finished[0]['presentation']
+    p = c.finished[0].presentation
     assert p.states == (0, 1, 0) and p.decisions == (1, 1) and p.payoff == 42.0
     with pytest.raises(InputError, match='no presentation is waiting'):
         c.score(1.0)
@@ -118,7 +118,7 @@ def test_coverage_payoff_and_bad_input():
     d.forward(1.0)
     c.coverage(1.75)
     d.bump('right_bumper')
-    assert c.finished[0]['presentation'].payoff == pytest.approx(0.75)
+    assert c.finished[0].presentation.payoff == pytest.approx(0.75)
     with pytest.raises(InputError, match='bumper.frame_id'):
         c.bump('rear_bumper', 99.0)
     with pytest.raises(InputError, match='payoff'):
@@ -134,4 +134,20 @@ def test_a_presentation_longer_than_the_odometry_history():
     for _ in range(10):            # 10 m in 5,000 samples: more than the history holds
         d.forward(1.0, steps=500)
     d.bump('right_bumper')
-    assert c.finished[0]['presentation'].payoff == pytest.approx(10.0)
+    assert c.finished[0].presentation.payoff == pytest.approx(10.0)
+
+
+def test_bag_flush_puts_a_chunk_on_disk_and_fails_loudly_without_its_api(tmp_path):
+    from bumper_mdp.bag import BagWriter, chunk_storage
+    bag = BagWriter(tmp_path / 'b')
+    mcap = tmp_path / 'b' / 'b.mcap'
+    size = mcap.stat().st_size
+    bag.write('/t', 'std_msgs/msg/String', b'\x00\x01\x00\x00\x02\x00\x00\x00a\x00', 1)
+    bag.flush()
+    assert mcap.stat().st_size > size  # on disk before the bag is closed
+    bag.close()
+
+    class Moved:
+        storage = object()  # a rosbags release that renamed its internals
+    with pytest.raises(RuntimeError, match='pinned in requirements.txt'):
+        chunk_storage(Moved())

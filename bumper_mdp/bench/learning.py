@@ -17,7 +17,7 @@ from bumper_mdp.core.operator import simulate
 from bumper_mdp.progress import Progress
 from bumper_mdp.resources import config_path
 
-REGRESSORS = ('transitions', 'paper')
+COMPARED_REGRESSORS = ('transitions', 'paper')
 
 
 def stable_from(chosen, best):
@@ -64,25 +64,25 @@ def main(quick=False):
     print(f'== learning on Table 1: {len(seeds)} seeds x {presentations} presentations x '
           f'{steps} steps, optimum {format_strategy(best)}')
     runs = {}
-    with Progress(len(seeds) * len(REGRESSORS), 'learning bench') as bar:
-        for reg in REGRESSORS:
+    with Progress(len(seeds) * len(COMPARED_REGRESSORS), 'learning bench') as bar:
+        for reg in COMPARED_REGRESSORS:
             runs[reg] = []
             for s in seeds:
                 runs[reg].append(one_run(model, s, reg, presentations, steps))
                 bar.step()
-    for reg in REGRESSORS:
+    for reg in COMPARED_REGRESSORS:
         errs = [r['err'] for r in runs[reg]]
         print(f'  regressor {reg:<12} median worst |r_hat - r| = {np.median(errs):7.3f}  '
               f'(90th percentile {np.percentile(errs, 90):.3f})')
-    for reg in REGRESSORS:
+    for reg in COMPARED_REGRESSORS:
         summarise(f'learner, {reg}', [r['chosen'] for r in runs[reg]], best)
-    summarise('naive baseline', [r['naive'] for r in runs[REGRESSORS[0]]], best)
-    cov = [r['covered'] for r in runs[REGRESSORS[0]]]
+    summarise('naive baseline', [r['naive'] for r in runs[COMPARED_REGRESSORS[0]]], best)
+    cov = [r['covered'] for r in runs[COMPARED_REGRESSORS[0]]]
     print(f'  (every (state, decision) pair demonstrated within 5 presentations in '
           f'{np.mean([c is not None and c <= 5 for c in cov]):.0%} of seeds)')
 
     print('== operator demonstrating only (1,1) and (2,2)')
-    for reg in REGRESSORS:
+    for reg in COMPARED_REGRESSORS:
         found, naive_found = 0, 0
         for s in seeds:
             r = one_run(model, 1000 + s, reg, presentations, steps,

@@ -12,15 +12,14 @@ import numpy as np
 
 from bumper_mdp.core.direct import all_strategies
 from bumper_mdp.core.model import format_strategy
-from bumper_mdp.core.reactions import manoeuvre
+from bumper_mdp.core.reactions import DEFAULT_MANOEUVRE
 from bumper_mdp.resources import config_dir
 from bumper_mdp.sim.room import BUMPERS, load_room, RoomWorld
 
-TURNS = [math.pi / 2, -math.pi / 2]
 
-
-def drive(room, strategy, seed, seconds, dt=0.05, v=0.25, backup=(0.2, 0.5), rate=2.0):
+def drive(room, strategy, seed, seconds, dt=0.05, settings=DEFAULT_MANOEUVRE):
     """Return (useful metres per bump, covered m^2, bumps) for one run."""
+    v = settings.forward_speed
     w = RoomWorld(room, np.random.default_rng(seed))
     t, active, useful, bumps = 0.0, None, 0.0, 0
     while t < seconds:
@@ -38,9 +37,9 @@ def drive(room, strategy, seed, seconds, dt=0.05, v=0.25, backup=(0.2, 0.5), rat
         if fired and active is None:
             bumps += 1
             k = strategy[BUMPERS.index(fired)]
-            active = (manoeuvre(TURNS[k], backup[0], backup[1], rate), t)
+            active = (settings.of(k), t)
         t += dt
-    return useful / max(bumps, 1), w.coverage.area, bumps
+    return useful / max(bumps, 1), w.covered_area, bumps
 
 
 def main(quick=False):

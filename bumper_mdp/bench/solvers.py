@@ -18,12 +18,15 @@ from bumper_mdp.core.model import random_model
 
 def peer_rvi(model, max_iter):
     """Run pymdptoolbox's relative value iteration; returns (strategy, gain, iters, s)."""
-    import mdptoolbox.mdp
-    t = time.perf_counter()
-    rvi = mdptoolbox.mdp.RelativeValueIteration(np.asarray(model.P), model.r.T.copy(),
-                                                epsilon=1e-4, max_iter=max_iter)
-    rvi.setSilent()
-    rvi.run()
+    import warnings
+    with warnings.catch_warnings():  # the peer's own deprecation noise, for this call only
+        warnings.simplefilter('ignore')
+        import mdptoolbox.mdp
+        t = time.perf_counter()
+        rvi = mdptoolbox.mdp.RelativeValueIteration(np.asarray(model.P), model.r.T.copy(),
+                                                    epsilon=1e-4, max_iter=max_iter)
+        rvi.setSilent()
+        rvi.run()
     return np.array(rvi.policy), float(rvi.average_reward), int(rvi.iter), \
         time.perf_counter() - t
 
@@ -40,8 +43,6 @@ def timed(fn, *args, repeat=3):
 
 def main(quick=False):
     """Print the solver figures."""
-    import warnings
-    warnings.filterwarnings('ignore')
     rng = np.random.default_rng(0)
     print('== brute force vs policy iteration (exhaustive agreement)')
     agree, n = 0, 0

@@ -36,15 +36,3 @@ class MultichainError(ValueError):
             f'strategy {tuple(k + 1 for k in self.strategy)} has {len(self.classes)} '
             f'closed classes of states ({shown}): its stationary distribution is not '
             'unique, so its mean payoff depends on the start state')
-
-
-def read_yaml(path, field, error=InputError):
-    """Read a YAML file; ``error(field, path, reason)`` if it is missing or not YAML."""
-    import yaml
-    try:
-        with open(path, encoding='utf-8') as f:
-            return yaml.safe_load(f)
-    except OSError as e:
-        raise error(field, str(path), e.strerror or str(e)) from None
-    except yaml.YAMLError as e:
-        raise error(field, str(path), f'not valid YAML: {e}'.replace('\n', ' ')) from None

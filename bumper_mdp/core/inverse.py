@@ -21,7 +21,7 @@ DEFAULT_REGRESSOR = 'auto'
 #: paper's above: the transitions covariance has (m*m*K)**2 entries (1.25 GB and
 #: seconds per update at m=50, K=5) and that many unknowns need far more teaching.
 AUTO_TRANSITIONS_LIMIT = 1024
-CHECKPOINT_FORMAT = 'bumper_mdp.estimator/2'
+ESTIMATOR_FORMAT = 'bumper_mdp.estimator/2'
 #: The plausibility gate: innovations beyond this many predicted standard deviations.
 DEFAULT_GATE = 6.0
 #: Implausible presentations that are taken as a lasting change of the world when they
@@ -300,7 +300,7 @@ class OnlineEstimator:
     # -- persistence ---------------------------------------------------------------------
     def to_dict(self):
         """Whole state as plain data (JSON-ready); the history only if it is kept."""
-        out = {'format': CHECKPOINT_FORMAT, 'm': self.m, 'K': self.K,
+        out = {'format': ESTIMATOR_FORMAT, 'm': self.m, 'K': self.K,
                'regressor': self.regressor, 'forgetting': self.forgetting,
                'prior': self.prior, 'gate': self.gate, 'change_window': self.change_window,
                'rls': self.rls.to_dict(), 'counts': self.counts.tolist(),
@@ -319,9 +319,9 @@ class OnlineEstimator:
     @classmethod
     def from_dict(cls, data):
         """Inverse of :meth:`to_dict`; InputError naming the field if it does not fit."""
-        if not isinstance(data, dict) or data.get('format') != CHECKPOINT_FORMAT:
+        if not isinstance(data, dict) or data.get('format') != ESTIMATOR_FORMAT:
             raise InputError('format', data.get('format') if isinstance(data, dict) else data,
-                             f'not a {CHECKPOINT_FORMAT} checkpoint')
+                             f'not a {ESTIMATOR_FORMAT} checkpoint')
         try:
             est = cls(data['m'], data['K'], data['regressor'], data['forgetting'],
                       data['prior'], gate=data['gate'], change_window=data['change_window'],

@@ -11,7 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 import yaml
 
-from bumper_mdp.core.errors import ModelError, read_yaml
+from bumper_mdp.core.errors import ModelError
+from bumper_mdp.core.files import read_yaml
 
 ROW_SUM_TOLERANCE = 1e-9
 
@@ -104,23 +105,6 @@ class ControlledMarkovChain:
     def r(self):
         """Return the expected one-step payoff ``r[k, i] = sum_j P R``, shape (K, m)."""
         return np.einsum('kij,kij->ki', self.P, self.R)
-
-    def state_index(self, name):
-        """0-based index of a state name; raises ModelError naming it."""
-        try:
-            return self.states.index(name)
-        except ValueError:
-            raise ModelError('state', name, f'unknown state, expected one of {list(self.states)}'
-                             ) from None
-
-    def decision_index(self, name):
-        """0-based index of a decision name; raises ModelError naming it."""
-        try:
-            return self.decisions.index(name)
-        except ValueError:
-            raise ModelError('decision', name,
-                             f'unknown decision, expected one of {list(self.decisions)}'
-                             ) from None
 
     def strategy_names(self, strategy):
         """Decision names of a 0-based strategy, one per state."""

@@ -63,6 +63,25 @@ class Manoeuvre:
         return None
 
 
+@dataclass(frozen=True)
+class ManoeuvreSettings:
+    """How the robot cruises and reacts: the one home of the defaults."""
+
+    forward_speed: float = 0.25        # m/s, between manoeuvres
+    backup_speed: float = 0.2          # m/s
+    backup_duration: float = 0.5       # s
+    turn_rate: float = 2.0             # rad/s, turning in place
+    turn_angles: tuple = (math.pi / 2, -math.pi / 2)  # rad per decision, + = left
+
+    def of(self, decision):
+        """Return the :class:`Manoeuvre` of a 0-based decision."""
+        return manoeuvre(self.turn_angles[decision], self.backup_speed,
+                         self.backup_duration, self.turn_rate)
+
+
+DEFAULT_MANOEUVRE = ManoeuvreSettings()
+
+
 def manoeuvre(turn_angle, backup_speed, backup_duration, turn_rate):
     """Back up straight for ``backup_duration`` s, then turn in place by ``turn_angle``."""
     segments = []

@@ -16,13 +16,48 @@ when odometry stamped at or after ``t`` has arrived.
 """
 
 from collections import deque
+from dataclasses import dataclass, field
 import math
+from typing import Optional
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.presentations import Presentation
 from bumper_mdp.core.reactions import classify_turn, wrap_angle
 
 PAYOFFS = ('useful_path', 'coverage', 'operator_score')
+
+
+@dataclass
+class Reaction:
+    """The reaction to a bump, from the bump until the robot drives forward again."""
+
+    t: float              # the bump's stamp, s
+    state: int            # 0-based state bumped
+    started: bool = False  # backed up or turned since
+
+
+@dataclass
+class OpenPresentation:
+    """A presentation being recorded, or closed and waiting for its payoff."""
+
+    t_start: float
+    coverage_start: float
+    states: list = field(default_factory=list)     # 0-based, one more than decisions
+    times: list = field(default_factory=list)      # stamp of each state's bump
+    decisions: list = field(default_factory=list)  # 0-based
+    useful_start: Optional[float] = None  # useful path at t_start, once odometry has it
+    t_end: Optional[float] = None
+    payoff: Optional[float] = None
+
+
+@dataclass(frozen=True)
+class Finished:
+    """A presentation with its payoff, numbered in the order finished (0-based)."""
+
+    presentation: Presentation
+    t_start: float
+    t_end: float
+    index: int
 
 
 class PresentationCutter:
@@ -40,14 +75,14 @@ class PresentationCutter:
         self.per_presentation = int(bumps_per_presentation)
         self.payoff_kind = payoff
         self.recording = self.per_presentation > 0  # manual mode waits for start()
-        self.finished = []   # dicts: presentation, t_start, t_end
+        self.finished = []   # Finished, in order
         self._odom = deque(maxlen=4096)  # (t, useful path so far, yaw)
         self._useful = 0.0
         self._last_pose = None
         self._coverage = 0.0
-        self._reaction = None  # [bump t, state, started]
-        self._current = None   # dict: states, decisions, t_start, coverage_start
-        self._closing = []     # presentations waiting for odometry or a score
+        self._reaction = None  # Reaction to the last bump, until it is decided
+        self._current = None   # OpenPresentation being recorded
+        self._closing = []     # OpenPresentations waiting for odometry or a score
         self.count = 0
 
     # -- inputs --------------------------------------------------------------------------
@@ -62,10 +97,10 @@ class PresentationCutter:
         self._odom.append((t, self._useful, yaw))
         self._resolve_start(self._current)
         r = self._reaction
-        if r is not None and t > r[0]:
+        if r is not None and t > r.t:
             if v < 0.0 or w != 0.0:
-                r[2] = True
-            elif r[2] and v > 0.0:
+                r.started = True
+            elif r.started and v > 0.0:
                 self._decide(yaw)
         self._try_close()
 
@@ -78,8 +113,8 @@ class PresentationCutter:
         if not math.isfinite(value):
             raise InputError('operator_score', value, 'must be a finite number')
         for c in self._closing:
-            if c['payoff'] is None and self.payoff_kind == 'operator_score':
-                c['payoff'] = float(value)
+            if c.payoff is None and self.payoff_kind == 'operator_score':
+                c.payoff = float(value)
                 break
         else:
             raise InputError('operator_score', value, 'no presentation is waiting for a '
@@ -95,35 +130,34 @@ class PresentationCutter:
             self._decide(self._yaw_at(t))
         i = self.states.index(state)
         if self._current is not None:
-            self._current['states'].append(i)
-            self._current['times'].append(t)
+            self._current.states.append(i)
+            self._current.times.append(t)
             if self.per_presentation and \
-                    len(self._current['decisions']) >= self.per_presentation:
+                    len(self._current.decisions) >= self.per_presentation:
                 self._close(t)
         if self._current is None and self.recording:
-            self._current = {'states': [i], 'times': [t], 'decisions': [], 't_start': t,
-                             'coverage_start': self._coverage, 'useful_start': None}
+            self._current = OpenPresentation(t, self._coverage, [i], [t])
         if self._current is not None:
-            self._reaction = [t, i, False]
+            self._reaction = Reaction(t, i)
 
     # -- service mode --------------------------------------------------------------------
     def start(self):
         """Begin a presentation at the next bump (service mode)."""
         if self._current is not None:
-            raise InputError('start_presentation', len(self._current['decisions']),
+            raise InputError('start_presentation', len(self._current.decisions),
                              'a presentation is already running')
         self.recording = True
 
     def end(self):
         """End the running presentation at its last decided bump (service mode)."""
         cur = self._current
-        if cur is None or not cur['decisions']:
+        if cur is None or not cur.decisions:
             raise InputError('end_presentation', None if cur is None else 0,
                              'no presentation with at least one decision is running')
-        n = len(cur['decisions'])
-        del cur['states'][n + 1:]
+        n = len(cur.decisions)
+        del cur.states[n + 1:]
         self._reaction = None
-        self._close(cur['times'][n])
+        self._close(cur.times[n])
         self.recording = self.per_presentation > 0
 
     # -- internals -----------------------------------------------------------------------
@@ -153,23 +187,23 @@ class PresentationCutter:
         Done early, while that sample is still in the (bounded) odometry history: a
         presentation can last far longer than the history does.
         """
-        if cur is not None and cur['useful_start'] is None:
-            cur['useful_start'] = self._useful_at(cur['t_start'])
+        if cur is not None and cur.useful_start is None:
+            cur.useful_start = self._useful_at(cur.t_start)
 
     def _decide(self, yaw):
-        t, i, _ = self._reaction
+        t = self._reaction.t
         self._reaction = None
         if self._current is None:
             return
         k = classify_turn(wrap_angle(yaw - self._yaw_at(t)), self.turn_angles)
-        if len(self._current['decisions']) < len(self._current['states']):
-            self._current['decisions'].append(k)
+        if len(self._current.decisions) < len(self._current.states):
+            self._current.decisions.append(k)
 
     def _close(self, t_end):
         cur, self._current = self._current, None
-        cur['t_end'] = t_end
-        cur['payoff'] = (self._coverage - cur['coverage_start']
-                         if self.payoff_kind == 'coverage' else None)
+        cur.t_end = t_end
+        cur.payoff = (self._coverage - cur.coverage_start
+                      if self.payoff_kind == 'coverage' else None)
         self._closing.append(cur)
         self._try_close()
 
@@ -178,18 +212,17 @@ class PresentationCutter:
             c = self._closing[0]
             if self.payoff_kind == 'useful_path':
                 self._resolve_start(c)
-                start, end = c['useful_start'], self._useful_at(c['t_end'])
+                start, end = c.useful_start, self._useful_at(c.t_end)
                 if start is None or end is None:
                     return
-                c['payoff'] = end - start
-            if c['payoff'] is None:
+                c.payoff = end - start
+            if c.payoff is None:
                 return
             self._closing.pop(0)
-            p = Presentation(tuple(c['states']), tuple(c['decisions']), c['payoff'])
+            p = Presentation(tuple(c.states), tuple(c.decisions), c.payoff)
             try:
                 p.check(len(self.states), len(self.decisions))
             except InputError as e:  # dropped, so the ones after it are not held up
-                raise InputError('presentation', c['t_start'], f'dropped: {e}') from None
-            self.finished.append({'presentation': p, 't_start': c['t_start'],
-                                  't_end': c['t_end'], 'index': self.count})
+                raise InputError('presentation', c.t_start, f'dropped: {e}') from None
+            self.finished.append(Finished(p, c.t_start, c.t_end, self.count))
             self.count += 1

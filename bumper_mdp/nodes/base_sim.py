@@ -19,6 +19,7 @@ Worlds: ``room`` (polygon room from ``room_file``) or ``markov`` (a model file).
 """
 
 from collections import deque
+from dataclasses import dataclass
 import math
 import time
 
@@ -40,6 +41,14 @@ from bumper_mdp.nodes.common import (
 from bumper_mdp.resources import config_path
 from bumper_mdp.sim.markov_world import MarkovWorld
 from bumper_mdp.sim.room import load_room, RoomWorld
+
+
+@dataclass
+class Contact:
+    """A bumper held pressed: its zone and when its last event was published."""
+
+    zone: str
+    last_event: float  # s
 
 
 class BaseSim(Node):
@@ -128,7 +137,7 @@ class BaseSim(Node):
         self.cmd_time = -math.inf
         self.path = deque([(self.world.x, self.world.y)], maxlen=5000)  # shown as a marker
         self.bumps = 0
-        self.pressed = None  # [zone, time of its last event] while in contact
+        self.pressed = None  # the Contact while a bumper is pressed
 
     def now(self):
         """Return the current time of this world (sim time, or the node clock)."""
@@ -195,12 +204,12 @@ class BaseSim(Node):
         if fired is not None:
             self.cmd = (0.0, 0.0)  # stop on contact until the next command
             self.bumps += 1
-            self.pressed = [fired, t]
+            self.pressed = Contact(fired, t)
         elif self.world.in_contact and self.pressed and v > 0.0 and self.repeat > 0.0 and \
-                t - self.pressed[1] >= self.repeat:
+                t - self.pressed.last_event >= self.repeat:
             # Still pushing against it: the bumper stays pressed, say so again (a real
             # bumper reports its state; an event lost on the way must not stall the loop).
-            fired, self.pressed[1] = self.pressed[0], t
+            fired, self.pressed.last_event = self.pressed.zone, t
             self.get_logger().warn(f'{fired} still pressed after {self.repeat:g} s of '
                                    'forward commands: bump event repeated')
         if not self.world.in_contact:
@@ -227,8 +236,7 @@ class BaseSim(Node):
         msg.twist.twist.linear.x, msg.twist.twist.angular.z = w.v, w.w
         self.odom_pub.publish(msg)
         self.path.append((w.x, w.y))
-        area = w.coverage.area if self.world_kind == 'room' else w.covered
-        self.coverage_pub.publish(Float64(data=area))
+        self.coverage_pub.publish(Float64(data=w.covered_area))
 
     def publish_markers(self):
         stamp = self.now().to_msg()

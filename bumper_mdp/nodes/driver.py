@@ -14,15 +14,16 @@ from std_msgs.msg import Header
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.model import describe_strategy
-from bumper_mdp.core.reactions import Manoeuvre, manoeuvre
+from bumper_mdp.core.reactions import DEFAULT_MANOEUVRE, Manoeuvre, manoeuvre
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, declare_names, EVENTS_QOS, STREAM_QOS, subscribe)
 
-#: The manoeuvre's runtime-settable numbers: name, default, description, range.
-TUNABLE = (('forward_speed', 0.25, 'cruise speed (m/s)', (0.0, 2.0)),
-           ('backup_speed', 0.2, 'back-up speed (m/s)', (0.0, 2.0)),
-           ('backup_duration', 0.5, 'back-up time (s)', (0.0, 10.0)),
-           ('turn_rate', 2.0, 'turn rate in place (rad/s)', (0.01, 10.0)))
+#: The manoeuvre's runtime-settable numbers: name, description, range (defaults:
+#: core.reactions.DEFAULT_MANOEUVRE).
+TUNABLE = (('forward_speed', 'cruise speed (m/s)', (0.0, 2.0)),
+           ('backup_speed', 'back-up speed (m/s)', (0.0, 2.0)),
+           ('backup_duration', 'back-up time (s)', (0.0, 10.0)),
+           ('turn_rate', 'turn rate in place (rad/s)', (0.01, 10.0)))
 
 
 @dataclass
@@ -44,8 +45,9 @@ class ReactiveDriver(Node):
         self.turn_angles = declare_manoeuvre(self, self.decisions,
                                              apply=lambda v: setattr(self, 'turn_angles', v))
         self.active = None  # the Reaction running, if any
-        for key, default, description, bounds in TUNABLE:
-            setattr(self, key, declare(self, key, default, description, float_range=bounds,
+        for key, description, bounds in TUNABLE:
+            setattr(self, key, declare(self, key, getattr(DEFAULT_MANOEUVRE, key),
+                                       description, float_range=bounds,
                                        apply=self._setter(key)))
         self.enabled = declare(self, 'enabled', enabled, 'drive the robot (false: another '
                                'operator is in control and nothing is published)',

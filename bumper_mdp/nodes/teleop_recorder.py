@@ -199,10 +199,10 @@ class TeleopRecorder(Node):
         """Publish and write every presentation the cutter finished."""
         while self.cutter.finished:
             done = self.cutter.finished.pop(0)
-            p = done['presentation']
+            p = done.presentation
             obj = presentation_to_obj(p, self.states, self.decisions)
-            obj.update(session=self.session, run=self.run_id, index=done['index'],
-                       t_start=done['t_start'], t_end=done['t_end'],
+            obj.update(session=self.session, run=self.run_id, index=done.index,
+                       t_start=done.t_start, t_end=done.t_end,
                        payoff_kind=self.cutter.payoff_kind)
             line = json.dumps(obj, separators=(',', ':'))
             msg = String(data=line)
@@ -213,7 +213,7 @@ class TeleopRecorder(Node):
             if self.bag is not None:
                 self.bag.flush()
             self.get_logger().info(
-                f'presentation {done["index"] + 1}: {len(p.decisions)} decisions, payoff '
+                f'presentation {done.index + 1}: {len(p.decisions)} decisions, payoff '
                 f'{p.payoff:.2f} ({p.payoff / len(p.decisions):.2f} per bump)')
 
     def destroy_node(self):

@@ -17,7 +17,7 @@ from bumper_mdp.core.reactions import classify_turn, wrap_angle
 
 
 class MarkovWorld:
-    """Same interface as :class:`bumper_mdp.sim.room.RoomWorld`."""
+    """A :class:`bumper_mdp.sim.World` whose bumps follow a controlled Markov chain."""
 
     def __init__(self, model, turn_angles, rng, metres_per_payoff=1.0, width=0.34,
                  start_distance=0.5):
@@ -26,7 +26,7 @@ class MarkovWorld:
         self.width = float(width)
         self.x = self.y = self.theta = 0.0
         self.v = self.w = 0.0
-        self.covered = 0.0
+        self.covered_area = 0.0                 # m^2 swept by the forward legs
         start = model.start if model.start is not None else np.full(model.m, 1 / model.m)
         self.state = None                      # state of the pending bump, 0-based
         self.next_state = int(rng.choice(model.m, p=start))
@@ -44,7 +44,7 @@ class MarkovWorld:
         self.x += d * math.cos(self.theta)
         self.y += d * math.sin(self.theta)
         if d > 0:
-            self.covered += d * self.width
+            self.covered_area += d * self.width
 
     def command(self, v, w):
         """

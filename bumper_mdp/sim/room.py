@@ -12,7 +12,8 @@ import math
 
 import numpy as np
 
-from bumper_mdp.core.errors import InputError, read_yaml
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.files import read_yaml
 
 BUMPERS = ('left_bumper', 'right_bumper')
 
@@ -121,7 +122,7 @@ class Coverage:
 
 
 class RoomWorld:
-    """Differential-drive disc robot in a room; ``step`` integrates one time step."""
+    """A :class:`bumper_mdp.sim.World`: a diff-drive disc robot in a polygon room."""
 
     def __init__(self, room, rng, radius=0.17, start_jitter=0.1):
         self.room, self.radius = room, float(radius)
@@ -141,6 +142,11 @@ class RoomWorld:
         self.coverage.sweep(self.x, self.y)
         self.in_contact = False
         self.v = self.w = 0.0  # what the wheels actually do after contact handling
+
+    @property
+    def covered_area(self):
+        """Return the area swept so far, m^2."""
+        return self.coverage.area
 
     def command(self, v, w):
         """Note a command as it arrives (the room needs nothing more than ``step``)."""
