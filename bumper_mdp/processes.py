@@ -106,8 +106,9 @@ class NodeProcess:
         return self.proc.pid
 
     def output(self):
-        """Everything the node printed so far."""
-        self.log.flush()
+        """Everything the node printed so far (also after :meth:`close`)."""
+        if not self.log.closed:
+            self.log.flush()
         with open(self.log_path, errors='replace') as f:
             return f.read()
 

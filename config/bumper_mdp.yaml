@@ -2,9 +2,9 @@
 # `bumper-mdp demo`. `/**` applies to all nodes, whatever their namespace; `/**/learner`
 # to a node named learner in any namespace (`__ns:=/robot1` too), so one file serves
 # every robot.
-# Keys that a launch argument sets (world, publish_clock, use_sim_time, enabled) are
-# deliberately absent from the node sections below: a node-specific section wins over
-# the launch file's overrides, which rcl files under `/**`.
+# Keys that a launch argument sets (world, publish_clock, real_time_factor, use_sim_time,
+# enabled) are deliberately absent from the node sections below: a node-specific
+# section wins over the launch file's overrides, which rcl files under `/**`.
 /**:
   ros__parameters:
     # State names are the bumper frame ids; decisions are the reactions, in model order.
@@ -25,7 +25,6 @@
     model_file: ''            # markov world; empty: config/paper_table1.yaml
     seed: 0
     time_step: 0.02
-    real_time_factor: 1.0
     cmd_vel_timeout: 0.5
 
 /**/scripted_operator:

@@ -135,7 +135,7 @@ def model_from_dict(data, source='model'):
 
 
 def load_model(path):
-    """Load and validate a YAML model file (see README, 'Model files')."""
+    """Load and validate a YAML model file (docs/interfaces.md, 'Model files')."""
     data = read_yaml(path, 'model', ModelError)
     try:
         return model_from_dict(data)

@@ -1,7 +1,7 @@
 """
 What the nodes share: QoS profiles, labelled arrays, the strategy message, main().
 
-Topic layouts (see the README's topic contract):
+Topic layouts (docs/interfaces.md has the whole topic contract):
 
 * ``strategy`` / ``active_strategy``: ``std_msgs/Int32MultiArray``, one dim labelled
   ``state`` of size m; ``data[i]`` is the 0-based decision in 0-based state ``i``.

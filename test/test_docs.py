@@ -1,0 +1,49 @@
+"""The docs a newcomer reads first: short README, reference in docs/, links that resolve."""
+
+import ast
+import re
+import subprocess
+import xml.etree.ElementTree as ET
+
+from conftest import ROOT
+
+DOCS = ['README.md', 'docs/interfaces.md', 'docs/method.md', 'docs/benchmarks.md']
+
+
+def test_readme_is_short_and_points_to_the_reference():
+    text = (ROOT / 'README.md').read_text()
+    assert len(text.splitlines()) <= 160
+    assert '```mermaid' in text
+    for doc in DOCS[1:]:
+        assert f']({doc}' in text, doc
+
+
+def test_relative_links_resolve():
+    for doc in DOCS:
+        path = ROOT / doc
+        for target in re.findall(r'\]\(([^)#:]+)(?:#[^)]*)?\)', path.read_text()):
+            assert (path.parent / target).exists(), (doc, target)
+
+
+def test_nothing_points_outside_the_repository():
+    tracked = subprocess.run(['git', 'grep', '-l', r'\.\./shared'], cwd=ROOT,
+                             capture_output=True, text=True).stdout.split()
+    assert tracked == []
+
+
+def test_license_file_is_the_one_package_xml_names():
+    license_name = ET.parse(ROOT / 'package.xml').getroot().findtext('license')
+    assert license_name == 'Apache-2.0'
+    assert 'Apache License' in (ROOT / 'LICENSE').read_text()[:200]
+
+
+def test_every_launch_argument_is_described_in_the_launch_file_and_the_docs():
+    tree = ast.parse((ROOT / 'launch' / 'bumper_mdp.launch.py').read_text())
+    args = [c for c in ast.walk(tree) if isinstance(c, ast.Call) and
+            getattr(c.func, 'id', '') == 'DeclareLaunchArgument']
+    interfaces = (ROOT / 'docs' / 'interfaces.md').read_text()
+    assert len(args) >= 6
+    for call in args:
+        name = call.args[0].value
+        assert 'description' in {k.arg for k in call.keywords}, name
+        assert f'| `{name}` |' in interfaces, name
