@@ -16,7 +16,9 @@ from bumper_mdp.core.errors import InputError, MultichainError
 from bumper_mdp.core.inverse import (
     DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS)
 from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
-from bumper_mdp.core.operator import parse_strategies, simulate
+from bumper_mdp.core.operator import parse_strategies
+from bumper_mdp.core.posterior import belief, belief_rng, LEVEL
+from bumper_mdp.core.teaching import teach, TEACHING
 from bumper_mdp.core.presentations import write_jsonl
 from bumper_mdp.progress import Progress
 
@@ -62,11 +64,18 @@ def cmd_simulate(args):
         else None
     rng = np.random.default_rng(args.seed)
     drift_at = None if args.drift_at is None else args.drift_at - 1
-    ps = simulate(model, args.presentations, args.steps, rng, strategies, args.epsilon,
-                  drift, drift_at)
+    ps, _ = teach(model, args.presentations, args.steps, rng, args.teach, args.seed,
+                  strategies=strategies, epsilon=args.epsilon, drift_model=drift,
+                  drift_at=drift_at)
     write_jsonl(args.out, ps, model.states, model.decisions)
     print(f'wrote {len(ps)} presentations of {args.steps} steps to {args.out}')
     return 0
+
+
+def belief_json(b):
+    """Return the posterior's part of ``learn``'s JSON, strategies 1-based."""
+    return {'confidence': b.confidence, 'mean_payoff_interval': list(b.interval),
+            'next_demonstration': [k + 1 for k in b.next_demonstration]}
 
 
 def learning_json(model, est, sol):
@@ -89,7 +98,7 @@ def cmd_learn(args):
     model = load_model(args.model)
     est = OnlineEstimator(model.m, model.K, args.regressor, args.forgetting, args.prior,
                           gate=args.outlier_gate)
-    errors, held = [], 0
+    errors, held, trace = [], 0, []
     for path in args.files:
         if not os.path.exists(path):
             raise InputError('FILE', path, 'no such file or directory')
@@ -101,14 +110,23 @@ def cmd_learn(args):
                     held += est.update(p).outcome == 'held'
                 except InputError as e:
                     errors.append(f'{path}: presentation {n}: {e}')
+                else:
+                    if args.trace:
+                        b = belief(est, belief_rng(args.seed, est))
+                        trace.append(dict(strategy_index=[k + 1 for k in b.strategy],
+                                          **belief_json(b)))
                 bar.step()
     for e in errors:
         print(f'warning: skipped {e}', file=sys.stderr)
     if est.presentations == 0:
         raise InputError('FILE', args.files, 'no valid presentation found')
     sol = est.solve()
+    b = belief(est, belief_rng(args.seed, est))
     if args.json:
-        print(json.dumps(learning_json(model, est, sol), indent=2, allow_nan=False))
+        out = dict(learning_json(model, est, sol), **belief_json(b))
+        if args.trace:
+            out['trace'] = trace
+        print(json.dumps(out, indent=2, allow_nan=False))
         return 0
     print(f'presentations: {est.presentations} ({len(errors)} malformed or refused skipped, '
           f'{held} held back as implausible, {est.outliers} dropped as outliers, '
@@ -122,7 +140,15 @@ def cmd_learn(args):
               f'{model.decisions[k]}')
     print(f'learned strategy '
           f'{describe_strategy(sol.strategy, model.states, model.decisions)}')
-    print(f'estimated mean payoff per step: {sol.mean_payoff:.4f}')
+    print(f'estimated mean payoff per step: {sol.mean_payoff:.4f}, '
+          f'{LEVEL:.0%} credible interval {b.interval[0]:.4f} to {b.interval[1]:.4f}')
+    print(f'confidence that it is the optimum: {b.confidence:.3f}')
+    print('teach next: ' + describe_strategy(b.next_demonstration, model.states,
+                                             model.decisions))
+    for q, t in enumerate(trace, 1):
+        print(f'  after {q}: strategy {format_strategy([k - 1 for k in t["strategy_index"]])}'
+              f', confidence {t["confidence"]:.3f}, teach next '
+              f'{format_strategy([k - 1 for k in t["next_demonstration"]])}')
     return 0
 
 
@@ -166,6 +192,8 @@ def build_parser():
                    help='probability per step of a random other decision')
     p.add_argument('--drift-model', help='the true model from presentation --drift-at on')
     p.add_argument('--drift-at', type=int, help='1-based presentation number')
+    p.add_argument('--teach', choices=TEACHING, default='random',
+                   help="hints: demonstrate the learner's suggestion each time")
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser('learn', help='inverse problem over presentation files')
@@ -176,6 +204,9 @@ def build_parser():
     p.add_argument('--prior', type=float, default=1.0)
     p.add_argument('--outlier-gate', type=float, default=DEFAULT_GATE,
                    help='hold back payoffs this many standard deviations off (0: never)')
+    p.add_argument('--trace', action='store_true',
+                   help='the strategy, confidence and hint after every presentation')
+    p.add_argument('--seed', type=int, default=0, help='seed of the posterior samples')
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_learn)
 
@@ -202,8 +233,8 @@ def build_parser():
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser('bench', help='benchmarks that print figures')
-    p.add_argument('name', choices=['learning', 'solvers', 'rooms', 'ros', 'durability',
-                                    'all'])
+    p.add_argument('name', choices=['learning', 'teaching', 'solvers', 'rooms', 'ros',
+                                    'durability', 'all'])
     p.add_argument('--quick', action='store_true', help='smaller sizes, for a smoke run')
     p.set_defaults(func=cmd_bench)
     return parser

@@ -63,12 +63,14 @@ class ScriptedOperator:
 
 
 def simulate(model, presentations, steps, rng, strategies=None, epsilon=0.0,
-             drift_model=None, drift_at=None):
+             drift_model=None, drift_at=None, teacher=None):
     """
     Simulate ``presentations`` sessions of ``steps`` decisions by a scripted operator.
 
     The run is continuous: each presentation starts in the state where the last one
     ended. From presentation ``drift_at`` (0-based) on, ``drift_model`` is the truth.
+    ``teacher(done)``, given the presentations so far, may return the strategy to
+    demonstrate in the next one (None: the operator draws one as usual).
     """
     if presentations < 1:
         raise InputError('presentations', presentations, 'must be >= 1')
@@ -85,6 +87,9 @@ def simulate(model, presentations, steps, rng, strategies=None, epsilon=0.0,
     for q in range(presentations):
         truth = drift_model if (drift_model is not None and q >= drift_at) else model
         op.new_presentation()
+        chosen = teacher(out) if teacher is not None else None
+        if chosen is not None:
+            op.current = tuple(chosen)
         states, decisions, payoff = [state], [], 0.0
         for _ in range(steps):
             k = op.decide(state)

@@ -13,8 +13,16 @@ Publishes (at most every ``publish_period`` s, at once when the last was longer 
   ``payoff_estimates`` (std_msgs/Float64MultiArray, latched): dims ``decision`` x
   ``state``, ``r_hat[k, i]``; ``transition_estimates``: dims ``decision`` x ``state``
   x ``next_state``, ``P_hat[k, i, j]``.
+  ``confidence`` (std_msgs/Float64, latched): posterior probability that the
+  estimates' optimum is the true optimum. ``mean_payoff_interval``
+  (std_msgs/Float64MultiArray, latched): one dim ``bound`` of size 2, the 90% credible
+  interval ``[lo, hi]`` of that strategy's mean payoff per step.
+  ``next_demonstration`` (std_msgs/Int32MultiArray, latched, dim ``state``, 0-based):
+  the strategy the operator should demonstrate next.
   ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): what it learned, what it
-  refused, dropped or held back, and why.
+  refused, dropped or held back, and why; its confidence and suggestion.
+The strategy is published once identifiable (``publish_when: identifiable``) or once
+the confidence reaches ``confidence_threshold`` (``publish_when: confident``).
 Services (std_srvs/Trigger): ``~/reset``, ``~/save``, ``~/publish_strategy``.
 Durability (``checkpoint``): every presentation taken is appended to the journal
 ``<checkpoint stem>.journal.jsonl`` (fsynced) before it is learned; a snapshot
@@ -28,9 +36,10 @@ import os
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from numpy.linalg import LinAlgError
 from rclpy.node import Node
 from rclpy.event_handler import SubscriptionEventCallbacks
-from std_msgs.msg import Float64MultiArray, Int32MultiArray, String
+from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 from std_srvs.srv import Trigger
 
 from bumper_mdp.core.direct import METHODS
@@ -39,10 +48,13 @@ from bumper_mdp.core.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstim
 from bumper_mdp.core.journal import (
     Journal, journal_path, read_snapshot, replay, SeenIndices, write_snapshot)
 from bumper_mdp.core.model import describe_strategy
+from bumper_mdp.core.posterior import belief, belief_rng, SAMPLES
 from bumper_mdp.core.presentations import load_obj, presentation_from_obj, presentation_id
 from bumper_mdp.nodes.common import (
-    declare, declare_names, float_array, LATCHED_QOS, PRESENTATIONS_QOS, run,
-    strategy_msg, STREAM_QOS, subscribe)
+    declare, declare_names, float_array, labelled_array, LATCHED_QOS, PRESENTATIONS_QOS,
+    run, strategy_msg, STREAM_QOS, subscribe)
+
+PUBLISH_WHEN = ('identifiable', 'confident')
 
 SNAPSHOT_FORMAT = 'bumper_mdp.learner/2'
 
@@ -80,6 +92,22 @@ class Learner(Node):
             '(state, decision) pair has been seen', apply=self.set_require_identifiable)
         self.method = declare(self, 'solver', 'policy-iteration', 'direct problem solver',
                               read_only=True, choices=METHODS)
+        self.publish_when = declare(self, 'publish_when', 'identifiable', 'publish the '
+                                    'strategy once', choices=PUBLISH_WHEN,
+                                    apply=self._setter('publish_when'))
+        self.threshold = declare(self, 'confidence_threshold', 0.95, 'confidence needed '
+                                 'with publish_when: confident', float_range=(0.0, 1.0),
+                                 apply=self._setter('threshold'))
+        self.samples = declare(self, 'posterior_samples', SAMPLES, 'posterior samples per '
+                               'belief', read_only=True, int_range=(10, 100_000))
+        self.seed = declare(self, 'seed', 0, 'seed of the posterior samples (with the '
+                            'count learned: the same beliefs as bumper-mdp learn)',
+                            read_only=True, int_range=(0, 2**31 - 1))
+        self.confidence_pub = self.create_publisher(Float64, 'confidence', LATCHED_QOS)
+        self.interval_pub = self.create_publisher(Float64MultiArray, 'mean_payoff_interval',
+                                                  LATCHED_QOS)
+        self.hint_pub = self.create_publisher(Int32MultiArray, 'next_demonstration',
+                                              LATCHED_QOS)
         self.strategy_pub = self.create_publisher(Int32MultiArray, 'strategy', LATCHED_QOS)
         self.payoff_pub = self.create_publisher(Float64MultiArray, 'payoff_estimates',
                                                 LATCHED_QOS)
@@ -109,6 +137,7 @@ class Learner(Node):
                                      'held', 'lost'), 0)
         self.strategy = None    # last published
         self.solution = None
+        self.belief = None      # the posterior's Belief after the last update
         self.dirty, self.last_publish = False, -1e9
         self.since_snapshot = 0
 
@@ -116,6 +145,12 @@ class Learner(Node):
         """Take effect at once: publish now if the strategy may be published now."""
         self.require_identifiable = value
         self.dirty = True
+
+    def _setter(self, name):
+        def apply(value):
+            setattr(self, name, value)
+            self.dirty = True
+        return apply
 
     # -- persistence ---------------------------------------------------------------------
     def recover(self, prime):
@@ -266,6 +301,7 @@ class Learner(Node):
     def publish_all(self, force=False):
         self.dirty, self.last_publish = False, time.monotonic()
         sol = self.solve()
+        self.publish_belief()
         self.payoff_pub.publish(float_array(self.est.r_hat, ('decision', 'state')))
         self.transition_pub.publish(float_array(self.est.P_hat,
                                                 ('decision', 'state', 'next_state')))
@@ -273,8 +309,31 @@ class Learner(Node):
             self.publish_strategy(tuple(int(k) for k in sol.strategy), force)
         self.publish_diagnostics()
 
-    def publish_strategy(self, strategy, force=False):
+    def publish_belief(self):
+        """Confidence, interval and hint, from the samples of this many presentations."""
+        try:
+            self.belief = belief(self.est, belief_rng(self.seed, self.est), self.samples,
+                                 self.method)
+        except (LinAlgError, ValueError) as e:
+            self.get_logger().warn(f'posterior not computed: {e}')
+            self.belief = None
+        b = self.belief
+        if b is None:
+            return
+        self.confidence_pub.publish(Float64(data=b.confidence))
+        self.interval_pub.publish(labelled_array(Float64MultiArray, list(b.interval),
+                                                 [('bound', 2)]))
+        self.hint_pub.publish(strategy_msg(b.next_demonstration))
+
+    def may_publish(self):
+        """Whether the strategy may be published: identifiable, and confident enough."""
         if self.require_identifiable and not self.est.identifiable():
+            return False
+        return self.publish_when != 'confident' or (
+            self.belief is not None and self.belief.confidence >= self.threshold)
+
+    def publish_strategy(self, strategy, force=False):
+        if not self.may_publish():
             return
         if strategy == self.strategy and not force:
             return
@@ -304,6 +363,12 @@ class Learner(Node):
                   'rejected': sum(self.__dict__.get('rejected', {}).values()),
                   'held_back_now': len(est.held), 'outliers': est.outliers,
                   'changes': est.changes, 'sources': len(self.seen), **self.counts}
+        if self.belief is not None:
+            b = self.belief
+            values['confidence'] = f'{b.confidence:.4g}'
+            values['mean_payoff_interval'] = f'{b.interval[0]:.6g} .. {b.interval[1]:.6g}'
+            values['next_demonstration'] = describe_strategy(
+                b.next_demonstration, self.states, self.decisions)
         if sol is not None:
             values['strategy'] = describe_strategy(sol.strategy, self.states, self.decisions)
             values['mean_payoff_estimate'] = f'{sol.mean_payoff:.6g}'
@@ -338,9 +403,9 @@ class Learner(Node):
         return response
 
     def on_publish_strategy(self, request, response):
-        if self.solve() is None or (self.require_identifiable and
-                                    not self.est.identifiable()):
-            response.success, response.message = False, 'no identifiable strategy yet'
+        if self.solve() is None or not self.may_publish():
+            response.success, response.message = False, 'no identifiable strategy yet' \
+                if self.publish_when == 'identifiable' else 'not confident enough yet'
             return response
         self.publish_strategy(tuple(int(k) for k in self.solution.strategy), force=True)
         response.success = True

@@ -5,13 +5,18 @@ It drives like a person with a teleop would (``cmd_vel``), and on each bump pick
 its reaction from the pure strategy it demonstrates in this presentation, drawn
 anew every ``bumps_per_presentation`` bumps from ``strategies``; with ``epsilon``
 it takes a random other decision, as a real operator mixes. The options are those
-of ``bumper-mdp simulate``.
+of ``bumper-mdp simulate``. With ``follow_hints`` it demonstrates, in each new
+presentation, the learner's latest ``next_demonstration`` (std_msgs/Int32MultiArray,
+latched, dim ``state``) instead, as ``simulate --teach hints`` does.
 """
 
 import numpy as np
 
+from std_msgs.msg import Int32MultiArray
+
 from bumper_mdp.core.operator import parse_strategies, ScriptedOperator
-from bumper_mdp.nodes.common import declare, run
+from bumper_mdp.nodes.common import (
+    declare, LATCHED_QOS, run, strategy_from_msg, subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
 
 
@@ -33,13 +38,24 @@ class ScriptedOperatorNode(ReactiveDriver):
         strategies = parse_strategies(text, m, K) if text.strip() else None
         self.operator = ScriptedOperator(m, K, np.random.default_rng(seed), strategies,
                                          epsilon)
+        self.follow_hints = declare(self, 'follow_hints', False, "demonstrate the learner's "
+                                    'next_demonstration in each new presentation',
+                                    apply=lambda v: setattr(self, 'follow_hints', v))
+        self.hint = None
+        subscribe(self, Int32MultiArray, 'next_demonstration', self.on_hint, LATCHED_QOS)
         self.bumps = 0
         self.get_logger().info(f'demonstrating {self.show(self.operator.current)}')
+
+    def on_hint(self, msg):
+        """Keep the learner's latest suggestion for the next presentation."""
+        self.hint = strategy_from_msg(msg, self.states, self.decisions)
 
     def choose(self, state):
         """Take the demonstrated strategy's decision (or a mixed one)."""
         if self.bumps and self.bumps % self.per_presentation == 0:
             self.operator.new_presentation()
+            if self.follow_hints and self.hint is not None:
+                self.operator.current = self.hint
             self.get_logger().info(f'demonstrating {self.show(self.operator.current)}')
         self.bumps += 1
         return self.operator.decide(state)

@@ -1,0 +1,162 @@
+"""
+What the learner knows: a posterior over (P, payoffs), and what to teach next.
+
+From what the estimator keeps: each row ``P[k, i, :]`` is Dirichlet with the
+(forgetting-weighted) transition counts plus the prior's pseudo-counts; the RLS
+unknowns are normal, ``N(theta, s2 C)``, with the noise variance ``s2`` estimated from
+the innovations (never counted as less than ``NOISE_FLOOR`` of the mean |payoff|),
+under a prior of the payoffs' own scale (:func:`payoff_root`). Samples of both give,
+per sample, every strategy's mean payoff ``V`` (by policy iteration on all samples at
+once): the probability that a strategy is the
+optimum is the share of samples whose optimum it is, and a credible interval of its
+``V`` the quantiles of its ``V`` over the samples.
+
+What to teach next (:func:`next_demonstration`): while a (state, decision) pair was
+never seen, a strategy that shows the unseen ones; then, between the most probable
+optimum (the leader) and the next most probable (the challenger), the one whose
+decisions where they differ were shown less. It teaches exactly what could change the
+answer, and it is measured against random teaching in ``bench teaching``.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+#: Posterior samples per belief: the probability of the optimum is a share of them.
+SAMPLES = 400
+#: Credible level of the interval of V.
+LEVEL = 0.90
+#: The payoff noise is never counted as less than this share of the mean |payoff|.
+#: Smaller than the gate's floor (which guards against a hair trigger): with 0.01 the
+#: posterior was as calibrated but needed more teaching to reach a confidence of 0.95
+#: (bench teaching).
+NOISE_FLOOR = 0.001
+
+
+@dataclass(frozen=True)
+class Belief:
+    """What the learner believes after some presentations (strategies 0-based)."""
+
+    strategy: tuple            # optimum of the point estimates: what it would publish
+    confidence: float          # posterior probability that ``strategy`` is the optimum
+    interval: tuple            # (lo, hi) LEVEL credible interval of V of ``strategy``
+    next_demonstration: tuple  # the strategy to teach next
+    leader: tuple              # the most probable optimum
+    prob_optimal: dict         # strategy -> posterior probability of being the optimum
+
+
+def sample(est, n, rng):
+    """``(P, r)`` of ``n`` posterior samples: shapes (n, K, m, m) and (n, K, m)."""
+    m, K = est.m, est.K
+    alpha = est.counts + est.prior / m
+    P = rng.gamma(np.broadcast_to(alpha, (n, K, m, m)))
+    P /= P.sum(axis=3, keepdims=True)
+    theta = est.rls.theta + rng.standard_normal((n, est.rls.n)) @ payoff_root(est).T
+    if est.regressor == 'transitions':
+        r = np.einsum('skij,skij->ski', P, theta.reshape(n, K, m, m))
+    else:
+        r = theta.reshape(n, K, m)
+    return P, r
+
+
+def payoff_root(est, floor=NOISE_FLOOR):
+    """
+    Return a square root of the payoff unknowns' posterior covariance.
+
+    The RLS covariance ``s2 C`` carries its own prior, ``N(theta_0, s2 * 1e4)``: far too
+    wide for an unknown no data has touched (sd 1,500 for a per-step payoff near 50
+    on Table 1). The posterior here adds a prior of its own on each per-step
+    payoff, ``N(theta_0, tau^2)`` with ``tau`` the mean |payoff| per step:
+    precision ``(s2 C)^-1 + I / tau^2``.
+    """
+    s2 = max(est.s2, (floor * est.scale) ** 2)
+    C = 0.5 * (est.rls.C + est.rls.C.T)
+    w, V = np.linalg.eigh(C)
+    tau2 = max(est.step_scale, 1e-9) ** 2
+    var = 1.0 / (1.0 / (np.clip(w, 1e-300, None) * s2) + 1.0 / tau2)
+    return V * np.sqrt(var)
+
+
+def gains(P, r, strategy):
+    """Mean payoff ``V`` of one strategy in each sample: shape (n,)."""
+    g, _ = _evaluate(P, r, np.broadcast_to(np.asarray(strategy), (P.shape[0], P.shape[2])))
+    return g
+
+
+def _evaluate(P, r, f):
+    """Solve ``g + h_i = r_i + sum_j P_ij h_j``, ``h_0 = 0``, per sample."""
+    n, m = f.shape
+    s, i = np.arange(n)[:, None], np.arange(m)[None, :]
+    Pf, rf = P[s, f, i, :], r[s, f, i]
+    A = np.empty((n, m, m))
+    A[:, :, 0] = 1.0
+    A[:, :, 1:] = (np.eye(m)[None] - Pf)[:, :, 1:]
+    x = np.linalg.solve(A, rf[:, :, None])[:, :, 0]
+    h = np.concatenate([np.zeros((n, 1)), x[:, 1:]], axis=1)
+    return x[:, 0], h
+
+
+def optima(P, r, start, max_iter=100):
+    """Each sample's optimal strategy, by policy iteration on all samples at once."""
+    n, K, m, _ = P.shape
+    f = np.broadcast_to(np.asarray(start, dtype=int), (n, m)).copy()
+    for _ in range(max_iter):
+        _, h = _evaluate(P, r, f)
+        q = r + np.einsum('skij,sj->ski', P, h)
+        best = q.max(axis=1)
+        current = np.take_along_axis(q, f[:, None, :], axis=1)[:, 0, :]
+        better = current < best - 1e-9 * (1.0 + np.abs(best))
+        if not better.any():
+            return f
+        f = np.where(better, q.argmax(axis=1), f)
+    return f
+
+
+def next_demonstration(est, best, leader):
+    """
+    Return the strategy to teach next, from the samples' optima ``best`` (n, m).
+
+    Per state: a decision never seen there first; else, of the two decisions most
+    often optimal there across the samples (the leader's and its challenger), the one
+    shown less so far. A state where every sample agrees gets the leader's decision.
+    """
+    visits = est.visits  # (K, m)
+    out = []
+    for i in range(est.m):
+        unseen = np.flatnonzero(visits[:, i] <= 0)
+        if unseen.size:
+            out.append(int(unseen[0]))
+            continue
+        votes = np.bincount(best[:, i], minlength=est.K)
+        top = [int(k) for k in np.argsort(-votes, kind='stable')[:2] if votes[k] > 0]
+        if len(top) < 2:
+            out.append(int(leader[i]))
+        else:
+            out.append(min(top, key=lambda k: (visits[k, i], k != leader[i])))
+    return tuple(out)
+
+
+def belief_rng(seed, est):
+    """
+    Return the generator of the samples after ``est.presentations`` presentations.
+
+    The learner node, ``bumper-mdp learn`` and the simulated teaching all draw with it,
+    so they hold the same beliefs after the same presentations.
+    """
+    return np.random.default_rng([seed, est.presentations])
+
+
+def belief(est, rng, samples=SAMPLES, method='policy-iteration'):
+    """Return the learner's :class:`Belief`, or None before its first presentation."""
+    if est.presentations == 0:
+        return None
+    point = tuple(int(k) for k in est.solve(method).strategy)
+    P, r = sample(est, samples, rng)
+    best = optima(P, r, point)
+    keys, counts = np.unique(best, axis=0, return_counts=True)
+    prob = {tuple(int(k) for k in key): c / samples for key, c in zip(keys, counts)}
+    leader = max(prob, key=prob.get)
+    lo, hi = np.quantile(gains(P, r, point), [(1 - LEVEL) / 2, (1 + LEVEL) / 2])
+    return Belief(point, float(prob.get(point, 0.0)), (float(lo), float(hi)),
+                  next_demonstration(est, best, leader), leader, prob)

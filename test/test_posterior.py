@@ -1,0 +1,125 @@
+"""What the learner knows: posterior, confidence, intervals, hints, in core, CLI and nodes."""
+
+import json
+
+import numpy as np
+import pytest
+
+from bumper_mdp.cli import main as cli
+from bumper_mdp.core.direct import brute_force
+from bumper_mdp.core.inverse import learn, OnlineEstimator
+from bumper_mdp.core.operator import simulate
+from bumper_mdp.core.posterior import belief, belief_rng
+from bumper_mdp.core.presentations import dumps
+from bumper_mdp.core.teaching import teach
+from bumper_mdp.nodes.learner import Learner
+from bumper_mdp.nodes.scripted_operator import ScriptedOperatorNode
+from bumper_mdp.nodes.common import strategy_msg
+from conftest import TABLE1
+
+
+def test_belief_is_deterministic_and_survives_a_checkpoint(table1):
+    est = learn(simulate(table1, 6, 30, np.random.default_rng(1)), 2, 2)
+    a = belief(est, belief_rng(3, est))
+    b = belief(OnlineEstimator.from_dict(json.loads(json.dumps(est.to_dict()))),
+               belief_rng(3, est))
+    assert a == b and a.strategy == (0, 1)
+    assert 0.0 <= a.confidence <= 1.0 and a.interval[0] < 71.15 < a.interval[1]
+    assert belief(est, belief_rng(4, est)) != a  # another seed, other samples
+
+
+def test_confidence_grows_and_the_interval_narrows_with_teaching(table1):
+    ps = simulate(table1, 30, 30, np.random.default_rng(2))
+    early, late = (belief(e, belief_rng(0, e)) for e in
+                   (learn(ps[:2], 2, 2), learn(ps, 2, 2)))
+    assert late.confidence > early.confidence and late.confidence > 0.95
+    assert late.interval[1] - late.interval[0] < early.interval[1] - early.interval[0]
+
+
+def test_forgetting_widens_the_posterior(table1):
+    ps = simulate(table1, 40, 30, np.random.default_rng(3))
+    width = [np.subtract(*belief(e, belief_rng(0, e)).interval[::-1]) for e in
+             (learn(ps, 2, 2), learn(ps, 2, 2, forgetting=0.8))]
+    assert width[1] > 2 * width[0]
+
+
+def test_confidence_is_calibrated_on_table1(table1):
+    claims = []
+    for seed in range(12):
+        _, learner = teach(table1, 15, 30, np.random.default_rng(seed), 'random', seed)
+        claims += [b.strategy == (0, 1) for b in learner.beliefs if b.confidence >= 0.95]
+    assert len(claims) > 50 and np.mean(claims) >= 0.95
+
+
+def test_hints_show_unseen_pairs_first_then_the_contenders(table1):
+    p = simulate(table1, 1, 30, np.random.default_rng(4), strategies=[(0, 0)])
+    est = learn(p, 2, 2)
+    assert belief(est, belief_rng(0, est)).next_demonstration == (1, 1)  # never shown
+    model = brute_force(table1.P, table1.r)
+    _, learner = teach(table1, 12, 30, np.random.default_rng(5), 'hints', 5)
+    assert learner.beliefs[-1].strategy == tuple(model.strategy)
+
+
+def test_hints_teach_table1_no_slower_than_random(table1):
+    def effort(rule):
+        out = []
+        for seed in range(10):
+            _, learner = teach(table1, 15, 30, np.random.default_rng(seed), rule, seed)
+            ok = [b.strategy == (0, 1) and b.confidence >= 0.95 for b in learner.beliefs]
+            out.append(next((q for q in range(len(ok)) if all(ok[q:])), len(ok)))
+        return np.median(out)
+    assert effort('hints') <= effort('random')
+
+
+def test_learn_json_and_trace_agree_with_the_hints_the_operator_followed(tmp_path, capsys):
+    path = tmp_path / 'h.jsonl'
+    assert cli(['simulate', str(TABLE1), '--presentations', '6', '--teach', 'hints',
+                '--seed', '7', '--out', str(path)]) == 0
+    capsys.readouterr()
+    assert cli(['learn', '--model', str(TABLE1), str(path), '--trace', '--seed', '7',
+                '--json']) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert 0.0 <= out['confidence'] <= 1.0 and len(out['mean_payoff_interval']) == 2
+    assert all(k in (1, 2) for k in out['next_demonstration'])
+    trace = out['trace']
+    assert len(trace) == 6 and trace[-1]['confidence'] == out['confidence']
+    shown = [json.loads(line)['decisions'] for line in path.read_text().splitlines()]
+    names = ['back_turn_left', 'back_turn_right']
+    for q in range(5):  # presentation q+2 demonstrated the hint after q+1
+        hint = trace[q]['next_demonstration']
+        first = json.loads(path.read_text().splitlines()[q + 1])
+        for state, decision in zip(first['states'], shown[q + 1]):
+            assert names.index(decision) + 1 == hint[['left_bumper', 'right_bumper']
+                                                     .index(state)]
+
+
+def test_learner_node_publishes_belief_and_waits_for_confidence(make_node, table1):
+    learner = make_node(Learner, model_file=str(TABLE1), publish_when='confident',
+                        confidence_threshold=0.999, publish_period=0.0)
+    ps = simulate(table1, 3, 30, np.random.default_rng(16))  # identifiable after 3
+    for q, p in enumerate(ps):
+        learner.take(json.loads(dumps(p, table1.states, table1.decisions,
+                                      {'session': 's', 'index': q})))
+    b = learner.belief
+    assert learner.est.identifiable() and b is not None and b.confidence < 0.999
+    assert learner.strategy is None  # identifiable, but not confident enough
+    expected = belief(learner.est, belief_rng(0, learner.est))
+    assert b == expected  # the same belief as bumper-mdp learn after 3
+    from rclpy.parameter import Parameter
+    assert learner.set_parameters([Parameter('confidence_threshold', value=0.0)])[0] \
+        .successful
+    learner.publish_if_dirty()
+    assert learner.strategy == b.strategy
+
+
+def test_scripted_operator_follows_the_hints(make_node):
+    op = make_node(ScriptedOperatorNode, follow_hints=True, bumps_per_presentation=3)
+    handler = next(s.callback.handler for s in op.subscriptions
+                   if s.topic_name.endswith('next_demonstration'))
+    handler(strategy_msg((1, 0)))
+    for _ in range(3):
+        op.choose(0)
+    assert op.choose(0) == 1 and op.choose(1) == 0  # the new presentation shows the hint
+    assert op.operator.current == (1, 0)
+    with pytest.raises(Exception):
+        handler(strategy_msg((5, 0)))
