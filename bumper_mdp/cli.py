@@ -166,6 +166,12 @@ def cmd_demo(args):
         return 1
 
 
+def cmd_report(args):
+    from bumper_mdp.report import draw
+    print(f'wrote {draw(args.dir)}')
+    return 0
+
+
 def cmd_bench(args):
     from bumper_mdp.bench import run_bench
     return run_bench(args.name, args.quick)
@@ -220,7 +226,10 @@ def build_parser():
     p.add_argument('--world', choices=['room', 'markov'], default='room')
     p.add_argument('--model', help='model file (markov world; names for all nodes)')
     p.add_argument('--room', help='room YAML (room world), e.g. config/rooms/corridor.yaml')
-    p.add_argument('--teach', type=int, help='presentations taught by the operator')
+    p.add_argument('--teach', type=int, help='at most this many presentations taught by '
+                   'the operator (phase 1 ends earlier once the learner is confident)')
+    p.add_argument('--confidence', type=float, default=0.95,
+                   help='confidence of the learner that ends phase 1')
     p.add_argument('--run', type=int, help='presentations driven by the learned policy')
     p.add_argument('--bumps', type=int, help='bumps per presentation')
     p.add_argument('--rtf', type=float, help='simulated seconds per wall second')
@@ -231,6 +240,10 @@ def build_parser():
     p.add_argument('--summary', help='also write the summary as JSON here')
     p.add_argument('--timeout', type=float, default=300.0, help='wall seconds per phase')
     p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser('report', help="draw a demo's report.png again from its folder")
+    p.add_argument('dir', help='the demo output folder (--out of bumper-mdp demo)')
+    p.set_defaults(func=cmd_report)
 
     p = sub.add_parser('bench', help='benchmarks that print figures')
     p.add_argument('name', choices=['learning', 'teaching', 'solvers', 'rooms', 'ros',

@@ -14,14 +14,22 @@ import os
 from pathlib import Path
 import time
 
+import numpy as np
+
 from bumper_mdp.core.direct import brute_force
 from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.processes import child_env, NodeProcess
 from bumper_mdp.resources import config_path
 
 DEMO_NODES = ('base_sim', 'teleop_recorder', 'learner', 'policy_executor', 'scripted_operator')
-DEFAULTS = {'room': {'teach': 10, 'run': 3, 'bumps': 8, 'rtf': 60.0},
-            'markov': {'teach': 12, 'run': 4, 'bumps': 30, 'rtf': 60.0}}
+#: Per world: at most ``teach`` presentations in phase 1 (it ends earlier once the
+#: learner is confident), ``run`` in phase 2, of ``bumps`` bumps each. The room world's
+#: default room is the L: there the best strategy (2,1) earns 2.13 m per bump against
+#: 1.70-1.87 for the next ones (docs/benchmarks.md), so a user sees the difference;
+#: in the empty square the three good strategies are within 0.16 m of each other.
+DEFAULTS = {'room': {'teach': 20, 'run': 5, 'bumps': 8, 'rtf': 60.0,
+                     'room': 'rooms/l_shaped.yaml'},
+            'markov': {'teach': 12, 'run': 4, 'bumps': 30, 'rtf': 60.0, 'room': None}}
 
 
 class DemoError(RuntimeError):
@@ -42,6 +50,8 @@ class Demo:
         self.out = Path(args.out)
         self.out.mkdir(parents=True, exist_ok=True)
         self.model_path = args.model or str(config_path('paper_table1.yaml'))
+        self.room_path = args.room or (str(config_path(d['room'])) if d['room'] else '')
+        self.threshold = args.confidence
         self.model = load_model(self.model_path)
         self.procs = {}
 
@@ -52,7 +62,7 @@ class Demo:
                          'real_time_factor': self.rtf, 'seed': self.args.seed,
                          'time_step': 0.05,
                          'model_file': self.model_path,
-                         'room_file': self.args.room or ''},
+                         'room_file': self.room_path},
             'scripted_operator': dict(common, seed=self.args.seed,
                                       bumps_per_presentation=self.bumps,
                                       strategies=self.args.strategies or '',
@@ -116,13 +126,22 @@ class Demo:
             rclpy.init()
             mon = Monitor(self.model)
             wall0 = time.monotonic()
-            self.phase(mon, 1, lambda: len(mon.presentations) >= self.teach, self.teach)
+            self.phase(mon, 1, lambda: len(mon.presentations) >= self.teach or (
+                mon.strategy is not None and mon.confidence >= self.threshold), self.teach)
+            self.ended = 'confident' if mon.confidence >= self.threshold else 'maximum'
+            self.confidence = mon.confidence
+            print(f'phase 1 ended after {len(mon.presentations)} presentations: '
+                  + (f'the learner is confident ({mon.confidence:.3f} >= {self.threshold})'
+                     if self.ended == 'confident' else
+                     f'the maximum of {self.teach} (confidence {mon.confidence:.3f})'),
+                  flush=True)
             switch = mon.sim_now()
             mon.set_enabled('scripted_operator', False)
             mon.set_enabled('policy_executor', True)
             print(f'phase 2: policy_executor drives with {mon.show(mon.active)} '
                   f'(hot-swapped while running)', flush=True)
             mon.phase2_from = switch
+            self.switch = switch
             self.phase(mon, 2, lambda: len(mon.policy_presentations()) >= self.run_n,
                        self.run_n)
             wall = time.monotonic() - wall0
@@ -135,8 +154,9 @@ class Demo:
 
     def phase(self, mon, n, done, total):
         import rclpy
-        print(f'phase {n}: ' + ('scripted_operator teaches' if n == 1 else
-                                'learned policy runs') + f' for {total} presentations of '
+        print(f'phase {n}: ' + (f'scripted_operator teaches until the learner is confident '
+                                f'(>= {self.threshold}), at most' if n == 1 else
+                                'learned policy runs for') + f' {total} presentations of '
               f'{self.bumps} bumps', flush=True)
         deadline = time.monotonic() + self.args.timeout
         shown = 0
@@ -150,14 +170,23 @@ class Demo:
                 shown = len(ps)
                 p = ps[-1]
                 print(f'  presentation {shown}/{total}: {p["payoff"] / len(p["decisions"]):7.2f}'
-                      f' per bump; learner strategy {mon.show(mon.strategy)}', flush=True)
+                      f' per bump; learner strategy {mon.show(mon.strategy)}, confidence '
+                      f'{mon.confidence:.3f}', flush=True)
 
     def summary(self, mon, wall):
         """Return the figures of both phases; keep the strategies 0-based on ``self``."""
         def per_bump(ps):
             n = sum(len(p['decisions']) for p in ps)
             return sum(p['payoff'] for p in ps) / n if n else None
-        teach = mon.presentations[:self.teach]
+
+        def interval(ps):
+            """90% interval of the mean payoff per bump, over the presentations."""
+            v = [p['payoff'] / len(p['decisions']) for p in ps]
+            if len(v) < 2:
+                return None
+            half = 1.645 * float(np.std(v, ddof=1)) / len(v) ** 0.5
+            return [float(np.mean(v)) - half, float(np.mean(v)) + half]
+        teach = [p for p in mon.presentations if p['t_end'] <= self.switch]
         self.learned = tuple(mon.strategy) if mon.strategy else None
         out = {'world': self.world,
                'presentations': len(teach),
@@ -166,7 +195,12 @@ class Demo:
                'strategy_index': [k + 1 for k in self.learned] if self.learned else None,
                'payoff_estimates': mon.payoffs,
                'operator_mean_payoff': per_bump(teach),
+               'operator_mean_payoff_interval': interval(teach),
                'policy_mean_payoff': per_bump(mon.policy_presentations()),
+               'policy_mean_payoff_interval': interval(mon.policy_presentations()),
+               'phase1_ended': self.ended, 'confidence': self.confidence,
+               'confidence_threshold': self.threshold, 'switch_time': self.switch,
+               'model_file': self.model_path, 'room_file': self.room_path,
                'executor_strategy_index': ([k + 1 for k in mon.active]
                                            if mon.active else None),
                'wall_seconds': wall, 'sim_seconds': mon.sim_now(),
@@ -195,12 +229,17 @@ def run_demo(args):
     if demo.best:
         print(f'  true optimum {format_strategy(demo.best)} with V = '
               f'{s["true_mean_payoff"]:.2f}')
+    print(f'  phase 1 ended: {s["phase1_ended"]} (confidence {s["confidence"]:.3f})')
     for name in ('operator_mean_payoff', 'policy_mean_payoff'):
-        v = s[name]
-        print(f'  {name.replace("_", " ")} per bump: ' + ('n/a' if v is None else f'{v:.2f}'))
+        v, ci = s[name], s[name + '_interval']
+        print(f'  {name.replace("_", " ")} per bump: ' + ('n/a' if v is None else f'{v:.2f}')
+              + (f' (90% interval {ci[0]:.2f} to {ci[1]:.2f})' if ci else ''))
     print(f'  {s["sim_seconds"]:.0f} s simulated in {s["wall_seconds"]:.1f} s '
           f'({s["speed_up"]:.0f}x real time); files: {", ".join(s["session_files"])}')
+    (demo.out / 'summary.json').write_text(json.dumps(s, indent=2))
     if args.summary:
         Path(args.summary).write_text(json.dumps(s, indent=2))
         print(f'  summary written to {args.summary}')
+    from bumper_mdp.report import draw
+    print(f'  figure: {draw(demo.out)}')
     return 0

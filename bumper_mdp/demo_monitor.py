@@ -5,7 +5,7 @@ import json
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node
-from std_msgs.msg import Float64MultiArray, Int32MultiArray, String
+from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 
 from bumper_mdp.core.model import describe_strategy
 from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
@@ -20,6 +20,7 @@ class Monitor(Node):
         super().__init__('demo_monitor')
         self.model = model
         self.presentations, self.strategy, self.active, self.payoffs = [], None, None, None
+        self.confidence = 0.0
         self.phase2_from = None
         self.create_subscription(String, 'presentations', self.on_presentation,
                                  PRESENTATIONS_QOS)
@@ -27,6 +28,10 @@ class Monitor(Node):
         self.create_subscription(Int32MultiArray, 'active_strategy', self.on_active, LATCHED_QOS)
         self.create_subscription(Float64MultiArray, 'payoff_estimates', self.on_payoffs,
                                  LATCHED_QOS)
+        self.create_subscription(Float64, 'confidence', self.on_confidence, LATCHED_QOS)
+
+    def on_confidence(self, msg):
+        self.confidence = msg.data
 
     def on_presentation(self, msg):
         self.presentations.append(json.loads(msg.data))

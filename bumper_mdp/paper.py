@@ -68,6 +68,7 @@ def reproduce(out, seed=1, model_path=None):
               for f, _ in truth.table]
     bars = ax.bar(names, values, color=colors)
     ax.bar_label(bars, fmt='%.2f')
+    ax.set_ylim(0, max(values) * 1.12)  # room for the optimum's label above its bar
     ax.set_xlabel('strategy (decision in state 1, state 2)')
     ax.set_ylabel('steady-state mean payoff per step V')
     ax.set_title('Fig. 1: mean payoffs of the pure strategies (optimum in green)')
@@ -80,7 +81,7 @@ def reproduce(out, seed=1, model_path=None):
     rows = [[n] + [h['P_hat'][k, i, 0] for k, i in pairs] for n, h in zip(q, history)]
     _write_csv(out / 'fig2_probabilities.csv',
                ['presentation'] + [f'P[k={k + 1},i={i + 1},j=1]' for k, i in pairs], rows)
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plt.subplots(figsize=(9, 4.5))
     for c, (k, i) in enumerate(pairs):
         color = f'C{c}'
         ax.plot(q, [h['P_hat'][k, i, 0] for h in history], color=color,
@@ -90,7 +91,7 @@ def reproduce(out, seed=1, model_path=None):
     ax.set_xlabel('presentation')
     ax.set_ylabel('P(next bump in state 1 | k, i)')
     ax.set_title('Fig. 2: convergence of the transition probability estimates')
-    ax.legend(fontsize=8, ncol=2)
+    ax.legend(fontsize=8, loc='upper left', bbox_to_anchor=(1.01, 1.0))  # off the curves
     fig.tight_layout()
     fig.savefig(out / 'fig2_probabilities.png', dpi=120)
     plt.close(fig)

@@ -6,6 +6,7 @@ import subprocess
 
 import pytest
 
+from bumper_mdp.cli import main as cli
 from bumper_mdp.processes import node_executable
 from conftest import ROOT, TABLE1
 
@@ -24,7 +25,12 @@ def test_demo_markov_world_learns_and_hot_swaps_the_optimum(tmp_path):
     assert s['strategy_index'] == [1, 2] and s['true_strategy_index'] == [1, 2]
     assert s['strategy'] == ['back_turn_left', 'back_turn_right']
     assert s['executor_strategy_index'] == [1, 2]  # hot-swapped into the executor
-    assert s['presentations'] == 12  # the demo's default teaching
+    # phase 1 ends once the learner is confident, or at the default maximum of 12
+    assert 2 <= s['presentations'] <= 12
+    assert (s['phase1_ended'] == 'confident') == (s['confidence'] >= 0.95)
+    assert f'phase 1 ended after {s["presentations"]} presentations' in proc.stdout
+    lo, hi = s['policy_mean_payoff_interval']
+    assert lo < s['policy_mean_payoff'] < hi
     assert len(s['payoff_estimates']) == 2 and len(s['payoff_estimates'][0]) == 2
     # the learned policy beats the operator's random teaching, near the optimum 71.15
     assert s['policy_mean_payoff'] > s['operator_mean_payoff']
@@ -32,3 +38,8 @@ def test_demo_markov_world_learns_and_hot_swaps_the_optimum(tmp_path):
     assert 'phase 2: policy_executor drives with (1,2)' in proc.stdout
     assert (tmp_path / 'out' / 'demo.jsonl').exists()
     assert (tmp_path / 'out' / 'demo' / 'metadata.yaml').exists()  # bag closed cleanly
+    assert (tmp_path / 'out' / 'report.png').stat().st_size > 10_000
+    # the figure is drawn again from the folder alone
+    (tmp_path / 'out' / 'report.png').unlink()
+    assert cli(['report', str(tmp_path / 'out')]) == 0
+    assert (tmp_path / 'out' / 'report.png').exists()

@@ -77,3 +77,35 @@ def test_drive_react_score_and_restore_the_terminal(ros_node):
     assert after == before  # the terminal is restored
     os.close(master)
     os.close(slave)
+
+
+def test_the_screen_shows_what_the_learner_thinks(ros_node):
+    from std_msgs.msg import Int32MultiArray
+    from bumper_mdp.nodes.common import LATCHED_QOS, strategy_msg
+    conf = ros_node.create_publisher(Float64, '/kbl/confidence', LATCHED_QOS)
+    hint = ros_node.create_publisher(Int32MultiArray, '/kbl/next_demonstration', LATCHED_QOS)
+    conf.publish(Float64(data=0.83))
+    hint.publish(strategy_msg((1, 0)))
+    master, slave = os.openpty()
+    proc = subprocess.Popen([executable('keyboard_teleop'), '--ros-args', '-r', '__ns:=/kbl'],
+                            stdin=slave, stdout=slave, stderr=slave, cwd=ROOT,
+                            start_new_session=True)
+    screen = b''
+
+    def read_screen():
+        nonlocal screen
+        import select
+        while select.select([master], [], [], 0)[0]:
+            screen += os.read(master, 4096)
+        return screen.decode(errors='replace')
+    try:
+        ok = spin_until(ros_node, lambda: 'learner: 83% sure' in read_screen() and
+                        'teach next (2,1): left_bumper -> back_turn_right' in read_screen(),
+                        20)
+    finally:
+        os.killpg(proc.pid, signal.SIGINT)
+        code = proc.wait(10)
+        os.close(master)
+        os.close(slave)
+    assert ok, screen.decode(errors='replace')
+    assert code == 0

@@ -125,7 +125,7 @@ class OnlineEstimator:
         self.presentations = 0
         self.s2, self.s2_weight, self.s2_count = 0.0, 0.0, 0  # noise variance estimate
         self.scale = 0.0      # mean |payoff| of the presentations learned
-        self.step_scale = 0.0  # mean |payoff| per step
+        self.step_mean = 0.0  # mean payoff per step
         self.held = []        # (offer number, presentation) kept back as implausible
         self.offered = 0      # valid presentations offered to update()
         self.outliers = 0     # held-back presentations dropped
@@ -213,7 +213,7 @@ class OnlineEstimator:
         counts = self.counts * self.forgetting + transition_counts(p, self.m, self.K)
         s2, weight, count = self.s2, self.s2_weight, self.s2_count
         scale = self.scale + (abs(y) - self.scale) / (self.presentations + 1)
-        step_scale = self.step_scale + (abs(y) / len(p.decisions) - self.step_scale) / \
+        step_mean = self.step_mean + (y / len(p.decisions) - self.step_mean) / \
             (self.presentations + 1)
         if s < INFORMATIVE:
             with np.errstate(all='ignore'):
@@ -224,11 +224,11 @@ class OnlineEstimator:
             s2, count = s2 + (u - s2) / weight, count + 1
         if not (np.isfinite(theta).all() and np.isfinite(C).all() and np.isfinite(s2) and
                 np.isfinite(counts).all() and np.isfinite(scale) and
-                np.isfinite(step_scale)):
+                np.isfinite(step_mean)):
             raise InputError('payoff', y, 'refused: the estimates would not stay finite')
         rls.commit(theta, C)
         self.counts, self.s2, self.s2_weight, self.s2_count = counts, s2, weight, count
-        self.scale, self.step_scale = scale, step_scale
+        self.scale, self.step_mean = scale, step_mean
         self.presentations += 1
         if self.keep_history:
             freq = decision_frequencies(p, self.m, self.K)
@@ -310,7 +310,7 @@ class OnlineEstimator:
                'rls': self.rls.to_dict(), 'counts': self.counts.tolist(),
                'presentations': self.presentations,
                'noise': {'s2': self.s2, 'weight': self.s2_weight, 'count': self.s2_count,
-                         'scale': self.scale, 'step_scale': self.step_scale},
+                         'scale': self.scale, 'step_mean': self.step_mean},
                'held': [[n, list(map(int, q.states)), list(map(int, q.decisions)),
                          q.payoff] for n, q in self.held], 'offered': self.offered,
                'outliers': self.outliers, 'changes': self.changes,
@@ -336,7 +336,7 @@ class OnlineEstimator:
             noise = data['noise']
             est.s2, est.s2_weight = float(noise['s2']), float(noise['weight'])
             est.s2_count, est.scale = int(noise['count']), float(noise['scale'])
-            est.step_scale = float(noise['step_scale'])
+            est.step_mean = float(noise['step_mean'])
             est.held = [(int(n), Presentation(tuple(st), tuple(dc), float(v)))
                         for n, st, dc, v in data['held']]
             est.offered = int(data['offered'])

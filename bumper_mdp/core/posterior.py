@@ -5,7 +5,7 @@ From what the estimator keeps: each row ``P[k, i, :]`` is Dirichlet with the
 (forgetting-weighted) transition counts plus the prior's pseudo-counts; the RLS
 unknowns are normal, ``N(theta, s2 C)``, with the noise variance ``s2`` estimated from
 the innovations (never counted as less than ``NOISE_FLOOR`` of the mean |payoff|),
-under a prior of the payoffs' own scale (:func:`payoff_root`). Samples of both give,
+under a prior of the payoffs' own scale (:func:`payoff_posterior`). Samples of both give,
 per sample, every strategy's mean payoff ``V`` (by policy iteration on all samples at
 once): the probability that a strategy is the
 optimum is the share of samples whose optimum it is, and a credible interval of its
@@ -32,6 +32,10 @@ LEVEL = 0.90
 #: posterior was as calibrated but needed more teaching to reach a confidence of 0.95
 #: (bench teaching).
 NOISE_FLOOR = 0.001
+#: The noise's prior guess: sd this share of the mean |payoff|, worth this many
+#: innovations (:func:`noise_variance`).
+NOISE_PRIOR = 0.2
+NOISE_PRIOR_WEIGHT = 3.0
 
 
 @dataclass(frozen=True)
@@ -52,7 +56,8 @@ def sample(est, n, rng):
     alpha = est.counts + est.prior / m
     P = rng.gamma(np.broadcast_to(alpha, (n, K, m, m)))
     P /= P.sum(axis=3, keepdims=True)
-    theta = est.rls.theta + rng.standard_normal((n, est.rls.n)) @ payoff_root(est).T
+    mean, root = payoff_posterior(est)
+    theta = mean + rng.standard_normal((n, est.rls.n)) @ root.T
     if est.regressor == 'transitions':
         r = np.einsum('skij,skij->ski', P, theta.reshape(n, K, m, m))
     else:
@@ -60,22 +65,46 @@ def sample(est, n, rng):
     return P, r
 
 
-def payoff_root(est, floor=NOISE_FLOOR):
+def noise_variance(est):
     """
-    Return a square root of the payoff unknowns' posterior covariance.
+    Return the noise variance of a presentation's payoff that the posterior assumes.
 
-    The RLS covariance ``s2 C`` carries its own prior, ``N(theta_0, s2 * 1e4)``: far too
-    wide for an unknown no data has touched (sd 1,500 for a per-step payoff near 50
-    on Table 1). The posterior here adds a prior of its own on each per-step
-    payoff, ``N(theta_0, tau^2)`` with ``tau`` the mean |payoff| per step:
-    precision ``(s2 C)^-1 + I / tau^2``.
+    The estimate from the innovations, pulled towards a prior guess (sd
+    ``NOISE_PRIOR`` of the mean |payoff|, as much as ``NOISE_PRIOR_WEIGHT``
+    innovations): until predictions are informative (more presentations than the
+    unknowns they touch) there are no innovations to estimate it from, and taking it
+    as small made the learner 99% sure of a wrong strategy after 5 noisy room
+    presentations.
     """
-    s2 = max(est.s2, (floor * est.scale) ** 2)
+    prior = (NOISE_PRIOR * est.scale) ** 2
+    n = est.s2_count
+    return (n * est.s2 + NOISE_PRIOR_WEIGHT * prior) / (n + NOISE_PRIOR_WEIGHT)
+
+
+def payoff_posterior(est, floor=NOISE_FLOOR):
+    """
+    Return the mean and a square root of the covariance of the payoff unknowns.
+
+    The RLS fit ``N(theta_hat, s2 C)`` carries its own prior, ``N(theta_0, s2 * 1e4)``:
+    far too wide for an unknown no data has touched (sd 1,500 for a per-step payoff
+    near 50 on Table 1), and with fewer presentations than unknowns ``theta_hat``
+    extrapolates wildly (-0.7 m per step in the room). The posterior here combines
+    the fit with a prior of the payoffs' own scale on each per-step payoff,
+    ``N(mu, mu^2)`` with ``mu`` the mean payoff per step: precision
+    ``(s2 C)^-1 + I / mu^2``, and the mean weighs the fit and ``mu`` by their
+    precisions.
+    """
+    s2 = max(noise_variance(est), (floor * est.scale) ** 2)
     C = 0.5 * (est.rls.C + est.rls.C.T)
     w, V = np.linalg.eigh(C)
-    tau2 = max(est.step_scale, 1e-9) ** 2
-    var = 1.0 / (1.0 / (np.clip(w, 1e-300, None) * s2) + 1.0 / tau2)
-    return V * np.sqrt(var)
+    mu = est.step_mean
+    tau2 = max(abs(mu), 1e-9) ** 2
+    with np.errstate(divide='ignore'):  # s2 = 0 (all payoffs 0): the data pin it exactly
+        fit = 1.0 / (np.clip(w, 1e-300, None) * s2)
+    var = 1.0 / (fit + 1.0 / tau2)
+    fit = np.where(np.isfinite(fit), fit, 1e300)
+    coef = var * (fit * (V.T @ est.rls.theta) + mu / tau2 * V.sum(axis=0))
+    return V @ coef, V * np.sqrt(var)
 
 
 def gains(P, r, strategy):

@@ -7,18 +7,23 @@ executor would run), so the recorder sees a clean decision. ``s`` lets you type 
 score for the presentation that just ended (``payoff: operator_score``).
 
 Publishes ``cmd_vel`` (geometry_msgs/Twist or TwistStamped) and ``operator_score``
-(std_msgs/Float64); subscribes ``bumper`` (std_msgs/Header). It needs a terminal:
-under a launcher without one it says so and exits.
+(std_msgs/Float64); subscribes ``bumper`` (std_msgs/Header) and the learner's
+``confidence`` (std_msgs/Float64) and ``next_demonstration`` (std_msgs/Int32MultiArray),
+both latched, which it shows as they change. It needs a terminal: under a launcher
+without one it says so and exits.
 """
 
+import math
 import os
 import select
 import sys
 
 from rclpy.clock import Clock, ClockType
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, Int32MultiArray
 
-from bumper_mdp.nodes.common import run, STREAM_QOS
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.nodes.common import (
+    LATCHED_QOS, run, strategy_from_msg, STREAM_QOS, subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
 
 MOVES = {'i': (1, 0), ',': (-1, 0), 'j': (0, 1), 'l': (0, -1), 'u': (1, 1), 'o': (1, -1),
@@ -37,8 +42,26 @@ class KeyboardTeleop(ReactiveDriver):
         self.cruising = False
         self.waiting = None   # state index of a bump awaiting the person's decision
         self.typing = None    # characters of a score being typed
+        self.confidence = self.hint = None
+        subscribe(self, Float64, 'confidence', self.on_confidence, LATCHED_QOS)
+        subscribe(self, Int32MultiArray, 'next_demonstration', self.on_hint, LATCHED_QOS)
         self.create_timer(0.02, self.read_keys, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.say(self.key_map())
+
+    def on_confidence(self, msg):
+        """Show the learner's confidence when it changes by a percent or more."""
+        if not math.isfinite(msg.data) or not 0.0 <= msg.data <= 1.0:
+            raise InputError('confidence.data', msg.data, 'must be a probability')
+        if self.confidence is None or abs(msg.data - self.confidence) >= 0.01:
+            self.say(f'learner: {msg.data:.0%} sure of its strategy')
+        self.confidence = msg.data
+
+    def on_hint(self, msg):
+        """Show what the learner would like to be shown next, when it changes."""
+        hint = strategy_from_msg(msg, self.states, self.decisions)
+        if hint != self.hint:
+            self.say(f'learner: teach next {self.show(hint)}')
+        self.hint = hint
 
     def key_map(self):
         lines = ['bumper_mdp keyboard teleop', '---------------------------',

@@ -1,0 +1,145 @@
+"""
+``bumper-mdp report DIR``: the demo's figure, ``DIR/report.png``, from its session folder.
+
+Reads what the demo left in ``DIR``: ``summary.json`` (world, model, room, when phase
+2 began), ``demo.jsonl`` (the presentations) and the rosbag2 ``demo/`` (odometry). It
+learns the presentations again as the learner did (same defaults, same posterior
+seeds), so the confidence drawn is the one the learner published.
+"""
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.model import format_strategy, load_model
+from bumper_mdp.core.presentations import iter_lines, load_obj, presentation_from_obj
+
+
+def path_of(bag_dir):
+    """``(t, x, y)`` of every odometry message in a recording (sim time, s)."""
+    from rosbags.rosbag2 import Reader
+    from bumper_mdp.bag import TYPESTORE
+    out = []
+    with Reader(bag_dir) as reader:
+        conns = [c for c in reader.connections if c.topic.endswith('odom')]
+        for conn, _, raw in reader.messages(connections=conns):
+            msg = TYPESTORE.deserialize_cdr(raw, conn.msgtype)
+            p, s = msg.pose.pose.position, msg.header.stamp
+            out.append((s.sec + s.nanosec * 1e-9, p.x, p.y))
+    return np.array(out).reshape(-1, 3)
+
+
+def per_bump(objs):
+    """Payoff per bump of each presentation."""
+    return [o['payoff'] / len(o['decisions']) for o in objs]
+
+
+def learn_again(model, objs, seed=0):
+    """Beliefs after each presentation, and the posterior samples after the last."""
+    from bumper_mdp.core.inverse import OnlineEstimator
+    from bumper_mdp.core.posterior import belief, belief_rng, sample, SAMPLES
+    est = OnlineEstimator(model.m, model.K)
+    beliefs = []
+    for o in objs:
+        est.update(presentation_from_obj(o, model.states, model.decisions))
+        beliefs.append(belief(est, belief_rng(seed, est)))
+    return beliefs, sample(est, SAMPLES, np.random.default_rng(seed))
+
+
+def draw(out_dir, path=None):
+    """Draw ``report.png`` (or ``path``) from a demo's output folder; returns its path."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    from bumper_mdp.core.direct import all_strategies, brute_force
+    from bumper_mdp.core.posterior import gains, LEVEL
+    out = Path(out_dir)
+    try:
+        summary = json.loads((out / 'summary.json').read_text())
+    except (OSError, ValueError) as e:
+        raise InputError('DIR', str(out), f'no demo summary.json: {e}') from None
+    model = load_model(summary['model_file'])
+    objs = [load_obj(line) for _, line in iter_lines(out / 'demo.jsonl')
+            if isinstance(line, str)]
+    switch = summary['switch_time']
+    phase1 = [o for o in objs if o['t_end'] <= switch]
+    phase2 = [o for o in objs if o['t_start'] > switch]
+    beliefs, (P, r) = learn_again(model, objs)
+    strategies = [tuple(f) for f in all_strategies(model.m, model.K)]
+
+    fig, axes = plt.subplots(2, 2, figsize=(12, 8.5))
+    ax = axes[0, 0]
+    for objs_, color, label in ((phase1, 'tab:gray', 'phase 1: the operator teaches'),
+                                (phase2, 'tab:blue', 'phase 2: the learned policy')):
+        q = [objs.index(o) + 1 for o in objs_]
+        ax.plot(q, per_bump(objs_), 'o-', color=color, label=label)
+        if objs_:
+            ax.axhline(np.mean(per_bump(objs_)), color=color, ls='--', lw=1)
+    unit = 'm' if summary['world'] == 'room' else 'payoff'
+    ax.set_xlabel('presentation')
+    ax.set_ylabel(f'payoff per bump ({unit}); dashed: mean')
+    ax.set_title('what each presentation earned')
+    ax.legend(fontsize=8)
+
+    ax = axes[0, 1]
+    ax.plot(range(1, len(beliefs) + 1), [b.confidence for b in beliefs], 'o-',
+            color='tab:purple')
+    ax.axhline(summary['confidence_threshold'], color='k', ls=':', lw=1,
+               label=f'threshold {summary["confidence_threshold"]}')
+    ax.axvline(len(phase1) + 0.5, color='tab:blue', ls='--', lw=1, label='phase 2 begins')
+    ax.set_ylim(0, 1.05)
+    ax.set_xlabel('presentation')
+    ax.set_ylabel('P(learned strategy is the optimum)')
+    ax.set_title("the learner's confidence")
+    ax.legend(fontsize=8, loc='lower right')
+
+    ax = axes[1, 0]
+    lo_q, hi_q = (1 - LEVEL) / 2, (1 + LEVEL) / 2
+    learned = beliefs[-1].strategy
+    for n, f in enumerate(strategies):
+        v = gains(P, r, f)
+        lo, mid, hi = np.quantile(v, [lo_q, 0.5, hi_q])
+        color = 'tab:green' if f == learned else 'tab:gray'
+        ax.errorbar(n, mid, yerr=[[mid - lo], [hi - mid]], fmt='o', color=color, capsize=4)
+    if summary['world'] == 'markov':
+        truth = brute_force(model.P, model.r)
+        ax.plot(range(len(strategies)), [v for _, v in truth.table], 'x', color='k',
+                label='true V')
+        ax.legend(fontsize=8)
+    ax.set_xticks(range(len(strategies)), [format_strategy(f) for f in strategies])
+    ax.set_xlabel('strategy (green: learned)')
+    ax.set_ylabel(f'V, mean payoff per step ({LEVEL:.0%} credible interval)')
+    ax.set_title('what every strategy is worth, at the end')
+
+    ax = axes[1, 1]
+    if summary['world'] == 'room':
+        from bumper_mdp.sim.room import load_room
+        room = load_room(summary['room_file'])
+        for a, b in room.segments:
+            ax.plot([a[0], b[0]], [a[1], b[1]], color='k', lw=2)
+        track = path_of(out / 'demo')
+        for sel, color, label in ((track[:, 0] < switch, 'tab:gray', 'phase 1'),
+                                  (track[:, 0] >= switch, 'tab:blue', 'phase 2')):
+            ax.plot(track[sel, 1], track[sel, 2], '.', ms=1.5, color=color, label=label)
+        ax.set_aspect('equal')
+        ax.set_xlabel('x (m, odom)')
+        ax.set_ylabel('y (m)')
+        ax.set_title(f'the robot\'s path in {Path(summary["room_file"]).stem}')
+        ax.legend(fontsize=8, markerscale=8)
+    else:
+        ax.axis('off')
+        ax.text(0.02, 0.6, 'Markov world: no room to draw.\n\n'
+                f'learned {format_strategy(learned)}, true optimum '
+                f'{format_strategy(brute_force(model.P, model.r).strategy)}',
+                fontsize=11, transform=ax.transAxes)
+    s = summary
+    fig.suptitle(f'bumper_mdp demo, {s["world"]} world: operator '
+                 f'{s["operator_mean_payoff"]:.2f} per bump, policy '
+                 f'{s["policy_mean_payoff"]:.2f} per bump', fontsize=13)
+    fig.tight_layout()
+    target = Path(path) if path else out / 'report.png'
+    fig.savefig(target, dpi=110)
+    plt.close(fig)
+    return target
