@@ -17,6 +17,7 @@ import time
 import numpy as np
 
 from bumper_mdp.core.direct import brute_force
+from bumper_mdp.core.journal import journal_path
 from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.processes import child_env, NodeProcess
 from bumper_mdp.resources import config_path
@@ -75,13 +76,15 @@ class Demo:
         return p
 
     def start(self):
-        for f in (self.out / 'learner_checkpoint.json', self.out / 'demo.jsonl'):
+        """Start the nodes on a clean folder: nothing of an earlier run is resumed."""
+        import shutil
+        checkpoint = self.out / 'learner_checkpoint.json'
+        for f in (checkpoint, Path(journal_path(str(checkpoint))), self.out / 'demo.jsonl',
+                  self.out / 'summary.json', self.out / 'report.png'):
             f.unlink(missing_ok=True)
-        bag = self.out / 'demo'
-        if bag.exists():
-            for f in bag.iterdir():
-                f.unlink()
-            bag.rmdir()
+        for bag in self.out.glob('demo*'):  # the bag and any later parts of it
+            if bag.is_dir():
+                shutil.rmtree(bag)
         params = self.write_params()
         for name in DEMO_NODES:
             self.procs[name] = NodeProcess(name, self.out / 'logs', params_file=params)

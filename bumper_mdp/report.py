@@ -134,10 +134,12 @@ def draw(out_dir, path=None):
                 f'learned {format_strategy(learned)}, true optimum '
                 f'{format_strategy(brute_force(model.P, model.r).strategy)}',
                 fontsize=11, transform=ax.transAxes)
-    s = summary
-    fig.suptitle(f'bumper_mdp demo, {s["world"]} world: operator '
-                 f'{s["operator_mean_payoff"]:.2f} per bump, policy '
-                 f'{s["policy_mean_payoff"]:.2f} per bump', fontsize=13)
+
+    def shown(v):
+        return 'n/a' if v is None else f'{v:.2f}'
+    fig.suptitle(f'bumper_mdp demo, {summary["world"]} world: operator '
+                 f'{shown(summary["operator_mean_payoff"])} per bump, policy '
+                 f'{shown(summary["policy_mean_payoff"])} per bump', fontsize=13)
     fig.tight_layout()
     target = Path(path) if path else out / 'report.png'
     fig.savefig(target, dpi=110)

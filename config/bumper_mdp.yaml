@@ -18,6 +18,10 @@
     # backup_duration: 0.5             # s
     # turn_rate: 2.0                   # rad/s
     enable_stamped_cmd_vel: false
+    # How the recorder cuts and pays presentations; the scripted operator draws a new
+    # strategy and keyboard_teleop shows the progress by the same count.
+    bumps_per_presentation: 30
+    payoff: useful_path       # useful_path | coverage | operator_score
 
 /**/base_sim:
   ros__parameters:
@@ -32,12 +36,9 @@
     strategies: ''            # e.g. "1,1 2,2"; empty: all pure strategies
     epsilon: 0.0
     seed: 0
-    bumps_per_presentation: 30
 
 /**/teleop_recorder:
   ros__parameters:
-    bumps_per_presentation: 30
-    payoff: useful_path       # useful_path | coverage | operator_score
     session_dir: sessions
 
 /**/learner:

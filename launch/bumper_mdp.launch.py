@@ -14,7 +14,7 @@ import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, LogInfo
 from launch.conditions import IfCondition
 from launch.substitutions import EqualsSubstitution, LaunchConfiguration
 from launch_ros.actions import Node
@@ -49,6 +49,11 @@ def generate_launch_description():
         Node(package='bumper_mdp', executable='base_sim', name='base_sim',
              parameters=[params, {'world': world, 'publish_clock': use_sim_time,
                                   'real_time_factor': rtf}], output='screen'),
+        LogInfo(condition=IfCondition(EqualsSubstitution(LaunchConfiguration('operator'),
+                                                         'keyboard')),
+                msg=['you teach: in a terminal run  ros2 run bumper_mdp keyboard_teleop '
+                     '--ros-args --params-file ', params, ' -p use_sim_time:=',
+                     LaunchConfiguration('use_sim_time')]),
         Node(package='bumper_mdp', executable='scripted_operator', name='scripted_operator',
              parameters=common, output='screen',
              condition=IfCondition(EqualsSubstitution(LaunchConfiguration('operator'),

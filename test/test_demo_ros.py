@@ -43,3 +43,19 @@ def test_demo_markov_world_learns_and_hot_swaps_the_optimum(tmp_path):
     (tmp_path / 'out' / 'report.png').unlink()
     assert cli(['report', str(tmp_path / 'out')]) == 0
     assert (tmp_path / 'out' / 'report.png').exists()
+
+
+def test_a_second_demo_in_the_same_folder_starts_afresh(tmp_path):
+    """A rerun once resumed the first run's journal and ended phase 1 at once."""
+    out = tmp_path / 'out'
+    for run in range(2):
+        proc = subprocess.run(
+            [node_executable('bumper-mdp'), 'demo', '--world', 'markov', '--model',
+             str(TABLE1), '--teach', '3', '--run', '1', '--bumps', '10', '--out', str(out),
+             '--timeout', '120'],
+            cwd=ROOT, env=os.environ.copy(), capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        s = json.loads((out / 'summary.json').read_text())
+        assert s['presentations'] >= 1, (run, proc.stdout)
+    journal = (out / 'learner_checkpoint.journal.jsonl').read_text().splitlines()
+    assert len(journal) <= 3 + 2 + 1  # this run's presentations only, not both runs'

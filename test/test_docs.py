@@ -7,7 +7,8 @@ import xml.etree.ElementTree as ET
 
 from conftest import ROOT
 
-DOCS = ['README.md', 'docs/interfaces.md', 'docs/method.md', 'docs/benchmarks.md']
+DOCS = ['README.md', 'docs/interfaces.md', 'docs/method.md', 'docs/benchmarks.md',
+        'docs/teaching-by-hand.md']
 
 
 def test_readme_is_short_and_points_to_the_reference():

@@ -1,7 +1,9 @@
-"""keyboard_teleop in a pseudo-terminal, and without one (as under a launcher)."""
+"""keyboard_teleop in a pseudo-terminal, alone and against real nodes over DDS."""
 
+import json
 import math
 import os
+import select
 import signal
 import subprocess
 import termios
@@ -9,14 +11,48 @@ import time
 
 from geometry_msgs.msg import Twist
 import pytest
-from std_msgs.msg import Float64, Header
+from std_msgs.msg import Float64, Header, Int32MultiArray
 
-from bumper_mdp.nodes.common import EVENTS_QOS
-from conftest import ROOT
+from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, strategy_msg
 from bumper_mdp.processes import node_executable as executable
+from bumper_mdp.teleop_screen import CLEAR
+from conftest import ROOT, TABLE1
 from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros
+
+
+class Terminal:
+    """keyboard_teleop on a pseudo-terminal: type keys, read the screen."""
+
+    def __init__(self, *ros_args):
+        self.master, self.slave = os.openpty()
+        self.before = termios.tcgetattr(self.slave)
+        self.proc = subprocess.Popen([executable('keyboard_teleop'), '--ros-args'] +
+                                     list(ros_args), stdin=self.slave, stdout=self.slave,
+                                     stderr=self.slave, cwd=ROOT, start_new_session=True)
+        self.raw = b''
+
+    def read(self):
+        while select.select([self.master], [], [], 0)[0]:
+            self.raw += os.read(self.master, 65536)
+        return self.raw.decode(errors='replace')
+
+    def screen(self):
+        """Return the screen as last drawn."""
+        return self.read().rsplit(CLEAR, 1)[-1]
+
+    def type(self, keys):
+        os.write(self.master, keys)
+
+    def stop(self):
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, signal.SIGINT)
+        code = self.proc.wait(10)
+        after = termios.tcgetattr(self.slave)
+        os.close(self.master)
+        os.close(self.slave)
+        return code, after
 
 
 def test_without_a_terminal_it_says_so_and_exits_cleanly():
@@ -27,39 +63,33 @@ def test_without_a_terminal_it_says_so_and_exits_cleanly():
     assert 'Traceback' not in proc.stderr + proc.stdout
 
 
-def test_drive_react_score_and_restore_the_terminal(ros_node):
+def test_drive_react_score_and_quit_with_q(ros_node):
     cmds, scores = [], []
     ros_node.create_subscription(Twist, '/kb/cmd_vel', lambda m: cmds.append(
         (time.monotonic(), m.linear.x, m.angular.z)), 50)
     ros_node.create_subscription(Float64, '/kb/operator_score',
                                  lambda m: scores.append(m.data), 10)
     bump = ros_node.create_publisher(Header, '/kb/bumper', EVENTS_QOS)
-    master, slave = os.openpty()
-    before = termios.tcgetattr(slave)
-    proc = subprocess.Popen([executable('keyboard_teleop'), '--ros-args', '-r', '__ns:=/kb',
-                             '-p', 'backup_duration:=0.3', '-p', 'turn_rate:=4.0'],
-                            stdin=slave, stdout=slave, stderr=slave, cwd=ROOT,
-                            start_new_session=True)
-    screen = b''
-
-    def read_screen():
-        nonlocal screen
-        import select
-        while select.select([master], [], [], 0)[0]:
-            screen += os.read(master, 4096)
-        return screen.decode(errors='replace')
+    term = Terminal('-r', '__ns:=/kb', '-p', 'backup_duration:=0.3', '-p', 'turn_rate:=4.0',
+                    '-p', 'payoff:=operator_score')
     try:
-        assert spin_until(ros_node, lambda: '1: back_turn_left' in read_screen(), 20)
-        assert '2: back_turn_right' in read_screen()  # the key map
-        assert termios.tcgetattr(slave)[3] & termios.ICANON == 0  # cbreak while running
-        os.write(master, b'i')
+        assert spin_until(ros_node, lambda: '1: back_turn_left' in term.screen(), 20)
+        screen = term.screen()
+        assert '2: back_turn_right' in screen and 's: score' in screen  # the key map
+        assert 'NO ODOMETRY' in screen  # nothing publishes odom here
+        assert termios.tcgetattr(term.slave)[3] & termios.ICANON == 0  # cbreak
+        term.type(b'x')
+        assert spin_until(ros_node, lambda: "unknown key 'x'" in term.screen(), 5)
+        term.type(b'i')
         assert spin_until(ros_node, lambda: cmds and cmds[-1][1] > 0.2, 10)
         bump.publish(Header(frame_id='right_bumper'))
-        assert spin_until(ros_node, lambda: 'bump: right_bumper' in read_screen(), 10)
+        assert spin_until(ros_node, lambda: '>>> BUMP right_bumper' in term.screen(), 10)
         spin_for(ros_node, 0.2)
         assert cmds[-1][1:] == (0.0, 0.0)  # holds still, waiting for the person
+        term.type(b'i')  # a driving key while the bump waits: said, not remembered
+        assert spin_until(ros_node, lambda: 'a bump waits' in term.screen(), 5)
         t0 = time.monotonic()
-        os.write(master, b'2')
+        term.type(b'2')
         spin_for(ros_node, 1.2)
         reaction = [c for c in cmds if c[0] >= t0]
         while reaction and reaction[0][1:] == (0.0, 0.0):  # held still until the key
@@ -67,45 +97,76 @@ def test_drive_react_score_and_restore_the_terminal(ros_node):
         assert reaction[0][1] < 0.0  # backs up
         turn = sum(w * (t2 - t1) for (t1, _, w), (t2, _, _) in zip(reaction, reaction[1:]))
         assert turn == pytest.approx(-math.pi / 2, abs=0.35)
-        os.write(master, b's42.5\r')
-        assert spin_until(ros_node, lambda: scores == [42.5], 10)
-    finally:  # no assert here: it would hide the first failure
-        os.killpg(proc.pid, signal.SIGINT)
-        code = proc.wait(10)
+        assert cmds[-1][1:] == (0.0, 0.0)  # and then nothing: the 'i' was not kept
+        assert 'reaction: right_bumper -> back_turn_right' in term.screen()
+        term.type(b's43\x7f2.5\r')  # Backspace takes back the typo
+        assert spin_until(ros_node, lambda: scores == [42.5], 10), term.screen()
+        term.type(b's9\x1b')  # Esc cancels
+        assert spin_until(ros_node, lambda: 'score cancelled' in term.screen(), 5)
+        term.type(b'q')
+        deadline = time.monotonic() + 10
+        while term.proc.poll() is None and time.monotonic() < deadline:
+            spin_for(ros_node, 0.1)
+    finally:
+        code, after = term.stop()
+    assert code == 0 and scores == [42.5]
+    assert after == term.before  # the terminal is restored
+
+
+def test_the_screen_agrees_with_the_recording(ros_node, nodes, tmp_path):
+    """Against base_sim, the recorder and the learner; 'j' then '1' once disagreed."""
+    common = {'use_sim_time': True, 'model_file': str(TABLE1), 'bumps_per_presentation': 2}
+    nodes('base_sim', {'world': 'markov', 'publish_clock': True, 'real_time_factor': 4.0,
+                       'model_file': str(TABLE1), 'seed': 3}, remaps={'__ns': '/kbr'})
+    nodes('teleop_recorder', dict(common, session_dir=str(tmp_path), session_name='kb'),
+          remaps={'__ns': '/kbr'})
+    nodes('learner', {'model_file': str(TABLE1)}, remaps={'__ns': '/kbr'})
+    term = Terminal('-r', '__ns:=/kbr', '-p', 'use_sim_time:=true', '-p',
+                    f'model_file:={TABLE1}', '-p', 'bumps_per_presentation:=2')
+    keys = []
+    try:
+        assert spin_until(ros_node, lambda: 'robot connected' in term.screen(), 30)
+        term.type(b'c')  # cruise until the first bump
+        for key in (b'1', b'2'):
+            assert spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 30), \
+                term.screen()
+            if key == b'1':
+                term.type(b'j')  # a driving key while the bump waits: ignored
+                assert spin_until(ros_node, lambda: 'a bump waits' in term.screen(), 5)
+                assert 'cruise on' in term.screen()  # and cruise stays on
+            term.type(key)
+            keys.append(key)
+            assert spin_until(ros_node, lambda: '>>> BUMP' not in term.screen(), 10)
+        assert spin_until(ros_node, lambda: 'presentation 1: 2 bumps' in term.screen(), 30), \
+            term.screen()
+        assert spin_until(ros_node, lambda: '% sure' in term.screen(), 20), term.screen()
+        screen = term.screen()
+    finally:
+        code, _ = term.stop()
     assert code == 0
-    after = termios.tcgetattr(slave)
-    assert after == before  # the terminal is restored
-    os.close(master)
-    os.close(slave)
+    recorded = json.loads((tmp_path / 'kb.jsonl').read_text().splitlines()[0])
+    assert recorded['decisions'] == ['back_turn_left', 'back_turn_right']  # the keys
+    for state, decision in zip(recorded['states'], recorded['decisions']):
+        assert f'{state}->{decision}' in screen  # the screen shows what was recorded
+    assert 'presentation in progress' in screen and 'learner:' in screen
 
 
 def test_the_screen_shows_what_the_learner_thinks(ros_node):
-    from std_msgs.msg import Int32MultiArray
-    from bumper_mdp.nodes.common import LATCHED_QOS, strategy_msg
     conf = ros_node.create_publisher(Float64, '/kbl/confidence', LATCHED_QOS)
     hint = ros_node.create_publisher(Int32MultiArray, '/kbl/next_demonstration', LATCHED_QOS)
+    strategy = ros_node.create_publisher(Int32MultiArray, '/kbl/strategy', LATCHED_QOS)
     conf.publish(Float64(data=0.83))
     hint.publish(strategy_msg((1, 0)))
-    master, slave = os.openpty()
-    proc = subprocess.Popen([executable('keyboard_teleop'), '--ros-args', '-r', '__ns:=/kbl'],
-                            stdin=slave, stdout=slave, stderr=slave, cwd=ROOT,
-                            start_new_session=True)
-    screen = b''
-
-    def read_screen():
-        nonlocal screen
-        import select
-        while select.select([master], [], [], 0)[0]:
-            screen += os.read(master, 4096)
-        return screen.decode(errors='replace')
+    strategy.publish(strategy_msg((0, 1)))
+    term = Terminal('-r', '__ns:=/kbl')
     try:
-        ok = spin_until(ros_node, lambda: 'learner: 83% sure' in read_screen() and
-                        'teach next (2,1): left_bumper -> back_turn_right' in read_screen(),
+        ok = spin_until(ros_node, lambda: '83% sure' in term.screen() and
+                        'teach next: (2,1): left_bumper -> back_turn_right' in term.screen(),
                         20)
+        screen = term.screen()
     finally:
-        os.killpg(proc.pid, signal.SIGINT)
-        code = proc.wait(10)
-        os.close(master)
-        os.close(slave)
-    assert ok, screen.decode(errors='replace')
+        code, _ = term.stop()
+    assert ok, screen
+    assert 'learner: (1,2): left_bumper -> back_turn_left' in screen
+    assert 's: score' not in screen  # the default payoff is no score
     assert code == 0

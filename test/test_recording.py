@@ -151,3 +151,37 @@ def test_bag_flush_puts_a_chunk_on_disk_and_fails_loudly_without_its_api(tmp_pat
         storage = object()  # a rosbags release that renamed its internals
     with pytest.raises(RuntimeError, match='pinned in requirements.txt'):
         chunk_storage(Moved())
+
+
+def test_a_bump_without_any_reaction_is_no_decision():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=5)
+    d = Drive(c)
+    d.forward(1.0)
+    d.bump('left_bumper')
+    d.react(-math.pi / 2)
+    d.forward(2.0)
+    d.bump('right_bumper')
+    for _ in range(20):  # nobody reacts (the teleop restarted): the robot sits there
+        d.sample(0.0, 0.0)
+    d.bump('right_bumper')  # the bump is reported again
+    assert len(c.finished) == 1  # odometry up to the unreacted bump is in
+    p = c.finished[0]
+    # one decision, the one really taken; the unreacted bump is the last state only
+    assert p.presentation.decisions == (1,) and p.presentation.states == (0, 1)
+    assert p.ended_by == 'bump without reaction'
+    assert p.presentation.payoff == pytest.approx(2.0)
+    d.react(math.pi / 2)  # the next presentation starts at the repeated bump
+    d.forward(1.0)
+    d.bump('left_bumper')
+    assert c._current.states == [1, 0] and c._current.decisions == [0]
+
+
+def test_an_unreacted_first_bump_is_dropped():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=5)
+    d = Drive(c)
+    d.forward(1.0)
+    d.bump('left_bumper')
+    for _ in range(5):
+        d.sample(0.0, 0.0)
+    d.bump('right_bumper')
+    assert c.finished == [] and c._current.states == [1] and c._current.decisions == []

@@ -144,3 +144,11 @@ def test_markov_world_reaction_shorter_than_a_step_does_not_deadlock(table1):
     w.step(0.3, 0.0, 0.05)
     assert not w.in_contact and w.last_step is not None
     assert w.step(0.3, 0.0, 0.05) is not None  # and the next bump comes
+
+
+def test_the_room_start_heading_is_honoured():
+    from bumper_mdp.resources import config_path
+    room = load_room(config_path('rooms/furnished.yaml'))
+    for seed in range(10):
+        w = RoomWorld(room, np.random.default_rng(seed))
+        assert abs(w.theta - room.start[2]) <= 0.3

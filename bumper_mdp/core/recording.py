@@ -48,6 +48,7 @@ class OpenPresentation:
     useful_start: Optional[float] = None  # useful path at t_start, once odometry has it
     t_end: Optional[float] = None
     payoff: Optional[float] = None
+    ended_by: str = 'bumps'  # or 'service', or 'bump without reaction'
 
 
 @dataclass(frozen=True)
@@ -58,6 +59,7 @@ class Finished:
     t_start: float
     t_end: float
     index: int
+    ended_by: str = 'bumps'
 
 
 class PresentationCutter:
@@ -126,7 +128,10 @@ class PresentationCutter:
         if state not in self.states:
             raise InputError('bumper.frame_id', state, f'unknown state, expected one of '
                              f'{list(self.states)}')
-        if self._reaction is not None:  # bumped again before driving on: decide now
+        r = self._reaction
+        if r is not None and not r.started and self._odom and self._odom[-1][0] >= t:
+            self._unreacted()  # odometry up to this bump shows no reaction at all
+        elif r is not None:  # bumped again before driving on: decide now
             self._decide(self._yaw_at(t))
         i = self.states.index(state)
         if self._current is not None:
@@ -157,6 +162,7 @@ class PresentationCutter:
         n = len(cur.decisions)
         del cur.states[n + 1:]
         self._reaction = None
+        cur.ended_by = 'service'
         self._close(cur.times[n])
         self.recording = self.per_presentation > 0
 
@@ -199,6 +205,24 @@ class PresentationCutter:
         if len(self._current.decisions) < len(self._current.states):
             self._current.decisions.append(k)
 
+    def _unreacted(self):
+        """
+        Record that the last bump got no reaction (the teleop restarted, say).
+
+        The presentation ends at that bump, which is its last state, so every
+        transition it records happened; with no decision at all it is dropped. The
+        new bump starts the next one.
+        """
+        cur, self._reaction = self._current, None
+        if cur is None:
+            return
+        if not cur.decisions:
+            self._current = None
+            return
+        del cur.states[len(cur.decisions) + 1:]
+        cur.ended_by = 'bump without reaction'
+        self._close(cur.times[len(cur.decisions)])
+
     def _close(self, t_end):
         cur, self._current = self._current, None
         cur.t_end = t_end
@@ -224,5 +248,5 @@ class PresentationCutter:
                 p.check(len(self.states), len(self.decisions))
             except InputError as e:  # dropped, so the ones after it are not held up
                 raise InputError('presentation', c.t_start, f'dropped: {e}') from None
-            self.finished.append(Finished(p, c.t_start, c.t_end, self.count))
+            self.finished.append(Finished(p, c.t_start, c.t_end, self.count, c.ended_by))
             self.count += 1

@@ -1,97 +1,142 @@
 """
 ``keyboard_teleop``: drive the robot from a terminal and teach it how to react.
 
-In the manner of teleop_twist_keyboard: you drive with the keys below; after a bump
-you pick the reaction with its number and the manoeuvre runs (the same one the
-executor would run), so the recorder sees a clean decision. ``s`` lets you type a
-score for the presentation that just ended (``payoff: operator_score``).
+In the manner of teleop_twist_keyboard: you drive with the keys on screen; after a
+bump the robot holds still until you pick the reaction with its number, and then runs
+its manoeuvre (the one the executor would run), so the recorder sees a clean decision.
+One screen, redrawn in place (bumper_mdp.teleop_screen), shows the keys, the speeds,
+whether odometry arrives, the bump waiting, the presentation in progress, the last
+presentations as the recorder recorded them, and what the learner thinks.
 
 Publishes ``cmd_vel`` (geometry_msgs/Twist or TwistStamped) and ``operator_score``
-(std_msgs/Float64); subscribes ``bumper`` (std_msgs/Header) and the learner's
-``confidence`` (std_msgs/Float64) and ``next_demonstration`` (std_msgs/Int32MultiArray),
-both latched, which it shows as they change. It needs a terminal: under a launcher
-without one it says so and exits.
+(std_msgs/Float64, with the ``s`` key, when the recorder's payoff is
+``operator_score``). Subscribes ``bumper`` (std_msgs/Header), ``odom``
+(nav_msgs/Odometry), ``presentations`` (std_msgs/String) and the learner's latched
+``strategy``, ``next_demonstration`` (std_msgs/Int32MultiArray) and ``confidence``
+(std_msgs/Float64). Run it on the simulation's clock (``-p use_sim_time:=true``) so
+its manoeuvres last what they should when the simulation runs slower than real time.
+It needs a terminal: under a launcher without one it says so and exits.
 """
 
+from collections import deque
 import math
 import os
 import select
 import sys
+import time
 
+from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from std_msgs.msg import Float64, Int32MultiArray
+from std_msgs.msg import Float64, Int32MultiArray, String
 
 from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.presentations import (
+    finite_number, load_obj, presentation_from_obj, presentation_id)
+from bumper_mdp.core.recording import PAYOFFS
 from bumper_mdp.nodes.common import (
-    LATCHED_QOS, run, strategy_from_msg, STREAM_QOS, subscribe)
+    declare, LATCHED_QOS, PRESENTATIONS_QOS, run, strategy_from_msg, STREAM_QOS, subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
-
-MOVES = {'i': (1, 0), ',': (-1, 0), 'j': (0, 1), 'l': (0, -1), 'u': (1, 1), 'o': (1, -1),
-         'k': (0, 0), ' ': (0, 0)}
+from bumper_mdp.teleop_screen import LINK_TIMEOUT, MOVES, screen, SHOWN, TeleopView
 
 
 class KeyboardTeleop(ReactiveDriver):
-    """Reads keys from the terminal (already in cbreak mode) on a steady timer."""
+    """Reads keys from the terminal (already in cbreak mode); shows one fixed screen."""
 
-    def __init__(self, stream=None, **kwargs):
+    def __init__(self, stream=None, out=None, **kwargs):
         super().__init__('keyboard_teleop', enabled=True, **kwargs)
         self.stream = stream or sys.stdin
-        self.out = sys.stdout
+        self.out = out or sys.stdout
+        per = declare(self, 'bumps_per_presentation', 30, "the recorder's bumps per "
+                      'presentation, for the progress shown (0: cut by service)',
+                      read_only=True, int_range=(0, 1_000_000))
+        payoff = declare(self, 'payoff', 'useful_path', "the recorder's payoff (the score "
+                         'key works with operator_score)', read_only=True, choices=PAYOFFS)
+        self.view = TeleopView(self.decisions, self.states, per, payoff,
+                               self.forward_speed, self.turn_rate)
         self.score_pub = self.create_publisher(Float64, 'operator_score', STREAM_QOS)
         self.held = (0.0, 0.0)
-        self.cruising = False
-        self.waiting = None   # state index of a bump awaiting the person's decision
-        self.typing = None    # characters of a score being typed
-        self.confidence = self.hint = None
+        self.bump_stamps = deque(maxlen=10_000)
+        self.last_odom = -math.inf
+        self.dirty = True
+        subscribe(self, Odometry, 'odom', self.on_odom, STREAM_QOS)
+        subscribe(self, String, 'presentations', self.on_presentation, PRESENTATIONS_QOS)
+        subscribe(self, Int32MultiArray, 'strategy', self.on_strategy, LATCHED_QOS)
         subscribe(self, Float64, 'confidence', self.on_confidence, LATCHED_QOS)
         subscribe(self, Int32MultiArray, 'next_demonstration', self.on_hint, LATCHED_QOS)
-        self.create_timer(0.02, self.read_keys, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.say(self.key_map())
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.02, self.read_keys, clock=steady)
+        self.create_timer(0.1, self.redraw, clock=steady)
+
+    # -- what it hears ---------------------------------------------------------------
+    def on_bump(self, msg):
+        """Count the bump for the progress shown, then react as a driver does."""
+        super().on_bump(msg)
+        self.bump_stamps.append(msg.stamp.sec + msg.stamp.nanosec * 1e-9)
+        self.view.last_bump = msg.frame_id
+        self.update_progress()
+
+    def on_odom(self, msg):
+        self.last_odom = time.monotonic()
+
+    def on_presentation(self, msg):
+        """Show what the recorder recorded, as it classified it."""
+        if len(msg.data) > 1_000_000:
+            raise InputError('presentations.data', len(msg.data), 'too long to show')
+        obj = load_obj(msg.data)
+        presentation_from_obj(obj, self.states, self.decisions)  # refuse what does not fit
+        obj['t_end'] = finite_number('t_end', obj.get('t_end'))
+        obj['index'] = presentation_id(obj)[1]
+        self.view.finished = (self.view.finished + [obj])[-SHOWN:]
+        kind = obj.get('payoff_kind')
+        if kind in PAYOFFS:
+            self.view.payoff_kind = kind
+        self.update_progress()
+
+    def on_strategy(self, msg):
+        self.view.strategy = self.show(strategy_from_msg(msg, self.states, self.decisions))
+        self.dirty = True
 
     def on_confidence(self, msg):
-        """Show the learner's confidence when it changes by a percent or more."""
         if not math.isfinite(msg.data) or not 0.0 <= msg.data <= 1.0:
             raise InputError('confidence.data', msg.data, 'must be a probability')
-        if self.confidence is None or abs(msg.data - self.confidence) >= 0.01:
-            self.say(f'learner: {msg.data:.0%} sure of its strategy')
-        self.confidence = msg.data
+        self.view.confidence = msg.data
+        self.dirty = True
 
     def on_hint(self, msg):
-        """Show what the learner would like to be shown next, when it changes."""
-        hint = strategy_from_msg(msg, self.states, self.decisions)
-        if hint != self.hint:
-            self.say(f'learner: teach next {self.show(hint)}')
-        self.hint = hint
+        self.view.hint = self.show(strategy_from_msg(msg, self.states, self.decisions))
+        self.dirty = True
 
-    def key_map(self):
-        lines = ['bumper_mdp keyboard teleop', '---------------------------',
-                 'drive:   u i o      i/, forward/back, j/l turn, u/o forward turning',
-                 '         j k l      k or space: stop',
-                 '           ,        c: cruise forward on/off (as the executor does)',
-                 'after a bump, react with:']
-        lines += [f'   {k + 1}: {d}' for k, d in enumerate(self.decisions)]
-        lines += ['s: type a score for the last presentation, then Enter',
-                  'Ctrl-C: quit (the terminal is restored)']
-        return '\n'.join(lines)
+    def update_progress(self):
+        """Bumps since the recorder's last presentation ended (its closing bump on)."""
+        since = self.view.finished[-1]['t_end'] if self.view.finished else -math.inf
+        self.view.bumps_now = sum(1 for t in self.bump_stamps if t >= since)
+        self.dirty = True
 
-    def say(self, text):
-        self.out.write(text.replace('\n', '\r\n') + '\r\n')
-        self.out.flush()
-
+    # -- driving ---------------------------------------------------------------------
     def choose(self, state):
-        """Wait for the person: prompt, and hold still."""
-        self.waiting = state
+        """Wait for the person: hold still; a score being typed gives way to the bump."""
+        self.view.waiting = state
         self.held = (0.0, 0.0)
-        self.say(f'bump: {self.states[state]}. React with '
-                 + ', '.join(f'{k + 1}={d}' for k, d in enumerate(self.decisions)))
+        if self.view.typing is not None:
+            self.view.typing = None
+            self.view.message = 'score cancelled: a bump waits for its reaction'
+        self.dirty = True
         return None
 
     def idle_command(self):
         """Cruise if asked to, else hold the last driving key's twist."""
-        if self.waiting is not None:
+        if self.view.waiting is not None:
             return (0.0, 0.0)
-        return (self.forward_speed, 0.0) if self.cruising else self.held
+        return (self.forward_speed, 0.0) if self.view.cruising else self.held
 
+    def publish(self, v, w):
+        """Publish, and show what the robot is told."""
+        super().publish(v, w)
+        if (v, w) != self.view.command:
+            self.view.command = (float(v), float(w))
+            self.dirty = True
+
+    # -- keys ------------------------------------------------------------------------
     def read_keys(self):
         """Handle every key waiting on the terminal (unbuffered, never blocking)."""
         fd = self.stream.fileno()
@@ -103,44 +148,83 @@ class KeyboardTeleop(ReactiveDriver):
                 self.on_key(key)
 
     def on_key(self, key):
-        """Handle one key press."""
-        if self.typing is not None:
-            if key in '\r\n':
-                self.send_score(''.join(self.typing))
-                self.typing = None
-            elif key in '0123456789.-':
-                self.typing.append(key)
-                self.out.write(key)
-                self.out.flush()
+        """Handle one key press; every key says on screen what it did."""
+        view = self.view
+        self.dirty = True
+        if view.typing is not None:
+            self.on_score_key(key)
             return
         if key.isdigit() and 1 <= int(key) <= len(self.decisions):
             k = int(key) - 1
-            if self.waiting is None:
-                self.say(f'no bump to react to ({self.decisions[k]} ignored)')
+            if view.waiting is None:
+                view.message = f'no bump to react to ({self.decisions[k]} not run)'
                 return
-            state, self.waiting = self.waiting, None
-            self.say(f'  {self.states[state]} -> {self.decisions[k]}')
+            state, view.waiting = view.waiting, None
+            view.last_reaction = f'{self.states[state]} -> {self.decisions[k]}'
+            view.message = f'reacting: {view.last_reaction}'
             self.start_manoeuvre(state, k)
-        elif key in MOVES:
-            lin, ang = MOVES[key]
-            self.cruising = False
-            self.held = (lin * self.forward_speed, ang * self.turn_rate)
-        elif key == 'c':
-            self.cruising = not self.cruising
-            self.say(f'cruise {"on" if self.cruising else "off"}')
-        elif key == 's':
-            self.typing = []
-            self.out.write('score: ')
-            self.out.flush()
+        elif key in MOVES or key == 'c':
+            if view.waiting is not None:
+                view.message = ('a bump waits: react first with 1..'
+                                f'{len(self.decisions)} (key ignored)')
+            elif key == 'c':
+                view.cruising = not view.cruising
+                self.held = (0.0, 0.0)
+                view.message = f'cruise {"on" if view.cruising else "off"}'
+            else:
+                lin, ang = MOVES[key]
+                view.cruising = False
+                self.held = (lin * self.forward_speed, ang * self.turn_rate)
+                view.message = ''
+        elif key == 's' and view.scores:
+            view.typing = ''
+            view.message = ''
+        elif key == 'h':
+            view.help = not view.help
+        elif key == 'q':
+            view.message = 'quitting'
+            self.context.try_shutdown()
+        else:
+            view.message = f'unknown key {key!r} (h: help)'
+
+    def on_score_key(self, key):
+        """Edit the score being typed: digits, Backspace, Esc, Enter."""
+        view = self.view
+        if key in '\r\n':
+            text, view.typing = view.typing, None
+            self.send_score(text)
+        elif key == '\x1b':
+            view.typing, view.message = None, 'score cancelled'
+        elif key in '\x7f\x08':
+            view.typing = view.typing[:-1]
+        elif key in '0123456789.-':
+            view.typing += key
+        else:
+            view.message = f'{key!r} is not part of a number (Esc cancels)'
 
     def send_score(self, text):
         try:
             value = float(text)
         except ValueError:
-            self.say(f'\nnot a number: {text!r}')
+            self.view.message = f'not a number: {text!r}'
+            return
+        if not math.isfinite(value):
+            self.view.message = f'not a finite number: {text!r}'
             return
         self.score_pub.publish(Float64(data=value))
-        self.say(f'\nscore {value:g} sent')
+        self.view.message = f'score {value:g} sent'
+
+    def redraw(self):
+        """Redraw the screen in place when something changed."""
+        view = self.view
+        connected = time.monotonic() - self.last_odom < LINK_TIMEOUT
+        view.forward_speed, view.turn_rate = self.forward_speed, self.turn_rate
+        if connected != view.connected:
+            view.connected, self.dirty = connected, True
+        if self.dirty:
+            self.dirty = False
+            self.out.write(screen(view))
+            self.out.flush()
 
 
 def main(args=None):

@@ -202,7 +202,7 @@ class TeleopRecorder(Node):
             p = done.presentation
             obj = presentation_to_obj(p, self.states, self.decisions)
             obj.update(session=self.session, run=self.run_id, index=done.index,
-                       t_start=done.t_start, t_end=done.t_end,
+                       t_start=done.t_start, t_end=done.t_end, ended_by=done.ended_by,
                        payoff_kind=self.cutter.payoff_kind)
             line = json.dumps(obj, separators=(',', ':'))
             msg = String(data=line)

@@ -124,10 +124,10 @@ class Coverage:
 class RoomWorld:
     """A :class:`bumper_mdp.sim.World`: a diff-drive disc robot in a polygon room."""
 
-    def __init__(self, room, rng, radius=0.17, start_jitter=0.1):
+    def __init__(self, room, rng, radius=0.17, start_jitter=0.1, heading_jitter=0.3):
         self.room, self.radius = room, float(radius)
         x, y, th = room.start
-        # seeded start: a little jitter in position, any heading
+        # seeded start: a little jitter in position and heading around the room's start
         for _ in range(100):
             px, py = x + rng.uniform(-start_jitter, start_jitter), \
                 y + rng.uniform(-start_jitter, start_jitter)
@@ -135,7 +135,7 @@ class RoomWorld:
                 x, y = px, py
                 break
         self.x, self.y = x, y
-        self.theta = th + rng.uniform(-math.pi, math.pi) if start_jitter > 0 else th
+        self.theta = th + rng.uniform(-heading_jitter, heading_jitter)
         if room.nearest(self.x, self.y)[0] <= self.radius:
             raise InputError('start', room.start, 'robot does not fit there')
         self.coverage = Coverage(room.bounds, self.radius)
