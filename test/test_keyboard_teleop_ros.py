@@ -170,3 +170,31 @@ def test_the_screen_shows_what_the_learner_thinks(ros_node):
     assert 'learner: (1,2): left_bumper -> back_turn_left' in screen
     assert 's: score' not in screen  # the default payoff is no score
     assert code == 0
+
+
+def test_turns_come_out_right_when_the_simulation_is_slower_than_real_time(ros_node, nodes):
+    """On wall time a 90 degree turn came out as 48 at half speed; on sim time it is 90."""
+    from nav_msgs.msg import Odometry
+    headings = []
+
+    def on_odom(msg):
+        q = msg.pose.pose.orientation
+        headings.append(math.atan2(2 * q.w * q.z, 1 - 2 * q.z * q.z))
+    ros_node.create_subscription(Odometry, '/kbs/odom', on_odom, 10)
+    nodes('base_sim', {'world': 'markov', 'publish_clock': True, 'real_time_factor': 0.5,
+                       'model_file': str(TABLE1)}, remaps={'__ns': '/kbs'})
+    term = Terminal('-r', '__ns:=/kbs', '-p', 'use_sim_time:=true', '-p',
+                    f'model_file:={TABLE1}')
+    try:
+        assert spin_until(ros_node, lambda: 'robot connected' in term.screen(), 30)
+        term.type(b'c')
+        assert spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 40), term.screen()
+        before = headings[-1]
+        term.type(b'1')  # back up 0.5 s and turn left by pi/2 at 2 rad/s, in sim time
+        assert spin_until(ros_node, lambda: 'reacting' in term.screen(), 5)
+        spin_for(ros_node, 4.0)  # 1.3 s of sim time take 2.6 s of wall time
+    finally:
+        code, _ = term.stop()
+    turned = math.atan2(math.sin(headings[-1] - before), math.cos(headings[-1] - before))
+    assert turned == pytest.approx(math.pi / 2, abs=0.2)
+    assert code == 0

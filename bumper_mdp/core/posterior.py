@@ -35,7 +35,7 @@ NOISE_FLOOR = 0.001
 #: The noise's prior guess: sd this share of the mean |payoff|, worth this many
 #: innovations (:func:`noise_variance`).
 NOISE_PRIOR = 0.2
-NOISE_PRIOR_WEIGHT = 3.0
+NOISE_PRIOR_WEIGHT = 1.0
 
 
 @dataclass(frozen=True)
@@ -72,12 +72,14 @@ def noise_variance(est):
     The estimate from the innovations, pulled towards a prior guess (sd
     ``NOISE_PRIOR`` of the mean |payoff|, as much as ``NOISE_PRIOR_WEIGHT``
     innovations): until predictions are informative (more presentations than the
-    unknowns they touch) there are no innovations to estimate it from, and taking it
-    as small made the learner 99% sure of a wrong strategy after 5 noisy room
-    presentations.
+    unknowns they touch) there are no innovations to estimate it from. Weight 0 left
+    4 of 48 confident claims wrong in eight room sessions, 1 none of 33 (3: none of
+    35, but 25% more teaching at m=5, K=4).
     """
     prior = (NOISE_PRIOR * est.scale) ** 2
     n = est.s2_count
+    if n + NOISE_PRIOR_WEIGHT <= 0:
+        return est.s2
     return (n * est.s2 + NOISE_PRIOR_WEIGHT * prior) / (n + NOISE_PRIOR_WEIGHT)
 
 
