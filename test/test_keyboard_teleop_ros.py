@@ -103,6 +103,15 @@ def test_drive_react_score_and_quit_with_q(ros_node):
         assert spin_until(ros_node, lambda: scores == [42.5], 10), term.screen()
         term.type(b's9\x1b')  # Esc cancels
         assert spin_until(ros_node, lambda: 'score cancelled' in term.screen(), 5)
+        term.type(b's7')  # a bump while typing: the prompt gives way, the digit reacts
+        assert spin_until(ros_node, lambda: 'score: 7_' in term.screen(), 5)
+        bump.publish(Header(frame_id='left_bumper'))
+        assert spin_until(ros_node, lambda: 'score cancelled: a bump waits' in
+                          term.screen(), 10)
+        term.type(b'1')
+        assert spin_until(ros_node, lambda: 'reacting: left_bumper -> back_turn_left' in
+                          term.screen(), 5)
+        spin_for(ros_node, 1.2)
         term.type(b'q')
         deadline = time.monotonic() + 10
         while term.proc.poll() is None and time.monotonic() < deadline:
