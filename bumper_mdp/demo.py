@@ -128,9 +128,11 @@ class Demo:
             self.start()
             rclpy.init()
             mon = Monitor(self.model)
+            self.wait_connected(mon)
             wall0 = time.monotonic()
             self.phase(mon, 1, lambda: len(mon.presentations) >= self.teach or (
-                mon.strategy is not None and mon.confidence >= self.threshold), self.teach)
+                mon.presentations and mon.strategy is not None and
+                mon.confidence >= self.threshold), self.teach)
             self.ended = 'confident' if mon.confidence >= self.threshold else 'maximum'
             self.confidence = mon.confidence
             print(f'phase 1 ended after {len(mon.presentations)} presentations: '
@@ -154,6 +156,27 @@ class Demo:
                 mon.destroy_node()
             rclpy.try_shutdown()
             self.stop()
+
+    def wait_connected(self, mon, timeout=30.0):
+        """
+        Wait until the recorder's presentations reach the learner and this monitor.
+
+        A short demo (three 10-bump presentations are a second of wall time at 60x)
+        could otherwise end before discovery had joined them: the learner learned
+        nothing, or the monitor heard the learner before any presentation.
+        """
+        import rclpy
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            subs = {i.node_name for i in mon.get_subscriptions_info_by_topic(
+                mon.resolve_topic_name('presentations'))}
+            pubs = {i.node_name for i in mon.get_publishers_info_by_topic(
+                mon.resolve_topic_name('presentations'))}
+            if {'learner', 'demo_monitor'} <= subs and 'teleop_recorder' in pubs:
+                return
+            rclpy.spin_once(mon, timeout_sec=0.05)
+            self.check_alive()
+        raise DemoError(f'the nodes did not connect within {timeout:.0f} s')
 
     def phase(self, mon, n, done, total):
         import rclpy

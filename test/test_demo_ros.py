@@ -46,7 +46,14 @@ def test_demo_markov_world_learns_and_hot_swaps_the_optimum(tmp_path):
 
 
 def test_a_second_demo_in_the_same_folder_starts_afresh(tmp_path):
-    """A rerun once resumed the first run's journal and ended phase 1 at once."""
+    """
+    Two runs, right after another demo: each teaches, none resumes an earlier one.
+
+    A rerun once resumed the first run's journal and ended phase 1 at once; a short
+    run once ended before discovery had joined the recorder, the learner and the
+    demo's monitor (the learner learned nothing, or the monitor heard the learner's
+    confidence before any presentation).
+    """
     out = tmp_path / 'out'
     for run in range(2):
         proc = subprocess.run(
@@ -57,5 +64,9 @@ def test_a_second_demo_in_the_same_folder_starts_afresh(tmp_path):
         assert proc.returncode == 0, proc.stdout + proc.stderr
         s = json.loads((out / 'summary.json').read_text())
         assert s['presentations'] >= 1, (run, proc.stdout)
-    journal = (out / 'learner_checkpoint.journal.jsonl').read_text().splitlines()
-    assert len(journal) <= 3 + 2 + 1  # this run's presentations only, not both runs'
+    # the learner learned this run's presentations only, not the first run's again
+    runs = {json.loads(line)['run'] for line in
+            (out / 'learner_checkpoint.journal.jsonl').read_text().splitlines()}
+    recorded = {json.loads(line)['run'] for line in (out / 'demo.jsonl').read_text()
+                .splitlines()}
+    assert runs == recorded and len(runs) == 1
