@@ -11,6 +11,7 @@ import sys
 
 import numpy as np
 
+from bumper_mdp.core.closed_loop import EXPLORATION
 from bumper_mdp.core.direct import METHODS, solve
 from bumper_mdp.core.errors import InputError, MultichainError
 from bumper_mdp.core.inverse import (
@@ -152,6 +153,29 @@ def cmd_learn(args):
     return 0
 
 
+def cmd_closed_loop(args):
+    from bumper_mdp.core.closed_loop import closed_loop
+    model = load_model(args.model)
+    drift = load_model(args.drift_model) if args.drift_model else None
+    if drift is not None and args.drift_at is None:
+        raise InputError('--drift-at', None, 'is required with --drift-model')
+    res = closed_loop(model, args.presentations, args.steps, args.teach, args.exploration,
+                      np.random.default_rng(args.seed), args.epsilon, args.forgetting,
+                      drift, None if args.drift_at is None else args.drift_at - 1)
+    out = {'regret': res.regret, 'strategies': [[k + 1 for k in f] for f in res.strategies],
+           'optimal': res.optimal,
+           'true_optimum': [[k + 1 for k in f] for f in res.true_optimum]}
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    print(f'{args.presentations} presentations, {args.teach} taught at random, then '
+          f'exploration {args.exploration}: regret {res.regret:.1f}')
+    print(f'the true optimum ran in {np.mean(res.optimal):.0%} of the presentations; '
+          f'last run {format_strategy(res.strategies[-1])}, true optimum '
+          f'{format_strategy(res.true_optimum[-1])}')
+    return 0
+
+
 def cmd_reproduce(args):
     from bumper_mdp.paper import reproduce
     return reproduce(args.out, args.seed, args.model)
@@ -215,6 +239,20 @@ def build_parser():
     p.add_argument('--seed', type=int, default=0, help='seed of the posterior samples')
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_learn)
+
+    p = sub.add_parser('closed-loop', help="the learner's choice runs each presentation")
+    p.add_argument('model')
+    p.add_argument('--presentations', type=int, default=200)
+    p.add_argument('--steps', type=int, default=30)
+    p.add_argument('--teach', type=int, default=4, help='presentations taught at random')
+    p.add_argument('--exploration', choices=EXPLORATION, default='thompson')
+    p.add_argument('--epsilon', type=float, default=0.1)
+    p.add_argument('--forgetting', type=float, default=1.0)
+    p.add_argument('--drift-model', help='the true model from presentation --drift-at on')
+    p.add_argument('--drift-at', type=int, help='1-based presentation number')
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--json', action='store_true')
+    p.set_defaults(func=cmd_closed_loop)
 
     p = sub.add_parser('reproduce-paper', help="the paper's model example and figures")
     p.add_argument('--out', required=True)

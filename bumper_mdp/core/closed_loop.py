@@ -1,0 +1,80 @@
+"""
+The learner in closed loop: after some teaching, the learner's choice runs each presentation.
+
+What runs in presentation q (0-based): a random pure strategy while ``q < teach``;
+then, by ``exploration``:
+
+* ``none``: the optimum of the point estimates (certainty equivalence, the paper's rule);
+* ``thompson``: the optimum of one posterior sample (:mod:`bumper_mdp.core.posterior`);
+* ``epsilon``: a random pure strategy with probability ``epsilon``, else as ``none``.
+
+The learner learns from every presentation, its own included. Regret sums, over the
+presentations, the true optimum's ``V`` minus ``V`` of the strategy run, with the
+model that is true at that presentation (``drift_model`` from ``drift_at`` on).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bumper_mdp.core.direct import all_strategies, brute_force, mean_payoff
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.inverse import OnlineEstimator
+from bumper_mdp.core.operator import simulate
+from bumper_mdp.core.posterior import optima, sample
+
+EXPLORATION = ('none', 'thompson', 'epsilon')
+
+
+@dataclass
+class ClosedLoop:
+    """What ran, what was best, and the regret of a closed-loop run (0-based)."""
+
+    strategies: list     # the strategy run in each presentation
+    true_optimum: list   # the true optimum at each presentation
+    optimal: list        # whether they were the same
+    regret: float        # sum of V* - V^run over the presentations
+
+
+def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.1,
+                forgetting=1.0, drift_model=None, drift_at=None):
+    """Run the loop; returns a :class:`ClosedLoop` (see the module docstring)."""
+    if exploration not in EXPLORATION:
+        raise InputError('exploration', exploration, f'must be one of {list(EXPLORATION)}')
+    if not 0 <= teach <= presentations:
+        raise InputError('teach', teach, f'must be in 0..{presentations}')
+    if not 0.0 <= epsilon <= 1.0:
+        raise InputError('epsilon', epsilon, 'must be in [0, 1]')
+    est = OnlineEstimator(model.m, model.K, forgetting=forgetting)
+    every = [tuple(int(k) for k in f) for f in all_strategies(model.m, model.K)]
+    run, taken = [], [0]
+
+    def random_strategy():
+        return every[int(rng.integers(len(every)))]
+
+    def choose(done):
+        for p in done[taken[0]:]:
+            est.update(p)
+        taken[0] = len(done)
+        q = len(done)
+        if q < teach or est.presentations == 0:
+            f = random_strategy()
+        elif exploration == 'thompson':
+            P, r = sample(est, 1, rng)
+            f = tuple(int(k) for k in optima(P, r, est.solve().strategy)[0])
+        elif exploration == 'epsilon' and rng.random() < epsilon:
+            f = random_strategy()
+        else:
+            f = tuple(int(k) for k in est.solve().strategy)
+        run.append(f)
+        return f
+
+    simulate(model, presentations, steps, rng, drift_model=drift_model, drift_at=drift_at,
+             teacher=choose)
+    best = {id(m): brute_force(m.P, m.r) for m in (model, drift_model) if m is not None}
+    truths = [drift_model if drift_model is not None and q >= drift_at else model
+              for q in range(presentations)]
+    optimum = [tuple(int(k) for k in best[id(t)].strategy) for t in truths]
+    regret = sum(best[id(t)].mean_payoff - mean_payoff(t, np.asarray(f))
+                 for t, f in zip(truths, run))
+    return ClosedLoop(run, optimum, [f == o for f, o in zip(run, optimum)], float(regret))

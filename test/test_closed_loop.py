@@ -1,0 +1,59 @@
+"""The learner in closed loop (core and bumper-mdp closed-loop): exploration and drift."""
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+
+from bumper_mdp.cli import main as cli
+from bumper_mdp.core.closed_loop import closed_loop
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.model import ControlledMarkovChain
+from conftest import TABLE1
+
+
+def swapped(model):
+    """Table 1 with its decisions' numbers swapped: the optimum flips to (2,1)."""
+    return ControlledMarkovChain(model.states, model.decisions, model.P[::-1], model.R[::-1])
+
+
+def test_after_a_drift_thompson_finds_the_new_optimum_and_the_paper_rule_does_not(table1):
+    runs = {ex: [closed_loop(table1, 160, 30, 4, ex, np.random.default_rng(seed),
+                             drift_model=swapped(table1), drift_at=60)
+                 for seed in range(6)] for ex in ('none', 'thompson')}
+    late = {ex: np.mean([np.mean(r.optimal[90:]) for r in rs]) for ex, rs in runs.items()}
+    regret = {ex: np.median([r.regret for r in rs]) for ex, rs in runs.items()}
+    assert late['thompson'] >= 0.9 and late['none'] < 0.6
+    assert regret['thompson'] < 0.3 * regret['none']
+    r = runs['thompson'][0]
+    assert r.true_optimum[59] == (0, 1) and r.true_optimum[60] == (1, 0)
+
+
+def test_without_drift_exploring_costs_little(table1):
+    regret = {ex: np.median([closed_loop(table1, 100, 30, 4, ex,
+                                         np.random.default_rng(seed)).regret
+                             for seed in range(6)]) for ex in ('none', 'thompson')}
+    assert regret['thompson'] <= 1.5 * regret['none'] + 50
+
+
+def test_closed_loop_command_json(tmp_path, capsys, table1):
+    drift = tmp_path / 'swapped.yaml'
+    m = swapped(table1)
+    drift.write_text(yaml.safe_dump({'states': list(m.states), 'decisions': list(m.decisions),
+                                     'P': m.P.tolist(), 'R': m.R.tolist()}))
+    assert cli(['closed-loop', str(TABLE1), '--presentations', '40', '--teach', '4',
+                '--exploration', 'epsilon', '--epsilon', '0.2', '--drift-model', str(drift),
+                '--drift-at', '21', '--seed', '3', '--json']) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert len(out['strategies']) == len(out['optimal']) == 40
+    assert out['true_optimum'][19] == [1, 2] and out['true_optimum'][20] == [2, 1]
+    assert out['optimal'] == [s == t for s, t in zip(out['strategies'], out['true_optimum'])]
+    assert out['regret'] >= 0.0
+
+
+def test_bad_arguments_name_the_field(table1):
+    with pytest.raises(InputError, match='exploration'):
+        closed_loop(table1, 10, 30, 2, 'greedy', np.random.default_rng(0))
+    with pytest.raises(InputError, match='teach'):
+        closed_loop(table1, 10, 30, 11, 'none', np.random.default_rng(0))
