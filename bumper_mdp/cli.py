@@ -56,15 +56,20 @@ def cmd_solve(args):
     return 0
 
 
-def cmd_simulate(args):
+def model_and_drift(args):
+    """Return the model, the drift model (or None) and the 0-based presentation of the drift."""
     model = load_model(args.model)
     drift = load_model(args.drift_model) if args.drift_model else None
     if drift is not None and args.drift_at is None:
         raise InputError('--drift-at', None, 'is required with --drift-model')
+    return model, drift, None if args.drift_at is None else args.drift_at - 1
+
+
+def cmd_simulate(args):
+    model, drift, drift_at = model_and_drift(args)
     strategies = parse_strategies(args.strategies, model.m, model.K) if args.strategies \
         else None
     rng = np.random.default_rng(args.seed)
-    drift_at = None if args.drift_at is None else args.drift_at - 1
     ps, _ = teach(model, args.presentations, args.steps, rng, args.teach, args.seed,
                   strategies=strategies, epsilon=args.epsilon, drift_model=drift,
                   drift_at=drift_at)
@@ -155,13 +160,10 @@ def cmd_learn(args):
 
 def cmd_closed_loop(args):
     from bumper_mdp.core.closed_loop import closed_loop
-    model = load_model(args.model)
-    drift = load_model(args.drift_model) if args.drift_model else None
-    if drift is not None and args.drift_at is None:
-        raise InputError('--drift-at', None, 'is required with --drift-model')
+    model, drift, drift_at = model_and_drift(args)
     res = closed_loop(model, args.presentations, args.steps, args.teach, args.exploration,
                       np.random.default_rng(args.seed), args.epsilon, args.forgetting,
-                      drift, None if args.drift_at is None else args.drift_at - 1)
+                      drift, drift_at)
     out = {'regret': res.regret, 'strategies': [[k + 1 for k in f] for f in res.strategies],
            'optimal': res.optimal,
            'true_optimum': [[k + 1 for k in f] for f in res.true_optimum]}
