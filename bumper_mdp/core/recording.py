@@ -129,8 +129,8 @@ class PresentationCutter:
             raise InputError('bumper.frame_id', state, f'unknown state, expected one of '
                              f'{list(self.states)}')
         r = self._reaction
-        if r is not None and not r.started and self._odom and self._odom[-1][0] >= t:
-            self._unreacted()  # odometry up to this bump shows no reaction at all
+        if r is not None and self._still_since(r, t):
+            self._unreacted()  # odometry up to this bump: no reaction, no motion at all
         elif r is not None:  # bumped again before driving on: decide now
             self._decide(self._yaw_at(t))
         i = self.states.index(state)
@@ -204,6 +204,20 @@ class PresentationCutter:
         k = classify_turn(wrap_angle(yaw - self._yaw_at(t)), self.turn_angles)
         if len(self._current.decisions) < len(self._current.states):
             self._current.decisions.append(k)
+
+    def _still_since(self, r, t):
+        """
+        Whether the robot neither reacted nor moved from the bump ``r`` to ``t``.
+
+        Odometry up to ``t`` must be in. A reaction can leave no twist in sampled
+        odometry (its commands all fell between two steps of a busy simulator), but
+        the robot then drove on: useful path or heading changed.
+        """
+        if r.started or not self._odom or self._odom[-1][0] < t:
+            return False
+        moved = self._useful_at(t) - self._useful_at(r.t)
+        turned = abs(wrap_angle(self._yaw_at(t) - self._yaw_at(r.t)))
+        return moved < 1e-3 and turned < 1e-3
 
     def _unreacted(self):
         """
