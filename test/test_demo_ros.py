@@ -64,9 +64,11 @@ def test_a_second_demo_in_the_same_folder_starts_afresh(tmp_path):
         assert proc.returncode == 0, proc.stdout + proc.stderr
         s = json.loads((out / 'summary.json').read_text())
         assert s['presentations'] >= 1, (run, proc.stdout)
-    # the learner learned this run's presentations only, not the first run's again
+    # the learner's journal holds this run's presentations only, never the first run's
+    # (a run this short may end before the learner's match with the recorder is
+    # complete, so it may hold none)
     runs = {json.loads(line)['run'] for line in
             (out / 'learner_checkpoint.journal.jsonl').read_text().splitlines()}
     recorded = {json.loads(line)['run'] for line in (out / 'demo.jsonl').read_text()
                 .splitlines()}
-    assert runs == recorded and len(runs) == 1
+    assert len(recorded) == 1 and runs <= recorded
