@@ -168,24 +168,6 @@ def dumps(p, states, decisions, extra=None):
     return json.dumps(obj, separators=(',', ':'))
 
 
-class JsonlWriter:
-    """Appends lines, each flushed and fsynced: on disk once written."""
-
-    def __init__(self, path):
-        self.path = str(path)
-        self._f = open(path, 'a', encoding='utf-8')
-
-    def write_line(self, line):
-        """Append one line (no newline in it) and make it durable."""
-        self._f.write(line + '\n')
-        self._f.flush()
-        os.fsync(self._f.fileno())
-
-    def close(self):
-        """Close the file."""
-        self._f.close()
-
-
 def last_index(path, session):
     """Highest ``index`` of ``session`` in a presentations file; -1 if none or no file."""
     best = -1

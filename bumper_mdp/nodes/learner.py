@@ -89,7 +89,7 @@ class Learner(Node):
                         'from at start, when there is no checkpoint', read_only=True)
         self.require_identifiable = declare(
             self, 'require_identifiable', True, 'publish a strategy only once every '
-            '(state, decision) pair has been seen', apply=self.set_require_identifiable)
+            '(state, decision) pair has been seen', apply=self._setter('require_identifiable'))
         self.method = declare(self, 'solver', 'policy-iteration', 'direct problem solver',
                               read_only=True, choices=METHODS)
         self.publish_when = declare(self, 'publish_when', 'identifiable', 'publish the '
@@ -141,12 +141,8 @@ class Learner(Node):
         self.dirty, self.last_publish = False, -1e9
         self.since_snapshot = 0
 
-    def set_require_identifiable(self, value):
-        """Take effect at once: publish now if the strategy may be published now."""
-        self.require_identifiable = value
-        self.dirty = True
-
     def _setter(self, name):
+        """Apply a runtime parameter at once: the next publication takes it into account."""
         def apply(value):
             setattr(self, name, value)
             self.dirty = True

@@ -35,7 +35,8 @@ from std_msgs.msg import Float64, Header, String
 from std_srvs.srv import Trigger
 
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.presentations import JsonlWriter, last_index, presentation_to_obj
+from bumper_mdp.core.journal import Journal
+from bumper_mdp.core.presentations import last_index, presentation_to_obj
 from bumper_mdp.core.recording import PAYOFFS, PresentationCutter
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, declare_names, EVENTS_QOS, PRESENTATIONS_QOS, run, STREAM_QOS,
@@ -112,7 +113,7 @@ class TeleopRecorder(Node):
         os.makedirs(session_dir, exist_ok=True)
         path = os.path.join(session_dir, self.session + '.jsonl')
         self.cutter.count = last_index(path, self.session) + 1
-        self.jsonl = JsonlWriter(path)
+        self.jsonl = Journal(path)  # appended and fsynced line by line
         bag, part = os.path.join(session_dir, self.session), 1
         while os.path.exists(bag):
             part += 1
@@ -207,7 +208,7 @@ class TeleopRecorder(Node):
             line = json.dumps(obj, separators=(',', ':'))
             msg = String(data=line)
             if self.jsonl is not None:
-                self.jsonl.write_line(line)
+                self.jsonl.append(line)
             self.pub.publish(msg)
             self.record('presentations', 'std_msgs/msg/String', msg)
             if self.bag is not None:
