@@ -14,6 +14,7 @@ NODES = {
     'learner': 'bumper_mdp.nodes.learner:main',
     'scripted_operator': 'bumper_mdp.nodes.scripted_operator:main',
     'keyboard_teleop': 'bumper_mdp.nodes.keyboard_teleop:main',
+    'cmd_vel_mux': 'bumper_mdp.nodes.cmd_vel_mux:main',
 }
 
 setup(

@@ -286,7 +286,7 @@ def build_parser():
     p.set_defaults(func=cmd_report)
 
     p = sub.add_parser('bench', help='benchmarks that print figures')
-    p.add_argument('name', choices=['learning', 'teaching', 'solvers', 'rooms', 'ros',
+    p.add_argument('name', choices=['learning', 'teaching', 'adaptive', 'solvers', 'rooms', 'ros',
                                     'durability', 'all'])
     p.add_argument('--quick', action='store_true', help='smaller sizes, for a smoke run')
     p.set_defaults(func=cmd_bench)

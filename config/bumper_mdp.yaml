@@ -49,6 +49,17 @@
     checkpoint: sessions/learner_checkpoint.json
     require_identifiable: true
 
+/**/cmd_vel_mux:
+  ros__parameters:
+    # twist_mux's format: velocity sources and locks by name; priority 0-255, higher
+    # wins; a source silent for its timeout (s) expires; an engaged lock (its Bool
+    # true, or its heartbeat older than a timeout > 0) masks lower priorities.
+    topics:
+      executor: {topic: executor_cmd_vel, timeout: 0.5, priority: 10}
+      teleop: {topic: teleop_cmd_vel, timeout: 0.5, priority: 100}
+    locks:
+      pause_executor: {topic: pause_executor, timeout: 0.0, priority: 50}
+
 /**/policy_executor:
   ros__parameters:
     initial_strategy: ['']

@@ -18,10 +18,11 @@ from hypothesis import given, HealthCheck, settings, strategies as st
 from nav_msgs.msg import Odometry
 import numpy as np
 import pytest
-from std_msgs.msg import Float64, Header, Int32MultiArray, MultiArrayDimension, String
+from std_msgs.msg import Bool, Float64, Header, Int32MultiArray, MultiArrayDimension, String
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.nodes.base_sim import BaseSim
+from bumper_mdp.nodes.cmd_vel_mux import CmdVelMux
 from bumper_mdp.nodes.keyboard_teleop import KeyboardTeleop
 from bumper_mdp.nodes.learner import Learner
 from bumper_mdp.nodes.policy_executor import PolicyExecutor
@@ -119,7 +120,8 @@ arrays = st.one_of(
     st.builds(int_array, st.just([('state', 2)]),
               st.lists(st.integers(0, 1), min_size=2, max_size=2)))
 MESSAGES = {String: texts, Header: headers, Twist: twists, Odometry: odoms,
-            Float64: float64s, Int32MultiArray: arrays}
+            Float64: float64s, Int32MultiArray: arrays,
+            Bool: st.builds(Bool, data=st.booleans())}
 
 
 def state_of(node):
@@ -131,6 +133,8 @@ def state_of(node):
         return repr(copy.deepcopy({k: v for k, v in node.cutter.__dict__.items()}))
     if isinstance(node, BaseSim):
         return repr((node.cmd, node.cmd_time, node.world.x, node.world.y))
+    if isinstance(node, CmdVelMux):
+        return repr((node.arbiter.sources, node.arbiter.locks, node.current))
     return repr((getattr(node, 'strategy', None), getattr(node, 'pending', None),
                  node.active, getattr(node, 'waiting', None)))
 
@@ -153,7 +157,8 @@ NODE_SETUPS = [(Learner, {'model_file': str(TABLE1)}),
                (TeleopRecorder, {'session_dir': ''}),
                (BaseSim, {}),
                (BaseSim, {'world': 'markov', 'model_file': str(TABLE1)}),
-               (KeyboardTeleop, {})]
+               (KeyboardTeleop, {}),
+               (CmdVelMux, {})]
 
 
 @pytest.mark.parametrize('node_class, params', NODE_SETUPS,
@@ -181,5 +186,6 @@ def test_generated_messages_are_taken_or_refused_cleanly(make_node, node_class, 
                 assert state_of(node) == before, f'{sub.topic_name}: refused but changed'
             check_invariants(node)
         feed()
-        assert counts['taken'] + counts['refused'] >= EXAMPLES, (sub.topic_name, counts)
+        expected = 2 if sub.msg_type is Bool else EXAMPLES  # a Bool has two values
+        assert counts['taken'] + counts['refused'] >= expected, (sub.topic_name, counts)
         print(node_class.__name__, sub.topic_name, counts)

@@ -12,8 +12,10 @@ import pytest
 from rclpy.exceptions import ParameterException
 from rclpy.parameter import Parameter
 
+from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.presentations import dumps, Presentation
 from bumper_mdp.nodes.base_sim import BaseSim
+from bumper_mdp.nodes.cmd_vel_mux import CmdVelMux
 from bumper_mdp.nodes.learner import Learner
 from bumper_mdp.nodes.policy_executor import PolicyExecutor
 from bumper_mdp.nodes.scripted_operator import ScriptedOperatorNode
@@ -21,7 +23,8 @@ from bumper_mdp.nodes.teleop_recorder import TeleopRecorder
 from bumper_mdp.processes import node_executable
 from conftest import ROOT, TABLE1
 
-NODE_CLASSES = (BaseSim, Learner, PolicyExecutor, ScriptedOperatorNode, TeleopRecorder)
+NODE_CLASSES = (BaseSim, CmdVelMux, Learner, PolicyExecutor, ScriptedOperatorNode,
+                TeleopRecorder)
 
 
 def set_param(node, name, value):
@@ -103,6 +106,49 @@ def test_bad_values_at_start_are_refused_naming_the_parameter(make_node, node_cl
     assert name in str(e.value)
 
 
+def test_mux_reads_twist_mux_parameters_and_sets_priorities_at_run_time(make_node):
+    mux = make_node(CmdVelMux, **{'topics.nav.topic': 'nav_vel', 'topics.nav.timeout': 0.2,
+                                  'topics.nav.priority': 10, 'topics.joy.topic': 'joy_vel',
+                                  'topics.joy.priority': 100,
+                                  'locks.stop.topic': 'e_stop', 'locks.stop.priority': 255})
+    assert [(s.name, s.topic, s.timeout, s.priority) for s in mux.arbiter.sources] == [
+        ('joy', 'joy_vel', 0.5, 100), ('nav', 'nav_vel', 0.2, 10)]
+    assert [lk.topic for lk in mux.arbiter.locks] == ['e_stop']
+    assert set_param(mux, 'topics.nav.priority', 200).successful
+    assert mux.arbiter.sources[1].priority == 200
+    assert not set_param(mux, 'topics.nav.priority', 256).successful
+    assert {s.topic_name.rsplit('/', 1)[1] for s in mux.subscriptions} == {
+        'joy_vel', 'nav_vel', 'e_stop'}
+    default = make_node(CmdVelMux)
+    assert [s.name for s in default.arbiter.sources] == ['executor', 'teleop']
+    assert [lk.name for lk in default.arbiter.locks] == ['pause_executor']
+
+
+def test_base_sim_world_changes_while_running(make_node, tmp_path):
+    import time
+    moved = tmp_path / 'moved.yaml'  # the square room with a table where the robot is
+    moved.write_text('name: moved\nwalls: [[0, 0], [4, 0], [4, 4], [0, 4]]\n'
+                     'obstacles: [[[1.5, 1.5], [2.5, 1.5], [2.5, 2.5], [1.5, 2.5]]]\n'
+                     'start: [3.0, 3.0, 3.14]\n')
+    sim = make_node(BaseSim, room_file=str(ROOT / 'config' / 'rooms' / 'square.yaml'),
+                    drift_file=str(moved), drift_at_time=0.2)
+    before = sim.world.room
+    sim.tick()
+    assert sim.world.room is before
+    time.sleep(0.25)
+    sim.tick()
+    assert sim.world.room.name == 'moved' and (sim.world.x, sim.world.y) == (3.0, 3.0)
+    sim.reset_world()
+    assert sim.world.room is before and not sim.drifted
+
+
+def test_markov_drift_file_must_have_the_models_names(make_node, tmp_path):
+    other = tmp_path / 'other.yaml'
+    other.write_text(TABLE1.read_text().replace('left_bumper', 'front_bumper'))
+    with pytest.raises(InputError, match='drift_file'):
+        make_node(BaseSim, world='markov', model_file=str(TABLE1), drift_file=str(other))
+
+
 def test_a_node_started_with_a_bad_value_says_why_in_one_line():
     proc = subprocess.run([node_executable('learner'), '--ros-args', '-p', 'solver:=bogus'],
                           capture_output=True, text=True, timeout=60, cwd=ROOT)
@@ -122,3 +168,27 @@ def test_learner_require_identifiable_takes_effect_at_once(make_node, table1):
     assert set_param(learner, 'require_identifiable', False).successful
     learner.publish_if_dirty()
     assert learner.strategy is not None
+
+
+def test_learner_exploration_runs_posterior_samples_and_publishes_what_it_believes(
+        make_node, table1):
+    import json
+    import numpy as np
+    from bumper_mdp.core.operator import simulate
+    learner = make_node(Learner, model_file=str(TABLE1), publish_period=0.0,
+                        exploration='thompson')
+    ps = simulate(table1, 12, 30, np.random.default_rng(1))
+    run, best = [], []
+    for q, p in enumerate(ps):
+        learner.take(json.loads(dumps(p, table1.states, table1.decisions,
+                                      {'session': 's', 'index': q})))
+        learner.publish_if_dirty()
+        run.append(learner.strategy)
+        best.append(learner.best)
+    assert all(b == tuple(int(k) for k in learner.est.solve().strategy) for b in best[-1:])
+    assert any(r != b for r, b in zip(run, best))  # it explored
+    assert set_param(learner, 'exploration', 'none').successful
+    assert learner.on_publish_strategy(None, __import__('std_srvs.srv').srv.Trigger.Response()
+                                       ).success
+    assert learner.strategy == learner.best
+    assert not set_param(learner, 'exploration', 'greedy').successful

@@ -185,3 +185,39 @@ def test_an_unreacted_first_bump_is_dropped():
         d.sample(0.0, 0.0)
     d.bump('right_bumper')
     assert c.finished == [] and c._current.states == [1] and c._current.decisions == []
+
+
+def test_each_decision_is_marked_with_the_source_that_drove_its_reaction():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=3)
+    d = Drive(c)
+    c.set_source('executor')
+    d.bump('left_bumper')
+    d.react(math.pi / 2)
+    c.set_source('teleop')      # the operator takes over after the reaction started
+    d.forward(1.0)
+    d.bump('right_bumper')
+    d.react(-math.pi / 2)       # the operator's reaction
+    d.forward(1.0)
+    c.set_source('')            # nobody drives while this one is decided
+    d.bump('left_bumper')
+    c.set_source('executor')
+    d.react(math.pi / 2)
+    d.forward(1.0)
+    d.bump('right_bumper')
+    d.forward(0.1)
+    (done,) = c.finished
+    assert done.presentation.decisions == (0, 1, 0)
+    assert done.decided_by == ('executor', 'teleop', 'executor')
+    with pytest.raises(InputError, match='cmd_vel_source'):
+        c.set_source('x' * 101)
+
+
+def test_without_a_mux_nothing_is_marked():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=1)
+    d = Drive(c)
+    d.bump('left_bumper')
+    d.react(math.pi / 2)
+    d.forward(1.0)
+    d.bump('left_bumper')
+    d.forward(0.1)
+    assert c.finished[0].decided_by is None

@@ -1,7 +1,7 @@
 """
 Benchmarks that print figures; each compares against a baseline in the same run.
 
-``bumper-mdp bench learning|teaching|solvers|rooms|ros|durability|all``; ``ros`` runs the
+``bumper-mdp bench learning|teaching|adaptive|solvers|rooms|ros|durability|all``; ``ros`` runs the
 nodes over DDS (latency, simulator speed-up, learner update, the node pipeline, and
 ``durability``: the learner's sustained rate with its journal on).
 """
@@ -18,6 +18,9 @@ def run_bench(name, quick=False):
     if name in ('teaching', 'all'):
         from bumper_mdp.bench.teaching import main as teaching
         teaching(quick)
+    if name in ('adaptive', 'all'):
+        from bumper_mdp.bench.adaptive import main as adaptive
+        adaptive(quick)
     if name in ('rooms', 'all'):
         from bumper_mdp.bench.rooms import main as rooms
         rooms(quick)

@@ -17,13 +17,30 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bumper_mdp.core.direct import all_strategies, brute_force, mean_payoff
+from bumper_mdp.core.direct import brute_force, mean_payoff
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.inverse import OnlineEstimator
 from bumper_mdp.core.operator import simulate
 from bumper_mdp.core.posterior import optima, sample
 
 EXPLORATION = ('none', 'thompson', 'epsilon')
+
+
+def explore(est, exploration, rng, epsilon=0.1, method='policy-iteration', best=None):
+    """
+    Return the strategy to run next by ``exploration`` (0-based), from what ``est`` knows.
+
+    ``best``: the optimum of the point estimates, if already solved. The learner node
+    and :func:`closed_loop` both choose with it.
+    """
+    if best is None:
+        best = tuple(int(k) for k in est.solve(method).strategy)
+    if exploration == 'thompson':
+        P, r = sample(est, 1, rng)
+        return tuple(int(k) for k in optima(P, r, best)[0])
+    if exploration == 'epsilon' and rng.random() < epsilon:
+        return tuple(int(k) for k in rng.integers(est.K, size=est.m))
+    return best
 
 
 @dataclass
@@ -37,7 +54,7 @@ class ClosedLoop:
 
 
 def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.1,
-                forgetting=1.0, drift_model=None, drift_at=None):
+                forgetting=1.0, drift_model=None, drift_at=None, regressor='auto'):
     """Run the loop; returns a :class:`ClosedLoop` (see the module docstring)."""
     if exploration not in EXPLORATION:
         raise InputError('exploration', exploration, f'must be one of {list(EXPLORATION)}')
@@ -45,12 +62,11 @@ def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.
         raise InputError('teach', teach, f'must be in 0..{presentations}')
     if not 0.0 <= epsilon <= 1.0:
         raise InputError('epsilon', epsilon, 'must be in [0, 1]')
-    est = OnlineEstimator(model.m, model.K, forgetting=forgetting)
-    every = [tuple(int(k) for k in f) for f in all_strategies(model.m, model.K)]
+    est = OnlineEstimator(model.m, model.K, regressor, forgetting=forgetting)
     run, taken = [], [0]
 
     def random_strategy():
-        return every[int(rng.integers(len(every)))]
+        return tuple(int(k) for k in rng.integers(model.K, size=model.m))
 
     def choose(done):
         for p in done[taken[0]:]:
@@ -59,21 +75,21 @@ def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.
         q = len(done)
         if q < teach or est.presentations == 0:
             f = random_strategy()
-        elif exploration == 'thompson':
-            P, r = sample(est, 1, rng)
-            f = tuple(int(k) for k in optima(P, r, est.solve().strategy)[0])
-        elif exploration == 'epsilon' and rng.random() < epsilon:
-            f = random_strategy()
         else:
-            f = tuple(int(k) for k in est.solve().strategy)
+            f = explore(est, exploration, rng, epsilon)
         run.append(f)
         return f
 
     simulate(model, presentations, steps, rng, drift_model=drift_model, drift_at=drift_at,
              teacher=choose)
+    return score(model, run, drift_model, drift_at)
+
+
+def score(model, run, drift_model=None, drift_at=None):
+    """Return the :class:`ClosedLoop` of the strategies ``run``, one per presentation."""
     best = {id(m): brute_force(m.P, m.r) for m in (model, drift_model) if m is not None}
     truths = [drift_model if drift_model is not None and q >= drift_at else model
-              for q in range(presentations)]
+              for q in range(len(run))]
     optimum = [tuple(int(k) for k in best[id(t)].strategy) for t in truths]
     regret = sum(best[id(t)].mean_payoff - mean_payoff(t, np.asarray(f))
                  for t, f in zip(truths, run))

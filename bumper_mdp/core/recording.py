@@ -34,6 +34,7 @@ class Reaction:
     t: float              # the bump's stamp, s
     state: int            # 0-based state bumped
     started: bool = False  # backed up or turned since
+    decided_by: Optional[str] = None  # the velocity source driving when it started
 
 
 @dataclass
@@ -45,6 +46,7 @@ class OpenPresentation:
     states: list = field(default_factory=list)     # 0-based, one more than decisions
     times: list = field(default_factory=list)      # stamp of each state's bump
     decisions: list = field(default_factory=list)  # 0-based
+    decided_by: list = field(default_factory=list)  # source per decision, or None
     useful_start: Optional[float] = None  # useful path at t_start, once odometry has it
     t_end: Optional[float] = None
     payoff: Optional[float] = None
@@ -60,6 +62,7 @@ class Finished:
     t_end: float
     index: int
     ended_by: str = 'bumps'
+    decided_by: Optional[tuple] = None  # source per decision; None: never told one
 
 
 class PresentationCutter:
@@ -86,6 +89,10 @@ class PresentationCutter:
         self._current = None   # OpenPresentation being recorded
         self._closing = []     # OpenPresentations waiting for odometry or a score
         self.count = 0
+        #: The velocity source driving now (``cmd_vel_mux``'s ``cmd_vel_source``):
+        #: each decision is marked with the one driving when its reaction started.
+        self.source = None
+        self._sources_heard = False
 
     # -- inputs --------------------------------------------------------------------------
     def odom(self, t, x, y, yaw, v, w):
@@ -100,11 +107,19 @@ class PresentationCutter:
         self._resolve_start(self._current)
         r = self._reaction
         if r is not None and t > r.t:
-            if v < 0.0 or w != 0.0:
-                r.started = True
+            if (v < 0.0 or w != 0.0) and not r.started:
+                r.started, r.decided_by = True, self.source
             elif r.started and v > 0.0:
                 self._decide(yaw)
         self._try_close()
+
+    def set_source(self, name):
+        """Take the name of the velocity source driving now ('' or None: nobody)."""
+        if name is not None and (not isinstance(name, str) or len(name) > 100):
+            raise InputError('cmd_vel_source', name, 'must be a name of at most 100 '
+                             'characters')
+        self.source = name or None
+        self._sources_heard = True
 
     def coverage(self, area):
         """Take the covered area so far (m^2)."""
@@ -197,13 +212,13 @@ class PresentationCutter:
             cur.useful_start = self._useful_at(cur.t_start)
 
     def _decide(self, yaw):
-        t = self._reaction.t
-        self._reaction = None
+        r, self._reaction = self._reaction, None
         if self._current is None:
             return
-        k = classify_turn(wrap_angle(yaw - self._yaw_at(t)), self.turn_angles)
+        k = classify_turn(wrap_angle(yaw - self._yaw_at(r.t)), self.turn_angles)
         if len(self._current.decisions) < len(self._current.states):
             self._current.decisions.append(k)
+            self._current.decided_by.append(r.decided_by if r.started else self.source)
 
     def _still_since(self, r, t):
         """
@@ -262,5 +277,6 @@ class PresentationCutter:
                 p.check(len(self.states), len(self.decisions))
             except InputError as e:  # dropped, so the ones after it are not held up
                 raise InputError('presentation', c.t_start, f'dropped: {e}') from None
-            self.finished.append(Finished(p, c.t_start, c.t_end, self.count, c.ended_by))
+            by = tuple(c.decided_by) if self._sources_heard else None
+            self.finished.append(Finished(p, c.t_start, c.t_end, self.count, c.ended_by, by))
             self.count += 1

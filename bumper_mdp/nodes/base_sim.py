@@ -16,6 +16,11 @@ Publishes:
 Services:
   ``~/reset`` (std_srvs/Trigger): put the world back, with the current ``seed``.
 Worlds: ``room`` (polygon room from ``room_file``) or ``markov`` (a model file).
+A changing world: with ``drift_file`` (a room file in the room world, a model file
+with the same names in the markov world) the world switches to it after
+``drift_at_presentation`` presentations (that many times ``bumps_per_presentation``
+bumps) or ``drift_at_time`` seconds of the world's clock, whichever comes first
+(0: never); ``~/reset`` puts the first world back.
 """
 
 from collections import deque
@@ -94,12 +99,30 @@ class BaseSim(Node):
         self.frame_odom = declare(self, 'odom_frame', 'odom', 'odometry frame', read_only=True)
         self.frame_base = declare(self, 'base_frame', 'base_link', 'robot frame',
                                   read_only=True)
+        self.drift_file = declare(self, 'drift_file', '', 'the world it switches to (room or '
+                                  'model file; empty: none)', read_only=True)
+        per = declare(self, 'bumps_per_presentation', 30, 'bumps per presentation, to '
+                      'count drift_at_presentation', read_only=True, int_range=(1, 1_000_000))
+        self.drift_bump = per * declare(
+            self, 'drift_at_presentation', 0, 'switch to drift_file after this many '
+            'presentations (0: never)', read_only=True, int_range=(0, 10**9))
+        self.drift_time = declare(self, 'drift_at_time', 0.0, "switch to drift_file at this "
+                                  "time of the world's clock (s, 0: never)", read_only=True,
+                                  float_range=(0.0, 1e9))
         if self.world_kind == 'markov':
             self.model = load_model(self.model_file or config_path('paper_table1.yaml'))
             self.turn_angles = declare_manoeuvre(self, self.model.decisions,
                                                  apply=self.set_turn_angles)
         else:
             self.room = load_room(self.room_file or config_path('rooms/square.yaml'))
+        self.drift = None
+        if self.drift_file:
+            self.drift = (load_model if self.world_kind == 'markov' else load_room)(
+                self.drift_file)
+            if self.world_kind == 'markov' and (self.drift.states != self.model.states or
+                                                self.drift.decisions != self.model.decisions):
+                raise InputError('drift_file', self.drift_file, 'must have the same states '
+                                 'and decisions as the model')
 
         self.bumper_pub = self.create_publisher(Header, 'bumper', EVENTS_QOS)
         self.odom_pub = self.create_publisher(Odometry, 'odom', STREAM_QOS)
@@ -138,6 +161,8 @@ class BaseSim(Node):
         self.path = deque([(self.world.x, self.world.y)], maxlen=5000)  # shown as a marker
         self.bumps = 0
         self.pressed = None  # the Contact while a bumper is pressed
+        self.drifted = False
+        self.started = None  # the world's clock at its first step, s
 
     def now(self):
         """Return the current time of this world (sim time, or the node clock)."""
@@ -214,6 +239,8 @@ class BaseSim(Node):
                                    'forward commands: bump event repeated')
         if not self.world.in_contact:
             self.pressed = None
+        self.started = t if self.started is None else self.started
+        self.maybe_drift(t)
         if fired is not None:
             self.bumper_pub.publish(Header(stamp=now.to_msg(), frame_id=fired))
         if t - self._last_odom >= 1.0 / self.odom_rate or fired is not None:
@@ -222,6 +249,17 @@ class BaseSim(Node):
         if t - self._last_markers >= 1.0:
             self._last_markers = t
             self.publish_markers()
+
+    def maybe_drift(self, t):
+        """Switch to the drift world once its presentation or time has come."""
+        if self.drift is None or self.drifted:
+            return
+        if (self.drift_bump and self.bumps >= self.drift_bump) or \
+                (self.drift_time and t - self.started >= self.drift_time):
+            self.world.switch(self.drift)
+            self.drifted = True
+            self.get_logger().warn(f'the world changed to {self.drift_file} after '
+                                   f'{self.bumps} bumps, {t - self.started:.1f} s')
 
     # -- output --------------------------------------------------------------------------
     def publish_odom(self):
@@ -247,7 +285,7 @@ class BaseSim(Node):
             walls.scale.x = 0.03
             walls.color.r = walls.color.g = walls.color.b = 0.2
             walls.color.a = 1.0
-            for a, b in self.room.segments:
+            for a, b in self.world.room.segments:
                 walls.points += [Point(x=float(a[0]), y=float(a[1])),
                                  Point(x=float(b[0]), y=float(b[1]))]
             out.markers.append(walls)

@@ -16,6 +16,12 @@ Publishes ``cmd_vel`` (geometry_msgs/Twist or TwistStamped) and ``operator_score
 (std_msgs/Float64). Run it on the simulation's clock (``-p use_sim_time:=true``) so
 its manoeuvres last what they should when the simulation runs slower than real time.
 It needs a terminal: under a launcher without one it says so and exits.
+
+Taking over from the executor (behind ``cmd_vel_mux``, this node's ``cmd_vel``
+remapped to ``teleop_cmd_vel``): with ``release_after`` > 0 it publishes only while
+you drive: from a key until ``release_after`` seconds without one, as long as no
+cruise, manoeuvre or bump waits for you. Then the mux's timeout hands the robot back
+to the executor; a bump while you are not driving is the executor's.
 """
 
 from collections import deque
@@ -51,6 +57,11 @@ class KeyboardTeleop(ReactiveDriver):
                       read_only=True, int_range=(0, 1_000_000))
         payoff = declare(self, 'payoff', 'useful_path', "the recorder's payoff (the score "
                          'key works with operator_score)', read_only=True, choices=PAYOFFS)
+        self.release_after = declare(
+            self, 'release_after', 0.0, 'seconds without a key after which it stops '
+            'publishing and hands the robot back (0: it always drives)',
+            float_range=(0.0, 3600.0), apply=lambda v: setattr(self, 'release_after', v))
+        self.last_key = -math.inf   # steady clock
         self.view = TeleopView(self.decisions, self.states, per, payoff,
                                self.forward_speed, self.turn_rate)
         self.score_pub = self.create_publisher(Float64, 'operator_score', STREAM_QOS)
@@ -113,8 +124,17 @@ class KeyboardTeleop(ReactiveDriver):
         self.dirty = True
 
     # -- driving ---------------------------------------------------------------------
+    def in_control(self):
+        """Whether the person drives now (always, with ``release_after`` 0)."""
+        if self.release_after <= 0.0:
+            return True
+        return (self.view.waiting is not None or self.view.cruising or self.active is not None
+                or time.monotonic() - self.last_key < self.release_after)
+
     def choose(self, state):
         """Wait for the person: hold still; a score being typed gives way to the bump."""
+        if not self.in_control():
+            return None  # the executor drives: its bump
         self.view.waiting = state
         self.held = (0.0, 0.0)
         if self.view.typing is not None:
@@ -124,7 +144,10 @@ class KeyboardTeleop(ReactiveDriver):
         return None
 
     def idle_command(self):
-        """Cruise if asked to, else hold the last driving key's twist."""
+        """Cruise if asked to, else hold the last driving key's twist (None: let go)."""
+        if not self.in_control():
+            self.held = (0.0, 0.0)
+            return None
         if self.view.waiting is not None:
             return (0.0, 0.0)
         return (self.forward_speed, 0.0) if self.view.cruising else self.held
@@ -151,6 +174,8 @@ class KeyboardTeleop(ReactiveDriver):
         """Handle one key press; every key says on screen what it did."""
         view = self.view
         self.dirty = True
+        if view.typing is None and (key in MOVES or key == 'c' or key.isdigit()):
+            self.last_key = time.monotonic()  # a driving key takes the robot
         if view.typing is not None:
             self.on_score_key(key)
             return

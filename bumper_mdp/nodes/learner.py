@@ -8,8 +8,13 @@ Subscribes:
   backlog and counts each once); out-of-order ones fill their gap; an index that
   skips ahead is counted as a gap (presentations lost on the way).
 Publishes (at most every ``publish_period`` s, at once when the last was longer ago):
-  ``strategy`` (std_msgs/Int32MultiArray, latched): dim ``state``, 0-based decisions;
-  only when it changes, or on ``~/publish_strategy``.
+  ``strategy`` (std_msgs/Int32MultiArray, latched): dim ``state``, 0-based decisions:
+  what the executor must run, chosen by ``exploration`` (``none``: the estimates'
+  optimum, the paper's rule; ``thompson``: the optimum of one posterior sample,
+  drawn anew after each update; ``epsilon``: a random pure strategy with probability
+  ``epsilon``, else the optimum); only when it changes, or on ``~/publish_strategy``.
+  ``best_strategy`` (std_msgs/Int32MultiArray, latched, dim ``state``): what the
+  learner believes best, the estimates' optimum, whatever is explored.
   ``payoff_estimates`` (std_msgs/Float64MultiArray, latched): dims ``decision`` x
   ``state``, ``r_hat[k, i]``; ``transition_estimates``: dims ``decision`` x ``state``
   x ``next_state``, ``P_hat[k, i, j]``.
@@ -22,7 +27,8 @@ Publishes (at most every ``publish_period`` s, at once when the last was longer 
   ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): what it learned, what it
   refused, dropped or held back, and why; its confidence and suggestion.
 The strategy is published once identifiable (``publish_when: identifiable``) or once
-the confidence reaches ``confidence_threshold`` (``publish_when: confident``).
+the confidence reaches ``confidence_threshold`` (``publish_when: confident``); while
+it explores, from the first presentation on.
 Services (std_srvs/Trigger): ``~/reset``, ``~/save``, ``~/publish_strategy``.
 Durability (``checkpoint``): every presentation taken is appended to the journal
 ``<checkpoint stem>.journal.jsonl`` (fsynced) before it is learned; a snapshot
@@ -36,12 +42,14 @@ import os
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+import numpy as np
 from numpy.linalg import LinAlgError
 from rclpy.node import Node
 from rclpy.event_handler import SubscriptionEventCallbacks
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 from std_srvs.srv import Trigger
 
+from bumper_mdp.core.closed_loop import explore, EXPLORATION
 from bumper_mdp.core.direct import METHODS
 from bumper_mdp.core.errors import InputError, MultichainError
 from bumper_mdp.core.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
@@ -103,6 +111,14 @@ class Learner(Node):
         self.seed = declare(self, 'seed', 0, 'seed of the posterior samples (with the '
                             'count learned: the same beliefs as bumper-mdp learn)',
                             read_only=True, int_range=(0, 2**31 - 1))
+        self.exploration = declare(self, 'exploration', 'none', 'what the executor runs '
+                                   'after each update', choices=EXPLORATION,
+                                   apply=self._setter('exploration'))
+        self.epsilon = declare(self, 'epsilon', 0.1, 'probability of a random strategy '
+                               'with exploration: epsilon', float_range=(0.0, 1.0),
+                               apply=self._setter('epsilon'))
+        self.best = None
+        self.best_pub = self.create_publisher(Int32MultiArray, 'best_strategy', LATCHED_QOS)
         self.confidence_pub = self.create_publisher(Float64, 'confidence', LATCHED_QOS)
         self.interval_pub = self.create_publisher(Float64MultiArray, 'mean_payoff_interval',
                                                   LATCHED_QOS)
@@ -132,6 +148,7 @@ class Learner(Node):
         self.est = OnlineEstimator(len(self.states), len(self.decisions), self.regressor,
                                    self.forgetting, self.prior, gate=self.gate,
                                    keep_history=False)
+        self.best = None
         self.seen = {}          # source -> SeenIndices
         self.counts = dict.fromkeys(('repeats', 'gaps', 'out_of_order', 'refused',
                                      'held', 'lost'), 0)
@@ -302,8 +319,23 @@ class Learner(Node):
         self.transition_pub.publish(float_array(self.est.P_hat,
                                                 ('decision', 'state', 'next_state')))
         if sol is not None:
-            self.publish_strategy(tuple(int(k) for k in sol.strategy), force)
+            best = tuple(int(k) for k in sol.strategy)
+            if best != self.best:
+                self.best = best
+                self.best_pub.publish(strategy_msg(best))
+            self.publish_strategy(self.to_run(best), force)
         self.publish_diagnostics()
+
+    def to_run(self, best):
+        """Return the strategy the executor runs now, by ``exploration``."""
+        if self.exploration == 'none':
+            return best
+        rng = np.random.default_rng([self.seed, self.est.presentations, 1])
+        try:
+            return explore(self.est, self.exploration, rng, self.epsilon, self.method, best)
+        except (LinAlgError, ValueError) as e:
+            self.get_logger().warn(f'exploration failed, running the optimum: {e}')
+            return best
 
     def publish_belief(self):
         """Confidence, interval and hint, from the samples of this many presentations."""
@@ -322,7 +354,14 @@ class Learner(Node):
         self.hint_pub.publish(strategy_msg(b.next_demonstration))
 
     def may_publish(self):
-        """Whether the strategy may be published: identifiable, and confident enough."""
+        """
+        Whether the strategy may be published: identifiable, and confident enough.
+
+        While it explores (``exploration`` not ``none``) it always may: running what
+        it is unsure of is how it gets sure.
+        """
+        if self.exploration != 'none':
+            return True
         if self.require_identifiable and not self.est.identifiable():
             return False
         return self.publish_when != 'confident' or (
@@ -365,6 +404,9 @@ class Learner(Node):
             values['mean_payoff_interval'] = f'{b.interval[0]:.6g} .. {b.interval[1]:.6g}'
             values['next_demonstration'] = describe_strategy(
                 b.next_demonstration, self.states, self.decisions)
+        values['exploration'] = self.exploration
+        if self.strategy is not None:
+            values['running'] = describe_strategy(self.strategy, self.states, self.decisions)
         if sol is not None:
             values['strategy'] = describe_strategy(sol.strategy, self.states, self.decisions)
             values['mean_payoff_estimate'] = f'{sol.mean_payoff:.6g}'
@@ -403,7 +445,8 @@ class Learner(Node):
             response.success, response.message = False, 'no identifiable strategy yet' \
                 if self.publish_when == 'identifiable' else 'not confident enough yet'
             return response
-        self.publish_strategy(tuple(int(k) for k in self.solution.strategy), force=True)
+        self.publish_strategy(self.to_run(tuple(int(k) for k in self.solution.strategy)),
+                              force=True)
         response.success = True
         response.message = describe_strategy(self.strategy, self.states, self.decisions)
         return response

@@ -10,7 +10,9 @@ Publishes:
   ``presentations`` (std_msgs/String, reliable, transient local): one JSON object
   per finished presentation, the same as a line of the presentations file, plus
   ``session``, ``run`` (unique to this run of the recorder), ``index`` (0-based,
-  going on after a restart), ``t_start``, ``t_end`` and ``payoff_kind``.
+  going on after a restart), ``t_start``, ``t_end``, ``payoff_kind``, and, once a
+  ``cmd_vel_source`` was heard, ``decided_by``: per decision the name of the source
+  that drove its reaction (``executor``, ``teleop``; null: nobody).
 Services:
   ``~/start_presentation``, ``~/end_presentation`` (std_srvs/Trigger) when
   ``bumps_per_presentation`` is 0.
@@ -39,8 +41,8 @@ from bumper_mdp.core.journal import Journal
 from bumper_mdp.core.presentations import last_index, presentation_to_obj
 from bumper_mdp.core.recording import PAYOFFS, PresentationCutter
 from bumper_mdp.nodes.common import (
-    declare, declare_manoeuvre, declare_names, EVENTS_QOS, PRESENTATIONS_QOS, run, STREAM_QOS,
-    subscribe)
+    declare, declare_manoeuvre, declare_names, EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, run,
+    STREAM_QOS, subscribe)
 
 
 #: Odometry beyond these is refused: it would turn the useful path into infinity.
@@ -92,6 +94,7 @@ class TeleopRecorder(Node):
         subscribe(self, cmd_type, 'cmd_vel', self.on_cmd_vel, STREAM_QOS)
         subscribe(self, Float64, 'coverage', self.on_coverage, STREAM_QOS)
         subscribe(self, Float64, 'operator_score', self.on_score, STREAM_QOS)
+        subscribe(self, String, 'cmd_vel_source', self.on_source, LATCHED_QOS)
         self.cmd_type = 'geometry_msgs/msg/' + cmd_type.__name__
         self.create_service(Trigger, '~/start_presentation', self.on_start)
         self.create_service(Trigger, '~/end_presentation', self.on_end)
@@ -164,6 +167,10 @@ class TeleopRecorder(Node):
     def on_cmd_vel(self, msg):
         self.record('cmd_vel', self.cmd_type, msg)
 
+    def on_source(self, msg):
+        self.record('cmd_vel_source', 'std_msgs/msg/String', msg)
+        self.cutter.set_source(msg.data)
+
     def on_coverage(self, msg):
         self.record('coverage', 'std_msgs/msg/Float64', msg)
         if not (math.isfinite(msg.data) and 0.0 <= msg.data <= MAX_AREA):
@@ -205,6 +212,8 @@ class TeleopRecorder(Node):
             obj.update(session=self.session, run=self.run_id, index=done.index,
                        t_start=done.t_start, t_end=done.t_end, ended_by=done.ended_by,
                        payoff_kind=self.cutter.payoff_kind)
+            if done.decided_by is not None:
+                obj['decided_by'] = list(done.decided_by)
             line = json.dumps(obj, separators=(',', ':'))
             msg = String(data=line)
             if self.jsonl is not None:

@@ -25,3 +25,6 @@ class World(Protocol):
 
     def step(self, v: float, w: float, dt: float) -> Optional[str]:
         """Drive at ``(v, w)`` for ``dt`` s; return the bumper zone that newly fired."""
+
+    def switch(self, new) -> None:
+        """Change the world while running: a new model, a room with furniture moved."""

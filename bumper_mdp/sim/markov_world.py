@@ -35,6 +35,14 @@ class MarkovWorld:
         self.reacting = False                   # the reaction to the pending bump began
         self.last_step = None                   # (i, k, j, payoff) of the last step
 
+    def switch(self, model):
+        """Change the world: transitions and payoffs follow ``model`` from the next bump."""
+        from bumper_mdp.core.errors import InputError
+        if model.states != self.model.states or model.decisions != self.model.decisions:
+            raise InputError('drift_file', model.states, 'must have the same states and '
+                             'decisions as the model')
+        self.model = model
+
     @property
     def in_contact(self):
         """Whether the robot is held at a bump, waiting for its reaction."""

@@ -148,6 +148,20 @@ class RoomWorld:
         """Return the area swept so far, m^2."""
         return self.coverage.area
 
+    def switch(self, room):
+        """
+        Change the world: furniture moved (the coverage grid stays the old room's).
+
+        A robot that no longer fits where it is (the new furniture stands there) is
+        put at the new room's start.
+        """
+        self.room = room
+        if not room.contains(self.x, self.y) or room.nearest(self.x, self.y)[0] <= self.radius:
+            self.x, self.y, self.theta = (float(v) for v in room.start)
+            if room.nearest(self.x, self.y)[0] <= self.radius:
+                raise InputError('start', room.start, 'robot does not fit there')
+        self.in_contact = False
+
     def command(self, v, w):
         """Note a command as it arrives (the room needs nothing more than ``step``)."""
 

@@ -1,0 +1,147 @@
+"""
+``cmd_vel_mux``: one driver on the base at a time, the way twist_mux arbitrates.
+
+Parameters as twist_mux reads them: ``topics.<name>.topic``, ``.timeout`` (s, 0:
+never expires) and ``.priority`` (0-255, higher wins) per velocity source, and
+``locks.<name>.topic``, ``.timeout``, ``.priority`` per lock, so a twist_mux YAML
+works here and a real robot's twist_mux can replace this node. Without any
+``topics.*`` parameter the sources are ``executor`` (``executor_cmd_vel``, 0.5 s,
+priority 10) and ``teleop`` (``teleop_cmd_vel``, 0.5 s, priority 100), and the lock
+``pause_executor`` (``pause_executor``, no timeout, priority 50) stops the executor
+but not the operator. Timeouts and priorities can be set at run time.
+
+Subscribes: each source's topic (geometry_msgs/Twist, or TwistStamped with
+``enable_stamped_cmd_vel``), each lock's topic (std_msgs/Bool).
+Publishes: ``cmd_vel_out`` (the same type; remap it to the base's ``cmd_vel``) and
+``cmd_vel_source`` (std_msgs/String, latched: the name of the source now driving,
+empty when none is), which the recorder uses to mark who decided each reaction.
+Arbitration: :mod:`bumper_mdp.core.mux`.
+"""
+
+from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.node import Node
+from std_msgs.msg import Bool, String
+
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.mux import Arbiter, check_input, Input, PRIORITY_RANGE
+from bumper_mdp.nodes.common import declare, LATCHED_QOS, run, STREAM_QOS, subscribe
+
+DEFAULT_TOPICS = (('executor', 'executor_cmd_vel', 0.5, 10),
+                  ('teleop', 'teleop_cmd_vel', 0.5, 100))
+DEFAULT_LOCKS = (('pause_executor', 'pause_executor', 0.0, 50),)
+#: How often the selection is checked for a source that timed out (Hz).
+CHECK_RATE = 20.0
+
+
+class CmdVelMux(Node):
+    """Forwards the selected source's commands to ``cmd_vel_out``."""
+
+    def __init__(self, **kwargs):
+        super().__init__('cmd_vel_mux', **kwargs)
+        stamped = declare(self, 'enable_stamped_cmd_vel', False,
+                          'sources and output are TwistStamped', read_only=True)
+        self.msg_type = TwistStamped if stamped else Twist
+        sources = [self.declare_input('topics', *d)
+                   for d in self.configured('topics', DEFAULT_TOPICS)]
+        locks = [self.declare_input('locks', *d)
+                 for d in self.configured('locks', DEFAULT_LOCKS)]
+        self.arbiter = Arbiter(sources, locks)
+        self.out = self.create_publisher(self.msg_type, 'cmd_vel_out', STREAM_QOS)
+        self.source_pub = self.create_publisher(String, 'cmd_vel_source', LATCHED_QOS)
+        for s in sources:
+            subscribe(self, self.msg_type, s.topic, self.forwarder(s.name), STREAM_QOS)
+        for lk in locks:
+            subscribe(self, Bool, lk.topic, self.locker(lk.name), STREAM_QOS)
+        self.current = None
+        self.source_pub.publish(String(data=''))
+        self.create_timer(1.0 / CHECK_RATE, self.check)
+        self.get_logger().info('sources: ' + ', '.join(
+            f'{s.name} ({s.topic}, priority {s.priority}, timeout {s.timeout} s)'
+            for s in sources) + '; locks: ' + (', '.join(
+                f'{lk.name} ({lk.topic}, priority {lk.priority})' for lk in locks) or 'none'))
+
+    def configured(self, group, defaults):
+        """
+        Return ``(name, topic, timeout, priority)`` defaults per configured name.
+
+        The names come from the parameter overrides (a YAML file's ``topics:`` or
+        ``locks:`` section, or ``-p topics.<name>.topic:=...``), as twist_mux lists
+        them. A group with none configured keeps the defaults, except that sources
+        of your own come without the default lock.
+        """
+        given = self.names(group)
+        if not given:
+            return defaults if group == 'topics' or not self.names('topics') else []
+        known = {d[0]: d for d in defaults}
+        return [known.get(name, (name, '', 0.5, 0)) for name in given]
+
+    def names(self, group):
+        """Return the names configured under ``group`` in the parameter overrides."""
+        return sorted({key.split('.')[1] for key in self._parameter_overrides
+                       if key.startswith(group + '.') and key.count('.') == 2})
+
+    def declare_input(self, group, name, topic, timeout, priority):
+        """Declare one source's or lock's parameters; returns its :class:`Input`."""
+        key = f'{group}.{name}'
+        topic = declare(self, f'{key}.topic', topic, f'{group[:-1]} {name}: topic',
+                        read_only=True)
+        kind = 'a command' if group == 'topics' else 'a heartbeat (0: not needed)'
+        lo, hi = PRIORITY_RANGE
+        timeout = declare(self, f'{key}.timeout', float(timeout), f'{group[:-1]} {name}: '
+                          f'seconds without {kind} before it expires', float_range=(0.0, 1e6),
+                          apply=lambda v: setattr(x, 'timeout', v))
+        priority = declare(self, f'{key}.priority', int(priority), f'{group[:-1]} {name}: '
+                           'priority, higher wins', int_range=(lo, hi),
+                           apply=lambda v: setattr(x, 'priority', v))
+        check_input(key, topic, timeout, priority)
+        x = Input(name, topic, timeout, priority)
+        return x
+
+    def forwarder(self, name):
+        """Return the callback of source ``name``: forward it if it is selected."""
+        def on_command(msg):
+            twist = msg.twist if self.msg_type is TwistStamped else msg
+            for v in (twist.linear.x, twist.linear.y, twist.linear.z,
+                      twist.angular.x, twist.angular.y, twist.angular.z):
+                if v != v:
+                    raise InputError(f'{name}: twist', v, 'must be a number, not NaN')
+            if self.arbiter.command(name, self.now()):
+                self.out.publish(msg)
+            self.check()
+        return on_command
+
+    def locker(self, name):
+        """Return the callback of lock ``name``."""
+        def on_lock(msg):
+            self.arbiter.lock(name, msg.data, self.now())
+            self.check()
+        return on_lock
+
+    def now(self):
+        """Return the node clock's time in seconds (sim time with use_sim_time)."""
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def check(self):
+        """Announce a change of the selected source; stop the base when nobody drives."""
+        selected = self.arbiter.selected(self.now())
+        name = selected.name if selected is not None else None
+        if name == self.current:
+            return
+        self.get_logger().info(f'{self.current or "nobody"} -> {name or "nobody"} drives')
+        self.current = name
+        self.source_pub.publish(String(data=name or ''))
+        if name is None:
+            msg = self.msg_type()
+            if self.msg_type is TwistStamped:
+                msg.header.stamp = self.get_clock().now().to_msg()
+                msg.header.frame_id = 'base_link'
+            self.out.publish(msg)
+
+
+def main(args=None):
+    """Run the cmd_vel_mux node."""
+    return run(CmdVelMux, args)
+
+
+if __name__ == '__main__':
+    main()

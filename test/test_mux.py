@@ -1,0 +1,71 @@
+"""Velocity arbitration (core.mux), the way twist_mux does it: priorities, timeouts, locks."""
+
+import math
+
+import pytest
+
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.mux import Arbiter, Input
+
+
+def arbiter(lock_timeout=0.0):
+    return Arbiter([Input('executor', 'executor_cmd_vel', 0.5, 10),
+                    Input('teleop', 'teleop_cmd_vel', 0.5, 100)],
+                   [Input('pause', 'pause_executor', lock_timeout, 50)])
+
+
+def test_the_higher_priority_takes_over_and_hands_back_after_its_timeout():
+    a = arbiter()
+    assert a.selected(0.0) is None  # nobody has spoken yet
+    assert a.command('executor', 0.0)
+    assert a.command('teleop', 0.1)           # the operator takes over at once
+    assert not a.command('executor', 0.2)     # the executor is masked meanwhile
+    assert a.selected(0.55).name == 'teleop'  # 0.45 s since the operator's last
+    assert a.selected(0.65).name == 'executor'  # 0.55 s: expired, handed back
+    assert a.command('executor', 0.7)
+
+
+def test_a_source_that_times_out_alone_leaves_nobody_driving():
+    a = arbiter()
+    a.command('executor', 0.0)
+    assert a.selected(0.6) is None
+
+
+def test_a_lock_masks_lower_priorities_only():
+    a = arbiter()
+    a.command('executor', 0.0)
+    a.lock('pause', True, 0.0)
+    assert not a.command('executor', 0.1)
+    assert a.command('teleop', 0.1)
+    a.lock('pause', False, 0.2)
+    assert a.command('executor', 0.7) and a.selected(0.7).name == 'executor'
+
+
+def test_a_lock_with_a_timeout_engages_when_its_heartbeat_stops():
+    a = arbiter(lock_timeout=1.0)
+    assert not a.command('executor', 0.0)  # never heard: engaged
+    a.lock('pause', False, 0.0)
+    assert a.command('executor', 0.5)
+    assert not a.command('executor', 1.2)  # heartbeat 1.2 s old
+
+
+def test_timeout_zero_never_expires_and_ties_go_to_the_first():
+    a = Arbiter([Input('a', 'a', 0.0, 10), Input('b', 'b', 0.0, 10)])
+    a.command('b', 0.0)
+    assert a.selected(1e6).name == 'b'
+    a.command('a', 1.0)
+    assert a.selected(2.0).name == 'a'
+
+
+@pytest.mark.parametrize('field, args', [
+    ('x.priority', ('x', 't', 0.5, 256)), ('x.priority', ('x', 't', 0.5, 1.5)),
+    ('x.timeout', ('x', 't', -1.0, 10)), ('x.timeout', ('x', 't', math.inf, 10)),
+    ('x.topic', ('x', '', 0.5, 10))])
+def test_bad_inputs_name_the_parameter(field, args):
+    with pytest.raises(InputError, match=field.replace('.', r'\.')):
+        Input(*args)
+
+
+def test_names_must_be_unique():
+    with pytest.raises(InputError, match='unique'):
+        Arbiter([Input('a', 'a', 0.5, 1)], [Input('a', 'b', 0.0, 2)])
