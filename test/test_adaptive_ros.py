@@ -1,0 +1,94 @@
+"""
+Adaptive through the nodes: the executor drives, the world changes, the learner follows.
+
+Markov world over DDS (base_sim, teleop_recorder, learner, policy_executor; no
+operator): the learner is primed with 40 taught presentations of Table 1, so it
+starts on Table 1's optimum (1,2); after 3 presentations the world switches to Table
+1 with its decisions' numbers swapped (optimum (2,1)). With ``exploration:
+thompson`` the executor takes the new optimum's decisions. (The same run with
+``none`` is not asserted: through the nodes its end varied from run to run, 0%
+to 100% of the new optimum's decisions; docs/benchmarks.md.)
+"""
+
+import json
+
+import numpy as np
+import pytest
+from std_msgs.msg import Int32MultiArray, String
+import yaml
+
+from bumper_mdp.core.model import ControlledMarkovChain, load_model
+from bumper_mdp.core.operator import simulate
+from bumper_mdp.core.presentations import write_jsonl
+from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
+from bumper_mdp.processes import NodeProcess
+from conftest import TABLE1
+from ros_harness import spin_until
+
+pytestmark = pytest.mark.ros
+BUMPS, DRIFT_AT, TOTAL = 15, 3, 40
+NEW = (1, 0)
+
+
+def run(ros_node, out, exploration):
+    """Run the loop in its own namespace; returns presentations, active and best strategies."""
+    ns = f'/adapt_{exploration}'
+    table1 = load_model(TABLE1)
+    swapped = ControlledMarkovChain(table1.states, table1.decisions, table1.P[::-1],
+                                    table1.R[::-1])
+    drift = out / 'swapped.yaml'
+    drift.write_text(yaml.safe_dump({'states': list(swapped.states),
+                                     'decisions': list(swapped.decisions),
+                                     'P': swapped.P.tolist(), 'R': swapped.R.tolist()}))
+    prime = out / 'taught.jsonl'
+    write_jsonl(prime, simulate(table1, 40, BUMPS, np.random.default_rng(0)), table1.states,
+                table1.decisions)
+    seen, active, best = [], [], []
+    ros_node.create_subscription(String, f'{ns}/presentations',
+                                 lambda m: seen.append(json.loads(m.data)), PRESENTATIONS_QOS)
+    ros_node.create_subscription(Int32MultiArray, f'{ns}/active_strategy',
+                                 lambda m: active.append(tuple(m.data)), LATCHED_QOS)
+    ros_node.create_subscription(Int32MultiArray, f'{ns}/best_strategy',
+                                 lambda m: best.append(tuple(m.data)), LATCHED_QOS)
+    common = {'use_sim_time': True, 'model_file': str(TABLE1)}
+    logs = out / 'logs'
+    procs = [
+        NodeProcess('base_sim', logs, {'world': 'markov', 'publish_clock': True, 'seed': 3,
+                                       'real_time_factor': 40.0, 'time_step': 0.05,
+                                       'model_file': str(TABLE1), 'drift_file': str(drift),
+                                       'drift_at_presentation': DRIFT_AT,
+                                       'bumps_per_presentation': BUMPS},
+                    remaps={'__ns': ns}),
+        NodeProcess('teleop_recorder', logs, dict(common, bumps_per_presentation=BUMPS,
+                                                  session_dir=str(out), session_name='s'),
+                    remaps={'__ns': ns}),
+        NodeProcess('learner', logs, dict(common, exploration=exploration, seed=1,
+                                          prime_files=[str(prime)]), remaps={'__ns': ns}),
+        NodeProcess('policy_executor', logs, dict(common, enabled=True),
+                    remaps={'__ns': ns}),
+    ]
+    try:
+        assert spin_until(ros_node, lambda: len(seen) >= TOTAL, 150), procs[0].output()
+    finally:
+        for p in procs:
+            p.close()
+        (out / 'outputs.txt').write_text('\n'.join(p.output() for p in procs))
+    return seen, active, best
+
+
+def new_optimum_share(seen):
+    """Share of the decisions from presentation DRIFT_AT + 21 on that the new optimum takes."""
+    names, states = ('back_turn_left', 'back_turn_right'), ('left_bumper', 'right_bumper')
+    late = seen[DRIFT_AT + 20:TOTAL]
+    return float(np.mean([names.index(d) == NEW[states.index(s)]
+                          for p in late for d, s in zip(p['decisions'], p['states'])]))
+
+
+def test_exploring_the_executor_follows_the_changed_world(ros_node, tmp_path):
+    seen, active, best = run(ros_node, tmp_path, 'thompson')
+    share = new_optimum_share(seen)
+    print(f'\nthompson: believed best at the end {[k + 1 for k in best[-1]]}, running '
+          f'{[k + 1 for k in active[-1]]}; decisions of the new optimum from presentation '
+          f'{DRIFT_AT + 21} on: {share:.0%}')
+    assert share >= 0.7
+    assert 'the world changed' in (tmp_path / 'outputs.txt').read_text()
