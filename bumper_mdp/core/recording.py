@@ -107,8 +107,10 @@ class PresentationCutter:
         self._resolve_start(self._current)
         r = self._reaction
         if r is not None and t > r.t:
-            if (v < 0.0 or w != 0.0) and not r.started:
-                r.started, r.decided_by = True, self.source
+            if v < 0.0 or w != 0.0:
+                if not r.started:
+                    r.decided_by = self.source
+                r.started = True
             elif r.started and v > 0.0:
                 self._decide(yaw)
         self._try_close()
