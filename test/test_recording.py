@@ -221,3 +221,19 @@ def test_without_a_mux_nothing_is_marked():
     d.bump('left_bumper')
     d.forward(0.1)
     assert c.finished[0].decided_by is None
+
+
+def test_a_turn_with_some_forward_speed_does_not_end_the_reaction_early():
+    c = PresentationCutter(STATES, DECISIONS, [0.5, 2.5], bumps_per_presentation=1)
+    d = Drive(c)
+    d.bump('left_bumper')
+    for _ in range(3):
+        d.x -= 0.1
+        d.sample(-0.2, 0.0)
+    for n in range(4):  # turning to 2.5 rad, creeping forward in the first step
+        d.yaw += 2.5 / 4
+        d.sample(0.05 if n == 0 else 0.0, 1.0)
+    d.forward(1.0)
+    d.bump('left_bumper')
+    d.forward(0.1)
+    assert c.finished[0].presentation.decisions == (1,)
