@@ -276,6 +276,10 @@ def build_parser():
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--strategies', help='what the operator demonstrates, e.g. "1,1 2,2"')
     p.add_argument('--epsilon', type=float, default=0.0, help='operator mixing')
+    p.add_argument('--exploration', choices=EXPLORATION, default='none',
+                   help='what the learner has the executor run (default none)')
+    p.add_argument('--drift', help='the world changes to this file (model or room) ...')
+    p.add_argument('--drift-at', type=int, help='... after this many presentations')
     p.add_argument('--out', default='out/demo', help='session files and logs')
     p.add_argument('--summary', help='also write the summary as JSON here')
     p.add_argument('--timeout', type=float, default=300.0, help='wall seconds per phase')

@@ -6,7 +6,14 @@ Phase 1: ``scripted_operator`` teaches for ``--teach`` presentations while the
 operator hands over and ``policy_executor``, which has been running all along and
 took the learned strategy by hot swap, drives for ``--run`` presentations. The
 ``teleop_recorder`` measures both phases the same way, so the summary compares the
-operator's mean payoff per bump with the learned policy's.
+operator's mean payoff per bump with the learned policy's. Both drive through
+``cmd_vel_mux`` (the operator's priority wins), so handing over is the operator
+letting go, and every presentation says who decided (``decided_by``).
+
+With ``--exploration`` the learner explores while the executor drives; with
+``--drift FILE --drift-at Q`` base_sim's world changes to FILE (a model file in the
+markov world, a room file in the room world) after Q presentations, counted from
+the start, so you can watch the executor follow it (or, with ``none``, not).
 """
 
 import json
@@ -22,7 +29,12 @@ from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.processes import child_env, NodeProcess
 from bumper_mdp.resources import config_path
 
-DEMO_NODES = ('base_sim', 'teleop_recorder', 'learner', 'policy_executor', 'scripted_operator')
+DEMO_NODES = ('base_sim', 'teleop_recorder', 'learner', 'policy_executor', 'scripted_operator',
+              'cmd_vel_mux')
+#: The two drivers feed the mux, which alone drives the base (as the launch file does).
+REMAPS = {'policy_executor': {'cmd_vel': 'executor_cmd_vel'},
+          'scripted_operator': {'cmd_vel': 'teleop_cmd_vel'},
+          'cmd_vel_mux': {'cmd_vel_out': 'cmd_vel'}}
 #: Per world: at most ``teach`` presentations in phase 1 (it ends earlier once the
 #: learner is confident), ``run`` in phase 2, of ``bumps`` bumps each. The room world's
 #: default room is the L: there the best strategy (2,1) earns 2.13 m per bump against
@@ -54,6 +66,11 @@ class Demo:
         self.room_path = args.room or (str(config_path(d['room'])) if d['room'] else '')
         self.threshold = args.confidence
         self.model = load_model(self.model_path)
+        self.exploration = getattr(args, 'exploration', None) or 'none'
+        self.drift = getattr(args, 'drift', None)
+        self.drift_at = getattr(args, 'drift_at', None) or 0
+        if self.drift and not self.drift_at:
+            raise DemoError('--drift needs --drift-at Q (presentations from the start)')
         self.procs = {}
 
     def params(self, name):
@@ -63,14 +80,18 @@ class Demo:
                          'real_time_factor': self.rtf, 'seed': self.args.seed,
                          'time_step': 0.05,
                          'model_file': self.model_path,
-                         'room_file': self.room_path},
+                         'room_file': self.room_path, 'drift_file': self.drift or '',
+                         'drift_at_presentation': self.drift_at,
+                         'bumps_per_presentation': self.bumps},
             'scripted_operator': dict(common, seed=self.args.seed,
                                       bumps_per_presentation=self.bumps,
                                       strategies=self.args.strategies or '',
                                       epsilon=self.args.epsilon),
             'teleop_recorder': dict(common, bumps_per_presentation=self.bumps,
                                     session_dir=str(self.out), session_name='demo'),
-            'learner': dict(common, checkpoint=str(self.out / 'learner_checkpoint.json')),
+            'learner': dict(common, checkpoint=str(self.out / 'learner_checkpoint.json'),
+                            exploration=self.exploration),
+            'cmd_vel_mux': dict(common),
             'policy_executor': dict(common, enabled=False),
         }[name]
         return p
@@ -87,7 +108,8 @@ class Demo:
                 shutil.rmtree(bag)
         params = self.write_params()
         for name in DEMO_NODES:
-            self.procs[name] = NodeProcess(name, self.out / 'logs', params_file=params)
+            self.procs[name] = NodeProcess(name, self.out / 'logs', params_file=params,
+                                           remaps=REMAPS.get(name))
 
     def write_params(self):
         """
@@ -229,6 +251,9 @@ class Demo:
                'model_file': self.model_path, 'room_file': self.room_path,
                'executor_strategy_index': ([k + 1 for k in mon.active]
                                            if mon.active else None),
+               'exploration': self.exploration, 'drift_file': self.drift,
+               'drift_at': self.drift_at or None,
+               'decided_by': self.decided_by(mon.presentations),
                'wall_seconds': wall, 'sim_seconds': mon.sim_now(),
                'speed_up': mon.sim_now() / wall if wall else None,
                'session_files': [str(self.out / 'demo.jsonl'), str(self.out / 'demo')]}
@@ -238,7 +263,21 @@ class Demo:
             self.best = tuple(int(k) for k in best.strategy)
             out['true_strategy_index'] = [k + 1 for k in self.best]
             out['true_mean_payoff'] = best.mean_payoff
+            if self.drift:
+                after = load_model(self.drift)
+                best = brute_force(after.P, after.r)
+                out['true_strategy_index_after_drift'] = [int(k) + 1 for k in best.strategy]
+                out['true_mean_payoff_after_drift'] = best.mean_payoff
         return out
+
+    @staticmethod
+    def decided_by(presentations):
+        """Count the decisions by who drove them (the mux's source names)."""
+        counts = {}
+        for p in presentations:
+            for who in p.get('decided_by') or []:
+                counts[who or 'nobody'] = counts.get(who or 'nobody', 0) + 1
+        return counts
 
 
 def run_demo(args):
@@ -256,6 +295,13 @@ def run_demo(args):
         print(f'  true optimum {format_strategy(demo.best)} with V = '
               f'{s["true_mean_payoff"]:.2f}')
     print(f'  phase 1 ended: {s["phase1_ended"]} (confidence {s["confidence"]:.3f})')
+    print('  decisions by who drove them: ' + (', '.join(
+        f'{who} {n}' for who, n in s['decided_by'].items()) or 'not marked'))
+    if s['drift_file']:
+        after = s.get('true_strategy_index_after_drift')
+        print(f'  the world changed to {s["drift_file"]} after {s["drift_at"]} presentations'
+              + (f'; its optimum is {format_strategy([k - 1 for k in after])}' if after
+                 else ''))
     for name in ('operator_mean_payoff', 'policy_mean_payoff'):
         v, ci = s[name], s[name + '_interval']
         print(f'  {name.replace("_", " ")} per bump: ' + ('n/a' if v is None else f'{v:.2f}')

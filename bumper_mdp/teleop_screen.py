@@ -44,6 +44,7 @@ class TeleopView:
     typing: Optional[str] = None         # the score being typed
     message: str = ''                    # one line: what the last key did
     help: bool = False
+    driver: Optional[str] = None         # the mux's source driving ('' : nobody)
 
     @property
     def scores(self):
@@ -78,6 +79,8 @@ def render(view):
     v, w = view.command
     lines += ['', f'speed {view.forward_speed:.2f} m/s, turn {view.turn_rate:.2f} rad/s, '
               f'cruise {"on" if view.cruising else "off"}; now {v:+.2f} m/s {w:+.2f} rad/s']
+    if view.driver is not None:
+        lines.append(f'driving the robot: {view.driver or "nobody"} (cmd_vel_mux)')
     if view.waiting is not None:
         lines.append(f'>>> BUMP {view.states[view.waiting]}: react with '
                      + ', '.join(f'{k + 1}={d}' for k, d in enumerate(view.decisions)))

@@ -36,6 +36,8 @@ def test_demo_markov_world_learns_and_hot_swaps_the_optimum(tmp_path):
     assert s['policy_mean_payoff'] > s['operator_mean_payoff']
     assert 55.0 < s['policy_mean_payoff'] < 90.0
     assert 'phase 2: policy_executor drives with (1,2)' in proc.stdout
+    # both drove through the mux, and the presentations say who decided
+    assert s['decided_by'].get('teleop', 0) >= 30 and s['decided_by'].get('executor', 0) >= 30
     assert (tmp_path / 'out' / 'demo.jsonl').exists()
     assert (tmp_path / 'out' / 'demo' / 'metadata.yaml').exists()  # bag closed cleanly
     assert (tmp_path / 'out' / 'report.png').stat().st_size > 10_000
@@ -72,3 +74,21 @@ def test_a_second_demo_in_the_same_folder_starts_afresh(tmp_path):
     recorded = {json.loads(line)['run'] for line in (out / 'demo.jsonl').read_text()
                 .splitlines()}
     assert len(recorded) == 1 and runs <= recorded
+
+
+def test_demo_drift_option_changes_the_world_mid_run(tmp_path):
+    summary = tmp_path / 'summary.json'
+    proc = subprocess.run(
+        [node_executable('bumper-mdp'), 'demo', '--world', 'markov', '--model', str(TABLE1),
+         '--teach', '3', '--run', '2', '--bumps', '10', '--exploration', 'thompson',
+         '--drift', str(ROOT / 'config' / 'paper_table1_swapped.yaml'), '--drift-at', '2',
+         '--out', str(tmp_path / 'out'), '--summary', str(summary), '--timeout', '120'],
+        cwd=ROOT, env=os.environ.copy(), capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    s = json.loads(summary.read_text())
+    assert s['exploration'] == 'thompson' and s['drift_at'] == 2
+    assert s['true_strategy_index'] == [1, 2]
+    assert s['true_strategy_index_after_drift'] == [2, 1]
+    assert 'the world changed to' in proc.stdout
+    logs = ''.join(p.read_text() for p in (tmp_path / 'out' / 'logs').glob('base_sim*'))
+    assert 'the world changed to' in logs and 'after 20 bumps' in logs

@@ -192,3 +192,28 @@ def test_learner_exploration_runs_posterior_samples_and_publishes_what_it_believ
                                        ).success
     assert learner.strategy == learner.best
     assert not set_param(learner, 'exploration', 'greedy').successful
+
+
+def test_keyboard_teleop_lets_go_after_release_after_and_shows_who_drives(make_node):
+    import io
+    import time
+    from std_msgs.msg import String
+    from bumper_mdp.nodes.keyboard_teleop import KeyboardTeleop
+    from bumper_mdp.teleop_screen import render
+    teleop = make_node(lambda **kw: KeyboardTeleop(stream=io.StringIO(), **kw),
+                       release_after=0.3)
+    assert teleop.idle_command() is None and teleop.choose(0) is None  # not driving
+    teleop.on_key('h')                       # not a driving key: still let go
+    assert teleop.idle_command() is None
+    teleop.on_key('i')
+    assert teleop.idle_command() == (teleop.forward_speed, 0.0)
+    assert teleop.choose(1) is None and teleop.view.waiting == 1  # a bump waits for you
+    teleop.on_key('2')                       # react: the manoeuvre runs, still yours
+    time.sleep(0.35)
+    assert teleop.in_control()               # the manoeuvre has not ended yet
+    teleop.active = None
+    assert not teleop.in_control() and teleop.idle_command() is None
+    teleop.on_source(String(data='executor'))
+    assert 'driving the robot: executor' in '\n'.join(render(teleop.view))
+    assert set_param(teleop, 'release_after', 0.0).successful
+    assert teleop.idle_command() == (0.0, 0.0)  # 0: it always drives

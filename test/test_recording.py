@@ -198,16 +198,16 @@ def test_each_decision_is_marked_with_the_source_that_drove_its_reaction():
     d.bump('right_bumper')
     d.react(-math.pi / 2)       # the operator's reaction
     d.forward(1.0)
-    c.set_source('')            # nobody drives while this one is decided
+    c.set_source('')            # the operator falls silent a moment: still theirs
     d.bump('left_bumper')
-    c.set_source('executor')
     d.react(math.pi / 2)
+    c.set_source('executor')
     d.forward(1.0)
     d.bump('right_bumper')
     d.forward(0.1)
     (done,) = c.finished
     assert done.presentation.decisions == (0, 1, 0)
-    assert done.decided_by == ('executor', 'teleop', 'executor')
+    assert done.decided_by == ('executor', 'teleop', 'teleop')
     with pytest.raises(InputError, match='cmd_vel_source'):
         c.set_source('x' * 101)
 

@@ -116,11 +116,17 @@ class PresentationCutter:
         self._try_close()
 
     def set_source(self, name):
-        """Take the name of the velocity source driving now ('' or None: nobody)."""
+        """
+        Take the name of the velocity source driving now ('' or None: nobody).
+
+        While nobody drives the robot stops, so no reaction starts then; a source
+        that falls silent for a moment (a busy machine at a high real-time factor)
+        leaves the last one that drove as the one that decides.
+        """
         if name is not None and (not isinstance(name, str) or len(name) > 100):
             raise InputError('cmd_vel_source', name, 'must be a name of at most 100 '
                              'characters')
-        self.source = name or None
+        self.source = name or self.source
         self._sources_heard = True
 
     def coverage(self, area):

@@ -52,7 +52,8 @@ class CmdVelMux(Node):
             subscribe(self, self.msg_type, s.topic, self.forwarder(s.name), STREAM_QOS)
         for lk in locks:
             subscribe(self, Bool, lk.topic, self.locker(lk.name), STREAM_QOS)
-        self.current = None
+        self.current = None   # the source selected now (None: nobody)
+        self.driver = None    # the last source that drove
         self.source_pub.publish(String(data=''))
         self.create_timer(1.0 / CHECK_RATE, self.check)
         self.get_logger().info('sources: ' + ', '.join(
@@ -127,7 +128,12 @@ class CmdVelMux(Node):
         name = selected.name if selected is not None else None
         if name == self.current:
             return
-        self.get_logger().info(f'{self.current or "nobody"} -> {name or "nobody"} drives')
+        if name is not None and name != self.driver:
+            # who drives, in words; a source falling silent for a moment is only debug
+            self.get_logger().info(f'{self.driver or "nobody"} -> {name} drives')
+            self.driver = name
+        else:
+            self.get_logger().debug(f'{self.current or "nobody"} -> {name or "nobody"}')
         self.current = name
         self.source_pub.publish(String(data=name or ''))
         if name is None:

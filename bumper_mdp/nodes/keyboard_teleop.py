@@ -12,8 +12,9 @@ Publishes ``cmd_vel`` (geometry_msgs/Twist or TwistStamped) and ``operator_score
 (std_msgs/Float64, with the ``s`` key, when the recorder's payoff is
 ``operator_score``). Subscribes ``bumper`` (std_msgs/Header), ``odom``
 (nav_msgs/Odometry), ``presentations`` (std_msgs/String) and the learner's latched
-``strategy``, ``next_demonstration`` (std_msgs/Int32MultiArray) and ``confidence``
-(std_msgs/Float64). Run it on the simulation's clock (``-p use_sim_time:=true``) so
+``strategy``, ``next_demonstration`` (std_msgs/Int32MultiArray), ``confidence``
+(std_msgs/Float64) and ``cmd_vel_source`` (std_msgs/String: who drives, shown).
+Run it on the simulation's clock (``-p use_sim_time:=true``) so
 its manoeuvres last what they should when the simulation runs slower than real time.
 It needs a terminal: under a launcher without one it says so and exits.
 
@@ -74,6 +75,7 @@ class KeyboardTeleop(ReactiveDriver):
         subscribe(self, Int32MultiArray, 'strategy', self.on_strategy, LATCHED_QOS)
         subscribe(self, Float64, 'confidence', self.on_confidence, LATCHED_QOS)
         subscribe(self, Int32MultiArray, 'next_demonstration', self.on_hint, LATCHED_QOS)
+        subscribe(self, String, 'cmd_vel_source', self.on_source, LATCHED_QOS)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.02, self.read_keys, clock=steady)
         self.create_timer(0.1, self.redraw, clock=steady)
@@ -111,6 +113,13 @@ class KeyboardTeleop(ReactiveDriver):
         if not math.isfinite(msg.data) or not 0.0 <= msg.data <= 1.0:
             raise InputError('confidence.data', msg.data, 'must be a probability')
         self.view.confidence = msg.data
+        self.dirty = True
+
+    def on_source(self, msg):
+        """Show who drives the robot behind the mux."""
+        if len(msg.data) > 100:
+            raise InputError('cmd_vel_source.data', msg.data[:20], 'longer than a name')
+        self.view.driver = msg.data
         self.dirty = True
 
     def on_hint(self, msg):

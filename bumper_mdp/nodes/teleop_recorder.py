@@ -12,7 +12,7 @@ Publishes:
   ``session``, ``run`` (unique to this run of the recorder), ``index`` (0-based,
   going on after a restart), ``t_start``, ``t_end``, ``payoff_kind``, and, once a
   ``cmd_vel_source`` was heard, ``decided_by``: per decision the name of the source
-  that drove its reaction (``executor``, ``teleop``; null: nobody).
+  that drove its reaction (``executor``, ``teleop``; null: none had yet).
 Services:
   ``~/start_presentation``, ``~/end_presentation`` (std_srvs/Trigger) when
   ``bumps_per_presentation`` is 0.
