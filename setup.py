@@ -15,6 +15,7 @@ NODES = {
     'scripted_operator': 'bumper_mdp.nodes.scripted_operator:main',
     'keyboard_teleop': 'bumper_mdp.nodes.keyboard_teleop:main',
     'cmd_vel_mux': 'bumper_mdp.nodes.cmd_vel_mux:main',
+    'scan_bumper': 'bumper_mdp.nodes.scan_bumper:main',
 }
 
 setup(

@@ -276,6 +276,8 @@ def build_parser():
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--strategies', help='what the operator demonstrates, e.g. "1,1 2,2"')
     p.add_argument('--epsilon', type=float, default=0.0, help='operator mixing')
+    p.add_argument('--sensor', choices=['bumper', 'scan'], default='bumper',
+                   help="scan: bumps from scan_bumper on the simulated lidar (room world)")
     p.add_argument('--exploration', choices=EXPLORATION, default='none',
                    help='what the learner has the executor run (default none)')
     p.add_argument('--drift', help='the world changes to this file (model or room) ...')

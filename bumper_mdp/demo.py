@@ -10,7 +10,9 @@ operator's mean payoff per bump with the learned policy's. Both drive through
 ``cmd_vel_mux`` (the operator's priority wins), so handing over is the operator
 letting go, and every presentation says who decided (``decided_by``).
 
-With ``--exploration`` the learner explores while the executor drives; with
+With ``--sensor scan`` (room world) the bumps come from ``scan_bumper`` on
+base_sim's simulated lidar, as on a robot without bumpers. With ``--exploration`` the
+learner explores while the executor drives; with
 ``--drift FILE --drift-at Q`` base_sim's world changes to FILE (a model file in the
 markov world, a room file in the room world) after Q presentations, counted from
 the start, so you can watch the executor follow it (or, with ``none``, not).
@@ -71,6 +73,14 @@ class Demo:
         self.drift_at = getattr(args, 'drift_at', None) or 0
         if self.drift and not self.drift_at:
             raise DemoError('--drift needs --drift-at Q (presentations from the start)')
+        self.sensor = getattr(args, 'sensor', None) or 'bumper'
+        if self.sensor == 'scan' and self.world != 'room':
+            raise DemoError('--sensor scan needs the room world (the markov world has '
+                            'no geometry to scan)')
+        self.nodes = DEMO_NODES + (('scan_bumper',) if self.sensor == 'scan' else ())
+        self.remaps = dict(REMAPS)
+        if self.sensor == 'scan':  # the base's own contacts are not the bumps any more
+            self.remaps['base_sim'] = {'bumper': 'contact_bumper'}
         self.procs = {}
 
     def params(self, name):
@@ -92,6 +102,7 @@ class Demo:
             'learner': dict(common, checkpoint=str(self.out / 'learner_checkpoint.json'),
                             exploration=self.exploration),
             'cmd_vel_mux': dict(common),
+            'scan_bumper': dict(common),
             'policy_executor': dict(common, enabled=False),
         }[name]
         return p
@@ -107,9 +118,9 @@ class Demo:
             if bag.is_dir():
                 shutil.rmtree(bag)
         params = self.write_params()
-        for name in DEMO_NODES:
+        for name in self.nodes:
             self.procs[name] = NodeProcess(name, self.out / 'logs', params_file=params,
-                                           remaps=REMAPS.get(name))
+                                           remaps=self.remaps.get(name))
 
     def write_params(self):
         """
@@ -121,7 +132,7 @@ class Demo:
         import yaml
         with open(config_path('bumper_mdp.yaml'), encoding='utf-8') as f:
             data = yaml.safe_load(f)
-        for name in DEMO_NODES:
+        for name in self.nodes:
             section = data.setdefault(f'/**/{name}', {}).setdefault('ros__parameters', {})
             section.update(self.params(name))
         path = self.out / 'params.yaml'
@@ -252,6 +263,7 @@ class Demo:
                'executor_strategy_index': ([k + 1 for k in mon.active]
                                            if mon.active else None),
                'exploration': self.exploration, 'drift_file': self.drift,
+               'sensor': self.sensor,
                'drift_at': self.drift_at or None,
                'decided_by': self.decided_by(mon.presentations),
                'wall_seconds': wall, 'sim_seconds': mon.sim_now(),

@@ -2,7 +2,8 @@
 Bring up the whole loop on a ROS 2 install: ``ros2 launch bumper_mdp bumper_mdp.launch.py``.
 
 base_sim, scripted_operator, teleop_recorder, learner, policy_executor and
-cmd_vel_mux, each loading ``config/bumper_mdp.yaml``. The operator drives
+cmd_vel_mux (and scan_bumper with ``sensor:=scan``), each loading
+``config/bumper_mdp.yaml``. The operator drives
 ``teleop_cmd_vel`` and the executor ``executor_cmd_vel``; the mux gives the base's
 ``cmd_vel`` to one of them (the operator first), so the operator can take over at
 any time and hands back by letting go. ``operator:=keyboard`` leaves the teaching to
@@ -34,6 +35,7 @@ def generate_launch_description():
     enabled = ParameterValue(LaunchConfiguration('executor_enabled'), value_type=bool)
     rtf = ParameterValue(LaunchConfiguration('real_time_factor'), value_type=float)
     exploration = LaunchConfiguration('exploration')
+    sensor = LaunchConfiguration('sensor')
     common = [params, {'use_sim_time': use_sim_time}]
     return LaunchDescription([
         DeclareLaunchArgument('params_file',
@@ -51,12 +53,25 @@ def generate_launch_description():
         DeclareLaunchArgument('executor_enabled', default_value='false',
                               description='let policy_executor drive from the start (false: '
                               'it runs, takes every new strategy, and waits)'),
+        DeclareLaunchArgument('sensor', default_value='bumper',
+                              description='bumper (the base reports contacts) or scan '
+                              "(scan_bumper makes bumps of the lidar's scan; base_sim's "
+                              'contacts go to contact_bumper)'),
         DeclareLaunchArgument('exploration', default_value='none',
                               description="what the learner has the executor run: none "
                               "(the estimates' optimum), thompson or epsilon"),
         Node(package='bumper_mdp', executable='base_sim', name='base_sim',
              parameters=[params, {'world': world, 'publish_clock': use_sim_time,
-                                  'real_time_factor': rtf}], output='screen'),
+                                  'real_time_factor': rtf}], output='screen',
+             condition=IfCondition(EqualsSubstitution(sensor, 'bumper'))),
+        Node(package='bumper_mdp', executable='base_sim', name='base_sim',
+             parameters=[params, {'world': world, 'publish_clock': use_sim_time,
+                                  'real_time_factor': rtf}], output='screen',
+             remappings=[('bumper', 'contact_bumper')],
+             condition=IfCondition(EqualsSubstitution(sensor, 'scan'))),
+        Node(package='bumper_mdp', executable='scan_bumper', name='scan_bumper',
+             parameters=common, output='screen',
+             condition=IfCondition(EqualsSubstitution(sensor, 'scan'))),
         LogInfo(condition=IfCondition(EqualsSubstitution(LaunchConfiguration('operator'),
                                                          'keyboard')),
                 msg=['you teach: in a terminal run  ros2 run bumper_mdp keyboard_teleop '

@@ -92,3 +92,21 @@ def test_demo_drift_option_changes_the_world_mid_run(tmp_path):
     assert 'the world changed to' in proc.stdout
     logs = ''.join(p.read_text() for p in (tmp_path / 'out' / 'logs').glob('base_sim*'))
     assert 'the world changed to' in logs and 'after 20 bumps' in logs
+
+
+def test_demo_learns_with_laser_scan_virtual_bumpers(tmp_path):
+    summary = tmp_path / 'summary.json'
+    proc = subprocess.run(
+        [node_executable('bumper-mdp'), 'demo', '--sensor', 'scan', '--teach', '4',
+         '--run', '2', '--bumps', '6', '--out', str(tmp_path / 'out'),
+         '--summary', str(summary), '--timeout', '120'],
+        cwd=ROOT, env=os.environ.copy(), capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    s = json.loads(summary.read_text())
+    assert s['sensor'] == 'scan' and s['presentations'] >= 2
+    assert s['executor_strategy_index'] is not None and s['policy_mean_payoff'] > 0.0
+    logs = tmp_path / 'out' / 'logs'
+    assert 'zones: left_bumper' in ''.join(p.read_text() for p in logs.glob('scan_bumper*'))
+    # every bump the recorder saw came from the scan: the base's contacts went elsewhere
+    recorded = [json.loads(line) for line in (tmp_path / 'out' / 'demo.jsonl').open()]
+    assert sum(len(p['decisions']) for p in recorded) >= 12

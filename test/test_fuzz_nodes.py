@@ -16,6 +16,7 @@ import math
 from geometry_msgs.msg import Twist
 from hypothesis import given, HealthCheck, settings, strategies as st
 from nav_msgs.msg import Odometry
+from sensor_msgs.msg import LaserScan
 import numpy as np
 import pytest
 from std_msgs.msg import Bool, Float64, Header, Int32MultiArray, MultiArrayDimension, String
@@ -26,6 +27,7 @@ from bumper_mdp.nodes.cmd_vel_mux import CmdVelMux
 from bumper_mdp.nodes.keyboard_teleop import KeyboardTeleop
 from bumper_mdp.nodes.learner import Learner
 from bumper_mdp.nodes.policy_executor import PolicyExecutor
+from bumper_mdp.nodes.scan_bumper import ScanBumper
 from bumper_mdp.nodes.scripted_operator import ScriptedOperatorNode
 from bumper_mdp.nodes.teleop_recorder import TeleopRecorder
 from conftest import TABLE1
@@ -119,9 +121,22 @@ arrays = st.one_of(
               st.lists(st.one_of(st.integers(-3, 3), int32), max_size=6)),
     st.builds(int_array, st.just([('state', 2)]),
               st.lists(st.integers(0, 1), min_size=2, max_size=2)))
+floats32 = st.one_of(st.floats(width=32), st.sampled_from([0.2, 0.1, math.inf, 3.0]))
+
+
+def laser_scan(angles, limits, ranges, sec):
+    msg = LaserScan(angle_min=angles[0], angle_max=angles[1], angle_increment=angles[2],
+                    range_min=limits[0], range_max=limits[1], ranges=ranges)
+    msg.header.stamp.sec = sec
+    return msg
+
+
+scans = st.builds(laser_scan, st.tuples(floats32, floats32, floats32),
+                  st.tuples(floats32, floats32), st.lists(floats32, max_size=400),
+                  st.integers(0, 2**31 - 1))
 MESSAGES = {String: texts, Header: headers, Twist: twists, Odometry: odoms,
             Float64: float64s, Int32MultiArray: arrays,
-            Bool: st.builds(Bool, data=st.booleans())}
+            Bool: st.builds(Bool, data=st.booleans()), LaserScan: scans}
 
 
 def state_of(node):
@@ -133,6 +148,8 @@ def state_of(node):
         return repr(copy.deepcopy({k: v for k, v in node.cutter.__dict__.items()}))
     if isinstance(node, BaseSim):
         return repr((node.cmd, node.cmd_time, node.world.x, node.world.y))
+    if isinstance(node, ScanBumper):
+        return repr(node.detector.zones)
     if isinstance(node, CmdVelMux):
         return repr((node.arbiter.sources, node.arbiter.locks, node.current))
     return repr((getattr(node, 'strategy', None), getattr(node, 'pending', None),
@@ -158,7 +175,8 @@ NODE_SETUPS = [(Learner, {'model_file': str(TABLE1)}),
                (BaseSim, {}),
                (BaseSim, {'world': 'markov', 'model_file': str(TABLE1)}),
                (KeyboardTeleop, {}),
-               (CmdVelMux, {})]
+               (CmdVelMux, {}),
+               (ScanBumper, {})]
 
 
 @pytest.mark.parametrize('node_class, params', NODE_SETUPS,

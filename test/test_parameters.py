@@ -18,13 +18,14 @@ from bumper_mdp.nodes.base_sim import BaseSim
 from bumper_mdp.nodes.cmd_vel_mux import CmdVelMux
 from bumper_mdp.nodes.learner import Learner
 from bumper_mdp.nodes.policy_executor import PolicyExecutor
+from bumper_mdp.nodes.scan_bumper import ScanBumper
 from bumper_mdp.nodes.scripted_operator import ScriptedOperatorNode
 from bumper_mdp.nodes.teleop_recorder import TeleopRecorder
 from bumper_mdp.processes import node_executable
 from conftest import ROOT, TABLE1
 
-NODE_CLASSES = (BaseSim, CmdVelMux, Learner, PolicyExecutor, ScriptedOperatorNode,
-                TeleopRecorder)
+NODE_CLASSES = (BaseSim, CmdVelMux, Learner, PolicyExecutor, ScanBumper,
+                ScriptedOperatorNode, TeleopRecorder)
 
 
 def set_param(node, name, value):

@@ -153,8 +153,15 @@ def speedup(seconds):
                       f'{r[3] / r[1]:6.1f} bumps per wall second, {per_bump}')
 
 
-def pipeline(presentations, steps, rtf):
-    """Run the paper experiment through base_sim, operator, recorder and learner."""
+def pipeline(presentations, steps, rtf, odom_rate=20.0, control_rate=20.0, time_step=0.05,
+             label=None):
+    """
+    Run the paper experiment through base_sim, operator, recorder and learner.
+
+    ``odom_rate``, ``control_rate`` (the operator's command rate) and ``time_step``
+    (the /clock period) are the levers compared side by side in :func:`levers`.
+    Returns (wall s, bumps per wall second).
+    """
     import json
     import rclpy
     from std_msgs.msg import String
@@ -175,10 +182,12 @@ def pipeline(presentations, steps, rtf):
         node.create_subscription(String, 'presentations', lambda m: seen.append(
             json.loads(m.data)), PRESENTATIONS_QOS)
         procs = Procs(out)
-        fast = [('backup_duration', 0.1), ('turn_rate', 8.0), ('use_sim_time', 'true')]
+        fast = [('backup_duration', 0.1), ('turn_rate', 8.0), ('use_sim_time', 'true'),
+                ('control_rate', control_rate)]
         t0 = time.perf_counter()
         sim = procs.start('base_sim', [('world', 'markov'), ('publish_clock', 'true'),
-                                       ('real_time_factor', rtf), ('time_step', 0.05)])
+                                       ('real_time_factor', rtf), ('time_step', time_step),
+                                       ('odom_rate', odom_rate)])
         procs.start('scripted_operator', fast + [('bumps_per_presentation', steps)])
         procs.start('teleop_recorder', [('use_sim_time', 'true'), ('session_dir', out),
                                         ('bumps_per_presentation', steps)])
@@ -196,7 +205,8 @@ def pipeline(presentations, steps, rtf):
         procs.stop()
         r = achieved(sim)
         last = [ln for ln in learner.output().splitlines() if 'strategy (' in ln]
-    print(f'== the paper experiment ({presentations} x {steps}) through the node pipeline')
+    print(f'== the paper experiment ({presentations} x {steps}) through the node pipeline'
+          + (f': {label}' if label else ''))
     print(f'  nodes: {len(seen)} presentations in {wall:.1f} s wall '
           f'({r[0]:.0f} s simulated, {r[2]:.1f}x real time, {r[3] / wall:.0f} bumps per wall '
           f'second, {r[0] / max(r[3], 1):.2f} s simulated per bump; operator backs up '
@@ -205,6 +215,29 @@ def pipeline(presentations, steps, rtf):
           f'{wall / offline:.0f}x')
     if last:
         print(f'  learner: {last[-1].split("]: ")[-1]}')
+    return wall, r[3] / wall
+
+
+def levers(presentations, steps, rtf):
+    """
+    Compare the pipeline's levers in one run; ratios against today's settings.
+
+    rclpy.experimental.EventsExecutor is not among them: with this rclpy, nodes spun
+    by it stalled (no presentation in 300 s on sim time, parameter services
+    unanswered, no clean stop), docs/benchmarks.md.
+    """
+    runs = [('today: odometry 20 Hz, commands 20 Hz, /clock 20 Hz', 20.0, 20.0, 0.05),
+            ('odometry 10 Hz', 10.0, 20.0, 0.05),
+            ('operator commands 10 Hz', 20.0, 10.0, 0.05),
+            ('/clock 10 Hz (time_step 0.1)', 20.0, 20.0, 0.1),
+            ('all three at 10 Hz', 10.0, 10.0, 0.1)]
+    res = [(label, *pipeline(presentations, steps, rtf, odom, control, step, label))
+           for label, odom, control, step in runs]
+    base = res[0][1]
+    print('== pipeline levers, side by side')
+    for label, wall, rate in res:
+        print(f'  {label:52s}: {wall:6.1f} s wall, {rate:5.0f} bumps per wall second, '
+              f'{base / wall:5.2f}x today')
 
 
 def learner_update(repeats):
@@ -257,4 +290,4 @@ def main(quick=False):
     learner_update(5 if quick else 20)
     latency(50 if quick else 300)
     speedup(3.0 if quick else 8.0)
-    pipeline(10 if quick else 100, 30, 100.0)
+    levers(10 if quick else 100, 30, 100.0)

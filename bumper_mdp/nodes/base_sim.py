@@ -13,6 +13,10 @@ Publishes:
   ``markers`` (visualization_msgs/MarkerArray, latched): room walls and the path.
   ``/clock`` (rosgraph_msgs/Clock) when ``publish_clock``: simulated time, running
   ``real_time_factor`` times faster than the wall clock.
+  ``scan`` (sensor_msgs/LaserScan, sensor-data QoS; room world, ``scan_rate`` > 0): a
+  simulated lidar at the robot's centre in ``scan_frame``, like a TurtleBot 3's LDS
+  by default (360 beams from 0 rad = ahead counter-clockwise, 0.12-3.5 m, 5 Hz);
+  +inf where a beam hits nothing (REP 117). ``scan_bumper`` turns it into bumps.
 Services:
   ``~/reset`` (std_srvs/Trigger): put the world back, with the current ``seed``.
 Worlds: ``room`` (polygon room from ``room_file``) or ``markov`` (a model file).
@@ -33,8 +37,10 @@ from geometry_msgs.msg import Point, Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
 from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Float64, Header
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
@@ -96,6 +102,17 @@ class BaseSim(Node):
         self.max_w = declare(self, 'max_angular_speed', 10.0, 'commands are clipped to '
                              'this turn rate (rad/s)', read_only=True,
                              float_range=(0.01, 100.0))
+        self.scan_rate = declare(self, 'scan_rate', 5.0, 'room world: laser scans per '
+                                 'second of sim time (0: none)', read_only=True,
+                                 float_range=(0.0, 100.0))
+        self.scan_rays = declare(self, 'scan_rays', 360, 'beams per scan', read_only=True,
+                                 int_range=(1, 100_000))
+        self.scan_limits = (declare(self, 'scan_range_min', 0.12, 'nearest range read (m)',
+                                    read_only=True, float_range=(0.0, 100.0)),
+                            declare(self, 'scan_range_max', 3.5, 'farthest range read (m)',
+                                    read_only=True, float_range=(0.01, 1000.0)))
+        self.frame_scan = declare(self, 'scan_frame', 'base_scan', 'laser frame (at the '
+                                  'robot centre, axes as base_link)', read_only=True)
         self.frame_odom = declare(self, 'odom_frame', 'odom', 'odometry frame', read_only=True)
         self.frame_base = declare(self, 'base_frame', 'base_link', 'robot frame',
                                   read_only=True)
@@ -128,6 +145,8 @@ class BaseSim(Node):
         self.odom_pub = self.create_publisher(Odometry, 'odom', STREAM_QOS)
         self.coverage_pub = self.create_publisher(Float64, 'coverage', STREAM_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, 'markers', LATCHED_QOS)
+        self.scan_pub = self.create_publisher(LaserScan, 'scan', qos_profile_sensor_data) \
+            if self.world_kind == 'room' and self.scan_rate > 0 else None
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10) \
             if self.publish_clock else None
         msg_type = TwistStamped if self.stamped else Twist
@@ -138,6 +157,7 @@ class BaseSim(Node):
         self.sim_time = 0.0 if self.publish_clock else None
         self._last_odom = -math.inf
         self._last_markers = -math.inf
+        self._last_scan = -math.inf
         self._wall_start = time.monotonic()
         period = self.dt / self.rtf if self.publish_clock else self.dt
         # Stepping runs on the wall clock, whatever use_sim_time says: we *are* the clock.
@@ -246,6 +266,9 @@ class BaseSim(Node):
         if t - self._last_odom >= 1.0 / self.odom_rate or fired is not None:
             self._last_odom = t
             self.publish_odom()
+        if self.scan_pub is not None and t - self._last_scan >= 1.0 / self.scan_rate:
+            self._last_scan = t
+            self.publish_scan(now)
         if t - self._last_markers >= 1.0:
             self._last_markers = t
             self.publish_markers()
@@ -275,6 +298,16 @@ class BaseSim(Node):
         self.odom_pub.publish(msg)
         self.path.append((w.x, w.y))
         self.coverage_pub.publish(Float64(data=w.covered_area))
+
+    def publish_scan(self, now):
+        n = self.scan_rays
+        lo, hi = self.scan_limits
+        msg = LaserScan(angle_min=0.0, angle_max=2 * math.pi * (n - 1) / n,
+                        angle_increment=2 * math.pi / n, time_increment=0.0,
+                        scan_time=1.0 / self.scan_rate, range_min=lo, range_max=hi)
+        msg.header.stamp, msg.header.frame_id = now.to_msg(), self.frame_scan
+        msg.ranges = self.world.scan(n, lo, hi).tolist()
+        self.scan_pub.publish(msg)
 
     def publish_markers(self):
         stamp = self.now().to_msg()

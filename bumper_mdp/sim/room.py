@@ -148,6 +148,28 @@ class RoomWorld:
         """Return the area swept so far, m^2."""
         return self.coverage.area
 
+    def scan(self, rays=360, range_min=0.12, range_max=3.5):
+        """
+        Cast a laser scan from the robot's centre against the walls and obstacles.
+
+        Returns the ranges (m) of ``rays`` beams from bearing 0 (straight ahead)
+        counter-clockwise in steps of 2 pi / rays (REP 103, as a TurtleBot 3's LDS);
+        a beam that hits nothing within ``range_max`` reads +inf (REP 117).
+        """
+        bearing = self.theta + 2 * math.pi * np.arange(rays) / rays
+        d = np.stack([np.cos(bearing), np.sin(bearing)], axis=1)          # (n, 2)
+        a, b = self.room.segments[:, 0], self.room.segments[:, 1]          # (s, 2)
+        e = b - a
+        p = np.array([self.x, self.y])
+        cross = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]  # (n, s)
+        ap = a - p
+        with np.errstate(divide='ignore', invalid='ignore'):
+            t = (ap[None, :, 0] * e[None, :, 1] - ap[None, :, 1] * e[None, :, 0]) / cross
+            u = (ap[None, :, 0] * d[:, None, 1] - ap[None, :, 1] * d[:, None, 0]) / cross
+        hit = (np.abs(cross) > 1e-12) & (t >= 0) & (u >= 0) & (u <= 1)
+        r = np.where(hit, t, np.inf).min(axis=1)
+        return np.where((r >= range_min) & (r <= range_max), r, np.inf)
+
     def switch(self, room):
         """
         Change the world: furniture moved (the coverage grid stays the old room's).

@@ -1,0 +1,79 @@
+"""
+``scan_bumper``: virtual bumpers from a laser scan, so a lidar robot uses the package as is.
+
+Subscribes ``scan`` (sensor_msgs/LaserScan, sensor-data QoS: best effort, so it
+takes a lidar driver's scan and base_sim's alike). Publishes ``bumper``
+(std_msgs/Header, the same contract as a real bumper: one message per new contact,
+``frame_id`` the zone's name = the state, ``stamp`` the scan's stamp).
+
+Zones (:mod:`bumper_mdp.core.scan_zones`): ``zones`` lists their names (default
+``left_bumper``, ``right_bumper``); per zone ``zones.<name>.min_angle`` and
+``.max_angle`` (rad in the scan's frame, REP 103: 0 ahead, + to the left),
+``.distance`` (fires below it, m) and ``.release_distance`` (re-arms above it:
+hysteresis). The defaults fire 8 cm before a 0.17 m robot with its lidar at the
+centre touches. ``bump_repeat`` (runtime): seconds after which a zone still pressed
+fires again (0: never).
+"""
+
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import Header
+
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.scan_zones import DEFAULT_ZONES, Zone, ZoneDetector
+from bumper_mdp.nodes.common import declare, EVENTS_QOS, run, subscribe
+
+#: A scan longer than this is refused unread (a 0.1 degree lidar has 3,600 beams).
+MAX_BEAMS = 100_000
+
+
+class ScanBumper(Node):
+    """Turns scans into bumper events; see the module docstring."""
+
+    def __init__(self, **kwargs):
+        super().__init__('scan_bumper', **kwargs)
+        defaults = {d[0]: d for d in DEFAULT_ZONES}
+        names = declare(self, 'zones', [d[0] for d in DEFAULT_ZONES], 'zone names '
+                        '(= the states, bumper frame ids)', read_only=True)
+        zones = []
+        for name in names:
+            _, lo, hi, dist, release = defaults.get(name, (name, -0.5, 0.5, 0.25, 0.30))
+            values = [declare(self, f'zones.{name}.{field}', float(default), text,
+                              read_only=True)
+                      for field, default, text in (
+                          ('min_angle', lo, 'sector start (rad, + left)'),
+                          ('max_angle', hi, 'sector end (rad)'),
+                          ('distance', dist, 'fires when a return is nearer (m)'),
+                          ('release_distance', release, 're-arms when the nearest return '
+                           'is farther (m)'))]
+            zones.append(Zone(name, *values))
+        repeat = declare(self, 'bump_repeat', 2.0, 'a zone still pressed fires again after '
+                         'this long (s, 0: never)', float_range=(0.0, 600.0),
+                         apply=lambda v: setattr(self.detector, 'repeat', v))
+        self.detector = ZoneDetector(zones, repeat)
+        self.pub = self.create_publisher(Header, 'bumper', EVENTS_QOS)
+        subscribe(self, LaserScan, 'scan', self.on_scan, qos_profile_sensor_data)
+        self.get_logger().info('zones: ' + ', '.join(
+            f'{z.name} [{z.min_angle:.2f}, {z.max_angle:.2f}] rad below {z.distance} m'
+            for z in zones))
+
+    def on_scan(self, msg):
+        """Fire the zone an obstacle entered, if any."""
+        if len(msg.ranges) > MAX_BEAMS:
+            raise InputError('scan.ranges', f'{len(msg.ranges)} beams', f'more than '
+                             f'{MAX_BEAMS}')
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        fired = self.detector.update(t, msg.angle_min, msg.angle_increment, msg.ranges,
+                                     msg.range_min, msg.range_max)
+        if fired is not None:
+            self.pub.publish(Header(stamp=msg.header.stamp, frame_id=fired))
+
+
+def main(args=None):
+    """Run the scan_bumper node."""
+    return run(ScanBumper, args)
+
+
+if __name__ == '__main__':
+    main()
