@@ -276,6 +276,8 @@ def build_parser():
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--strategies', help='what the operator demonstrates, e.g. "1,1 2,2"')
     p.add_argument('--epsilon', type=float, default=0.0, help='operator mixing')
+    p.add_argument('--robots', type=int, default=1, help='a fleet: N robots in /robot1.. '
+                   '/robotN feeding one learner')
     p.add_argument('--sensor', choices=['bumper', 'scan'], default='bumper',
                    help="scan: bumps from scan_bumper on the simulated lidar (room world)")
     p.add_argument('--exploration', choices=EXPLORATION, default='none',
@@ -292,8 +294,8 @@ def build_parser():
     p.set_defaults(func=cmd_report)
 
     p = sub.add_parser('bench', help='benchmarks that print figures')
-    p.add_argument('name', choices=['learning', 'teaching', 'adaptive', 'solvers', 'rooms', 'ros',
-                                    'durability', 'all'])
+    p.add_argument('name', choices=['learning', 'teaching', 'adaptive', 'fleet', 'solvers',
+                                    'rooms', 'ros', 'durability', 'all'])
     p.add_argument('--quick', action='store_true', help='smaller sizes, for a smoke run')
     p.set_defaults(func=cmd_bench)
     return parser

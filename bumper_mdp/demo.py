@@ -78,9 +78,17 @@ class Demo:
             raise DemoError('--sensor scan needs the room world (the markov world has '
                             'no geometry to scan)')
         self.nodes = DEMO_NODES + (('scan_bumper',) if self.sensor == 'scan' else ())
-        self.remaps = dict(REMAPS)
+        self.remaps = {k: dict(v) for k, v in REMAPS.items()}
         if self.sensor == 'scan':  # the base's own contacts are not the bumps any more
             self.remaps['base_sim'] = {'bumper': 'contact_bumper'}
+        self.robots = getattr(args, 'robots', None) or 1
+        if self.robots < 1:
+            raise DemoError(f'--robots must be >= 1 (got {self.robots})')
+        # one robot: the plain names; a fleet: /robot1, /robot2, ... and one learner
+        self.namespaces = [''] if self.robots == 1 else [f'/robot{i + 1}'
+                                                         for i in range(self.robots)]
+        self.sessions = ['demo'] if self.robots == 1 else [f'demo_robot{i + 1}'
+                                                           for i in range(self.robots)]
         self.procs = {}
 
     def params(self, name):
@@ -99,8 +107,9 @@ class Demo:
                                       epsilon=self.args.epsilon),
             'teleop_recorder': dict(common, bumps_per_presentation=self.bumps,
                                     session_dir=str(self.out), session_name='demo'),
+            # a fleet's learner follows no one robot's clock
             'learner': dict(common, checkpoint=str(self.out / 'learner_checkpoint.json'),
-                            exploration=self.exploration),
+                            exploration=self.exploration, use_sim_time=self.robots == 1),
             'cmd_vel_mux': dict(common),
             'scan_bumper': dict(common),
             'policy_executor': dict(common, enabled=False),
@@ -111,16 +120,31 @@ class Demo:
         """Start the nodes on a clean folder: nothing of an earlier run is resumed."""
         import shutil
         checkpoint = self.out / 'learner_checkpoint.json'
-        for f in (checkpoint, Path(journal_path(str(checkpoint))), self.out / 'demo.jsonl',
+        for f in (checkpoint, Path(journal_path(str(checkpoint))),
                   self.out / 'summary.json', self.out / 'report.png'):
             f.unlink(missing_ok=True)
-        for bag in self.out.glob('demo*'):  # the bag and any later parts of it
-            if bag.is_dir():
-                shutil.rmtree(bag)
+        for old in self.out.glob('demo*'):  # JSONL, the bags and any later parts
+            if old.is_dir():
+                shutil.rmtree(old)
+            elif old.suffix == '.jsonl':
+                old.unlink()
         params = self.write_params()
-        for name in self.nodes:
-            self.procs[name] = NodeProcess(name, self.out / 'logs', params_file=params,
-                                           remaps=self.remaps.get(name))
+        for ns in self.namespaces:
+            for name in self.nodes:
+                if name == 'learner' and ns != self.namespaces[0]:
+                    continue  # one learner for the fleet
+                remaps = dict(self.remaps.get(name, {}))
+                if ns and name != 'learner':
+                    # the robot's own topics (and simulated clock) in its namespace;
+                    # what the fleet shares (presentations in, strategy and hints out)
+                    # in the learner's
+                    remaps.update({'__ns': ns, 'presentations': '/presentations',
+                                   'strategy': '/strategy',
+                                   'next_demonstration': '/next_demonstration',
+                                   '/clock': f'{ns}/clock'})
+                key = name if name == 'learner' else f'{ns}/{name}'.lstrip('/')
+                self.procs[key] = NodeProcess(
+                    name, self.out / 'logs', params_file=params, remaps=remaps or None)
 
     def write_params(self):
         """
@@ -135,6 +159,13 @@ class Demo:
         for name in self.nodes:
             section = data.setdefault(f'/**/{name}', {}).setdefault('ros__parameters', {})
             section.update(self.params(name))
+        if self.robots > 1:  # after the /** sections, so these win for their robot
+            for i, ns in enumerate(self.namespaces):
+                seed = self.args.seed + i
+                for name, values in (('base_sim', {'seed': seed}),
+                                     ('scripted_operator', {'seed': seed}),
+                                     ('teleop_recorder', {'session_name': self.sessions[i]})):
+                    data[f'{ns}/{name}'] = {'ros__parameters': values}
         path = self.out / 'params.yaml'
         with open(path, 'w', encoding='utf-8') as f:
             yaml.safe_dump(data, f, sort_keys=False)
@@ -160,7 +191,7 @@ class Demo:
         try:
             self.start()
             rclpy.init()
-            mon = Monitor(self.model)
+            mon = Monitor(self.model, self.namespaces)
             self.wait_connected(mon)
             wall0 = time.monotonic()
             self.phase(mon, 1, lambda: len(mon.presentations) >= self.teach or (
@@ -173,15 +204,15 @@ class Demo:
                      if self.ended == 'confident' else
                      f'the maximum of {self.teach} (confidence {mon.confidence:.3f})'),
                   flush=True)
-            switch = mon.sim_now()
-            mon.set_enabled('scripted_operator', False)
-            mon.set_enabled('policy_executor', True)
+            switch = mon.mark_switch(self.sessions)
+            for ns in self.namespaces:
+                mon.set_enabled(f'{ns}/scripted_operator'.lstrip('/'), False)
+                mon.set_enabled(f'{ns}/policy_executor'.lstrip('/'), True)
             print(f'phase 2: policy_executor drives with {mon.show(mon.active)} '
                   f'(hot-swapped while running)', flush=True)
-            mon.phase2_from = switch
             self.switch = switch
-            self.phase(mon, 2, lambda: len(mon.policy_presentations()) >= self.run_n,
-                       self.run_n)
+            total = self.run_n * self.robots
+            self.phase(mon, 2, lambda: len(mon.policy_presentations()) >= total, total)
             wall = time.monotonic() - wall0
             return self.summary(mon, wall)
         finally:
@@ -245,7 +276,7 @@ class Demo:
                 return None
             half = 1.645 * float(np.std(v, ddof=1)) / len(v) ** 0.5
             return [float(np.mean(v)) - half, float(np.mean(v)) + half]
-        teach = [p for p in mon.presentations if p['t_end'] <= self.switch]
+        teach = [p for p in mon.presentations if p['t_end'] <= mon.switch_of(p)]
         self.learned = tuple(mon.strategy) if mon.strategy else None
         out = {'world': self.world,
                'presentations': len(teach),
@@ -263,12 +294,19 @@ class Demo:
                'executor_strategy_index': ([k + 1 for k in mon.active]
                                            if mon.active else None),
                'exploration': self.exploration, 'drift_file': self.drift,
-               'sensor': self.sensor,
+               'sensor': self.sensor, 'sessions': self.sessions,
+               'robots': [{'namespace': ns or '/', 'session': session,
+                           'presentations': sum(p.get('session') == session
+                                                for p in mon.presentations),
+                           'strategy_index': ([k + 1 for k in mon.actives[ns]]
+                                              if mon.actives.get(ns) else None)}
+                          for ns, session in zip(self.namespaces, self.sessions)],
                'drift_at': self.drift_at or None,
                'decided_by': self.decided_by(mon.presentations),
                'wall_seconds': wall, 'sim_seconds': mon.sim_now(),
                'speed_up': mon.sim_now() / wall if wall else None,
-               'session_files': [str(self.out / 'demo.jsonl'), str(self.out / 'demo')]}
+               'session_files': [str(self.out / f) for session in self.sessions
+                                 for f in (session + '.jsonl', session)]}
         self.best = None
         if self.world == 'markov':
             best = brute_force(self.model.P, self.model.r)

@@ -14,7 +14,7 @@ from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
 class Monitor(Node):
     """Collects presentations, the learner's strategy and estimates, sim time."""
 
-    def __init__(self, model):
+    def __init__(self, model, namespaces=('',)):
         # No use_sim_time: waking on every /clock tick would slow the whole loop down;
         # simulated time is read off the presentations' stamps instead.
         super().__init__('demo_monitor')
@@ -25,7 +25,11 @@ class Monitor(Node):
         self.create_subscription(String, 'presentations', self.on_presentation,
                                  PRESENTATIONS_QOS)
         self.create_subscription(Int32MultiArray, 'strategy', self.on_strategy, LATCHED_QOS)
-        self.create_subscription(Int32MultiArray, 'active_strategy', self.on_active, LATCHED_QOS)
+        self.namespaces = list(namespaces)
+        self.actives = {}   # namespace -> the strategy its executor runs
+        for ns in self.namespaces:
+            self.create_subscription(Int32MultiArray, f'{ns}/active_strategy'.lstrip('/'),
+                                     lambda m, ns=ns: self.on_active(ns, m), LATCHED_QOS)
         self.create_subscription(Float64MultiArray, 'payoff_estimates', self.on_payoffs,
                                  LATCHED_QOS)
         self.create_subscription(Float64, 'confidence', self.on_confidence, LATCHED_QOS)
@@ -39,8 +43,10 @@ class Monitor(Node):
     def on_strategy(self, msg):
         self.strategy = tuple(msg.data)
 
-    def on_active(self, msg):
-        self.active = tuple(msg.data)
+    def on_active(self, ns, msg):
+        self.actives[ns] = tuple(msg.data)
+        if ns == self.namespaces[0]:
+            self.active = tuple(msg.data)  # the first robot's, shown in the phases
 
     def on_payoffs(self, msg):
         K, m = (d.size for d in msg.layout.dim)
@@ -51,11 +57,29 @@ class Monitor(Node):
         Presentations wholly after the switch to the executor.
 
         The one running at the switch started where the last finished one ended; it
-        is part operator, part policy, so it counts for neither.
+        is part operator, part policy, so it counts for neither. In a fleet each
+        robot runs on its own simulated clock: the switch is per session.
         """
         if self.phase2_from is None:
             return []
-        return [p for p in self.presentations if p['t_start'] > self.phase2_from]
+        return [p for p in self.presentations if p['t_start'] > self.switch_of(p)]
+
+    def switch_of(self, p):
+        """Return the switch time on the clock of ``p``'s robot."""
+        if isinstance(self.phase2_from, dict):
+            return self.phase2_from.get(p.get('session'), float('inf'))
+        return self.phase2_from
+
+    def mark_switch(self, sessions):
+        """Note the switch: per session, the end of its last presentation so far."""
+        if len(sessions) == 1:
+            self.phase2_from = self.sim_now()
+        else:
+            last = {}
+            for p in self.presentations:
+                last[p.get('session')] = max(last.get(p.get('session'), 0.0), p['t_end'])
+            self.phase2_from = {s: last.get(s, self.sim_now()) for s in sessions}
+        return self.phase2_from
 
     def sim_now(self):
         """Return the simulated time at the end of the last presentation (s)."""

@@ -61,11 +61,16 @@ def draw(out_dir, path=None):
     except (OSError, ValueError) as e:
         raise InputError('DIR', str(out), f'no demo summary.json: {e}') from None
     model = load_model(summary['model_file'])
-    objs = [load_obj(line) for _, line in iter_lines(out / 'demo.jsonl')
-            if isinstance(line, str)]
-    switch = summary['switch_time']
-    phase1 = [o for o in objs if o['t_end'] <= switch]
-    phase2 = [o for o in objs if o['t_start'] > switch]
+    sessions = summary.get('sessions', ['demo'])  # a fleet: one per robot
+    objs = sorted((load_obj(line) for session in sessions
+                   for _, line in iter_lines(out / f'{session}.jsonl')
+                   if isinstance(line, str)), key=lambda o: o['t_end'])
+    switch = summary['switch_time']  # a fleet: per session, each robot's own clock
+
+    def switch_of(o):
+        return switch.get(o.get('session'), 0.0) if isinstance(switch, dict) else switch
+    phase1 = [o for o in objs if o['t_end'] <= switch_of(o)]
+    phase2 = [o for o in objs if o['t_start'] > switch_of(o)]
     beliefs, (P, r) = learn_again(model, objs)
     strategies = [tuple(f) for f in all_strategies(model.m, model.K)]
 
@@ -119,14 +124,16 @@ def draw(out_dir, path=None):
         room = load_room(summary['room_file'])
         for a, b in room.segments:
             ax.plot([a[0], b[0]], [a[1], b[1]], color='k', lw=2)
-        track = path_of(out / 'demo')
-        for sel, color, label in ((track[:, 0] < switch, 'tab:gray', 'phase 1'),
-                                  (track[:, 0] >= switch, 'tab:blue', 'phase 2')):
+        track = path_of(out / sessions[0])
+        first = switch_of({'session': sessions[0]})
+        for sel, color, label in ((track[:, 0] < first, 'tab:gray', 'phase 1'),
+                                  (track[:, 0] >= first, 'tab:blue', 'phase 2')):
             ax.plot(track[sel, 1], track[sel, 2], '.', ms=1.5, color=color, label=label)
         ax.set_aspect('equal')
         ax.set_xlabel('x (m, odom)')
         ax.set_ylabel('y (m)')
-        ax.set_title(f'the robot\'s path in {Path(summary["room_file"]).stem}')
+        ax.set_title(f'the robot\'s path in {Path(summary["room_file"]).stem}'
+                     + (' (robot 1)' if len(sessions) > 1 else ''))
         ax.legend(fontsize=8, markerscale=8)
     else:
         ax.axis('off')

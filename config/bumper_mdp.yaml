@@ -3,8 +3,8 @@
 # to a node named learner in any namespace (`__ns:=/robot1` too), so one file serves
 # every robot.
 # Keys that a launch argument sets (world, publish_clock, real_time_factor, use_sim_time,
-# enabled) are deliberately absent from the node sections below: a node-specific
-# section wins over the launch file's overrides, which rcl files under `/**`.
+# enabled, seed, exploration) are deliberately absent from the node sections below: a
+# node-specific section wins over the launch file's overrides, which rcl files under `/**`.
 /**:
   ros__parameters:
     # State names are the bumper frame ids; decisions are the reactions, in model order.
@@ -27,7 +27,7 @@
   ros__parameters:
     room_file: ''             # empty: config/rooms/square.yaml
     model_file: ''            # markov world; empty: config/paper_table1.yaml
-    seed: 0
+    # seed: 0 by default; the launch file gives robot I of a fleet seed I - 1
     time_step: 0.02
     cmd_vel_timeout: 0.5
 
@@ -35,7 +35,7 @@
   ros__parameters:
     strategies: ''            # e.g. "1,1 2,2"; empty: all pure strategies
     epsilon: 0.0
-    seed: 0
+    # seed: as base_sim's
 
 /**/teleop_recorder:
   ros__parameters:

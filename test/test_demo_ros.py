@@ -110,3 +110,28 @@ def test_demo_learns_with_laser_scan_virtual_bumpers(tmp_path):
     # every bump the recorder saw came from the scan: the base's contacts went elsewhere
     recorded = [json.loads(line) for line in (tmp_path / 'out' / 'demo.jsonl').open()]
     assert sum(len(p['decisions']) for p in recorded) >= 12
+
+
+def test_a_fleet_of_two_robots_feeds_one_learner(tmp_path):
+    summary = tmp_path / 'summary.json'
+    out = tmp_path / 'out'
+    proc = subprocess.run(
+        [node_executable('bumper-mdp'), 'demo', '--world', 'markov', '--model', str(TABLE1),
+         '--robots', '2', '--teach', '6', '--run', '1', '--bumps', '15', '--out', str(out),
+         '--summary', str(summary), '--timeout', '120'],
+        cwd=ROOT, env=os.environ.copy(), capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    s = json.loads(summary.read_text())
+    assert [r['namespace'] for r in s['robots']] == ['/robot1', '/robot2']
+    assert all(r['presentations'] >= 1 for r in s['robots'])
+    # one strategy, hot-swapped into every robot's executor
+    assert all(r['strategy_index'] == s['strategy_index'] for r in s['robots'])
+    # every presentation learned exactly once, whichever robot recorded it
+    journal = [json.loads(line) for line in
+               (out / 'learner_checkpoint.journal.jsonl').read_text().splitlines()]
+    ids = [(p['session'], p['run'], p['index']) for p in journal]
+    assert len(ids) == len(set(ids)) and {p['session'] for p in journal} == {
+        'demo_robot1', 'demo_robot2'}
+    recorded = sum(len((out / f'demo_robot{i}.jsonl').read_text().splitlines())
+                   for i in (1, 2))
+    assert 6 <= len(ids) <= recorded

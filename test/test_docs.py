@@ -40,11 +40,11 @@ def test_license_file_is_the_one_package_xml_names():
 
 def test_every_launch_argument_is_described_in_the_launch_file_and_the_docs():
     tree = ast.parse((ROOT / 'launch' / 'bumper_mdp.launch.py').read_text())
-    args = [c for c in ast.walk(tree) if isinstance(c, ast.Call) and
-            getattr(c.func, 'id', '') == 'DeclareLaunchArgument']
+    table = next(n.value for n in tree.body if isinstance(n, ast.Assign) and
+                 getattr(n.targets[0], 'id', '') == 'ARGUMENTS')
+    args = ast.literal_eval(table)  # (name, default, description), each declared
     interfaces = (ROOT / 'docs' / 'interfaces.md').read_text()
     assert len(args) >= 6
-    for call in args:
-        name = call.args[0].value
-        assert 'description' in {k.arg for k in call.keywords}, name
+    for name, _, description in args:
+        assert len(description) > 10, name
         assert f'| `{name}` |' in interfaces, name

@@ -218,3 +218,8 @@ def test_keyboard_teleop_lets_go_after_release_after_and_shows_who_drives(make_n
     assert 'driving the robot: executor' in '\n'.join(render(teleop.view))
     assert set_param(teleop, 'release_after', 0.0).successful
     assert teleop.idle_command() == (0.0, 0.0)  # 0: it always drives
+
+
+def test_recorders_in_namespaces_get_their_own_default_session(make_node, tmp_path):
+    a = make_node(TeleopRecorder, session_dir='')
+    assert a.session.endswith('_' + a.get_namespace().strip('/'))

@@ -1,9 +1,10 @@
 """
 Benchmarks that print figures; each compares against a baseline in the same run.
 
-``bumper-mdp bench learning|teaching|adaptive|solvers|rooms|ros|durability|all``; ``ros`` runs the
-nodes over DDS (latency, simulator speed-up, learner update, the node pipeline, and
-``durability``: the learner's sustained rate with its journal on).
+``bumper-mdp bench learning|teaching|adaptive|solvers|rooms|ros|durability|fleet|all``;
+``ros`` runs the nodes over DDS (latency, simulator speed-up, learner update, the
+node pipeline's levers, and ``durability``: the learner's sustained rate with its
+journal on); ``fleet`` runs 1, 2 and 3 robots feeding one learner.
 """
 
 
@@ -27,6 +28,9 @@ def run_bench(name, quick=False):
     if name in ('ros', 'all'):
         from bumper_mdp.bench.ros import main as ros
         ros(quick)
+    if name in ('fleet', 'all'):
+        from bumper_mdp.bench.fleet import main as fleet
+        fleet(quick)
     if name in ('durability', 'ros', 'all'):
         from bumper_mdp.bench.durability import main as durability
         durability(quick)

@@ -9,7 +9,9 @@ Subscribes:
 Publishes:
   ``presentations`` (std_msgs/String, reliable, transient local): one JSON object
   per finished presentation, the same as a line of the presentations file, plus
-  ``session``, ``run`` (unique to this run of the recorder), ``index`` (0-based,
+  ``session`` (default ``session_<date>_<time>``, with the namespace appended when
+  there is one, so robots of a fleet never share one), ``run`` (unique to this run of
+  the recorder), ``index`` (0-based,
   going on after a restart), ``t_start``, ``t_end``, ``payoff_kind``, and, once a
   ``cmd_vel_source`` was heard, ``decided_by``: per decision the name of the source
   that drove its reaction (``executor``, ``teleop``; null: none had yet).
@@ -75,6 +77,8 @@ class TeleopRecorder(Node):
         session_dir = declare(self, 'session_dir', 'sessions', 'folder for the JSONL and '
                               'the rosbag2 (empty: write no files)', read_only=True)
         default_name = datetime.datetime.now().strftime('session_%Y%m%d_%H%M%S')
+        if self.get_namespace() != '/':  # a fleet's robots record apart by default
+            default_name += '_' + self.get_namespace().strip('/').replace('/', '_')
         self.session = declare(self, 'session_name', '', 'session name (empty: '
                                'session_<date>_<time>)', read_only=True) or default_name
         stamped = declare(self, 'enable_stamped_cmd_vel', False,
