@@ -41,7 +41,7 @@ def test_the_operator_takes_over_and_hands_back_never_two_at_once(ros_node, node
         return next(c[0] for c in cmds if c[0] > t and c[1] == speed)
 
     drives(0.1)
-    assert spin_until(ros_node, lambda: sources[-1] == 'executor', 2.0)
+    assert spin_until(ros_node, lambda: bool(sources) and sources[-1] == 'executor', 2.0)
     assert [i.node_name for i in ros_node.get_publishers_info_by_topic(
         f'/{NS}/cmd_vel')] == ['cmd_vel_mux']
     fqn = f'/{NS}/scripted_operator'
@@ -54,10 +54,10 @@ def test_the_operator_takes_over_and_hands_back_never_two_at_once(ros_node, node
     released = time.monotonic()
     back = drives(0.1, 5.0)
     assert 0.3 < back - released < 2.0  # the teleop's timeout (0.5 s), then the executor
-    assert spin_until(ros_node, lambda: sources[-1] == 'executor', 2.0)
+    assert spin_until(ros_node, lambda: bool(sources) and sources[-1] == 'executor', 2.0)
     # the pause lock stops the executor; the base gets one zero, then nothing
     pause.publish(Bool(data=True))
-    assert spin_until(ros_node, lambda: sources[-1] == '', 5.0)
+    assert spin_until(ros_node, lambda: bool(sources) and sources[-1] == '', 5.0)
     spin_for(ros_node, 0.5)
     stopped = [c for c in cmds if c[0] > back]
     assert stopped and stopped[-1][1] == 0.0
