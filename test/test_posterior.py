@@ -61,14 +61,15 @@ def test_hints_show_unseen_pairs_first_then_the_contenders(table1):
 
 
 def test_hints_teach_table1_no_slower_than_random(table1):
-    def effort(rule):
+    from bumper_mdp.bench.teaching import effort, summary
+
+    def median_effort(rule):
         out = []
-        for seed in range(10):
-            _, learner = teach(table1, 15, 30, np.random.default_rng(seed), rule, seed)
-            ok = [b.strategy == (0, 1) and b.confidence >= 0.95 for b in learner.beliefs]
-            out.append(next((q for q in range(len(ok)) if all(ok[q:])), len(ok)))
-        return np.median(out)
-    assert effort('hints') <= effort('random')
+        for seed in range(30):
+            _, learner = teach(table1, 20, 30, np.random.default_rng(seed), rule, seed)
+            out.append(effort(learner.beliefs, (0, 1)))
+        return summary(out, 20)[0]
+    assert median_effort('hints') <= median_effort('random')
 
 
 def test_learn_json_and_trace_agree_with_the_hints_the_operator_followed(tmp_path, capsys):
@@ -123,3 +124,24 @@ def test_scripted_operator_follows_the_hints(make_node):
     assert op.operator.current == (1, 0)
     with pytest.raises(Exception):
         handler(strategy_msg((5, 0)))
+
+
+def test_the_paper_fit_beside_bounds_the_noise_long_before_the_transitions_can():
+    from bumper_mdp.core.inverse import OnlineEstimator
+    from bumper_mdp.core.model import random_model
+    from bumper_mdp.core.operator import simulate
+    from bumper_mdp.core.posterior import noise_variance, NOISE_PRIOR
+    rng = np.random.default_rng(3)
+    model = random_model(5, 4, rng)
+    est = OnlineEstimator(5, 4)  # 100 unknowns: no informative innovation for ~100
+    for p in simulate(model, 40, 30, rng):
+        est.update(p)
+    assert est.s2_count == 0 and est.bound.s2_count >= 3
+    assert noise_variance(est) == pytest.approx(min(est.bound.s2, (NOISE_PRIOR * est.scale) ** 2))
+    assert noise_variance(est) < 0.5 * (NOISE_PRIOR * est.scale) ** 2
+    # the bound round-trips with the estimator, and a v2 checkpoint (none) still loads
+    again = OnlineEstimator.from_dict(json.loads(json.dumps(est.to_dict())))
+    assert again.bound.to_dict() == est.bound.to_dict()
+    old = dict(est.to_dict(), format='bumper_mdp.estimator/2')
+    del old['bound']
+    assert OnlineEstimator.from_dict(old).bound is None

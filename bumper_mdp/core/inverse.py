@@ -21,7 +21,9 @@ DEFAULT_REGRESSOR = 'auto'
 #: paper's above: the transitions covariance has (m*m*K)**2 entries (1.25 GB and
 #: seconds per update at m=50, K=5) and that many unknowns need far more teaching.
 AUTO_TRANSITIONS_LIMIT = 1024
-ESTIMATOR_FORMAT = 'bumper_mdp.estimator/2'
+ESTIMATOR_FORMAT = 'bumper_mdp.estimator/3'
+#: Formats :meth:`OnlineEstimator.from_dict` still reads (v2: no noise bound yet).
+READABLE_FORMATS = (ESTIMATOR_FORMAT, 'bumper_mdp.estimator/2')
 #: The plausibility gate: innovations beyond this many predicted standard deviations.
 DEFAULT_GATE = 6.0
 #: Implausible presentations that are taken as a lasting change of the world when they
@@ -131,6 +133,15 @@ class OnlineEstimator:
         self.outliers = 0     # held-back presentations dropped
         self.changes = 0      # lasting changes detected
         self.keep_history = bool(keep_history)
+        #: With the transitions regressor, the paper regressor fitted beside it on the
+        #: same presentations: its unknowns are per (state, decision), so its
+        #: innovations are informative after ~K*m presentations instead of ~K*m*m, and
+        #: their variance (noise plus the spread of the transitions, which it does not
+        #: model) bounds the noise from above until the transitions' own innovations
+        #: can say (core.posterior.noise_variance).
+        self.bound = OnlineEstimator(self.m, self.K, 'paper', self.forgetting, self.prior,
+                                     initial_covariance, gate=0.0, keep_history=False) \
+            if regressor == 'transitions' else None
         self.strategies = []  # stage 1: closest pure strategy per presentation
         self.frequencies = []  # stage 1: freq[i][k] per presentation
         self.payoffs = []     # each presentation's total payoff
@@ -226,6 +237,8 @@ class OnlineEstimator:
                 np.isfinite(counts).all() and np.isfinite(scale) and
                 np.isfinite(step_mean)):
             raise InputError('payoff', y, 'refused: the estimates would not stay finite')
+        if self.bound is not None:
+            self.bound._learn(p)  # all or nothing itself; nothing above is committed yet
         rls.commit(theta, C)
         self.counts, self.s2, self.s2_weight, self.s2_count = counts, s2, weight, count
         self.scale, self.step_mean = scale, step_mean
@@ -241,6 +254,8 @@ class OnlineEstimator:
 
     def _widen(self, steps):
         """Widen after a lasting change: forget the payoff fit, keep the counts as a prior."""
+        if self.bound is not None:
+            self.bound._widen(steps)
         self.rls.widen()
         total = self.counts.sum()
         if total > steps:
@@ -314,7 +329,8 @@ class OnlineEstimator:
                'held': [[n, list(map(int, q.states)), list(map(int, q.decisions)),
                          q.payoff] for n, q in self.held], 'offered': self.offered,
                'outliers': self.outliers, 'changes': self.changes,
-               'keep_history': self.keep_history}
+               'keep_history': self.keep_history,
+               'bound': self.bound.to_dict() if self.bound is not None else None}
         if self.keep_history:
             out.update(strategies=self.strategies, frequencies=self.frequencies,
                        payoffs=self.payoffs, steps=self.steps)
@@ -323,7 +339,7 @@ class OnlineEstimator:
     @classmethod
     def from_dict(cls, data):
         """Inverse of :meth:`to_dict`; InputError naming the field if it does not fit."""
-        if not isinstance(data, dict) or data.get('format') != ESTIMATOR_FORMAT:
+        if not isinstance(data, dict) or data.get('format') not in READABLE_FORMATS:
             raise InputError('format', data.get('format') if isinstance(data, dict) else data,
                              f'not a {ESTIMATOR_FORMAT} checkpoint')
         try:
@@ -341,6 +357,8 @@ class OnlineEstimator:
                         for n, st, dc, v in data['held']]
             est.offered = int(data['offered'])
             est.outliers, est.changes = int(data['outliers']), int(data['changes'])
+            bound = data.get('bound')  # a v2 checkpoint has none: no bound until reset
+            est.bound = cls.from_dict(bound) if bound is not None else None
             if est.keep_history:
                 est.strategies = [list(map(int, f)) for f in data['strategies']]
                 est.frequencies = list(data['frequencies'])

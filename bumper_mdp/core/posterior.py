@@ -36,6 +36,8 @@ NOISE_FLOOR = 0.001
 #: innovations (:func:`noise_variance`).
 NOISE_PRIOR = 0.2
 NOISE_PRIOR_WEIGHT = 1.0
+#: Innovations of the paper regressor's fit before its variance bounds the noise.
+BOUND_WARMUP = 3
 
 
 @dataclass(frozen=True)
@@ -69,14 +71,20 @@ def noise_variance(est):
     """
     Return the noise variance of a presentation's payoff that the posterior assumes.
 
-    The estimate from the innovations, pulled towards a prior guess (sd
-    ``NOISE_PRIOR`` of the mean |payoff|, as much as ``NOISE_PRIOR_WEIGHT``
-    innovations): until predictions are informative (more presentations than the
-    unknowns they touch) there are no innovations to estimate it from. Weight 0 left
-    4 of 48 confident claims wrong in eight room sessions, 1 none of 33 (3: none of
-    35, but 25% more teaching at m=5, K=4).
+    The estimate from the innovations, pulled towards a prior guess worth
+    ``NOISE_PRIOR_WEIGHT`` innovations: until predictions are informative (more
+    presentations than the unknowns they touch) there are no innovations to estimate
+    it from. The guess is sd ``NOISE_PRIOR`` of the mean |payoff|, or, once the paper
+    regressor fitted beside the transitions one (``est.bound``) has ``BOUND_WARMUP``
+    innovations, the smaller of that and its innovation variance, which bounds the
+    noise from above (it also holds the spread of the transitions). Weight 0 left 4
+    of 48 confident claims wrong in eight room sessions, 1 none of 33 (3: none of 35,
+    but 25% more teaching at m=5, K=4).
     """
     prior = (NOISE_PRIOR * est.scale) ** 2
+    bound = getattr(est, 'bound', None)
+    if bound is not None and bound.s2_count >= BOUND_WARMUP:
+        prior = min(prior, bound.s2)
     n = est.s2_count
     if n + NOISE_PRIOR_WEIGHT <= 0:
         return est.s2
