@@ -1,0 +1,90 @@
+"""
+The launch file's node list, built without the launch package (not on PyPI here).
+
+``launch`` and ``launch_ros`` are stood in for by records of what the file asks for,
+so the test checks our choices (namespaces, remaps, one learner for a fleet), not
+launch itself; ``ros2 launch`` on a ROS install runs the real thing.
+"""
+
+import importlib.util
+import sys
+import types
+
+import pytest
+
+from conftest import ROOT
+
+
+class Record:
+    def __init__(self, *args, **kwargs):
+        self.args, self.kwargs = args, kwargs
+
+
+@pytest.fixture
+def launch_module(monkeypatch):
+    given = {}
+
+    class LaunchConfiguration:
+        def __init__(self, name):
+            self.name = name
+
+        def perform(self, context):
+            return given[self.name]
+    fake = {'launch': types.ModuleType('launch'),
+            'launch.actions': types.ModuleType('launch.actions'),
+            'launch.substitutions': types.ModuleType('launch.substitutions'),
+            'launch_ros': types.ModuleType('launch_ros'),
+            'launch_ros.actions': types.ModuleType('launch_ros.actions')}
+    fake['launch'].LaunchDescription = Record
+    for name in ('DeclareLaunchArgument', 'LogInfo', 'OpaqueFunction'):
+        setattr(fake['launch.actions'], name, Record)
+    fake['launch.substitutions'].LaunchConfiguration = LaunchConfiguration
+    fake['launch_ros.actions'].Node = Record
+    for name, module in fake.items():
+        monkeypatch.setitem(sys.modules, name, module)
+    spec = importlib.util.spec_from_file_location(
+        'bumper_mdp_launch', ROOT / 'launch' / 'bumper_mdp.launch.py')
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+
+    def build(**args):
+        given.clear()
+        given.update({name: default or 'params.yaml' for name, default, _ in module.ARGUMENTS})
+        given.update(args)
+        return [n.kwargs for n in module.nodes(None) if 'executable' in n.kwargs]
+    return build
+
+
+def test_one_robot_all_nodes_through_the_mux(launch_module):
+    nodes = {n['executable']: n for n in launch_module()}
+    assert set(nodes) == {'base_sim', 'scripted_operator', 'teleop_recorder',
+                          'policy_executor', 'cmd_vel_mux', 'learner'}
+    assert ('cmd_vel', 'executor_cmd_vel') in nodes['policy_executor']['remappings']
+    assert ('cmd_vel', 'teleop_cmd_vel') in nodes['scripted_operator']['remappings']
+    assert nodes['cmd_vel_mux']['remappings'] == [('cmd_vel_out', 'cmd_vel')]
+    assert all(n['namespace'] == '' for n in nodes.values())
+
+
+def test_a_fleet_shares_one_learner_and_keeps_its_clocks_apart(launch_module):
+    nodes = launch_module(robots='2', use_sim_time='true', sensor='scan')
+    learners = [n for n in nodes if n['executable'] == 'learner']
+    assert len(learners) == 1 and 'namespace' not in learners[0]
+    assert learners[0]['parameters'][1]['use_sim_time'] is False
+    for ns in ('robot1', 'robot2'):
+        mine = {n['executable']: n for n in nodes if n.get('namespace') == ns}
+        assert set(mine) == {'base_sim', 'scan_bumper', 'scripted_operator',
+                             'teleop_recorder', 'policy_executor', 'cmd_vel_mux'}
+        assert (('/clock', f'/{ns}/clock') in mine['base_sim']['remappings'] and
+                ('bumper', 'contact_bumper') in mine['base_sim']['remappings'])
+        assert ('presentations', '/presentations') in mine['teleop_recorder']['remappings']
+        assert ('strategy', '/strategy') in mine['policy_executor']['remappings']
+    seeds = [n['parameters'][1]['seed'] for n in nodes if n['executable'] == 'base_sim']
+    assert seeds == [0, 1]
+
+
+def test_a_learner_per_robot_when_asked(launch_module):
+    nodes = launch_module(robots='3', learner_per_robot='true')
+    assert sorted(n['namespace'] for n in nodes if n['executable'] == 'learner') == [
+        'robot1', 'robot2', 'robot3']
+    assert not any(('presentations', '/presentations') in n.get('remappings', [])
+                   for n in nodes)
