@@ -7,6 +7,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 TABLE1 = ROOT / 'config' / 'paper_table1.yaml'
+#: Table 1 with its decisions' rows swapped (the optimum flips to (2,1)): a changed world.
+TABLE1_SWAPPED = ROOT / 'config' / 'paper_table1_swapped.yaml'
 
 # Before anything imports rclpy: loopback only, a domain of our own (0-101 are the
 # ids whose ports are safe on Linux; 0 is everyone's default), logs in tmp.
@@ -27,6 +29,13 @@ def table1():
     """Load the paper's Table 1 as a validated model."""
     from bumper_mdp.core.model import load_model
     return load_model(TABLE1)
+
+
+@pytest.fixture
+def table1_swapped():
+    """Load Table 1 with its decisions swapped, the shipped drift model."""
+    from bumper_mdp.core.model import load_model
+    return load_model(TABLE1_SWAPPED)
 
 
 @pytest.fixture(scope='module')

@@ -15,14 +15,13 @@ import json
 import numpy as np
 import pytest
 from std_msgs.msg import Int32MultiArray, String
-import yaml
 
-from bumper_mdp.core.model import ControlledMarkovChain, load_model
+from bumper_mdp.core.model import load_model
 from bumper_mdp.core.operator import simulate
 from bumper_mdp.core.presentations import write_jsonl
 from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
 from bumper_mdp.processes import NodeProcess
-from conftest import TABLE1
+from conftest import TABLE1, TABLE1_SWAPPED
 from ros_harness import spin_until
 
 pytestmark = pytest.mark.ros
@@ -34,12 +33,6 @@ def run(ros_node, out, exploration):
     """Run the loop in its own namespace; returns presentations, active and best strategies."""
     ns = f'/adapt_{exploration}'
     table1 = load_model(TABLE1)
-    swapped = ControlledMarkovChain(table1.states, table1.decisions, table1.P[::-1],
-                                    table1.R[::-1])
-    drift = out / 'swapped.yaml'
-    drift.write_text(yaml.safe_dump({'states': list(swapped.states),
-                                     'decisions': list(swapped.decisions),
-                                     'P': swapped.P.tolist(), 'R': swapped.R.tolist()}))
     prime = out / 'taught.jsonl'
     write_jsonl(prime, simulate(table1, 40, BUMPS, np.random.default_rng(0)), table1.states,
                 table1.decisions)
@@ -55,7 +48,8 @@ def run(ros_node, out, exploration):
     procs = [
         NodeProcess('base_sim', logs, {'world': 'markov', 'publish_clock': True, 'seed': 3,
                                        'real_time_factor': 40.0, 'time_step': 0.05,
-                                       'model_file': str(TABLE1), 'drift_file': str(drift),
+                                       'model_file': str(TABLE1),
+                                       'drift_file': str(TABLE1_SWAPPED),
                                        'drift_at_presentation': DRIFT_AT,
                                        'bumps_per_presentation': BUMPS},
                     remaps={'__ns': ns}),

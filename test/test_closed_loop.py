@@ -4,23 +4,17 @@ import json
 
 import numpy as np
 import pytest
-import yaml
 
 from bumper_mdp.cli import main as cli
 from bumper_mdp.core.closed_loop import closed_loop
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.model import ControlledMarkovChain
-from conftest import TABLE1
+from conftest import TABLE1, TABLE1_SWAPPED
 
 
-def swapped(model):
-    """Table 1 with its decisions' numbers swapped: the optimum flips to (2,1)."""
-    return ControlledMarkovChain(model.states, model.decisions, model.P[::-1], model.R[::-1])
-
-
-def test_after_a_drift_thompson_finds_the_new_optimum_and_the_paper_rule_does_not(table1):
+def test_after_a_drift_thompson_finds_the_new_optimum_and_the_paper_rule_does_not(
+        table1, table1_swapped):
     runs = {ex: [closed_loop(table1, 160, 30, 4, ex, np.random.default_rng(seed),
-                             drift_model=swapped(table1), drift_at=60)
+                             drift_model=table1_swapped, drift_at=60)
                  for seed in range(6)] for ex in ('none', 'thompson')}
     late = {ex: np.mean([np.mean(r.optimal[90:]) for r in rs]) for ex, rs in runs.items()}
     regret = {ex: np.median([r.regret for r in rs]) for ex, rs in runs.items()}
@@ -37,13 +31,10 @@ def test_without_drift_exploring_costs_little(table1):
     assert regret['thompson'] <= 1.5 * regret['none'] + 50
 
 
-def test_closed_loop_command_json(tmp_path, capsys, table1):
-    drift = tmp_path / 'swapped.yaml'
-    m = swapped(table1)
-    drift.write_text(yaml.safe_dump({'states': list(m.states), 'decisions': list(m.decisions),
-                                     'P': m.P.tolist(), 'R': m.R.tolist()}))
+def test_closed_loop_command_json(capsys):
     assert cli(['closed-loop', str(TABLE1), '--presentations', '40', '--teach', '4',
-                '--exploration', 'epsilon', '--epsilon', '0.2', '--drift-model', str(drift),
+                '--exploration', 'epsilon', '--epsilon', '0.2',
+                '--drift-model', str(TABLE1_SWAPPED),
                 '--drift-at', '21', '--seed', '3', '--json']) == 0
     out = json.loads(capsys.readouterr().out)
     assert len(out['strategies']) == len(out['optimal']) == 40

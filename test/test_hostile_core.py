@@ -15,7 +15,6 @@ from bumper_mdp.cli import main as cli
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.inverse import learn, OnlineEstimator
 from bumper_mdp.core.journal import SeenIndices
-from bumper_mdp.core.model import ControlledMarkovChain
 from bumper_mdp.core.operator import simulate
 from bumper_mdp.core.presentations import (
     dumps, load_obj, parse_line, Presentation, presentation_id)
@@ -90,9 +89,8 @@ def test_overflowing_payoffs_never_make_the_estimates_non_finite(table1):
         assert np.isfinite(est.solve().mean_payoff)
 
 
-def test_a_lasting_change_still_gets_through_the_gate(table1):
-    drift = ControlledMarkovChain(table1.states, table1.decisions, table1.P[::-1],
-                                  table1.R[::-1])
+def test_a_lasting_change_still_gets_through_the_gate(table1, table1_swapped):
+    drift = table1_swapped
     for seed in range(5):
         ps = simulate(table1, 150, 30, np.random.default_rng(seed), drift_model=drift,
                       drift_at=50)

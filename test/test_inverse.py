@@ -8,7 +8,6 @@ import pytest
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.inverse import (
     closest_pure_strategy, decision_frequencies, learn, OnlineEstimator, Presentation)
-from bumper_mdp.core.model import ControlledMarkovChain
 from bumper_mdp.core.operator import simulate
 from bumper_mdp.core.rls import RecursiveLeastSquares
 
@@ -101,10 +100,9 @@ def test_ranks_a_strategy_never_demonstrated(table1):
     assert est.best_demonstrated() in {(0, 0), (1, 1)}  # the naive baseline cannot
 
 
-def test_forgetting_follows_a_drifting_room(table1):
+def test_forgetting_follows_a_drifting_room(table1, table1_swapped):
     # After the drift, decisions swap their payoffs: the optimum becomes (2,1).
-    drift = ControlledMarkovChain(table1.states, table1.decisions, table1.P[::-1],
-                                  table1.R[::-1])
+    drift = table1_swapped
     rng = np.random.default_rng(7)
     ps = simulate(table1, 150, 30, rng, drift_model=drift, drift_at=50)
     forgetful = learn(ps, 2, 2, forgetting=0.9)

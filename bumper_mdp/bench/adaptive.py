@@ -14,6 +14,7 @@ MABWiser is a benchmark-only dependency (``pip install -r requirements-bench.txt
 
 import numpy as np
 
+from bumper_mdp.bench.teaching import clear_optimum
 from bumper_mdp.core.closed_loop import closed_loop, score
 from bumper_mdp.core.direct import brute_force
 from bumper_mdp.core.model import ControlledMarkovChain, load_model, random_model
@@ -26,11 +27,6 @@ WINDOW = 30
 RULES = ('none', 'epsilon', 'thompson')
 
 
-def swapped(model):
-    """Table 1 with its decisions' numbers swapped: the optimum flips."""
-    return ControlledMarkovChain(model.states, model.decisions, model.P[::-1], model.R[::-1])
-
-
 def random_pairs(m, K, n, seed=20_000):
     """``n`` pairs of random models whose optima differ, each with a 1% gap."""
     out, draws = [], 0
@@ -39,9 +35,7 @@ def random_pairs(m, K, n, seed=20_000):
         while len(pair) < 2:
             model = random_model(m, K, np.random.default_rng(seed + draws))
             draws += 1
-            values = sorted((v for _, v in brute_force(model.P, model.r).table
-                             if v is not None), reverse=True)
-            if values[0] - values[1] >= 0.01 * abs(values[0]):
+            if clear_optimum(model):
                 pair.append(model)
         a, b = pair
         b = ControlledMarkovChain(a.states, a.decisions, b.P, b.R)
@@ -148,7 +142,7 @@ def main(quick=False):
         print('  (MABWiser not installed: pip install -r requirements-bench.txt for the '
               'bandit peer)')
     print('== adaptive: closed loop, change detector on, forgetting 1.0')
-    table1 = [(t1, swapped(t1))] * seeds
+    table1 = [(t1, load_model(config_path('paper_table1_swapped.yaml')))] * seeds
     pairs43 = random_pairs(4, 3, seeds)
     for name, cases in (('Table 1 -> swapped', table1), ('random m=4 K=3 pairs', pairs43)):
         table(name, cases, rules, drift=True)

@@ -24,15 +24,20 @@ THRESHOLD = 0.95
 BINS = (0.0, 0.5, 0.8, 0.9, 0.95, 0.99, 1.0001)
 
 
+def clear_optimum(model, min_gap=0.01):
+    """Whether the optimum beats the runner-up by at least ``min_gap`` of its ``V``."""
+    values = sorted((v for _, v in brute_force(model.P, model.r).table if v is not None),
+                    reverse=True)
+    return values[0] - values[1] >= min_gap * abs(values[0])
+
+
 def models(m, K, n, min_gap=0.01):
     """``n`` random models with a distinguishable optimum; returns (models, draws)."""
     out, draws = [], 0
     while len(out) < n:
         model = random_model(m, K, np.random.default_rng(10_000 + draws))
         draws += 1
-        values = sorted((v for _, v in brute_force(model.P, model.r).table if v is not None),
-                        reverse=True)
-        if values[0] - values[1] >= min_gap * abs(values[0]):
+        if clear_optimum(model, min_gap):
             out.append(model)
     return out, draws
 
