@@ -20,7 +20,7 @@ import numpy as np
 from bumper_mdp.core.direct import brute_force, mean_payoff
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.inverse import OnlineEstimator
-from bumper_mdp.core.operator import simulate
+from bumper_mdp.core.operator import random_strategy, simulate
 from bumper_mdp.core.posterior import optima, sample
 
 EXPLORATION = ('none', 'thompson', 'epsilon')
@@ -39,7 +39,7 @@ def explore(est, exploration, rng, epsilon=0.1, method='policy-iteration', best=
         P, r = sample(est, 1, rng)
         return tuple(int(k) for k in optima(P, r, best)[0])
     if exploration == 'epsilon' and rng.random() < epsilon:
-        return tuple(int(k) for k in rng.integers(est.K, size=est.m))
+        return random_strategy(rng, est.m, est.K)
     return best
 
 
@@ -65,16 +65,13 @@ def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.
     est = OnlineEstimator(model.m, model.K, regressor, forgetting=forgetting)
     run, taken = [], [0]
 
-    def random_strategy():
-        return tuple(int(k) for k in rng.integers(model.K, size=model.m))
-
     def choose(done):
         for p in done[taken[0]:]:
             est.update(p)
         taken[0] = len(done)
         q = len(done)
         if q < teach or est.presentations == 0:
-            f = random_strategy()
+            f = random_strategy(rng, model.m, model.K)
         else:
             f = explore(est, exploration, rng, epsilon)
         run.append(f)

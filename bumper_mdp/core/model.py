@@ -149,6 +149,13 @@ def save_model(model, path):
         yaml.safe_dump(model.to_dict(), f, sort_keys=False, default_flow_style=None)
 
 
+def check_same_names(field, value, model, other):
+    """Refuse ``other`` (named by ``field`` and ``value``) unless it has ``model``'s names."""
+    if other.states != model.states or other.decisions != model.decisions:
+        raise ModelError(field, value, 'must have the same states and decisions as the '
+                         'model')
+
+
 def random_model(m, K, rng, self_loop=None, density=1.0, payoff_scale=100.0):
     """
     Draw a random model (for benchmarks and property tests).

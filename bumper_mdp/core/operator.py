@@ -8,6 +8,7 @@ The same :class:`ScriptedOperator` decides in ``bumper-mdp simulate`` and in the
 import numpy as np
 
 from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.model import check_same_names
 from bumper_mdp.core.presentations import Presentation
 
 
@@ -26,6 +27,11 @@ def parse_strategies(text, m, K):
     if not out:
         raise InputError('strategies', text, 'must name at least one strategy')
     return out
+
+
+def random_strategy(rng, m, K):
+    """Draw a pure strategy uniformly (0-based; K**m of them, never enumerated)."""
+    return tuple(int(k) for k in rng.integers(K, size=m))
 
 
 class ScriptedOperator:
@@ -49,7 +55,7 @@ class ScriptedOperator:
     def new_presentation(self):
         """Draw the strategy demonstrated in the next presentation."""
         if self.strategies is None:
-            self.current = tuple(int(k) for k in self.rng.integers(self.K, size=self.m))
+            self.current = random_strategy(self.rng, self.m, self.K)
         else:
             self.current = self.strategies[self.rng.integers(len(self.strategies))]
         return self.current
@@ -76,10 +82,8 @@ def simulate(model, presentations, steps, rng, strategies=None, epsilon=0.0,
         raise InputError('presentations', presentations, 'must be >= 1')
     if steps < 1:
         raise InputError('steps', steps, 'must be >= 1')
-    if drift_model is not None and (drift_model.states != model.states or
-                                    drift_model.decisions != model.decisions):
-        raise InputError('drift_model', drift_model.states, 'must have the same states '
-                         'and decisions as the model')
+    if drift_model is not None:
+        check_same_names('drift_model', drift_model.states, model, drift_model)
     op = ScriptedOperator(model.m, model.K, rng, strategies, epsilon)
     start = model.start if model.start is not None else np.full(model.m, 1.0 / model.m)
     state = int(rng.choice(model.m, p=start))

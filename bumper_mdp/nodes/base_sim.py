@@ -46,7 +46,7 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.model import load_model
+from bumper_mdp.core.model import check_same_names, load_model
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, EVENTS_QOS, LATCHED_QOS, run, STREAM_QOS, subscribe)
 from bumper_mdp.resources import config_path
@@ -136,10 +136,8 @@ class BaseSim(Node):
         if self.drift_file:
             self.drift = (load_model if self.world_kind == 'markov' else load_room)(
                 self.drift_file)
-            if self.world_kind == 'markov' and (self.drift.states != self.model.states or
-                                                self.drift.decisions != self.model.decisions):
-                raise InputError('drift_file', self.drift_file, 'must have the same states '
-                                 'and decisions as the model')
+            if self.world_kind == 'markov':  # refused at start, not when it switches
+                check_same_names('drift_file', self.drift_file, self.model, self.drift)
 
         self.bumper_pub = self.create_publisher(Header, 'bumper', EVENTS_QOS)
         self.odom_pub = self.create_publisher(Odometry, 'odom', STREAM_QOS)

@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from bumper_mdp.core.model import check_same_names
 from bumper_mdp.core.reactions import classify_turn, wrap_angle
 
 
@@ -37,10 +38,7 @@ class MarkovWorld:
 
     def switch(self, model):
         """Change the world: transitions and payoffs follow ``model`` from the next bump."""
-        from bumper_mdp.core.errors import InputError
-        if model.states != self.model.states or model.decisions != self.model.decisions:
-            raise InputError('drift_file', model.states, 'must have the same states and '
-                             'decisions as the model')
+        check_same_names('drift_file', model.states, self.model, model)
         self.model = model
 
     @property
