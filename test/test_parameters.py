@@ -143,6 +143,13 @@ def test_base_sim_world_changes_while_running(make_node, tmp_path):
     assert sim.world.room is before and not sim.drifted
 
 
+def test_a_drift_room_whose_start_does_not_fit_is_refused_at_start(make_node, tmp_path):
+    tight = tmp_path / 'tight.yaml'   # a start 0.1 m from the wall: no room for the robot
+    tight.write_text('walls: [[0, 0], [4, 0], [4, 4], [0, 4]]\nstart: [0.1, 2.0, 0.0]\n')
+    with pytest.raises(InputError, match='start'):
+        make_node(BaseSim, drift_file=str(tight), drift_at_time=5.0)
+
+
 def test_markov_drift_file_must_have_the_models_names(make_node, tmp_path):
     other = tmp_path / 'other.yaml'
     other.write_text(TABLE1.read_text().replace('left_bumper', 'front_bumper'))

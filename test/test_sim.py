@@ -152,3 +152,16 @@ def test_the_room_start_heading_is_honoured():
     for seed in range(10):
         w = RoomWorld(room, np.random.default_rng(seed))
         assert abs(w.theta - room.start[2]) <= 0.3
+
+
+def test_a_room_switch_that_cannot_place_the_robot_changes_nothing():
+    square = load_room(ROOT / 'config' / 'rooms' / 'square.yaml')
+    w = RoomWorld(square, np.random.default_rng(0))
+    # furniture where the robot is, and the new start hard against a wall
+    moved = room_from_dict({'walls': [[0, 0], [4, 0], [4, 4], [0, 4]],
+                            'obstacles': [[[1.5, 1.5], [2.5, 1.5], [2.5, 2.5], [1.5, 2.5]]],
+                            'start': [0.1, 3.0, 0.0]})
+    before = (w.room, w.x, w.y, w.theta)
+    with pytest.raises(InputError, match='start'):
+        w.switch(moved)
+    assert (w.room, w.x, w.y, w.theta) == before

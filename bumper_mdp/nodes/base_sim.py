@@ -51,7 +51,7 @@ from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, EVENTS_QOS, LATCHED_QOS, run, STREAM_QOS, subscribe)
 from bumper_mdp.resources import config_path
 from bumper_mdp.sim.markov_world import MarkovWorld
-from bumper_mdp.sim.room import load_room, RoomWorld
+from bumper_mdp.sim.room import check_start, load_room, RoomWorld
 
 
 @dataclass
@@ -136,8 +136,11 @@ class BaseSim(Node):
         if self.drift_file:
             self.drift = (load_model if self.world_kind == 'markov' else load_room)(
                 self.drift_file)
-            if self.world_kind == 'markov':  # refused at start, not when it switches
+            # refused at start, not when it switches
+            if self.world_kind == 'markov':
                 check_same_names('drift_file', self.drift_file, self.model, self.drift)
+            else:
+                check_start(self.drift, self.radius)
 
         self.bumper_pub = self.create_publisher(Header, 'bumper', EVENTS_QOS)
         self.odom_pub = self.create_publisher(Odometry, 'odom', STREAM_QOS)

@@ -121,6 +121,12 @@ class Coverage:
         return float(np.count_nonzero(self.grid)) * self.cell ** 2
 
 
+def check_start(room, radius):
+    """Refuse a room whose start leaves no room for a robot of ``radius``."""
+    if room.nearest(*room.start[:2])[0] <= radius:
+        raise InputError('start', room.start, 'robot does not fit there')
+
+
 class RoomWorld:
     """A :class:`bumper_mdp.sim.World`: a diff-drive disc robot in a polygon room."""
 
@@ -177,11 +183,10 @@ class RoomWorld:
         A robot that no longer fits where it is (the new furniture stands there) is
         put at the new room's start.
         """
-        self.room = room
         if not room.contains(self.x, self.y) or room.nearest(self.x, self.y)[0] <= self.radius:
+            check_start(room, self.radius)  # before anything changes
             self.x, self.y, self.theta = (float(v) for v in room.start)
-            if room.nearest(self.x, self.y)[0] <= self.radius:
-                raise InputError('start', room.start, 'robot does not fit there')
+        self.room = room
         self.in_contact = False
 
     def command(self, v, w):
