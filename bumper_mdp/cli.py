@@ -104,7 +104,7 @@ def cmd_learn(args):
     model = load_model(args.model)
     est = OnlineEstimator(model.m, model.K, args.regressor, args.forgetting, args.prior,
                           gate=args.outlier_gate)
-    errors, held, trace = [], 0, []
+    errors, held, trace, b = [], 0, [], None
     for path in args.files:
         if not os.path.exists(path):
             raise InputError('FILE', path, 'no such file or directory')
@@ -127,7 +127,8 @@ def cmd_learn(args):
     if est.presentations == 0:
         raise InputError('FILE', args.files, 'no valid presentation found')
     sol = est.solve()
-    b = belief(est, belief_rng(args.seed, est))
+    if b is None:  # with --trace the last one is the belief after everything learned
+        b = belief(est, belief_rng(args.seed, est))
     if args.json:
         out = dict(learning_json(model, est, sol), **belief_json(b))
         if args.trace:

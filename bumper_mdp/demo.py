@@ -29,6 +29,7 @@ from bumper_mdp.core.direct import brute_force
 from bumper_mdp.core.journal import journal_path
 from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.processes import child_env, NodeProcess
+from bumper_mdp.report import per_bump
 from bumper_mdp.resources import config_path
 
 DEMO_NODES = ('base_sim', 'teleop_recorder', 'learner', 'policy_executor', 'scripted_operator',
@@ -68,12 +69,12 @@ class Demo:
         self.room_path = args.room or (str(config_path(d['room'])) if d['room'] else '')
         self.threshold = args.confidence
         self.model = load_model(self.model_path)
-        self.exploration = getattr(args, 'exploration', None) or 'none'
-        self.drift = getattr(args, 'drift', None)
-        self.drift_at = getattr(args, 'drift_at', None) or 0
+        self.exploration = args.exploration
+        self.drift = args.drift
+        self.drift_at = args.drift_at or 0
         if self.drift and not self.drift_at:
             raise DemoError('--drift needs --drift-at Q (presentations from the start)')
-        self.sensor = getattr(args, 'sensor', None) or 'bumper'
+        self.sensor = args.sensor
         if self.sensor == 'scan' and self.world != 'room':
             raise DemoError('--sensor scan needs the room world (the markov world has '
                             'no geometry to scan)')
@@ -81,7 +82,7 @@ class Demo:
         self.remaps = {k: dict(v) for k, v in REMAPS.items()}
         if self.sensor == 'scan':  # the base's own contacts are not the bumps any more
             self.remaps['base_sim'] = {'bumper': 'contact_bumper'}
-        self.robots = getattr(args, 'robots', None) or 1
+        self.robots = args.robots
         if self.robots < 1:
             raise DemoError(f'--robots must be >= 1 (got {self.robots})')
         # one robot: the plain names; a fleet: /robot1, /robot2, ... and one learner
@@ -265,13 +266,13 @@ class Demo:
 
     def summary(self, mon, wall):
         """Return the figures of both phases; keep the strategies 0-based on ``self``."""
-        def per_bump(ps):
+        def mean_per_bump(ps):
             n = sum(len(p['decisions']) for p in ps)
             return sum(p['payoff'] for p in ps) / n if n else None
 
         def interval(ps):
             """90% interval of the mean payoff per bump, over the presentations."""
-            v = [p['payoff'] / len(p['decisions']) for p in ps]
+            v = per_bump(ps)
             if len(v) < 2:
                 return None
             half = 1.645 * float(np.std(v, ddof=1)) / len(v) ** 0.5
@@ -284,9 +285,9 @@ class Demo:
                             if self.learned else None),
                'strategy_index': [k + 1 for k in self.learned] if self.learned else None,
                'payoff_estimates': mon.payoffs,
-               'operator_mean_payoff': per_bump(teach),
+               'operator_mean_payoff': mean_per_bump(teach),
                'operator_mean_payoff_interval': interval(teach),
-               'policy_mean_payoff': per_bump(mon.policy_presentations()),
+               'policy_mean_payoff': mean_per_bump(mon.policy_presentations()),
                'policy_mean_payoff_interval': interval(mon.policy_presentations()),
                'phase1_ended': self.ended, 'confidence': self.confidence,
                'confidence_threshold': self.threshold, 'switch_time': self.switch,

@@ -19,7 +19,7 @@ class Monitor(Node):
         # simulated time is read off the presentations' stamps instead.
         super().__init__('demo_monitor')
         self.model = model
-        self.presentations, self.strategy, self.active, self.payoffs = [], None, None, None
+        self.presentations, self.strategy, self.payoffs = [], None, None
         self.confidence = 0.0
         self.phase2_from = None
         self.create_subscription(String, 'presentations', self.on_presentation,
@@ -45,8 +45,11 @@ class Monitor(Node):
 
     def on_active(self, ns, msg):
         self.actives[ns] = tuple(msg.data)
-        if ns == self.namespaces[0]:
-            self.active = tuple(msg.data)  # the first robot's, shown in the phases
+
+    @property
+    def active(self):
+        """Return the first robot's active strategy (shown in the phases), or None."""
+        return self.actives.get(self.namespaces[0])
 
     def on_payoffs(self, msg):
         K, m = (d.size for d in msg.layout.dim)

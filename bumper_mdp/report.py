@@ -2,7 +2,8 @@
 ``bumper-mdp report DIR``: the demo's figure, ``DIR/report.png``, from its session folder.
 
 Reads what the demo left in ``DIR``: ``summary.json`` (world, model, room, when phase
-2 began), ``demo.jsonl`` (the presentations) and the rosbag2 ``demo/`` (odometry). It
+2 began, its sessions), each session's JSONL (``demo.jsonl``, or one per robot of a
+fleet: the presentations) and the first session's rosbag2 (odometry). It
 learns the presentations again as the learner did (same defaults, same posterior
 seeds), so the confidence drawn is the one the learner published.
 """
@@ -38,14 +39,11 @@ def per_bump(objs):
 
 def learn_again(model, objs, seed=0):
     """Beliefs after each presentation, and the posterior samples after the last."""
-    from bumper_mdp.core.inverse import OnlineEstimator
-    from bumper_mdp.core.posterior import belief, belief_rng, sample, SAMPLES
-    est = OnlineEstimator(model.m, model.K)
-    beliefs = []
-    for o in objs:
-        est.update(presentation_from_obj(o, model.states, model.decisions))
-        beliefs.append(belief(est, belief_rng(seed, est)))
-    return beliefs, sample(est, SAMPLES, np.random.default_rng(seed))
+    from bumper_mdp.core.posterior import sample, SAMPLES
+    from bumper_mdp.core.teaching import Learner
+    learner = Learner(model.m, model.K, seed)
+    learner.take([presentation_from_obj(o, model.states, model.decisions) for o in objs])
+    return learner.beliefs, sample(learner.est, SAMPLES, np.random.default_rng(seed))
 
 
 def draw(out_dir, path=None):

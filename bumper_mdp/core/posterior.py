@@ -82,9 +82,8 @@ def noise_variance(est):
     but 25% more teaching at m=5, K=4).
     """
     prior = (NOISE_PRIOR * est.scale) ** 2
-    bound = getattr(est, 'bound', None)
-    if bound is not None and bound.s2_count >= BOUND_WARMUP:
-        prior = min(prior, bound.s2)
+    if est.bound is not None and est.bound.s2_count >= BOUND_WARMUP:
+        prior = min(prior, est.bound.s2)
     n = est.s2_count
     if n + NOISE_PRIOR_WEIGHT <= 0:
         return est.s2

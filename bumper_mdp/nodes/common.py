@@ -58,6 +58,11 @@ def float_array(array, labels):
                           list(zip(labels, array.shape)))
 
 
+def stamp_s(stamp):
+    """Return a builtin_interfaces/Time as seconds."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
 def strategy_msg(strategy):
     """``Int32MultiArray`` of a 0-based strategy (dim ``state``)."""
     return labelled_array(Int32MultiArray, [int(k) for k in strategy],

@@ -41,7 +41,8 @@ from bumper_mdp.core.presentations import (
     finite_number, load_obj, presentation_from_obj, presentation_id)
 from bumper_mdp.core.recording import PAYOFFS
 from bumper_mdp.nodes.common import (
-    declare, LATCHED_QOS, PRESENTATIONS_QOS, run, strategy_from_msg, STREAM_QOS, subscribe)
+    declare, LATCHED_QOS, PRESENTATIONS_QOS, run, stamp_s, strategy_from_msg, STREAM_QOS,
+    subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
 from bumper_mdp.teleop_screen import LINK_TIMEOUT, MOVES, screen, SHOWN, TeleopView
 
@@ -84,7 +85,7 @@ class KeyboardTeleop(ReactiveDriver):
     def on_bump(self, msg):
         """Count the bump for the progress shown, then react as a driver does."""
         super().on_bump(msg)
-        self.bump_stamps.append(msg.stamp.sec + msg.stamp.nanosec * 1e-9)
+        self.bump_stamps.append(stamp_s(msg.stamp))
         self.view.last_bump = msg.frame_id
         self.update_progress()
 

@@ -22,7 +22,7 @@ from std_msgs.msg import Header
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.scan_zones import DEFAULT_ZONES, Zone, ZoneDetector
-from bumper_mdp.nodes.common import declare, EVENTS_QOS, run, subscribe
+from bumper_mdp.nodes.common import declare, EVENTS_QOS, run, stamp_s, subscribe
 
 #: A scan longer than this is refused unread (a 0.1 degree lidar has 3,600 beams).
 MAX_BEAMS = 100_000
@@ -63,9 +63,9 @@ class ScanBumper(Node):
         if len(msg.ranges) > MAX_BEAMS:
             raise InputError('scan.ranges', f'{len(msg.ranges)} beams', f'more than '
                              f'{MAX_BEAMS}')
-        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        fired = self.detector.update(t, msg.angle_min, msg.angle_increment, msg.ranges,
-                                     msg.range_min, msg.range_max)
+        fired = self.detector.update(stamp_s(msg.header.stamp), msg.angle_min,
+                                     msg.angle_increment, msg.ranges, msg.range_min,
+                                     msg.range_max)
         if fired is not None:
             self.pub.publish(Header(stamp=msg.header.stamp, frame_id=fired))
 

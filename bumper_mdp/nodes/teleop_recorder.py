@@ -11,8 +11,8 @@ Publishes:
   per finished presentation, the same as a line of the presentations file, plus
   ``session`` (default ``session_<date>_<time>``, with the namespace appended when
   there is one, so robots of a fleet never share one), ``run`` (unique to this run of
-  the recorder), ``index`` (0-based,
-  going on after a restart), ``t_start``, ``t_end``, ``payoff_kind``, and, once a
+  the recorder), ``index`` (0-based, going on after a restart), ``t_start``,
+  ``t_end``, ``payoff_kind``, and, once a
   ``cmd_vel_source`` was heard, ``decided_by``: per decision the name of the source
   that drove its reaction (``executor``, ``teleop``; null: none had yet).
 Services:
@@ -44,18 +44,13 @@ from bumper_mdp.core.presentations import last_index, presentation_to_obj
 from bumper_mdp.core.recording import PAYOFFS, PresentationCutter
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, declare_names, EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, run,
-    STREAM_QOS, subscribe)
+    stamp_s, STREAM_QOS, subscribe)
 
 
 #: Odometry beyond these is refused: it would turn the useful path into infinity.
 MAX_POSITION = 1e6
 MAX_SPEED = 1e3
 MAX_AREA = 1e12
-
-
-def stamp_s(stamp):
-    """Return a builtin_interfaces/Time as seconds."""
-    return stamp.sec + stamp.nanosec * 1e-9
 
 
 def yaw_of(q):
