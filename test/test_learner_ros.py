@@ -67,3 +67,23 @@ def test_primed_learner_publishes_at_once_and_survives_bad_messages(ros_node, no
     assert spin_until(ros_node, lambda: status()['presentations'] == '0', 5)
     assert json.loads(checkpoint.read_text())['estimator']['presentations'] == 0
     assert not call(ros_node, '/lrn/learner/publish_strategy').success
+
+
+def test_on_sim_time_with_no_clock_yet_it_publishes_and_reports(ros_node, nodes, tmp_path):
+    # its timers batch and report for people: on the wall clock, not /clock
+    lines = tmp_path / 'p.jsonl'
+    assert cli(['simulate', str(TABLE1), '--presentations', '20', '--seed', '2',
+                '--out', str(lines)]) == 0
+    strategies, diags = [], []
+    ros_node.create_subscription(Int32MultiArray, '/simt/strategy',
+                                 lambda m: strategies.append(list(m.data)), LATCHED_QOS)
+    ros_node.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 10)
+    pub = ros_node.create_publisher(String, '/simt/presentations', PRESENTATIONS_QOS)
+    learner = nodes('learner', {'use_sim_time': True, 'model_file': str(TABLE1)},
+                    remaps={'__ns': '/simt'})
+    assert spin_until(ros_node, lambda: pub.get_subscription_count() > 0, 20)
+    for i, line in enumerate(lines.read_text().splitlines()):
+        pub.publish(String(data=json.dumps(dict(json.loads(line), session='simt', index=i))))
+    assert spin_until(ros_node, lambda: strategies, 10), learner.output()
+    assert spin_until(ros_node, lambda: any(
+        '/simt/learner' in s.name for d in diags for s in d.status), 5)

@@ -44,6 +44,7 @@ import time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 import numpy as np
 from numpy.linalg import LinAlgError
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.event_handler import SubscriptionEventCallbacks
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
@@ -138,8 +139,11 @@ class Learner(Node):
         self.create_service(Trigger, '~/reset', self.on_reset)
         self.create_service(Trigger, '~/save', self.on_save)
         self.create_service(Trigger, '~/publish_strategy', self.on_publish_strategy)
-        self.create_timer(1.0, self.publish_diagnostics)
-        self.create_timer(0.05, self.publish_if_dirty)
+        # For people and for batching, not for control: on the wall clock whatever
+        # use_sim_time says (on sim time at 100x, the 20 Hz one fired 2,000 times a second).
+        wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(1.0, self.publish_diagnostics, clock=wall)
+        self.create_timer(0.05, self.publish_if_dirty, clock=wall)
         if self.est.presentations:
             self.publish_all(force=True)
 
