@@ -176,6 +176,30 @@ def test_a_bump_without_any_reaction_is_no_decision():
     assert c._current.states == [1, 0] and c._current.decisions == [0]
 
 
+def test_odometry_lost_between_two_bumps_ends_the_presentation_without_a_guess():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=5)
+    d = Drive(c)
+    d.forward(1.0)
+    d.bump('left_bumper')
+    d.react(-math.pi / 2)
+    d.forward(1.0)
+    d.bump('right_bumper')  # its reaction's odometry is lost below
+    c.odom = lambda *sample: None  # a busy recorder: its odometry queue overwritten
+    d.react(math.pi / 2)
+    d.forward(2.0)
+    t_next = d.t + 0.1
+    d.t += 0.1
+    del c.odom  # odometry flows again; the next bump's message comes after it
+    for _ in range(3):
+        d.sample(-0.2, 0.0)
+    c.bump('left_bumper', t_next)
+    # neither 'bump without reaction' nor a decision read off a stale heading
+    assert len(c.finished) == 1
+    p = c.finished[0]
+    assert p.ended_by == 'odometry lost'
+    assert p.presentation.states == (0, 1) and p.presentation.decisions == (1,)
+
+
 def test_an_unreacted_first_bump_is_dropped():
     c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=5)
     d = Drive(c)

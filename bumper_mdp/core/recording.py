@@ -50,7 +50,7 @@ class OpenPresentation:
     useful_start: Optional[float] = None  # useful path at t_start, once odometry has it
     t_end: Optional[float] = None
     payoff: Optional[float] = None
-    ended_by: str = 'bumps'  # or 'service', or 'bump without reaction'
+    ended_by: str = 'bumps'  # or 'service', 'bump without reaction', 'odometry lost'
 
 
 @dataclass(frozen=True)
@@ -152,8 +152,10 @@ class PresentationCutter:
             raise InputError('bumper.frame_id', state, f'unknown state, expected one of '
                              f'{list(self.states)}')
         r = self._reaction
-        if r is not None and self._still_since(r, t):
-            self._unreacted()  # odometry up to this bump: no reaction, no motion at all
+        if r is not None and self._lost_since(r, t):
+            self._cut('odometry lost')  # what the robot did is unknown: not guessed
+        elif r is not None and self._still_since(r, t):
+            self._cut('bump without reaction')  # odometry up to it: no motion at all
         elif r is not None:  # bumped again before driving on: decide now
             self._decide(self._yaw_at(t))
         i = self.states.index(state)
@@ -190,24 +192,25 @@ class PresentationCutter:
         self.recording = self.per_presentation > 0
 
     # -- internals -----------------------------------------------------------------------
+    def _sample_at(self, t):
+        """Return the last odometry sample stamped at or before ``t`` (None if none is)."""
+        for sample in reversed(self._odom):  # newest first: t is nearly always recent
+            if sample[0] <= t:
+                return sample
+        return None
+
     def _yaw_at(self, t):
-        yaw = None
-        for ts, _, y in self._odom:
-            if ts > t:
-                break
-            yaw = y
-        return yaw if yaw is not None else (self._odom[-1][2] if self._odom else 0.0)
+        sample = self._sample_at(t)
+        if sample is not None:
+            return sample[2]
+        return self._odom[-1][2] if self._odom else 0.0
 
     def _useful_at(self, t):
         """Return the useful path at ``t``, or None until odometry up to ``t`` arrived."""
         if not self._odom or self._odom[-1][0] < t:
             return None
-        value = self._odom[0][1]
-        for ts, u, _ in self._odom:
-            if ts > t:
-                break
-            value = u
-        return value
+        sample = self._sample_at(t)
+        return (sample if sample is not None else self._odom[0])[1]
 
     def _resolve_start(self, cur):
         """
@@ -242,11 +245,23 @@ class PresentationCutter:
         turned = abs(wrap_angle(self._yaw_at(t) - self._yaw_at(r.t)))
         return moved < 1e-3 and turned < 1e-3
 
-    def _unreacted(self):
+    def _lost_since(self, r, t):
         """
-        Record that the last bump got no reaction (the teleop restarted, say).
+        Whether odometry from the bump ``r`` up to ``t`` was lost, though later came.
 
-        The presentation ends at that bump, which is its last state, so every
+        A recorder that fell behind and had its queue overwritten; the heading then
+        read at ``t`` would be one from before the reaction, a wrong decision.
+        """
+        if not self._odom or self._odom[-1][0] < t:
+            return False  # (a reaction 'started' by samples after t tells nothing of t)
+        return not any(r.t < ts <= t for ts, _, _ in reversed(self._odom))
+
+    def _cut(self, reason):
+        """
+        End the presentation at the last bump (``reason``: ``ended_by``).
+
+        The teleop restarted (no reaction), or its odometry was lost: the
+        presentation ends at that bump, which is its last state, so every
         transition it records happened; with no decision at all it is dropped. The
         new bump starts the next one.
         """
@@ -257,7 +272,7 @@ class PresentationCutter:
             self._current = None
             return
         del cur.states[len(cur.decisions) + 1:]
-        cur.ended_by = 'bump without reaction'
+        cur.ended_by = reason
         self._close(cur.times[len(cur.decisions)])
 
     def _close(self, t_end):

@@ -36,6 +36,10 @@ PRESENTATIONS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABL
 LOG_EVERY = 10
 #: Streams (cmd_vel, odom, coverage): the usual reliable depth 10.
 STREAM_QOS = QoSProfile(depth=10)
+#: Streams a node must take whole (the recorder's odometry and commands, the simulator's
+#: commands): reliable and deep, so a busy moment queues samples instead of overwriting
+#: them (at 100x real time a depth of 10 lost whole manoeuvres, bench ros).
+WHOLE_STREAM_QOS = QoSProfile(depth=1000)
 
 
 def labelled_array(msg_type, values, dims):

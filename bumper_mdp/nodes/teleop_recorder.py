@@ -44,7 +44,7 @@ from bumper_mdp.core.presentations import last_index, presentation_to_obj
 from bumper_mdp.core.recording import PAYOFFS, PresentationCutter
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, declare_names, EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, run,
-    stamp_s, STREAM_QOS, subscribe)
+    stamp_s, STREAM_QOS, subscribe, WHOLE_STREAM_QOS)
 
 
 #: Odometry beyond these is refused: it would turn the useful path into infinity.
@@ -89,8 +89,8 @@ class TeleopRecorder(Node):
         self.pub = self.create_publisher(String, 'presentations', PRESENTATIONS_QOS)
         cmd_type = TwistStamped if stamped else Twist
         subscribe(self, Header, 'bumper', self.on_bump, EVENTS_QOS)
-        subscribe(self, Odometry, 'odom', self.on_odom, STREAM_QOS)
-        subscribe(self, cmd_type, 'cmd_vel', self.on_cmd_vel, STREAM_QOS)
+        subscribe(self, Odometry, 'odom', self.on_odom, WHOLE_STREAM_QOS)
+        subscribe(self, cmd_type, 'cmd_vel', self.on_cmd_vel, WHOLE_STREAM_QOS)
         subscribe(self, Float64, 'coverage', self.on_coverage, STREAM_QOS)
         subscribe(self, Float64, 'operator_score', self.on_score, STREAM_QOS)
         subscribe(self, String, 'cmd_vel_source', self.on_source, LATCHED_QOS)
