@@ -274,6 +274,9 @@ def build_parser():
     p.add_argument('--run', type=int, help='presentations driven by the learned policy')
     p.add_argument('--bumps', type=int, help='bumps per presentation')
     p.add_argument('--rtf', type=float, help='simulated seconds per wall second')
+    p.add_argument('--lockstep', action=argparse.BooleanOptionalAction, default=True,
+                   help='base_sim steps once per command, so every manoeuvre is driven as '
+                   'commanded at any --rtf (default; --no-lockstep: free-running)')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--strategies', help='what the operator demonstrates, e.g. "1,1 2,2"')
     p.add_argument('--epsilon', type=float, default=0.0, help='operator mixing')

@@ -63,6 +63,8 @@ class Demo:
         self.run_n = args.run or d['run']
         self.bumps = args.bumps or d['bumps']
         self.rtf = args.rtf or d['rtf']
+        # lock-stepped, what the nodes command is what the world does at any speed-up
+        self.lockstep = getattr(args, 'lockstep', True)
         self.out = Path(args.out)
         self.out.mkdir(parents=True, exist_ok=True)
         self.model_path = args.model or str(config_path('paper_table1.yaml'))
@@ -97,7 +99,7 @@ class Demo:
         p = {
             'base_sim': {'use_sim_time': False, 'world': self.world, 'publish_clock': True,
                          'real_time_factor': self.rtf, 'seed': self.args.seed,
-                         'time_step': 0.05,
+                         'time_step': 0.05, 'lockstep': self.lockstep,
                          'model_file': self.model_path,
                          'room_file': self.room_path, 'drift_file': self.drift or '',
                          'drift_at_presentation': self.drift_at,
@@ -295,7 +297,7 @@ class Demo:
                'executor_strategy_index': ([k + 1 for k in mon.active]
                                            if mon.active else None),
                'exploration': self.exploration, 'drift_file': self.drift,
-               'sensor': self.sensor, 'sessions': self.sessions,
+               'sensor': self.sensor, 'sessions': self.sessions, 'lockstep': self.lockstep,
                'robots': [{'namespace': ns or '/', 'session': session,
                            'presentations': sum(p.get('session') == session
                                                 for p in mon.presentations),

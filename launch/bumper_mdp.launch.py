@@ -31,6 +31,8 @@ ARGUMENTS = (
     ('use_sim_time', 'false', 'base_sim publishes /clock, all run on it'),
     ('real_time_factor', '1.0', 'simulated seconds per wall second, with '
      'use_sim_time:=true'),
+    ('lockstep', 'false', 'with use_sim_time:=true: base_sim steps once per command, so '
+     'at a high real_time_factor the robot still does what its nodes command'),
     ('operator', 'scripted', 'scripted (teaches by itself) or keyboard (you teach: '
      'ros2 run bumper_mdp keyboard_teleop in a terminal)'),
     ('executor_enabled', 'false', 'let policy_executor drive from the start (false: it '
@@ -66,7 +68,8 @@ def nodes(context):
                         parameters=[params, {'world': arg['world'],
                                              'publish_clock': sim_time, 'seed': i,
                                              'real_time_factor':
-                                                 float(arg['real_time_factor'])}]))
+                                                 float(arg['real_time_factor']),
+                                             'lockstep': arg['lockstep'].lower() == 'true'}]))
         if arg['sensor'] == 'scan':
             out.append(Node(package='bumper_mdp', executable='scan_bumper',
                             name='scan_bumper', namespace=ns, output='screen',

@@ -103,3 +103,42 @@ def test_stamped_cmd_vel_and_room_markers(ros_node, nodes):
     assert len(walls.points) == 8  # the square's four walls as a LINE_LIST
     assert {(p.x, p.y) for p in walls.points} == {(0, 0), (4, 0), (4, 4), (0, 4)}
     assert any(m.ns == 'path' for m in markers[-1].markers)
+
+
+def test_lockstep_steps_once_per_command_and_steps_anyway_after_its_timeout(ros_node, nodes):
+    from geometry_msgs.msg import Twist
+    w = Watch(ros_node, 'lockstep')
+    pub = ros_node.create_publisher(Twist, '/lockstep/cmd_vel', 10)
+    sim = nodes('base_sim', {'world': 'markov', 'publish_clock': True, 'time_step': 0.05,
+                             'real_time_factor': 10000.0, 'lockstep': True,
+                             'lockstep_timeout': 0.5}, remaps={'__ns': '/lockstep'})
+    assert spin_until(ros_node, lambda: len(w.clock) >= 1, 20), sim.output()
+    spin_for(ros_node, 2.0)  # nobody commands: one step per lockstep_timeout
+    idle = len(w.clock)
+    assert 2 <= idle <= 7, idle  # free-running at 10000x it would be ~400,000
+    cmd = Twist()
+    cmd.linear.x = 0.2
+    for _ in range(40):  # a controller answering each tick
+        pub.publish(cmd)
+        spin_for(ros_node, 0.02)
+    spin_for(ros_node, 0.2)
+    stepped = len(w.clock) - idle
+    assert 40 <= stepped <= 44, stepped  # one step per command (+ a timeout or two)
+    t = [c.clock.sec + c.clock.nanosec * 1e-9 for c in w.clock]
+    assert all(b - a == pytest.approx(0.05) for a, b in zip(t, t[1:]))
+
+
+def test_markers_at_most_once_per_wall_second_whatever_the_speed_up(ros_node, nodes):
+    from visualization_msgs.msg import MarkerArray
+    from bumper_mdp.nodes.common import LATCHED_QOS
+    markers = []
+    ros_node.create_subscription(MarkerArray, '/fast/markers', markers.append, LATCHED_QOS)
+    w = Watch(ros_node, 'fast')
+    nodes('base_sim', {'publish_clock': True, 'real_time_factor': 100.0},
+          remaps={'__ns': '/fast'})
+    assert spin_until(ros_node, lambda: markers, 20)
+    n, t0 = len(markers), len(w.clock)
+    spin_for(ros_node, 3.0)
+    simulated = (len(w.clock) - t0) * 0.02  # time_step 0.02
+    assert simulated > 10.0  # markers once per simulated second would be > 10
+    assert 1 <= len(markers) - n <= 4

@@ -63,6 +63,14 @@ def test_one_robot_all_nodes_through_the_mux(launch_module):
     assert ('cmd_vel', 'teleop_cmd_vel') in nodes['scripted_operator']['remappings']
     assert nodes['cmd_vel_mux']['remappings'] == [('cmd_vel_out', 'cmd_vel')]
     assert all(n['namespace'] == '' for n in nodes.values())
+    assert nodes['base_sim']['parameters'][1]['lockstep'] is False
+
+
+def test_lockstep_reaches_base_sim(launch_module):
+    sim = [n for n in launch_module(use_sim_time='true', lockstep='true',
+                                    real_time_factor='50') if n['executable'] == 'base_sim']
+    assert sim[0]['parameters'][1]['lockstep'] is True
+    assert sim[0]['parameters'][1]['real_time_factor'] == 50.0
 
 
 def test_a_fleet_shares_one_learner_and_keeps_its_clocks_apart(launch_module):

@@ -93,6 +93,8 @@ def test_base_sim_seed_timeout_and_repeat(make_node):
     assert sim.seed == 7
     assert set_param(sim, 'cmd_vel_timeout', 2.5).successful and sim.timeout == 2.5
     assert set_param(sim, 'bump_repeat', 0.0).successful and sim.repeat == 0.0
+    assert set_param(sim, 'lockstep_timeout', 0.2).successful and sim.lockstep_timeout == 0.2
+    assert not set_param(sim, 'lockstep', True).successful  # read-only: fixed at start
 
 
 @pytest.mark.parametrize('node_class, params', [

@@ -107,14 +107,15 @@ def test_markov_world_follows_the_chain(table1):
             turn += 1
             continue
         x0, y0 = w.x, w.y
-        w.step(0.3, 0.0, 0.05)
+        nxt = w.step(0.3, 0.0, 0.05)
         i, k, j, payoff = w.last_step
         assert table1.states[i] == bumped and k == 0
-        # the payoff R[k, i, j] shows up as forward travel, in one step
+        # the payoff R[k, i, j] shows up as forward travel, in one step that ends at
+        # the next bump, in state j
         assert math.hypot(w.x - x0, w.y - y0) == pytest.approx(payoff)
-        assert payoff == table1.R[k, i, j]
+        assert payoff == table1.R[k, i, j] and nxt == table1.states[j] and w.in_contact
         steps.append((i, j))
-        bumped = None
+        bumped, turn = nxt, 0
         if len(steps) == 3000:
             break
     # empirical P[k=1, i=1, j=1] against Table 1's 0.05
@@ -141,9 +142,8 @@ def test_markov_world_reaction_shorter_than_a_step_does_not_deadlock(table1):
     w.command(-0.2, 0.0)
     w.command(0.0, 4.0)
     w.command(0.3, 0.0)
-    w.step(0.3, 0.0, 0.05)
-    assert not w.in_contact and w.last_step is not None
-    assert w.step(0.3, 0.0, 0.05) is not None  # and the next bump comes
+    assert w.step(0.3, 0.0, 0.05) is not None  # the leg, and at its end the next bump
+    assert w.in_contact and w.last_step is not None
 
 
 def test_the_room_start_heading_is_honoured():

@@ -114,6 +114,16 @@ def latency(samples):
               f'(p99 / baseline p99: {np.percentile(lat, 99) / np.percentile(base, 99):.2f})')
 
 
+def cpu_seconds(proc):
+    """CPU seconds (user + system) the node's process has used so far; Linux /proc."""
+    try:
+        with open(f'/proc/{proc.pid}/stat') as f:
+            fields = f.read().rpartition(')')[2].split()
+    except OSError:
+        return float('nan')
+    return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+
+
 def achieved(proc):
     """Parse base_sim's closing line: (sim s, wall s, speed-up, bumps)."""
     text = proc.output()
@@ -154,13 +164,16 @@ def speedup(seconds):
 
 
 def pipeline(presentations, steps, rtf, odom_rate=20.0, control_rate=20.0, time_step=0.05,
+             lockstep=False, learner_sim_time=True, recorder_sim_time=True,
              label=None):
     """
     Run the paper experiment through base_sim, operator, recorder and learner.
 
-    ``odom_rate``, ``control_rate`` (the operator's command rate) and ``time_step``
-    (the /clock period) are the levers compared side by side in :func:`levers`.
-    Returns (wall s, bumps per wall second).
+    ``odom_rate``, ``control_rate`` (the operator's command rate), ``time_step``
+    (the /clock period), ``lockstep`` (base_sim's) and whether the
+    learner and the recorder are on sim time are the levers compared side by side in
+    :func:`levers`.
+    Returns (wall s, bumps per wall second, share of full-length presentations).
     """
     import json
     import rclpy
@@ -187,14 +200,20 @@ def pipeline(presentations, steps, rtf, odom_rate=20.0, control_rate=20.0, time_
         t0 = time.perf_counter()
         sim = procs.start('base_sim', [('world', 'markov'), ('publish_clock', 'true'),
                                        ('real_time_factor', rtf), ('time_step', time_step),
-                                       ('odom_rate', odom_rate)])
+                                       ('odom_rate', odom_rate),
+                                       ('lockstep', str(lockstep).lower())])
         procs.start('scripted_operator', fast + [('bumps_per_presentation', steps)])
-        procs.start('teleop_recorder', [('use_sim_time', 'true'), ('session_dir', out),
+        procs.start('teleop_recorder', [('use_sim_time', str(recorder_sim_time).lower()),
+                                        ('session_dir', out),
                                         ('bumps_per_presentation', steps)])
-        learner = procs.start('learner', [('use_sim_time', 'true')])
+        learner = procs.start('learner', [('use_sim_time', str(learner_sim_time).lower())])
         while len(seen) < presentations and time.perf_counter() - t0 < 300:
             rclpy.spin_once(node, timeout_sec=0.1)
         wall = time.perf_counter() - t0
+        cpu = {proc.name: cpu_seconds(proc) for proc in procs.procs}
+        # a presentation cut short means a reaction went missing (the nodes fell behind)
+        full = sum(p['ended_by'] == 'bumps' for p in seen) / max(len(seen), 1)
+        learned = sum(len(p['decisions']) for p in seen)
         stalled = len(seen) < presentations
         if stalled:
             import shutil
@@ -211,33 +230,45 @@ def pipeline(presentations, steps, rtf, odom_rate=20.0, control_rate=20.0, time_
           f'({r[0]:.0f} s simulated, {r[2]:.1f}x real time, {r[3] / wall:.0f} bumps per wall '
           f'second, {r[0] / max(r[3], 1):.2f} s simulated per bump; operator backs up '
           f'0.1 s and turns at 8 rad/s)')
+    print(f'  {full:.0%} of the presentations full length ({learned} decisions learned; the '
+          'rest were cut where a reaction went missing)')
     print(f'  offline core, same experiment (baseline): {offline:.2f} s; ratio '
           f'{wall / offline:.0f}x')
+    print('  CPU seconds per node: ' + ', '.join(f'{n} {c:.1f}' for n, c in cpu.items())
+          + f' (2 cores: {2 * wall:.0f} available)')
     if last:
         print(f'  learner: {last[-1].split("]: ")[-1]}')
-    return wall, r[3] / wall
+    return wall, r[3] / wall, full
 
 
 def levers(presentations, steps, rtf):
     """
     Compare the pipeline's levers in one run; ratios against today's settings.
 
-    rclpy.experimental.EventsExecutor is not among them: with this rclpy, nodes spun
-    by it stalled (no presentation in 300 s on sim time, parameter services
-    unanswered, no clean stop), docs/benchmarks.md.
+    rclpy.experimental.EventsExecutor is not among them: its timers do not follow a
+    simulated clock (ros2/rclcpp#2457), so nodes on sim time stalled with it (no
+    presentation in 300 s), and parameter services went unanswered (docs/benchmarks.md).
     """
-    runs = [('today: odometry 20 Hz, commands 20 Hz, /clock 20 Hz', 20.0, 20.0, 0.05),
-            ('odometry 10 Hz', 10.0, 20.0, 0.05),
-            ('operator commands 10 Hz', 20.0, 10.0, 0.05),
-            ('/clock 10 Hz (time_step 0.1)', 20.0, 20.0, 0.1),
-            ('all three at 10 Hz', 10.0, 10.0, 0.1)]
-    res = [(label, *pipeline(presentations, steps, rtf, odom, control, step, label))
-           for label, odom, control, step in runs]
+    runs = [('defaults: odometry, commands, /clock 20 Hz', {}),
+            ('odometry 10 Hz', {'odom_rate': 10.0}),
+            ('operator commands 10 Hz', {'control_rate': 10.0}),
+            ('/clock 10 Hz (time_step 0.1)', {'time_step': 0.1}),
+            ('learner on the wall clock', {'learner_sim_time': False}),
+            ('base_sim lockstep (cap 1000x)', {'lockstep': True, 'rtf': 1000.0}),
+            ('lockstep, learner and recorder on the wall clock',
+             {'lockstep': True, 'rtf': 1000.0, 'learner_sim_time': False,
+              'recorder_sim_time': False}),
+            ('the same, odometry, commands, /clock 10 Hz',
+             {'lockstep': True, 'rtf': 1000.0, 'learner_sim_time': False,
+              'recorder_sim_time': False, 'odom_rate': 10.0, 'control_rate': 10.0,
+              'time_step': 0.1})]
+    res = [(label, *pipeline(presentations, steps, kw.pop('rtf', rtf), label=label, **kw))
+           for label, kw in runs]
     base = res[0][1]
     print('== pipeline levers, side by side')
-    for label, wall, rate in res:
+    for label, wall, rate, full in res:
         print(f'  {label:52s}: {wall:6.1f} s wall, {rate:5.0f} bumps per wall second, '
-              f'{base / wall:5.2f}x today')
+              f'{full:4.0%} full length, {base / wall:5.2f}x the defaults')
 
 
 def learner_update(repeats):

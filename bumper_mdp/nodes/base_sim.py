@@ -10,7 +10,9 @@ Publishes:
   ``header.stamp`` is the contact time.
   ``odom`` (nav_msgs/Odometry): pose and twist in ``odom`` -> ``base_link``.
   ``coverage`` (std_msgs/Float64): area swept so far, m^2.
-  ``markers`` (visualization_msgs/MarkerArray, latched): room walls and the path.
+  ``markers`` (visualization_msgs/MarkerArray, latched): room walls and the path, once
+  per wall-clock second (a display: at 100x real time, once per simulated second
+  cost the simulator 40% of its time).
   ``/clock`` (rosgraph_msgs/Clock) when ``publish_clock``: simulated time, running
   ``real_time_factor`` times faster than the wall clock.
   ``scan`` (sensor_msgs/LaserScan, sensor-data QoS; room world, ``scan_rate`` > 0): a
@@ -19,6 +21,14 @@ Publishes:
   +inf where a beam hits nothing (REP 117). ``scan_bumper`` turns it into bumps.
 Services:
   ``~/reset`` (std_srvs/Trigger): put the world back, with the current ``seed``.
+Lockstep (with ``publish_clock`` and ``lockstep``): the world advances one time step
+per ``cmd_vel`` message, as a lock-stepped simulator waits for its controller (one
+that commands once per ``/clock`` tick, like the drivers here at ``control_rate`` =
+1 / ``time_step``), and at most ``real_time_factor`` times faster than the wall clock;
+with no command for ``lockstep_timeout`` wall seconds it steps anyway. At a high
+``real_time_factor`` a free-running world outruns busy controllers: their clock
+jumps, a manoeuvre's turn falls between two of its ticks, commands queue up and are
+overwritten; lock-stepped, every manoeuvre is driven as commanded.
 Worlds: ``room`` (polygon room from ``room_file``) or ``markov`` (a model file).
 A changing world: with ``drift_file`` (a room file in the room world, a model file
 with the same names in the markov world) the world switches to it after
@@ -48,7 +58,8 @@ from visualization_msgs.msg import Marker, MarkerArray
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.model import check_same_names, load_model
 from bumper_mdp.nodes.common import (
-    declare, declare_manoeuvre, EVENTS_QOS, LATCHED_QOS, run, STREAM_QOS, subscribe)
+    declare, declare_manoeuvre, EVENTS_QOS, LATCHED_QOS, run, STREAM_QOS, subscribe,
+    WHOLE_STREAM_QOS)
 from bumper_mdp.resources import config_path
 from bumper_mdp.sim.markov_world import MarkovWorld
 from bumper_mdp.sim.room import check_start, load_room, RoomWorld
@@ -94,6 +105,12 @@ class BaseSim(Node):
                               'robot keeps pushing forward this long (s, 0: never)',
                               float_range=(0.0, 600.0),
                               apply=lambda v: setattr(self, 'repeat', v))
+        self.lockstep = declare(self, 'lockstep', False, 'with publish_clock: one time step '
+                                'per cmd_vel message (see lockstep_timeout)', read_only=True)
+        self.lockstep_timeout = declare(
+            self, 'lockstep_timeout', 0.05, 'lockstep: step anyway after this long without '
+            'a command (wall s)', float_range=(0.0, 60.0),
+            apply=lambda v: setattr(self, 'lockstep_timeout', v))
         self.stamped = declare(self, 'enable_stamped_cmd_vel', False,
                                'subscribe cmd_vel as TwistStamped', read_only=True)
         # a real base saturates its wheels; an absurd command must not stall the steps
@@ -151,18 +168,24 @@ class BaseSim(Node):
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10) \
             if self.publish_clock else None
         msg_type = TwistStamped if self.stamped else Twist
-        subscribe(self, msg_type, 'cmd_vel', self.on_cmd_vel, STREAM_QOS)
+        subscribe(self, msg_type, 'cmd_vel', self.on_cmd_vel, WHOLE_STREAM_QOS)
         self.create_service(Trigger, '~/reset', self.on_reset)
 
         self.reset_world()
         self.sim_time = 0.0 if self.publish_clock else None
         self._last_odom = -math.inf
+        self._last_coverage = (None, -math.inf)  # (area, time) last published
         self._last_markers = -math.inf
         self._last_scan = -math.inf
-        self._wall_start = time.monotonic()
-        period = self.dt / self.rtf if self.publish_clock else self.dt
+        self._wall_start = self._last_step = time.monotonic()
+        self._commanded = False  # lockstep: a command came since the last step
+        self.period = self.dt / self.rtf if self.publish_clock else self.dt
         # Stepping runs on the wall clock, whatever use_sim_time says: we *are* the clock.
-        self.create_timer(period, self.step, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        # Lock-stepped, commands step it and the timer only waits out a late one: at
+        # most 1 kHz (at 1000x a 50 us timer took three quarters of a core, bench ros).
+        timer_period = max(self.period, 1e-3) if self.lockstep and self.sim_time is not None \
+            else self.period
+        self.create_timer(timer_period, self.step, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
             f'{self.world_kind} world ready'
             + (f', sim time at {self.rtf:g}x real time' if self.publish_clock else ''))
@@ -202,6 +225,10 @@ class BaseSim(Node):
         self.cmd = (v, w)
         self.cmd_time = self.now().nanoseconds * 1e-9
         self.world.command(v, w)
+        if self.lockstep and self.sim_time is not None:
+            self._commanded = True
+            if time.monotonic() - self._last_step >= self.period:
+                self.step()  # at once: the controller is waiting for the next tick
 
     def destroy_node(self):
         """Report the achieved speed-up over real time, then shut down."""
@@ -236,6 +263,11 @@ class BaseSim(Node):
         than ``real_time_factor`` instead.
         """
         if self.sim_time is not None:
+            wall = time.monotonic()
+            if self.lockstep and not self._commanded and \
+                    wall - self._last_step < self.lockstep_timeout:
+                return  # lockstep: the controller has not answered the last tick yet
+            self._commanded, self._last_step = False, wall
             self.sim_time += self.dt
             self.clock_pub.publish(ClockMsg(clock=self.now().to_msg()))
         self.tick()
@@ -270,8 +302,9 @@ class BaseSim(Node):
         if self.scan_pub is not None and t - self._last_scan >= 1.0 / self.scan_rate:
             self._last_scan = t
             self.publish_scan(now)
-        if t - self._last_markers >= 1.0:
-            self._last_markers = t
+        wall = time.monotonic()
+        if wall - self._last_markers >= 1.0:
+            self._last_markers = wall
             self.publish_markers()
 
     def maybe_drift(self, t):
@@ -298,7 +331,12 @@ class BaseSim(Node):
         msg.twist.twist.linear.x, msg.twist.twist.angular.z = w.v, w.w
         self.odom_pub.publish(msg)
         self.path.append((w.x, w.y))
-        self.coverage_pub.publish(Float64(data=w.covered_area))
+        # with odometry, but only when it grew (or once per simulated second): it stands
+        # still through every reaction, and each message is work for its subscribers
+        t = self._last_odom
+        if w.covered_area != self._last_coverage[0] or t - self._last_coverage[1] >= 1.0:
+            self._last_coverage = (w.covered_area, t)
+            self.coverage_pub.publish(Float64(data=w.covered_area))
 
     def publish_scan(self, now):
         n = self.scan_rays

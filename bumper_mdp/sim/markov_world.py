@@ -5,8 +5,8 @@ The robot's reaction to a bump is classified into a decision ``k`` by its headin
 change; the next bump's state ``j`` is drawn from ``P[k, i]``, and the step's payoff
 ``R[k, i, j]`` shows up as forward travel: when the robot drives forward again, its
 odometry advances by ``R[k, i, j] * metres_per_payoff`` in one step, as if it had
-driven that far, and then the next bump fires. Motion otherwise integrates the
-commanded twist, so odometry looks like a robot's.
+driven that far, and the next bump (in state ``j``) fires at the end of that step.
+Motion otherwise integrates the commanded twist, so odometry looks like a robot's.
 """
 
 import math
@@ -31,7 +31,7 @@ class MarkovWorld:
         start = model.start if model.start is not None else np.full(model.m, 1 / model.m)
         self.state = None                      # state of the pending bump, 0-based
         self.next_state = int(rng.choice(model.m, p=start))
-        self.to_travel = float(start_distance)  # metres until the next bump fires
+        self.to_travel = float(start_distance)  # metres until the first bump fires
         self.bump_heading = 0.0
         self.reacting = False                   # the reaction to the pending bump began
         self.last_step = None                   # (i, k, j, payoff) of the last step
@@ -62,6 +62,13 @@ class MarkovWorld:
         if self.state is not None and (v < 0.0 or w != 0.0):
             self.reacting = True
 
+    def _bump(self, j):
+        """Stop against the obstacle of state ``j``; returns its name."""
+        self.state, self.bump_heading = j, self.theta
+        self.reacting = False
+        self.v = 0.0
+        return self.model.states[j]
+
     def step(self, v, w, dt):
         """Drive at (v, w) for dt s; returns the state name of a new bump, or None."""
         self.v, self.w = v, w
@@ -80,18 +87,13 @@ class MarkovWorld:
             j = int(self.rng.choice(self.model.m, p=self.model.P[k, i]))
             payoff = float(self.model.R[k, i, j])
             self.last_step = (i, k, j, payoff)
-            self.state, self.next_state = None, j
-            self._advance(payoff * self.metres_per_payoff)  # the whole leg, at once
-            self.to_travel = 0.0
-            return None
+            self._advance(payoff * self.metres_per_payoff)  # the whole leg, at once,
+            return self._bump(j)  # and at its end the next bump, in the same step
         self.theta = wrap_angle(self.theta + w * dt)
         d = v * dt
         if d > 0 and d >= self.to_travel:
             self._advance(self.to_travel)
-            self.state, self.bump_heading = self.next_state, self.theta
-            self.reacting = False
-            self.v = 0.0
-            return self.model.states[self.state]
+            return self._bump(self.next_state)
         self._advance(d)
         if d > 0:
             self.to_travel -= d
