@@ -42,8 +42,12 @@ def test_the_operator_takes_over_and_hands_back_never_two_at_once(ros_node, node
 
     drives(0.1)
     assert spin_until(ros_node, lambda: bool(sources) and sources[-1] == 'executor', 2.0)
-    assert [i.node_name for i in ros_node.get_publishers_info_by_topic(
-        f'/{NS}/cmd_vel')] == ['cmd_vel_mux']
+
+    def publishers():  # a node's name arrives in discovery after its endpoints
+        names = [i.node_name for i in ros_node.get_publishers_info_by_topic(f'/{NS}/cmd_vel')]
+        return None if '_NODE_NAME_UNKNOWN_' in names else names
+    assert spin_until(ros_node, publishers, 5.0)
+    assert publishers() == ['cmd_vel_mux']
     fqn = f'/{NS}/scripted_operator'
     assert set_parameter(ros_node, fqn, 'enabled', True).successful
     took = drives(0.3, 5.0)
