@@ -43,7 +43,7 @@ REMAPS = {'policy_executor': {'cmd_vel': 'executor_cmd_vel'},
 #: default room is the L: there the best strategy (2,1) earns 2.13 m per bump against
 #: 1.70-1.87 for the next ones (docs/benchmarks.md), so a user sees the difference;
 #: in the empty square the three good strategies are within 0.16 m of each other.
-DEFAULTS = {'room': {'teach': 20, 'run': 5, 'bumps': 8, 'rtf': 60.0,
+DEFAULTS = {'room': {'teach': 20, 'run': 10, 'bumps': 8, 'rtf': 60.0,
                      'room': 'rooms/l_shaped.yaml'},
             'markov': {'teach': 12, 'run': 4, 'bumps': 30, 'rtf': 60.0, 'room': None}}
 
@@ -110,9 +110,10 @@ class Demo:
                                       epsilon=self.args.epsilon),
             'teleop_recorder': dict(common, bumps_per_presentation=self.bumps,
                                     session_dir=str(self.out), session_name='demo'),
-            # a fleet's learner follows no one robot's clock
+            # the learner follows no robot's clock: it controls nothing, and /clock at
+            # 60x real time would wake it 1,200 times a second
             'learner': dict(common, checkpoint=str(self.out / 'learner_checkpoint.json'),
-                            exploration=self.exploration, use_sim_time=self.robots == 1),
+                            exploration=self.exploration, use_sim_time=False),
             'cmd_vel_mux': dict(common),
             'scan_bumper': dict(common),
             'policy_executor': dict(common, enabled=False),

@@ -32,7 +32,7 @@ def one_fleet(robots, presentations, seed=0):
                          room=None, teach=presentations, run=1, bumps=BUMPS, rtf=RTF,
                          seed=seed, strategies=None, epsilon=0.0, out=out, summary=None,
                          timeout=300.0, confidence=0.95, robots=robots, sensor='bumper',
-                         exploration='none', drift=None, drift_at=None)
+                         exploration='none', drift=None, drift_at=None, lockstep=True)
         demo = Demo(args)
         os.environ.update(child_env(out))
         rclpy.init()
