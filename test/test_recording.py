@@ -153,14 +153,20 @@ def test_bag_flush_puts_a_chunk_on_disk_and_fails_loudly_without_its_api(tmp_pat
         chunk_storage(Moved())
 
 
-def test_a_bump_without_any_reaction_is_no_decision():
+def one_decision_then_a_bump(leg):
+    """A cutter after: left bump, turn right, ``leg`` m forward, right bump."""
     c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=5)
     d = Drive(c)
     d.forward(1.0)
     d.bump('left_bumper')
     d.react(-math.pi / 2)
-    d.forward(2.0)
+    d.forward(leg)
     d.bump('right_bumper')
+    return c, d
+
+
+def test_a_bump_without_any_reaction_is_no_decision():
+    c, d = one_decision_then_a_bump(2.0)
     for _ in range(20):  # nobody reacts (the teleop restarted): the robot sits there
         d.sample(0.0, 0.0)
     d.bump('right_bumper')  # the bump is reported again
@@ -177,13 +183,7 @@ def test_a_bump_without_any_reaction_is_no_decision():
 
 
 def test_odometry_lost_between_two_bumps_ends_the_presentation_without_a_guess():
-    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=5)
-    d = Drive(c)
-    d.forward(1.0)
-    d.bump('left_bumper')
-    d.react(-math.pi / 2)
-    d.forward(1.0)
-    d.bump('right_bumper')  # its reaction's odometry is lost below
+    c, d = one_decision_then_a_bump(1.0)  # the reaction to that bump goes unseen:
     c.odom = lambda *sample: None  # a busy recorder: its odometry queue overwritten
     d.react(math.pi / 2)
     d.forward(2.0)
