@@ -154,7 +154,7 @@ def test_bag_flush_puts_a_chunk_on_disk_and_fails_loudly_without_its_api(tmp_pat
 
 
 def one_decision_then_a_bump(leg):
-    """A cutter after: left bump, turn right, ``leg`` m forward, right bump."""
+    """Return a cutter (and its drive) after: left bump, turn right, ``leg`` m, right bump."""
     c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=5)
     d = Drive(c)
     d.forward(1.0)
