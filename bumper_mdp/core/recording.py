@@ -254,7 +254,8 @@ class PresentationCutter:
         """
         if not self._odom or self._odom[-1][0] < t:
             return False  # (a reaction 'started' by samples after t tells nothing of t)
-        return not any(r.t < ts <= t for ts, _, _ in reversed(self._odom))
+        sample = self._sample_at(t)  # the newest up to t: none after the bump means lost
+        return sample is None or sample[0] <= r.t
 
     def _cut(self, reason):
         """
