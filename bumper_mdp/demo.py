@@ -64,7 +64,7 @@ class Demo:
         self.bumps = args.bumps or d['bumps']
         self.rtf = args.rtf or d['rtf']
         # lock-stepped, what the nodes command is what the world does at any speed-up
-        self.lockstep = getattr(args, 'lockstep', True)
+        self.lockstep = args.lockstep
         self.out = Path(args.out)
         self.out.mkdir(parents=True, exist_ok=True)
         self.model_path = args.model or str(config_path('paper_table1.yaml'))
