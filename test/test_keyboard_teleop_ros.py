@@ -169,9 +169,10 @@ def test_the_screen_shows_what_the_learner_thinks(ros_node):
     strategy.publish(strategy_msg((0, 1)))
     term = Terminal('-r', '__ns:=/kbl')
     try:
+        # three latched topics, each in its own time: wait for all of them
         ok = spin_until(ros_node, lambda: '83% sure' in term.screen() and
-                        'teach next: (2,1): left_bumper -> back_turn_right' in term.screen(),
-                        20)
+                        'teach next: (2,1): left_bumper -> back_turn_right' in term.screen()
+                        and 'learner: (1,2)' in term.screen(), 20)
         screen = term.screen()
     finally:
         code, _ = term.stop()
