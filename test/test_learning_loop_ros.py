@@ -6,6 +6,7 @@ recorded MCAP replayed through ``bumper-mdp learn``.
 """
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -58,7 +59,9 @@ def session(ros_node, tmp_path_factory):
     result = {'out': out, 'checkpoint': checkpoint, 'seen': seen, 'strategies': strategies}
     try:
         assert spin_until(ros_node, lambda: len(seen) >= 3, 60), procs[0].output()
-        spin_for(ros_node, 0.3)
+        # killed once it has learned some: it may match the recorder later than we did
+        assert spin_until(ros_node, lambda: os.path.exists(journal) and len(learned()) >= 3,
+                          30), learner.output()
         learner.kill()  # a crash, not a clean stop: no snapshot was written
         result['at_kill'] = len(learned())
         n_kill = len(seen)
