@@ -71,6 +71,9 @@ def session(ros_node, tmp_path_factory):
         procs[1].stop()  # the operator stops: no more presentations
         spin_for(ros_node, 1.5)
         assert spin_until(ros_node, lambda: len(learned()) == len(seen), 20)
+        # the journal is written before the strategy goes out: hear it before stopping
+        assert spin_until(ros_node, lambda: strategies, 10), learner.output()
+        spin_for(ros_node, 1.0)
         for p in procs[2:] + [learner, procs[0]]:
             assert p.stop() == 0, p.output()
         result['learner_log'] = learner.output()
