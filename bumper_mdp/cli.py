@@ -11,7 +11,7 @@ import sys
 
 import numpy as np
 
-from bumper_mdp.core.closed_loop import EXPLORATION
+from bumper_mdp.core.closed_loop import EXPLORATION, THOMPSON_SCALE
 from bumper_mdp.core.direct import METHODS, solve
 from bumper_mdp.core.errors import InputError, MultichainError
 from bumper_mdp.core.inverse import (
@@ -164,7 +164,7 @@ def cmd_closed_loop(args):
     model, drift, drift_at = model_and_drift(args)
     res = closed_loop(model, args.presentations, args.steps, args.teach, args.exploration,
                       np.random.default_rng(args.seed), args.epsilon, args.forgetting,
-                      drift, drift_at)
+                      drift, drift_at, thompson_scale=args.thompson_scale)
     out = {'regret': res.regret, 'strategies': [[k + 1 for k in f] for f in res.strategies],
            'optimal': res.optimal,
            'true_optimum': [[k + 1 for k in f] for f in res.true_optimum]}
@@ -172,7 +172,9 @@ def cmd_closed_loop(args):
         print(json.dumps(out, indent=2))
         return 0
     print(f'{args.presentations} presentations, {args.teach} taught at random, then '
-          f'exploration {args.exploration}: regret {res.regret:.1f}')
+          f'exploration {args.exploration}'
+          + (f' (scale {args.thompson_scale:g})' if args.exploration == 'thompson' else '')
+          + f': regret {res.regret:.1f}')
     print(f'the true optimum ran in {np.mean(res.optimal):.0%} of the presentations; '
           f'last run {format_strategy(res.strategies[-1])}, true optimum '
           f'{format_strategy(res.true_optimum[-1])}')
@@ -250,6 +252,8 @@ def build_parser():
     p.add_argument('--teach', type=int, default=4, help='presentations taught at random')
     p.add_argument('--exploration', choices=EXPLORATION, default='thompson')
     p.add_argument('--epsilon', type=float, default=0.1)
+    p.add_argument('--thompson-scale', type=float, default=THOMPSON_SCALE,
+                   help="spread of Thompson's posterior sample, a share of the posterior's")
     p.add_argument('--forgetting', type=float, default=1.0)
     p.add_argument('--drift-model', help='the true model from presentation --drift-at on')
     p.add_argument('--drift-at', type=int, help='1-based presentation number')

@@ -48,6 +48,7 @@
     prior: 1.0
     checkpoint: sessions/learner_checkpoint.json
     require_identifiable: true
+    thompson_scale: 0.4       # with exploration: thompson, the sample's spread (1: the posterior's)
 
 /**/cmd_vel_mux:
   ros__parameters:

@@ -31,6 +31,17 @@ def test_without_drift_exploring_costs_little(table1):
     assert regret['thompson'] <= 1.5 * regret['none'] + 50
 
 
+def test_a_tempered_thompson_sample_explores_less():
+    from bumper_mdp.core.model import random_model
+    model = random_model(4, 3, np.random.default_rng(7))
+
+    def switches(**kw):
+        runs = [closed_loop(model, 100, 30, 4, 'thompson', np.random.default_rng(seed), **kw)
+                for seed in range(4)]
+        return sum(f != g for r in runs for f, g in zip(r.strategies[20:], r.strategies[21:]))
+    assert switches() < 0.7 * switches(thompson_scale=1.0)
+
+
 def test_closed_loop_command_json(capsys):
     assert cli(['closed-loop', str(TABLE1), '--presentations', '40', '--teach', '4',
                 '--exploration', 'epsilon', '--epsilon', '0.2',
@@ -46,5 +57,7 @@ def test_closed_loop_command_json(capsys):
 def test_bad_arguments_name_the_field(table1):
     with pytest.raises(InputError, match='exploration'):
         closed_loop(table1, 10, 30, 2, 'greedy', np.random.default_rng(0))
+    with pytest.raises(InputError, match='thompson_scale'):
+        closed_loop(table1, 10, 30, 2, 'thompson', np.random.default_rng(0), thompson_scale=0.0)
     with pytest.raises(InputError, match='teach'):
         closed_loop(table1, 10, 30, 11, 'none', np.random.default_rng(0))

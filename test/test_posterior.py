@@ -145,3 +145,15 @@ def test_the_paper_fit_beside_bounds_the_noise_long_before_the_transitions_can()
     old = dict(est.to_dict(), format='bumper_mdp.estimator/2')
     del old['bound']
     assert OnlineEstimator.from_dict(old).bound is None
+
+
+def test_a_tempered_sample_keeps_the_mean_and_scales_the_spread(table1):
+    from bumper_mdp.core.posterior import sample
+    est = learn(simulate(table1, 20, 30, np.random.default_rng(5)), 2, 2)
+    full = sample(est, 4000, np.random.default_rng(0))
+    half = sample(est, 4000, np.random.default_rng(1), scale=0.5)
+    for a, b in zip(full, half):  # P, then r
+        sd = a.std(axis=0)
+        assert np.all(np.abs(b.mean(axis=0) - a.mean(axis=0)) <= 0.1 * sd + 1e-12)
+        ratio = b.std(axis=0)[sd > 0] / sd[sd > 0]
+        assert np.all((ratio > 0.4) & (ratio < 0.6)), ratio

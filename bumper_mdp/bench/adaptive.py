@@ -4,7 +4,8 @@ Adaptive in closed loop: exploration and drift, beside a bandit over pure strate
 Each run: ``PRESENTATIONS`` presentations of 30 steps, ``TEACH`` taught at random,
 then the learner's choice runs each presentation (core.closed_loop), its change
 detector on; with drift, the world switches at ``DRIFT_AT`` to a model whose
-optimum differs. Rules: ``none`` (the paper's), ``epsilon`` 0.1, ``thompson``, and the
+optimum differs. Rules: ``none`` (the paper's), ``epsilon`` 0.1, ``thompson`` (with its
+default ``thompson_scale`` and with the posterior itself, scale 1), and the
 peer a user would pick first: MABWiser's Thompson sampling over the K**m pure
 strategies, each presentation's payoff per step its reward (scaled to [0, 1] by the
 model's payoff range and binarised by a Bernoulli draw, the usual way to give
@@ -15,7 +16,7 @@ MABWiser is a benchmark-only dependency (``pip install -r requirements-bench.txt
 import numpy as np
 
 from bumper_mdp.bench.teaching import clear_optimum
-from bumper_mdp.core.closed_loop import closed_loop, score
+from bumper_mdp.core.closed_loop import THOMPSON_SCALE, closed_loop, score
 from bumper_mdp.core.direct import brute_force
 from bumper_mdp.core.model import ControlledMarkovChain, load_model, random_model
 from bumper_mdp.core.operator import simulate
@@ -94,24 +95,25 @@ def have_mabwiser():
         return False
 
 
-def one(rule, model, seed, drift=None, window=None):
-    """Run one rule on one model; returns its ClosedLoop."""
+def one(rule, model, seed, drift=None, option=None):
+    """Run one rule on one model; returns its ClosedLoop (option: window or scale)."""
     rng = np.random.default_rng(seed)
     at = DRIFT_AT if drift is not None else None
     if rule == 'bandit':
-        return bandit_loop(model, rng, window, drift, at)
+        return bandit_loop(model, rng, option, drift, at)
+    scale = {} if option is None else {'thompson_scale': option}
     return closed_loop(model, PRESENTATIONS, STEPS, TEACH, rule, rng, drift_model=drift,
-                       drift_at=at)
+                       drift_at=at, **scale)
 
 
 def table(name, cases, rules, drift):
     """Run every rule on every case; print median regret and the new optimum's share."""
     res = {}
     with Progress(len(rules) * len(cases), f'adaptive {name}') as bar:
-        for label, rule, window in rules:
+        for label, rule, option in rules:
             runs = []
             for seed, (model, other) in enumerate(cases):
-                runs.append(one(rule, model, seed, other if drift else None, window))
+                runs.append(one(rule, model, seed, other if drift else None, option))
                 bar.step()
             res[label] = runs
     base = np.median([r.regret for r in res['none']])
@@ -134,7 +136,8 @@ def main(quick=False):
     seeds = 6 if quick else 20
     t1 = load_model(config_path('paper_table1.yaml'))
     rules = [('none', 'none', None), ('epsilon 0.1', 'epsilon', None),
-             ('thompson', 'thompson', None)]
+             (f'thompson (scale {THOMPSON_SCALE:g})', 'thompson', None),
+             ('thompson, scale 1 (plain)', 'thompson', 1.0)]
     if have_mabwiser():
         rules += [('bandit (MABWiser TS)', 'bandit', None),
                   (f'bandit, window {WINDOW}', 'bandit', WINDOW)]

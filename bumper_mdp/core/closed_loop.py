@@ -5,7 +5,8 @@ What runs in presentation q (0-based): a random pure strategy while ``q < teach`
 then, by ``exploration``:
 
 * ``none``: the optimum of the point estimates (certainty equivalence, the paper's rule);
-* ``thompson``: the optimum of one posterior sample (:mod:`bumper_mdp.core.posterior`);
+* ``thompson``: the optimum of one sample of the posterior (:mod:`bumper_mdp.core.posterior`)
+  tempered by ``thompson_scale`` (:data:`THOMPSON_SCALE`);
 * ``epsilon``: a random pure strategy with probability ``epsilon``, else as ``none``.
 
 The learner learns from every presentation, its own included. Regret sums, over the
@@ -24,9 +25,15 @@ from bumper_mdp.core.operator import random_strategy, simulate
 from bumper_mdp.core.posterior import optima, sample
 
 EXPLORATION = ('none', 'thompson', 'epsilon')
+#: Thompson sampling's spread, a share of the posterior's (``posterior.sample``).
+#: With the posterior itself (1.0) it explored too long on random m=4, K=3 models:
+#: regret 1.40x the paper's rule's without drift; 0.4 was the best of 0.1-1.0 on 20
+#: seeds and held on 40 others, under drift and without (bench adaptive).
+THOMPSON_SCALE = 0.4
 
 
-def explore(est, exploration, rng, epsilon=0.1, method='policy-iteration', best=None):
+def explore(est, exploration, rng, epsilon=0.1, method='policy-iteration', best=None,
+            thompson_scale=THOMPSON_SCALE):
     """
     Return the strategy to run next by ``exploration`` (0-based), from what ``est`` knows.
 
@@ -36,7 +43,7 @@ def explore(est, exploration, rng, epsilon=0.1, method='policy-iteration', best=
     if best is None:
         best = tuple(int(k) for k in est.solve(method).strategy)
     if exploration == 'thompson':
-        P, r = sample(est, 1, rng)
+        P, r = sample(est, 1, rng, thompson_scale)
         return tuple(int(k) for k in optima(P, r, best)[0])
     if exploration == 'epsilon' and rng.random() < epsilon:
         return random_strategy(rng, est.m, est.K)
@@ -54,10 +61,13 @@ class ClosedLoop:
 
 
 def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.1,
-                forgetting=1.0, drift_model=None, drift_at=None, regressor='auto'):
+                forgetting=1.0, drift_model=None, drift_at=None, regressor='auto',
+                thompson_scale=THOMPSON_SCALE):
     """Run the loop; returns a :class:`ClosedLoop` (see the module docstring)."""
     if exploration not in EXPLORATION:
         raise InputError('exploration', exploration, f'must be one of {list(EXPLORATION)}')
+    if not 0.0 < thompson_scale <= 1.0:
+        raise InputError('thompson_scale', thompson_scale, 'must be in (0, 1]')
     if not 0 <= teach <= presentations:
         raise InputError('teach', teach, f'must be in 0..{presentations}')
     if not 0.0 <= epsilon <= 1.0:
@@ -73,7 +83,7 @@ def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.
         if q < teach or est.presentations == 0:
             f = random_strategy(rng, model.m, model.K)
         else:
-            f = explore(est, exploration, rng, epsilon)
+            f = explore(est, exploration, rng, epsilon, thompson_scale=thompson_scale)
         run.append(f)
         return f
 

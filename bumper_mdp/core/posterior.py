@@ -52,14 +52,22 @@ class Belief:
     prob_optimal: dict         # strategy -> posterior probability of being the optimum
 
 
-def sample(est, n, rng):
-    """``(P, r)`` of ``n`` posterior samples: shapes (n, K, m, m) and (n, K, m)."""
+def sample(est, n, rng, scale=1.0):
+    """
+    ``(P, r)`` of ``n`` posterior samples: shapes (n, K, m, m) and (n, K, m).
+
+    ``scale``: the samples' spread around the posterior mean as a share of the
+    posterior's (1: the posterior itself). Below 1 it is a tempered posterior, as
+    Thompson sampling uses it to explore less (Chapelle and Li, 2011): the normal's
+    deviations are scaled by ``scale`` and the Dirichlet's counts by ``1 / scale**2``,
+    which scales the sd of a well-counted row by ``scale`` too.
+    """
     m, K = est.m, est.K
-    alpha = est.counts + est.prior / m
+    alpha = (est.counts + est.prior / m) / scale ** 2
     P = rng.gamma(np.broadcast_to(alpha, (n, K, m, m)))
     P /= P.sum(axis=3, keepdims=True)
     mean, root = payoff_posterior(est)
-    theta = mean + rng.standard_normal((n, est.rls.n)) @ root.T
+    theta = mean + scale * rng.standard_normal((n, est.rls.n)) @ root.T
     if est.regressor == 'transitions':
         r = np.einsum('skij,skij->ski', P, theta.reshape(n, K, m, m))
     else:

@@ -11,8 +11,9 @@ Publishes (at most every ``publish_period`` s, at once when the last was longer 
   ``strategy`` (std_msgs/Int32MultiArray, latched): dim ``state``, 0-based decisions:
   what the executor must run, chosen by ``exploration`` (``none``: the estimates'
   optimum, the paper's rule; ``thompson``: the optimum of one posterior sample,
-  drawn anew after each update; ``epsilon``: a random pure strategy with probability
-  ``epsilon``, else the optimum); only when it changes, or on ``~/publish_strategy``.
+  drawn anew after each update, its spread ``thompson_scale`` of the posterior's;
+  ``epsilon``: a random pure strategy with probability ``epsilon``, else the optimum);
+  only when it changes, or on ``~/publish_strategy``.
   ``best_strategy`` (std_msgs/Int32MultiArray, latched, dim ``state``): what the
   learner believes best, the estimates' optimum, whatever is explored.
   ``payoff_estimates`` (std_msgs/Float64MultiArray, latched): dims ``decision`` x
@@ -50,7 +51,7 @@ from rclpy.event_handler import SubscriptionEventCallbacks
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 from std_srvs.srv import Trigger
 
-from bumper_mdp.core.closed_loop import explore, EXPLORATION
+from bumper_mdp.core.closed_loop import explore, EXPLORATION, THOMPSON_SCALE
 from bumper_mdp.core.direct import METHODS
 from bumper_mdp.core.errors import InputError, MultichainError
 from bumper_mdp.core.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
@@ -118,6 +119,10 @@ class Learner(Node):
         self.epsilon = declare(self, 'epsilon', 0.1, 'probability of a random strategy '
                                'with exploration: epsilon', float_range=(0.0, 1.0),
                                apply=self._setter('epsilon'))
+        self.thompson_scale = declare(
+            self, 'thompson_scale', THOMPSON_SCALE, "spread of Thompson sampling's "
+            "posterior sample, a share of the posterior's (1: the posterior itself; less "
+            'explores less)', float_range=(0.01, 1.0), apply=self._setter('thompson_scale'))
         self.best = None
         self.best_pub = self.create_publisher(Int32MultiArray, 'best_strategy', LATCHED_QOS)
         self.confidence_pub = self.create_publisher(Float64, 'confidence', LATCHED_QOS)
@@ -336,7 +341,8 @@ class Learner(Node):
             return best
         rng = np.random.default_rng([self.seed, self.est.presentations, 1])
         try:
-            return explore(self.est, self.exploration, rng, self.epsilon, self.method, best)
+            return explore(self.est, self.exploration, rng, self.epsilon, self.method, best,
+                           self.thompson_scale)
         except (LinAlgError, ValueError) as e:
             self.get_logger().warn(f'exploration failed, running the optimum: {e}')
             return best
