@@ -11,7 +11,7 @@ import sys
 
 import numpy as np
 
-from bumper_mdp.core.closed_loop import EXPLORATION, THOMPSON_SCALE
+from bumper_mdp.core.closed_loop import DEFAULT_EXPLORATION, EXPLORATION, THOMPSON_SCALE
 from bumper_mdp.core.direct import METHODS, solve
 from bumper_mdp.core.errors import InputError, MultichainError
 from bumper_mdp.core.inverse import (
@@ -250,7 +250,7 @@ def build_parser():
     p.add_argument('--presentations', type=int, default=200)
     p.add_argument('--steps', type=int, default=30)
     p.add_argument('--teach', type=int, default=4, help='presentations taught at random')
-    p.add_argument('--exploration', choices=EXPLORATION, default='thompson')
+    p.add_argument('--exploration', choices=EXPLORATION, default=DEFAULT_EXPLORATION)
     p.add_argument('--epsilon', type=float, default=0.1)
     p.add_argument('--thompson-scale', type=float, default=THOMPSON_SCALE,
                    help="spread of Thompson's posterior sample, a share of the posterior's")
@@ -288,8 +288,8 @@ def build_parser():
                    '/robotN feeding one learner')
     p.add_argument('--sensor', choices=['bumper', 'scan'], default='bumper',
                    help="scan: bumps from scan_bumper on the simulated lidar (room world)")
-    p.add_argument('--exploration', choices=EXPLORATION, default='none',
-                   help='what the learner has the executor run (default none)')
+    p.add_argument('--exploration', choices=EXPLORATION, default=DEFAULT_EXPLORATION,
+                   help='what the learner has the executor run (default %(default)s)')
     p.add_argument('--drift', help='the world changes to this file (model or room) ...')
     p.add_argument('--drift-at', type=int, help='... after this many presentations')
     p.add_argument('--out', default='out/demo', help='session files and logs')

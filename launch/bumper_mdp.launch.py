@@ -8,13 +8,14 @@ cmd_vel_mux (and scan_bumper with ``sensor:=scan``), each loading
 operator first), so the operator can take over at any time and hands back by letting
 go. ``operator:=keyboard`` leaves the teaching to you: run the ``keyboard_teleop``
 command the launch prints in a terminal (it needs one). ``executor_enabled:=true``
-lets the policy drive from the start; ``exploration:=thompson`` lets the learner
-explore while it drives. ``robots:=N`` starts N robots in ``/robot1`` ...
-``/robotN`` feeding one learner (``learner_per_robot:=true``: one each), as
+lets the policy drive from the start, the learner exploring while it drives
+(``exploration:=none``: the paper's rule, no exploration). ``robots:=N`` starts N
+robots in ``/robot1`` ... ``/robotN`` feeding one learner
+(``learner_per_robot:=true``: one each), as
 ``bumper-mdp demo --robots N`` does (docs/interfaces.md, Fleets). At real time the
-markov world needs about two minutes before the learner's first strategy (30 bumps
-of ~1.5 s per presentation, 2-3 presentations): ``use_sim_time:=true
-real_time_factor:=20`` gets there in seconds.
+markov world needs about a minute before the learner's first strategy (a
+presentation of 30 bumps of ~1.5 s; 2-3 presentations with ``exploration:=none``):
+``use_sim_time:=true real_time_factor:=20`` gets there in seconds.
 """
 
 import os
@@ -39,8 +40,8 @@ ARGUMENTS = (
      'runs, takes every new strategy, and waits)'),
     ('sensor', 'bumper', "bumper (the base reports contacts) or scan (scan_bumper makes "
      "bumps of the lidar's scan; base_sim's contacts go to contact_bumper)"),
-    ('exploration', 'none', "what the learner has the executor run: none (the "
-     "estimates' optimum), thompson or epsilon"),
+    ('exploration', '', "what the learner has the executor run: none (the estimates' "
+     "optimum), thompson or epsilon (empty: the learner's default, thompson)"),
     ('robots', '1', 'how many robots, each in /robotI when more than one'),
     ('learner_per_robot', 'false', 'with robots > 1: a learner in each namespace '
      'instead of one for the fleet'),
@@ -54,6 +55,7 @@ def nodes(context):
     robots = int(arg['robots'])
     shared = robots > 1 and arg['learner_per_robot'].lower() != 'true'
     common = [params, {'use_sim_time': sim_time}]
+    explore = [{'exploration': arg['exploration']}] if arg['exploration'] else []
     out = []
     for i in range(robots):
         ns = f'robot{i + 1}' if robots > 1 else ''
@@ -99,11 +101,11 @@ def nodes(context):
         if not shared:
             out.append(Node(package='bumper_mdp', executable='learner', name='learner',
                             namespace=ns, output='screen', remappings=clock,
-                            parameters=common + [{'exploration': arg['exploration']}]))
+                            parameters=common + explore))
     if shared:  # one for the fleet, on no robot's clock
         out.append(Node(package='bumper_mdp', executable='learner', name='learner',
-                        output='screen', parameters=[params, {
-                            'use_sim_time': False, 'exploration': arg['exploration']}]))
+                        output='screen',
+                        parameters=[params, {'use_sim_time': False}] + explore))
     return out
 
 
@@ -112,6 +114,7 @@ def generate_launch_description():
     share = get_package_share_directory('bumper_mdp')
     default_params = os.path.join(share, 'config', 'bumper_mdp.yaml')
     return LaunchDescription(
-        [DeclareLaunchArgument(name, default_value=default or default_params,
+        [DeclareLaunchArgument(name, default_value=default_params if default is None
+                               else default,
                                description=description)
          for name, default, description in ARGUMENTS] + [OpaqueFunction(function=nodes)])

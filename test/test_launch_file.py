@@ -47,9 +47,13 @@ def launch_module(monkeypatch):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
 
+    # the defaults the file declares, as ros2 launch would fill them in
+    declared = {r.args[0]: r.kwargs['default_value']
+                for r in module.generate_launch_description().args[0] if r.args}
+
     def build(**args):
         given.clear()
-        given.update({name: default or 'params.yaml' for name, default, _ in module.ARGUMENTS})
+        given.update(declared)
         given.update(args)
         return [n.kwargs for n in module.nodes(None) if 'executable' in n.kwargs]
     return build
@@ -71,6 +75,16 @@ def test_lockstep_reaches_base_sim(launch_module):
                                     real_time_factor='50') if n['executable'] == 'base_sim']
     assert sim[0]['parameters'][1]['lockstep'] is True
     assert sim[0]['parameters'][1]['real_time_factor'] == 50.0
+
+
+def test_exploration_reaches_the_learner_only_when_given(launch_module):
+    def learner_params(**args):
+        learner = [n for n in launch_module(**args) if n['executable'] == 'learner'][0]
+        return {k: v for p in learner['parameters'] if isinstance(p, dict)
+                for k, v in p.items()}
+    assert 'exploration' not in learner_params()  # the node's own default
+    assert learner_params(exploration='none')['exploration'] == 'none'
+    assert learner_params(robots='2', exploration='epsilon')['exploration'] == 'epsilon'
 
 
 def test_a_fleet_shares_one_learner_and_keeps_its_clocks_apart(launch_module):

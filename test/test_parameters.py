@@ -168,8 +168,25 @@ def test_a_node_started_with_a_bad_value_says_why_in_one_line():
     assert 'Traceback' not in proc.stderr + proc.stdout
 
 
+def test_a_primed_learner_publishes_its_strategy_once_when_primed(make_node, tmp_path):
+    from bumper_mdp.cli import main as cli
+    prime = tmp_path / 'prime.jsonl'
+    assert cli(['simulate', str(TABLE1), '--presentations', '30', '--seed', '4',
+                '--out', str(prime)]) == 0
+
+    class Counting(Learner):
+        def publish_strategy(self, strategy, force=False):
+            self.published = getattr(self, 'published', []) + [strategy]
+            super().publish_strategy(strategy, force)
+    learner = make_node(Counting, model_file=str(TABLE1), prime_files=[str(prime)])
+    assert learner.est.presentations == 30
+    assert learner.published == [(0, 1)]  # not one per primed presentation on the way
+
+
 def test_learner_require_identifiable_takes_effect_at_once(make_node, table1):
-    learner = make_node(Learner, model_file=str(TABLE1), publish_period=0.0)
+    # the paper's rule; exploring, the learner need not wait to be identifiable
+    learner = make_node(Learner, model_file=str(TABLE1), publish_period=0.0,
+                        exploration='none')
     # one presentation that never decides 2 in state 2: not identifiable
     p = Presentation((0, 1, 0, 1), (1, 0, 0), 120.0)
     learner.take(__import__('json').loads(dumps(p, table1.states, table1.decisions,

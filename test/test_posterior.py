@@ -94,9 +94,12 @@ def test_learn_json_and_trace_agree_with_the_hints_the_operator_followed(tmp_pat
                                                      .index(state)]
 
 
-def test_learner_node_publishes_belief_and_waits_for_confidence(make_node, table1):
+@pytest.mark.parametrize('exploration', ['none', 'thompson'])
+def test_learner_node_publishes_belief_and_waits_for_confidence(make_node, table1,
+                                                                exploration):
     learner = make_node(Learner, model_file=str(TABLE1), publish_when='confident',
-                        confidence_threshold=0.999, publish_period=0.0)
+                        confidence_threshold=0.999, publish_period=0.0,
+                        exploration=exploration)
     ps = simulate(table1, 3, 30, np.random.default_rng(16))  # identifiable after 3
     for q, p in enumerate(ps):
         learner.take(json.loads(dumps(p, table1.states, table1.decisions,
@@ -110,7 +113,9 @@ def test_learner_node_publishes_belief_and_waits_for_confidence(make_node, table
     assert learner.set_parameters([Parameter('confidence_threshold', value=0.0)])[0] \
         .successful
     learner.publish_if_dirty()
-    assert learner.strategy == b.strategy
+    assert learner.strategy is not None
+    if exploration == 'none':
+        assert learner.strategy == b.strategy
 
 
 def test_scripted_operator_follows_the_hints(make_node):

@@ -25,6 +25,9 @@ from bumper_mdp.core.operator import random_strategy, simulate
 from bumper_mdp.core.posterior import optima, sample
 
 EXPLORATION = ('none', 'thompson', 'epsilon')
+#: What the learner runs by default: tempered Thompson sampling was at most the paper's
+#: rule's regret in every case of bench adaptive, with and without drift (0.10-1.00x).
+DEFAULT_EXPLORATION = 'thompson'
 #: Thompson sampling's spread, a share of the posterior's (``posterior.sample``).
 #: With the posterior itself (1.0) it explored too long on random m=4, K=3 models:
 #: regret 1.40x the paper's rule's without drift; 0.4 was the best of 0.1-1.0 on 20

@@ -29,7 +29,8 @@ Publishes (at most every ``publish_period`` s, at once when the last was longer 
   refused, dropped or held back, and why; its confidence and suggestion.
 The strategy is published once identifiable (``publish_when: identifiable``) or once
 the confidence reaches ``confidence_threshold`` (``publish_when: confident``); while
-it explores, from the first presentation on.
+it explores (``exploration`` not ``none``, the default ``thompson``) it need not be
+identifiable: with ``publish_when: identifiable`` from the first presentation on.
 Services (std_srvs/Trigger): ``~/reset``, ``~/save``, ``~/publish_strategy``.
 Durability (``checkpoint``): every presentation taken is appended to the journal
 ``<checkpoint stem>.journal.jsonl`` (fsynced) before it is learned; a snapshot
@@ -51,7 +52,8 @@ from rclpy.event_handler import SubscriptionEventCallbacks
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 from std_srvs.srv import Trigger
 
-from bumper_mdp.core.closed_loop import explore, EXPLORATION, THOMPSON_SCALE
+from bumper_mdp.core.closed_loop import (DEFAULT_EXPLORATION, explore, EXPLORATION,
+                                         THOMPSON_SCALE)
 from bumper_mdp.core.direct import METHODS
 from bumper_mdp.core.errors import InputError, MultichainError
 from bumper_mdp.core.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
@@ -113,8 +115,8 @@ class Learner(Node):
         self.seed = declare(self, 'seed', 0, 'seed of the posterior samples (with the '
                             'count learned: the same beliefs as bumper-mdp learn)',
                             read_only=True, int_range=(0, 2**31 - 1))
-        self.exploration = declare(self, 'exploration', 'none', 'what the executor runs '
-                                   'after each update', choices=EXPLORATION,
+        self.exploration = declare(self, 'exploration', DEFAULT_EXPLORATION, 'what the '
+                                   'executor runs after each update', choices=EXPLORATION,
                                    apply=self._setter('exploration'))
         self.epsilon = declare(self, 'epsilon', 0.1, 'probability of a random strategy '
                                'with exploration: epsilon', float_range=(0.0, 1.0),
@@ -138,7 +140,9 @@ class Learner(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', STREAM_QOS)
         self.journal = None
         self.reset_state()
+        self.started = False  # priming and recovery publish once, when they are done
         self.recover([p for p in prime if p])
+        self.started = True
         subscribe(self, String, 'presentations', self.on_presentation, PRESENTATIONS_QOS,
                   event_callbacks=SubscriptionEventCallbacks(message_lost=self.on_lost))
         self.create_service(Trigger, '~/reset', self.on_reset)
@@ -298,7 +302,8 @@ class Learner(Node):
         if journal:
             if self.since_snapshot >= self.snapshot_every:
                 self.save()
-            self.publish_if_dirty()
+            if self.started:
+                self.publish_if_dirty()
 
     def on_lost(self, info):
         """Count messages the middleware reports lost (a reader that fell behind)."""
@@ -367,15 +372,18 @@ class Learner(Node):
         """
         Whether the strategy may be published: identifiable, and confident enough.
 
-        While it explores (``exploration`` not ``none``) it always may: running what
-        it is unsure of is how it gets sure.
+        While it explores (``exploration`` not ``none``) it need not be identifiable:
+        running what it is unsure of is how it gets sure. ``publish_when: confident``
+        holds it back whatever the exploration. With nothing learned there is nothing
+        to publish.
         """
-        if self.exploration != 'none':
-            return True
-        if self.require_identifiable and not self.est.identifiable():
+        if not self.est.presentations:
             return False
-        return self.publish_when != 'confident' or (
-            self.belief is not None and self.belief.confidence >= self.threshold)
+        if self.publish_when == 'confident' and not (
+                self.belief is not None and self.belief.confidence >= self.threshold):
+            return False
+        return (self.exploration != 'none' or not self.require_identifiable
+                or self.est.identifiable())
 
     def publish_strategy(self, strategy, force=False):
         if not self.may_publish():
@@ -452,8 +460,10 @@ class Learner(Node):
 
     def on_publish_strategy(self, request, response):
         if self.solve() is None or not self.may_publish():
-            response.success, response.message = False, 'no identifiable strategy yet' \
-                if self.publish_when == 'identifiable' else 'not confident enough yet'
+            response.success, response.message = False, (
+                'nothing learned yet' if not self.est.presentations else
+                'no identifiable strategy yet' if self.publish_when == 'identifiable' else
+                'not confident enough yet')
             return response
         self.publish_strategy(self.to_run(tuple(int(k) for k in self.solution.strategy)),
                               force=True)
