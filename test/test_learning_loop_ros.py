@@ -49,7 +49,8 @@ def session(ros_node, tmp_path_factory):
                                                   session_dir=str(out), session_name='s'),
                     remaps=ns),
     ]
-    learner_params = dict(common, checkpoint=checkpoint)
+    # the paper's rule: what it publishes is what it believes best, not a sample
+    learner_params = dict(common, checkpoint=checkpoint, exploration='none')
     learner = NodeProcess('learner', logs, learner_params, remaps=ns)
     journal = journal_path(checkpoint)
 
