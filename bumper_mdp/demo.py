@@ -1,8 +1,9 @@
 """
 ``bumper-mdp demo``: the closed loop, every node in its own process over DDS.
 
-Phase 1: ``scripted_operator`` teaches for ``--teach`` presentations while the
-``learner`` publishes estimates and, once identifiable, its strategy. Phase 2: the
+Phase 1: ``scripted_operator`` teaches for ``--teach`` presentations (at most; it
+ends once the learner is ``--confidence`` sure) while the ``learner`` publishes its
+estimates, confidence and strategy. Phase 2: the
 operator hands over and ``policy_executor``, which has been running all along and
 took the learned strategy by hot swap, drives for ``--run`` presentations. The
 ``teleop_recorder`` measures both phases the same way, so the summary compares the
@@ -11,8 +12,9 @@ operator's mean payoff per bump with the learned policy's. Both drive through
 letting go, and every presentation says who decided (``decided_by``).
 
 With ``--sensor scan`` (room world) the bumps come from ``scan_bumper`` on
-base_sim's simulated lidar, as on a robot without bumpers. With ``--exploration`` the
-learner explores while the executor drives; with
+base_sim's simulated lidar, as on a robot without bumpers. ``--exploration`` is
+what the learner has the executor run (its default, ``thompson``, keeps exploring
+while the executor drives; ``none`` is the paper's rule); with
 ``--drift FILE --drift-at Q`` base_sim's world changes to FILE (a model file in the
 markov world, a room file in the room world) after Q presentations, counted from
 the start, so you can watch the executor follow it (or, with ``none``, not).
