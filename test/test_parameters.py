@@ -192,6 +192,12 @@ def test_learner_require_identifiable_takes_effect_at_once(make_node, table1):
     learner.take(__import__('json').loads(dumps(p, table1.states, table1.decisions,
                                                 {'session': 's', 'index': 0})))
     assert learner.strategy is None and not learner.est.identifiable()
+    # ~/publish_strategy names what holds it back, whatever publish_when says
+    from std_srvs.srv import Trigger
+    assert set_param(learner, 'publish_when', 'confident').successful
+    assert set_param(learner, 'confidence_threshold', 0.0).successful
+    answer = learner.on_publish_strategy(None, Trigger.Response())
+    assert not answer.success and answer.message == 'no identifiable strategy yet'
     assert set_param(learner, 'require_identifiable', False).successful
     learner.publish_if_dirty()
     assert learner.strategy is not None

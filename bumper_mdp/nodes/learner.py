@@ -368,25 +368,27 @@ class Learner(Node):
                                                  [('bound', 2)]))
         self.hint_pub.publish(strategy_msg(b.next_demonstration))
 
-    def may_publish(self):
+    def held_back(self):
         """
-        Whether the strategy may be published: identifiable, and confident enough.
+        Return why the strategy may not be published yet, or None if it may.
 
-        While it explores (``exploration`` not ``none``) it need not be identifiable:
-        running what it is unsure of is how it gets sure. ``publish_when: confident``
-        holds it back whatever the exploration. With nothing learned there is nothing
-        to publish.
+        It must be identifiable, and confident enough. While it explores
+        (``exploration`` not ``none``) it need not be identifiable: running what it is
+        unsure of is how it gets sure. ``publish_when: confident`` holds it back
+        whatever the exploration. With nothing learned there is nothing to publish.
         """
         if not self.est.presentations:
-            return False
+            return 'nothing learned yet'
         if self.publish_when == 'confident' and not (
                 self.belief is not None and self.belief.confidence >= self.threshold):
-            return False
-        return (self.exploration != 'none' or not self.require_identifiable
-                or self.est.identifiable())
+            return 'not confident enough yet'
+        if self.exploration == 'none' and self.require_identifiable and \
+                not self.est.identifiable():
+            return 'no identifiable strategy yet'
+        return None
 
     def publish_strategy(self, strategy, force=False):
-        if not self.may_publish():
+        if self.held_back() is not None:
             return
         if strategy == self.strategy and not force:
             return
@@ -459,11 +461,10 @@ class Learner(Node):
         return response
 
     def on_publish_strategy(self, request, response):
-        if self.solve() is None or not self.may_publish():
-            response.success, response.message = False, (
-                'nothing learned yet' if not self.est.presentations else
-                'no identifiable strategy yet' if self.publish_when == 'identifiable' else
-                'not confident enough yet')
+        solved = self.solve() is not None
+        why = self.held_back() or (None if solved else 'direct problem not solved (see the log)')
+        if why is not None:
+            response.success, response.message = False, why
             return response
         self.publish_strategy(self.to_run(tuple(int(k) for k in self.solution.strategy)),
                               force=True)
