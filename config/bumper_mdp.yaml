@@ -48,7 +48,8 @@
     prior: 1.0
     checkpoint: sessions/learner_checkpoint.json
     require_identifiable: true
-    thompson_scale: 0.4       # with exploration: thompson, the sample's spread (1: the posterior's)
+    # exploration (thompson) and thompson_scale keep their defaults from the code
+    # (docs/interfaces.md); set them here to change them for every learner.
 
 /**/cmd_vel_mux:
   ros__parameters:
