@@ -23,37 +23,42 @@
     bumps_per_presentation: 30
     payoff: useful_path       # useful_path | coverage | operator_score
 
+# The node sections below hold only what differs from the code's defaults: rcl gives a
+# node's own section precedence over `-p`, so a default copied here would silence
+# `--ros-args -p`. The commented keys show the defaults (`ros2 param describe`,
+# docs/interfaces.md); uncomment one to change it for every such node.
 /**/base_sim:
-  ros__parameters:
-    room_file: ''             # empty: config/rooms/square.yaml
-    model_file: ''            # markov world; empty: config/paper_table1.yaml
-    # seed: 0 by default; the launch file gives robot I of a fleet seed I - 1
-    time_step: 0.02
-    cmd_vel_timeout: 0.5
+  ros__parameters: {}
+  # room_file: ''               # empty: config/rooms/square.yaml
+  # model_file: ''              # markov world; empty: config/paper_table1.yaml
+  # seed: 0                     # the launch file gives robot I of a fleet seed I - 1
+  # time_step: 0.02
+  # cmd_vel_timeout: 0.5
 
 /**/scripted_operator:
-  ros__parameters:
-    strategies: ''            # e.g. "1,1 2,2"; empty: all pure strategies
-    epsilon: 0.0
-    # seed: as base_sim's
+  ros__parameters: {}
+  # strategies: ''              # e.g. "1,1 2,2"; empty: all pure strategies
+  # epsilon: 0.0
+  # seed: 0                     # as base_sim's
 
 /**/teleop_recorder:
-  ros__parameters:
-    session_dir: sessions
+  ros__parameters: {}
+  # session_dir: sessions
 
 /**/learner:
   ros__parameters:
-    regressor: auto           # auto | transitions | paper
-    forgetting: 1.0
-    prior: 1.0
-    checkpoint: sessions/learner_checkpoint.json
-    require_identifiable: true
-    # exploration (thompson) and thompson_scale keep their defaults from the code
-    # (docs/interfaces.md); set them here to change them for every learner.
+    checkpoint: sessions/learner_checkpoint.json    # default: '' (no persistence)
+    # regressor: auto             # auto | transitions | paper
+    # forgetting: 1.0
+    # prior: 1.0
+    # require_identifiable: true
+    # exploration: thompson       # none | thompson | epsilon
+    # thompson_scale: 0.4
 
 /**/cmd_vel_mux:
   ros__parameters:
-    # twist_mux's format: velocity sources and locks by name; priority 0-255, higher
+    # twist_mux's format, and its habit of listing the sources in the file even where
+    # they are the defaults: velocity sources and locks by name; priority 0-255, higher
     # wins; a source silent for its timeout (s) expires; an engaged lock (its Bool
     # true, or its heartbeat older than a timeout > 0) masks lower priorities.
     topics:
@@ -63,14 +68,14 @@
       pause_executor: {topic: pause_executor, timeout: 0.0, priority: 50}
 
 /**/scan_bumper:
-  ros__parameters:
-    # Virtual bumpers from sensor_msgs/LaserScan: the zone names are the states.
-    # Per zone (defaults fit a 0.17 m robot with its lidar at the centre):
-    # zones.left_bumper.{min_angle: 0.0, max_angle: 1.5708, distance: 0.25,
-    #                    release_distance: 0.30}, right_bumper: -1.5708 .. 0.0.
-    zones: [left_bumper, right_bumper]
-    bump_repeat: 2.0
+  ros__parameters: {}
+  # Virtual bumpers from sensor_msgs/LaserScan: the zone names are the states.
+  # Per zone (defaults fit a 0.17 m robot with its lidar at the centre):
+  # zones.left_bumper.{min_angle: 0.0, max_angle: 1.5708, distance: 0.25,
+  #                    release_distance: 0.30}, right_bumper: -1.5708 .. 0.0.
+  # zones: [left_bumper, right_bumper]
+  # bump_repeat: 2.0
 
 /**/policy_executor:
-  ros__parameters:
-    initial_strategy: ['']
+  ros__parameters: {}
+  # initial_strategy: ['']        # decision names, one per state; [''] waits for one

@@ -33,10 +33,13 @@ KILLERS = ['[' * 100000 + ']' * 100000,
 
 def test_node_sections_of_the_parameter_file_match_in_any_namespace(ros_node, nodes,
                                                                     tmp_path):
-    # the learner's section sets checkpoint (default: empty, no persistence at all)
-    nodes('learner', params_file=PARAMS, remaps={'__ns': '/robot1'}, cwd=tmp_path)
-    assert get_parameters(ros_node, '/robot1/learner', ['checkpoint', 'states']) == \
-        ['sessions/learner_checkpoint.json', ['left_bumper', 'right_bumper']]
+    # the learner's section sets checkpoint (default: empty, no persistence at all);
+    # it must leave the rest to -p: rcl gives a node's own section precedence over them
+    tuned = {'forgetting': 0.9, 'prior': 2.0, 'regressor': 'paper',
+             'require_identifiable': False}
+    nodes('learner', tuned, params_file=PARAMS, remaps={'__ns': '/robot1'}, cwd=tmp_path)
+    assert get_parameters(ros_node, '/robot1/learner', ['checkpoint', 'states', *tuned]) == \
+        ['sessions/learner_checkpoint.json', ['left_bumper', 'right_bumper'], *tuned.values()]
     assert (tmp_path / 'sessions' / 'learner_checkpoint.journal.jsonl').exists()
 
 
