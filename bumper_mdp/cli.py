@@ -164,7 +164,8 @@ def cmd_closed_loop(args):
     model, drift, drift_at = model_and_drift(args)
     res = closed_loop(model, args.presentations, args.steps, args.teach, args.exploration,
                       np.random.default_rng(args.seed), args.epsilon, args.forgetting,
-                      drift, drift_at, thompson_scale=args.thompson_scale)
+                      drift, drift_at, thompson_scale=args.thompson_scale,
+                      gate=args.outlier_gate)
     out = {'regret': res.regret, 'strategies': [[k + 1 for k in f] for f in res.strategies],
            'optimal': res.optimal,
            'true_optimum': [[k + 1 for k in f] for f in res.true_optimum]}
@@ -255,6 +256,9 @@ def build_parser():
     p.add_argument('--thompson-scale', type=float, default=THOMPSON_SCALE,
                    help="spread of Thompson's posterior sample, a share of the posterior's")
     p.add_argument('--forgetting', type=float, default=1.0)
+    p.add_argument('--outlier-gate', type=float, default=DEFAULT_GATE,
+                   help='hold back payoffs this many standard deviations off, and take '
+                        'a run of them as a change of the world (0: never, as the paper)')
     p.add_argument('--drift-model', help='the true model from presentation --drift-at on')
     p.add_argument('--drift-at', type=int, help='1-based presentation number')
     p.add_argument('--seed', type=int, default=0)

@@ -24,6 +24,16 @@ def test_after_a_drift_thompson_finds_the_new_optimum_and_the_paper_rule_does_no
     assert r.true_optimum[59] == (0, 1) and r.true_optimum[60] == (1, 0)
 
 
+def test_without_the_change_detector_exploring_alone_does_not_follow_the_drift(
+        table1, table1_swapped):
+    # adaptive.md's row "Thompson, forgetting 1.0": 1% of the new optimum; with the
+    # detector (the default gate) the test above sees >= 90%.
+    runs = [closed_loop(table1, 160, 30, 4, 'thompson', np.random.default_rng(seed),
+                        drift_model=table1_swapped, drift_at=60, gate=0.0)
+            for seed in range(3)]
+    assert np.mean([np.mean(r.optimal[90:]) for r in runs]) < 0.2
+
+
 def test_without_drift_exploring_costs_little(table1):
     regret = {ex: np.median([closed_loop(table1, 100, 30, 4, ex,
                                          np.random.default_rng(seed)).regret
@@ -42,16 +52,21 @@ def test_a_tempered_thompson_sample_explores_less():
     assert switches() < 0.7 * switches(thompson_scale=1.0)
 
 
-def test_closed_loop_command_json(capsys):
+def test_closed_loop_command_json(capsys, table1, table1_swapped):
     assert cli(['closed-loop', str(TABLE1), '--presentations', '40', '--teach', '4',
                 '--exploration', 'epsilon', '--epsilon', '0.2',
                 '--drift-model', str(TABLE1_SWAPPED),
-                '--drift-at', '21', '--seed', '3', '--json']) == 0
+                '--drift-at', '21', '--seed', '3', '--outlier-gate', '0', '--json']) == 0
     out = json.loads(capsys.readouterr().out)
     assert len(out['strategies']) == len(out['optimal']) == 40
     assert out['true_optimum'][19] == [1, 2] and out['true_optimum'][20] == [2, 1]
     assert out['optimal'] == [s == t for s, t in zip(out['strategies'], out['true_optimum'])]
     assert out['regret'] >= 0.0
+    # the same run as the core's, its change detector off as asked
+    same = closed_loop(table1, 40, 30, 4, 'epsilon', np.random.default_rng(3), 0.2,
+                       drift_model=table1_swapped, drift_at=20, gate=0.0)
+    assert out['regret'] == pytest.approx(same.regret)
+    assert out['strategies'] == [[k + 1 for k in f] for f in same.strategies]
 
 
 def test_bad_arguments_name_the_field(table1):
@@ -61,3 +76,5 @@ def test_bad_arguments_name_the_field(table1):
         closed_loop(table1, 10, 30, 2, 'thompson', np.random.default_rng(0), thompson_scale=0.0)
     with pytest.raises(InputError, match='teach'):
         closed_loop(table1, 10, 30, 11, 'none', np.random.default_rng(0))
+    with pytest.raises(InputError, match="outlier_gate.*-1"):
+        closed_loop(table1, 10, 30, 2, 'none', np.random.default_rng(0), gate=-1.0)

@@ -20,7 +20,7 @@ import numpy as np
 
 from bumper_mdp.core.direct import brute_force, mean_payoff
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.inverse import OnlineEstimator
+from bumper_mdp.core.inverse import DEFAULT_GATE, OnlineEstimator
 from bumper_mdp.core.operator import random_strategy, simulate
 from bumper_mdp.core.posterior import optima, sample
 
@@ -65,8 +65,13 @@ class ClosedLoop:
 
 def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.1,
                 forgetting=1.0, drift_model=None, drift_at=None, regressor='auto',
-                thompson_scale=THOMPSON_SCALE):
-    """Run the loop; returns a :class:`ClosedLoop` (see the module docstring)."""
+                thompson_scale=THOMPSON_SCALE, gate=DEFAULT_GATE):
+    """
+    Run the loop; returns a :class:`ClosedLoop` (see the module docstring).
+
+    ``gate``: the estimator's plausibility gate, which is also its change detector
+    (the learner's ``outlier_gate``); 0 turns both off, as in the paper.
+    """
     if exploration not in EXPLORATION:
         raise InputError('exploration', exploration, f'must be one of {list(EXPLORATION)}')
     if not 0.0 < thompson_scale <= 1.0:
@@ -75,7 +80,9 @@ def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.
         raise InputError('teach', teach, f'must be in 0..{presentations}')
     if not 0.0 <= epsilon <= 1.0:
         raise InputError('epsilon', epsilon, 'must be in [0, 1]')
-    est = OnlineEstimator(model.m, model.K, regressor, forgetting=forgetting)
+    if not gate >= 0.0:
+        raise InputError('outlier_gate', gate, 'must be >= 0 (0: no change detector)')
+    est = OnlineEstimator(model.m, model.K, regressor, forgetting=forgetting, gate=gate)
     run, taken = [], [0]
 
     def choose(done):
