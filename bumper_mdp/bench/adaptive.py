@@ -2,10 +2,14 @@
 Adaptive in closed loop: exploration and drift, beside a bandit over pure strategies.
 
 Each run: ``PRESENTATIONS`` presentations of 30 steps, ``TEACH`` taught at random,
-then the learner's choice runs each presentation (core.closed_loop), its change
-detector on; with drift, the world switches at ``DRIFT_AT`` to a model whose
-optimum differs. Rules: ``none`` (the paper's), ``epsilon`` 0.1, ``thompson`` (with its
-default ``thompson_scale`` and with the posterior itself, scale 1), and the
+then the learner's choice runs each presentation (core.closed_loop); with drift, the
+world switches at ``DRIFT_AT`` to a model whose optimum differs. First the rows of
+issue 10's prototype table as measured there: no change detector (``outlier_gate``
+0, as in the paper), forgetting 1.0 or 0.9; the first of them,
+``none`` without the detector at forgetting 1.0, is the paper's rule, and every ratio
+``/ paper`` is to it. Then the same rules with the change detector on and forgetting
+1.0, as the learner runs by default: ``none``, ``epsilon`` 0.1, ``thompson`` (with
+its default ``thompson_scale`` and with the posterior itself, scale 1), and the
 peer a user would pick first: MABWiser's Thompson sampling over the K**m pure
 strategies, each presentation's payoff per step its reward (scaled to [0, 1] by the
 model's payoff range and binarised by a Bernoulli draw, the usual way to give
@@ -95,39 +99,63 @@ def have_mabwiser():
         return False
 
 
-def one(rule, model, seed, drift=None, option=None):
-    """Run one rule on one model; returns its ClosedLoop (option: window or scale)."""
+def one(rule, model, seed, drift=None, **options):
+    """
+    Run one rule on one model; returns its ClosedLoop.
+
+    ``options``: ``window`` for the bandit; closed_loop's keywords for the others.
+    """
     rng = np.random.default_rng(seed)
     at = DRIFT_AT if drift is not None else None
     if rule == 'bandit':
-        return bandit_loop(model, rng, option, drift, at)
-    scale = {} if option is None else {'thompson_scale': option}
+        return bandit_loop(model, rng, options.get('window'), drift, at)
     return closed_loop(model, PRESENTATIONS, STEPS, TEACH, rule, rng, drift_model=drift,
-                       drift_at=at, **scale)
+                       drift_at=at, **options)
+
+
+def pre_drift(run, model):
+    """Return the regret of ``run``'s presentations before the drift."""
+    return score(model, run.strategies[:DRIFT_AT]).regret
+
+
+#: The paper's rule: certainty equivalence, no change detector, no forgetting.
+PAPER = 'none, no detector (the paper)'
+#: The rows of adaptive.md: no change detector, forgetting 1.0 or 0.9.
+NOTES_ROWS = [(PAPER, 'none', {'gate': 0.0}),
+              ('none, no detector, forgetting 0.9', 'none', {'gate': 0.0, 'forgetting': 0.9}),
+              ('epsilon 0.1, no det., forgetting 0.9', 'epsilon',
+               {'gate': 0.0, 'forgetting': 0.9}),
+              ('thompson, no detector', 'thompson', {'gate': 0.0}),
+              ('thompson, no detector, forgetting 0.9', 'thompson',
+               {'gate': 0.0, 'forgetting': 0.9})]
 
 
 def table(name, cases, rules, drift):
     """Run every rule on every case; print median regret and the new optimum's share."""
     res = {}
     with Progress(len(rules) * len(cases), f'adaptive {name}') as bar:
-        for label, rule, option in rules:
+        for label, rule, options in rules:
             runs = []
             for seed, (model, other) in enumerate(cases):
-                runs.append(one(rule, model, seed, other if drift else None, option))
+                runs.append(one(rule, model, seed, other if drift else None, **options))
                 bar.step()
             res[label] = runs
-    base = np.median([r.regret for r in res['none']])
-    eps = np.median([r.regret for r in res['epsilon 0.1']])
+    median = {label: float(np.median([r.regret for r in runs])) for label, runs in res.items()}
+    paper, none, eps = median[PAPER], median['none'], median['epsilon 0.1']
     print(f'  {name} ({len(cases)} seeds, {PRESENTATIONS} presentations'
           + (f', drift at {DRIFT_AT}' if drift else ', no drift') + '):')
-    print('    rule                     median regret  / none  / epsilon  '
-          + ('optimum run from drift+30' if drift else 'optimum run (last 100)'))
+    print('    rule                                   median regret  / paper  / none  '
+          '/ epsilon  ' + ('optimum run from drift+30  before the drift'
+                           if drift else 'optimum run (last 100)'))
     for label, runs in res.items():
-        regret = np.median([r.regret for r in runs])
         start = DRIFT_AT + 30 if drift else PRESENTATIONS - 100
         share = np.mean([np.mean(r.optimal[start:]) for r in runs])
-        print(f'    {label:24s} {regret:12.1f}  {regret / base:6.2f}  {regret / eps:7.2f}  '
-              f'{share:8.1%}')
+        before = ''
+        if drift:
+            regret = np.median([pre_drift(r, m) for r, (m, _) in zip(runs, cases)])
+            before = ' ' * 19 + f'{regret:10.1f}'
+        print(f'    {label:38s} {median[label]:12.1f}  {median[label] / paper:6.2f}  '
+              f'{median[label] / none:5.2f}  {median[label] / eps:7.2f}  {share:8.1%}' + before)
     return res
 
 
@@ -135,16 +163,18 @@ def main(quick=False):
     """Print the adaptive tables."""
     seeds = 6 if quick else 20
     t1 = load_model(config_path('paper_table1.yaml'))
-    rules = [('none', 'none', None), ('epsilon 0.1', 'epsilon', None),
-             (f'thompson (scale {THOMPSON_SCALE:g})', 'thompson', None),
-             ('thompson, scale 1 (plain)', 'thompson', 1.0)]
+    rules = NOTES_ROWS + [
+        ('none', 'none', {}), ('epsilon 0.1', 'epsilon', {}),
+        (f'thompson (scale {THOMPSON_SCALE:g})', 'thompson', {}),
+        ('thompson, scale 1 (plain)', 'thompson', {'thompson_scale': 1.0})]
     if have_mabwiser():
-        rules += [('bandit (MABWiser TS)', 'bandit', None),
-                  (f'bandit, window {WINDOW}', 'bandit', WINDOW)]
+        rules += [('bandit (MABWiser TS)', 'bandit', {}),
+                  (f'bandit, window {WINDOW}', 'bandit', {'window': WINDOW})]
     else:
         print('  (MABWiser not installed: pip install -r requirements-bench.txt for the '
               'bandit peer)')
-    print('== adaptive: closed loop, change detector on, forgetting 1.0')
+    print("== adaptive: closed loop; the rows of adaptive.md (no change detector), then the "
+          "learner's rules (change detector on, forgetting 1.0)")
     table1 = [(t1, load_model(config_path('paper_table1_swapped.yaml')))] * seeds
     pairs43 = random_pairs(4, 3, seeds)
     for name, cases in (('Table 1 -> swapped', table1), ('random m=4 K=3 pairs', pairs43)):
