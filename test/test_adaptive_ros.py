@@ -5,9 +5,11 @@ Markov world over DDS (base_sim, teleop_recorder, learner, policy_executor; no
 operator): the learner is primed with 40 taught presentations of Table 1, so it
 starts on Table 1's optimum (1,2); after 3 presentations the world switches to Table
 1 with its decisions' numbers swapped (optimum (2,1)). With ``exploration:
-thompson`` the executor takes the new optimum's decisions. (The same run with
-``none`` is not asserted: through the nodes its end varied from run to run, 0%
-to 100% of the new optimum's decisions; docs/benchmarks.md.)
+thompson`` the learner comes to believe the new optimum best and the executor takes
+mostly its decisions. base_sim is lock-stepped, as in the demo: free-running at 40x
+on a busy machine the controllers fell behind (the executor's share was 64% once).
+(The same run with ``none`` is not asserted: through the nodes its end varied from
+run to run, 0% to 100% of the new optimum's decisions; docs/benchmarks.md.)
 """
 
 import json
@@ -47,7 +49,8 @@ def run(ros_node, out, exploration):
     logs = out / 'logs'
     procs = [
         NodeProcess('base_sim', logs, {'world': 'markov', 'publish_clock': True, 'seed': 3,
-                                       'real_time_factor': 40.0, 'time_step': 0.05,
+                                       'real_time_factor': 40.0, 'time_step': 0.1,
+                                       'lockstep': True,  # as the demo: see base_sim
                                        'model_file': str(TABLE1),
                                        'drift_file': str(TABLE1_SWAPPED),
                                        'drift_at_presentation': DRIFT_AT,
@@ -58,7 +61,7 @@ def run(ros_node, out, exploration):
                     remaps={'__ns': ns}),
         NodeProcess('learner', logs, dict(common, exploration=exploration, seed=1,
                                           prime_files=[str(prime)]), remaps={'__ns': ns}),
-        NodeProcess('policy_executor', logs, dict(common, enabled=True),
+        NodeProcess('policy_executor', logs, dict(common, enabled=True, control_rate=10.0),
                     remaps={'__ns': ns}),
     ]
     try:
@@ -84,5 +87,8 @@ def test_exploring_the_executor_follows_the_changed_world(ros_node, tmp_path):
     print(f'\nthompson: believed best at the end {[k + 1 for k in best[-1]]}, running '
           f'{[k + 1 for k in active[-1]]}; decisions of the new optimum from presentation '
           f'{DRIFT_AT + 21} on: {share:.0%}')
-    assert share >= 0.7
+    assert best[-1] == NEW  # it believes the new optimum best
+    # and the executor runs it mostly: it still explores (71-89% in six lock-stepped
+    # runs, four of them beside two busy loops)
+    assert share >= 0.6
     assert 'the world changed' in (tmp_path / 'outputs.txt').read_text()

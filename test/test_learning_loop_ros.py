@@ -39,8 +39,11 @@ def session(ros_node, tmp_path_factory):
     logs = out / 'logs'
     checkpoint = str(out / 'learner.json')
     procs = [
+        # lock-stepped, as the demo runs: free-running at 40x a busy machine's operator
+        # turned past its angle, and the session taught mostly (1,1) (CI, 2026-12-16)
         NodeProcess('base_sim', logs, {'world': 'markov', 'publish_clock': True, 'seed': 11,
-                                       'real_time_factor': 40.0, 'time_step': 0.05},
+                                       'real_time_factor': 40.0, 'time_step': 0.05,
+                                       'lockstep': True},
                     remaps=ns),
         NodeProcess('scripted_operator', logs, dict(
             common, seed=11, bumps_per_presentation=BUMPS, backup_duration=0.3,
