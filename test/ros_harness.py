@@ -28,6 +28,19 @@ def spin_for(node, seconds):
         rclpy.spin_once(node, timeout_sec=0.01)
 
 
+def wait_subscribed(node, subscribers, timeout=30.0):
+    """
+    Spin until every topic of ``subscribers`` (topic -> node names) has them subscribed.
+
+    A node that is still starting, or not yet discovered, misses what is published
+    before; under load that is seconds. Returns whether they all were in time.
+    """
+    def joined():
+        return all(set(names) <= {i.node_name for i in node.get_subscriptions_info_by_topic(t)}
+                   for t, names in subscribers.items())
+    return spin_until(node, joined, timeout)
+
+
 def call(node, srv_type, name, request=None, timeout=10.0):
     """Call a service and return its response (assert it answers)."""
     client = node.create_client(srv_type, name)

@@ -17,7 +17,7 @@ from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, strategy_msg
 from bumper_mdp.processes import node_executable as executable
 from bumper_mdp.teleop_screen import CLEAR
 from conftest import ROOT, TABLE1
-from ros_harness import spin_for, spin_until
+from ros_harness import spin_for, spin_until, wait_subscribed
 
 pytestmark = pytest.mark.ros
 
@@ -135,6 +135,13 @@ def test_the_screen_agrees_with_the_recording(ros_node, nodes, tmp_path):
     keys = []
     try:
         assert spin_until(ros_node, lambda: 'robot connected' in term.screen(), 30)
+        # a recorder that joins after the first bump records nothing from it, and the
+        # screen's presentation then ends before the recording's (CI, under load: the
+        # recorder's log said nothing after it started; the JSONL was empty)
+        assert wait_subscribed(ros_node, {
+            '/kbr/bumper': ['teleop_recorder', 'keyboard_teleop'],
+            '/kbr/odom': ['teleop_recorder'], '/kbr/cmd_vel': ['teleop_recorder'],
+            '/kbr/presentations': ['learner', 'keyboard_teleop']})
         term.type(b'c')  # cruise until the first bump
         for key in (b'1', b'2'):
             assert spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 30), \
