@@ -28,6 +28,8 @@ from ros_harness import spin_until
 
 pytestmark = pytest.mark.ros
 BUMPS, DRIFT_AT, TOTAL = 15, 3, 40
+#: Lock-stepped, base_sim steps once per command: the executor commands once a step.
+TIME_STEP = 0.1
 NEW = (1, 0)
 
 
@@ -49,7 +51,7 @@ def run(ros_node, out, exploration):
     logs = out / 'logs'
     procs = [
         NodeProcess('base_sim', logs, {'world': 'markov', 'publish_clock': True, 'seed': 3,
-                                       'real_time_factor': 40.0, 'time_step': 0.1,
+                                       'real_time_factor': 40.0, 'time_step': TIME_STEP,
                                        'lockstep': True,  # as the demo: see base_sim
                                        'model_file': str(TABLE1),
                                        'drift_file': str(TABLE1_SWAPPED),
@@ -61,7 +63,8 @@ def run(ros_node, out, exploration):
                     remaps={'__ns': ns}),
         NodeProcess('learner', logs, dict(common, exploration=exploration, seed=1,
                                           prime_files=[str(prime)]), remaps={'__ns': ns}),
-        NodeProcess('policy_executor', logs, dict(common, enabled=True, control_rate=10.0),
+        NodeProcess('policy_executor', logs, dict(common, enabled=True,
+                                                  control_rate=1.0 / TIME_STEP),
                     remaps={'__ns': ns}),
     ]
     try:
