@@ -261,3 +261,70 @@ def test_a_turn_with_some_forward_speed_does_not_end_the_reaction_early():
     d.bump('left_bumper')
     d.forward(0.1)
     assert c.finished[0].presentation.decisions == (1,)
+
+
+def test_a_double_bump_is_one_contact_and_no_phantom_decision():
+    """A bump reported again before any reaction, its odometry late: not a decision."""
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=3)
+    d = Drive(c)
+    d.forward(1.0)
+    d.bump('left_bumper')
+    d.react(-math.pi / 2)
+    d.forward(1.0)
+    d.bump('right_bumper')
+    t_bump = d.t
+    # 0.04 s later the same bumper again, before the odometry of that moment arrives
+    c.bump('right_bumper', t_bump + 0.04)
+    d.t = t_bump + 0.04
+    c.odom(d.t, d.x, d.y, d.yaw, 0.0, 0.0)
+    d.react(math.pi / 2)  # the person's one reaction to it
+    d.forward(1.0)
+    d.bump('left_bumper')
+    d.react(math.pi / 2)
+    d.forward(1.0)
+    d.bump('right_bumper')
+    (done,) = c.finished
+    assert done.presentation.decisions == (1, 0, 0)  # no back_turn_left made up
+    assert done.presentation.states == (0, 1, 0, 1) and done.ended_by == 'bumps'
+    assert c.repeated_bumps == 1
+
+
+def test_a_bump_overtaking_its_odometry_waits_for_it_before_it_is_judged():
+    """An unreacted bump, the next one before the odometry: 'bump without reaction'."""
+    c, d = one_decision_then_a_bump(2.0)
+    for _ in range(10):  # nobody reacts (the teleop quit with the bump waiting)
+        d.sample(0.0, 0.0)
+    d.t += 0.1
+    c.bump('right_bumper', d.t)  # the new teleop cruises: the same wall, a new contact
+    assert c.finished == []      # not judged before the odometry up to it is in
+    c.odom(d.t, d.x, d.y, d.yaw, 0.0, 0.0)
+    (done,) = c.finished
+    assert done.ended_by == 'bump without reaction'
+    assert done.presentation.decisions == (1,) and done.presentation.states == (0, 1)
+
+
+def test_a_turn_between_two_decisions_is_no_decision_and_says_so():
+    c, d = one_decision_then_a_bump(1.5)
+    d.react(0.02)  # backed up, then (nearly) no turn: as far from left as from right
+    d.forward(1.0)
+    (done,) = c.finished
+    assert done.ended_by == 'unclear reaction'
+    assert done.unclear_turn == pytest.approx(0.02)
+    assert done.presentation.decisions == (1,) and done.presentation.states == (0, 1)
+    assert c.current is None  # the next bump starts the next presentation
+    d.bump('left_bumper')
+    d.react(0.4)  # 23 degrees to the left: clear enough
+    d.forward(1.0)
+    d.bump('left_bumper')
+    assert c.current.decisions == [0]
+
+
+def test_classify_reaction_refuses_only_what_is_between():
+    from bumper_mdp.core.reactions import classify_reaction
+    assert classify_reaction(0.0, ANGLES) is None
+    assert classify_reaction(math.radians(8), ANGLES) is None
+    assert classify_reaction(math.radians(10), ANGLES) == 0
+    assert classify_reaction(math.radians(-120), ANGLES) == 1
+    assert classify_reaction(math.pi, ANGLES) is None  # turned around: neither
+    assert classify_reaction(1.0, [0.5]) == 0
+    assert classify_reaction(2.0, [math.pi / 2, -math.pi / 2, math.pi]) == 0

@@ -43,6 +43,28 @@ def classify_turn(angle, turn_angles):
                key=lambda k: abs(wrap_angle(angle - turn_angles[k])))
 
 
+#: A turn is between two decisions, and no decision, when its distances to their
+#: angles differ by less than this share of the angle between them.
+UNCLEAR_MARGIN = 0.1
+
+
+def classify_reaction(angle, turn_angles, margin=UNCLEAR_MARGIN):
+    """
+    Return the 0-based decision of an observed heading change, or None if unclear.
+
+    The nearest turn angle, unless the second nearest is nearly as near: a turn of
+    0 between +90 and -90 degrees is as far from both, and no decision was made
+    (with the default margin a turn counts from 9 degrees off the middle, for
+    +-90 degree decisions). One decision is always clear.
+    """
+    if len(turn_angles) < 2:
+        return 0
+    dist = sorted((abs(wrap_angle(angle - a)), k) for k, a in enumerate(turn_angles))
+    (d1, k1), (d2, k2) = dist[0], dist[1]
+    gap = abs(wrap_angle(turn_angles[k1] - turn_angles[k2]))
+    return None if d2 - d1 < margin * gap else k1
+
+
 @dataclass
 class Manoeuvre:
     """Timed segments ``(linear m/s, angular rad/s, duration s)`` of one reaction."""

@@ -12,7 +12,17 @@ steps so far become one presentation, whose payoff is, by ``payoff``:
 
 Odometry and bumps arrive on different topics, so they are matched by their stamps,
 not by arrival order: a presentation ending at a bump stamped ``t`` is finished
-when odometry stamped at or after ``t`` has arrived.
+when odometry stamped at or after ``t`` has arrived, and a bump that comes while the
+reaction to the one before is still open waits for that odometry too, so that what
+the robot did in between is known before it is judged.
+
+Nothing is guessed. A bump nobody reacted to (the robot did not move from it to
+the next bump) is no decision: the presentation ends there (``ended_by: bump
+without reaction``); the same bumper again within ``bump_debounce`` s with no motion
+is the same contact, not a new bump (counted in ``repeated_bumps``). A reaction
+whose turn lies between two decisions' angles (``classify_reaction``) is no
+decision either: the presentation ends at its bump (``ended_by: unclear
+reaction``, with the turn in ``unclear_turn``).
 """
 
 from collections import deque
@@ -21,10 +31,13 @@ import math
 from typing import Optional
 
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.presentations import Presentation
-from bumper_mdp.core.reactions import classify_turn, wrap_angle
+from bumper_mdp.core.presentations import NONNEGATIVE_PAYOFFS, PAYOFFS, Presentation
+from bumper_mdp.core.reactions import classify_reaction, wrap_angle
 
-PAYOFFS = ('useful_path', 'coverage', 'operator_score')
+#: The same bumper again within this long, with no motion, is the same contact (s).
+DEFAULT_DEBOUNCE = 0.25
+#: Bumps kept waiting for odometry; one more means odometry is lost.
+MAX_WAITING = 64
 
 
 @dataclass
@@ -50,7 +63,9 @@ class OpenPresentation:
     useful_start: Optional[float] = None  # useful path at t_start, once odometry has it
     t_end: Optional[float] = None
     payoff: Optional[float] = None
-    ended_by: str = 'bumps'  # or 'service', 'bump without reaction', 'odometry lost'
+    ended_by: str = 'bumps'  # or 'service', 'bump without reaction', 'odometry lost',
+    #                          'unclear reaction'
+    unclear_turn: Optional[float] = None  # rad, the turn that was no decision
 
 
 @dataclass(frozen=True)
@@ -63,13 +78,14 @@ class Finished:
     index: int
     ended_by: str = 'bumps'
     decided_by: Optional[tuple] = None  # source per decision; None: never told one
+    unclear_turn: Optional[float] = None  # rad, with ended_by 'unclear reaction'
 
 
 class PresentationCutter:
     """Feed ``bump``, ``odom``, ``coverage`` and ``score``; collect ``finished``."""
 
     def __init__(self, states, decisions, turn_angles, bumps_per_presentation=30,
-                 payoff='useful_path'):
+                 payoff='useful_path', debounce=DEFAULT_DEBOUNCE):
         if payoff not in PAYOFFS:
             raise InputError('payoff', payoff, f'must be one of {list(PAYOFFS)}')
         if bumps_per_presentation < 0:
@@ -89,6 +105,10 @@ class PresentationCutter:
         self._current = None   # OpenPresentation being recorded
         self._closing = []     # OpenPresentations waiting for odometry or a score
         self.count = 0
+        self.debounce = float(debounce)
+        self._waiting = deque()  # (state, t) of bumps waiting for odometry up to t
+        #: Bumps taken for the contact before them (no motion, within the debounce).
+        self.repeated_bumps = 0
         #: The velocity source driving now (``cmd_vel_mux``'s ``cmd_vel_source``):
         #: each decision is marked with the one driving when its reaction started.
         self.source = None
@@ -105,6 +125,8 @@ class PresentationCutter:
         self._last_pose = (x, y, yaw)
         self._odom.append((t, self._useful, yaw))
         self._resolve_start(self._current)
+        while self._waiting and self._waiting[0][1] <= t:
+            self._take_bump(*self._waiting.popleft())
         r = self._reaction
         if r is not None and t > r.t:
             if v < 0.0 or w != 0.0:
@@ -147,18 +169,42 @@ class PresentationCutter:
         self._try_close()
 
     def bump(self, state, t):
-        """Take a bump in ``state`` (a name) stamped ``t``."""
+        """
+        Take a bump in ``state`` (a name) stamped ``t``.
+
+        While the reaction to the last bump is open, it waits for the odometry up to
+        ``t`` (:meth:`odom` takes it then); more than ``MAX_WAITING`` waiting mean
+        odometry is lost.
+        """
         if state not in self.states:
             raise InputError('bumper.frame_id', state, f'unknown state, expected one of '
                              f'{list(self.states)}')
+        if not math.isfinite(t):
+            raise InputError('bumper.header.stamp', t, 'must be finite')
+        if self._waiting or (self._reaction is not None and
+                             (not self._odom or self._odom[-1][0] < t)):
+            self._waiting.append((state, t))
+            if len(self._waiting) > MAX_WAITING:
+                self._cut('odometry lost')
+                while len(self._waiting) > 1:  # from the newest on: a new presentation
+                    self._waiting.popleft()
+                self._take_bump(*self._waiting.popleft())
+            return
+        self._take_bump(state, t)
+
+    def _take_bump(self, state, t):
+        """Take a bump once the odometry up to it is in (or cannot come)."""
+        i = self.states.index(state)
         r = self._reaction
         if r is not None and self._lost_since(r, t):
             self._cut('odometry lost')  # what the robot did is unknown: not guessed
         elif r is not None and self._still_since(r, t):
+            if r.state == i and t - r.t < self.debounce:
+                self.repeated_bumps += 1  # the same contact, reported twice
+                return
             self._cut('bump without reaction')  # odometry up to it: no motion at all
         elif r is not None:  # bumped again before driving on: decide now
             self._decide(self._yaw_at(t))
-        i = self.states.index(state)
         if self._current is not None:
             self._current.states.append(i)
             self._current.times.append(t)
@@ -169,6 +215,23 @@ class PresentationCutter:
             self._current = OpenPresentation(t, self._coverage, [i], [t])
         if self._current is not None:
             self._reaction = Reaction(t, i)
+
+    # -- what is being recorded ---------------------------------------------------------
+    @property
+    def current(self):
+        """Return the :class:`OpenPresentation` being recorded, or None."""
+        return self._current
+
+    @property
+    def closing(self):
+        """Return the presentations that ended and wait for their payoff."""
+        return tuple(self._closing)
+
+    @property
+    def waiting_for_score(self):
+        """Whether a presentation ended and waits for the operator's score."""
+        return any(c.payoff is None for c in self._closing) and \
+            self.payoff_kind == 'operator_score'
 
     # -- service mode --------------------------------------------------------------------
     def start(self):
@@ -184,6 +247,7 @@ class PresentationCutter:
         if cur is None or not cur.decisions:
             raise InputError('end_presentation', None if cur is None else 0,
                              'no presentation with at least one decision is running')
+        self._waiting.clear()  # bumps after its end belong to no presentation
         n = len(cur.decisions)
         del cur.states[n + 1:]
         self._reaction = None
@@ -226,7 +290,12 @@ class PresentationCutter:
         r, self._reaction = self._reaction, None
         if self._current is None:
             return
-        k = classify_turn(wrap_angle(yaw - self._yaw_at(r.t)), self.turn_angles)
+        turn = wrap_angle(yaw - self._yaw_at(r.t))
+        k = classify_reaction(turn, self.turn_angles)
+        if k is None:  # between two decisions: refuse to guess
+            self._reaction = r
+            self._cut('unclear reaction', turn)
+            return
         if len(self._current.decisions) < len(self._current.states):
             self._current.decisions.append(k)
             self._current.decided_by.append(r.decided_by if r.started else self.source)
@@ -257,7 +326,7 @@ class PresentationCutter:
         sample = self._sample_at(t)  # the newest up to t: none after the bump means lost
         return sample is None or sample[0] <= r.t
 
-    def _cut(self, reason):
+    def _cut(self, reason, turn=None):
         """
         End the presentation at the last bump (``reason``: ``ended_by``).
 
@@ -273,7 +342,7 @@ class PresentationCutter:
             self._current = None
             return
         del cur.states[len(cur.decisions) + 1:]
-        cur.ended_by = reason
+        cur.ended_by, cur.unclear_turn = reason, turn
         self._close(cur.times[len(cur.decisions)])
 
     def _close(self, t_end):
@@ -296,11 +365,13 @@ class PresentationCutter:
             if c.payoff is None:
                 return
             self._closing.pop(0)
-            p = Presentation(tuple(c.states), tuple(c.decisions), c.payoff)
+            p = Presentation(tuple(c.states), tuple(c.decisions), c.payoff,
+                             self.payoff_kind in NONNEGATIVE_PAYOFFS)
             try:
                 p.check(len(self.states), len(self.decisions))
             except InputError as e:  # dropped, so the ones after it are not held up
                 raise InputError('presentation', c.t_start, f'dropped: {e}') from None
             by = tuple(c.decided_by) if self._sources_heard else None
-            self.finished.append(Finished(p, c.t_start, c.t_end, self.count, c.ended_by, by))
+            self.finished.append(Finished(p, c.t_start, c.t_end, self.count, c.ended_by, by,
+                                          c.unclear_turn))
             self.count += 1

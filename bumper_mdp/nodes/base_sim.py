@@ -7,7 +7,11 @@ Subscribes:
 Publishes:
   ``bumper`` (std_msgs/Header): one message per new contact; ``header.frame_id`` names
   the bumper zone that fired (the state name, as the Create 3 names its hazard zones),
-  ``header.stamp`` is the contact time.
+  ``header.stamp`` is the contact time. Debounced as a real bumper driver debounces
+  its switch: a contact within ``bump_debounce`` s of the bumper's release is the
+  same contact (a command still in flight when the robot stopped pushes it against
+  the wall again), no new event. The odometry stamped at the contact is published
+  before the bump, so a subscriber that hears the bump already has the pose there.
   ``odom`` (nav_msgs/Odometry): pose and twist in ``odom`` -> ``base_link``.
   ``coverage`` (std_msgs/Float64): area swept so far, m^2.
   ``markers`` (visualization_msgs/MarkerArray, latched): room walls and the path, once
@@ -105,6 +109,11 @@ class BaseSim(Node):
                               'robot keeps pushing forward this long (s, 0: never)',
                               float_range=(0.0, 600.0),
                               apply=lambda v: setattr(self, 'repeat', v))
+        self.debounce = declare(self, 'bump_debounce', 0.25, 'a contact within this long '
+                                'after the bumper was released is the same contact, no new '
+                                'bump (s, 0: every contact is a bump)',
+                                float_range=(0.0, 10.0),
+                                apply=lambda v: setattr(self, 'debounce', v))
         self.lockstep = declare(self, 'lockstep', False, 'with publish_clock: one time step '
                                 'per cmd_vel message (see lockstep_timeout)', read_only=True)
         self.lockstep_timeout = declare(
@@ -205,6 +214,7 @@ class BaseSim(Node):
         self.path = deque([(self.world.x, self.world.y)], maxlen=5000)  # shown as a marker
         self.bumps = 0
         self.pressed = None  # the Contact while a bumper is pressed
+        self.released = None  # (Contact, world time) of the last release, for debouncing
         self.drifted = False
         self.started = None  # the world's clock at its first step, s
 
@@ -279,6 +289,11 @@ class BaseSim(Node):
         if t - self.cmd_time > self.timeout:
             v = w = 0.0  # a dead teleop never leaves the base driving
         fired = self.world.step(v, w, self.dt)
+        if fired is not None and self.released is not None and \
+                t - self.released[1] < self.debounce:
+            # let go of for less than the debounce time: the same contact again
+            self.pressed, fired = self.released[0], None
+            self.cmd = (0.0, 0.0)
         if fired is not None:
             self.cmd = (0.0, 0.0)  # stop on contact until the next command
             self.bumps += 1
@@ -290,15 +305,15 @@ class BaseSim(Node):
             fired, self.pressed.last_event = self.pressed.zone, t
             self.get_logger().warn(f'{fired} still pressed after {self.repeat:g} s of '
                                    'forward commands: bump event repeated')
-        if not self.world.in_contact:
-            self.pressed = None
+        if not self.world.in_contact and self.pressed is not None:
+            self.pressed, self.released = None, (self.pressed, t)
         self.started = t if self.started is None else self.started
         self.maybe_drift(t)
-        if fired is not None:
-            self.bumper_pub.publish(Header(stamp=now.to_msg(), frame_id=fired))
         if t - self._last_odom >= 1.0 / self.odom_rate or fired is not None:
             self._last_odom = t
-            self.publish_odom()
+            self.publish_odom()  # first: the pose at the contact comes before the bump
+        if fired is not None:
+            self.bumper_pub.publish(Header(stamp=now.to_msg(), frame_id=fired))
         if self.scan_pub is not None and t - self._last_scan >= 1.0 / self.scan_rate:
             self._last_scan = t
             self.publish_scan(now)

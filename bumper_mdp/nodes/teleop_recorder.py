@@ -14,7 +14,15 @@ Publishes:
   the recorder), ``index`` (0-based, going on after a restart), ``t_start``,
   ``t_end``, ``payoff_kind``, and, once a
   ``cmd_vel_source`` was heard, ``decided_by``: per decision the name of the source
-  that drove its reaction (``executor``, ``teleop``; null: none had yet).
+  that drove its reaction (``executor``, ``teleop``; null: none had yet); with
+  ``ended_by: unclear reaction``, ``unclear_turn`` (rad): the turn that was no decision.
+  ``recording`` (std_msgs/String, latched): JSON of the presentation being recorded,
+  published when it changes: ``session``, ``index`` (0-based, the presentation's
+  number once finished), ``bumps`` (bumps in it so far), ``decisions`` (decided so
+  far), ``bumps_per_presentation``, ``payoff_kind``, ``waiting_for`` (null,
+  ``score``: the presentation ended and waits for ``operator_score``), ``seen``
+  (the states bumped in this session so far). A teleop shows its progress from it,
+  also after the teleop restarted.
 Services:
   ``~/start_presentation``, ``~/end_presentation`` (std_srvs/Trigger) when
   ``bumps_per_presentation`` is 0.
@@ -41,7 +49,7 @@ from std_srvs.srv import Trigger
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.journal import Journal
 from bumper_mdp.core.presentations import last_index, presentation_to_obj
-from bumper_mdp.core.recording import PAYOFFS, PresentationCutter
+from bumper_mdp.core.recording import DEFAULT_DEBOUNCE, PAYOFFS, PresentationCutter
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, declare_names, EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, run,
     stamp_s, STREAM_QOS, subscribe, WHOLE_STREAM_QOS)
@@ -78,15 +86,24 @@ class TeleopRecorder(Node):
                                'session_<date>_<time>)', read_only=True) or default_name
         stamped = declare(self, 'enable_stamped_cmd_vel', False,
                           'subscribe cmd_vel as TwistStamped', read_only=True)
+        debounce = declare(self, 'bump_debounce', DEFAULT_DEBOUNCE, 'the same bumper again '
+                           'within this long, without motion, is the same contact (s)',
+                           float_range=(0.0, 10.0),
+                           apply=lambda v: setattr(self.cutter, 'debounce', v))
         #: Unique to this run of the recorder: with ``session`` and ``index`` it names a
         #: presentation, so a restarted recorder is never taken for its own backlog.
         self.run_id = uuid.uuid4().hex[:12]
-        self.cutter = PresentationCutter(self.states, self.decisions, angles, per, payoff)
+        self.cutter = PresentationCutter(self.states, self.decisions, angles, per, payoff,
+                                         debounce)
+        self.seen_states = set()
+        self.status = None  # the last ``recording`` published
+        self.repeated_logged = 0
         self.jsonl = self.bag = None
         self.topics = {}  # relative name -> resolved name, for the bag
         if session_dir:
             self.open_files(session_dir)
         self.pub = self.create_publisher(String, 'presentations', PRESENTATIONS_QOS)
+        self.status_pub = self.create_publisher(String, 'recording', LATCHED_QOS)
         cmd_type = TwistStamped if stamped else Twist
         subscribe(self, Header, 'bumper', self.on_bump, EVENTS_QOS)
         subscribe(self, Odometry, 'odom', self.on_odom, WHOLE_STREAM_QOS)
@@ -97,6 +114,7 @@ class TeleopRecorder(Node):
         self.cmd_type = 'geometry_msgs/msg/' + cmd_type.__name__
         self.create_service(Trigger, '~/start_presentation', self.on_start)
         self.create_service(Trigger, '~/end_presentation', self.on_end)
+        self.publish_status()
         self.get_logger().info(
             f'recording session {self.session!r}: {per or "service-cut"} bumps per '
             f'presentation, payoff {payoff}'
@@ -143,6 +161,7 @@ class TeleopRecorder(Node):
         self.record('bumper', 'std_msgs/msg/Header', msg)
         try:
             self.cutter.bump(msg.frame_id, stamp_s(msg.stamp))
+            self.seen_states.add(msg.frame_id)
         finally:
             self.flush()
 
@@ -202,8 +221,31 @@ class TeleopRecorder(Node):
         return response
 
     # -- output --------------------------------------------------------------------------
+    def publish_status(self):
+        """Publish ``recording`` when it changed."""
+        c = self.cutter
+        cur = c.current
+        waiting = 'score' if c.waiting_for_score else None
+        status = {'session': self.session, 'index': c.count + len(c.closing),
+                  'bumps': len(cur.states) if cur is not None else 0,
+                  'decisions': len(cur.decisions) if cur is not None else 0,
+                  'bumps_per_presentation': c.per_presentation,
+                  'payoff_kind': c.payoff_kind, 'waiting_for': waiting,
+                  'seen': sorted(self.seen_states, key=self.states.index)}
+        if status != self.status:
+            self.status = status
+            self.status_pub.publish(String(data=json.dumps(status, separators=(',', ':'))))
+        if c.repeated_bumps > self.repeated_logged:
+            self.repeated_logged = c.repeated_bumps
+            self.get_logger().info(f'{c.repeated_bumps} bumps taken for the contact before '
+                                   f'them (no motion within {c.debounce:g} s)')
+
     def flush(self):
         """Publish and write every presentation the cutter finished."""
+        self._flush()
+        self.publish_status()
+
+    def _flush(self):
         while self.cutter.finished:
             done = self.cutter.finished.pop(0)
             p = done.presentation
@@ -213,6 +255,8 @@ class TeleopRecorder(Node):
                        payoff_kind=self.cutter.payoff_kind)
             if done.decided_by is not None:
                 obj['decided_by'] = list(done.decided_by)
+            if done.unclear_turn is not None:
+                obj['unclear_turn'] = done.unclear_turn
             line = json.dumps(obj, separators=(',', ':'))
             msg = String(data=line)
             if self.jsonl is not None:
