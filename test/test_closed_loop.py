@@ -11,16 +11,20 @@ from bumper_mdp.core.errors import InputError
 from conftest import TABLE1, TABLE1_SWAPPED
 
 
-def test_after_a_drift_thompson_finds_the_new_optimum_and_the_paper_rule_does_not(
+def test_after_a_drift_the_change_detector_finds_the_new_optimum_the_paper_does_not(
         table1, table1_swapped):
-    runs = {ex: [closed_loop(table1, 160, 30, 4, ex, np.random.default_rng(seed),
-                             drift_model=table1_swapped, drift_at=60)
-                 for seed in range(6)] for ex in ('none', 'thompson')}
-    late = {ex: np.mean([np.mean(r.optimal[90:]) for r in rs]) for ex, rs in runs.items()}
-    regret = {ex: np.median([r.regret for r in rs]) for ex, rs in runs.items()}
-    assert late['thompson'] >= 0.9 and late['none'] < 0.6
-    assert regret['thompson'] < 0.3 * regret['none']
-    r = runs['thompson'][0]
+    # with the detector (the default gate) the greedy rule and Thompson both follow the
+    # drift; the paper's rule as the paper has it (no detector, gate 0) does not
+    runs = {(ex, gate): [closed_loop(table1, 160, 30, 4, ex, np.random.default_rng(seed),
+                                     drift_model=table1_swapped, drift_at=60, gate=gate)
+                         for seed in range(6)]
+            for ex, gate in (('none', 6.0), ('thompson', 6.0), ('none', 0.0))}
+    late = {key: np.mean([np.mean(r.optimal[90:]) for r in rs]) for key, rs in runs.items()}
+    regret = {key: np.median([r.regret for r in rs]) for key, rs in runs.items()}
+    assert late['thompson', 6.0] >= 0.9 and late['none', 6.0] >= 0.9
+    assert late['none', 0.0] < 0.6
+    assert regret['thompson', 6.0] < 0.3 * regret['none', 0.0]
+    r = runs['thompson', 6.0][0]
     assert r.true_optimum[59] == (0, 1) and r.true_optimum[60] == (1, 0)
 
 

@@ -162,3 +162,61 @@ def test_a_tempered_sample_keeps_the_mean_and_scales_the_spread(table1):
         assert np.all(np.abs(b.mean(axis=0) - a.mean(axis=0)) <= 0.1 * sd + 1e-12)
         ratio = b.std(axis=0)[sd > 0] / sd[sd > 0]
         assert np.all((ratio > 0.4) & (ratio < 0.6)), ratio
+
+
+def _room_like_sessions(seed, shown, n=30):
+    """Presentations of a path payoff in a two-bumper world where (2,1) is best."""
+    from bumper_mdp.core.presentations import Presentation
+    P = np.array([[[0.9, 0.1], [0.8, 0.2]], [[0.2, 0.8], [0.1, 0.9]]])
+    R = np.array([[[0.1, 0.4], [2.5, 1.5]], [[1.8, 2.6], [0.2, 0.3]]])
+    rng = np.random.default_rng(seed)
+    out = []
+    for f in shown:
+        s, d, v = [int(rng.integers(2))], [], 0.0
+        for _ in range(n):
+            k = f[s[-1]]
+            j = int(rng.choice(2, p=P[k, s[-1]]))
+            v += max(0.0, R[k, s[-1], j] + rng.normal(0, 0.3))
+            d.append(k)
+            s.append(j)
+        out.append(Presentation(tuple(s), tuple(d), v, nonnegative=True))
+    return out
+
+
+def test_a_path_is_never_estimated_negative_and_the_point_lies_in_its_interval():
+    """Four presentations for eight unknowns: the raw fit went negative in 22 of 30."""
+    from bumper_mdp.core.inverse import OnlineEstimator
+    from bumper_mdp.core.posterior import belief, belief_rng
+    raw_negative = 0
+    for seed in range(30):
+        est = OnlineEstimator(2, 2)
+        for p in _room_like_sessions(seed, [(1, 0), (0, 0), (1, 0), (0, 1)]):
+            est.update(p)
+        raw_negative += bool((est.rls.theta < 0).any())
+        assert (est.R_hat >= 0).all() and (est.r_hat >= 0).all()
+        b = belief(est, belief_rng(0, est))
+        sol = est.solve()
+        assert b.interval[0] <= sol.mean_payoff <= b.interval[1]
+    assert raw_negative >= 10  # the case is real: the least-squares fit alone goes below 0
+
+
+def test_a_score_may_be_estimated_negative():
+    from bumper_mdp.core.inverse import OnlineEstimator
+    from bumper_mdp.core.presentations import Presentation
+    est = OnlineEstimator(2, 2)
+    for p in _room_like_sessions(3, [(1, 0), (0, 0), (1, 0), (0, 1)]):
+        est.update(Presentation(p.states, p.decisions, p.payoff - 40.0))  # a score
+    assert not est.nonnegative and (est.R_hat < 0).any()
+
+
+def test_a_negative_path_is_refused_by_name():
+    from bumper_mdp.core.errors import InputError
+    from bumper_mdp.core.presentations import presentation_from_obj
+    obj = {'states': ['a', 'b'], 'decisions': ['x'], 'payoff': -0.5,
+           'payoff_kind': 'useful_path'}
+    with pytest.raises(InputError, match='payoff.*cannot be negative'):
+        presentation_from_obj(obj, ('a', 'b'), ('x',))
+    with pytest.raises(InputError, match='payoff_kind'):
+        presentation_from_obj(dict(obj, payoff_kind='joy'), ('a', 'b'), ('x',))
+    p = presentation_from_obj(dict(obj, payoff_kind='operator_score'), ('a', 'b'), ('x',))
+    assert p.payoff == -0.5 and not p.nonnegative

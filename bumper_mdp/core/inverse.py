@@ -146,6 +146,10 @@ class OnlineEstimator:
         self.frequencies = []  # stage 1: freq[i][k] per presentation
         self.payoffs = []     # each presentation's total payoff
         self.steps = []       # each presentation's number of decisions
+        #: The payoffs cannot be negative (a presentation of a path or an area was
+        #: learned): the point estimates are kept >= 0.
+        self.nonnegative = False
+        self._theta_cache = None  # (key, theta_hat)
 
     # -- updates -------------------------------------------------------------------------
     def regressor_of(self, p):
@@ -240,6 +244,7 @@ class OnlineEstimator:
         if self.bound is not None:
             self.bound._learn(p)  # all or nothing itself; nothing above is committed yet
         rls.commit(theta, C)
+        self.nonnegative = self.nonnegative or p.nonnegative
         self.counts, self.s2, self.s2_weight, self.s2_count = counts, s2, weight, count
         self.scale, self.step_mean = scale, step_mean
         self.presentations += 1
@@ -279,18 +284,52 @@ class OnlineEstimator:
         return a / a.sum(axis=2, keepdims=True)
 
     @property
+    def theta_hat(self):
+        """
+        Return the point estimates of the payoff unknowns: the posterior's mean.
+
+        The mean of :func:`bumper_mdp.core.posterior.payoff_posterior`, the same
+        posterior the confidence and the credible intervals come from, so a point
+        estimate and its own interval agree; with fewer presentations than
+        unknowns the raw least-squares fit (``rls.theta``) extrapolates far beyond
+        anything shown. With ``nonnegative`` the mean is projected onto the
+        payoffs >= 0 in the posterior's own metric (the most probable point that
+        is not negative).
+        """
+        key = (id(self.rls), self.rls.updates, self.presentations, self.changes,
+               self.nonnegative, self.s2, self.s2_count)
+        if self._theta_cache is None or self._theta_cache[0] != key:
+            from bumper_mdp.core.posterior import nonnegative_mean, payoff_posterior
+            theta = None
+            if self.presentations:
+                try:
+                    with np.errstate(all='ignore'):
+                        theta, root = payoff_posterior(self)
+                        if self.nonnegative and (theta < 0.0).any():
+                            theta = nonnegative_mean(theta, root)
+                except (OverflowError, ValueError, np.linalg.LinAlgError):
+                    theta = None
+            if theta is None or not np.isfinite(theta).all():
+                # payoffs near the float limits: the posterior's squares overflow
+                theta = np.maximum(self.rls.theta, 0.0) if self.nonnegative \
+                    else self.rls.theta.copy()
+            theta.setflags(write=False)
+            self._theta_cache = (key, theta)
+        return self._theta_cache[1]
+
+    @property
     def R_hat(self):
         """Per-transition payoffs (transitions regressor only), shape (K, m, m)."""
         if self.regressor != 'transitions':
             raise InputError('regressor', self.regressor, 'has no per-transition payoffs')
-        return self.rls.theta.reshape(self.K, self.m, self.m)
+        return self.theta_hat.reshape(self.K, self.m, self.m)
 
     @property
     def r_hat(self):
         """Return the expected one-step payoff estimates ``r_hat[k, i]``, (K, m)."""
         if self.regressor == 'transitions':
             return np.einsum('kij,kij->ki', self.P_hat, self.R_hat)
-        return self.rls.theta.reshape(self.K, self.m).copy()
+        return self.theta_hat.reshape(self.K, self.m).copy()
 
     @property
     def covariance_trace(self):
@@ -329,7 +368,7 @@ class OnlineEstimator:
                'held': [[n, list(map(int, q.states)), list(map(int, q.decisions)),
                          q.payoff] for n, q in self.held], 'offered': self.offered,
                'outliers': self.outliers, 'changes': self.changes,
-               'keep_history': self.keep_history,
+               'keep_history': self.keep_history, 'nonnegative': self.nonnegative,
                'bound': self.bound.to_dict() if self.bound is not None else None}
         if self.keep_history:
             out.update(strategies=self.strategies, frequencies=self.frequencies,
@@ -357,6 +396,7 @@ class OnlineEstimator:
                         for n, st, dc, v in data['held']]
             est.offered = int(data['offered'])
             est.outliers, est.changes = int(data['outliers']), int(data['changes'])
+            est.nonnegative = bool(data.get('nonnegative', False))
             bound = data.get('bound')  # a v2 checkpoint has none: no bound until reset
             est.bound = cls.from_dict(bound) if bound is not None else None
             if est.keep_history:

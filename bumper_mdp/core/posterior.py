@@ -68,6 +68,8 @@ def sample(est, n, rng, scale=1.0):
     P /= P.sum(axis=3, keepdims=True)
     mean, root = payoff_posterior(est)
     theta = mean + scale * rng.standard_normal((n, est.rls.n)) @ root.T
+    if est.nonnegative:  # a path or an area: the posterior is truncated at 0
+        np.maximum(theta, 0.0, out=theta)
     if est.regressor == 'transitions':
         r = np.einsum('skij,skij->ski', P, theta.reshape(n, K, m, m))
     else:
@@ -122,6 +124,24 @@ def payoff_posterior(est, floor=NOISE_FLOOR):
     fit = np.where(np.isfinite(fit), fit, 1e300)
     coef = var * (fit * (V.T @ est.rls.theta) + mu / tau2 * V.sum(axis=0))
     return V @ coef, V * np.sqrt(var)
+
+
+def nonnegative_mean(mean, root):
+    """
+    Project a normal's mean onto the payoffs >= 0, in the normal's own metric.
+
+    The point ``theta >= 0`` nearest to ``mean`` in the Mahalanobis distance of the
+    covariance ``root @ root.T`` (a bounded least-squares problem): where one
+    unknown is pushed up to 0, the ones correlated with it move as the data say.
+    """
+    from scipy.optimize import lsq_linear
+    U, sv, _ = np.linalg.svd(root, full_matrices=False)
+    keep = sv > sv.max() * 1e-12
+    A = (U[:, keep] / sv[keep]).T  # A.T @ A is the precision (on the covariance's range)
+    res = lsq_linear(A, A @ mean, bounds=(0.0, np.inf),
+                     method='bvls' if mean.size <= 256 else 'trf')
+    out = np.maximum(res.x, 0.0) if res.status >= 0 else np.maximum(mean, 0.0)
+    return out
 
 
 def gains(P, r, strategy):

@@ -20,6 +20,10 @@ from bumper_mdp.core.errors import InputError
 MAX_NAME = 256
 #: Largest presentation index accepted (a JSON integer every reader keeps exactly).
 MAX_INDEX = 2**53
+#: What a presentation's payoff measures (``payoff_kind``): path, area, a score.
+PAYOFFS = ('useful_path', 'coverage', 'operator_score')
+#: Payoffs that cannot be negative: a distance and an area.
+NONNEGATIVE_PAYOFFS = ('useful_path', 'coverage')
 
 
 @dataclass(frozen=True)
@@ -28,11 +32,14 @@ class Presentation:
     One teaching session: ``decisions[n]`` taken in ``states[n]`` led to ``states[n+1]``.
 
     States and decisions are 0-based indices; ``payoff`` is the session's total.
+    ``nonnegative``: its payoff cannot be negative by what it measures (a path or an
+    area, :data:`NONNEGATIVE_PAYOFFS`), nor can the payoff of any of its steps.
     """
 
     states: tuple
     decisions: tuple
     payoff: float
+    nonnegative: bool = False
 
     def check(self, m, K):
         """Raise InputError naming the field if this does not fit m states, K decisions."""
@@ -47,6 +54,9 @@ class Presentation:
                     raise InputError(f'{field}[{idx}]', v, f'must be an index in 0..{n - 1}')
         if not np.isfinite(self.payoff):
             raise InputError('payoff', self.payoff, 'must be a finite number')
+        if self.nonnegative and self.payoff < 0.0:
+            raise InputError('payoff', self.payoff, 'cannot be negative: it is a path or '
+                             'an area')
         return self
 
 
@@ -71,6 +81,9 @@ def presentation_from_obj(obj, states, decisions):
         if field not in obj:
             raise InputError(field, None, 'missing')
     payoff = finite_number('payoff', obj['payoff'])
+    kind = obj.get('payoff_kind')
+    if kind is not None and kind not in PAYOFFS:
+        raise InputError('payoff_kind', kind, f'must be one of {list(PAYOFFS)}')
     idx = []
     for field, names in (('states', states), ('decisions', decisions)):
         values = obj[field]
@@ -83,7 +96,7 @@ def presentation_from_obj(obj, states, decisions):
                                  f'{list(names)}')
             out.append(names.index(name))
         idx.append(tuple(out))
-    p = Presentation(idx[0], idx[1], payoff)
+    p = Presentation(idx[0], idx[1], payoff, kind in NONNEGATIVE_PAYOFFS)
     return p.check(len(states), len(decisions))
 
 
