@@ -20,8 +20,9 @@ from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.core.operator import parse_strategies
 from bumper_mdp.core.posterior import belief, belief_rng, LEVEL
 from bumper_mdp.core.teaching import teach, TEACHING
-from bumper_mdp.core.presentations import write_jsonl
+from bumper_mdp.core.presentations import PAYOFFS, write_jsonl
 from bumper_mdp.progress import Progress
+from bumper_mdp.teach import FIRST_SESSION_BUMPS
 
 
 def solution_json(model, sol):
@@ -187,6 +188,12 @@ def cmd_reproduce(args):
     return reproduce(args.out, args.seed, args.model)
 
 
+def cmd_teach(args):
+    from bumper_mdp.teach import run_teach, TeachSettings
+    return run_teach(TeachSettings(args.room, args.bumps, args.payoff, args.session_dir,
+                                   args.session, args.speed, args.seed))
+
+
 def cmd_demo(args):
     from bumper_mdp.demo import DemoError, run_demo
     try:
@@ -300,6 +307,20 @@ def build_parser():
     p.add_argument('--summary', help='also write the summary as JSON here')
     p.add_argument('--timeout', type=float, default=300.0, help='wall seconds per phase')
     p.set_defaults(func=cmd_demo)
+
+    p = sub.add_parser('teach', help='teach by hand: the simulated robot, recorder and '
+                       'learner, and you at the keyboard teleop, in this terminal')
+    p.add_argument('--room', default='', help='room YAML (default: the square room)')
+    p.add_argument('--bumps', type=int, default=FIRST_SESSION_BUMPS,
+                   help='bumps per presentation (default %(default)s: a first session of '
+                   '6-10 presentations takes about ten minutes)')
+    p.add_argument('--payoff', choices=PAYOFFS, default='useful_path')
+    p.add_argument('--session-dir', default='sessions')
+    p.add_argument('--session', default='', help='session name (default teach_<time>)')
+    p.add_argument('--speed', type=float, default=1.0,
+                   help='simulated seconds per wall second (default: real time)')
+    p.add_argument('--seed', type=int, default=0, help="the start pose's jitter")
+    p.set_defaults(func=cmd_teach)
 
     p = sub.add_parser('report', help="draw a demo's report.png again from its folder")
     p.add_argument('dir', help='the demo output folder (--out of bumper-mdp demo)')

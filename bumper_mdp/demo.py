@@ -30,16 +30,12 @@ import numpy as np
 from bumper_mdp.core.direct import brute_force
 from bumper_mdp.core.journal import journal_path
 from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
-from bumper_mdp.processes import child_env, NodeProcess
+from bumper_mdp.processes import child_env, NodeProcess, REMAPS
 from bumper_mdp.report import per_bump
 from bumper_mdp.resources import config_path
 
 DEMO_NODES = ('base_sim', 'teleop_recorder', 'learner', 'policy_executor', 'scripted_operator',
               'cmd_vel_mux')
-#: The two drivers feed the mux, which alone drives the base (as the launch file does).
-REMAPS = {'policy_executor': {'cmd_vel': 'executor_cmd_vel'},
-          'scripted_operator': {'cmd_vel': 'teleop_cmd_vel'},
-          'cmd_vel_mux': {'cmd_vel_out': 'cmd_vel'}}
 #: Per world: at most ``teach`` presentations in phase 1 (it ends earlier once the
 #: learner is confident), ``run`` in phase 2, of ``bumps`` bumps each. The room world's
 #: default room is the L: there the best strategy (2,1) earns 2.13 m per bump against

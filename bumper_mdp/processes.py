@@ -17,6 +17,12 @@ import time
 
 from bumper_mdp.core.errors import InputError
 
+#: The drivers feed the mux, which alone drives the base (as the launch file does).
+REMAPS = {'policy_executor': {'cmd_vel': 'executor_cmd_vel'},
+          'scripted_operator': {'cmd_vel': 'teleop_cmd_vel'},
+          'keyboard_teleop': {'cmd_vel': 'teleop_cmd_vel'},
+          'cmd_vel_mux': {'cmd_vel_out': 'cmd_vel'}}
+
 
 def node_executable(name):
     """Find a node where ``ros2 run`` would: ``<prefix>/lib/bumper_mdp/<name>``."""

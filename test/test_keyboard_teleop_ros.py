@@ -11,9 +11,9 @@ import time
 
 from geometry_msgs.msg import Twist
 import pytest
-from std_msgs.msg import Float64, Header, Int32MultiArray
+from std_msgs.msg import Float64, Header, Int32MultiArray, String
 
-from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, strategy_msg
+from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, strategy_msg
 from bumper_mdp.processes import node_executable as executable
 from bumper_mdp.teleop_screen import CLEAR
 from conftest import ROOT, TABLE1
@@ -22,11 +22,19 @@ from ros_harness import spin_for, spin_until, wait_subscribed
 pytestmark = pytest.mark.ros
 
 
+def set_size(fd, cols, rows):
+    """Give a terminal a size, as a window does (the program hears SIGWINCH)."""
+    import fcntl
+    import struct
+    fcntl.ioctl(fd, termios.TIOCSWINSZ, struct.pack('HHHH', rows, cols, 0, 0))
+
+
 class Terminal:
     """keyboard_teleop on a pseudo-terminal: type keys, read the screen."""
 
-    def __init__(self, *ros_args):
+    def __init__(self, *ros_args, size=(80, 24)):
         self.master, self.slave = os.openpty()
+        set_size(self.slave, *size)
         self.before = termios.tcgetattr(self.slave)
         self.proc = subprocess.Popen([executable('keyboard_teleop'), '--ros-args'] +
                                      list(ros_args), stdin=self.slave, stdout=self.slave,
@@ -41,6 +49,10 @@ class Terminal:
     def screen(self):
         """Return the screen as last drawn."""
         return self.read().rsplit(CLEAR, 1)[-1]
+
+    def lines(self):
+        """Return the screen's lines as last drawn (the terminal adds its \\r)."""
+        return [line.rstrip('\r') for line in self.screen().split('\n')]
 
     def type(self, keys):
         os.write(self.master, keys)
@@ -82,12 +94,22 @@ def test_drive_react_score_and_quit_with_q(ros_node):
         assert spin_until(ros_node, lambda: "unknown key 'x'" in term.screen(), 5)
         term.type(b'i')
         assert spin_until(ros_node, lambda: cmds and cmds[-1][1] > 0.2, 10)
+        term.type(b'\x1b[B')  # the Down arrow: back
+        assert spin_until(ros_node, lambda: cmds and cmds[-1][1] < -0.2, 10), term.screen()
+        term.type(b'\x1b[A')  # Up: forward again
+        assert spin_until(ros_node, lambda: cmds and cmds[-1][1] > 0.2, 10), term.screen()
+        assert 'unknown key' not in term.screen()
+        term.type(b'1')  # no bump yet: said, and gone once a bump comes
+        assert spin_until(ros_node, lambda: 'no bump to react to' in term.screen(), 5)
         bump.publish(Header(frame_id='right_bumper'))
         assert spin_until(ros_node, lambda: '>>> BUMP right_bumper' in term.screen(), 10)
+        assert 'no bump to react to' not in term.screen()
+        assert 'robot stopped: a bump waits for your reaction' in term.screen()
         spin_for(ros_node, 0.2)
         assert cmds[-1][1:] == (0.0, 0.0)  # holds still, waiting for the person
         term.type(b'i')  # a driving key while the bump waits: said, not remembered
         assert spin_until(ros_node, lambda: 'a bump waits' in term.screen(), 5)
+        spin_for(ros_node, 0.3)
         t0 = time.monotonic()
         term.type(b'2')
         spin_for(ros_node, 1.2)
@@ -108,6 +130,7 @@ def test_drive_react_score_and_quit_with_q(ros_node):
         bump.publish(Header(frame_id='left_bumper'))
         assert spin_until(ros_node, lambda: 'score cancelled: a bump waits' in
                           term.screen(), 10)
+        spin_for(ros_node, 0.3)  # a person sees the bump, then reacts
         term.type(b'1')
         assert spin_until(ros_node, lambda: 'reacting: left_bumper -> back_turn_left' in
                           term.screen(), 5)
@@ -150,12 +173,13 @@ def test_the_screen_agrees_with_the_recording(ros_node, nodes, tmp_path):
                 term.type(b'j')  # a driving key while the bump waits: ignored
                 assert spin_until(ros_node, lambda: 'a bump waits' in term.screen(), 5)
                 assert 'cruise on' in term.screen()  # and cruise stays on
+            spin_for(ros_node, 0.3)  # a person sees the bump, then reacts
             term.type(key)
             keys.append(key)
             assert spin_until(ros_node, lambda: '>>> BUMP' not in term.screen(), 10)
         assert spin_until(ros_node, lambda: 'presentation 1: 2 bumps' in term.screen(), 30), \
             term.screen()
-        assert spin_until(ros_node, lambda: '% sure' in term.screen(), 20), term.screen()
+        assert spin_until(ros_node, lambda: '% sure)' in term.screen(), 20), term.screen()
         screen = term.screen()
     finally:
         code, _ = term.stop()
@@ -164,27 +188,31 @@ def test_the_screen_agrees_with_the_recording(ros_node, nodes, tmp_path):
     assert recorded['decisions'] == ['back_turn_left', 'back_turn_right']  # the keys
     for state, decision in zip(recorded['states'], recorded['decisions']):
         assert f'{state}->{decision}' in screen  # the screen shows what was recorded
-    assert 'presentation in progress' in screen and 'learner:' in screen
+    assert 'presentation 2 in progress: 0 of 2 bumps' in screen  # the recorder's count
+    assert 'learner believes (' in screen
 
 
-def test_the_screen_shows_what_the_learner_thinks(ros_node):
+def test_the_screen_shows_what_the_learner_believes_and_what_it_will_try(ros_node):
+    """The belief (best_strategy) with its confidence; the explored strategy apart."""
     conf = ros_node.create_publisher(Float64, '/kbl/confidence', LATCHED_QOS)
     hint = ros_node.create_publisher(Int32MultiArray, '/kbl/next_demonstration', LATCHED_QOS)
+    best = ros_node.create_publisher(Int32MultiArray, '/kbl/best_strategy', LATCHED_QOS)
     strategy = ros_node.create_publisher(Int32MultiArray, '/kbl/strategy', LATCHED_QOS)
     conf.publish(Float64(data=0.83))
     hint.publish(strategy_msg((1, 0)))
-    strategy.publish(strategy_msg((0, 1)))
+    best.publish(strategy_msg((0, 1)))
+    strategy.publish(strategy_msg((1, 1)))  # Thompson sampling explores (2,2)
     term = Terminal('-r', '__ns:=/kbl')
     try:
-        # three latched topics, each in its own time: wait for all of them
+        # four latched topics, each in its own time: wait for all of them
         ok = spin_until(ros_node, lambda: '83% sure' in term.screen() and
                         'teach next: (2,1): left_bumper -> back_turn_right' in term.screen()
-                        and 'learner: (1,2)' in term.screen(), 20)
+                        and 'robot tries next: (2,2)' in term.screen(), 20)
         screen = term.screen()
     finally:
         code, _ = term.stop()
     assert ok, screen
-    assert 'learner: (1,2): left_bumper -> back_turn_left' in screen
+    assert 'learner believes (83% sure): (1,2): left_bumper -> back_turn_left' in screen
     assert 's: score' not in screen  # the default payoff is no score
     assert code == 0
 
@@ -206,6 +234,7 @@ def test_turns_come_out_right_when_the_simulation_is_slower_than_real_time(ros_n
         assert spin_until(ros_node, lambda: 'robot connected' in term.screen(), 30)
         term.type(b'c')
         assert spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 40), term.screen()
+        spin_for(ros_node, 0.3)  # a person sees the bump, then reacts
         before = headings[-1]
         term.type(b'1')  # back up 0.5 s and turn left by pi/2 at 2 rad/s, in sim time
         assert spin_until(ros_node, lambda: 'reacting' in term.screen(), 5)
@@ -215,3 +244,144 @@ def test_turns_come_out_right_when_the_simulation_is_slower_than_real_time(ros_n
     turned = math.atan2(math.sin(headings[-1] - before), math.cos(headings[-1] - before))
     assert turned == pytest.approx(math.pi / 2, abs=0.2)
     assert code == 0
+
+
+def test_a_digit_typed_as_the_bump_arrives_reacts_to_nothing(ros_node):
+    cmds = []
+    ros_node.create_subscription(Twist, '/kbe/cmd_vel', lambda m: cmds.append(
+        (m.linear.x, m.angular.z)), 50)
+    bump = ros_node.create_publisher(Header, '/kbe/bumper', EVENTS_QOS)
+    term = Terminal('-r', '__ns:=/kbe')
+    try:
+        assert spin_until(ros_node, lambda: 'keys:' in term.screen(), 20)
+        assert wait_subscribed(ros_node, {'/kbe/bumper': ['keyboard_teleop']})
+        bump.publish(Header(frame_id='left_bumper'))
+        term.type(b'2')  # pressed at the same moment: the screen had not shown the bump
+        assert spin_until(ros_node, lambda: 'came with the bump' in term.screen(), 10), \
+            term.screen()
+        spin_for(ros_node, 0.5)
+        assert '>>> BUMP left_bumper' in term.screen()  # still waiting for a reaction
+        assert all(c == (0.0, 0.0) for c in cmds[-5:])  # and nothing was run
+        term.type(b'1')  # now seen: it counts
+        assert spin_until(ros_node, lambda: 'reacting: left_bumper -> back_turn_left' in
+                          term.screen(), 5), term.screen()
+    finally:
+        code, _ = term.stop()
+    assert code == 0
+
+
+def test_the_screen_fits_80x24_and_follows_a_resize(ros_node):
+    """Four long presentations once took ~27 lines and wrapped mid-word."""
+    pres = ros_node.create_publisher(String, '/kbf/presentations', PRESENTATIONS_QOS)
+    rec = ros_node.create_publisher(String, '/kbf/recording', LATCHED_QOS)
+    term = Terminal('-r', '__ns:=/kbf', '-p', 'bumps_per_presentation:=30')
+    states = ['left_bumper', 'right_bumper'] * 15 + ['left_bumper']
+    decisions = ['back_turn_left', 'back_turn_right', 'back_turn_right'] * 10
+    try:
+        assert spin_until(ros_node, lambda: 'keys:' in term.screen(), 20)
+        assert wait_subscribed(ros_node, {'/kbf/presentations': ['keyboard_teleop'],
+                                          '/kbf/recording': ['keyboard_teleop']})
+        for n in range(4):
+            pres.publish(String(data=json.dumps({
+                'states': states, 'decisions': decisions, 'payoff': 61.5 + n,
+                'session': 's', 'index': n, 't_end': 10.0 * n, 'ended_by': 'bumps'})))
+        rec.publish(String(data=json.dumps({
+            'session': 's', 'index': 4, 'bumps': 12, 'decisions': 11,
+            'bumps_per_presentation': 30, 'payoff_kind': 'useful_path', 'waiting_for': None,
+            'seen': ['left_bumper']})))
+        assert spin_until(ros_node, lambda: 'presentation 4: 30 bumps' in term.screen() and
+                          'presentation 5 in progress: 11 of 30' in term.screen(), 10), \
+            term.screen()
+        lines = term.lines()
+        assert len(lines) <= 24 and max(map(len, lines)) <= 80, lines
+        assert lines[0].startswith('bumper_mdp keyboard teleop')  # the title stays
+        assert any('1: back_turn_left' in line for line in lines)  # and the key map
+        assert 'not bumped yet: right_bumper' in term.screen()
+        for line in lines:  # wrapped between words, never inside a name
+            for word in line.split():
+                assert word.strip(',;').rstrip('>') in ' '.join(lines)
+        set_size(term.slave, 60, 20)
+        assert spin_until(ros_node, lambda: max(map(len, term.lines())) <= 60, 10), \
+            term.screen()
+        lines = term.lines()
+        assert len(lines) <= 20 and lines[0].startswith('bumper_mdp keyboard teleop')
+        assert 'presentation 4: 30 bumps' in term.screen()  # the newest kept
+    finally:
+        code, _ = term.stop()
+    assert code == 0
+
+
+def busy_loops(n=2):
+    """Start ``n`` processes that burn a core each (a busy, shared machine)."""
+    import sys
+    return [subprocess.Popen([sys.executable, '-c', 'while True: pass'])
+            for _ in range(n)]
+
+
+def test_teaching_by_hand_on_a_busy_machine_records_what_was_taught(ros_node, nodes,
+                                                                    tmp_path):
+    """
+    A person at keyboard_teleop, through the mux, with two busy loops beside it.
+
+    Once 14% of the recorded decisions were never made (double bumps taken for
+    back_turn_left); quitting with a bump waiting made one more; a restarted teleop
+    showed 0 bumps while the recorder held half a presentation.
+    """
+    ns = '/kbh'
+    names = {'model_file': '', 'bumps_per_presentation': 3}
+    nodes('base_sim', {'world': 'room', 'publish_clock': True, 'real_time_factor': 3.0,
+                       'seed': 1, 'bumps_per_presentation': 3}, remaps={'__ns': ns})
+    nodes('cmd_vel_mux', {'use_sim_time': True},
+          remaps={'__ns': ns, 'cmd_vel_out': 'cmd_vel'})
+    nodes('teleop_recorder', dict(names, use_sim_time=True, session_dir=str(tmp_path),
+                                  session_name='hand'), remaps={'__ns': ns})
+    nodes('learner', {'checkpoint': ''}, remaps={'__ns': ns})
+    teleop_args = ('-r', f'__ns:={ns}', '-r', 'cmd_vel:=teleop_cmd_vel', '-p',
+                   'use_sim_time:=true', '-p', 'bumps_per_presentation:=3')
+    loops = busy_loops()
+    pressed = []
+    term = Terminal(*teleop_args)
+    try:
+        assert spin_until(ros_node, lambda: 'robot connected' in term.screen(), 60)
+        assert wait_subscribed(ros_node, {
+            f'{ns}/bumper': ['teleop_recorder', 'keyboard_teleop'],
+            f'{ns}/odom': ['teleop_recorder'], f'{ns}/teleop_cmd_vel': ['cmd_vel_mux'],
+            f'{ns}/cmd_vel': ['base_sim', 'teleop_recorder'],
+            f'{ns}/presentations': ['learner', 'keyboard_teleop']}, 60)
+        term.type(b'c')
+        deadline = time.monotonic() + 150
+        while len(pressed) < 8 and time.monotonic() < deadline:
+            if spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 5):
+                spin_for(ros_node, 0.4)  # a person sees the bump, then reacts
+                key = b'12'[len(pressed) % 3 == 2]  # 1, 1, 2, 1, 1, 2, ...
+                term.type(bytes([key]))
+                pressed.append(key)
+                assert spin_until(ros_node, lambda: '>>> BUMP' not in term.screen(), 10)
+        assert len(pressed) == 8, term.screen()
+        assert spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 60)
+        # quit with this bump waiting: nobody reacts to it
+        assert spin_until(ros_node, lambda: 'presentation 3 in progress: 2 of 3' in
+                          term.screen(), 30), term.screen()
+    finally:
+        code, _ = term.stop()
+    assert code == 0
+    term = Terminal(*teleop_args)  # the person comes back
+    try:
+        # the recorder's count, not the teleop's: half a presentation is still held
+        assert spin_until(ros_node, lambda: 'presentation 3 in progress: 2 of 3' in
+                          term.screen(), 60), term.screen()
+        term.type(b'c')  # cruise on: the robot pushes against the same wall again
+        assert spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 60), term.screen()
+        assert spin_until(ros_node, lambda: 'ended by bump without reaction' in
+                          ' '.join(term.screen().split()), 30), term.screen()
+    finally:
+        term.stop()
+        for loop in loops:
+            loop.kill()
+            loop.wait()
+    lines = [json.loads(x) for x in (tmp_path / 'hand.jsonl').read_text().splitlines()]
+    recorded = [d for p in lines for d in p['decisions']]
+    taught = ['back_turn_left' if k == ord('1') else 'back_turn_right' for k in pressed]
+    assert recorded == taught, (recorded, taught)  # every decision made, none other
+    assert [p['ended_by'] for p in lines] == ['bumps', 'bumps', 'bump without reaction']
+    assert all(p['decided_by'] == ['teleop'] * len(p['decisions']) for p in lines)

@@ -85,6 +85,11 @@ class Manoeuvre:
         return None
 
 
+#: The default names: the bumper zones (states) and the reactions (decisions).
+DEFAULT_STATES = ('left_bumper', 'right_bumper')
+DEFAULT_DECISIONS = ('back_turn_left', 'back_turn_right')
+
+
 @dataclass(frozen=True)
 class ManoeuvreSettings:
     """How the robot cruises and reacts: the one home of the defaults."""

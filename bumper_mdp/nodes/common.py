@@ -255,9 +255,10 @@ def declare_names(node):
     model_file = declare(node, 'model_file', '', 'YAML model file whose state and '
                          'decision names are used (empty: use states and decisions)',
                          read_only=True)
-    states = declare(node, 'states', ['left_bumper', 'right_bumper'],
+    from bumper_mdp.core.reactions import DEFAULT_DECISIONS, DEFAULT_STATES
+    states = declare(node, 'states', list(DEFAULT_STATES),
                      'state names = bumper frame ids, in model order', read_only=True)
-    decisions = declare(node, 'decisions', ['back_turn_left', 'back_turn_right'],
+    decisions = declare(node, 'decisions', list(DEFAULT_DECISIONS),
                         'decision names, in model order', read_only=True)
     if model_file:
         model = load_model(model_file)

@@ -5,15 +5,20 @@ In the manner of teleop_twist_keyboard: you drive with the keys on screen; after
 bump the robot holds still until you pick the reaction with its number, and then runs
 its manoeuvre (the one the executor would run), so the recorder sees a clean decision.
 One screen, redrawn in place (bumper_mdp.teleop_screen), shows the keys, the speeds,
-whether odometry arrives, the bump waiting, the presentation in progress, the last
-presentations as the recorder recorded them, and what the learner thinks.
+whether odometry arrives, the bump waiting, why the robot stands still, the
+presentation in progress as the recorder counts it, the last presentations as the
+recorder recorded them, and what the learner believes.
 
 Publishes ``cmd_vel`` (geometry_msgs/Twist or TwistStamped) and ``operator_score``
 (std_msgs/Float64, with the ``s`` key, when the recorder's payoff is
 ``operator_score``). Subscribes ``bumper`` (std_msgs/Header), ``odom``
-(nav_msgs/Odometry), ``presentations`` (std_msgs/String) and the learner's latched
-``strategy``, ``next_demonstration`` (std_msgs/Int32MultiArray), ``confidence``
-(std_msgs/Float64) and ``cmd_vel_source`` (std_msgs/String: who drives, shown).
+(nav_msgs/Odometry), the recorder's ``presentations`` and latched ``recording``
+(std_msgs/String), the learner's latched ``best_strategy`` (its belief),
+``strategy`` (what the robot will run, explored), ``next_demonstration``
+(std_msgs/Int32MultiArray), ``confidence`` (std_msgs/Float64) and
+``cmd_vel_source`` (std_msgs/String: who drives, shown).
+A reaction key counts only for a bump the screen has shown for ``REACTION_GRACE``
+s: a digit typed as the bump arrived was meant for nothing on screen.
 Run it on the simulation's clock (``-p use_sim_time:=true``) so
 its manoeuvres last what they should when the simulation runs slower than real time.
 It needs a terminal: under a launcher without one it says so and exits.
@@ -39,12 +44,19 @@ from std_msgs.msg import Float64, Int32MultiArray, String
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.presentations import (
     finite_number, load_obj, presentation_from_obj, presentation_id)
-from bumper_mdp.core.recording import PAYOFFS
+from bumper_mdp.core.presentations import PAYOFFS
 from bumper_mdp.nodes.common import (
     declare, LATCHED_QOS, PRESENTATIONS_QOS, run, stamp_s, strategy_from_msg, STREAM_QOS,
     subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
-from bumper_mdp.teleop_screen import LINK_TIMEOUT, MOVES, screen, SHOWN, TeleopView
+from bumper_mdp.teleop_screen import (
+    ARROWS, DEFAULT_SIZE, LINK_TIMEOUT, MOVES, screen, SHOWN, TeleopView)
+
+#: A reaction key read sooner than this after the bump was drawn was typed before it
+#: (faster than anyone reacts to what they see, s).
+REACTION_GRACE = 0.15
+#: The mux's name of this teleop's source (config/bumper_mdp.yaml): its bumps are ours.
+OWN_SOURCE = 'teleop'
 
 
 class KeyboardTeleop(ReactiveDriver):
@@ -71,8 +83,13 @@ class KeyboardTeleop(ReactiveDriver):
         self.bump_stamps = deque(maxlen=10_000)
         self.last_odom = -math.inf
         self.dirty = True
+        self.bump_shown_at = None  # steady s when the waiting bump was first drawn
+        self.pending_keys = ''     # the start of an escape sequence, read in two parts
+        self.size = None           # the terminal's (columns, rows) last drawn for
         subscribe(self, Odometry, 'odom', self.on_odom, STREAM_QOS)
         subscribe(self, String, 'presentations', self.on_presentation, PRESENTATIONS_QOS)
+        subscribe(self, String, 'recording', self.on_recording, LATCHED_QOS)
+        subscribe(self, Int32MultiArray, 'best_strategy', self.on_belief, LATCHED_QOS)
         subscribe(self, Int32MultiArray, 'strategy', self.on_strategy, LATCHED_QOS)
         subscribe(self, Float64, 'confidence', self.on_confidence, LATCHED_QOS)
         subscribe(self, Int32MultiArray, 'next_demonstration', self.on_hint, LATCHED_QOS)
@@ -105,6 +122,28 @@ class KeyboardTeleop(ReactiveDriver):
         if kind in PAYOFFS:
             self.view.payoff_kind = kind
         self.update_progress()
+
+    def on_recording(self, msg):
+        """Take the recorder's count of the presentation in progress."""
+        if len(msg.data) > 100_000:
+            raise InputError('recording.data', len(msg.data), 'too long to show')
+        obj = load_obj(msg.data)
+        for key in ('index', 'bumps', 'decisions', 'bumps_per_presentation'):
+            value = obj.get(key)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise InputError(f'recording.{key}', value, 'must be a count')
+        seen = obj.get('seen', [])
+        if not isinstance(seen, list) or not all(isinstance(x, str) for x in seen):
+            raise InputError('recording.seen', seen, 'must be a list of state names')
+        self.view.recording = obj
+        kind = obj.get('payoff_kind')
+        if kind in PAYOFFS:
+            self.view.payoff_kind = kind
+        self.dirty = True
+
+    def on_belief(self, msg):
+        self.view.belief = self.show(strategy_from_msg(msg, self.states, self.decisions))
+        self.dirty = True
 
     def on_strategy(self, msg):
         self.view.strategy = self.show(strategy_from_msg(msg, self.states, self.decisions))
@@ -142,16 +181,35 @@ class KeyboardTeleop(ReactiveDriver):
                 or time.monotonic() - self.last_key < self.release_after)
 
     def choose(self, state):
-        """Wait for the person: hold still; a score being typed gives way to the bump."""
-        if not self.in_control():
+        """
+        Wait for the person: hold still; a score being typed gives way to the bump.
+
+        A bump while the person lets go is theirs too unless another source (the
+        executor) drives the robot behind the mux: nobody else would react to it.
+        """
+        driver = self.view.driver
+        if not self.in_control() and driver and driver != OWN_SOURCE:
             return None  # the executor drives: its bump
         self.view.waiting = state
         self.held = (0.0, 0.0)
+        self.view.message = ''  # what the last key did is old news under a new bump
         if self.view.typing is not None:
             self.view.typing = None
             self.view.message = 'score cancelled: a bump waits for its reaction'
+        self.bump_shown_at = None
         self.dirty = True
+        self.redraw()  # at once: the person reacts to what the screen shows
         return None
+
+    def start_manoeuvre(self, i, k):
+        """Run a reaction, and show that the robot is reacting."""
+        super().start_manoeuvre(i, k)
+        self.view.reacting = True
+
+    def manoeuvre_done(self):
+        """The reaction ended: the screen says so."""
+        self.view.reacting = False
+        self.dirty = True
 
     def idle_command(self):
         """Cruise if asked to, else hold the last driving key's twist (None: let go)."""
@@ -173,12 +231,36 @@ class KeyboardTeleop(ReactiveDriver):
     def read_keys(self):
         """Handle every key waiting on the terminal (unbuffered, never blocking)."""
         fd = self.stream.fileno()
+        data = self.pending_keys
         while select.select([fd], [], [], 0.0)[0]:
-            data = os.read(fd, 64)
-            if not data:
-                return
-            for key in data.decode(errors='replace'):
-                self.on_key(key)
+            chunk = os.read(fd, 64)
+            if not chunk:
+                break
+            data += chunk.decode(errors='replace')
+        self.pending_keys = ''
+        n = 0
+        while n < len(data):
+            if data[n] != '\x1b':
+                self.on_key(data[n])
+                n += 1
+                continue
+            seq = data[n:n + 3]
+            if seq in ARROWS:
+                self.on_key(ARROWS[seq])
+                n += 3
+            elif len(seq) < 3 and seq in ('\x1b[', '\x1bO') and self.pending_keys == '':
+                self.pending_keys = seq  # the rest comes with the next read
+                n += len(seq)
+            elif seq[1:2] in ('[', 'O'):  # another escape sequence: F-keys, Home, ...
+                end = n + 2
+                while end < len(data) and not data[end].isalpha() and data[end] != '~':
+                    end += 1
+                self.view.message = 'that key does nothing here (h: help)'
+                self.dirty = True
+                n = end + 1
+            else:
+                self.on_key('\x1b')  # Esc alone
+                n += 1
 
     def on_key(self, key):
         """Handle one key press; every key says on screen what it did."""
@@ -193,6 +275,11 @@ class KeyboardTeleop(ReactiveDriver):
             k = int(key) - 1
             if view.waiting is None:
                 view.message = f'no bump to react to ({self.decisions[k]} not run)'
+                return
+            if self.bump_shown_at is None or \
+                    time.monotonic() - self.bump_shown_at < REACTION_GRACE:
+                view.message = (f'{key} came with the bump, before it was on screen: '
+                                'press your reaction again')
                 return
             state, view.waiting = view.waiting, None
             view.last_reaction = f'{self.states[state]} -> {self.decisions[k]}'
@@ -216,6 +303,11 @@ class KeyboardTeleop(ReactiveDriver):
             view.message = ''
         elif key == 'h':
             view.help = not view.help
+        elif key == '\x1b':
+            view.message = ''
+        elif key in '\r\n':
+            view.message = ('Enter does nothing here' + (' (s: score)' if view.scores
+                                                         else '') + '; h: help')
         elif key == 'q':
             view.message = 'quitting'
             self.context.try_shutdown()
@@ -249,17 +341,30 @@ class KeyboardTeleop(ReactiveDriver):
         self.score_pub.publish(Float64(data=value))
         self.view.message = f'score {value:g} sent'
 
+    def terminal_size(self):
+        """Return the terminal's (columns, rows); the default where it does not say."""
+        try:
+            cols, rows = os.get_terminal_size(self.out.fileno())
+        except (OSError, ValueError, AttributeError):
+            return DEFAULT_SIZE
+        return (cols, rows) if cols > 0 and rows > 0 else DEFAULT_SIZE
+
     def redraw(self):
-        """Redraw the screen in place when something changed."""
+        """Redraw the screen in place when something changed (or the terminal's size)."""
         view = self.view
         connected = time.monotonic() - self.last_odom < LINK_TIMEOUT
         view.forward_speed, view.turn_rate = self.forward_speed, self.turn_rate
         if connected != view.connected:
             view.connected, self.dirty = connected, True
+        size = self.terminal_size()
+        if size != self.size:
+            self.size, self.dirty = size, True
         if self.dirty:
             self.dirty = False
-            self.out.write(screen(view))
+            self.out.write(screen(view, size))
             self.out.flush()
+            if view.waiting is not None and self.bump_shown_at is None:
+                self.bump_shown_at = time.monotonic()
 
 
 def main(args=None):
