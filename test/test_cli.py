@@ -95,3 +95,22 @@ def test_bad_input_is_one_line_and_exit_2(argv, message):
     assert proc.returncode == 2
     err = proc.stderr.strip()
     assert '\n' not in err and message in err and 'Traceback' not in err
+
+
+def test_teach_wires_the_nodes_as_the_launch_does_and_refuses_bad_options(tmp_path):
+    from bumper_mdp.core.errors import InputError
+    from bumper_mdp.teach import node_parameters, TeachSettings
+    settings = TeachSettings(bumps=5, payoff='coverage', session_dir=str(tmp_path),
+                             speed=2.0)
+    params = node_parameters(settings, 's')
+    for name in ('teleop_recorder', 'keyboard_teleop'):  # the teleop counts as it cuts
+        assert params[name]['bumps_per_presentation'] == 5
+        assert params[name]['payoff'] == 'coverage' and params[name]['use_sim_time']
+    assert params['base_sim']['publish_clock'] and params['base_sim']['real_time_factor'] == 2
+    assert params['learner']['checkpoint'] == str(tmp_path / 's.learner.json')  # its own
+    assert not node_parameters(TeachSettings(), 's')['keyboard_teleop']['use_sim_time']
+    for bad, field in ((dict(bumps=0), '--bumps'), (dict(speed=100.0), '--speed'),
+                       (dict(room=str(tmp_path / 'none.yaml')), '--room')):
+        with pytest.raises(InputError, match=field):
+            TeachSettings(**bad).check()
+    assert main(['teach', '--bumps', '0']) == 2

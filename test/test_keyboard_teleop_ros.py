@@ -32,13 +32,13 @@ def set_size(fd, cols, rows):
 class Terminal:
     """keyboard_teleop on a pseudo-terminal: type keys, read the screen."""
 
-    def __init__(self, *ros_args, size=(80, 24)):
+    def __init__(self, *ros_args, size=(80, 24), cmd=None, cwd=ROOT):
         self.master, self.slave = os.openpty()
         set_size(self.slave, *size)
         self.before = termios.tcgetattr(self.slave)
-        self.proc = subprocess.Popen([executable('keyboard_teleop'), '--ros-args'] +
-                                     list(ros_args), stdin=self.slave, stdout=self.slave,
-                                     stderr=self.slave, cwd=ROOT, start_new_session=True)
+        line = cmd or [executable('keyboard_teleop'), '--ros-args'] + list(ros_args)
+        self.proc = subprocess.Popen(line, stdin=self.slave, stdout=self.slave,
+                                     stderr=self.slave, cwd=cwd, start_new_session=True)
         self.raw = b''
 
     def read(self):
@@ -51,7 +51,7 @@ class Terminal:
         return self.read().rsplit(CLEAR, 1)[-1]
 
     def lines(self):
-        """Return the screen's lines as last drawn (the terminal adds its \\r)."""
+        """Return the screen's lines as last drawn (without the carriage returns)."""
         return [line.rstrip('\r') for line in self.screen().split('\n')]
 
     def type(self, keys):
@@ -180,6 +180,9 @@ def test_the_screen_agrees_with_the_recording(ros_node, nodes, tmp_path):
         assert spin_until(ros_node, lambda: 'presentation 1: 2 bumps' in term.screen(), 30), \
             term.screen()
         assert spin_until(ros_node, lambda: '% sure)' in term.screen(), 20), term.screen()
+        # the recorder's own count of the next one (its first bump is the closing one)
+        assert spin_until(ros_node, lambda: 'presentation 2 in progress: 0 of 2 bumps' in
+                          term.screen(), 20), term.screen()
         screen = term.screen()
     finally:
         code, _ = term.stop()
@@ -188,7 +191,6 @@ def test_the_screen_agrees_with_the_recording(ros_node, nodes, tmp_path):
     assert recorded['decisions'] == ['back_turn_left', 'back_turn_right']  # the keys
     for state, decision in zip(recorded['states'], recorded['decisions']):
         assert f'{state}->{decision}' in screen  # the screen shows what was recorded
-    assert 'presentation 2 in progress: 0 of 2 bumps' in screen  # the recorder's count
     assert 'learner believes (' in screen
 
 
@@ -385,3 +387,39 @@ def test_teaching_by_hand_on_a_busy_machine_records_what_was_taught(ros_node, no
     assert recorded == taught, (recorded, taught)  # every decision made, none other
     assert [p['ended_by'] for p in lines] == ['bumps', 'bumps', 'bump without reaction']
     assert all(p['decided_by'] == ['teleop'] * len(p['decisions']) for p in lines)
+
+
+def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
+    """What a person in the venv types: one command, keys, q; every node stops."""
+    import shutil
+    cmd = [shutil.which('bumper-mdp'), 'teach', '--speed', '3', '--bumps', '2',
+           '--session', 'mine']
+    term = Terminal(cmd=cmd, cwd=tmp_path)
+    pressed = 0
+    try:
+        assert spin_until(ros_node, lambda: 'robot connected' in term.screen(), 60), \
+            term.screen()
+        assert 'driving the robot: teleop' in term.screen()  # behind the mux
+        term.type(b'c')
+        deadline = time.monotonic() + 90
+        while pressed < 3 and time.monotonic() < deadline:
+            if spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 5):
+                spin_for(ros_node, 0.3)
+                term.type(b'2')
+                pressed += 1
+                assert spin_until(ros_node, lambda: '>>> BUMP' not in term.screen(), 10)
+        assert spin_until(ros_node, lambda: 'presentation 1: 2 bumps' in term.screen(), 60)
+        assert spin_until(ros_node, lambda: 'learner believes (' in term.screen(), 30), \
+            term.screen()
+        term.type(b'q')
+        assert spin_until(ros_node, lambda: term.proc.poll() is not None, 60)
+        out = term.read()
+    finally:
+        term.stop()
+    assert term.proc.returncode == 0, out[-2000:]
+    assert 'teaching ended' in out and 'presentations: the learner believes' in out
+    first = json.loads((tmp_path / 'sessions' / 'mine.jsonl').read_text().splitlines()[0])
+    assert first['decisions'] == ['back_turn_right', 'back_turn_right']
+    assert (tmp_path / 'sessions' / 'mine.learner.journal.jsonl').exists()
+    left = subprocess.run(['pgrep', '-f', 'session_name:=mine'], capture_output=True)
+    assert left.stdout == b''  # no node outlives the session

@@ -233,21 +233,26 @@ def test_keyboard_teleop_lets_go_after_release_after_and_shows_who_drives(make_n
     from std_msgs.msg import String
     from bumper_mdp.nodes.keyboard_teleop import KeyboardTeleop
     from bumper_mdp.teleop_screen import render
-    teleop = make_node(lambda **kw: KeyboardTeleop(stream=io.StringIO(), **kw),
-                       release_after=0.3)
+    teleop = make_node(lambda **kw: KeyboardTeleop(stream=io.StringIO(), out=io.StringIO(),
+                                                   **kw), release_after=0.3)
+    teleop.on_source(String(data='executor'))
     assert teleop.idle_command() is None and teleop.choose(0) is None  # not driving
+    assert teleop.view.waiting is None       # the executor's bump
     teleop.on_key('h')                       # not a driving key: still let go
     assert teleop.idle_command() is None
     teleop.on_key('i')
     assert teleop.idle_command() == (teleop.forward_speed, 0.0)
     assert teleop.choose(1) is None and teleop.view.waiting == 1  # a bump waits for you
+    time.sleep(0.2)                          # on screen, then seen
     teleop.on_key('2')                       # react: the manoeuvre runs, still yours
     time.sleep(0.35)
     assert teleop.in_control()               # the manoeuvre has not ended yet
     teleop.active = None
     assert not teleop.in_control() and teleop.idle_command() is None
-    teleop.on_source(String(data='executor'))
     assert 'driving the robot: executor' in '\n'.join(render(teleop.view))
+    teleop.on_source(String(data=''))        # nobody drives: a bump is the person's
+    assert teleop.choose(0) is None and teleop.view.waiting == 0
+    teleop.view.waiting = None
     assert set_param(teleop, 'release_after', 0.0).successful
     assert teleop.idle_command() == (0.0, 0.0)  # 0: it always drives
 

@@ -128,6 +128,8 @@ class KeyboardTeleop(ReactiveDriver):
         if len(msg.data) > 100_000:
             raise InputError('recording.data', len(msg.data), 'too long to show')
         obj = load_obj(msg.data)
+        if not isinstance(obj, dict):
+            raise InputError('recording.data', msg.data[:40], 'must be a JSON object')
         for key in ('index', 'bumps', 'decisions', 'bumps_per_presentation'):
             value = obj.get(key)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
@@ -207,7 +209,7 @@ class KeyboardTeleop(ReactiveDriver):
         self.view.reacting = True
 
     def manoeuvre_done(self):
-        """The reaction ended: the screen says so."""
+        """Show on the screen that the reaction ended."""
         self.view.reacting = False
         self.dirty = True
 
