@@ -23,8 +23,8 @@ def test_a_presentation_waiting_for_its_score_asks_for_it_and_the_count_stops_at
 
 def test_the_screen_says_why_the_robot_stands_still():
     assert 'robot stopped: cruise is off' in '\n'.join(render(view()))
-    assert 'robot stopped: nobody drives it' in '\n'.join(render(view(driver='',
-                                                                     cruising=True)))
+    nobody = '\n'.join(render(view(driver='', cruising=True)))
+    assert 'robot stopped: nobody drives it' in nobody
     assert 'robot stopped' not in '\n'.join(render(view(command=(0.25, 0.0))))
     waiting = '\n'.join(render(view(waiting=1, command=(0.25, 0.0))))
     assert 'robot stopped: a bump waits for your reaction' in waiting
