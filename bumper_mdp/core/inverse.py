@@ -149,7 +149,7 @@ class OnlineEstimator:
         #: The payoffs cannot be negative (a presentation of a path or an area was
         #: learned): the point estimates are kept >= 0.
         self.nonnegative = False
-        self._theta_cache = None  # (key, theta_hat)
+        self._cache = None  # (key, {name: value}) derived once per update
 
     # -- updates -------------------------------------------------------------------------
     def regressor_of(self, p):
@@ -283,39 +283,65 @@ class OnlineEstimator:
         a = self.counts + self.prior / self.m
         return a / a.sum(axis=2, keepdims=True)
 
+    def _cached(self):
+        """Return this update's cache: what is derived from the estimates, once each."""
+        key = (id(self.rls), self.rls.updates, self.presentations, self.changes,
+               self.nonnegative, self.s2, self.s2_count)
+        if self._cache is None or self._cache[0] != key:
+            self._cache = (key, {})
+        return self._cache[1]
+
+    def payoff_moments(self):
+        """
+        Return the payoff posterior's mean and a square root of its covariance.
+
+        :func:`bumper_mdp.core.posterior.payoff_posterior`, computed once per update:
+        the point estimates and the posterior samples both start from it.
+        """
+        cache = self._cached()
+        if 'moments' not in cache:
+            from bumper_mdp.core.posterior import payoff_posterior
+            mean, root = payoff_posterior(self)
+            mean.setflags(write=False)
+            root.setflags(write=False)
+            cache['moments'] = (mean, root)
+        return cache['moments']
+
     @property
     def theta_hat(self):
         """
         Return the point estimates of the payoff unknowns: the posterior's mean.
 
-        The mean of :func:`bumper_mdp.core.posterior.payoff_posterior`, the same
-        posterior the confidence and the credible intervals come from, so a point
-        estimate and its own interval agree; with fewer presentations than
-        unknowns the raw least-squares fit (``rls.theta``) extrapolates far beyond
-        anything shown. With ``nonnegative`` the mean is projected onto the
-        payoffs >= 0 in the posterior's own metric (the most probable point that
-        is not negative).
+        The mean of :meth:`payoff_moments`, the same posterior the confidence and
+        the credible intervals come from, so a point estimate and its own interval
+        agree; with fewer presentations than unknowns the raw least-squares fit
+        (``rls.theta``) extrapolates far beyond anything shown. With
+        ``nonnegative`` the mean is projected onto the payoffs >= 0 in the
+        posterior's own metric (the most probable point that is not negative).
         """
-        key = (id(self.rls), self.rls.updates, self.presentations, self.changes,
-               self.nonnegative, self.s2, self.s2_count)
-        if self._theta_cache is None or self._theta_cache[0] != key:
-            from bumper_mdp.core.posterior import nonnegative_mean, payoff_posterior
-            theta = None
-            if self.presentations:
-                try:
-                    with np.errstate(all='ignore'):
-                        theta, root = payoff_posterior(self)
-                        if self.nonnegative and (theta < 0.0).any():
-                            theta = nonnegative_mean(theta, root)
-                except (OverflowError, ValueError, np.linalg.LinAlgError):
-                    theta = None
-            if theta is None or not np.isfinite(theta).all():
-                # payoffs near the float limits: the posterior's squares overflow
-                theta = np.maximum(self.rls.theta, 0.0) if self.nonnegative \
-                    else self.rls.theta.copy()
-            theta.setflags(write=False)
-            self._theta_cache = (key, theta)
-        return self._theta_cache[1]
+        cache = self._cached()
+        if 'theta' not in cache:
+            cache['theta'] = self._point_estimate()
+        return cache['theta']
+
+    def _point_estimate(self):
+        theta = None
+        if self.presentations:
+            from bumper_mdp.core.posterior import nonnegative_mean
+            try:
+                with np.errstate(all='ignore'):
+                    theta, root = self.payoff_moments()
+                    if self.nonnegative and (theta < 0.0).any():
+                        theta = nonnegative_mean(theta, root)
+            except (OverflowError, ValueError, np.linalg.LinAlgError):
+                theta = None
+        if theta is None or not np.isfinite(theta).all():
+            # payoffs near the float limits: the posterior's squares overflow
+            theta = np.maximum(self.rls.theta, 0.0) if self.nonnegative \
+                else self.rls.theta
+        theta = theta.copy()
+        theta.setflags(write=False)
+        return theta
 
     @property
     def R_hat(self):

@@ -66,7 +66,7 @@ def sample(est, n, rng, scale=1.0):
     alpha = (est.counts + est.prior / m) / scale ** 2
     P = rng.gamma(np.broadcast_to(alpha, (n, K, m, m)))
     P /= P.sum(axis=3, keepdims=True)
-    mean, root = payoff_posterior(est)
+    mean, root = est.payoff_moments()
     theta = mean + scale * rng.standard_normal((n, est.rls.n)) @ root.T
     if est.nonnegative:  # a path or an area: the posterior is truncated at 0
         np.maximum(theta, 0.0, out=theta)
@@ -104,9 +104,9 @@ def payoff_posterior(est, floor=NOISE_FLOOR):
     """
     Return the mean and a square root of the covariance of the payoff unknowns.
 
-    The RLS fit ``N(theta_hat, s2 C)`` carries its own prior, ``N(theta_0, s2 * 1e4)``:
+    The RLS fit ``N(rls.theta, s2 C)`` carries its own prior, ``N(theta_0, s2 * 1e4)``:
     far too wide for an unknown no data has touched (sd 1,500 for a per-step payoff
-    near 50 on Table 1), and with fewer presentations than unknowns ``theta_hat``
+    near 50 on Table 1), and with fewer presentations than unknowns ``rls.theta``
     extrapolates wildly (-0.7 m per step in the room). The posterior here combines
     the fit with a prior of the payoffs' own scale on each per-step payoff,
     ``N(mu, mu^2)`` with ``mu`` the mean payoff per step: precision
@@ -140,8 +140,7 @@ def nonnegative_mean(mean, root):
     A = (U[:, keep] / sv[keep]).T  # A.T @ A is the precision (on the covariance's range)
     res = lsq_linear(A, A @ mean, bounds=(0.0, np.inf),
                      method='bvls' if mean.size <= 256 else 'trf')
-    out = np.maximum(res.x, 0.0) if res.status >= 0 else np.maximum(mean, 0.0)
-    return out
+    return np.maximum(res.x, 0.0) if res.status >= 0 else np.maximum(mean, 0.0)
 
 
 def gains(P, r, strategy):
