@@ -34,7 +34,8 @@ from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.presentations import NONNEGATIVE_PAYOFFS, PAYOFFS, Presentation
 from bumper_mdp.core.reactions import classify_reaction, wrap_angle
 
-#: The same bumper again within this long, with no motion, is the same contact (s).
+#: The same bumper again within this long, with no motion, is the same contact (s);
+#: base_sim debounces its contacts by the same time.
 DEFAULT_DEBOUNCE = 0.25
 #: Bumps kept waiting for odometry; one more means odometry is lost.
 MAX_WAITING = 64

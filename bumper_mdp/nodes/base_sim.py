@@ -61,6 +61,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.model import check_same_names, load_model
+from bumper_mdp.core.recording import DEFAULT_DEBOUNCE
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, EVENTS_QOS, LATCHED_QOS, run, STREAM_QOS, subscribe,
     WHOLE_STREAM_QOS)
@@ -109,9 +110,9 @@ class BaseSim(Node):
                               'robot keeps pushing forward this long (s, 0: never)',
                               float_range=(0.0, 600.0),
                               apply=lambda v: setattr(self, 'repeat', v))
-        self.debounce = declare(self, 'bump_debounce', 0.25, 'a contact within this long '
-                                'after the bumper was released is the same contact, no new '
-                                'bump (s, 0: every contact is a bump)',
+        self.debounce = declare(self, 'bump_debounce', DEFAULT_DEBOUNCE, 'a contact within '
+                                'this long after the bumper was released is the same '
+                                'contact, no new bump (s, 0: every contact is a bump)',
                                 float_range=(0.0, 10.0),
                                 apply=lambda v: setattr(self, 'debounce', v))
         self.lockstep = declare(self, 'lockstep', False, 'with publish_clock: one time step '
@@ -289,13 +290,12 @@ class BaseSim(Node):
         if t - self.cmd_time > self.timeout:
             v = w = 0.0  # a dead teleop never leaves the base driving
         fired = self.world.step(v, w, self.dt)
-        if fired is not None and self.released is not None and \
-                t - self.released[1] < self.debounce:
-            # let go of for less than the debounce time: the same contact again
-            self.pressed, fired = self.released[0], None
-            self.cmd = (0.0, 0.0)
         if fired is not None:
             self.cmd = (0.0, 0.0)  # stop on contact until the next command
+            if self.released is not None and t - self.released[1] < self.debounce:
+                # let go of for less than the debounce time: the same contact again
+                self.pressed, fired = self.released[0], None
+        if fired is not None:
             self.bumps += 1
             self.pressed = Contact(fired, t)
         elif self.world.in_contact and self.pressed and v > 0.0 and self.repeat > 0.0 and \
