@@ -250,7 +250,7 @@ class KeyboardTeleop(ReactiveDriver):
             if seq in ARROWS:
                 self.on_key(ARROWS[seq])
                 n += 3
-            elif len(seq) < 3 and seq in ('\x1b[', '\x1bO') and self.pending_keys == '':
+            elif seq in ('\x1b[', '\x1bO'):
                 self.pending_keys = seq  # the rest comes with the next read
                 n += len(seq)
             elif seq[1:2] in ('[', 'O'):  # another escape sequence: F-keys, Home, ...

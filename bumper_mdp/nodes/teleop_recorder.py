@@ -235,15 +235,16 @@ class TeleopRecorder(Node):
         if status != self.status:
             self.status = status
             self.status_pub.publish(String(data=json.dumps(status, separators=(',', ':'))))
+
+    def flush(self):
+        """Publish and write every presentation the cutter finished; say what changed."""
+        self._flush()
+        self.publish_status()
+        c = self.cutter
         if c.repeated_bumps > self.repeated_logged:
             self.repeated_logged = c.repeated_bumps
             self.get_logger().info(f'{c.repeated_bumps} bumps taken for the contact before '
                                    f'them (no motion within {c.debounce:g} s)')
-
-    def flush(self):
-        """Publish and write every presentation the cutter finished."""
-        self._flush()
-        self.publish_status()
 
     def _flush(self):
         while self.cutter.finished:
