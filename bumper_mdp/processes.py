@@ -54,6 +54,18 @@ def ros_value(value):
     return repr(value)
 
 
+def ros_arguments(params=None, params_file=None, remaps=None):
+    """Return ``--ros-args`` with a parameter file, ``-p`` overrides and ``-r`` remaps."""
+    line = ['--ros-args']
+    if params_file:
+        line += ['--params-file', str(params_file)]
+    for key, value in (params or {}).items():
+        line += ['-p', f'{key}:={ros_value(value)}']
+    for src, dst in (remaps or {}).items():
+        line += ['-r', f'{src}:={dst}']
+    return line
+
+
 def stop_processes(procs, timeout=10.0):
     """SIGINT to each process group, as ros2 launch does; SIGKILL what hangs."""
     for proc in procs:
@@ -92,13 +104,7 @@ class NodeProcess:
                  env=None, cmd=None, cwd=None):
         self.name = name
         exe = list(cmd) if cmd else [node_executable(name)]
-        line = exe + list(args) + ['--ros-args']
-        if params_file:
-            line += ['--params-file', str(params_file)]
-        for key, value in (params or {}).items():
-            line += ['-p', f'{key}:={ros_value(value)}']
-        for src, dst in (remaps or {}).items():
-            line += ['-r', f'{src}:={dst}']
+        line = exe + list(args) + ros_arguments(params, params_file, remaps)
         os.makedirs(log_dir, exist_ok=True)
         self.log_path = os.path.join(str(log_dir), f'{name}-{time.monotonic_ns()}.log')
         self.log = open(self.log_path, 'w+')

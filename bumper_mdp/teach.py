@@ -22,7 +22,8 @@ import time
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.presentations import PAYOFFS
-from bumper_mdp.processes import child_env, node_executable, NodeProcess, REMAPS, ros_value
+from bumper_mdp.processes import child_env, node_executable, NodeProcess, REMAPS, \
+    ros_arguments
 
 #: A first session that is worth it in about ten minutes: presentations of 8 bumps.
 FIRST_SESSION_BUMPS = 8
@@ -72,13 +73,9 @@ def node_parameters(settings, session):
 
 
 def teleop_command(params):
-    """Return the keyboard_teleop command line of a session (also shown to the user)."""
-    line = [node_executable('keyboard_teleop'), '--ros-args']
-    for src, dst in REMAPS['keyboard_teleop'].items():
-        line += ['-r', f'{src}:={dst}']
-    for key, value in params['keyboard_teleop'].items():
-        line += ['-p', f'{key}:={ros_value(value)}']
-    return line
+    """Return the keyboard_teleop command line of a session, wired as the launch does."""
+    return [node_executable('keyboard_teleop')] + ros_arguments(
+        params['keyboard_teleop'], remaps=REMAPS['keyboard_teleop'])
 
 
 def run_teach(settings, out=sys.stdout):
@@ -122,15 +119,13 @@ def run_teach(settings, out=sys.stdout):
 def summary(jsonl, out):
     """Print what the learner believes after the session's presentations."""
     from bumper_mdp.bag import read_presentations
-    from bumper_mdp.core.inverse import OnlineEstimator
+    from bumper_mdp.core.inverse import learn
     from bumper_mdp.core.model import describe_strategy
     from bumper_mdp.core.posterior import belief, belief_rng
     from bumper_mdp.core.reactions import DEFAULT_DECISIONS as decisions
     from bumper_mdp.core.reactions import DEFAULT_STATES as states
     ps, _ = read_presentations(jsonl, states, decisions)
-    est = OnlineEstimator(len(states), len(decisions))
-    for p in ps:
-        est.update(p)
+    est = learn(ps, len(states), len(decisions))
     if not est.presentations:
         return
     b = belief(est, belief_rng(0, est))
