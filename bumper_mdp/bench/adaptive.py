@@ -4,7 +4,7 @@ Adaptive in closed loop: exploration and drift, beside a bandit over pure strate
 Each run: ``PRESENTATIONS`` presentations of 30 steps, ``TEACH`` taught at random,
 then the learner's choice runs each presentation (core.closed_loop); with drift, the
 world switches at ``DRIFT_AT`` to a model whose optimum differs. First the rows of
-issue 10's prototype table as measured there: no change detector (``outlier_gate``
+the reference table of adaptive rules (docs/benchmarks.md): no change detector (``outlier_gate``
 0, as in the paper), forgetting 1.0 or 0.9; the first of them,
 ``none`` without the detector at forgetting 1.0, is the paper's rule, and every ratio
 ``/ paper`` is to it. Then the same rules with the change detector on and forgetting
