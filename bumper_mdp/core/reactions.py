@@ -39,8 +39,7 @@ def check_turn_angles(turn_angles, decisions):
 
 def classify_turn(angle, turn_angles):
     """0-based decision whose turn angle is nearest to the observed heading change."""
-    return min(range(len(turn_angles)),
-               key=lambda k: abs(wrap_angle(angle - turn_angles[k])))
+    return classify_reaction(angle, turn_angles, margin=0.0)
 
 
 #: A turn is between two decisions, and no decision, when its distances to their
