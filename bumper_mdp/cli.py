@@ -292,6 +292,10 @@ def build_parser():
     p.add_argument('--lockstep', action=argparse.BooleanOptionalAction, default=True,
                    help='base_sim steps once per command, so every manoeuvre is driven as '
                    'commanded at any --rtf (default; --no-lockstep: free-running)')
+    p.add_argument('--horizon', action=argparse.BooleanOptionalAction, default=True,
+                   help='lock-stepped, the drivers say how long each command holds and '
+                   'base_sim integrates that in one step (default; --no-horizon: one '
+                   'step per command, the fixed tick)')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--strategies', help='what the operator demonstrates, e.g. "1,1 2,2"')
     p.add_argument('--epsilon', type=float, default=0.0, help='operator mixing')
@@ -328,7 +332,7 @@ def build_parser():
 
     p = sub.add_parser('bench', help='benchmarks that print figures')
     p.add_argument('name', choices=['learning', 'teaching', 'adaptive', 'fleet', 'solvers',
-                                    'rooms', 'ros', 'durability', 'all'])
+                                    'rooms', 'ros', 'durability', 'horizon', 'all'])
     p.add_argument('--quick', action='store_true', help='smaller sizes, for a smoke run')
     p.set_defaults(func=cmd_bench)
     return parser

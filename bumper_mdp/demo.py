@@ -46,6 +46,10 @@ DEFAULTS = {'room': {'teach': 20, 'run': 10, 'bumps': 8, 'rtf': 60.0,
             'markov': {'teach': 12, 'run': 4, 'bumps': 30, 'rtf': 60.0, 'room': None}}
 
 
+#: How far ahead the demo's drivers promise a cruise command (s; see ``command_horizon``).
+DRIVER_HORIZON = 1.0
+
+
 class DemoError(RuntimeError):
     """The demo could not finish: a node died or a phase timed out."""
 
@@ -63,6 +67,8 @@ class Demo:
         self.rtf = args.rtf or d['rtf']
         # lock-stepped, what the nodes command is what the world does at any speed-up
         self.lockstep = args.lockstep
+        # the drivers' promises let a lock-stepped base_sim take a whole segment at once
+        self.horizon = DRIVER_HORIZON if getattr(args, 'horizon', True) else 0.0
         self.out = Path(args.out)
         self.out.mkdir(parents=True, exist_ok=True)
         self.model_path = args.model or str(config_path('paper_table1.yaml'))
@@ -103,6 +109,7 @@ class Demo:
                          'drift_at_presentation': self.drift_at,
                          'bumps_per_presentation': self.bumps},
             'scripted_operator': dict(common, seed=self.args.seed,
+                                      command_horizon=self.horizon,
                                       bumps_per_presentation=self.bumps,
                                       strategies=self.args.strategies or '',
                                       epsilon=self.args.epsilon),
@@ -110,11 +117,14 @@ class Demo:
                                     session_dir=str(self.out), session_name='demo'),
             # the learner follows no robot's clock: it controls nothing, and /clock at
             # 60x real time would wake it 1,200 times a second
+            # and it publishes after every presentation, so each line below shows
+            # the confidence that presentation gave
             'learner': dict(common, checkpoint=str(self.out / 'learner_checkpoint.json'),
-                            exploration=self.exploration, use_sim_time=False),
+                            exploration=self.exploration, use_sim_time=False,
+                            publish_period=0.0),
             'cmd_vel_mux': dict(common),
             'scan_bumper': dict(common),
-            'policy_executor': dict(common, enabled=False),
+            'policy_executor': dict(common, enabled=False, command_horizon=self.horizon),
         }[name]
         return p
 
@@ -258,12 +268,28 @@ class Demo:
             if time.monotonic() > deadline:
                 raise DemoError(f'phase {n} timed out after {self.args.timeout:.0f} s')
             ps = mon.presentations if n == 1 else mon.policy_presentations()
-            if len(ps) > shown:
-                shown = len(ps)
-                p = ps[-1]
-                print(f'  presentation {shown}/{total}: {p["payoff"] / len(p["decisions"]):7.2f}'
-                      f' per bump; learner strategy {mon.show(mon.strategy)}, confidence '
-                      f'{mon.confidence:.3f}', flush=True)
+            while len(ps) > shown and mon.learned_at(ps[shown]) is not None:
+                p = ps[shown]
+                shown += 1
+                self.show_line(shown, total, p, *mon.learned_at(p))
+        deadline = time.monotonic() + 2.0  # the last lines: what the learner said of them
+        ps = mon.presentations if n == 1 else mon.policy_presentations()
+        ps = ps[:len(ps)]  # the phase's own, not those that come while it waits
+        while shown < len(ps):
+            rclpy.spin_once(mon, timeout_sec=0.05)
+            belief = mon.learned_at(ps[shown])
+            if belief is None and time.monotonic() < deadline:
+                continue
+            shown += 1
+            self.show_line(shown, total, ps[shown - 1], *(belief or (
+                mon.confidence, mon.show(mon.strategy))))
+
+    @staticmethod
+    def show_line(shown, total, p, confidence, strategy):
+        """Print one presentation's line: its payoff, what the learner said after it."""
+        print(f'  presentation {shown}/{total}: {p["payoff"] / len(p["decisions"]):7.2f}'
+              f' per bump; learner strategy {strategy}, confidence {confidence:.3f}',
+              flush=True)
 
     def summary(self, mon, wall):
         """Return the figures of both phases; keep the strategies 0-based on ``self``."""
@@ -297,6 +323,7 @@ class Demo:
                                            if mon.active else None),
                'exploration': self.exploration, 'drift_file': self.drift,
                'sensor': self.sensor, 'sessions': self.sessions, 'lockstep': self.lockstep,
+               'command_horizon': self.horizon,
                'robots': [{'namespace': ns or '/', 'session': session,
                            'presentations': sum(p.get('session') == session
                                                 for p in mon.presentations),

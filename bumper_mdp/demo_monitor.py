@@ -1,14 +1,19 @@
 """The demo's own rclpy node: watches the loop and switches who drives."""
 
+import bisect
 import json
 
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 
 from bumper_mdp.core.model import describe_strategy
-from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
+from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS, STREAM_QOS
+
+#: The learner's diagnostics counters that together count the presentations it took.
+TAKEN = ('presentations', 'held', 'refused', 'repeats', 'out_of_order')
 
 
 class Monitor(Node):
@@ -33,6 +38,35 @@ class Monitor(Node):
         self.create_subscription(Float64MultiArray, 'payoff_estimates', self.on_payoffs,
                                  LATCHED_QOS)
         self.create_subscription(Float64, 'confidence', self.on_confidence, LATCHED_QOS)
+        # what the learner believed after each presentation it took: (taken, confidence,
+        # strategy it has run), in the order it said so
+        self.beliefs = []
+        self.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics,
+                                 STREAM_QOS)
+
+    def on_diagnostics(self, msg):
+        for status in msg.status:
+            if not status.name.endswith(': inverse problem'):
+                continue
+            values = {kv.key: kv.value for kv in status.values}
+            try:
+                taken = sum(int(values.get(k, 0)) for k in TAKEN)
+                confidence = float(values.get('confidence', 0.0))
+            except ValueError:
+                continue
+            if not self.beliefs or taken > self.beliefs[-1][0]:
+                self.beliefs.append((taken, confidence, values.get('running', 'none yet')))
+
+    def learned_at(self, p):
+        """
+        Return ``(confidence, strategy)`` the learner said once it had taken ``p``.
+
+        None until it has said so. ``strategy`` is the one it had the executor run, in
+        words.
+        """
+        n = next(i for i, q in enumerate(self.presentations) if q is p) + 1
+        k = bisect.bisect_left([b[0] for b in self.beliefs], n)
+        return self.beliefs[k][1:] if k < len(self.beliefs) else None
 
     def on_confidence(self, msg):
         self.confidence = msg.data

@@ -17,11 +17,14 @@ import time
 
 from bumper_mdp.core.errors import InputError
 
-#: The drivers feed the mux, which alone drives the base (as the launch file does).
-REMAPS = {'policy_executor': {'cmd_vel': 'executor_cmd_vel'},
-          'scripted_operator': {'cmd_vel': 'teleop_cmd_vel'},
+#: The drivers feed the mux, which alone drives the base (the launch file and the demo
+#: both wire it so); each command's horizon goes the same way.
+REMAPS = {'policy_executor': {'cmd_vel': 'executor_cmd_vel',
+                              'cmd_vel_horizon': 'executor_cmd_vel_horizon'},
+          'scripted_operator': {'cmd_vel': 'teleop_cmd_vel',
+                                'cmd_vel_horizon': 'teleop_cmd_vel_horizon'},
           'keyboard_teleop': {'cmd_vel': 'teleop_cmd_vel'},
-          'cmd_vel_mux': {'cmd_vel_out': 'cmd_vel'}}
+          'cmd_vel_mux': {'cmd_vel_out': 'cmd_vel', 'cmd_vel_out_horizon': 'cmd_vel_horizon'}}
 
 
 def node_executable(name):

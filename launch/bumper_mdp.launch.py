@@ -26,6 +26,8 @@ from launch.actions import DeclareLaunchArgument, LogInfo, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
+from bumper_mdp.processes import REMAPS
+
 ARGUMENTS = (
     ('params_file', None, 'parameter file every node loads'),
     ('world', 'room', 'room or markov'),
@@ -46,6 +48,11 @@ ARGUMENTS = (
     ('learner_per_robot', 'false', 'with robots > 1: a learner in each namespace '
      'instead of one for the fleet'),
 )
+
+
+def remaps(node):
+    """Return ``node``'s remaps as launch_ros takes them (one home: processes.REMAPS)."""
+    return list(REMAPS.get(node, {}).items())
 
 
 def nodes(context):
@@ -80,7 +87,7 @@ def nodes(context):
             out.append(Node(package='bumper_mdp', executable='scripted_operator',
                             name='scripted_operator', namespace=ns, output='screen',
                             parameters=common + [{'seed': i}],
-                            remappings=[('cmd_vel', 'teleop_cmd_vel')] + fleet + clock))
+                            remappings=remaps('scripted_operator') + fleet + clock))
         else:
             out.append(LogInfo(msg=f'you teach{" robot " + ns if ns else ""}: in a terminal '
                                'run  ros2 run bumper_mdp keyboard_teleop --ros-args '
@@ -94,10 +101,10 @@ def nodes(context):
                         name='policy_executor', namespace=ns, output='screen',
                         parameters=common + [{'enabled':
                                               arg['executor_enabled'].lower() == 'true'}],
-                        remappings=[('cmd_vel', 'executor_cmd_vel')] + fleet + clock))
+                        remappings=remaps('policy_executor') + fleet + clock))
         out.append(Node(package='bumper_mdp', executable='cmd_vel_mux', name='cmd_vel_mux',
                         namespace=ns, output='screen', parameters=common,
-                        remappings=[('cmd_vel_out', 'cmd_vel')] + clock))
+                        remappings=remaps('cmd_vel_mux') + clock))
         if not shared:
             out.append(Node(package='bumper_mdp', executable='learner', name='learner',
                             namespace=ns, output='screen', remappings=clock,

@@ -142,3 +142,78 @@ def test_markers_at_most_once_per_wall_second_whatever_the_speed_up(ros_node, no
     simulated = (len(w.clock) - t0) * 0.02  # time_step 0.02
     assert simulated > 10.0  # markers once per simulated second would be > 10
     assert 1 <= len(markers) - n <= 4
+
+
+def drive_segments(node, ns, segments, promise):
+    """
+    Drive a lock-stepped base_sim in ``ns`` through ``(v, w, seconds)`` segments.
+
+    As the drivers do: at each tick, the segment's command (and, with ``promise``,
+    first the promise that it holds to the segment's end), until its end or a
+    bump. Returns the last odometry and how many /clock messages the segments took.
+    """
+    from geometry_msgs.msg import Twist, TwistStamped
+    from rclpy.time import Time
+    clock, odom, bumps = [], [], []
+    node.create_subscription(Clock, f'/{ns}/clock', clock.append, 100)
+    node.create_subscription(Header, f'/{ns}/bumper', bumps.append, EVENTS_QOS)
+    node.create_subscription(Odometry, f'/{ns}/odom', odom.append, 100)
+    cmd_pub = node.create_publisher(Twist, f'/{ns}/cmd_vel', 10)
+    promise_pub = node.create_publisher(TwistStamped, f'/{ns}/cmd_vel_horizon', 10)
+    assert spin_until(node, lambda: clock and cmd_pub.get_subscription_count() and
+                      promise_pub.get_subscription_count(), 20)
+    ticks0 = len(clock)
+
+    def now_ns():
+        return Time.from_msg(clock[-1].clock).nanoseconds
+    for v, w, seconds in segments:
+        until = now_ns() + int(seconds * 1e9)
+        twist = Twist()
+        twist.linear.x, twist.angular.z = v, w
+        bumped = len(bumps)
+        while now_ns() < until and len(bumps) == bumped:  # a bump ends the segment
+            n = len(clock)
+            if promise:
+                msg = TwistStamped(twist=twist)
+                msg.header.stamp = Time(nanoseconds=until).to_msg()
+                promise_pub.publish(msg)
+            cmd_pub.publish(twist)
+            assert spin_until(node, lambda: len(clock) > n, 10)
+    t_end = clock[-1].clock
+    assert spin_until(node, lambda: odom and odom[-1].header.stamp == t_end, 10)
+    return odom[-1], len(clock) - ticks0, (clock, cmd_pub, promise_pub)
+
+
+def test_a_promised_horizon_is_one_step_with_the_fixed_ticks_physics(ros_node, nodes):
+    """Back up, turn, cruise into the wall: tick by tick, or one step per segment."""
+    from geometry_msgs.msg import Twist, TwistStamped
+    from rclpy.time import Time
+    segments = [(-0.2, 0.0, 0.5), (0.0, 2.0, 0.8), (0.25, 0.0, 12.0)]
+    ends = {}
+    for ns, promise in (('ticks', False), ('promised', True)):
+        nodes('base_sim', {'publish_clock': True, 'time_step': 0.05, 'seed': 2,
+                           'odom_rate': 1000.0, 'real_time_factor': 1000.0,
+                           'lockstep': True, 'lockstep_timeout': 5.0},
+              remaps={'__ns': f'/{ns}', '/clock': f'/{ns}/clock'})
+        ends[ns] = drive_segments(ros_node, ns, segments, promise)
+    (fixed, fixed_ticks, _), (long, long_ticks, io) = ends['ticks'], ends['promised']
+    assert fixed.header.stamp == long.header.stamp  # the same time steps were taken
+    a, b = fixed.pose.pose, long.pose.pose
+    assert (a.position.x, a.position.y, a.orientation.z, a.orientation.w) == \
+        pytest.approx((b.position.x, b.position.y, b.orientation.z, b.orientation.w),
+                      abs=1e-9)
+    assert fixed_ticks > 150  # cruising into the wall: the contact ends the segment
+    assert long_ticks <= 2 * len(segments), long_ticks  # one step per segment (and contact)
+    # Against the wall, a cruise promised before the bump was heard is one tick only:
+    # the reaction comes with the next command, not a second later.
+    clock, cmd_pub, promise_pub = io
+    t0, n = Time.from_msg(clock[-1].clock).nanoseconds, len(clock)
+    cruise = Twist()
+    cruise.linear.x = 0.25
+    late = TwistStamped(twist=cruise)
+    late.header.stamp = Time(nanoseconds=t0 + 10**9).to_msg()
+    promise_pub.publish(late)
+    cmd_pub.publish(cruise)
+    assert spin_until(ros_node, lambda: len(clock) > n, 10)
+    spin_for(ros_node, 0.3)
+    assert [Time.from_msg(c.clock).nanoseconds - t0 for c in clock[n:]] == [50_000_000]

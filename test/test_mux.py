@@ -25,6 +25,17 @@ def test_the_higher_priority_takes_over_and_hands_back_after_its_timeout():
     assert a.command('executor', 0.7)
 
 
+def test_a_promise_keeps_its_source_until_it_ends_then_the_timeout_counts():
+    a = arbiter()
+    assert not a.promise('executor', 2.0, 0.0)  # no command yet: a promise alone never drives
+    assert a.command('executor', 0.0)
+    assert a.promise('executor', 2.0, 0.0)      # it drives: the promise goes out
+    assert a.selected(1.9).name == 'executor'   # silent, but its command holds till 2.0
+    assert a.selected(2.45).name == 'executor'  # then its timeout, 0.5 s
+    assert a.selected(2.55) is None
+    assert a.command('teleop', 2.6) and not a.promise('executor', 9.0, 2.6)  # masked
+
+
 def test_a_source_that_times_out_alone_leaves_nobody_driving():
     a = arbiter()
     a.command('executor', 0.0)

@@ -1,10 +1,11 @@
 """
 Benchmarks that print figures; each compares against a baseline in the same run.
 
-``bumper-mdp bench learning|teaching|adaptive|solvers|rooms|ros|durability|fleet|all``;
+``bumper-mdp bench learning|teaching|adaptive|solvers|rooms|ros|durability|fleet|horizon|all``;
 ``ros`` runs the nodes over DDS (latency, simulator speed-up, learner update, the
 node pipeline's levers, and ``durability``: the learner's sustained rate with its
-journal on); ``fleet`` runs 1, 2 and 3 robots feeding one learner.
+journal on); ``fleet`` runs 1, 2 and 3 robots feeding one learner; ``horizon`` the
+closed-loop demo with command horizons against the fixed tick.
 """
 
 
@@ -31,6 +32,9 @@ def run_bench(name, quick=False):
     if name in ('fleet', 'all'):
         from bumper_mdp.bench.fleet import main as fleet
         fleet(quick)
+    if name in ('horizon', 'all'):
+        from bumper_mdp.bench.horizon import main as horizon
+        horizon(quick)
     if name in ('durability', 'ros', 'all'):
         from bumper_mdp.bench.durability import main as durability
         durability(quick)

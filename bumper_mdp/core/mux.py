@@ -12,7 +12,9 @@ only its commands go out.
 
 One difference from twist_mux, on purpose: when the selection falls to nobody (every
 source expired or masked) one zero command goes out, so a base whose own command
-timeout is long stops at once.
+timeout is long stops at once. And a source may promise that its command holds
+until a time (a command horizon): it does not expire before that time, so a
+lock-stepped simulator whose clock jumps over the stretch finds it still selected.
 """
 
 from dataclasses import dataclass
@@ -33,13 +35,14 @@ class Input:
     priority: int    # 0..255, higher wins
     stamp: float = -math.inf   # when the last message came (clock s)
     value: bool = False        # a lock's last message
+    hold: float = -math.inf    # a source's command holds until then (clock s)
 
     def __post_init__(self):
         check_input(self.name, self.topic, self.timeout, self.priority)
 
     def expired(self, now):
         """Whether the last message is older than the timeout (never with timeout 0)."""
-        return self.timeout > 0.0 and now - self.stamp > self.timeout
+        return self.timeout > 0.0 and now - max(self.stamp, self.hold) > self.timeout
 
 
 def check_input(name, topic, timeout, priority):
@@ -85,6 +88,17 @@ class Arbiter:
         """Take a command from source ``name``; returns whether it goes out."""
         source = self._find(self.sources, name)
         source.stamp = now
+        return self.selected(now) is source
+
+    def promise(self, name, until, now):
+        """
+        Take source ``name``'s promise that its command holds until ``until``.
+
+        Returns whether the promise goes out (its source drives now). A promise is
+        bounded by the caller; it never makes a source that sent no command drive.
+        """
+        source = self._find(self.sources, name)
+        source.hold = until
         return self.selected(now) is source
 
     def lock(self, name, value, now):

@@ -83,6 +83,21 @@ class Manoeuvre:
             t -= d
         return None
 
+    def segment_end(self, t):
+        """
+        Return when the command at ``t`` s into the manoeuvre changes (s into it).
+
+        None after the manoeuvre. A controller tells the base this horizon, so a
+        lock-stepped simulator can integrate the whole segment in one step.
+        """
+        end = 0.0
+        for _, _, d in self.segments:
+            if t < d:
+                return end + d
+            t -= d
+            end += d
+        return None
+
 
 #: The default names: the bumper zones (states) and the reactions (decisions).
 DEFAULT_STATES = ('left_bumper', 'right_bumper')

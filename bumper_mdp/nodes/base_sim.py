@@ -33,6 +33,18 @@ with no command for ``lockstep_timeout`` wall seconds it steps anyway. At a high
 ``real_time_factor`` a free-running world outruns busy controllers: their clock
 jumps, a manoeuvre's turn falls between two of its ticks, commands queue up and are
 overwritten; lock-stepped, every manoeuvre is driven as commanded.
+Command horizons (lockstep only): ``cmd_vel_horizon`` (geometry_msgs/TwistStamped)
+is a controller's promise that the command ``twist`` holds until ``header.stamp``
+(the end of a manoeuvre's segment, or a bounded stretch of cruising). A command on
+``cmd_vel`` equal to the latest promise's twist, before its stamp, advances the world
+in one step through every time step at whose start the controller would still have
+sent it (at most ``MAX_HORIZON`` s), with the same sub-step physics, ending early at a
+contact. The clock then jumps to the step's end; odometry and coverage are published
+there and at each contact, not at ``odom_rate`` in between. Commands without a
+promise (a person, any third-party teleop) step once each, as above, and so does a
+forward command while the robot is against what it bumped (one sent before the bump
+was heard); while someone subscribes to ``scan`` no promise is used (a bump from the
+scan may come at any tick).
 Worlds: ``room`` (polygon room from ``room_file``) or ``markov`` (a model file).
 A changing world: with ``drift_file`` (a room file in the room world, a model file
 with the same names in the markov world) the world switches to it after
@@ -68,6 +80,10 @@ from bumper_mdp.nodes.common import (
 from bumper_mdp.resources import config_path
 from bumper_mdp.sim.markov_world import MarkovWorld
 from bumper_mdp.sim.room import check_start, load_room, RoomWorld
+
+
+#: The longest stretch of simulated time one promised command is integrated (s).
+MAX_HORIZON = 10.0
 
 
 @dataclass
@@ -178,6 +194,10 @@ class BaseSim(Node):
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10) \
             if self.publish_clock else None
         msg_type = TwistStamped if self.stamped else Twist
+        self._promise = None  # (until ns, linear, angular) of the latest cmd_vel_horizon
+        if self.lockstep and self.publish_clock:
+            # before cmd_vel: a promise and its command ready together are taken in order
+            subscribe(self, TwistStamped, 'cmd_vel_horizon', self.on_horizon, WHOLE_STREAM_QOS)
         subscribe(self, msg_type, 'cmd_vel', self.on_cmd_vel, WHOLE_STREAM_QOS)
         self.create_service(Trigger, '~/reset', self.on_reset)
 
@@ -187,8 +207,10 @@ class BaseSim(Node):
         self._last_coverage = (None, -math.inf)  # (area, time) last published
         self._last_markers = -math.inf
         self._last_scan = -math.inf
-        self._wall_start = self._last_step = time.monotonic()
+        self._wall_start = self._last_step = self._pace_until = time.monotonic()
         self._commanded = False  # lockstep: a command came since the last step
+        self._raw_cmd = (0.0, 0.0)  # the last command as it came, to match a promise
+        self.long_steps = 0  # steps through a promised horizon (more than one time step)
         self.period = self.dt / self.rtf if self.publish_clock else self.dt
         # Stepping runs on the wall clock, whatever use_sim_time says: we *are* the clock.
         # Lock-stepped, commands step it and the timer only waits out a late one: at
@@ -231,6 +253,7 @@ class BaseSim(Node):
         for field, value in (('linear.x', v), ('angular.z', w)):
             if not math.isfinite(value):
                 raise InputError(f'cmd_vel.{field}', value, 'must be finite')
+        self._raw_cmd = (v, w)
         v = min(max(v, -self.max_v), self.max_v)
         w = min(max(w, -self.max_w), self.max_w)
         self.cmd = (v, w)
@@ -238,8 +261,31 @@ class BaseSim(Node):
         self.world.command(v, w)
         if self.lockstep and self.sim_time is not None:
             self._commanded = True
-            if time.monotonic() - self._last_step >= self.period:
+            if time.monotonic() >= max(self._pace_until, self._last_step + self.period):
                 self.step()  # at once: the controller is waiting for the next tick
+
+    def on_horizon(self, msg):
+        """Keep a controller's promise: its twist holds until ``header.stamp``."""
+        v, w = msg.twist.linear.x, msg.twist.angular.z
+        for field, value in (('twist.linear.x', v), ('twist.angular.z', w)):
+            if not math.isfinite(value):
+                raise InputError(f'cmd_vel_horizon.{field}', value, 'must be finite')
+        self._promise = (Time.from_msg(msg.header.stamp).nanoseconds, v, w)
+
+    def _promised_until(self):
+        """Return the promise's end (ns) if it holds for the command just taken."""
+        promise, self._promise = self._promise, None
+        if promise is None or (promise[1], promise[2]) != self._raw_cmd:
+            return None
+        if self.scan_pub is not None and self.scan_pub.get_subscription_count() > 0:
+            return None  # a bump from the scan may come at any tick
+        if self.world.in_contact and self._raw_cmd[0] > 0.0:
+            # pushing against what it bumped: a cruise sent before the bump was heard;
+            # the reaction comes with the next command
+            return None
+        now_ns = self.now().nanoseconds
+        return min(promise[0], now_ns + int(MAX_HORIZON * 1e9)) \
+            if promise[0] > now_ns else None
 
     def destroy_node(self):
         """Report the achieved speed-up over real time, then shut down."""
@@ -273,19 +319,46 @@ class BaseSim(Node):
         drop their short commands between steps, so a starved machine runs slower
         than ``real_time_factor`` instead.
         """
-        if self.sim_time is not None:
-            wall = time.monotonic()
-            if self.lockstep and not self._commanded and \
-                    wall - self._last_step < self.lockstep_timeout:
-                return  # lockstep: the controller has not answered the last tick yet
-            self._commanded, self._last_step = False, wall
+        if self.sim_time is None:
+            self.tick()
+            return
+        wall = time.monotonic()
+        if wall < self._pace_until:
+            return  # after a long step: at most real_time_factor times the wall clock
+        if self.lockstep and not self._commanded and \
+                wall - self._pace_until < self.lockstep_timeout:
+            return  # lockstep: the controller has not answered the last tick yet
+        until = self._promised_until() if self._commanded else None
+        self._commanded, self._last_step = False, wall
+        if until is None:
+            self._pace_until = wall
             self.sim_time += self.dt
             self.clock_pub.publish(ClockMsg(clock=self.now().to_msg()))
-        self.tick()
+            self.tick()
+            return
+        steps, fired = 0, None
+        while True:  # each time step the controller would have started with this command
+            steps += 1
+            self.sim_time += self.dt
+            t_ns = self.now().nanoseconds
+            fired = self.advance(t_ns * 1e-9)
+            if fired is not None or t_ns >= until:
+                break
+            self.cmd_time = t_ns * 1e-9  # promised: as if it had come again
+        self.long_steps += steps > 1
+        self._pace_until = wall + (steps - 1) * self.period
+        now = self.now()
+        self.clock_pub.publish(ClockMsg(clock=now.to_msg()))
+        self.publish_outputs(now, fired, odom=True)
 
     def tick(self):
+        """One time step at the current time: the world, then what is published."""
         now = self.now()  # one time for the whole step: its logic and its stamps
-        t = now.nanoseconds * 1e-9
+        fired = self.advance(now.nanoseconds * 1e-9)
+        self.publish_outputs(now, fired)
+
+    def advance(self, t):
+        """Move the world by one time step ending at ``t`` s; return the new bump or None."""
         v, w = self.cmd
         if t - self.cmd_time > self.timeout:
             v = w = 0.0  # a dead teleop never leaves the base driving
@@ -309,7 +382,12 @@ class BaseSim(Node):
             self.pressed, self.released = None, (self.pressed, t)
         self.started = t if self.started is None else self.started
         self.maybe_drift(t)
-        if t - self._last_odom >= 1.0 / self.odom_rate or fired is not None:
+        return fired
+
+    def publish_outputs(self, now, fired, odom=False):
+        """Publish what a step ending ``now`` gives: odometry, the bump, a scan, markers."""
+        t = now.nanoseconds * 1e-9
+        if odom or t - self._last_odom >= 1.0 / self.odom_rate or fired is not None:
             self._last_odom = t
             self.publish_odom()  # first: the pose at the contact comes before the bump
         if fired is not None:

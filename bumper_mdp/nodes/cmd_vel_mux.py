@@ -15,8 +15,14 @@ Subscribes: each source's topic (geometry_msgs/Twist, or TwistStamped with
 Publishes: ``cmd_vel_out`` (the same type; remap it to the base's ``cmd_vel``) and
 ``cmd_vel_source`` (std_msgs/String, latched: the name of the source now driving,
 empty when none is), which the recorder uses to mark who decided each reaction.
+Command horizons: each source's ``<topic>_horizon`` (geometry_msgs/TwistStamped,
+the promise that its command holds until ``header.stamp``) keeps that source from
+expiring before then (at most ``MAX_PROMISE`` s ahead), and goes out on
+``cmd_vel_out_horizon`` while the source drives.
 Arbitration: :mod:`bumper_mdp.core.mux`.
 """
+
+import math
 
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
@@ -24,13 +30,16 @@ from std_msgs.msg import Bool, String
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.mux import Arbiter, check_input, Input, PRIORITY_RANGE
-from bumper_mdp.nodes.common import declare, LATCHED_QOS, run, STREAM_QOS, subscribe
+from bumper_mdp.nodes.common import (
+    declare, LATCHED_QOS, run, stamp_s, STREAM_QOS, subscribe)
 
 DEFAULT_TOPICS = (('executor', 'executor_cmd_vel', 0.5, 10),
                   ('teleop', 'teleop_cmd_vel', 0.5, 100))
 DEFAULT_LOCKS = (('pause_executor', 'pause_executor', 0.0, 50),)
 #: How often the selection is checked for a source that timed out (Hz).
 CHECK_RATE = 20.0
+#: The furthest ahead a source's promise keeps it from expiring (s).
+MAX_PROMISE = 10.0
 
 
 class CmdVelMux(Node):
@@ -48,7 +57,11 @@ class CmdVelMux(Node):
         self.arbiter = Arbiter(sources, locks)
         self.out = self.create_publisher(self.msg_type, 'cmd_vel_out', STREAM_QOS)
         self.source_pub = self.create_publisher(String, 'cmd_vel_source', LATCHED_QOS)
+        self.horizon_out = self.create_publisher(TwistStamped, 'cmd_vel_out_horizon',
+                                                 STREAM_QOS)
         for s in sources:
+            subscribe(self, TwistStamped, s.topic + '_horizon', self.promiser(s.name),
+                      STREAM_QOS)
             subscribe(self, self.msg_type, s.topic, self.forwarder(s.name), STREAM_QOS)
         for lk in locks:
             subscribe(self, Bool, lk.topic, self.locker(lk.name), STREAM_QOS)
@@ -110,6 +123,19 @@ class CmdVelMux(Node):
                 self.out.publish(msg)
             self.check()
         return on_command
+
+    def promiser(self, name):
+        """Return the callback of source ``name``'s command horizon."""
+        def on_promise(msg):
+            twist = msg.twist
+            for v in (twist.linear.x, twist.angular.z):
+                if not math.isfinite(v):
+                    raise InputError(f'{name}: horizon twist', v, 'must be finite')
+            now = self.now()
+            until = min(stamp_s(msg.header.stamp), now + MAX_PROMISE)
+            if self.arbiter.promise(name, until, now):
+                self.horizon_out.publish(msg)
+        return on_promise
 
     def locker(self, name):
         """Return the callback of lock ``name``."""

@@ -4,12 +4,19 @@ The driving half shared by the executor and the operators: cruise, react, cruise
 A subclass says which decision to take on a bump (``choose``); this class runs its
 manoeuvre on ``cmd_vel`` and drives forward otherwise. ``enabled`` hands the robot
 to someone else: while false nothing is published.
+
+With each command it also publishes how long that command holds, on
+``cmd_vel_horizon`` (geometry_msgs/TwistStamped: the same twist, ``header.stamp`` =
+until when): the end of the manoeuvre's segment, or ``command_horizon`` s of cruising
+(0: no promises). A lock-stepped simulator integrates that stretch in one step; a
+real base ignores the topic. The promise is published first, then the command.
 """
 
 from dataclasses import dataclass
 
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
+from rclpy.time import Time
 from std_msgs.msg import Header
 
 from bumper_mdp.core.errors import InputError
@@ -39,6 +46,10 @@ class Reaction:
 class ReactiveDriver(Node):
     """Base class: subclasses implement ``choose(state)`` -> decision or None."""
 
+    #: Whether its commands are planned ahead, so it can say how long each holds
+    #: (not for a person at the keyboard, who may change it at any moment).
+    PROMISES = True
+
     def __init__(self, name, enabled=True, **kwargs):
         super().__init__(name, **kwargs)
         self.states, self.decisions = declare_names(self)
@@ -58,6 +69,15 @@ class ReactiveDriver(Node):
                                'publish cmd_vel as TwistStamped', read_only=True)
         self.cmd_pub = self.create_publisher(TwistStamped if self.stamped else Twist,
                                              'cmd_vel', STREAM_QOS)
+        self.horizon, self.horizon_pub = 0.0, None
+        if self.PROMISES:
+            self.horizon = declare(self, 'command_horizon', 1.0, 'promise each cruise '
+                                   'command for this long on cmd_vel_horizon, each '
+                                   "manoeuvre command to its segment's end (s, 0: no "
+                                   'promises)', float_range=(0.0, 10.0),
+                                   apply=lambda v: setattr(self, 'horizon', v))
+            self.horizon_pub = self.create_publisher(TwistStamped, 'cmd_vel_horizon',
+                                                     STREAM_QOS)
         subscribe(self, Header, 'bumper', self.on_bump, EVENTS_QOS)
         self.create_timer(1.0 / rate, self.on_timer)
 
@@ -114,27 +134,47 @@ class ReactiveDriver(Node):
         self.active = Reaction(m, self.now(), i, k)
         self.get_logger().debug(f'bump {self.states[i]}: {self.decisions[k]}')
         first = m.command_at(0.0)
-        self.publish(*(first if first is not None else (0.0, 0.0)))
+        if first is None:
+            self.publish(0.0, 0.0)
+        else:
+            self.publish(*first, until=self.active.start + m.segment_end(0.0))
 
     def on_timer(self):
         """Publish the manoeuvre's command, or cruise."""
         if not self.enabled:
             return
+        now = self.now()
         if self.active is not None:
-            cmd = self.active.manoeuvre.command_at(self.now() - self.active.start)
+            a = self.active
+            cmd = a.manoeuvre.command_at(now - a.start)
             if cmd is not None:
-                self.publish(*cmd)
+                self.publish(*cmd, until=a.start + a.manoeuvre.segment_end(now - a.start))
                 return
             self.active = None
             self.manoeuvre_done()
         cmd = self.idle_command()
         if cmd is not None:
-            self.publish(*cmd)
+            self.publish(*cmd, until=now + self.horizon if self.cruising(cmd) else None)
 
-    def publish(self, v, w):
-        """Publish one velocity command, stamped or not."""
+    def cruising(self, cmd):
+        """Whether ``cmd`` from ``idle_command`` is the plain cruise, planned ahead."""
+        return cmd == (self.forward_speed, 0.0)
+
+    def publish(self, v, w, until=None):
+        """
+        Publish one velocity command, stamped or not.
+
+        ``until`` (node clock, s): the command holds till then; promised on
+        ``cmd_vel_horizon`` first, when promises are on.
+        """
         twist = Twist()
         twist.linear.x, twist.angular.z = float(v), float(w)
+        if until is not None and self.horizon > 0.0 and self.horizon_pub is not None:
+            promise = TwistStamped(twist=twist)
+            promise.header.stamp = Time(nanoseconds=int(round(
+                min(until, self.now() + self.horizon) * 1e9))).to_msg()
+            promise.header.frame_id = 'base_link'
+            self.horizon_pub.publish(promise)
         if self.stamped:
             msg = TwistStamped(twist=twist)
             msg.header.stamp = self.get_clock().now().to_msg()

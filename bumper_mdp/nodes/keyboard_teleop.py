@@ -62,6 +62,8 @@ OWN_SOURCE = 'teleop'
 class KeyboardTeleop(ReactiveDriver):
     """Reads keys from the terminal (already in cbreak mode); shows one fixed screen."""
 
+    PROMISES = False  # a person may change the command at any key
+
     def __init__(self, stream=None, out=None, **kwargs):
         super().__init__('keyboard_teleop', enabled=True, **kwargs)
         self.stream = stream or sys.stdin
