@@ -149,14 +149,14 @@ def drive_segments(node, ns, segments, promise):
     Drive a lock-stepped base_sim in ``ns`` through ``(v, w, seconds)`` segments.
 
     As the drivers do: at each tick, the segment's command (and, with ``promise``,
-    first the promise that it holds to the segment's end), until its end or a
-    bump. Returns the last odometry and how many /clock messages the segments took.
+    first the promise that it holds to the segment's end), until its end or,
+    cruising, the contact. Returns the last odometry, how many /clock messages the
+    segments took, and the subscriptions and publishers used.
     """
     from geometry_msgs.msg import Twist, TwistStamped
     from rclpy.time import Time
-    clock, odom, bumps = [], [], []
+    clock, odom = [], []
     node.create_subscription(Clock, f'/{ns}/clock', clock.append, 100)
-    node.create_subscription(Header, f'/{ns}/bumper', bumps.append, EVENTS_QOS)
     node.create_subscription(Odometry, f'/{ns}/odom', odom.append, 100)
     cmd_pub = node.create_publisher(Twist, f'/{ns}/cmd_vel', 10)
     promise_pub = node.create_publisher(TwistStamped, f'/{ns}/cmd_vel_horizon', 10)
@@ -170,15 +170,17 @@ def drive_segments(node, ns, segments, promise):
         until = now_ns() + int(seconds * 1e9)
         twist = Twist()
         twist.linear.x, twist.angular.z = v, w
-        bumped = len(bumps)
-        while now_ns() < until and len(bumps) == bumped:  # a bump ends the segment
+        while now_ns() < until:
             n = len(clock)
             if promise:
                 msg = TwistStamped(twist=twist)
                 msg.header.stamp = Time(nanoseconds=until).to_msg()
                 promise_pub.publish(msg)
             cmd_pub.publish(twist)
-            assert spin_until(node, lambda: len(clock) > n, 10)
+            assert spin_until(node, lambda: len(clock) > n and odom and
+                              odom[-1].header.stamp == clock[-1].clock, 10)
+            if v > 0.0 and odom[-1].twist.twist.linear.x == 0.0:
+                break  # against the wall: the contact ends the segment
     t_end = clock[-1].clock
     assert spin_until(node, lambda: odom and odom[-1].header.stamp == t_end, 10)
     return odom[-1], len(clock) - ticks0, (clock, cmd_pub, promise_pub)

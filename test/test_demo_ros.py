@@ -29,6 +29,12 @@ def test_demo_markov_world_learns_and_hot_swaps_the_optimum(tmp_path):
     assert 2 <= s['presentations'] <= 12
     assert (s['phase1_ended'] == 'confident') == (s['confidence'] >= 0.95)
     assert f'phase 1 ended after {s["presentations"]} presentations' in proc.stdout
+    # each presentation's line shows what the learner said after it: the last one of
+    # phase 1 the confidence phase 1 ended with
+    phase1 = proc.stdout.split('phase 1 ended')[0]
+    lines = [line for line in phase1.splitlines() if line.strip().startswith('presentation ')]
+    assert len(lines) == s['presentations'], phase1
+    assert lines[-1].endswith(f'confidence {s["confidence"]:.3f}'), (lines[-1], s['confidence'])
     lo, hi = s['policy_mean_payoff_interval']
     assert lo < s['policy_mean_payoff'] < hi
     assert len(s['payoff_estimates']) == 2 and len(s['payoff_estimates'][0]) == 2

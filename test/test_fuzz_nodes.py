@@ -13,7 +13,7 @@ import io
 import json
 import math
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import Twist, TwistStamped
 from hypothesis import given, HealthCheck, settings, strategies as st
 from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
@@ -91,6 +91,7 @@ def twist(v, w, others):
 
 
 twists = st.builds(twist, floats, floats, st.tuples(floats, floats, floats, floats))
+promises = st.builds(lambda t, h: TwistStamped(twist=t, header=h), twists, headers)
 
 
 def odometry(pose, twist_, sec):
@@ -134,7 +135,8 @@ def laser_scan(angles, limits, ranges, sec):
 scans = st.builds(laser_scan, st.tuples(floats32, floats32, floats32),
                   st.tuples(floats32, floats32), st.lists(floats32, max_size=400),
                   st.integers(0, 2**31 - 1))
-MESSAGES = {String: texts, Header: headers, Twist: twists, Odometry: odoms,
+MESSAGES = {String: texts, Header: headers, Twist: twists, TwistStamped: promises,
+            Odometry: odoms,
             Float64: float64s, Int32MultiArray: arrays,
             Bool: st.builds(Bool, data=st.booleans()), LaserScan: scans}
 
@@ -174,13 +176,17 @@ NODE_SETUPS = [(Learner, {'model_file': str(TABLE1)}),
                (TeleopRecorder, {'session_dir': ''}),
                (BaseSim, {}),
                (BaseSim, {'world': 'markov', 'model_file': str(TABLE1)}),
+               (BaseSim, {'world': 'markov', 'model_file': str(TABLE1),
+                          'publish_clock': True, 'lockstep': True}),
                (KeyboardTeleop, {}),
                (CmdVelMux, {}),
                (ScanBumper, {})]
 
 
 @pytest.mark.parametrize('node_class, params', NODE_SETUPS,
-                         ids=[f'{c.__name__}-{p.get("world", "")}' for c, p in NODE_SETUPS])
+                         ids=[f'{c.__name__}-{p.get("world", "")}'
+                              + ('-lockstep' if p.get('lockstep') else '')
+                              for c, p in NODE_SETUPS])
 def test_generated_messages_are_taken_or_refused_cleanly(make_node, node_class, params):
     node = make_node(node_class, **params) if node_class is not KeyboardTeleop else \
         make_node(lambda **kw: KeyboardTeleop(stream=io.StringIO(), **kw))

@@ -34,6 +34,11 @@ def test_a_promise_keeps_its_source_until_it_ends_then_the_timeout_counts():
     assert a.selected(2.45).name == 'executor'  # then its timeout, 0.5 s
     assert a.selected(2.55) is None
     assert a.command('teleop', 2.6) and not a.promise('executor', 9.0, 2.6)  # masked
+    b = arbiter()
+    b.command('executor', 0.0)
+    b.promise('executor', 5.0, 0.0)
+    b.promise('executor', 0.1, 0.1)  # withdrawn (a driver handing over): timeout as usual
+    assert b.selected(0.55).name == 'executor' and b.selected(0.65) is None
 
 
 def test_a_source_that_times_out_alone_leaves_nobody_driving():

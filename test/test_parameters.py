@@ -121,7 +121,7 @@ def test_mux_reads_twist_mux_parameters_and_sets_priorities_at_run_time(make_nod
     assert mux.arbiter.sources[1].priority == 200
     assert not set_param(mux, 'topics.nav.priority', 256).successful
     assert {s.topic_name.rsplit('/', 1)[1] for s in mux.subscriptions} == {
-        'joy_vel', 'nav_vel', 'e_stop'}
+        'joy_vel', 'nav_vel', 'e_stop', 'joy_vel_horizon', 'nav_vel_horizon'}
     default = make_node(CmdVelMux)
     assert [s.name for s in default.arbiter.sources] == ['executor', 'teleop']
     assert [lk.name for lk in default.arbiter.locks] == ['pause_executor']

@@ -6,16 +6,22 @@ lock-stepped) with the same seed twice: the drivers promising how long each comm
 holds, so base_sim integrates a whole segment in one step (the default), and
 ``--no-horizon``, one step per command. Printed per run: the wall time of the two
 phases (node start-up excluded) and the whole run, the learned strategy, the
-operator's and the policy's mean payoff per bump with their 90% intervals. The
-room world runs the README's command (L room, seeds 1-6; ``--quick``: 1-2); the
-markov world the paper experiment (Table 1).
+operator's and the policy's mean payoff per bump with their 90% intervals, and
+how the reactions were driven: the turn each reaction made (from the recorded
+odometry, degrees; the manoeuvre commands 90 degrees, which whole time steps of
+0.05 s make 91.7). The room world runs the README's command (L room, seeds 1-6;
+``--quick``: 1-2); the markov world the paper experiment (Table 1).
 """
 
 import contextlib
 import io
+import math
 import os
+from pathlib import Path
 import tempfile
 import time
+
+import numpy as np
 
 
 def one_demo(world, seed, horizon):
@@ -29,7 +35,42 @@ def one_demo(world, seed, horizon):
         with contextlib.redirect_stdout(io.StringIO()):
             summary = Demo(args).main()
         summary['total_wall_seconds'] = time.monotonic() - t0
+        summary['turns'] = turns_driven(Path(out) / 'demo')
     return summary
+
+
+def turns_driven(bag):
+    """Return the turn of every reaction in a recording (degrees, absolute)."""
+    from rosbags.highlevel import AnyReader
+    odom, bumps = [], []
+    with AnyReader([bag]) as reader:
+        conns = [c for c in reader.connections if c.topic.strip('/') in ('odom', 'bumper')]
+        for conn, _, raw in reader.messages(connections=conns):
+            msg = reader.deserialize(raw, conn.msgtype)
+            header = msg if conn.topic.strip('/') == 'bumper' else msg.header
+            t = header.stamp.sec + header.stamp.nanosec * 1e-9
+            if conn.topic.strip('/') == 'bumper':
+                bumps.append(t)
+            else:
+                q = msg.pose.pose.orientation
+                odom.append((t, 2 * math.atan2(q.z, q.w), msg.twist.twist.linear.x))
+    out = []
+    for start, end in zip(bumps, bumps[1:]):
+        leg = [o for o in odom if start <= o[0] <= end]
+        cruise = [o for o in leg if o[2] > 0.0]
+        if leg and cruise:  # the heading at the bump, and once it drives on
+            turn = (cruise[0][1] - leg[0][1] + math.pi) % (2 * math.pi) - math.pi
+            out.append(abs(math.degrees(turn)))
+    return out
+
+
+def turn_figures(turns):
+    """Format the turns driven: mean, sd, min and max in degrees."""
+    if not turns:
+        return 'no turns recorded'
+    t = np.array(turns)
+    return (f'turns {t.mean():.1f} deg (sd {t.std():.1f}, {t.min():.1f} to {t.max():.1f}, '
+            f'{len(t)} reactions)')
 
 
 def interval(s, name):
@@ -41,7 +82,7 @@ def interval(s, name):
 
 
 def overlap(a, b, name):
-    """Whether two runs' 90% intervals of ``name`` overlap (None: one has none)."""
+    """Tell whether the 90% intervals of ``name`` of two runs meet; None if one has none."""
     ca, cb = a[name + '_interval'], b[name + '_interval']
     if not ca or not cb:
         return None
@@ -67,7 +108,8 @@ def main(quick=False):
         for label, s in (('horizon', fast), ('fixed tick', fixed)):
             print(f'    {label:10s}: {s["presentations"]} taught, learned '
                   f'{s["strategy_index"]}, operator {interval(s, "operator_mean_payoff")}, '
-                  f'policy {interval(s, "policy_mean_payoff")} per bump')
+                  f'policy {interval(s, "policy_mean_payoff")} per bump; '
+                  + (turn_figures(s['turns']) if world == 'room' else ''))
         print(f'    same strategy: {same}; 90% intervals overlap: operator '
               f'{overlap(fast, fixed, "operator_mean_payoff")}, policy '
               f'{overlap(fast, fixed, "policy_mean_payoff")}')

@@ -270,7 +270,11 @@ class BaseSim(Node):
         for field, value in (('twist.linear.x', v), ('twist.angular.z', w)):
             if not math.isfinite(value):
                 raise InputError(f'cmd_vel_horizon.{field}', value, 'must be finite')
-        self._promise = (Time.from_msg(msg.header.stamp).nanoseconds, v, w)
+        until = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+        if until < 0:
+            raise InputError('cmd_vel_horizon.header.stamp', msg.header.stamp.sec,
+                             'must not be before time 0')
+        self._promise = (until, v, w)
 
     def _promised_until(self):
         """Return the promise's end (ns) if it holds for the command just taken."""

@@ -111,6 +111,12 @@ class ReactiveDriver(Node):
         if self.active is not None:
             self.active = None
             self.manoeuvre_done()
+        if not value and self.horizon_pub is not None:
+            # a promise that ends now: the mux need not wait for the last one to end
+            withdrawn = TwistStamped()
+            withdrawn.header.stamp = self.get_clock().now().to_msg()
+            withdrawn.header.frame_id = 'base_link'
+            self.horizon_pub.publish(withdrawn)
         self.get_logger().info('enabled' if value else 'disabled')
 
     # -- driving -------------------------------------------------------------------------
