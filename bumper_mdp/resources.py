@@ -19,10 +19,31 @@ def _ament(function):
     try:
         from ament_index_python import packages
         return Path(getattr(packages, function)(PACKAGE))
-    except (ImportError, LookupError, ValueError) as e:
+    except (ImportError, LookupError, ValueError, OSError) as e:
+        own = _own_prefix()
+        if own is not None:  # nothing sourced: the prefix this copy is installed in
+            return own / 'share' / PACKAGE if function == 'get_package_share_directory' \
+                else own
         raise InputError('AMENT_PREFIX_PATH', _env_prefixes(), f'{PACKAGE} is not in the '
                          f'ament index ({type(e).__name__}): source install/setup.bash '
                          'or scripts/setup-venv.sh') from None
+
+
+def _own_prefix():
+    """
+    Return the ament prefix this copy of the package is installed in, or None.
+
+    ``<prefix>/lib/python3.X/site-packages/bumper_mdp``, with the package's marker in
+    ``<prefix>/share/ament_index/resource_index/packages``: how a command called by
+    its path (``.venv/bin/bumper-mdp``, ``install/bumper_mdp/bin/...``) with nothing
+    sourced still finds what it ships.
+    """
+    here = Path(__file__).resolve().parent
+    for candidate in here.parents:
+        if (candidate / 'share' / 'ament_index' / 'resource_index' / 'packages' /
+                PACKAGE).is_file():
+            return candidate
+    return None
 
 
 def _env_prefixes():

@@ -24,15 +24,16 @@ import pytest
 
 from conftest import ROOT
 
-pytestmark = pytest.mark.ros
 COLCON = ROOT / '.venv-colcon' / 'bin' / 'colcon'
+pytestmark = [pytest.mark.ros, pytest.mark.skipif(
+    not COLCON.exists(), reason=f'{COLCON} missing: scripts/setup-venv.sh makes it (on a '
+    'ROS install colcon builds the package itself)')]
 PY = f'python{sys.version_info.major}.{sys.version_info.minor}'
 
 
 @pytest.fixture(scope='module')
 def workspace(tmp_path_factory):
     """``colcon build`` of a copy of this repository's tracked files."""
-    assert COLCON.exists(), f'{COLCON} missing: run scripts/setup-venv.sh'
     ws = tmp_path_factory.mktemp('ws')
     src = ws / 'src' / 'bumper_mdp'
     files = subprocess.run(['git', 'ls-files', '-z', '--cached', '--others',
@@ -108,14 +109,25 @@ def test_installed_base_sim_runs_and_stops_cleanly(workspace, tmp_path):
 
 
 def test_colcon_test_runs_the_pytest_suite(workspace):
+    """
+    ``colcon test`` in the workspace: what needs this checkout's venvs skips, saying so.
+
+    The copy has neither ``.venv`` nor ``.venv-colcon`` (as on a ROS install): the
+    colcon install tests and the venv-prefix tests skip with their reason; the rest
+    pass.
+    """
     env, _ = installed_env(workspace)
     env['PATH'] = f'{COLCON.parent}:{env["PATH"]}'
     run = subprocess.run([str(COLCON), 'test', '--packages-select', 'bumper_mdp',
-                          '--pytest-args', '-k', 'test_model'], cwd=workspace, env=env,
-                         capture_output=True, text=True, timeout=300)
+                          '--pytest-args', '-rs', '-k',
+                          'test_model or test_package or test_colcon_install'],
+                         cwd=workspace, env=env, capture_output=True, text=True, timeout=300)
     assert run.returncode == 0, run.stdout + run.stderr
     result = subprocess.run([str(COLCON), 'test-result', '--all'], cwd=workspace, env=env,
                             capture_output=True, text=True, timeout=60)
     summary = result.stdout.strip().splitlines()[-1]
-    assert summary.startswith('Summary:') and ' 0 errors, 0 failures' in summary
-    assert int(summary.split()[1]) >= 5  # pytest ran the model tests, not "Ran 0 tests"
+    assert summary.startswith('Summary:') and ' 0 errors, 0 failures' in summary, summary
+    assert int(summary.split()[1]) >= 12  # the model and package tests ran
+    skipped = int(summary.split(',')[-1].split()[0])
+    assert skipped == len([n for n in dir(sys.modules[__name__]) if n.startswith('test_')]) \
+        + 2, summary  # this file's tests and the two venv-prefix tests, no more

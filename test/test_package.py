@@ -3,8 +3,11 @@
 import ast
 import configparser
 import os
+from pathlib import Path
 import sys
 import xml.etree.ElementTree as ET
+
+import pytest
 
 from conftest import ROOT
 
@@ -49,6 +52,46 @@ def imported_modules(path):
     return out
 
 
+#: The rosdep keys of the third-party Python modules the package and its tests import
+#: (None: no rosdep key, pip only: the README's ROS install says so).
+ROSDEP_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
+               'matplotlib': 'python3-matplotlib', 'hypothesis': 'python3-hypothesis',
+               'pytest': 'python3-pytest', 'rosbags': None, 'mcap': None}
+
+
+def test_package_xml_declares_every_python_module_imported():
+    root = ET.parse(ROOT / 'package.xml').getroot()
+    exec_deps = {e.text for e in root.findall('exec_depend')}
+    test_deps = {e.text for e in root.findall('test_depend')}
+    pip_line = next(line for line in (ROOT / 'README.md').read_text().splitlines()
+                    if line.startswith('pip install '))
+    for folder, declared in (('bumper_mdp', exec_deps), ('test', exec_deps | test_deps)):
+        for path in (ROOT / folder).rglob('*.py'):
+            used = {m for m in imported_modules(path) if m in ROSDEP_KEYS}
+            keys = {ROSDEP_KEYS[m] for m in used} - {None}
+            assert keys <= declared, (path, keys - declared)
+            pip_only = {m for m in used if ROSDEP_KEYS[m] is None}
+            assert all(m in pip_line.split('#')[0].split() for m in pip_only), (path, pip_line)
+
+
+VENV_PREFIX = (Path(sys.prefix) / 'share' / 'ament_index' / 'resource_index' / 'packages' /
+               'bumper_mdp').is_file()
+NOT_THE_VENV = ('run from a ROS install: the package is not installed in this '
+                "interpreter's prefix (scripts/setup-venv.sh makes the venv one)")
+
+
+@pytest.mark.skipif(not VENV_PREFIX, reason=NOT_THE_VENV)
+def test_a_command_called_by_its_path_with_nothing_sourced_finds_what_it_ships(tmp_path):
+    """``.venv/bin/bumper-mdp reproduce-paper`` with AMENT_PREFIX_PATH unset."""
+    import subprocess
+    exe = Path(sys.prefix) / 'bin' / 'bumper-mdp'
+    env = {k: v for k, v in os.environ.items() if k != 'AMENT_PREFIX_PATH'}
+    run = subprocess.run([str(exe), 'reproduce-paper', '--out', 'out', '--seed', '2'],
+                         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert (tmp_path / 'out').is_dir() and any((tmp_path / 'out').iterdir())
+
+
 def test_core_and_sim_never_import_ros():
     for sub in ('core', 'sim'):
         for path in (ROOT / 'bumper_mdp' / sub).rglob('*.py'):
@@ -66,6 +109,7 @@ def test_scripts_go_to_lib_bumper_mdp():
     assert (ROOT / 'resource' / 'bumper_mdp').exists()
 
 
+@pytest.mark.skipif(not VENV_PREFIX, reason=NOT_THE_VENV)
 def test_venv_is_an_ament_prefix_with_the_node_executables(monkeypatch):
     from ament_index_python.packages import get_package_prefix, get_package_share_directory
     monkeypatch.setenv('AMENT_PREFIX_PATH', sys.prefix)
