@@ -30,7 +30,7 @@ import numpy as np
 from bumper_mdp.core.direct import brute_force
 from bumper_mdp.core.journal import journal_path
 from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
-from bumper_mdp.processes import child_env, NodeProcess, REMAPS
+from bumper_mdp.processes import child_env, NodeProcess, REMAPS, robot_remaps, world_id
 from bumper_mdp.report import per_bump
 from bumper_mdp.resources import config_path
 
@@ -121,7 +121,8 @@ class Demo:
             # the confidence that presentation gave
             'learner': dict(common, checkpoint=str(self.out / 'learner_checkpoint.json'),
                             exploration=self.exploration, use_sim_time=False,
-                            publish_period=0.0),
+                            publish_period=0.0,
+                            world=world_id(self.world, self.room_path, self.model_path)),
             'cmd_vel_mux': dict(common),
             'scan_bumper': dict(common),
             'policy_executor': dict(common, enabled=False, command_horizon=self.horizon),
@@ -148,12 +149,9 @@ class Demo:
                 remaps = dict(self.remaps.get(name, {}))
                 if ns and name != 'learner':
                     # the robot's own topics (and simulated clock) in its namespace;
-                    # what the fleet shares (presentations in, strategy and hints out)
-                    # in the learner's
-                    remaps.update({'__ns': ns, 'presentations': '/presentations',
-                                   'strategy': '/strategy',
-                                   'next_demonstration': '/next_demonstration',
-                                   '/clock': f'{ns}/clock'})
+                    # what the fleet shares with the learner at the root
+                    remaps.update(robot_remaps(name, ns, shared_learner=True))
+                    remaps.update(self.remaps.get(name, {}), __ns=ns)
                 key = name if name == 'learner' else f'{ns}/{name}'.lstrip('/')
                 self.procs[key] = NodeProcess(
                     name, self.out / 'logs', params_file=params, remaps=remaps or None)

@@ -26,6 +26,50 @@ REMAPS = {'policy_executor': {'cmd_vel': 'executor_cmd_vel',
           'keyboard_teleop': {'cmd_vel': 'teleop_cmd_vel'},
           'cmd_vel_mux': {'cmd_vel_out': 'cmd_vel', 'cmd_vel_out_horizon': 'cmd_vel_horizon'}}
 
+#: In a fleet sharing one learner, the learner's topics: every robot's recorder feeds
+#: ``/presentations``, every robot's executor and teleop reads the rest from the root.
+FLEET_SHARED = ('presentations', 'strategy', 'best_strategy', 'confidence',
+                'next_demonstration')
+
+
+def robot_remaps(node, namespace, shared_learner):
+    """
+    Return ``node``'s remaps for a robot in ``namespace`` ('' : the only robot).
+
+    The mux wiring (:data:`REMAPS`), the robot's own simulated clock
+    (``/clock`` -> ``<ns>/clock``) and, with a shared learner, its topics at the
+    root (:data:`FLEET_SHARED`). The learner of a fleet itself is at the root.
+    """
+    out = dict(REMAPS.get(node, {}))
+    if namespace:
+        out['/clock'] = f'{namespace}/clock'
+        if shared_learner:
+            out.update({name: f'/{name}' for name in FLEET_SHARED})
+    return out
+
+
+def world_id(kind, room_file='', model_file=''):
+    """
+    Name a simulated world for the learner: kind, file stem and a hash of its content.
+
+    ``room:l_shaped@1a2b3c4d``; an empty file is the shipped default (the square room,
+    Table 1). The learner keeps its checkpoint per world, so learning of one world is
+    never resumed in another, nor in an edited copy of it.
+    """
+    import hashlib
+    from bumper_mdp.resources import config_path
+    if kind not in ('room', 'markov'):
+        raise InputError('world', kind, 'must be room or markov')
+    given = model_file if kind == 'markov' else room_file
+    path = Path(given) if given else config_path(
+        'paper_table1.yaml' if kind == 'markov' else 'rooms/square.yaml')
+    try:
+        digest = hashlib.sha256(path.read_bytes()).hexdigest()[:8]
+    except OSError as e:
+        raise InputError('room_file' if kind == 'room' else 'model_file', str(path),
+                         f'cannot be read: {e.strerror}') from None
+    return f'{kind}:{path.stem}@{digest}'
+
 
 def node_executable(name):
     """Find a node where ``ros2 run`` would: ``<prefix>/lib/bumper_mdp/<name>``."""

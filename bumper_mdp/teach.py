@@ -23,7 +23,7 @@ import time
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.presentations import PAYOFFS
 from bumper_mdp.processes import child_env, node_executable, NodeProcess, REMAPS, \
-    ros_arguments
+    ros_arguments, world_id
 
 #: A first session that is worth it in about ten minutes: presentations of 8 bumps.
 FIRST_SESSION_BUMPS = 8
@@ -67,7 +67,8 @@ def node_parameters(settings, session):
         'teleop_recorder': dict(common, session_dir=settings.session_dir,
                                 session_name=session),
         'learner': {'checkpoint': os.path.join(settings.session_dir,
-                                               session + '.learner.json')},
+                                               session + '.learner.json'),
+                    'world': world_id('room', settings.room)},
         'keyboard_teleop': dict(common, release_after=0.0),
     }
 

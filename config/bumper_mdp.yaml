@@ -2,9 +2,10 @@
 # `bumper-mdp demo`. `/**` applies to all nodes, whatever their namespace; `/**/learner`
 # to a node named learner in any namespace (`__ns:=/robot1` too), so one file serves
 # every robot.
-# Keys that a launch argument sets (world, publish_clock, real_time_factor, use_sim_time,
-# enabled, seed, exploration) are deliberately absent from the node sections below: a
-# node-specific section wins over the launch file's overrides, which rcl files under `/**`.
+# What wins: a launch argument given on the command line, then this file, then the
+# node's default (the launch passes only the arguments given; a fleet's robots get
+# their own seed). A node section here wins over `--ros-args -p`, which rcl files
+# under `/**`.
 /**:
   ros__parameters:
     # State names are the bumper frame ids; decisions are the reactions, in model order.
@@ -47,7 +48,8 @@
 
 /**/learner:
   ros__parameters:
-    checkpoint: sessions/learner_checkpoint.json    # default: '' (no persistence)
+    # one per world (the launch sets `world`), under ROS_HOME (~/.ros) as ROS logs are
+    checkpoint: $ROS_HOME/bumper_mdp/learner_{world}.json    # default: '' (not saved)
     # regressor: auto             # auto | transitions | paper
     # forgetting: 1.0
     # prior: 1.0

@@ -2,118 +2,180 @@
 Bring up the whole loop on a ROS 2 install: ``ros2 launch bumper_mdp bumper_mdp.launch.py``.
 
 base_sim, scripted_operator, teleop_recorder, learner, policy_executor and
-cmd_vel_mux (and scan_bumper with ``sensor:=scan``), each loading
-``config/bumper_mdp.yaml``. The operator drives ``teleop_cmd_vel`` and the executor
+cmd_vel_mux (and scan_bumper with ``sensor:=scan``), each loading ``params_file``
+(``config/bumper_mdp.yaml``). The operator drives ``teleop_cmd_vel`` and the executor
 ``executor_cmd_vel``; the mux gives the base's ``cmd_vel`` to one of them (the
 operator first), so the operator can take over at any time and hands back by letting
 go. ``operator:=keyboard`` leaves the teaching to you: run the ``keyboard_teleop``
-command the launch prints in a terminal (it needs one). ``executor_enabled:=true``
-lets the policy drive from the start, the learner exploring while it drives
-(``exploration:=none``: the paper's rule, no exploration). ``robots:=N`` starts N
-robots in ``/robot1`` ... ``/robotN`` feeding one learner
-(``learner_per_robot:=true``: one each), as
-``bumper-mdp demo --robots N`` does (docs/interfaces.md, Fleets). At real time the
-markov world needs about a minute before the learner's first strategy (a
-presentation of 30 bumps of ~1.5 s; 2-3 presentations with ``exploration:=none``):
-``use_sim_time:=true real_time_factor:=20`` gets there in seconds.
+command the launch prints in a terminal (it needs one). ``robots:=N`` starts N robots
+in ``/robot1`` ... ``/robotN`` feeding one learner (``learner_per_robot:=true``: one
+each), as ``bumper-mdp demo --robots N`` does (docs/interfaces.md, Fleets).
+
+What wins: an argument given on the command line, then the parameter file, then the
+node's own default. launch_ros files a launch's parameter dict under the node's full
+name, which beats the file's ``/**/<node>`` section, so only the arguments that were
+given go into it (the node-parameter arguments default to ''); a fleet's robots
+also get their own ``seed`` (robot I: I - 1). If any node exits, the launch ends,
+saying which: the loop cannot run without it.
 """
 
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, LogInfo, OpaqueFunction
+from launch.actions import DeclareLaunchArgument, LogInfo, OpaqueFunction, Shutdown
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from bumper_mdp.processes import REMAPS
+from bumper_mdp.processes import robot_remaps, world_id
 
+#: name, default, description, choices (None: any value). '' as a default: not given,
+#: the parameter file's value (or the node's default) holds.
 ARGUMENTS = (
-    ('params_file', None, 'parameter file every node loads'),
-    ('world', 'room', 'room or markov'),
-    ('use_sim_time', 'false', 'base_sim publishes /clock, all run on it'),
-    ('real_time_factor', '1.0', 'simulated seconds per wall second, with '
-     'use_sim_time:=true'),
-    ('lockstep', 'false', 'with use_sim_time:=true: base_sim steps once per command, so '
-     'at a high real_time_factor the robot still does what its nodes command'),
-    ('operator', 'scripted', 'scripted (teaches by itself) or keyboard (you teach: '
-     'ros2 run bumper_mdp keyboard_teleop in a terminal)'),
-    ('executor_enabled', 'false', 'let policy_executor drive from the start (false: it '
-     'runs, takes every new strategy, and waits)'),
+    ('params_file', None, 'parameter file every node loads', None),
+    ('world', '', "base_sim's world, room or markov (default: the parameter file's; "
+     'the shipped one: room)', ('', 'room', 'markov')),
+    ('use_sim_time', '', 'true: base_sim publishes /clock and every node runs on it '
+     "(default: the parameter file's; the shipped one: false)", ('', 'true', 'false')),
+    ('real_time_factor', '', 'simulated seconds per wall second, with use_sim_time:=true '
+     "(default: the parameter file's; base_sim's own: 1.0)", None),
+    ('lockstep', '', 'with use_sim_time:=true: base_sim steps once per command, so at a '
+     'high real_time_factor the robot still does what its nodes command (default: the '
+     "parameter file's; base_sim's own: false)", ('', 'true', 'false')),
+    ('operator', 'scripted', 'scripted (teaches by itself) or keyboard (you teach: the '
+     'launch prints the keyboard_teleop command to run in a terminal)',
+     ('scripted', 'keyboard')),
+    ('executor_enabled', '', 'let policy_executor drive from the start (default: the '
+     "parameter file's; the executor's own: false, it runs, takes every new strategy "
+     'and waits)', ('', 'true', 'false')),
     ('sensor', 'bumper', "bumper (the base reports contacts) or scan (scan_bumper makes "
-     "bumps of the lidar's scan; base_sim's contacts go to contact_bumper)"),
+     "bumps of the lidar's scan; base_sim's contacts go to contact_bumper)",
+     ('bumper', 'scan')),
     ('exploration', '', "what the learner has the executor run: none (the estimates' "
-     "optimum), thompson or epsilon (empty: the learner's default, thompson)"),
-    ('robots', '1', 'how many robots, each in /robotI when more than one'),
+     "optimum), thompson or epsilon (default: the parameter file's; the learner's own: "
+     'thompson)', ('', 'none', 'thompson', 'epsilon')),
+    ('robots', '1', 'how many robots (1 or more), each in /robotI when more than one', None),
     ('learner_per_robot', 'false', 'with robots > 1: a learner in each namespace '
-     'instead of one for the fleet'),
+     'instead of one for the fleet', ('true', 'false')),
 )
 
 
-def remaps(node):
-    """Return ``node``'s remaps as launch_ros takes them (one home: processes.REMAPS)."""
-    return list(REMAPS.get(node, {}).items())
+def check(arg):
+    """Refuse an argument that cannot work, naming it and its value; returns robots."""
+    for name, _, _, choices in ARGUMENTS:
+        if choices is not None and arg[name].lower() not in choices:
+            shown = ', '.join(c for c in choices if c)
+            raise ValueError(f"launch argument {name}:='{arg[name]}': must be one of "
+                             f'{shown}' + (' (or left out)' if '' in choices else ''))
+    try:
+        robots = int(arg['robots'])
+    except ValueError:
+        robots = 0
+    if robots < 1:
+        raise ValueError(f"launch argument robots:='{arg['robots']}': must be a whole "
+                         'number of robots, 1 or more')
+    if arg['real_time_factor']:
+        try:
+            float(arg['real_time_factor'])
+        except ValueError:
+            raise ValueError("launch argument real_time_factor:="
+                             f"'{arg['real_time_factor']}': must be a number") from None
+    return robots
+
+
+def file_value(params_file, node, name, default):
+    """
+    Return parameter ``name`` of ``node`` as ``params_file`` sets it, else ``default``.
+
+    Read the way rcl reads it for a node in any namespace: its own section, then the
+    ``/**/<node>`` section, then ``/**``.
+    """
+    import yaml
+    try:
+        with open(params_file, encoding='utf-8') as f:
+            data = yaml.safe_load(f) or {}
+    except (OSError, yaml.YAMLError) as e:
+        raise ValueError(f"launch argument params_file:='{params_file}': {e}") from None
+    for section in (f'/{node}', f'/**/{node}', '/**'):
+        values = (data.get(section) or {}).get('ros__parameters') or {}
+        if name in values:
+            return values[name]
+    return default
 
 
 def nodes(context):
     """Build the nodes for the arguments given."""
-    arg = {name: LaunchConfiguration(name).perform(context) for name, _, _ in ARGUMENTS}
-    params, sim_time = arg['params_file'], arg['use_sim_time'].lower() == 'true'
-    robots = int(arg['robots'])
+    arg = {name: LaunchConfiguration(name).perform(context) for name, _, _, _ in ARGUMENTS}
+    robots = check(arg)
+    params = arg['params_file']
     shared = robots > 1 and arg['learner_per_robot'].lower() != 'true'
-    common = [params, {'use_sim_time': sim_time}]
-    explore = [{'exploration': arg['exploration']}] if arg['exploration'] else []
+    given = {k: v.lower() == 'true' for k, v in arg.items()
+             if k in ('use_sim_time', 'lockstep', 'executor_enabled') and v}
+    sim = {'use_sim_time': given['use_sim_time']} if 'use_sim_time' in given else {}
+    base = {}
+    if arg['world']:
+        base['world'] = arg['world']
+    if 'use_sim_time' in given:  # base_sim is the clock, it never waits for one
+        base.update(publish_clock=given['use_sim_time'], use_sim_time=False)
+    if arg['real_time_factor']:
+        base['real_time_factor'] = float(arg['real_time_factor'])
+    if 'lockstep' in given:
+        base['lockstep'] = given['lockstep']
+    executor = {'enabled': given['executor_enabled']} if 'executor_enabled' in given else {}
+    # what the learner learns about: its checkpoint is that world's, never another's
+    world = arg['world'] or file_value(params, 'base_sim', 'world', 'room')
+    learner = {'world': world_id(world, file_value(params, 'base_sim', 'room_file', ''),
+                                 file_value(params, 'base_sim', 'model_file', ''))}
+    if arg['exploration']:
+        learner['exploration'] = arg['exploration']
+
+    def node(executable, ns, overrides=None, remaps=None):
+        values = dict(sim, **(overrides or {}))
+        return Node(package='bumper_mdp', executable=executable, name=executable,
+                    namespace=ns, output='screen',
+                    parameters=[params] + ([values] if values else []),
+                    remappings=list((remaps or {}).items()),
+                    on_exit=Shutdown(reason=f'{executable} exited: the loop cannot run '
+                                     'without it'))
     out = []
     for i in range(robots):
-        ns = f'robot{i + 1}' if robots > 1 else ''
-        # a fleet's robots: own topics and clock; presentations in and the strategy
-        # and hints out are the one learner's
-        fleet = [('presentations', '/presentations'), ('strategy', '/strategy'),
-                 ('next_demonstration', '/next_demonstration')] if shared else []
-        clock = [('/clock', f'/{ns}/clock')] if ns else []
-        bumper = [('bumper', 'contact_bumper')] if arg['sensor'] == 'scan' else []
-        out.append(Node(package='bumper_mdp', executable='base_sim', name='base_sim',
-                        namespace=ns, output='screen', remappings=bumper + clock,
-                        parameters=[params, {'world': arg['world'],
-                                             'publish_clock': sim_time, 'seed': i,
-                                             'real_time_factor':
-                                                 float(arg['real_time_factor']),
-                                             'lockstep': arg['lockstep'].lower() == 'true'}]))
+        ns = f'/robot{i + 1}' if robots > 1 else ''
+        seed = {'seed': i} if robots > 1 else {}
+
+        def wired(name, ns=ns):
+            return robot_remaps(name, ns, shared)
+        sim_remaps = wired('base_sim')
         if arg['sensor'] == 'scan':
-            out.append(Node(package='bumper_mdp', executable='scan_bumper',
-                            name='scan_bumper', namespace=ns, output='screen',
-                            parameters=common, remappings=clock))
+            sim_remaps['bumper'] = 'contact_bumper'
+        out.append(node('base_sim', ns, dict(base, **seed), sim_remaps))
+        if arg['sensor'] == 'scan':
+            out.append(node('scan_bumper', ns, remaps=wired('scan_bumper')))
         if arg['operator'] == 'scripted':
-            out.append(Node(package='bumper_mdp', executable='scripted_operator',
-                            name='scripted_operator', namespace=ns, output='screen',
-                            parameters=common + [{'seed': i}],
-                            remappings=remaps('scripted_operator') + fleet + clock))
+            out.append(node('scripted_operator', ns, seed, wired('scripted_operator')))
         else:
             out.append(LogInfo(msg=f'you teach{" robot " + ns if ns else ""}: in a terminal '
-                               'run  ros2 run bumper_mdp keyboard_teleop --ros-args '
-                               f'--params-file {params} -p use_sim_time:={sim_time} '
-                               '-p release_after:=2.0 -r cmd_vel:=teleop_cmd_vel'
-                               + (f' -r __ns:=/{ns}' if ns else '')))
-        out.append(Node(package='bumper_mdp', executable='teleop_recorder',
-                        name='teleop_recorder', namespace=ns, output='screen',
-                        parameters=common, remappings=fleet + clock))
-        out.append(Node(package='bumper_mdp', executable='policy_executor',
-                        name='policy_executor', namespace=ns, output='screen',
-                        parameters=common + [{'enabled':
-                                              arg['executor_enabled'].lower() == 'true'}],
-                        remappings=remaps('policy_executor') + fleet + clock))
-        out.append(Node(package='bumper_mdp', executable='cmd_vel_mux', name='cmd_vel_mux',
-                        namespace=ns, output='screen', parameters=common,
-                        remappings=remaps('cmd_vel_mux') + clock))
+                               'run  ' + keyboard_command(params, sim, wired('keyboard_teleop'),
+                                                          ns)))
+        out.append(node('teleop_recorder', ns, remaps=wired('teleop_recorder')))
+        out.append(node('policy_executor', ns, executor, wired('policy_executor')))
+        out.append(node('cmd_vel_mux', ns, remaps=wired('cmd_vel_mux')))
         if not shared:
-            out.append(Node(package='bumper_mdp', executable='learner', name='learner',
-                            namespace=ns, output='screen', remappings=clock,
-                            parameters=common + explore))
+            out.append(node('learner', ns, learner, wired('learner')))
     if shared:  # one for the fleet, on no robot's clock
-        out.append(Node(package='bumper_mdp', executable='learner', name='learner',
-                        output='screen',
-                        parameters=[params, {'use_sim_time': False}] + explore))
+        out.append(node('learner', '', dict(learner, use_sim_time=False)))
     return out
+
+
+def keyboard_command(params, sim, remaps, ns):
+    """Return the ``ros2 run`` line that wires keyboard_teleop as the launch wires the rest."""
+    line = ['ros2', 'run', 'bumper_mdp', 'keyboard_teleop', '--ros-args',
+            '--params-file', params]
+    line += [f'-p use_sim_time:={str(v).lower()}' for v in sim.values()]
+    line += ['-p release_after:=2.0']
+    if ns:
+        line += [f'-r __ns:={ns}']
+    line += [f'-r {a}:={b}' for a, b in remaps.items()]
+    return ' '.join(line)
 
 
 def generate_launch_description():
@@ -122,6 +184,7 @@ def generate_launch_description():
     default_params = os.path.join(share, 'config', 'bumper_mdp.yaml')
     return LaunchDescription(
         [DeclareLaunchArgument(name, default_value=default_params if default is None
-                               else default,
-                               description=description)
-         for name, default, description in ARGUMENTS] + [OpaqueFunction(function=nodes)])
+                               else default, description=description,
+                               **({'choices': list(choices)} if choices else {}))
+         for name, default, description, choices in ARGUMENTS]
+        + [OpaqueFunction(function=nodes)])

@@ -32,15 +32,21 @@ KILLERS = ['[' * 100000 + ']' * 100000,
 
 
 def test_node_sections_of_the_parameter_file_match_in_any_namespace(ros_node, nodes,
-                                                                    tmp_path):
+                                                                    tmp_path, monkeypatch):
     # the learner's section sets checkpoint (default: empty, no persistence at all);
     # it must leave the rest to -p: rcl gives a node's own section precedence over them
+    monkeypatch.setenv('ROS_HOME', str(tmp_path / 'ros_home'))  # the node inherits it
     tuned = {'forgetting': 0.9, 'prior': 2.0, 'regressor': 'paper',
              'require_identifiable': False}
-    nodes('learner', tuned, params_file=PARAMS, remaps={'__ns': '/robot1'}, cwd=tmp_path)
+    nodes('learner', dict(tuned, world='room:square@1'), params_file=PARAMS,
+          remaps={'__ns': '/robot1'}, cwd=tmp_path)
     assert get_parameters(ros_node, '/robot1/learner', ['checkpoint', 'states', *tuned]) == \
-        ['sessions/learner_checkpoint.json', ['left_bumper', 'right_bumper'], *tuned.values()]
-    assert (tmp_path / 'sessions' / 'learner_checkpoint.journal.jsonl').exists()
+        ['$ROS_HOME/bumper_mdp/learner_{world}.json', ['left_bumper', 'right_bumper'],
+         *tuned.values()]
+    # under ROS_HOME, one file per world, never in the working folder
+    assert (tmp_path / 'ros_home' / 'bumper_mdp' /
+            'learner_room_square_1.journal.jsonl').exists()
+    assert not (tmp_path / 'sessions').exists()
 
 
 def presentation(p, index, session='good'):

@@ -7,6 +7,7 @@ launch itself; ``ros2 launch`` on a ROS install runs the real thing.
 """
 
 import importlib.util
+import re
 import sys
 import types
 
@@ -36,7 +37,7 @@ def launch_module(monkeypatch):
             'launch_ros': types.ModuleType('launch_ros'),
             'launch_ros.actions': types.ModuleType('launch_ros.actions')}
     fake['launch'].LaunchDescription = Record
-    for name in ('DeclareLaunchArgument', 'LogInfo', 'OpaqueFunction'):
+    for name in ('DeclareLaunchArgument', 'LogInfo', 'OpaqueFunction', 'Shutdown'):
         setattr(fake['launch.actions'], name, Record)
     fake['launch.substitutions'].LaunchConfiguration = LaunchConfiguration
     fake['launch_ros.actions'].Node = Record
@@ -56,6 +57,8 @@ def launch_module(monkeypatch):
         given.update(declared)
         given.update(args)
         return [n.kwargs for n in module.nodes(None) if 'executable' in n.kwargs]
+    build.module = module
+    build.declared = declared
     return build
 
 
@@ -65,16 +68,23 @@ def test_one_robot_all_nodes_through_the_mux(launch_module):
                           'policy_executor', 'cmd_vel_mux', 'learner'}
     assert ('cmd_vel', 'executor_cmd_vel') in nodes['policy_executor']['remappings']
     assert ('cmd_vel', 'teleop_cmd_vel') in nodes['scripted_operator']['remappings']
-    assert nodes['cmd_vel_mux']['remappings'] == [('cmd_vel_out', 'cmd_vel')]
+    assert ('cmd_vel_out', 'cmd_vel') in nodes['cmd_vel_mux']['remappings']
+    assert ('cmd_vel_out_horizon', 'cmd_vel_horizon') in nodes['cmd_vel_mux']['remappings']
     assert all(n['namespace'] == '' for n in nodes.values())
-    assert nodes['base_sim']['parameters'][1]['lockstep'] is False
+    # nothing given: the parameter file alone sets the nodes (the learner gets its world)
+    assert all(n['parameters'][1:] == [] for k, n in nodes.items() if k != 'learner')
+    assert set(nodes['learner']['parameters'][1]) == {'world'}
+    assert nodes['learner']['parameters'][1]['world'].startswith('room:square@')
+    # any node exiting ends the launch (launch.actions.Shutdown), saying which
+    assert all(n['on_exit'].kwargs['reason'].startswith(f'{k} exited')
+               for k, n in nodes.items())
 
 
 def test_lockstep_reaches_base_sim(launch_module):
     sim = [n for n in launch_module(use_sim_time='true', lockstep='true',
                                     real_time_factor='50') if n['executable'] == 'base_sim']
-    assert sim[0]['parameters'][1]['lockstep'] is True
-    assert sim[0]['parameters'][1]['real_time_factor'] == 50.0
+    assert sim[0]['parameters'][1] == {'lockstep': True, 'real_time_factor': 50.0,
+                                       'publish_clock': True, 'use_sim_time': False}
 
 
 def test_exploration_reaches_the_learner_only_when_given(launch_module):
@@ -90,10 +100,11 @@ def test_exploration_reaches_the_learner_only_when_given(launch_module):
 def test_a_fleet_shares_one_learner_and_keeps_its_clocks_apart(launch_module):
     nodes = launch_module(robots='2', use_sim_time='true', sensor='scan')
     learners = [n for n in nodes if n['executable'] == 'learner']
-    assert len(learners) == 1 and 'namespace' not in learners[0]
+    assert len(learners) == 1 and learners[0]['namespace'] == ''
     assert learners[0]['parameters'][1]['use_sim_time'] is False
+    assert learners[0]['parameters'][1]['world'].startswith('room:square@')
     for ns in ('robot1', 'robot2'):
-        mine = {n['executable']: n for n in nodes if n.get('namespace') == ns}
+        mine = {n['executable']: n for n in nodes if n['namespace'] == f'/{ns}'}
         assert set(mine) == {'base_sim', 'scan_bumper', 'scripted_operator',
                              'teleop_recorder', 'policy_executor', 'cmd_vel_mux'}
         assert (('/clock', f'/{ns}/clock') in mine['base_sim']['remappings'] and
@@ -107,6 +118,52 @@ def test_a_fleet_shares_one_learner_and_keeps_its_clocks_apart(launch_module):
 def test_a_learner_per_robot_when_asked(launch_module):
     nodes = launch_module(robots='3', learner_per_robot='true')
     assert sorted(n['namespace'] for n in nodes if n['executable'] == 'learner') == [
-        'robot1', 'robot2', 'robot3']
+        '/robot1', '/robot2', '/robot3']
     assert not any(('presentations', '/presentations') in n.get('remappings', [])
                    for n in nodes)
+
+
+def test_only_the_arguments_given_reach_the_nodes_so_the_file_wins_over_defaults(
+        launch_module, tmp_path):
+    """launch_ros files the launch's dict under the node's full name (it beats ``/**/``)."""
+    own = tmp_path / 'p.yaml'
+    own.write_text("/**/base_sim:\n  ros__parameters:\n    real_time_factor: 20.0\n"
+                   "    world: markov\n")
+    nodes = {n['executable']: n for n in launch_module(params_file=str(own))}
+    assert nodes['base_sim']['parameters'] == [str(own)]  # the file's 20x holds
+    assert nodes['learner']['parameters'][1]['world'].startswith('markov:paper_table1@')
+    given = {n['executable']: n for n in launch_module(params_file=str(own),
+                                                       real_time_factor='5')}
+    assert given['base_sim']['parameters'][1] == {'real_time_factor': 5.0}  # given: wins
+
+
+@pytest.mark.parametrize('args, named', [
+    ({'robots': 'abc'}, "robots:='abc'"), ({'robots': '0'}, "robots:='0'"),
+    ({'world': 'bogus'}, "world:='bogus'"), ({'sensor': 'sonar'}, "sensor:='sonar'"),
+    ({'real_time_factor': 'fast'}, "real_time_factor:='fast'"),
+    ({'use_sim_time': 'yes'}, "use_sim_time:='yes'")])
+def test_a_bad_argument_is_refused_naming_it(launch_module, args, named):
+    with pytest.raises(ValueError, match=re.escape(named)):
+        launch_module(**args)
+
+
+def test_arguments_with_choices_declare_them(launch_module):
+    declared = {r.args[0]: r.kwargs
+                for r in launch_module.module.generate_launch_description().args[0] if r.args}
+    assert declared['world']['choices'] == ['', 'room', 'markov']
+    assert declared['operator']['choices'] == ['scripted', 'keyboard']
+    for kwargs in declared.values():  # the default is one of them, as launch requires
+        assert 'choices' not in kwargs or kwargs['default_value'] in kwargs['choices']
+
+
+def test_a_fleet_taught_by_hand_gets_a_teleop_command_wired_to_its_robot(launch_module):
+    module = launch_module.module
+    launch_module(operator='keyboard', robots='2', use_sim_time='true')  # builds cleanly
+    logs = [r.kwargs['msg'] for r in module.nodes(None) if 'msg' in r.kwargs]
+    assert len(logs) == 2
+    line = logs[1].split('run  ', 1)[1]
+    for part in ('-r __ns:=/robot2', '-r /clock:=/robot2/clock', '-r cmd_vel:=teleop_cmd_vel',
+                 '-r strategy:=/strategy', '-r best_strategy:=/best_strategy',
+                 '-r confidence:=/confidence', '-r presentations:=/presentations',
+                 '-p use_sim_time:=true'):
+        assert part in line, (part, line)

@@ -7,11 +7,13 @@ nodes built in-process (``make_node``).
 """
 
 import json
+import os
 
 import numpy as np
+import pytest
 
 from bumper_mdp.core.operator import simulate
-from bumper_mdp.core.presentations import dumps
+from bumper_mdp.core.presentations import dumps, presentation_from_obj
 from bumper_mdp.nodes.learner import Learner
 from bumper_mdp.nodes.teleop_recorder import TeleopRecorder
 from conftest import TABLE1
@@ -68,3 +70,50 @@ def test_snapshot_size_does_not_grow_with_the_history(make_node, tmp_path, table
         sizes.append(path.stat().st_size)
         assert learner.journal.offset == (tmp_path / f'ckpt{n}.journal.jsonl').stat().st_size
     assert abs(sizes[1] - sizes[0]) < 200, sizes  # the numbers' digits, not the history
+
+
+def test_a_learner_never_resumes_the_checkpoint_of_another_world(make_node, tmp_path, table1):
+    from bumper_mdp.core.errors import InputError
+    ps = simulate(table1, 3, 5, np.random.default_rng(4))
+    path = tmp_path / 'ckpt.json'
+    first = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path),
+                      world='markov:paper_table1@12345678')
+    for q, p in enumerate(ps):
+        take(first, p, 's', q)
+    first.save()
+    with pytest.raises(InputError) as refused:  # one line: which world, which learner
+        make_node(Learner, model_file=str(TABLE1), checkpoint=str(path),
+                  world='room:l_shaped@abcdef01')
+    assert "'markov:paper_table1@12345678'" in str(refused.value) and \
+        "'room:l_shaped@abcdef01'" in str(refused.value)
+    again = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path),
+                      world='markov:paper_table1@12345678')
+    assert again.est.presentations == 3  # its own world's: resumed
+
+
+def test_the_default_checkpoint_is_per_world_under_ros_home(make_node, tmp_path, monkeypatch):
+    import yaml
+    from conftest import ROOT
+    monkeypatch.setenv('ROS_HOME', str(tmp_path / 'home'))
+    shipped = yaml.safe_load((ROOT / 'config' / 'bumper_mdp.yaml').read_text())
+    value = shipped['/**/learner']['ros__parameters']['checkpoint']
+    paths = {w: make_node(Learner, model_file=str(TABLE1), checkpoint=value,
+                          world=w).checkpoint for w in ('room:square@1', 'markov:t@2')}
+    assert len(set(paths.values())) == 2
+    for path in paths.values():
+        assert path.startswith(str(tmp_path / 'home' / 'bumper_mdp') + os.sep)
+
+
+def test_one_learner_learns_one_payoff_kind(make_node, table1):
+    from bumper_mdp.core.errors import InputError
+    ps = simulate(table1, 2, 5, np.random.default_rng(5))
+    learner = make_node(Learner, model_file=str(TABLE1))
+    obj = json.loads(dumps(ps[0], *NAMES,
+                           {'session': 's', 'index': 0, 'payoff_kind': 'useful_path'}))
+    learner.take(obj)
+    score = json.loads(dumps(ps[1], *NAMES,
+                             {'session': 's', 'index': 1, 'payoff_kind': 'operator_score'}))
+    learner.take(score)
+    assert learner.est.presentations == 1 and learner.counts['refused'] == 1
+    with pytest.raises(InputError, match='payoff_kind'):
+        learner.est.update(presentation_from_obj(score, *NAMES))

@@ -12,7 +12,7 @@ import numpy as np
 
 from bumper_mdp.core.direct import solve
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.presentations import Presentation
+from bumper_mdp.core.presentations import PAYOFFS, Presentation
 from bumper_mdp.core.rls import RecursiveLeastSquares
 
 REGRESSORS = ('auto', 'transitions', 'paper')
@@ -149,6 +149,9 @@ class OnlineEstimator:
         #: The payoffs cannot be negative (a presentation of a path or an area was
         #: learned): the point estimates are kept >= 0.
         self.nonnegative = False
+        #: What the payoffs learned measure (``payoff_kind``; None until one said so):
+        #: a presentation of another kind is refused, paths and scores never mix.
+        self.payoff_kind = None
         self._cache = None  # (key, {name: value}) derived once per update
 
     # -- updates -------------------------------------------------------------------------
@@ -170,6 +173,10 @@ class OnlineEstimator:
         make an estimate non-finite.
         """
         p.check(self.m, self.K)
+        if p.kind is not None and self.payoff_kind not in (None, p.kind):
+            raise InputError('payoff_kind', p.kind, f'this learner learns '
+                             f'{self.payoff_kind} payoffs; another kind needs a learner '
+                             'of its own (another checkpoint)')
         self.offered += 1
         span = CHANGE_SPAN * self.change_window
         stale = [q for n, q in self.held if self.offered - n > span]
@@ -245,6 +252,7 @@ class OnlineEstimator:
             self.bound._learn(p)  # all or nothing itself; nothing above is committed yet
         rls.commit(theta, C)
         self.nonnegative = self.nonnegative or p.nonnegative
+        self.payoff_kind = self.payoff_kind or p.kind
         self.counts, self.s2, self.s2_weight, self.s2_count = counts, s2, weight, count
         self.scale, self.step_mean = scale, step_mean
         self.presentations += 1
@@ -395,6 +403,7 @@ class OnlineEstimator:
                          q.payoff] for n, q in self.held], 'offered': self.offered,
                'outliers': self.outliers, 'changes': self.changes,
                'keep_history': self.keep_history, 'nonnegative': self.nonnegative,
+               'payoff_kind': self.payoff_kind,
                'bound': self.bound.to_dict() if self.bound is not None else None}
         if self.keep_history:
             out.update(strategies=self.strategies, frequencies=self.frequencies,
@@ -423,6 +432,10 @@ class OnlineEstimator:
             est.offered = int(data['offered'])
             est.outliers, est.changes = int(data['outliers']), int(data['changes'])
             est.nonnegative = bool(data.get('nonnegative', False))
+            kind = data.get('payoff_kind')
+            if kind is not None and kind not in PAYOFFS:
+                raise InputError('payoff_kind', kind, f'must be one of {list(PAYOFFS)}')
+            est.payoff_kind = kind
             bound = data.get('bound')  # a v2 checkpoint has none: no bound until reset
             est.bound = cls.from_dict(bound) if bound is not None else None
             if est.keep_history:

@@ -113,6 +113,25 @@ def replay(path, offset=0):
             f.truncate(good)
 
 
+def checkpoint_path(value, world=''):
+    """
+    Expand a ``checkpoint`` parameter: ``$ROS_HOME``, ``~``, ``{world}``.
+
+    ``$ROS_HOME`` is ``~/.ros`` unless set, as for ROS logs; ``{world}`` is the
+    learner's ``world`` made a file name (``default`` when it has none), so one
+    setting keeps one checkpoint per world. Empty stays empty: nothing is saved.
+    """
+    if not value:
+        return ''
+    slug = ''.join(c if c.isalnum() or c in '-_.' else '_' for c in world) or 'default'
+    env = dict(os.environ)
+    env.setdefault('ROS_HOME', os.path.join(os.path.expanduser('~'), '.ros'))
+    out = value.replace('{world}', slug)
+    for name in ('ROS_HOME',):
+        out = out.replace('${' + name + '}', env[name]).replace('$' + name, env[name])
+    return os.path.expanduser(os.path.expandvars(out))
+
+
 def write_snapshot(path, data):
     """Write ``data`` as JSON atomically: a crash leaves the old file or the new one."""
     tmp = path + '.tmp'

@@ -7,10 +7,12 @@ Other fields are kept and ignored; on the ``presentations`` topic ``session``,
 ``run`` and ``index`` name the presentation (see :func:`presentation_id`).
 """
 
+import dataclasses
 from dataclasses import dataclass
 import json
 import math
 import os
+from typing import Optional
 
 import numpy as np
 
@@ -34,12 +36,15 @@ class Presentation:
     States and decisions are 0-based indices; ``payoff`` is the session's total.
     ``nonnegative``: its payoff cannot be negative by what it measures (a path or an
     area, :data:`NONNEGATIVE_PAYOFFS`), nor can the payoff of any of its steps.
+    ``kind``: what the payoff measures (:data:`PAYOFFS`; None: not said). A learner
+    learns one kind; it is not part of the presentation's identity.
     """
 
     states: tuple
     decisions: tuple
     payoff: float
     nonnegative: bool = False
+    kind: Optional[str] = dataclasses.field(default=None, compare=False)
 
     def check(self, m, K):
         """Raise InputError naming the field if this does not fit m states, K decisions."""
@@ -96,7 +101,7 @@ def presentation_from_obj(obj, states, decisions):
                                  f'{list(names)}')
             out.append(names.index(name))
         idx.append(tuple(out))
-    p = Presentation(idx[0], idx[1], payoff, kind in NONNEGATIVE_PAYOFFS)
+    p = Presentation(idx[0], idx[1], payoff, kind in NONNEGATIVE_PAYOFFS, kind)
     return p.check(len(states), len(decisions))
 
 

@@ -117,6 +117,9 @@ class KeyboardTeleop(ReactiveDriver):
             raise InputError('presentations.data', len(msg.data), 'too long to show')
         obj = load_obj(msg.data)
         presentation_from_obj(obj, self.states, self.decisions)  # refuse what does not fit
+        session = (self.view.recording or {}).get('session')
+        if session and obj.get('session') != session:
+            return  # a fleet's presentations topic: another robot's recorder
         obj['t_end'] = finite_number('t_end', obj.get('t_end'))
         obj['index'] = presentation_id(obj)[1]
         self.view.finished = (self.view.finished + [obj])[-SHOWN:]
@@ -224,9 +227,9 @@ class KeyboardTeleop(ReactiveDriver):
             return (0.0, 0.0)
         return (self.forward_speed, 0.0) if self.view.cruising else self.held
 
-    def publish(self, v, w):
+    def publish(self, v, w, until=None):
         """Publish, and show what the robot is told."""
-        super().publish(v, w)
+        super().publish(v, w, until)
         if (v, w) != self.view.command:
             self.view.command = (float(v), float(w))
             self.dirty = True

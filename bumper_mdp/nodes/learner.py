@@ -58,7 +58,8 @@ from bumper_mdp.core.direct import METHODS
 from bumper_mdp.core.errors import InputError, MultichainError
 from bumper_mdp.core.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
 from bumper_mdp.core.journal import (
-    Journal, journal_path, read_snapshot, replay, SeenIndices, write_snapshot)
+    checkpoint_path, Journal, journal_path, read_snapshot, replay, SeenIndices,
+    write_snapshot)
 from bumper_mdp.core.model import describe_strategy
 from bumper_mdp.core.posterior import belief, belief_rng, SAMPLES
 from bumper_mdp.core.presentations import load_obj, presentation_from_obj, presentation_id
@@ -86,8 +87,14 @@ class Learner(Node):
         self.gate = declare(self, 'outlier_gate', DEFAULT_GATE, 'hold back a presentation '
                             'whose payoff is this many predicted standard deviations off '
                             '(0: never)', read_only=True, float_range=(0.0, 1e6))
-        self.checkpoint = declare(self, 'checkpoint', '', 'snapshot file; the journal is '
-                                  'beside it (empty: nothing is saved)', read_only=True)
+        self.world = declare(self, 'world', '', 'what it learns about, e.g. '
+                             'room:l_shaped@<hash> (the launch and the demo set it); a '
+                             'checkpoint saved for another world is refused (empty: not '
+                             'checked)', read_only=True)
+        self.checkpoint = checkpoint_path(declare(
+            self, 'checkpoint', '', 'snapshot file; the journal is beside it; $ROS_HOME '
+            '(~/.ros unless set), ~ and {world} (the world as a file name) are expanded '
+            '(empty: nothing is saved)', read_only=True), self.world)
         self.snapshot_every = declare(self, 'snapshot_every', 500, 'presentations between '
                                       'snapshots', read_only=True, int_range=(1, 10**9))
         self.max_bytes = declare(self, 'max_message_bytes', 1_000_000, 'longest '
@@ -213,6 +220,11 @@ class Learner(Node):
                 raise InputError('checkpoint', self.checkpoint, 'was written for other '
                                  f'states or decisions ({data.get("states")}, '
                                  f'{data.get("decisions")})')
+            saved = data.get('world') or ''
+            if saved and self.world and saved != self.world:
+                raise InputError('checkpoint', self.checkpoint, f"learned world '{saved}', "
+                                 f"not this learner's '{self.world}': give it a checkpoint "
+                                 'of its own (the default has {world} in it)')
             seen = {str(k): SeenIndices([[int(a), int(b)] for a, b in v])
                     for k, v in data['seen'].items()}
             counts = {k: int(data['counts'].get(k, 0)) for k in self.counts}
@@ -228,7 +240,7 @@ class Learner(Node):
             return
         write_snapshot(self.checkpoint, {
             'format': SNAPSHOT_FORMAT, 'states': list(self.states),
-            'decisions': list(self.decisions),
+            'decisions': list(self.decisions), 'world': self.world,
             'seen': {k: v.runs for k, v in self.seen.items()}, 'counts': self.counts,
             'journal_offset': self.journal.offset if self.journal else 0,
             'estimator': self.est.to_dict()})
