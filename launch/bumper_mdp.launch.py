@@ -12,10 +12,10 @@ in ``/robot1`` ... ``/robotN`` feeding one learner (``learner_per_robot:=true``:
 each), as ``bumper-mdp demo --robots N`` does (docs/interfaces.md, Fleets).
 
 What wins: an argument given on the command line, then the parameter file, then the
-node's own default. launch_ros files a launch's parameter dict under the node's full
-name, which beats the file's ``/**/<node>`` section, so only the arguments that were
-given go into it (the node-parameter arguments default to ''); a fleet's robots
-also get their own ``seed`` (robot I: I - 1). If any node exits, the launch ends,
+node's own default. launch_ros passes the launch's parameter dict as a parameter file
+after ``params_file``, and rcl takes the later file's value, so only the arguments
+that were given go into it (the node-parameter arguments default to ''); a fleet's
+robots also get their own ``seed`` (robot I: I - 1). If any node exits, the launch ends,
 saying which: the loop cannot run without it.
 """
 

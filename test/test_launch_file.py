@@ -167,3 +167,33 @@ def test_a_fleet_taught_by_hand_gets_a_teleop_command_wired_to_its_robot(launch_
                  '-r confidence:=/confidence', '-r presentations:=/presentations',
                  '-p use_sim_time:=true'):
         assert part in line, (part, line)
+
+
+@pytest.mark.ros
+def test_rcl_lets_the_launch_dict_beat_the_file_so_only_given_arguments_go_in(tmp_path):
+    """
+    What launch_ros does with ``parameters=[file, {dict}]``, pinned with rcl itself.
+
+    It passes ``--params-file file`` and then the dict as a file of its own, keyed by
+    the node's full name (launch_ros/actions/node.py, ``_create_params_file_from_dict``);
+    rcl takes the later file's value. Any value the launch put in the dict would
+    silence the user's file, hence only the arguments given go in.
+    """
+    import rclpy
+    user = tmp_path / 'p.yaml'
+    user.write_text('/**/base_sim:\n  ros__parameters:\n    real_time_factor: 20.0\n')
+    launch_dict = tmp_path / 'launch_params_x.yaml'
+    launch_dict.write_text('/base_sim:\n  ros__parameters:\n    real_time_factor: 5.0\n')
+    got = []
+    for files in ([user], [user, launch_dict]):
+        context = rclpy.Context()
+        rclpy.init(context=context, args=['--ros-args'] + [
+            a for f in files for a in ('--params-file', str(f))])
+        try:
+            node = rclpy.create_node('base_sim', context=context,
+                                     automatically_declare_parameters_from_overrides=True)
+            got.append(node.get_parameter('real_time_factor').value)
+            node.destroy_node()
+        finally:
+            rclpy.shutdown(context=context)
+    assert got == [20.0, 5.0]
