@@ -14,6 +14,7 @@ import numpy as np
 from bumper_mdp.core.closed_loop import DEFAULT_EXPLORATION, EXPLORATION, THOMPSON_SCALE
 from bumper_mdp.core.direct import METHODS, solve
 from bumper_mdp.core.errors import InputError, MultichainError
+from bumper_mdp.core.journal import SeenIndices
 from bumper_mdp.core.inverse import (
     DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS)
 from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
@@ -106,6 +107,7 @@ def cmd_learn(args):
     est = OnlineEstimator(model.m, model.K, args.regressor, args.forgetting, args.prior,
                           gate=args.outlier_gate)
     errors, held, trace, b = [], 0, [], None
+    seen, repeats = {}, 0  # as the learner node: a named presentation is learned once
     for path in args.files:
         if not os.path.exists(path):
             raise InputError('FILE', path, 'no such file or directory')
@@ -113,6 +115,13 @@ def cmd_learn(args):
         errors += errs
         with Progress(len(ps), f'learning {path}') as bar:
             for n, p in enumerate(ps, 1):
+                if p.source is not None:
+                    source, index = p.source
+                    if index in seen.setdefault(source, SeenIndices()):
+                        repeats += 1
+                        bar.step()
+                        continue
+                    seen[source].add(index)
                 try:
                     held += est.update(p).outcome == 'held'
                 except InputError as e:
@@ -131,14 +140,14 @@ def cmd_learn(args):
     if b is None:  # with --trace the last one is the belief after everything learned
         b = belief(est, belief_rng(args.seed, est))
     if args.json:
-        out = dict(learning_json(model, est, sol), **belief_json(b))
+        out = dict(learning_json(model, est, sol), **belief_json(b), repeats=repeats)
         if args.trace:
             out['trace'] = trace
         print(json.dumps(out, indent=2, allow_nan=False))
         return 0
     print(f'presentations: {est.presentations} ({len(errors)} malformed or refused skipped, '
-          f'{held} held back as implausible, {est.outliers} dropped as outliers, '
-          f'{est.changes} changes of the world detected)')
+          f'{repeats} repeats dropped, {held} held back as implausible, {est.outliers} '
+          f'dropped as outliers, {est.changes} changes of the world detected)')
     print('payoff estimates r_hat[k, i] (expected one-step payoff):')
     for k, d in enumerate(model.decisions):
         print(f'  decision {k + 1} {d}: ' + ', '.join(
@@ -296,6 +305,9 @@ def build_parser():
                    help='lock-stepped, the drivers say how long each command holds and '
                    'base_sim integrates that in one step (default; --no-horizon: one '
                    'step per command, the fixed tick)')
+    p.add_argument('--lockstep-timeout', type=float, help="wall s base_sim waits for a "
+                   'late command before it steps anyway (default 0.05; longer: every '
+                   'command waited for on a busy machine, slower)')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--strategies', help='what the operator demonstrates, e.g. "1,1 2,2"')
     p.add_argument('--epsilon', type=float, default=0.0, help='operator mixing')

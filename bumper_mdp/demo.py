@@ -67,6 +67,7 @@ class Demo:
         self.rtf = args.rtf or d['rtf']
         # lock-stepped, what the nodes command is what the world does at any speed-up
         self.lockstep = args.lockstep
+        self.lockstep_timeout = getattr(args, 'lockstep_timeout', None)  # None: base_sim's
         # the drivers' promises let a lock-stepped base_sim take a whole segment at once
         self.horizon = DRIVER_HORIZON if getattr(args, 'horizon', True) else 0.0
         self.out = Path(args.out)
@@ -127,6 +128,8 @@ class Demo:
             'scan_bumper': dict(common),
             'policy_executor': dict(common, enabled=False, command_horizon=self.horizon),
         }[name]
+        if name == 'base_sim' and self.lockstep_timeout is not None:
+            p['lockstep_timeout'] = self.lockstep_timeout
         return p
 
     def start(self):
@@ -321,7 +324,7 @@ class Demo:
                                            if mon.active else None),
                'exploration': self.exploration, 'drift_file': self.drift,
                'sensor': self.sensor, 'sessions': self.sessions, 'lockstep': self.lockstep,
-               'command_horizon': self.horizon,
+               'command_horizon': self.horizon, 'lockstep_timeout': self.lockstep_timeout,
                'robots': [{'namespace': ns or '/', 'session': session,
                            'presentations': sum(p.get('session') == session
                                                 for p in mon.presentations),

@@ -60,6 +60,24 @@ def test_learn_reports_bad_lines_and_uses_the_good(tmp_path, capsys):
     assert f'{path}:7: json' in err
 
 
+def test_learn_drops_a_named_repeat_as_the_learner_node_does(tmp_path, capsys):
+    """Two learners once wrote one journal twice over: its repeats are learned once."""
+    path, twice = tmp_path / 'p.jsonl', tmp_path / 'twice.jsonl'
+    main(['simulate', str(TABLE1), '--presentations', '12', '--out', str(path)])
+    named = [json.dumps(dict(json.loads(line), session='s', run='r', index=n))
+             for n, line in enumerate(path.read_text().splitlines())]
+    path.write_text('\n'.join(named) + '\n')
+    twice.write_text('\n'.join(named[:8] + named[4:] + named[:2]) + '\n')
+    capsys.readouterr()
+    results = []
+    for f in (path, twice):
+        assert main(['learn', '--model', str(TABLE1), str(f), '--json']) == 0
+        results.append(json.loads(capsys.readouterr().out))
+    assert results[1]['repeats'] == 6 and results[0]['repeats'] == 0
+    assert results[1]['presentations'] == results[0]['presentations'] == 12
+    assert results[1]['payoff_estimates'] == results[0]['payoff_estimates']
+
+
 def test_drift_model_changes_the_payoffs(tmp_path, capsys):
     drift = tmp_path / 'drift.yaml'
     drift.write_text(TABLE1.read_text().replace('[[45, 79], [44, 31]]', '[[0, 0], [0, 0]]'))

@@ -80,7 +80,7 @@ def test_a_learner_never_resumes_the_checkpoint_of_another_world(make_node, tmp_
                       world='markov:paper_table1@12345678')
     for q, p in enumerate(ps):
         take(first, p, 's', q)
-    first.save()
+    first.destroy_node()  # saves, and gives the checkpoint up
     with pytest.raises(InputError) as refused:  # one line: which world, which learner
         make_node(Learner, model_file=str(TABLE1), checkpoint=str(path),
                   world='room:l_shaped@abcdef01')
@@ -117,3 +117,16 @@ def test_one_learner_learns_one_payoff_kind(make_node, table1):
     assert learner.est.presentations == 1 and learner.counts['refused'] == 1
     with pytest.raises(InputError, match='payoff_kind'):
         learner.est.update(presentation_from_obj(score, *NAMES))
+
+
+def test_two_learners_never_share_a_checkpoint(make_node, tmp_path, table1):
+    from bumper_mdp.core.errors import InputError
+    path = tmp_path / 'ckpt.json'
+    first = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
+    with pytest.raises(InputError, match=f'in use by a learner, pid {os.getpid()}'):
+        make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
+    for q, p in enumerate(simulate(table1, 2, 5, np.random.default_rng(6))):
+        take(first, p, 's', q)
+    first.destroy_node()  # stopping gives it up
+    again = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
+    assert again.est.presentations == 2

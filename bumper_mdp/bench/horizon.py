@@ -2,9 +2,12 @@
 The closed-loop demo with command horizons against the fixed tick, in one run.
 
 Each run is ``bumper-mdp demo`` (every node in its own process over DDS, base_sim
-lock-stepped) with the same seed twice: the drivers promising how long each command
-holds, so base_sim integrates a whole segment in one step (the default), and
-``--no-horizon``, one step per command. Printed per run: the wall time of the two
+lock-stepped) with the same seed three times: the drivers promising how long each
+command holds, so base_sim integrates a whole segment in one step (the default);
+``--no-horizon``, one step per command (the fixed tick); and the fixed tick with
+``--lockstep-timeout 0.5``, so that base_sim waits for every late command instead of
+stepping on after 0.05 s (the fixed tick driven as commanded on a busy machine, and
+slower). Printed per run: the wall time of the two
 phases (node start-up excluded) and the whole run, the learned strategy, the
 operator's and the policy's mean payoff per bump with their 90% intervals, and
 how the reactions were driven: the turn each reaction made (from the recorded
@@ -24,13 +27,18 @@ import time
 import numpy as np
 
 
-def one_demo(world, seed, horizon):
+#: The modes compared: label and the demo's extra arguments.
+MODES = (('horizon', []), ('fixed tick', ['--no-horizon']),
+         ('fixed, waits', ['--no-horizon', '--lockstep-timeout', '0.5']))
+
+
+def one_demo(world, seed, extra):
     """Run one demo quietly; return its summary with the whole run's wall time."""
     from bumper_mdp.cli import build_parser
     from bumper_mdp.demo import Demo
     with tempfile.TemporaryDirectory() as out:
         argv = ['demo', '--world', world, '--seed', str(seed), '--out', out]
-        args = build_parser().parse_args(argv + ([] if horizon else ['--no-horizon']))
+        args = build_parser().parse_args(argv + extra)
         t0 = time.monotonic()
         with contextlib.redirect_stdout(io.StringIO()):
             summary = Demo(args).main()
@@ -95,24 +103,28 @@ def main(quick=False):
     runs = [('room', s) for s in ((1, 2) if quick else range(1, 7))] + [('markov', 0)]
     print('== horizon: bumper-mdp demo, the drivers promising how long each command '
           'holds (one base_sim step per segment) against the fixed tick (one step per '
-          'command); wall s of both phases, start-up excluded (whole run in brackets)')
+          'command) and the fixed tick waiting for every command; wall s of both '
+          'phases, start-up excluded (whole run in brackets)')
     ratios = []
     for world, seed in runs:
-        fast, fixed = one_demo(world, seed, True), one_demo(world, seed, False)
+        res = {label: one_demo(world, seed, extra) for label, extra in MODES}
+        fast, fixed = res['horizon'], res['fixed tick']
         ratios.append(fast['wall_seconds'] / fixed['wall_seconds'])
-        same = fast['strategy_index'] == fixed['strategy_index']
-        print(f'  {world} seed {seed}: horizon {fast["wall_seconds"]:.1f} s '
-              f'({fast["total_wall_seconds"]:.1f}), {fast["speed_up"]:.0f}x real time; '
-              f'fixed tick {fixed["wall_seconds"]:.1f} s ({fixed["total_wall_seconds"]:.1f}), '
-              f'{fixed["speed_up"]:.0f}x; ratio {ratios[-1]:.2f}')
-        for label, s in (('horizon', fast), ('fixed tick', fixed)):
-            print(f'    {label:10s}: {s["presentations"]} taught, learned '
+        print(f'  {world} seed {seed}: ' + '; '.join(
+            f'{label} {s["wall_seconds"]:.1f} s ({s["total_wall_seconds"]:.1f}), '
+            f'{s["speed_up"]:.0f}x' for label, s in res.items())
+            + f'; ratio horizon / fixed tick {ratios[-1]:.2f}')
+        for label, s in res.items():
+            print(f'    {label:12s}: {s["presentations"]} taught, learned '
                   f'{s["strategy_index"]}, operator {interval(s, "operator_mean_payoff")}, '
                   f'policy {interval(s, "policy_mean_payoff")} per bump; '
                   + (turn_figures(s['turns']) if world == 'room' else ''))
-        print(f'    same strategy: {same}; 90% intervals overlap: operator '
-              f'{overlap(fast, fixed, "operator_mean_payoff")}, policy '
-              f'{overlap(fast, fixed, "policy_mean_payoff")}')
+        for label in ('fixed tick', 'fixed, waits'):
+            other = res[label]
+            print(f'    horizon against {label}: same strategy '
+                  f'{fast["strategy_index"] == other["strategy_index"]}; 90% intervals '
+                  f'overlap: operator {overlap(fast, other, "operator_mean_payoff")}, '
+                  f'policy {overlap(fast, other, "policy_mean_payoff")}')
     print(f'  wall time ratio horizon / fixed tick: median '
           f'{sorted(ratios)[len(ratios) // 2]:.2f}, worst {max(ratios):.2f}')
     return ratios

@@ -113,6 +113,42 @@ def replay(path, offset=0):
             f.truncate(good)
 
 
+class CheckpointLock:
+    """
+    One learner per checkpoint: an advisory lock on ``<checkpoint>.lock``.
+
+    As databases lock their files (``fcntl.flock``, released by the kernel when the
+    process ends, however it ends). The lock file names its holder; a second learner
+    is refused with that name.
+    """
+
+    def __init__(self, checkpoint):
+        import fcntl
+        import socket
+        self.path = checkpoint + '.lock'
+        os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
+        self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:
+            fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            holder = os.pread(self.fd, 200, 0).decode('utf-8', 'replace').strip()
+            os.close(self.fd)
+            holder = holder or 'another process'
+            raise InputError('checkpoint', checkpoint, f'is in use by {holder}: one learner '
+                             'per checkpoint') from None
+        os.ftruncate(self.fd, 0)
+        os.pwrite(self.fd, f'a learner, pid {os.getpid()} on {socket.gethostname()}\n'
+                  .encode(), 0)
+
+    def release(self):
+        """Give the checkpoint up (the file stays; only the lock on it matters)."""
+        if self.fd is not None:
+            import fcntl
+            fcntl.flock(self.fd, fcntl.LOCK_UN)
+            os.close(self.fd)
+            self.fd = None
+
+
 def checkpoint_path(value, world=''):
     """
     Expand a ``checkpoint`` parameter: ``$ROS_HOME``, ``~``, ``{world}``.

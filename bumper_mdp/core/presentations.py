@@ -37,7 +37,9 @@ class Presentation:
     ``nonnegative``: its payoff cannot be negative by what it measures (a path or an
     area, :data:`NONNEGATIVE_PAYOFFS`), nor can the payoff of any of its steps.
     ``kind``: what the payoff measures (:data:`PAYOFFS`; None: not said). A learner
-    learns one kind; it is not part of the presentation's identity.
+    learns one kind; it is not part of the presentation's identity. ``source``:
+    ``(session or session#run, index)`` where the record names them (a recorder's
+    presentation), so a replay drops a repeat as the learner node does.
     """
 
     states: tuple
@@ -45,6 +47,7 @@ class Presentation:
     payoff: float
     nonnegative: bool = False
     kind: Optional[str] = dataclasses.field(default=None, compare=False)
+    source: Optional[tuple] = dataclasses.field(default=None, compare=False)
 
     def check(self, m, K):
         """Raise InputError naming the field if this does not fit m states, K decisions."""
@@ -101,7 +104,13 @@ def presentation_from_obj(obj, states, decisions):
                                  f'{list(names)}')
             out.append(names.index(name))
         idx.append(tuple(out))
-    p = Presentation(idx[0], idx[1], payoff, kind in NONNEGATIVE_PAYOFFS, kind)
+    source = None
+    if 'session' in obj and 'index' in obj:
+        try:
+            source = presentation_id(obj)
+        except InputError:
+            source = None  # a file's line without a usable name: learned, never a repeat
+    p = Presentation(idx[0], idx[1], payoff, kind in NONNEGATIVE_PAYOFFS, kind, source)
     return p.check(len(states), len(decisions))
 
 

@@ -58,8 +58,8 @@ from bumper_mdp.core.direct import METHODS
 from bumper_mdp.core.errors import InputError, MultichainError
 from bumper_mdp.core.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
 from bumper_mdp.core.journal import (
-    checkpoint_path, Journal, journal_path, read_snapshot, replay, SeenIndices,
-    write_snapshot)
+    CheckpointLock, checkpoint_path, Journal, journal_path, read_snapshot, replay,
+    SeenIndices, write_snapshot)
 from bumper_mdp.core.model import describe_strategy
 from bumper_mdp.core.posterior import belief, belief_rng, SAMPLES
 from bumper_mdp.core.presentations import load_obj, presentation_from_obj, presentation_id
@@ -145,10 +145,15 @@ class Learner(Node):
         self.transition_pub = self.create_publisher(Float64MultiArray,
                                                     'transition_estimates', LATCHED_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', STREAM_QOS)
-        self.journal = None
+        self.journal = self.lock = None
         self.reset_state()
         self.started = False  # priming and recovery publish once, when they are done
-        self.recover([p for p in prime if p])
+        try:
+            self.recover([p for p in prime if p])
+        except BaseException:
+            if self.lock is not None:  # refused at start: the checkpoint is free again
+                self.lock.release()
+            raise
         self.started = True
         subscribe(self, String, 'presentations', self.on_presentation, PRESENTATIONS_QOS,
                   event_callbacks=SubscriptionEventCallbacks(message_lost=self.on_lost))
@@ -191,6 +196,7 @@ class Learner(Node):
         if not self.checkpoint:
             self.prime(prime)
             return
+        self.lock = CheckpointLock(self.checkpoint)  # before anything is read
         path = journal_path(self.checkpoint)
         offset = 0
         if os.path.exists(self.checkpoint):
@@ -490,6 +496,9 @@ class Learner(Node):
             self.save()
             self.journal.close()
             self.journal = None
+        if self.lock is not None:
+            self.lock.release()
+            self.lock = None
         return super().destroy_node()
 
 
