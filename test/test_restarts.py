@@ -130,3 +130,24 @@ def test_two_learners_never_share_a_checkpoint(make_node, tmp_path, table1):
     first.destroy_node()  # stopping gives it up
     again = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
     assert again.est.presentations == 2
+
+
+def test_a_lone_surrogate_in_a_name_is_learned_and_logged_escaped(make_node, table1):
+    """rclpy's logging raised on it: the presentation was journaled but not learned."""
+    ps = simulate(table1, 2, 5, np.random.default_rng(7))
+    learner = make_node(Learner, model_file=str(TABLE1))
+    for index, p in ((0, ps[0]), (5, ps[1])):  # the second one skips ahead: a gap, logged
+        line = dumps(p, *NAMES, {'session': 'ab\ud800', 'index': index})
+        learner.take(json.loads(line))
+    assert learner.est.presentations == 2 and learner.counts['gaps'] == 1
+
+
+def test_max_message_bytes_counts_bytes_not_characters(make_node):
+    from std_msgs.msg import String
+    from bumper_mdp.core.errors import InputError
+    learner = make_node(Learner, model_file=str(TABLE1), max_message_bytes=1000)
+    emoji = '{"states": ["' + '\U0001F600' * 300 + '"]}'  # 316 characters, 1216 bytes
+    with pytest.raises(InputError, match='1216 bytes'):
+        learner.on_presentation(String(data=emoji))
+    with pytest.raises(InputError, match='decisions: missing'):  # 316 bytes: read
+        learner.on_presentation(String(data=emoji.replace('\U0001F600', 'x')))

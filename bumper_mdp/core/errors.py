@@ -20,6 +20,31 @@ def shown(value, limit=120):
     return text if len(text) <= limit else f'{text[:limit]}... ({len(text)} chars)'
 
 
+def loggable(text, limit=300):
+    """
+    ``text`` as a log line can always take it: cut, and escaped where not UTF-8.
+
+    A lone surrogate (``"\\ud800"`` in JSON) is a valid Python string but no valid
+    UTF-8, and rclpy's logging raises on it; it is written ``\\ud800`` instead.
+    """
+    text = str(text)
+    text = text if len(text) <= limit else f'{text[:limit]}... ({len(text)} chars)'
+    return text.encode('utf-8', 'backslashreplace').decode('utf-8')
+
+
+def bytes_over(text, limit):
+    """
+    Return the size of ``text`` in UTF-8 bytes if it is over ``limit``, else None.
+
+    Cheap for the common case: n characters are at most 4n bytes, so a short text is
+    not encoded. A lone surrogate counts 3 bytes, as it is written (surrogatepass).
+    """
+    if 4 * len(text) <= limit:
+        return None
+    size = len(text.encode('utf-8', 'surrogatepass'))
+    return size if size > limit else None
+
+
 class ModelError(InputError):
     """A model file or model arrays that are not a valid controlled Markov chain."""
 

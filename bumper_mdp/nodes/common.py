@@ -20,7 +20,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64MultiArray, Int32MultiArray, MultiArrayDimension
 
-from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.errors import InputError, loggable
 
 #: The latest strategy: latched, so a node that starts late gets it at once.
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -179,8 +179,8 @@ def subscribe(node, msg_type, topic, callback, qos, **kwargs):
             if rejected[topic] <= LOG_EVERY or now - last_log[0] >= 1.0:
                 last_log[0] = now
                 kind = '' if isinstance(e, InputError) else f'{type(e).__name__}: '
-                node.get_logger().warn(f'{topic}: message rejected ({rejected[topic]} so '
-                                       f'far): {kind}{str(e)[:300]}')
+                node.get_logger().warn(loggable(f'{topic}: message rejected ({rejected[topic]}'
+                                                f' so far): {kind}{str(e)[:300]}', 400))
     guarded.handler = callback
     return node.create_subscription(msg_type, topic, guarded, qos, **kwargs)
 

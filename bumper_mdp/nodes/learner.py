@@ -55,7 +55,7 @@ from std_srvs.srv import Trigger
 from bumper_mdp.core.closed_loop import (DEFAULT_EXPLORATION, explore, EXPLORATION,
                                          THOMPSON_SCALE)
 from bumper_mdp.core.direct import METHODS
-from bumper_mdp.core.errors import InputError, MultichainError
+from bumper_mdp.core.errors import InputError, loggable, MultichainError, bytes_over
 from bumper_mdp.core.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
 from bumper_mdp.core.journal import (
     CheckpointLock, checkpoint_path, Journal, journal_path, read_snapshot, replay,
@@ -271,8 +271,9 @@ class Learner(Node):
     # -- learning ------------------------------------------------------------------------
     def on_presentation(self, msg):
         """Validate, drop repeats, journal, learn; a bad message changes nothing."""
-        if len(msg.data) > self.max_bytes:
-            raise InputError('presentations.data', f'{len(msg.data)} bytes',
+        size = bytes_over(msg.data, self.max_bytes)
+        if size is not None:
+            raise InputError('presentations.data', f'{size} bytes',
                              f'longer than max_message_bytes ({self.max_bytes})')
         self.take(load_obj(msg.data), line=msg.data)
 
@@ -284,7 +285,7 @@ class Learner(Node):
         if seen is not None and index in seen:
             self.counts['repeats'] += 1
             if journal:
-                self.get_logger().info(f'repeat dropped: {source} index {index}')
+                self.get_logger().info(loggable(f'repeat dropped: {source} index {index}'))
             return
         if journal and self.journal is not None:
             self.journal.append(line if line is not None else
@@ -295,8 +296,8 @@ class Learner(Node):
         if skipped and (before >= 0 or index > 0):
             self.counts['gaps'] += 1
             if journal:
-                self.get_logger().warn(f'gap: {source} skipped {skipped} presentations '
-                                       f'before index {index}')
+                self.get_logger().warn(loggable(f'gap: {source} skipped {skipped} '
+                                                f'presentations before index {index}'))
         elif index < before:
             self.counts['out_of_order'] += 1
         try:
@@ -304,14 +305,14 @@ class Learner(Node):
         except InputError as e:
             self.counts['refused'] += 1
             if journal:
-                self.get_logger().warn(f'presentation {source} {index} refused: {e}')
+                self.get_logger().warn(loggable(f'presentation {source} {index} refused: {e}'))
             return
         if step.outcome == 'held':
             self.counts['held'] += 1
             if journal:
-                self.get_logger().warn(
+                self.get_logger().warn(loggable(
                     f'presentation {source} {index} held back: payoff {p.payoff:.6g} is '
-                    f'{step.z:.1f} standard deviations from the prediction')
+                    f'{step.z:.1f} standard deviations from the prediction'))
         elif step.outcome == 'change' and journal:
             self.get_logger().warn(f'the world changed: {self.est.change_window} '
                                    'implausible presentations in a row; posterior widened')
