@@ -133,7 +133,7 @@ def test_two_learners_never_share_a_checkpoint(make_node, tmp_path, table1):
 
 
 def test_a_lone_surrogate_in_a_name_is_learned_and_logged_escaped(make_node, table1):
-    """rclpy's logging raised on it: the presentation was journaled but not learned."""
+    """The gap warning made rclpy's logging raise: journaled, but not learned."""
     ps = simulate(table1, 2, 5, np.random.default_rng(7))
     learner = make_node(Learner, model_file=str(TABLE1))
     for index, p in ((0, ps[0]), (5, ps[1])):  # the second one skips ahead: a gap, logged

@@ -24,8 +24,8 @@ def loggable(text, limit=300):
     """
     ``text`` as a log line can always take it: cut, and escaped where not UTF-8.
 
-    A lone surrogate (``"\\ud800"`` in JSON) is a valid Python string but no valid
-    UTF-8, and rclpy's logging raises on it; it is written ``\\ud800`` instead.
+    A lone surrogate (U+D800 alone, as JSON may hold) is a valid Python string but
+    no valid UTF-8, and rclpy's logging raises on it; it is written escaped instead.
     """
     text = str(text)
     text = text if len(text) <= limit else f'{text[:limit]}... ({len(text)} chars)'
