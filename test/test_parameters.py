@@ -260,3 +260,32 @@ def test_keyboard_teleop_lets_go_after_release_after_and_shows_who_drives(make_n
 def test_recorders_in_namespaces_get_their_own_default_session(make_node, tmp_path):
     a = make_node(TeleopRecorder, session_dir='')
     assert a.session.endswith('_' + a.get_namespace().strip('/'))
+
+
+def test_a_float_parameter_is_never_nan(make_node):
+    from bumper_mdp.core.errors import InputError
+    from bumper_mdp.nodes.base_sim import BaseSim
+    with pytest.raises((InputError, ParameterException), match='metres_per_payoff'):
+        make_node(BaseSim, world='markov', model_file=str(TABLE1),
+                  metres_per_payoff=float('nan'))
+    sim = make_node(BaseSim)
+    assert not set_param(sim, 'cmd_vel_timeout', float('nan')).successful
+    assert set_param(sim, 'cmd_vel_timeout', 0.0).successful  # 0: never, as twist_mux
+
+
+def test_the_mux_refuses_what_is_not_finite_and_clips_the_rest(make_node):
+    from geometry_msgs.msg import Twist
+    mux = make_node(CmdVelMux)
+    out = []
+    mux.out.publish = out.append
+    handler = next(s.callback for s in mux.subscriptions
+                   if s.topic_name.endswith('/executor_cmd_vel'))
+    for v in (math.inf, -math.inf, math.nan):
+        bad = Twist()
+        bad.angular.z = v
+        handler(bad)
+    fast = Twist()
+    fast.linear.x, fast.angular.z = 1e308, -50.0
+    handler(fast)
+    assert mux.rejected['executor_cmd_vel'] == 3
+    assert [(m.linear.x, m.angular.z) for m in out] == [(2.0, -10.0)]

@@ -151,3 +151,23 @@ def test_max_message_bytes_counts_bytes_not_characters(make_node):
         learner.on_presentation(String(data=emoji))
     with pytest.raises(InputError, match='decisions: missing'):  # 316 bytes: read
         learner.on_presentation(String(data=emoji.replace('\U0001F600', 'x')))
+
+
+def test_the_recorder_records_only_what_it_took(make_node, tmp_path):
+    """Refused bumps and sources (a 1 MB frame_id or name) never grow the bag."""
+    from std_msgs.msg import Header, String
+    from nav_msgs.msg import Odometry
+    rec = make_node(TeleopRecorder, session_dir=str(tmp_path), session_name='s')
+    handlers = {s.topic_name.rsplit('/', 1)[1]: s.callback for s in rec.subscriptions}
+    huge = 'x' * 1_000_000
+    for n in range(20):
+        handlers['bumper'](Header(frame_id=huge))
+        handlers['cmd_vel_source'](String(data=huge))
+        handlers['odom'](Odometry(child_frame_id=huge))
+    future = Header(frame_id='left_bumper')
+    future.stamp.sec = int(rec.get_clock().now().nanoseconds * 1e-9) + 10**6  # never in
+    handlers['bumper'](future)
+    assert rec.rejected['bumper'] == 21 and rec.rejected['cmd_vel_source'] == 20
+    assert rec.rejected['odom'] == 20 and not rec.cutter._waiting
+    rec.bag.flush()
+    assert (tmp_path / 's' / 's.mcap').stat().st_size < 100_000

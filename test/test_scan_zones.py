@@ -52,6 +52,11 @@ def test_invalid_returns_are_no_obstacle_and_a_bad_scan_changes_nothing():
         z.update(0.0, 0.0, math.nan, [0.2] * 10, 0.12, 3.5)
     with pytest.raises(InputError, match='angle_increment'):
         z.update(0.0, 0.0, 0.0, [0.2] * 10, 0.12, 3.5)
+    # a negative range_min makes no reading valid (REP 117): -0.1 fired a bump
+    with pytest.raises(InputError, match='scan.range_min'):
+        z.update(0.0, 0.0, INC, [-0.1] * N, -1.0, 3.5)
+    with pytest.raises(InputError, match='scan.range_min'):
+        z.update(0.0, 0.0, INC, [0.2] * N, 0.5, 0.3)
     assert not any(zone.pressed for zone in z.zones)
     # a scan whose beams start behind the robot still finds the front
     assert z.update(1.0, -math.pi, INC, [math.inf] * 170 + [0.2] + [math.inf] * 189,

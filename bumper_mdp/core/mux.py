@@ -23,6 +23,19 @@ import math
 from bumper_mdp.core.errors import InputError
 
 PRIORITY_RANGE = (0, 255)
+#: What a small base saturates at (m/s, rad/s): the mux and base_sim clip commands to
+#: these by default, so an absurd command never reaches the wheels.
+MAX_LINEAR_SPEED, MAX_ANGULAR_SPEED = 2.0, 10.0
+
+
+def clipped(values, limit):
+    """Return ``values`` clipped to +-``limit``; InputError if one is not finite."""
+    out = []
+    for v in values:
+        if not math.isfinite(v):
+            raise InputError('twist', v, 'must be finite')
+        out.append(min(max(v, -limit), limit))
+    return out
 
 
 @dataclass

@@ -169,6 +169,14 @@ class PresentationCutter:
                              'score')
         self._try_close()
 
+    def check_bump(self, state, t):
+        """Refuse a bump that cannot be taken (InputError naming the field); changes nothing."""
+        if state not in self.states:
+            raise InputError('bumper.frame_id', state, f'unknown state, expected one of '
+                             f'{list(self.states)}')
+        if not math.isfinite(t):
+            raise InputError('bumper.header.stamp', t, 'must be finite')
+
     def bump(self, state, t):
         """
         Take a bump in ``state`` (a name) stamped ``t``.
@@ -177,11 +185,7 @@ class PresentationCutter:
         ``t`` (:meth:`odom` takes it then); more than ``MAX_WAITING`` waiting mean
         odometry is lost.
         """
-        if state not in self.states:
-            raise InputError('bumper.frame_id', state, f'unknown state, expected one of '
-                             f'{list(self.states)}')
-        if not math.isfinite(t):
-            raise InputError('bumper.header.stamp', t, 'must be finite')
+        self.check_bump(state, t)
         if self._waiting or (self._reaction is not None and
                              (not self._odom or self._odom[-1][0] < t)):
             self._waiting.append((state, t))

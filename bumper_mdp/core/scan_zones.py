@@ -76,6 +76,10 @@ class ZoneDetector:
                          ('range_min', range_min), ('range_max', range_max)):
             if not math.isfinite(v):
                 raise InputError(f'scan.{field}', v, 'must be finite')
+        if range_min < 0.0 or range_max < range_min:
+            # a distance is never negative: such a scan has no valid reading (REP 117)
+            raise InputError('scan.range_min', range_min, f'must be within 0..range_max '
+                             f'({range_max})')
         if angle_increment == 0.0 and len(ranges) > 1:
             raise InputError('scan.angle_increment', angle_increment, 'must not be 0')
         r = np.asarray(ranges, dtype=float)

@@ -73,6 +73,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.model import check_same_names, load_model
+from bumper_mdp.core.mux import MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED
 from bumper_mdp.core.recording import DEFAULT_DEBOUNCE
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, EVENTS_QOS, LATCHED_QOS, run, STREAM_QOS, subscribe,
@@ -116,12 +117,14 @@ class BaseSim(Node):
         self.odom_rate = declare(self, 'odom_rate', 20.0, 'odometry rate, Hz of sim time',
                                  read_only=True, float_range=(0.1, 1000.0))
         self.timeout = declare(self, 'cmd_vel_timeout', 0.5, 'stop when cmd_vel is silent '
-                               'this long (s)', float_range=(0.0, 60.0),
+                               'this long (s; 0: never, as a twist_mux timeout of 0)',
+                               float_range=(0.0, 60.0),
                                apply=lambda v: setattr(self, 'timeout', v))
         self.radius = declare(self, 'robot_radius', 0.17, 'robot disc radius (m)',
                               read_only=True, float_range=(0.01, 2.0))
         self.metres_per_payoff = declare(self, 'metres_per_payoff', 1.0, 'markov world: '
-                                         'forward travel per payoff unit (m)', read_only=True)
+                                         'forward travel per payoff unit (m)', read_only=True,
+                                         float_range=(1e-6, 1e6))
         self.repeat = declare(self, 'bump_repeat', 2.0, 'repeat the bump event while the '
                               'robot keeps pushing forward this long (s, 0: never)',
                               float_range=(0.0, 600.0),
@@ -140,10 +143,11 @@ class BaseSim(Node):
         self.stamped = declare(self, 'enable_stamped_cmd_vel', False,
                                'subscribe cmd_vel as TwistStamped', read_only=True)
         # a real base saturates its wheels; an absurd command must not stall the steps
-        self.max_v = declare(self, 'max_linear_speed', 2.0, 'commands are clipped to '
-                             'this speed (m/s)', read_only=True, float_range=(0.01, 10.0))
-        self.max_w = declare(self, 'max_angular_speed', 10.0, 'commands are clipped to '
-                             'this turn rate (rad/s)', read_only=True,
+        self.max_v = declare(self, 'max_linear_speed', MAX_LINEAR_SPEED, 'commands are '
+                             'clipped to this speed (m/s)', read_only=True,
+                             float_range=(0.01, 10.0))
+        self.max_w = declare(self, 'max_angular_speed', MAX_ANGULAR_SPEED, 'commands are '
+                             'clipped to this turn rate (rad/s)', read_only=True,
                              float_range=(0.01, 100.0))
         self.scan_rate = declare(self, 'scan_rate', 5.0, 'room world: laser scans per '
                                  'second of sim time (0: none)', read_only=True,
@@ -364,7 +368,7 @@ class BaseSim(Node):
     def advance(self, t):
         """Move the world by one time step ending at ``t`` s; return the new bump or None."""
         v, w = self.cmd
-        if t - self.cmd_time > self.timeout:
+        if self.timeout > 0.0 and t - self.cmd_time > self.timeout:
             v = w = 0.0  # a dead teleop never leaves the base driving
         fired = self.world.step(v, w, self.dt)
         if fired is not None:

@@ -29,7 +29,8 @@ from rclpy.node import Node
 from std_msgs.msg import Bool, String
 
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.mux import Arbiter, check_input, Input, PRIORITY_RANGE
+from bumper_mdp.core.mux import (
+    Arbiter, check_input, clipped, Input, MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED, PRIORITY_RANGE)
 from bumper_mdp.nodes.common import (
     declare, LATCHED_QOS, run, stamp_s, STREAM_QOS, subscribe)
 
@@ -50,6 +51,12 @@ class CmdVelMux(Node):
         stamped = declare(self, 'enable_stamped_cmd_vel', False,
                           'sources and output are TwistStamped', read_only=True)
         self.msg_type = TwistStamped if stamped else Twist
+        self.limits = (declare(self, 'max_linear_speed', MAX_LINEAR_SPEED, 'commands going '
+                               'out are clipped to this speed (m/s)', read_only=True,
+                               float_range=(0.01, 10.0)),
+                       declare(self, 'max_angular_speed', MAX_ANGULAR_SPEED, 'commands going '
+                               'out are clipped to this turn rate (rad/s)', read_only=True,
+                               float_range=(0.01, 100.0)))
         sources = [self.declare_input('topics', *d)
                    for d in self.configured('topics', DEFAULT_TOPICS)]
         locks = [self.declare_input('locks', *d)
@@ -115,10 +122,12 @@ class CmdVelMux(Node):
         """Return the callback of source ``name``: forward it if it is selected."""
         def on_command(msg):
             twist = msg.twist if self.msg_type is TwistStamped else msg
-            for v in (twist.linear.x, twist.linear.y, twist.linear.z,
-                      twist.angular.x, twist.angular.y, twist.angular.z):
-                if v != v:
-                    raise InputError(f'{name}: twist', v, 'must be a number, not NaN')
+            lin, ang = twist.linear, twist.angular
+            try:  # refused whole if one is not finite, clipped as base_sim clips
+                lin.x, lin.y, lin.z = clipped((lin.x, lin.y, lin.z), self.limits[0])
+                ang.x, ang.y, ang.z = clipped((ang.x, ang.y, ang.z), self.limits[1])
+            except InputError as e:
+                raise InputError(f'{name}: twist', e.value, 'must be finite') from None
             if self.arbiter.command(name, self.now()):
                 self.out.publish(msg)
             self.check()

@@ -208,6 +208,8 @@ def declare(node, name, default, description, read_only=False, check=None, apply
     if 'int_range' in ranges:
         lo, hi = ranges['int_range']
         desc.integer_range = [IntegerRange(from_value=lo, to_value=hi, step=1)]
+    if isinstance(default, float):  # rclpy's ranges let NaN through (no comparison holds)
+        check = _finite_check(name, check)
     value = node.declare_parameter(name, default, desc).value
     if check is not None:
         value = check(value)
@@ -218,6 +220,14 @@ def declare(node, name, default, description, read_only=False, check=None, apply
             node.add_on_set_parameters_callback(lambda ps: _set_parameters(runtime, ps))
         runtime[name] = (check, apply)
     return value
+
+
+def _finite_check(name, check):
+    def checked(value):
+        if isinstance(value, float) and not math.isfinite(value):
+            raise InputError(name, value, 'must be a finite number')
+        return check(value) if check is not None else value
+    return checked
 
 
 def _choice_check(name, choices, check):

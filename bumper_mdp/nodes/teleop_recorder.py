@@ -56,6 +56,10 @@ from bumper_mdp.nodes.common import (
 
 
 #: Odometry beyond these is refused: it would turn the useful path into infinity.
+#: A bump stamped further ahead of this node's clock is refused (s): the recorder
+#: would wait for odometry up to it for ever.
+MAX_STAMP_AHEAD = 300.0
+MAX_FRAME = 100
 MAX_POSITION = 1e6
 MAX_SPEED = 1e3
 MAX_AREA = 1e12
@@ -157,16 +161,23 @@ class TeleopRecorder(Node):
                            self.get_clock().now().nanoseconds)
 
     # -- inputs --------------------------------------------------------------------------
+    # Each handler validates first and records only what it took: a refused message
+    # neither grows the bag nor changes anything (guarded callbacks count it).
     def on_bump(self, msg):
+        t = stamp_s(msg.stamp)
+        self.cutter.check_bump(msg.frame_id, t)
+        now = self.get_clock().now().nanoseconds * 1e-9
+        if t > now + MAX_STAMP_AHEAD:
+            raise InputError('bumper.header.stamp', t, f'{t - now:.0f} s ahead of this '
+                             f"node's clock ({now:.1f} s; at most {MAX_STAMP_AHEAD:g})")
         self.record('bumper', 'std_msgs/msg/Header', msg)
         try:
-            self.cutter.bump(msg.frame_id, stamp_s(msg.stamp))
+            self.cutter.bump(msg.frame_id, t)
             self.seen_states.add(msg.frame_id)
         finally:
             self.flush()
 
     def on_odom(self, msg):
-        self.record('odom', 'nav_msgs/msg/Odometry', msg)
         p, tw = msg.pose.pose, msg.twist.twist
         q = p.orientation
         values = (p.position.x, p.position.y, tw.linear.x, tw.angular.z, q.x, q.y, q.z, q.w)
@@ -178,28 +189,37 @@ class TeleopRecorder(Node):
                              f'{MAX_POSITION:g} m, |v|, |w| <= {MAX_SPEED:g})')
         if q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w < 1e-12:
             raise InputError('odom.pose.orientation', values[4:], 'must be a rotation')
+        check_frames('odom', msg.header.frame_id, msg.child_frame_id)
+        self.record('odom', 'nav_msgs/msg/Odometry', msg)
         self.cutter.odom(stamp_s(msg.header.stamp), p.position.x, p.position.y,
                          yaw_of(p.orientation), tw.linear.x, tw.angular.z)
         self.flush()
 
     def on_cmd_vel(self, msg):
+        twist = msg.twist if self.cmd_type.endswith('TwistStamped') else msg
+        values = (twist.linear.x, twist.linear.y, twist.linear.z,
+                  twist.angular.x, twist.angular.y, twist.angular.z)
+        if not all(math.isfinite(v) and abs(v) <= MAX_SPEED for v in values):
+            raise InputError('cmd_vel', values, f'must be finite, |v| <= {MAX_SPEED:g}')
+        if twist is not msg:
+            check_frames('cmd_vel', msg.header.frame_id)
         self.record('cmd_vel', self.cmd_type, msg)
 
     def on_source(self, msg):
-        self.record('cmd_vel_source', 'std_msgs/msg/String', msg)
         self.cutter.set_source(msg.data)
+        self.record('cmd_vel_source', 'std_msgs/msg/String', msg)
 
     def on_coverage(self, msg):
-        self.record('coverage', 'std_msgs/msg/Float64', msg)
         if not (math.isfinite(msg.data) and 0.0 <= msg.data <= MAX_AREA):
             raise InputError('coverage.data', msg.data, f'must be an area in 0..{MAX_AREA:g} '
                              'm^2')
+        self.record('coverage', 'std_msgs/msg/Float64', msg)
         self.cutter.coverage(msg.data)
 
     def on_score(self, msg):
-        self.record('operator_score', 'std_msgs/msg/Float64', msg)
         try:
             self.cutter.score(msg.data)
+            self.record('operator_score', 'std_msgs/msg/Float64', msg)
         finally:
             self.flush()
 
@@ -279,6 +299,13 @@ class TeleopRecorder(Node):
             self.jsonl.close()
             self.jsonl = None
         return super().destroy_node()
+
+
+def check_frames(topic, *frames):
+    """Refuse a frame id that no tf tree would hold (over 100 characters)."""
+    for frame in frames:
+        if len(frame) > MAX_FRAME:
+            raise InputError(f'{topic}.frame_id', frame, f'longer than {MAX_FRAME} characters')
 
 
 def main(args=None):
