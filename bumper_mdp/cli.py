@@ -26,6 +26,10 @@ from bumper_mdp.progress import Progress
 from bumper_mdp.teach import FIRST_SESSION_BUMPS
 
 
+#: Warnings printed for skipped lines before the rest are only counted.
+MAX_WARNINGS = 10
+
+
 def solution_json(model, sol):
     """Build the JSON object of ``solve``: names, 1-based numbers, mean payoff."""
     out = {'strategy': model.strategy_names(sol.strategy),
@@ -132,8 +136,11 @@ def cmd_learn(args):
                         trace.append(dict(strategy_index=[k + 1 for k in b.strategy],
                                           **belief_json(b)))
                 bar.step()
-    for e in errors:
+    for e in errors[:MAX_WARNINGS]:
         print(f'warning: skipped {e}', file=sys.stderr)
+    if len(errors) > MAX_WARNINGS:
+        print(f'warning: and {len(errors) - MAX_WARNINGS} more lines skipped',
+              file=sys.stderr)
     if est.presentations == 0:
         raise InputError('FILE', args.files, 'no valid presentation found')
     sol = est.solve()
@@ -175,7 +182,7 @@ def cmd_closed_loop(args):
     res = closed_loop(model, args.presentations, args.steps, args.teach, args.exploration,
                       np.random.default_rng(args.seed), args.epsilon, args.forgetting,
                       drift, drift_at, thompson_scale=args.thompson_scale,
-                      gate=args.outlier_gate)
+                      gate=args.outlier_gate, method=args.method)
     out = {'regret': res.regret, 'strategies': [[k + 1 for k in f] for f in res.strategies],
            'optimal': res.optimal,
            'true_optimum': [[k + 1 for k in f] for f in res.true_optimum]}
@@ -277,6 +284,9 @@ def build_parser():
                         'a run of them as a change of the world (0: never, as the paper)')
     p.add_argument('--drift-model', help='the true model from presentation --drift-at on')
     p.add_argument('--drift-at', type=int, help='1-based presentation number')
+    p.add_argument('--method', choices=METHODS, default='policy-iteration',
+                   help="the learner's direct solver (the truth is enumerated where K**m "
+                   'allows, else solved by policy iteration)')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_closed_loop)
@@ -357,6 +367,10 @@ def main(argv=None):
         return args.func(args)
     except (InputError, MultichainError) as e:
         print(f'bumper-mdp {args.command}: error: {e}', file=sys.stderr)
+        return 2
+    except OSError as e:  # a file it was told to write or read: say which, and why
+        print(f'bumper-mdp {args.command}: error: {e.filename or ""}: '
+              f'{e.strerror or e}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         return 130

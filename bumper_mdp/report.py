@@ -9,6 +9,7 @@ seeds), so the confidence drawn is the one the learner published.
 """
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -46,6 +47,40 @@ def learn_again(model, objs, seed=0):
     return learner.beliefs, sample(learner.est, SAMPLES, np.random.default_rng(seed))
 
 
+def read_summary(out):
+    """Read a demo folder's ``summary.json``; InputError naming what does not fit."""
+    try:
+        summary = json.loads((out / 'summary.json').read_text())
+    except (OSError, ValueError, RecursionError) as e:
+        raise InputError('DIR', str(out), f'no readable demo summary.json: '
+                         f'{str(e)[:200]}') from None
+    if not isinstance(summary, dict):
+        raise InputError('summary.json', type(summary).__name__, 'must be a JSON object')
+    for key, kinds in (('model_file', str), ('switch_time', (int, float, dict))):
+        if not isinstance(summary.get(key), kinds) or isinstance(summary.get(key), bool):
+            raise InputError(f'summary.json: {key}', summary.get(key), 'missing or not a '
+                             'demo summary')
+    sessions = summary.get('sessions', ['demo'])
+    if not (isinstance(sessions, list) and sessions and
+            all(isinstance(x, str) and x and '/' not in x for x in sessions)):
+        raise InputError('summary.json: sessions', sessions, 'must be session names')
+    return summary
+
+
+def read_session_lines(out, sessions):
+    """Yield each session file's presentation objects; InputError names a bad line."""
+    for session in sessions:
+        path = out / f'{session}.jsonl'
+        for lineno, line in iter_lines(path):
+            obj = load_obj(line) if isinstance(line, str) else None
+            for key in ('t_start', 't_end'):
+                value = obj.get(key) if isinstance(obj, dict) else None
+                if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+                        not math.isfinite(value):
+                    raise InputError(f'{path}:{lineno}: {key}', value, 'must be a time (s)')
+            yield obj
+
+
 def draw(out_dir, path=None):
     """Draw ``report.png`` (or ``path``) from a demo's output folder; returns its path."""
     import matplotlib
@@ -54,15 +89,10 @@ def draw(out_dir, path=None):
     from bumper_mdp.core.direct import all_strategies, brute_force
     from bumper_mdp.core.posterior import gains, LEVEL
     out = Path(out_dir)
-    try:
-        summary = json.loads((out / 'summary.json').read_text())
-    except (OSError, ValueError) as e:
-        raise InputError('DIR', str(out), f'no demo summary.json: {e}') from None
+    summary = read_summary(out)
     model = load_model(summary['model_file'])
     sessions = summary.get('sessions', ['demo'])  # a fleet: one per robot
-    objs = sorted((load_obj(line) for session in sessions
-                   for _, line in iter_lines(out / f'{session}.jsonl')
-                   if isinstance(line, str)), key=lambda o: o['t_end'])
+    objs = sorted(read_session_lines(out, sessions), key=lambda o: o['t_end'])
     switch = summary['switch_time']  # a fleet: per session, each robot's own clock
 
     def switch_of(o):

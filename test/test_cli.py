@@ -132,3 +132,62 @@ def test_teach_wires_the_nodes_as_the_launch_does_and_refuses_bad_options(tmp_pa
         with pytest.raises(InputError, match=field):
             TeachSettings(**bad).check()
     assert main(['teach', '--bumps', '0']) == 2
+
+
+@pytest.mark.parametrize('text, says', [
+    ('P: ' + '[' * 100_000 + ']' * 100_000, 'nested deeper than'),
+    (''.join('  ' * i + 'a:\n' for i in range(3000)) + '  ' * 3000 + 'b: 1\n',
+     'nested deeper than'),
+    ('a: &a [lol, lol, lol, lol, lol, lol, lol, lol, lol]\n'
+     + ''.join(f'{n}: &{n} [' + ', '.join([f'*{p}'] * 9) + ']\n'
+               for p, n in zip('abcdefgh', 'bcdefghi')) + 'P: *i\n', 'aliases')])
+def test_a_hostile_yaml_file_is_one_clear_error_not_a_hang(tmp_path, capsys, text, says):
+    path = tmp_path / 'm.yaml'
+    path.write_text(text)
+    assert main(['solve', str(path)]) == 2
+    err = capsys.readouterr().err
+    assert says in err and 'Traceback' not in err
+
+
+def test_files_that_cannot_be_written_or_read_are_one_line_each(tmp_path, capsys):
+    assert main(['simulate', str(TABLE1), '--presentations', '2',
+                 '--out', '/proc/nonexistent/x.jsonl']) == 2
+    assert '/proc/nonexistent/x.jsonl' in capsys.readouterr().err
+    demo = tmp_path / 'demo'
+    demo.mkdir()
+    for summary, says in (('{}', 'model_file'), ('{"a":' * 3000 + '1' + '}' * 3000,
+                                                 'summary.json')):
+        (demo / 'summary.json').write_text(summary)
+        assert main(['report', str(demo)]) == 2
+        assert says in capsys.readouterr().err
+    (demo / 'summary.json').write_text(json.dumps({'model_file': str(TABLE1),
+                                                   'switch_time': 5.0}))
+    (demo / 'demo.jsonl').write_text('{"states": [], "decisions": [], "payoff": 1}\n')
+    assert main(['report', str(demo)]) == 2
+    assert 'demo.jsonl:1: t_start' in capsys.readouterr().err
+
+
+def test_learn_on_a_binary_file_warns_a_few_times_then_counts(tmp_path, capsys):
+    path = tmp_path / 'noise.jsonl'
+    path.write_bytes(bytes(range(256)) * 64 + b'\n'.join(b'x%d' % n for n in range(50)))
+    assert main(['learn', '--model', str(TABLE1), str(path)]) == 2  # nothing valid in it
+    err = capsys.readouterr().err.splitlines()
+    assert len([line for line in err if line.startswith('warning: skipped')]) == 10
+    assert any(line.startswith('warning: and ') and 'more lines skipped' in line
+               for line in err)
+
+
+def test_closed_loop_takes_a_model_too_large_to_enumerate(tmp_path, capsys):
+    import numpy as np
+    import yaml
+    m, K = 40, 2
+    rng = np.random.default_rng(1)
+    P = rng.dirichlet(np.ones(m), size=(K, m))
+    model = {'states': [f's{i}' for i in range(m)], 'decisions': ['a', 'b'],
+             'P': P.tolist(), 'R': rng.uniform(0, 100, (K, m, m)).round(1).tolist()}
+    path = tmp_path / 'big.yaml'
+    path.write_text(yaml.safe_dump(model))
+    assert main(['closed-loop', str(path), '--presentations', '6', '--steps', '50',
+                 '--teach', '2', '--exploration', 'none', '--json']) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert len(out['strategies']) == 6 and len(out['true_optimum'][0]) == m

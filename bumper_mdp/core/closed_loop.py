@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bumper_mdp.core.direct import brute_force, mean_payoff
+from bumper_mdp.core.direct import BRUTE_FORCE_LIMIT, brute_force, mean_payoff, solve
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.inverse import DEFAULT_GATE, OnlineEstimator
 from bumper_mdp.core.operator import random_strategy, simulate
@@ -65,12 +65,13 @@ class ClosedLoop:
 
 def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.1,
                 forgetting=1.0, drift_model=None, drift_at=None, regressor='auto',
-                thompson_scale=THOMPSON_SCALE, gate=DEFAULT_GATE):
+                thompson_scale=THOMPSON_SCALE, gate=DEFAULT_GATE, method='policy-iteration'):
     """
     Run the loop; returns a :class:`ClosedLoop` (see the module docstring).
 
     ``gate``: the estimator's plausibility gate, which is also its change detector
-    (the learner's ``outlier_gate``); 0 turns both off, as in the paper.
+    (the learner's ``outlier_gate``); 0 turns both off, as in the paper. ``method``:
+    how the learner solves the direct problem (``brute`` or ``policy-iteration``).
     """
     if exploration not in EXPLORATION:
         raise InputError('exploration', exploration, f'must be one of {list(EXPLORATION)}')
@@ -93,7 +94,8 @@ def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.
         if q < teach or est.presentations == 0:
             f = random_strategy(rng, model.m, model.K)
         else:
-            f = explore(est, exploration, rng, epsilon, thompson_scale=thompson_scale)
+            f = explore(est, exploration, rng, epsilon, method,
+                        thompson_scale=thompson_scale)
         run.append(f)
         return f
 
@@ -104,7 +106,9 @@ def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.
 
 def score(model, run, drift_model=None, drift_at=None):
     """Return the :class:`ClosedLoop` of the strategies ``run``, one per presentation."""
-    best = {id(m): brute_force(m.P, m.r) for m in (model, drift_model) if m is not None}
+    # the truth by brute force where it can be enumerated, else by policy iteration
+    best = {id(m): brute_force(m.P, m.r) if m.K ** m.m <= BRUTE_FORCE_LIMIT else
+            solve(m.P, m.r, 'policy-iteration') for m in (model, drift_model) if m is not None}
     truths = [drift_model if drift_model is not None and q >= drift_at else model
               for q in range(len(run))]
     optimum = [tuple(int(k) for k in best[id(t)].strategy) for t in truths]
