@@ -7,7 +7,9 @@ nodes built in-process (``make_node``).
 """
 
 import json
+import math
 import os
+import re
 
 import numpy as np
 import pytest
@@ -171,3 +173,48 @@ def test_the_recorder_records_only_what_it_took(make_node, tmp_path):
     assert rec.rejected['odom'] == 20 and not rec.cutter._waiting
     rec.bag.flush()
     assert (tmp_path / 's' / 's.mcap').stat().st_size < 100_000
+
+
+def crafted(data, change):
+    """Return a deep copy of a snapshot with ``change`` applied."""
+    import copy
+    out = copy.deepcopy(data)
+    change(out)
+    return out
+
+
+CRAFTED = {
+    'm=3 for an m=2 model': (lambda d: d['estimator'].update(m=3), 'estimator.m'),
+    'm=100000': (lambda d: d['estimator'].update(m=100_000), 'estimator.m'),
+    'NaN noise.scale': (lambda d: d['estimator']['noise'].update(scale=math.nan),
+                        'noise.scale'),
+    'NaN rls.max_variance': (lambda d: d['estimator']['rls'].update(max_variance=math.nan),
+                             'max_variance'),
+    'step_mean 1e308': (lambda d: d['estimator']['noise'].update(step_mean=1e308),
+                        'noise.step_mean'),
+    'journal_offset -5': (lambda d: d.update(journal_offset=-5), 'journal_offset'),
+    'seen [[0, 2**53]]': (lambda d: d['seen'].update(s=[[0, 2**53]]), 'checkpoint: seen'),
+}
+
+
+@pytest.mark.parametrize('name', list(CRAFTED))
+def test_a_crafted_snapshot_is_one_line_naming_its_field(make_node, tmp_path, table1, name):
+    from bumper_mdp.core.errors import InputError
+    path = tmp_path / 'ckpt.json'
+    first = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
+    for q, p in enumerate(simulate(table1, 3, 5, np.random.default_rng(8))):
+        take(first, p, 's', q)
+    first.destroy_node()
+    change, field = CRAFTED[name]
+    path.write_text(json.dumps(crafted(json.loads(path.read_text()), change)))
+    with pytest.raises(InputError, match=re.escape(field)) as refused:
+        make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
+    assert '\n' not in str(refused.value)
+
+
+def test_a_deeply_nested_snapshot_is_refused(make_node, tmp_path):
+    from bumper_mdp.core.errors import InputError
+    path = tmp_path / 'ckpt.json'
+    path.write_text('[' * 100_000 + ']' * 100_000)
+    with pytest.raises(InputError, match='nested too deeply'):
+        make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))

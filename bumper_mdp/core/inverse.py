@@ -7,6 +7,7 @@ of each presentation's total payoff on its counts. See ``docs/method.md``.
 """
 
 from dataclasses import dataclass
+import math
 
 import numpy as np
 
@@ -62,6 +63,11 @@ def transition_counts(p, m, K):
     s = np.asarray(p.states)
     np.add.at(n, (np.asarray(p.decisions), s[:-1], s[1:]), 1.0)
     return n
+
+
+#: A snapshot's sizes and magnitudes a learner takes (K*m*m count cells; |a number|).
+MAX_CELLS = 10**7
+MAX_MAGNITUDE = 1e100
 
 
 @dataclass(frozen=True)
@@ -416,6 +422,7 @@ class OnlineEstimator:
         if not isinstance(data, dict) or data.get('format') not in READABLE_FORMATS:
             raise InputError('format', data.get('format') if isinstance(data, dict) else data,
                              f'not a {ESTIMATOR_FORMAT} checkpoint')
+        check_sizes(data)  # before anything is allocated by the file's say
         try:
             est = cls(data['m'], data['K'], data['regressor'], data['forgetting'],
                       data['prior'], gate=data['gate'], change_window=data['change_window'],
@@ -452,7 +459,40 @@ class OnlineEstimator:
         finite = [est.rls.theta, est.rls.C, est.counts, est.s2]
         if not all(np.isfinite(a).all() for a in finite):
             raise InputError('checkpoint', 'estimates', 'holds non-finite numbers')
+        for name, value in (('noise.s2', est.s2), ('noise.weight', est.s2_weight),
+                            ('noise.scale', est.scale), ('noise.step_mean', est.step_mean),
+                            ('rls.max_variance', est.rls.max_variance),
+                            ('forgetting', est.forgetting), ('prior', est.prior)):
+            if not (math.isfinite(value) and abs(value) <= MAX_MAGNITUDE):
+                raise InputError(f'estimator.{name}', value, f'must be a finite number of '
+                                 f'magnitude at most {MAX_MAGNITUDE:g}')
+        if np.abs(est.rls.theta).max(initial=0.0) > MAX_MAGNITUDE or est.offered < 0 or \
+                est.presentations < 0:
+            raise InputError('estimator', 'theta, offered, presentations',
+                             'out of range: not a snapshot this package wrote')
         return est
+
+
+def check_sizes(data):
+    """
+    Refuse an estimator record whose sizes a learner could not hold, before allocating.
+
+    ``m`` and ``K`` whole numbers with K*m*m at most ``MAX_CELLS`` (the count array),
+    and ``rls.n`` what they and the regressor make.
+    """
+    m, K = data.get('m'), data.get('K')
+    for name, v in (('m', m), ('K', K)):
+        if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_CELLS:
+            raise InputError(f'estimator.{name}', v, 'must be a whole number >= 1')
+    if K * m * m > MAX_CELLS:
+        raise InputError('estimator.m', m, f'K*m*m = {K * m * m} cells, more than '
+                         f'{MAX_CELLS:,} a learner holds')
+    rls = data.get('rls')
+    n = rls.get('n') if isinstance(rls, dict) else None
+    expected = K * m * (m if data.get('regressor') == 'transitions' else 1)
+    if n != expected:
+        raise InputError('estimator.rls.n', n, f'must be {expected} for m={m}, K={K} and '
+                         f"regressor {data.get('regressor')!r}")
 
 
 def learn(presentations, m, K, **kwargs):

@@ -186,6 +186,8 @@ def read_snapshot(path, fmt):
             data = json.load(f)
     except (OSError, ValueError) as e:
         raise InputError('checkpoint', path, f'unreadable: {str(e)[:200]}') from None
+    except RecursionError:
+        raise InputError('checkpoint', path, 'unreadable: nested too deeply') from None
     if not isinstance(data, dict) or data.get('format') != fmt:
         raise InputError('checkpoint', path, f'not a {fmt} snapshot')
     return data

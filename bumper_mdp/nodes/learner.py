@@ -55,14 +55,15 @@ from std_srvs.srv import Trigger
 from bumper_mdp.core.closed_loop import (DEFAULT_EXPLORATION, explore, EXPLORATION,
                                          THOMPSON_SCALE)
 from bumper_mdp.core.direct import METHODS
-from bumper_mdp.core.errors import InputError, loggable, MultichainError, bytes_over
+from bumper_mdp.core.errors import bytes_over, InputError, loggable, MultichainError, shown
 from bumper_mdp.core.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
 from bumper_mdp.core.journal import (
     CheckpointLock, checkpoint_path, Journal, journal_path, read_snapshot, replay,
     SeenIndices, write_snapshot)
 from bumper_mdp.core.model import describe_strategy
 from bumper_mdp.core.posterior import belief, belief_rng, SAMPLES
-from bumper_mdp.core.presentations import load_obj, presentation_from_obj, presentation_id
+from bumper_mdp.core.presentations import (
+    load_obj, MAX_INDEX, presentation_from_obj, presentation_id)
 from bumper_mdp.nodes.common import (
     declare, declare_names, float_array, labelled_array, LATCHED_QOS, PRESENTATIONS_QOS,
     run, strategy_msg, STREAM_QOS, subscribe)
@@ -220,12 +221,18 @@ class Learner(Node):
     def load(self, data):
         """Take a snapshot's state; returns the journal offset it covers."""
         try:
-            est = OnlineEstimator.from_dict(data['estimator'])
             if data.get('states') != list(self.states) or \
                     data.get('decisions') != list(self.decisions):
                 raise InputError('checkpoint', self.checkpoint, 'was written for other '
-                                 f'states or decisions ({data.get("states")}, '
-                                 f'{data.get("decisions")})')
+                                 f'states or decisions ({shown(data.get("states"))}, '
+                                 f'{shown(data.get("decisions"))})')
+            record = data['estimator']
+            if not isinstance(record, dict) or record.get('m') != len(self.states) or \
+                    record.get('K') != len(self.decisions):
+                raise InputError('checkpoint: estimator.m, .K', (
+                    record.get('m'), record.get('K')) if isinstance(record, dict) else record,
+                    f'must be {len(self.states)} states and {len(self.decisions)} decisions')
+            est = OnlineEstimator.from_dict(record)
             saved = data.get('world') or ''
             if saved and self.world and saved != self.world:
                 raise InputError('checkpoint', self.checkpoint, f"learned world '{saved}', "
@@ -235,6 +242,20 @@ class Learner(Node):
                     for k, v in data['seen'].items()}
             counts = {k: int(data['counts'].get(k, 0)) for k in self.counts}
             offset = int(data['journal_offset'])
+            if offset < 0:
+                raise InputError('checkpoint: journal_offset', offset, 'must be >= 0')
+            taken = 0
+            for source, runs in seen.items():
+                last = -1
+                for a, b in runs.runs:
+                    if not last < a <= b <= MAX_INDEX:
+                        raise InputError(f'checkpoint: seen.{source}', [a, b], 'must be '
+                                         'sorted disjoint runs of indices')
+                    taken, last = taken + b - a + 1, b
+            if taken > est.offered + counts['refused']:
+                # more seen than ever taken: journal lines would be dropped as repeats
+                raise InputError('checkpoint: seen', f'{taken} indices', f'more than the '
+                                 f'{est.offered + counts["refused"]} presentations taken')
         except (KeyError, TypeError, ValueError, AttributeError) as e:
             raise InputError('checkpoint', self.checkpoint, f'malformed: {e}') from None
         self.est, self.seen, self.counts = est, seen, counts
