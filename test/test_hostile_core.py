@@ -67,8 +67,10 @@ def test_an_absurd_payoff_is_held_back_and_does_not_flip_the_strategy(table1):
     est = OnlineEstimator(2, 2)
     for q, p in enumerate(ps):
         if q == 20:
-            step = est.update(Presentation(p.states, p.decisions, 1e12))
-            assert step.outcome == 'held' and step.z > 1e6
+            step = est.update(Presentation(p.states, p.decisions, 5e6))  # 1.7e5 per step
+            assert step.outcome == 'held' and step.z > 1e3
+            with pytest.raises(InputError, match='beyond any payoff of 30 steps'):
+                est.update(Presentation(p.states, p.decisions, 1e12))  # refused outright
         est.update(p)
     assert est.outliers == 1 and est.changes == 0 and not est.held
     assert tuple(est.solve().strategy) == tuple(clean.solve().strategy) == (0, 1)
@@ -136,3 +138,37 @@ def test_learn_reports_binary_and_nested_lines_and_uses_the_good(tmp_path, capsy
 def test_load_obj_refuses_deep_nesting_without_recursing_forever():
     with pytest.raises(InputError, match='nested too deeply'):
         load_obj('{"a":' * 100000 + '1' + '}' * 100000)
+
+
+def test_outliers_that_contradict_each_other_are_no_change_of_the_world(table1):
+    """Twenty valid, three wild (each within the bounds), twenty valid: as if never sent."""
+    ps = simulate(table1, 40, 30, np.random.default_rng(11))
+    clean = learn(ps, 2, 2)
+    for wild in ((3e7, -2e7, 2.9e7), (2.5e7, 2.5e7 * 0.001, -1e7)):
+        est = OnlineEstimator(2, 2)
+        for q, p in enumerate(ps):
+            if q == 20:
+                for v in wild:
+                    est.update(Presentation(p.states, p.decisions, v))
+            est.update(p)
+        assert est.changes == 0 and est.outliers == 3, wild
+        assert np.allclose(est.r_hat, clean.r_hat, rtol=0.01)
+
+
+def test_a_lasting_change_is_still_followed(table1, table1_swapped):
+    """Presentations that agree with each other (a new world) are a change, as before."""
+    before = simulate(table1, 30, 30, np.random.default_rng(12))
+    after = simulate(table1_swapped, 40, 30, np.random.default_rng(13))
+    est = OnlineEstimator(2, 2)
+    for p in before + after:
+        est.update(p)
+    assert est.changes >= 1
+    assert tuple(est.solve().strategy) == (1, 0)  # the swapped world's optimum, (2,1)
+
+
+def test_a_path_faster_than_any_robot_is_refused(table1):
+    p = simulate(table1, 1, 10, np.random.default_rng(14))[0]
+    fast = Presentation(p.states, p.decisions, 100.0, True, 'useful_path', None, 20.0)
+    with pytest.raises(InputError, match='more useful_path than a robot makes in 20 s'):
+        fast.check(2, 2)
+    Presentation(p.states, p.decisions, 39.0, True, 'useful_path', None, 20.0).check(2, 2)

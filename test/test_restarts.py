@@ -14,6 +14,7 @@ import re
 import numpy as np
 import pytest
 
+from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.operator import simulate
 from bumper_mdp.core.presentations import dumps, presentation_from_obj
 from bumper_mdp.nodes.learner import Learner
@@ -218,3 +219,28 @@ def test_a_deeply_nested_snapshot_is_refused(make_node, tmp_path):
     path.write_text('[' * 100_000 + ']' * 100_000)
     with pytest.raises(InputError, match='nested too deeply'):
         make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
+
+
+def test_poison_neither_sticks_nor_kills_the_learner_or_its_restart(make_node, tmp_path, table1):
+    """+-1e300 after 60 valid ones raised OverflowError for every later one, and on restart."""
+    ps = simulate(table1, 80, 30, np.random.default_rng(9))
+    path = tmp_path / 'ckpt.json'
+    learner = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
+    clean = make_node(Learner, model_file=str(TABLE1))
+    for q, p in enumerate(ps[:60]):
+        take(learner, p, 's', q)
+        take(clean, p, 's', q)
+    for n, v in enumerate((1e300, -1e300, 1e300, 1e12, 1.7e308)):
+        bad = json.loads(dumps(ps[0], *NAMES, {'session': 'poison', 'index': n}))
+        bad['payoff'] = v
+        with pytest.raises(InputError, match='payoff'):
+            learner.take(bad)
+    for q, p in enumerate(ps[60:], 60):
+        take(learner, p, 's', q)
+        take(clean, p, 's', q)
+    assert learner.est.presentations == clean.est.presentations == 80
+    assert np.allclose(learner.est.r_hat, clean.est.r_hat, rtol=0.01)
+    learner.destroy_node()
+    again = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
+    assert again.est.presentations == 80
+    assert np.allclose(again.est.r_hat, clean.est.r_hat, rtol=0.01)

@@ -189,12 +189,16 @@ class OnlineEstimator:
         z = float('nan')
         if self.gate_open:
             e, s = self._innovation(p)
-            with np.errstate(over='ignore'):
-                z = abs(e) / np.sqrt(max(self.s2, (NOISE_FLOOR * self.scale) ** 2) * s)
+            z = self._z(e, s)
             if z > self.gate:
                 self._drop_stale(len(stale))
                 self.held.append((self.offered, p))
                 if len(self.held) < self.change_window:
+                    return Step('held', z, len(stale))
+                if not self._agree([q for _, q in self.held]):
+                    # outliers that contradict each other are no new world: the oldest
+                    # is dropped, the others wait for presentations that agree
+                    self._drop_stale(1)
                     return Step('held', z, len(stale))
                 held, self.held = self.held, []
                 self._widen(len(held[0][1].decisions))
@@ -208,6 +212,36 @@ class OnlineEstimator:
         self._learn(p)
         self._drop_stale(len(stale))
         return Step('learned', z, len(stale))
+
+    def _z(self, e, s):
+        """How implausible an innovation ``e`` (variance factor ``s``) is, in sds."""
+        with np.errstate(over='ignore', invalid='ignore'):
+            scale = min(self.scale, MAX_MAGNITUDE)  # bounded payoffs: no square overflows
+            return float(abs(e) / np.sqrt(max(self.s2, (NOISE_FLOOR * scale) ** 2) * s))
+
+    def _agree(self, held):
+        """
+        Whether ``held`` presentations agree: one new fit explains them all.
+
+        A trial copy is widened as a change would widen it and learns them in turn;
+        each after the first must be plausible (within the gate) under the fit of
+        those before it. A lasting change does; outliers that contradict each other
+        (1e12, then -1e300) do not.
+        """
+        import copy
+        trial = copy.deepcopy(self)
+        trial.held, trial.bound = [], None
+        trial._widen(len(held[0].decisions))
+        for n, q in enumerate(held):
+            if n:
+                e, s = trial._innovation(q)
+                if not trial._z(e, s) <= trial.gate:
+                    return False
+            try:
+                trial._learn(q)
+            except InputError:
+                return False
+        return True
 
     def _drop_stale(self, n):
         """Drop the ``n`` oldest held-back presentations: isolated outliers after all."""

@@ -26,6 +26,12 @@ MAX_INDEX = 2**53
 PAYOFFS = ('useful_path', 'coverage', 'operator_score')
 #: Payoffs that cannot be negative: a distance and an area.
 NONNEGATIVE_PAYOFFS = ('useful_path', 'coverage')
+#: Beyond what any payoff per step can be (m, m^2 or a score): refused outright, so no
+#: sum or square the learner forms from accepted payoffs can overflow.
+MAX_STEP_PAYOFF = 1e6
+#: What a small robot can do in a presentation's time: forward at most this fast, and
+#: sweep at most this wide (the bounds a path or an area is checked against).
+MAX_ROBOT_SPEED, MAX_SWATH = 2.0, 1.0
 
 
 @dataclass(frozen=True)
@@ -39,7 +45,9 @@ class Presentation:
     ``kind``: what the payoff measures (:data:`PAYOFFS`; None: not said). A learner
     learns one kind; it is not part of the presentation's identity. ``source``:
     ``(session or session#run, index)`` where the record names them (a recorder's
-    presentation), so a replay drops a repeat as the learner node does.
+    presentation), so a replay drops a repeat as the learner node does. ``duration``:
+    ``t_end - t_start`` (s) where the record has them, to check a path or an area
+    against what a robot can do in that time.
     """
 
     states: tuple
@@ -48,6 +56,7 @@ class Presentation:
     nonnegative: bool = False
     kind: Optional[str] = dataclasses.field(default=None, compare=False)
     source: Optional[tuple] = dataclasses.field(default=None, compare=False)
+    duration: Optional[float] = dataclasses.field(default=None, compare=False)
 
     def check(self, m, K):
         """Raise InputError naming the field if this does not fit m states, K decisions."""
@@ -65,6 +74,16 @@ class Presentation:
         if self.nonnegative and self.payoff < 0.0:
             raise InputError('payoff', self.payoff, 'cannot be negative: it is a path or '
                              'an area')
+        steps = len(self.decisions)
+        if abs(self.payoff) > MAX_STEP_PAYOFF * steps:
+            raise InputError('payoff', self.payoff, f'beyond any payoff of {steps} steps '
+                             f'(at most {MAX_STEP_PAYOFF:g} per step)')
+        if self.duration is not None:
+            limit = {'useful_path': MAX_ROBOT_SPEED,
+                     'coverage': MAX_ROBOT_SPEED * MAX_SWATH}.get(self.kind)
+            if limit is not None and self.payoff > limit * self.duration + 1e-6:
+                raise InputError('payoff', self.payoff, f'more {self.kind} than a robot '
+                                 f'makes in {self.duration:g} s (at most {limit:g} per s)')
         return self
 
 
@@ -110,7 +129,13 @@ def presentation_from_obj(obj, states, decisions):
             source = presentation_id(obj)
         except InputError:
             source = None  # a file's line without a usable name: learned, never a repeat
-    p = Presentation(idx[0], idx[1], payoff, kind in NONNEGATIVE_PAYOFFS, kind, source)
+    duration = None
+    t0, t1 = obj.get('t_start'), obj.get('t_end')
+    if all(isinstance(t, (int, float)) and not isinstance(t, bool) and math.isfinite(t)
+           for t in (t0, t1)) and t1 >= t0:
+        duration = float(t1 - t0)
+    p = Presentation(idx[0], idx[1], payoff, kind in NONNEGATIVE_PAYOFFS, kind, source,
+                     duration)
     return p.check(len(states), len(decisions))
 
 
