@@ -41,6 +41,13 @@ def test_a_promise_keeps_its_source_until_it_ends_then_the_timeout_counts():
     assert b.selected(0.55).name == 'executor' and b.selected(0.65) is None
 
 
+def test_a_clock_that_jumps_back_expires_what_was_stamped_after_it():
+    a = arbiter()
+    a.command('executor', 100.0)
+    assert a.selected(100.2).name == 'executor'
+    assert a.selected(3.0) is None  # a simulator reset: 100 s is in its future
+
+
 def test_a_source_that_times_out_alone_leaves_nobody_driving():
     a = arbiter()
     a.command('executor', 0.0)

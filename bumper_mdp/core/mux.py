@@ -54,7 +54,14 @@ class Input:
         check_input(self.name, self.topic, self.timeout, self.priority)
 
     def expired(self, now):
-        """Whether the last message is older than the timeout (never with timeout 0)."""
+        """
+        Whether the last message is older than the timeout (never with timeout 0).
+
+        A message stamped after ``now`` came before the clock jumped back (a simulator
+        reset, a bag replayed again): it has expired, whatever the timeout.
+        """
+        if self.stamp > now:
+            return True
         return self.timeout > 0.0 and now - max(self.stamp, self.hold) > self.timeout
 
 

@@ -395,6 +395,9 @@ class BaseSim(Node):
     def publish_outputs(self, now, fired, odom=False):
         """Publish what a step ending ``now`` gives: odometry, the bump, a scan, markers."""
         t = now.nanoseconds * 1e-9
+        if t < self._last_odom:  # an external clock jumped back: publish on from here
+            self._last_odom = self._last_scan = -math.inf
+            self._last_coverage = (None, -math.inf)
         if odom or t - self._last_odom >= 1.0 / self.odom_rate or fired is not None:
             self._last_odom = t
             self.publish_odom()  # first: the pose at the contact comes before the bump

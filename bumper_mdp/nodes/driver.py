@@ -15,6 +15,8 @@ real base ignores the topic. The promise is published first, then the command.
 from dataclasses import dataclass
 
 from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.clock import JumpThreshold
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.time import Time
 from std_msgs.msg import Header
@@ -80,6 +82,23 @@ class ReactiveDriver(Node):
                                                      STREAM_QOS)
         subscribe(self, Header, 'bumper', self.on_bump, EVENTS_QOS)
         self.create_timer(1.0 / rate, self.on_timer)
+        # a clock that jumps back (a simulator reset) would stretch a manoeuvre timed on
+        # it for as long as the jump: cancel it and stop
+        self._jump_handle = self.get_clock().create_jump_callback(
+            JumpThreshold(min_forward=None, min_backward=Duration(seconds=-0.001),
+                          on_clock_change=False), post_callback=self.on_clock_jump)
+
+    def on_clock_jump(self, jump):
+        """Cancel the manoeuvre and stop when the clock jumped back, and say so."""
+        if jump.delta.nanoseconds >= 0:
+            return
+        if self.active is not None:
+            self.active = None
+            self.manoeuvre_done()
+        if self.enabled:
+            self.publish(0.0, 0.0)
+        self.get_logger().warn(f'the clock jumped by {jump.delta.nanoseconds * 1e-9:.3f} s: '
+                               'manoeuvre cancelled, stopped')
 
     def show(self, strategy):
         """Show a 0-based strategy with 1-based numbers and names."""
