@@ -4,4 +4,4 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$ROOT/scripts/setup-venv.sh"
 cd "$ROOT"
-exec python -m pytest test "$@"
+exec python -m pytest test --durations=15 "$@"

@@ -58,6 +58,8 @@ def test_learner_keeps_sources_apart_and_drops_only_true_repeats(make_node, tabl
     take(learner, ps[5], 's', 2, run='a')  # late, fills its gap
     assert learner.est.presentations == 6
     assert learner.counts['gaps'] == 1 and learner.counts['out_of_order'] == 3
+    # the presentations still missing, not the events: 4 .. 10**15 - 1 of run a
+    assert sum(s.missing() for s in learner.seen.values()) == 10**15 - 4
 
 
 def test_snapshot_size_does_not_grow_with_the_history(make_node, tmp_path, table1):

@@ -457,7 +457,8 @@ class Learner(Node):
                   'regressor': est.regressor, 'forgetting': est.forgetting,
                   'rejected': sum(self.__dict__.get('rejected', {}).values()),
                   'held_back_now': len(est.held), 'outliers': est.outliers,
-                  'changes': est.changes, 'sources': len(self.seen), **self.counts}
+                  'changes': est.changes, 'sources': len(self.seen),
+                  'missing': sum(s.missing() for s in self.seen.values()), **self.counts}
         if self.belief is not None:
             b = self.belief
             values['confidence'] = f'{b.confidence:.4g}'
