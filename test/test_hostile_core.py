@@ -165,10 +165,3 @@ def test_a_lasting_change_is_still_followed(table1, table1_swapped):
     assert est.changes >= 1
     assert tuple(est.solve().strategy) == (1, 0)  # the swapped world's optimum, (2,1)
 
-
-def test_a_path_faster_than_any_robot_is_refused(table1):
-    p = simulate(table1, 1, 10, np.random.default_rng(14))[0]
-    fast = Presentation(p.states, p.decisions, 100.0, True, 'useful_path', None, 20.0)
-    with pytest.raises(InputError, match='more useful_path than a robot makes in 20 s'):
-        fast.check(2, 2)
-    Presentation(p.states, p.decisions, 39.0, True, 'useful_path', None, 20.0).check(2, 2)

@@ -29,9 +29,6 @@ NONNEGATIVE_PAYOFFS = ('useful_path', 'coverage')
 #: Beyond what any payoff per step can be (m, m^2 or a score): refused outright, so no
 #: sum or square the learner forms from accepted payoffs can overflow.
 MAX_STEP_PAYOFF = 1e6
-#: What a small robot can do in a presentation's time: forward at most this fast, and
-#: sweep at most this wide (the bounds a path or an area is checked against).
-MAX_ROBOT_SPEED, MAX_SWATH = 2.0, 1.0
 
 
 @dataclass(frozen=True)
@@ -45,9 +42,7 @@ class Presentation:
     ``kind``: what the payoff measures (:data:`PAYOFFS`; None: not said). A learner
     learns one kind; it is not part of the presentation's identity. ``source``:
     ``(session or session#run, index)`` where the record names them (a recorder's
-    presentation), so a replay drops a repeat as the learner node does. ``duration``:
-    ``t_end - t_start`` (s) where the record has them, to check a path or an area
-    against what a robot can do in that time.
+    presentation), so a replay drops a repeat as the learner node does.
     """
 
     states: tuple
@@ -56,7 +51,6 @@ class Presentation:
     nonnegative: bool = False
     kind: Optional[str] = dataclasses.field(default=None, compare=False)
     source: Optional[tuple] = dataclasses.field(default=None, compare=False)
-    duration: Optional[float] = dataclasses.field(default=None, compare=False)
 
     def check(self, m, K):
         """Raise InputError naming the field if this does not fit m states, K decisions."""
@@ -78,12 +72,6 @@ class Presentation:
         if abs(self.payoff) > MAX_STEP_PAYOFF * steps:
             raise InputError('payoff', self.payoff, f'beyond any payoff of {steps} steps '
                              f'(at most {MAX_STEP_PAYOFF:g} per step)')
-        if self.duration is not None:
-            limit = {'useful_path': MAX_ROBOT_SPEED,
-                     'coverage': MAX_ROBOT_SPEED * MAX_SWATH}.get(self.kind)
-            if limit is not None and self.payoff > limit * self.duration + 1e-6:
-                raise InputError('payoff', self.payoff, f'more {self.kind} than a robot '
-                                 f'makes in {self.duration:g} s (at most {limit:g} per s)')
         return self
 
 
@@ -129,13 +117,7 @@ def presentation_from_obj(obj, states, decisions):
             source = presentation_id(obj)
         except InputError:
             source = None  # a file's line without a usable name: learned, never a repeat
-    duration = None
-    t0, t1 = obj.get('t_start'), obj.get('t_end')
-    if all(isinstance(t, (int, float)) and not isinstance(t, bool) and math.isfinite(t)
-           for t in (t0, t1)) and t1 >= t0:
-        duration = float(t1 - t0)
-    p = Presentation(idx[0], idx[1], payoff, kind in NONNEGATIVE_PAYOFFS, kind, source,
-                     duration)
+    p = Presentation(idx[0], idx[1], payoff, kind in NONNEGATIVE_PAYOFFS, kind, source)
     return p.check(len(states), len(decisions))
 
 
