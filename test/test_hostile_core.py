@@ -164,4 +164,3 @@ def test_a_lasting_change_is_still_followed(table1, table1_swapped):
         est.update(p)
     assert est.changes >= 1
     assert tuple(est.solve().strategy) == (1, 0)  # the swapped world's optimum, (2,1)
-
