@@ -399,7 +399,9 @@ def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
     try:
         assert spin_until(ros_node, lambda: 'robot connected' in term.screen(), 60), \
             term.screen()
-        assert 'driving the robot: teleop' in term.screen()  # behind the mux
+        # behind the mux: said once the mux's latched cmd_vel_source has come too
+        assert spin_until(ros_node, lambda: 'driving the robot: teleop' in term.screen(), 10), \
+            term.screen()
         term.type(b'c')
         deadline = time.monotonic() + 90
         while pressed < 3 and time.monotonic() < deadline:
