@@ -28,12 +28,12 @@ PRIORITY_RANGE = (0, 255)
 MAX_LINEAR_SPEED, MAX_ANGULAR_SPEED = 2.0, 10.0
 
 
-def clipped(values, limit):
-    """Return ``values`` clipped to +-``limit``; InputError if one is not finite."""
+def clipped(values, limit, field='twist'):
+    """Return ``values`` clipped to +-``limit``; InputError ``field`` if one is not finite."""
     out = []
     for v in values:
         if not math.isfinite(v):
-            raise InputError('twist', v, 'must be finite')
+            raise InputError(field, v, 'must be finite')
         out.append(min(max(v, -limit), limit))
     return out
 

@@ -214,7 +214,6 @@ class BaseSim(Node):
         self._wall_start = self._last_step = self._pace_until = time.monotonic()
         self._commanded = False  # lockstep: a command came since the last step
         self._raw_cmd = (0.0, 0.0)  # the last command as it came, to match a promise
-        self.long_steps = 0  # steps through a promised horizon (more than one time step)
         self.period = self.dt / self.rtf if self.publish_clock else self.dt
         # Stepping runs on the wall clock, whatever use_sim_time says: we *are* the clock.
         # Lock-stepped, commands step it and the timer only waits out a late one: at
@@ -353,7 +352,6 @@ class BaseSim(Node):
             if fired is not None or t_ns >= until:
                 break
             self.cmd_time = t_ns * 1e-9  # promised: as if it had come again
-        self.long_steps += steps > 1
         self._pace_until = wall + (steps - 1) * self.period
         now = self.now()
         self.clock_pub.publish(ClockMsg(clock=now.to_msg()))

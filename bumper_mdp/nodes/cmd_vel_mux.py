@@ -123,11 +123,11 @@ class CmdVelMux(Node):
         def on_command(msg):
             twist = msg.twist if self.msg_type is TwistStamped else msg
             lin, ang = twist.linear, twist.angular
-            try:  # refused whole if one is not finite, clipped as base_sim clips
-                lin.x, lin.y, lin.z = clipped((lin.x, lin.y, lin.z), self.limits[0])
-                ang.x, ang.y, ang.z = clipped((ang.x, ang.y, ang.z), self.limits[1])
-            except InputError as e:
-                raise InputError(f'{name}: twist', e.value, 'must be finite') from None
+            # refused whole if one is not finite (nothing is set before both are checked),
+            # clipped as base_sim clips
+            linear = clipped((lin.x, lin.y, lin.z), self.limits[0], f'{name}: twist')
+            angular = clipped((ang.x, ang.y, ang.z), self.limits[1], f'{name}: twist')
+            (lin.x, lin.y, lin.z), (ang.x, ang.y, ang.z) = linear, angular
             if self.arbiter.command(name, self.now()):
                 self.out.publish(msg)
             self.check()

@@ -92,9 +92,7 @@ class ReactiveDriver(Node):
         """Cancel the manoeuvre and stop when the clock jumped back, and say so."""
         if jump.delta.nanoseconds >= 0:
             return
-        if self.active is not None:
-            self.active = None
-            self.manoeuvre_done()
+        self.cut_manoeuvre()
         if self.enabled:
             self.publish(0.0, 0.0)
         self.get_logger().warn(f'the clock jumped by {jump.delta.nanoseconds * 1e-9:.3f} s: '
@@ -127,16 +125,24 @@ class ReactiveDriver(Node):
     def set_enabled(self, value):
         """Hand the robot over (false) or take it (true); a running manoeuvre is cut."""
         self.enabled = value
+        self.cut_manoeuvre()
+        if not value and self.horizon_pub is not None:
+            # a promise that ends now: the mux need not wait for the last one to end
+            self.promise(Twist(), self.get_clock().now())
+        self.get_logger().info('enabled' if value else 'disabled')
+
+    def cut_manoeuvre(self):
+        """End the running manoeuvre, if any, as if it had finished."""
         if self.active is not None:
             self.active = None
             self.manoeuvre_done()
-        if not value and self.horizon_pub is not None:
-            # a promise that ends now: the mux need not wait for the last one to end
-            withdrawn = TwistStamped()
-            withdrawn.header.stamp = self.get_clock().now().to_msg()
-            withdrawn.header.frame_id = 'base_link'
-            self.horizon_pub.publish(withdrawn)
-        self.get_logger().info('enabled' if value else 'disabled')
+
+    def promise(self, twist, until):
+        """Publish on ``cmd_vel_horizon`` that ``twist`` holds until ``until`` (a Time)."""
+        msg = TwistStamped(twist=twist)
+        msg.header.stamp = until.to_msg()
+        msg.header.frame_id = 'base_link'
+        self.horizon_pub.publish(msg)
 
     # -- driving -------------------------------------------------------------------------
     def on_bump(self, msg):
@@ -195,11 +201,8 @@ class ReactiveDriver(Node):
         twist = Twist()
         twist.linear.x, twist.angular.z = float(v), float(w)
         if until is not None and self.horizon > 0.0 and self.horizon_pub is not None:
-            promise = TwistStamped(twist=twist)
-            promise.header.stamp = Time(nanoseconds=int(round(
-                min(until, self.now() + self.horizon) * 1e9))).to_msg()
-            promise.header.frame_id = 'base_link'
-            self.horizon_pub.publish(promise)
+            self.promise(twist, Time(nanoseconds=int(round(
+                min(until, self.now() + self.horizon) * 1e9))))
         if self.stamped:
             msg = TwistStamped(twist=twist)
             msg.header.stamp = self.get_clock().now().to_msg()
