@@ -16,6 +16,7 @@ import json
 import os
 
 from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.presentations import MAX_INDEX
 
 
 def journal_path(checkpoint):
@@ -34,6 +35,23 @@ class SeenIndices:
     """
 
     runs: list = field(default_factory=list)
+
+    @classmethod
+    def from_runs(cls, runs, name):
+        """Rebuild saved runs; InputError ``name`` unless sorted, disjoint, in 0..2**53."""
+        out, last = cls(), -1
+        for a, b in runs:
+            a, b = int(a), int(b)
+            if not last < a <= b <= MAX_INDEX:
+                raise InputError(name, [a, b], 'must be sorted disjoint runs of indices')
+            out.runs.append([a, b])
+            last = b
+        return out
+
+    @property
+    def count(self):
+        """How many indices were taken."""
+        return sum(b - a + 1 for a, b in self.runs)
 
     def __contains__(self, index):
         i = bisect.bisect_right(self.runs, [index, float('inf')]) - 1
@@ -160,11 +178,9 @@ def checkpoint_path(value, world=''):
     if not value:
         return ''
     slug = ''.join(c if c.isalnum() or c in '-_.' else '_' for c in world) or 'default'
-    env = dict(os.environ)
-    env.setdefault('ROS_HOME', os.path.join(os.path.expanduser('~'), '.ros'))
-    out = value.replace('{world}', slug)
-    for name in ('ROS_HOME',):
-        out = out.replace('${' + name + '}', env[name]).replace('$' + name, env[name])
+    home = os.environ.get('ROS_HOME') or os.path.join(os.path.expanduser('~'), '.ros')
+    out = value.replace('{world}', slug).replace('${ROS_HOME}', home) \
+        .replace('$ROS_HOME', home)
     return os.path.expanduser(os.path.expandvars(out))
 
 

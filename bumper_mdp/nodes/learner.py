@@ -62,8 +62,7 @@ from bumper_mdp.core.journal import (
     SeenIndices, write_snapshot)
 from bumper_mdp.core.model import describe_strategy
 from bumper_mdp.core.posterior import belief, belief_rng, SAMPLES
-from bumper_mdp.core.presentations import (
-    load_obj, MAX_INDEX, presentation_from_obj, presentation_id)
+from bumper_mdp.core.presentations import load_obj, presentation_from_obj, presentation_id
 from bumper_mdp.nodes.common import (
     declare, declare_names, float_array, labelled_array, LATCHED_QOS, PRESENTATIONS_QOS,
     run, strategy_msg, STREAM_QOS, subscribe)
@@ -238,20 +237,13 @@ class Learner(Node):
                 raise InputError('checkpoint', self.checkpoint, f"learned world '{saved}', "
                                  f"not this learner's '{self.world}': give it a checkpoint "
                                  'of its own (the default has {world} in it)')
-            seen = {str(k): SeenIndices([[int(a), int(b)] for a, b in v])
+            seen = {str(k): SeenIndices.from_runs(v, f'checkpoint: seen.{k}')
                     for k, v in data['seen'].items()}
             counts = {k: int(data['counts'].get(k, 0)) for k in self.counts}
             offset = int(data['journal_offset'])
             if offset < 0:
                 raise InputError('checkpoint: journal_offset', offset, 'must be >= 0')
-            taken = 0
-            for source, runs in seen.items():
-                last = -1
-                for a, b in runs.runs:
-                    if not last < a <= b <= MAX_INDEX:
-                        raise InputError(f'checkpoint: seen.{source}', [a, b], 'must be '
-                                         'sorted disjoint runs of indices')
-                    taken, last = taken + b - a + 1, b
+            taken = sum(s.count for s in seen.values())
             if taken > est.offered + counts['refused']:
                 # more seen than ever taken: journal lines would be dropped as repeats
                 raise InputError('checkpoint: seen', f'{taken} indices', f'more than the '

@@ -55,11 +55,12 @@ from bumper_mdp.nodes.common import (
     stamp_s, STREAM_QOS, subscribe, WHOLE_STREAM_QOS)
 
 
-#: Odometry beyond these is refused: it would turn the useful path into infinity.
 #: A bump stamped further ahead of this node's clock is refused (s): the recorder
 #: would wait for odometry up to it for ever.
 MAX_STAMP_AHEAD = 300.0
+#: The longest frame id taken (characters).
 MAX_FRAME = 100
+#: Odometry beyond these is refused: it would turn the useful path into infinity.
 MAX_POSITION = 1e6
 MAX_SPEED = 1e3
 MAX_AREA = 1e12
