@@ -153,8 +153,8 @@ class Demo:
                 if ns and name != 'learner':
                     # the robot's own topics (and simulated clock) in its namespace;
                     # what the fleet shares with the learner at the root
-                    remaps.update(robot_remaps(name, ns, shared_learner=True))
-                    remaps.update(self.remaps.get(name, {}), __ns=ns)
+                    remaps = {**robot_remaps(name, ns, shared_learner=True), **remaps,
+                              '__ns': ns}
                 key = name if name == 'learner' else f'{ns}/{name}'.lstrip('/')
                 self.procs[key] = NodeProcess(
                     name, self.out / 'logs', params_file=params, remaps=remaps or None)
@@ -269,13 +269,15 @@ class Demo:
             if time.monotonic() > deadline:
                 raise DemoError(f'phase {n} timed out after {self.args.timeout:.0f} s')
             ps = mon.presentations if n == 1 else mon.policy_presentations()
-            while len(ps) > shown and mon.learned_at(ps[shown]) is not None:
-                p = ps[shown]
+            while len(ps) > shown:
+                belief = mon.learned_at(ps[shown])
+                if belief is None:
+                    break
                 shown += 1
-                self.show_line(shown, total, p, *mon.learned_at(p))
+                self.show_line(shown, total, ps[shown - 1], *belief)
         deadline = time.monotonic() + 2.0  # the last lines: what the learner said of them
-        ps = mon.presentations if n == 1 else mon.policy_presentations()
-        ps = ps[:len(ps)]  # the phase's own, not those that come while it waits
+        # the phase's own (a copy), not those that come while it waits
+        ps = list(mon.presentations if n == 1 else mon.policy_presentations())
         while shown < len(ps):
             rclpy.spin_once(mon, timeout_sec=0.05)
             belief = mon.learned_at(ps[shown])

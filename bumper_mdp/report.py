@@ -9,14 +9,14 @@ seeds), so the confidence drawn is the one the learner published.
 """
 
 import json
-import math
 from pathlib import Path
 
 import numpy as np
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.model import format_strategy, load_model
-from bumper_mdp.core.presentations import iter_lines, load_obj, presentation_from_obj
+from bumper_mdp.core.presentations import (
+    finite_number, iter_lines, load_obj, presentation_from_obj)
 
 
 def path_of(bag_dir):
@@ -72,12 +72,14 @@ def read_session_lines(out, sessions):
     for session in sessions:
         path = out / f'{session}.jsonl'
         for lineno, line in iter_lines(path):
-            obj = load_obj(line) if isinstance(line, str) else None
+            if not isinstance(line, str):  # not UTF-8
+                raise InputError(f'{path}:{lineno}: {line.field}', line.value, line.reason)
+            obj = load_obj(line)
+            if not isinstance(obj, dict):
+                raise InputError(f'{path}:{lineno}', type(obj).__name__, 'must be a JSON '
+                                 'object')
             for key in ('t_start', 't_end'):
-                value = obj.get(key) if isinstance(obj, dict) else None
-                if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-                        not math.isfinite(value):
-                    raise InputError(f'{path}:{lineno}: {key}', value, 'must be a time (s)')
+                finite_number(f'{path}:{lineno}: {key}', obj.get(key))
             yield obj
 
 

@@ -83,12 +83,12 @@ def check(arg):
     return robots
 
 
-def file_value(params_file, node, name, default):
+def file_parameters(params_file, node):
     """
-    Return parameter ``name`` of ``node`` as ``params_file`` sets it, else ``default``.
+    Return the parameters ``params_file`` sets for ``node``, read once.
 
-    Read the way rcl reads it for a node in any namespace: its own section, then the
-    ``/**/<node>`` section, then ``/**``.
+    As rcl reads them for a node in any namespace: ``/**``, overridden by the
+    ``/**/<node>`` section, overridden by the node's own.
     """
     import yaml
     try:
@@ -96,11 +96,10 @@ def file_value(params_file, node, name, default):
             data = yaml.safe_load(f) or {}
     except (OSError, yaml.YAMLError) as e:
         raise ValueError(f"launch argument params_file:='{params_file}': {e}") from None
-    for section in (f'/{node}', f'/**/{node}', '/**'):
-        values = (data.get(section) or {}).get('ros__parameters') or {}
-        if name in values:
-            return values[name]
-    return default
+    out = {}
+    for section in ('/**', f'/**/{node}', f'/{node}'):
+        out.update((data.get(section) or {}).get('ros__parameters') or {})
+    return out
 
 
 def nodes(context):
@@ -123,9 +122,10 @@ def nodes(context):
         base['lockstep'] = given['lockstep']
     executor = {'enabled': given['executor_enabled']} if 'executor_enabled' in given else {}
     # what the learner learns about: its checkpoint is that world's, never another's
-    world = arg['world'] or file_value(params, 'base_sim', 'world', 'room')
-    learner = {'world': world_id(world, file_value(params, 'base_sim', 'room_file', ''),
-                                 file_value(params, 'base_sim', 'model_file', ''))}
+    sim_file = file_parameters(params, 'base_sim')
+    world = arg['world'] or sim_file.get('world', 'room')
+    learner = {'world': world_id(world, sim_file.get('room_file', ''),
+                                 sim_file.get('model_file', ''))}
     if arg['exploration']:
         learner['exploration'] = arg['exploration']
 

@@ -50,6 +50,8 @@ def one_demo(world, seed, extra):
 def turns_driven(bag):
     """Return the turn of every reaction in a recording (degrees, absolute)."""
     from rosbags.highlevel import AnyReader
+    from bumper_mdp.core.reactions import wrap_angle
+    from bumper_mdp.nodes.teleop_recorder import yaw_of  # read as the recorder reads it
     odom, bumps = [], []
     with AnyReader([bag]) as reader:
         conns = [c for c in reader.connections if c.topic.strip('/') in ('odom', 'bumper')]
@@ -60,15 +62,13 @@ def turns_driven(bag):
             if conn.topic.strip('/') == 'bumper':
                 bumps.append(t)
             else:
-                q = msg.pose.pose.orientation
-                odom.append((t, 2 * math.atan2(q.z, q.w), msg.twist.twist.linear.x))
+                odom.append((t, yaw_of(msg.pose.pose.orientation), msg.twist.twist.linear.x))
     out = []
     for start, end in zip(bumps, bumps[1:]):
         leg = [o for o in odom if start <= o[0] <= end]
         cruise = [o for o in leg if o[2] > 0.0]
         if leg and cruise:  # the heading at the bump, and once it drives on
-            turn = (cruise[0][1] - leg[0][1] + math.pi) % (2 * math.pi) - math.pi
-            out.append(abs(math.degrees(turn)))
+            out.append(abs(math.degrees(wrap_angle(cruise[0][1] - leg[0][1]))))
     return out
 
 
