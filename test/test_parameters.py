@@ -303,3 +303,22 @@ def test_a_driver_whose_clock_jumps_back_cancels_its_manoeuvre_and_stops(make_no
     assert ex.active is not None and len(sent) == 1
     ex.on_clock_jump(SimpleNamespace(delta=Duration(seconds=-97.0)))
     assert ex.active is None and (sent[-1].linear.x, sent[-1].angular.z) == (0.0, 0.0)
+
+
+def test_a_fleet_robots_teleop_shows_only_its_own_presentations(make_node):
+    """A fleet's /presentations carries every robot's: the screen keeps its recorder's."""
+    import io
+    import json
+    from std_msgs.msg import String
+    from bumper_mdp.nodes.keyboard_teleop import KeyboardTeleop
+    teleop = make_node(lambda **kw: KeyboardTeleop(stream=io.StringIO(), out=io.StringIO(),
+                                                   **kw))
+    teleop.on_recording(String(data=json.dumps(
+        {'session': 'demo_robot2', 'index': 0, 'bumps': 0, 'decisions': 0,
+         'bumps_per_presentation': 2})))
+    p = Presentation((0, 1, 0), (0, 1), 3.0)
+    for session in ('demo_robot1', 'demo_robot2'):
+        teleop.on_presentation(String(data=dumps(
+            p, ['left_bumper', 'right_bumper'], ['back_turn_left', 'back_turn_right'],
+            {'session': session, 'index': 0, 't_start': 0.0, 't_end': 5.0})))
+    assert [o['session'] for o in teleop.view.finished] == ['demo_robot2']
