@@ -14,12 +14,12 @@ import numpy as np
 from bumper_mdp.core.closed_loop import DEFAULT_EXPLORATION, EXPLORATION, THOMPSON_SCALE
 from bumper_mdp.core.direct import METHODS, solve
 from bumper_mdp.core.errors import InputError, MultichainError
-from bumper_mdp.core.journal import SeenIndices
 from bumper_mdp.core.inverse import (
-    DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS)
+    DEFAULT_GATE, DEFAULT_REGRESSOR, REGRESSORS)
 from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.core.operator import parse_strategies
 from bumper_mdp.core.posterior import belief, belief_rng, LEVEL
+from bumper_mdp.core.session import LearningSession, STEP_PAYOFFS
 from bumper_mdp.core.teaching import teach, TEACHING
 from bumper_mdp.core.presentations import PAYOFFS, write_jsonl
 from bumper_mdp.progress import Progress
@@ -78,7 +78,8 @@ def cmd_simulate(args):
     rng = np.random.default_rng(args.seed)
     ps, _ = teach(model, args.presentations, args.steps, rng, args.teach, args.seed,
                   strategies=strategies, epsilon=args.epsilon, drift_model=drift,
-                  drift_at=drift_at)
+                  drift_at=drift_at, step_noise=args.step_noise,
+                  with_step_payoffs=not args.no_step_payoffs)
     write_jsonl(args.out, ps, model.states, model.decisions)
     print(f'wrote {len(ps)} presentations of {args.steps} steps to {args.out}')
     return 0
@@ -102,16 +103,18 @@ def learning_json(model, est, sol):
             'identifiable': est.identifiable(),
             'held_back': len(est.held), 'outliers': est.outliers, 'changes': est.changes,
             'regressor': est.regressor, 'forgetting': est.forgetting,
+            'learned_steps': est.step_observations, 'learned_totals': est.total_observations,
             'states': list(model.states), 'decisions': list(model.decisions)}
 
 
 def cmd_learn(args):
     from bumper_mdp.bag import read_presentations
     model = load_model(args.model)
-    est = OnlineEstimator(model.m, model.K, args.regressor, args.forgetting, args.prior,
-                          gate=args.outlier_gate)
-    errors, held, trace, b = [], 0, [], None
-    seen, repeats = {}, 0  # as the learner node: a named presentation is learned once
+    session = LearningSession(model.m, model.K, args.step_payoffs, regressor=args.regressor,
+                              forgetting=args.forgetting, prior=args.prior,
+                              gate=args.outlier_gate)
+    est = session.est
+    errors, trace, b = [], [], None
     for path in args.files:
         if not os.path.exists(path):
             raise InputError('FILE', path, 'no such file or directory')
@@ -119,23 +122,15 @@ def cmd_learn(args):
         errors += errs
         with Progress(len(ps), f'learning {path}') as bar:
             for n, p in enumerate(ps, 1):
-                if p.source is not None:
-                    source, index = p.source
-                    if index in seen.setdefault(source, SeenIndices()):
-                        repeats += 1
-                        bar.step()
-                        continue
-                    seen[source].add(index)
-                try:
-                    held += est.update(p).outcome == 'held'
-                except InputError as e:
-                    errors.append(f'{path}: presentation {n}: {e}')
-                else:
-                    if args.trace:
-                        b = belief(est, belief_rng(args.seed, est))
-                        trace.append(dict(strategy_index=[k + 1 for k in b.strategy],
-                                          **belief_json(b)))
+                out = session.offer(p)  # as the learner node: a named one is learned once
+                if out.kind == 'refused':
+                    errors.append(f'{path}: presentation {n}: {out.why}')
+                elif out.kind != 'repeat' and args.trace:
+                    b = belief(est, belief_rng(args.seed, est))
+                    trace.append(dict(strategy_index=[k + 1 for k in b.strategy],
+                                      **belief_json(b)))
                 bar.step()
+    repeats, held = session.counts['repeats'], session.counts['held']
     for e in errors[:MAX_WARNINGS]:
         print(f'warning: skipped {e}', file=sys.stderr)
     if len(errors) > MAX_WARNINGS:
@@ -182,7 +177,8 @@ def cmd_closed_loop(args):
     res = closed_loop(model, args.presentations, args.steps, args.teach, args.exploration,
                       np.random.default_rng(args.seed), args.epsilon, args.forgetting,
                       drift, drift_at, thompson_scale=args.thompson_scale,
-                      gate=args.outlier_gate, method=args.method)
+                      gate=args.outlier_gate, method=args.method,
+                      step_noise=args.step_noise, step_payoffs=args.step_payoffs)
     out = {'regret': res.regret, 'strategies': [[k + 1 for k in f] for f in res.strategies],
            'optimal': res.optimal,
            'true_optimum': [[k + 1 for k in f] for f in res.true_optimum]}
@@ -253,6 +249,10 @@ def build_parser():
     p.add_argument('--drift-at', type=int, help='1-based presentation number')
     p.add_argument('--teach', choices=TEACHING, default='random',
                    help="hints: demonstrate the learner's suggestion each time")
+    p.add_argument('--step-noise', type=float, default=0.0, metavar='SD',
+                   help="sd of a normal noise on each step's payoff")
+    p.add_argument('--no-step-payoffs', action='store_true',
+                   help="write each presentation's total only, as in the paper")
     p.set_defaults(func=cmd_simulate)
 
     p = sub.add_parser('learn', help='inverse problem over presentation files')
@@ -266,6 +266,9 @@ def build_parser():
     p.add_argument('--trace', action='store_true',
                    help='the strategy, confidence and hint after every presentation')
     p.add_argument('--seed', type=int, default=0, help='seed of the posterior samples')
+    p.add_argument('--step-payoffs', choices=STEP_PAYOFFS, default='use',
+                   help="learn each step's payoff where a presentation has one, or the "
+                   'totals only (as the learner parameter step_payoffs)')
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_learn)
 
@@ -287,6 +290,10 @@ def build_parser():
     p.add_argument('--method', choices=METHODS, default='policy-iteration',
                    help="the learner's direct solver (the truth is enumerated where K**m "
                    'allows, else solved by policy iteration)')
+    p.add_argument('--step-noise', type=float, default=0.0, metavar='SD',
+                   help="sd of a normal noise on each step's payoff")
+    p.add_argument('--step-payoffs', choices=STEP_PAYOFFS, default='ignore',
+                   help="use: the learner is given each step's payoff; ignore: the totals")
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_closed_loop)
@@ -353,8 +360,8 @@ def build_parser():
     p.set_defaults(func=cmd_report)
 
     p = sub.add_parser('bench', help='benchmarks that print figures')
-    p.add_argument('name', choices=['learning', 'teaching', 'adaptive', 'fleet', 'solvers',
-                                    'rooms', 'ros', 'durability', 'horizon', 'all'])
+    p.add_argument('name', choices=['learning', 'teaching', 'steps', 'adaptive', 'fleet',
+                                    'solvers', 'rooms', 'ros', 'durability', 'horizon', 'all'])
     p.add_argument('--quick', action='store_true', help='smaller sizes, for a smoke run')
     p.set_defaults(func=cmd_bench)
     return parser

@@ -41,8 +41,8 @@ def per_bump(objs):
 def learn_again(model, objs, seed=0):
     """Beliefs after each presentation, and the posterior samples after the last."""
     from bumper_mdp.core.posterior import sample, SAMPLES
-    from bumper_mdp.core.teaching import Learner
-    learner = Learner(model.m, model.K, seed)
+    from bumper_mdp.core.teaching import SimulatedLearner
+    learner = SimulatedLearner(model.m, model.K, seed)
     learner.take([presentation_from_obj(o, model.states, model.decisions) for o in objs])
     return learner.beliefs, sample(learner.est, SAMPLES, np.random.default_rng(seed))
 

@@ -144,8 +144,7 @@ MESSAGES = {String: texts, Header: headers, Twist: twists, TwistStamped: promise
 def state_of(node):
     """Return what a rejected message must leave untouched."""
     if isinstance(node, Learner):
-        return json.dumps([node.est.to_dict(), {k: v.runs for k, v in node.seen.items()},
-                           node.counts], default=repr)
+        return json.dumps(node.session.to_dict(), default=repr)
     if isinstance(node, TeleopRecorder):
         return repr(copy.deepcopy({k: v for k, v in node.cutter.__dict__.items()}))
     if isinstance(node, BaseSim):

@@ -16,6 +16,7 @@ from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.presentations import dumps, Presentation
 from bumper_mdp.nodes.base_sim import BaseSim
 from bumper_mdp.nodes.cmd_vel_mux import CmdVelMux
+from bumper_mdp.nodes.common import rejected, runtime_parameters
 from bumper_mdp.nodes.learner import Learner
 from bumper_mdp.nodes.policy_executor import PolicyExecutor
 from bumper_mdp.nodes.scan_bumper import ScanBumper
@@ -41,7 +42,7 @@ def writable(node):
 def test_every_writable_parameter_has_a_runtime_effect(make_node, node_class, tmp_path):
     extra = {'session_dir': str(tmp_path)} if node_class is TeleopRecorder else {}
     node = make_node(node_class, **extra)
-    assert writable(node) and writable(node) == set(node._runtime_parameters)
+    assert writable(node) and writable(node) == runtime_parameters(node)
 
 
 def test_driver_speeds_angles_and_enabled_apply_at_once(make_node):
@@ -287,7 +288,7 @@ def test_the_mux_refuses_what_is_not_finite_and_clips_the_rest(make_node):
     fast = Twist()
     fast.linear.x, fast.angular.z = 1e308, -50.0
     handler(fast)
-    assert mux.rejected['executor_cmd_vel'] == 3
+    assert rejected(mux)['executor_cmd_vel'] == 3
     assert [(m.linear.x, m.angular.z) for m in out] == [(2.0, -10.0)]
 
 

@@ -17,6 +17,7 @@ import pytest
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.operator import simulate
 from bumper_mdp.core.presentations import dumps, presentation_from_obj
+from bumper_mdp.nodes.common import rejected
 from bumper_mdp.nodes.learner import Learner
 from bumper_mdp.nodes.teleop_recorder import TeleopRecorder
 from conftest import TABLE1
@@ -51,15 +52,15 @@ def test_learner_keeps_sources_apart_and_drops_only_true_repeats(make_node, tabl
     take(learner, ps[0], 's', 0, run='a')
     take(learner, ps[1], 's', 0, run='b')  # a restarted recorder, elsewhere: new
     take(learner, ps[0], 's', 0, run='a')  # the backlog again: a repeat
-    assert learner.est.presentations == 2 and learner.counts['repeats'] == 1
+    assert learner.est.presentations == 2 and learner.session.counts['repeats'] == 1
     take(learner, ps[2], 's', 10**15, run='a')  # a huge index hides nothing after it
     take(learner, ps[3], 's', 1, run='a')
     take(learner, ps[4], 's', 3, run='a')
     take(learner, ps[5], 's', 2, run='a')  # late, fills its gap
     assert learner.est.presentations == 6
-    assert learner.counts['gaps'] == 1 and learner.counts['out_of_order'] == 3
+    assert learner.session.counts['gaps'] == 1 and learner.session.counts['out_of_order'] == 3
     # the presentations still missing, not the events: 4 .. 10**15 - 1 of run a
-    assert sum(s.missing() for s in learner.seen.values()) == 10**15 - 4
+    assert learner.session.missing == 10**15 - 4
 
 
 def test_snapshot_size_does_not_grow_with_the_history(make_node, tmp_path, table1):
@@ -119,7 +120,7 @@ def test_one_learner_learns_one_payoff_kind(make_node, table1):
     score = json.loads(dumps(ps[1], *NAMES,
                              {'session': 's', 'index': 1, 'payoff_kind': 'operator_score'}))
     learner.take(score)
-    assert learner.est.presentations == 1 and learner.counts['refused'] == 1
+    assert learner.est.presentations == 1 and learner.session.counts['refused'] == 1
     with pytest.raises(InputError, match='payoff_kind'):
         learner.est.update(presentation_from_obj(score, *NAMES))
 
@@ -144,7 +145,7 @@ def test_a_lone_surrogate_in_a_name_is_learned_and_logged_escaped(make_node, tab
     for index, p in ((0, ps[0]), (5, ps[1])):  # the second one skips ahead: a gap, logged
         line = dumps(p, *NAMES, {'session': 'ab\ud800', 'index': index})
         learner.take(json.loads(line))
-    assert learner.est.presentations == 2 and learner.counts['gaps'] == 1
+    assert learner.est.presentations == 2 and learner.session.counts['gaps'] == 1
 
 
 def test_max_message_bytes_counts_bytes_not_characters(make_node):
@@ -172,8 +173,8 @@ def test_the_recorder_records_only_what_it_took(make_node, tmp_path):
     future = Header(frame_id='left_bumper')
     future.stamp.sec = int(rec.get_clock().now().nanoseconds * 1e-9) + 10**6  # never in
     handlers['bumper'](future)
-    assert rec.rejected['bumper'] == 21 and rec.rejected['cmd_vel_source'] == 20
-    assert rec.rejected['odom'] == 20 and not rec.cutter._waiting
+    assert rejected(rec)['bumper'] == 21 and rejected(rec)['cmd_vel_source'] == 20
+    assert rejected(rec)['odom'] == 20 and not rec.cutter._waiting
     rec.bag.flush()
     assert (tmp_path / 's' / 's.mcap').stat().st_size < 100_000
 

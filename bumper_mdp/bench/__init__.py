@@ -1,7 +1,8 @@
 """
 Benchmarks that print figures; each compares against a baseline in the same run.
 
-``bumper-mdp bench learning|teaching|adaptive|solvers|rooms|ros|durability|fleet|horizon|all``;
+``bumper-mdp bench learning|teaching|steps|adaptive|solvers|rooms|ros|durability|fleet|
+horizon|all``; ``steps`` learns from each step's payoff against the totals only;
 ``ros`` runs the nodes over DDS (latency, simulator speed-up, learner update, the
 node pipeline's levers, and ``durability``: the learner's sustained rate with its
 journal on); ``fleet`` runs 1, 2 and 3 robots feeding one learner; ``horizon`` the
@@ -20,6 +21,9 @@ def run_bench(name, quick=False):
     if name in ('teaching', 'all'):
         from bumper_mdp.bench.teaching import main as teaching
         teaching(quick)
+    if name in ('steps', 'all'):
+        from bumper_mdp.bench.steps import main as steps
+        steps(quick)
     if name in ('adaptive', 'all'):
         from bumper_mdp.bench.adaptive import main as adaptive
         adaptive(quick)

@@ -20,9 +20,10 @@ import numpy as np
 
 from bumper_mdp.core.direct import BRUTE_FORCE_LIMIT, brute_force, mean_payoff, solve
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.inverse import DEFAULT_GATE, OnlineEstimator
+from bumper_mdp.core.inverse import DEFAULT_GATE
 from bumper_mdp.core.operator import random_strategy, simulate
 from bumper_mdp.core.posterior import optima, sample
+from bumper_mdp.core.session import LearningSession
 
 EXPLORATION = ('none', 'thompson', 'epsilon')
 #: What the learner runs by default: tempered Thompson sampling was at most the paper's
@@ -65,13 +66,18 @@ class ClosedLoop:
 
 def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.1,
                 forgetting=1.0, drift_model=None, drift_at=None, regressor='auto',
-                thompson_scale=THOMPSON_SCALE, gate=DEFAULT_GATE, method='policy-iteration'):
+                thompson_scale=THOMPSON_SCALE, gate=DEFAULT_GATE, method='policy-iteration',
+                step_noise=0.0, step_payoffs='ignore', restart_at=None):
     """
     Run the loop; returns a :class:`ClosedLoop` (see the module docstring).
 
     ``gate``: the estimator's plausibility gate, which is also its change detector
     (the learner's ``outlier_gate``); 0 turns both off, as in the paper. ``method``:
     how the learner solves the direct problem (``brute`` or ``policy-iteration``).
+    ``step_noise``: sd of the noise on each step's payoff; ``step_payoffs``: ``use``
+    gives the learner each step's payoff, ``ignore`` only the totals. ``restart_at``:
+    the learner starts afresh at this presentation (0-based): an oracle that knows
+    when the world changed.
     """
     if exploration not in EXPLORATION:
         raise InputError('exploration', exploration, f'must be one of {list(EXPLORATION)}')
@@ -83,15 +89,22 @@ def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.
         raise InputError('epsilon', epsilon, 'must be in [0, 1]')
     if not gate >= 0.0:
         raise InputError('outlier_gate', gate, 'must be >= 0 (0: no change detector)')
-    est = OnlineEstimator(model.m, model.K, regressor, forgetting=forgetting, gate=gate)
-    run, taken = [], [0]
+
+    def fresh():
+        return LearningSession(model.m, model.K, step_payoffs, regressor=regressor,
+                               forgetting=forgetting, gate=gate)
+
+    session, run, taken = fresh(), [], [0]
 
     def choose(done):
-        for p in done[taken[0]:]:
-            est.update(p)
+        nonlocal session
+        for q, p in enumerate(done[taken[0]:], taken[0]):
+            if q == restart_at:
+                session = fresh()
+            session.offer(p)
         taken[0] = len(done)
-        q = len(done)
-        if q < teach or est.presentations == 0:
+        est = session.est
+        if len(done) < teach or est.presentations == 0:
             f = random_strategy(rng, model.m, model.K)
         else:
             f = explore(est, exploration, rng, epsilon, method,
@@ -100,7 +113,8 @@ def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.
         return f
 
     simulate(model, presentations, steps, rng, drift_model=drift_model, drift_at=drift_at,
-             teacher=choose)
+             teacher=choose, step_noise=step_noise,
+             with_step_payoffs=step_payoffs == 'use')
     return score(model, run, drift_model, drift_at)
 
 

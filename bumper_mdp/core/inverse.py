@@ -22,9 +22,10 @@ DEFAULT_REGRESSOR = 'auto'
 #: paper's above: the transitions covariance has (m*m*K)**2 entries (1.25 GB and
 #: seconds per update at m=50, K=5) and that many unknowns need far more teaching.
 AUTO_TRANSITIONS_LIMIT = 1024
-ESTIMATOR_FORMAT = 'bumper_mdp.estimator/3'
-#: Formats :meth:`OnlineEstimator.from_dict` still reads (v2: no noise bound yet).
-READABLE_FORMATS = (ESTIMATOR_FORMAT, 'bumper_mdp.estimator/2')
+ESTIMATOR_FORMAT = 'bumper_mdp.estimator/4'
+#: Formats :meth:`OnlineEstimator.from_dict` still reads (v3: no step payoffs yet;
+#: v2: no noise bound yet either).
+READABLE_FORMATS = (ESTIMATOR_FORMAT, 'bumper_mdp.estimator/3', 'bumper_mdp.estimator/2')
 #: The plausibility gate: innovations beyond this many predicted standard deviations.
 DEFAULT_GATE = 6.0
 #: Implausible presentations that are taken as a lasting change of the world when they
@@ -152,6 +153,8 @@ class OnlineEstimator:
         self.frequencies = []  # stage 1: freq[i][k] per presentation
         self.payoffs = []     # each presentation's total payoff
         self.steps = []       # each presentation's number of decisions
+        self.step_observations = 0   # step payoffs learned from
+        self.total_observations = 0  # totals learned from (of steps without a payoff)
         #: The payoffs cannot be negative (a presentation of a path or an area was
         #: learned): the point estimates are kept >= 0.
         self.nonnegative = False
@@ -188,8 +191,7 @@ class OnlineEstimator:
         stale = [q for n, q in self.held if self.offered - n > span]
         z = float('nan')
         if self.gate_open:
-            e, s = self._innovation(p)
-            z = self._z(e, s)
+            z = self._plausibility(p)
             if z > self.gate:
                 self._drop_stale(len(stale))
                 self.held.append((self.offered, p))
@@ -233,10 +235,8 @@ class OnlineEstimator:
         trial.held, trial.bound = [], None
         trial._widen(len(held[0].decisions))
         for n, q in enumerate(held):
-            if n:
-                e, s = trial._innovation(q)
-                if not trial._z(e, s) <= trial.gate:
-                    return False
+            if n and not trial._plausibility(q) <= trial.gate:
+                return False
             try:
                 trial._learn(q)
             except InputError:
@@ -247,6 +247,32 @@ class OnlineEstimator:
         """Drop the ``n`` oldest held-back presentations: isolated outliers after all."""
         self.held = self.held[n:]
         self.outliers += n
+
+    def _plausibility(self, p):
+        """
+        How implausible a presentation is under the fit, in predicted sds.
+
+        From its total's innovation; with step payoffs, from the innovation of every
+        unknown its steps observe at once (a chi-square of as many degrees of freedom
+        as rows, as a normal deviate by Wilson and Hilferty's cube root), which sees a
+        change of any one payoff, not only of their sum.
+        """
+        if not p.scored_steps:
+            return self._z(*self._innovation(p))
+        rows, ys, _, _ = self._step_rows(p)
+        rls = self.rls
+        X, y = np.array(rows), np.array(ys)
+        theta = rls.theta if rls.updates else np.full(rls.n, p.payoff / len(p.decisions))
+        nz = np.flatnonzero(np.abs(X).sum(axis=0))
+        with np.errstate(all='ignore'):
+            e = y - X[:, nz] @ theta[nz]
+            F = np.eye(len(y)) + X[:, nz] @ rls.C[np.ix_(nz, nz)] @ X[:, nz].T / \
+                rls.forgetting
+            scale = min(self.scale, MAX_MAGNITUDE)
+            chi2 = float(e @ np.linalg.solve(F, e)) / max(self.s2, (NOISE_FLOOR * scale) ** 2)
+            r = len(y)
+            z = ((chi2 / r) ** (1.0 / 3.0) - (1.0 - 2.0 / (9.0 * r))) / np.sqrt(2.0 / (9.0 * r))
+        return float(z) if np.isfinite(z) else float('inf')
 
     def _innovation(self, p):
         theta0 = self.rls.theta if self.rls.updates else \
@@ -266,10 +292,20 @@ class OnlineEstimator:
             # pair not yet demonstrated as worthless). Both regressors' unknowns are
             # per-step payoffs.
             rls.theta = np.full(rls.n, y / len(p.decisions))
+        scored = p.scored_steps
         try:
             with np.errstate(all='ignore'):  # overflow shows as non-finite, refused below
-                e, s = rls.innovation(x, y)
-                theta, C, _ = rls.proposal(x, y)
+                if scored:
+                    theta, C, noise = self._steps_proposal(p)
+                else:
+                    e, s = rls.innovation(x, y)
+                    theta, C, _ = rls.proposal(x, y)
+                    noise = []
+                    if s < INFORMATIVE:
+                        u = e * e / s
+                        if self.gate_open:
+                            u = min(u, self.gate ** 2 * self.s2)  # one cannot swamp it
+                        noise = [(u, 1)]
         finally:
             rls.theta = theta_before
         counts = self.counts * self.forgetting + transition_counts(p, self.m, self.K)
@@ -277,25 +313,25 @@ class OnlineEstimator:
         scale = self.scale + (abs(y) - self.scale) / (self.presentations + 1)
         step_mean = self.step_mean + (y / len(p.decisions) - self.step_mean) / \
             (self.presentations + 1)
-        if s < INFORMATIVE:
-            with np.errstate(all='ignore'):
-                u = e * e / s
-            if self.gate_open:
-                u = min(u, self.gate ** 2 * s2)  # one large innovation cannot swamp it
-            weight = weight * self.forgetting + 1.0
-            s2, count = s2 + (u - s2) / weight, count + 1
+        for u, dof in noise:  # (mean noise sample, how many it is worth)
+            weight = weight * self.forgetting + dof
+            s2, count = s2 + (u - s2) * dof / weight, count + dof
         if not (np.isfinite(theta).all() and np.isfinite(C).all() and np.isfinite(s2) and
                 np.isfinite(counts).all() and np.isfinite(scale) and
                 np.isfinite(step_mean)):
             raise InputError('payoff', y, 'refused: the estimates would not stay finite')
         if self.bound is not None:
-            self.bound._learn(p)  # all or nothing itself; nothing above is committed yet
+            # all or nothing itself; nothing above is committed yet. It bounds the
+            # noise of a presentation's total, so it learns the totals.
+            self.bound._learn(p.totals_only())
         rls.commit(theta, C)
         self.nonnegative = self.nonnegative or p.nonnegative
         self.payoff_kind = self.payoff_kind or p.kind
         self.counts, self.s2, self.s2_weight, self.s2_count = counts, s2, weight, count
         self.scale, self.step_mean = scale, step_mean
         self.presentations += 1
+        self.step_observations += scored
+        self.total_observations += scored < len(p.decisions)
         if self.keep_history:
             freq = decision_frequencies(p, self.m, self.K)
             self.strategies.append(closest_pure_strategy(freq).tolist())
@@ -304,6 +340,60 @@ class OnlineEstimator:
                                      for row in freq])
             self.payoffs.append(float(p.payoff))
             self.steps.append(len(p.decisions))
+
+    def _cell(self, k, i, j):
+        """Index of the unknown a step (decision k in state i, to state j) observes."""
+        return (k * self.m + i) * self.m + j if self.regressor == 'transitions' \
+            else k * self.m + i
+
+    def _step_rows(self, p):
+        """``(rows, ys, scatter, dof)`` of a presentation's steps (see _steps_proposal)."""
+        N, rls = len(p.decisions), self.rls
+        cells, rest = {}, np.zeros(rls.n)
+        for n, (k, v) in enumerate(zip(p.decisions, p.step_payoffs)):
+            c = self._cell(k, p.states[n], p.states[n + 1])
+            if v is None:
+                rest[c] += 1.0
+            else:
+                cells.setdefault(c, []).append(v)
+        rows, ys, scatter, dof = [], [], 0.0, 0
+        for c, values in cells.items():
+            v = np.asarray(values, float)
+            w = np.sqrt(N * v.size)
+            row = np.zeros(rls.n)
+            row[c] = w
+            rows.append(row)
+            ys.append(w * v.mean())
+            scatter += N * float(((v - v.mean()) ** 2).sum())
+            dof += v.size - 1
+        if rest.any():
+            rows.append(rest)
+            ys.append(p.payoff - math.fsum(v for v in p.step_payoffs if v is not None))
+        return rows, ys, scatter, dof
+
+    def _steps_proposal(self, p):
+        """
+        ``(theta, C, noise)`` of a presentation with step payoffs, as one block update.
+
+        Units are those of a presentation's total: its ``N`` steps' noises add up, so
+        one step's payoff has ``1/N`` of a total's variance and enters with weight
+        ``N``. The steps of one unknown make one row, their mean with weight ``N n``;
+        the steps without a payoff of their own make one more, the total minus the
+        given payoffs on their counts. ``noise``: the block's normalised innovation
+        (once informative) and the scatter of the steps around each unknown's mean,
+        each with the degrees of freedom it is worth.
+        """
+        rls = self.rls
+        rows, ys, scatter, dof = self._step_rows(p)
+        theta, C, e, S = rls.block_proposal(np.array(rows), np.array(ys))
+        noise = [(scatter / dof, dof)] if dof else []
+        F = S / rls.forgetting  # the innovations' variance factor, per noise variance
+        if np.trace(F) / len(ys) < INFORMATIVE:
+            u = float(e @ np.linalg.solve(F, e)) / len(ys)
+            if self.gate_open:
+                u = min(u, self.gate ** 2 * self.s2)
+            noise.append((u, len(ys)))
+        return theta, C, noise
 
     def _widen(self, steps):
         """Widen after a lasting change: forget the payoff fit, keep the counts as a prior."""
@@ -440,7 +530,10 @@ class OnlineEstimator:
                'noise': {'s2': self.s2, 'weight': self.s2_weight, 'count': self.s2_count,
                          'scale': self.scale, 'step_mean': self.step_mean},
                'held': [[n, list(map(int, q.states)), list(map(int, q.decisions)),
-                         q.payoff] for n, q in self.held], 'offered': self.offered,
+                         q.payoff] + ([list(q.step_payoffs)] if q.step_payoffs else [])
+                        for n, q in self.held], 'offered': self.offered,
+               'observations': {'steps': self.step_observations,
+                                'totals': self.total_observations},
                'outliers': self.outliers, 'changes': self.changes,
                'keep_history': self.keep_history, 'nonnegative': self.nonnegative,
                'payoff_kind': self.payoff_kind,
@@ -468,8 +561,13 @@ class OnlineEstimator:
             est.s2, est.s2_weight = float(noise['s2']), float(noise['weight'])
             est.s2_count, est.scale = int(noise['count']), float(noise['scale'])
             est.step_mean = float(noise['step_mean'])
-            est.held = [(int(n), Presentation(tuple(st), tuple(dc), float(v)))
-                        for n, st, dc, v in data['held']]
+            est.held = [(int(n), Presentation(
+                tuple(st), tuple(dc), float(v), step_payoffs=tuple(
+                    None if x is None else float(x) for x in rest[0]) if rest else None))
+                for n, st, dc, v, *rest in data['held']]
+            seen = data.get('observations', {})  # v3 and before: totals only
+            est.step_observations = int(seen.get('steps', 0))
+            est.total_observations = int(seen.get('totals', est.presentations))
             est.offered = int(data['offered'])
             est.outliers, est.changes = int(data['outliers']), int(data['changes'])
             est.nonnegative = bool(data.get('nonnegative', False))
@@ -484,7 +582,7 @@ class OnlineEstimator:
                 est.frequencies = list(data['frequencies'])
                 est.payoffs = [float(v) for v in data['payoffs']]
                 est.steps = [int(n) for n in data['steps']]
-        except (KeyError, TypeError, ValueError) as e:
+        except (KeyError, TypeError, ValueError, AttributeError) as e:
             raise InputError('checkpoint', str(e), 'missing or malformed field') from None
         if est.rls.n != est.K * est.m * (est.m if est.regressor == 'transitions' else 1):
             raise InputError('rls.n', est.rls.n, 'does not match m, K and regressor')

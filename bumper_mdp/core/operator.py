@@ -5,6 +5,8 @@ The same :class:`ScriptedOperator` decides in ``bumper-mdp simulate`` and in the
 ``scripted_operator`` node, so offline and live sessions are drawn alike.
 """
 
+import math
+
 import numpy as np
 
 from bumper_mdp.core.errors import InputError
@@ -69,7 +71,8 @@ class ScriptedOperator:
 
 
 def simulate(model, presentations, steps, rng, strategies=None, epsilon=0.0,
-             drift_model=None, drift_at=None, teacher=None):
+             drift_model=None, drift_at=None, teacher=None, step_noise=0.0,
+             with_step_payoffs=False):
     """
     Simulate ``presentations`` sessions of ``steps`` decisions by a scripted operator.
 
@@ -77,7 +80,12 @@ def simulate(model, presentations, steps, rng, strategies=None, epsilon=0.0,
     ended. From presentation ``drift_at`` (0-based) on, ``drift_model`` is the truth.
     ``teacher(done)``, given the presentations so far, may return the strategy to
     demonstrate in the next one (None: the operator draws one as usual).
+    ``step_noise``: the sd of a normal noise on each step's payoff ``R[k, i, j]``
+    (0: none, and no draw for it); ``with_step_payoffs``: each presentation carries its
+    steps' payoffs, whose sum is its total.
     """
+    if not (math.isfinite(step_noise) and step_noise >= 0.0):
+        raise InputError('step_noise', step_noise, 'must be a finite number >= 0')
     if presentations < 1:
         raise InputError('presentations', presentations, 'must be >= 1')
     if steps < 1:
@@ -94,13 +102,18 @@ def simulate(model, presentations, steps, rng, strategies=None, epsilon=0.0,
         chosen = teacher(out) if teacher is not None else None
         if chosen is not None:
             op.current = tuple(chosen)
-        states, decisions, payoff = [state], [], 0.0
+        states, decisions, payoff, paid = [state], [], 0.0, []
         for _ in range(steps):
             k = op.decide(state)
             nxt = int(rng.choice(model.m, p=truth.P[k, state]))
-            payoff += truth.R[k, state, nxt]
+            v = truth.R[k, state, nxt]
+            if step_noise:
+                v = v + step_noise * rng.standard_normal()
+            payoff += v
+            paid.append(float(v))
             decisions.append(k)
             states.append(nxt)
             state = nxt
-        out.append(Presentation(tuple(states), tuple(decisions), float(payoff)))
+        out.append(Presentation(tuple(states), tuple(decisions), float(payoff),
+                                step_payoffs=tuple(paid) if with_step_payoffs else None))
     return out

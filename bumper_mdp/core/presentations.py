@@ -3,8 +3,10 @@ Presentations: the record of one teaching session, and their files (JSONL).
 
 ``{"states": [...], "decisions": [...], "payoff": v}``: ``decisions[n]`` was taken
 in ``states[n]`` and led to ``states[n+1]``, so ``states`` is one entry longer.
-Other fields are kept and ignored; on the ``presentations`` topic ``session``,
-``run`` and ``index`` name the presentation (see :func:`presentation_id`).
+``step_payoffs`` (optional): the payoff of each step, one per decision, ``null`` for a
+step without its own; with every step given, ``payoff`` is their sum (within
+:data:`SUM_TOLERANCE`). Other fields are kept and ignored; on the ``presentations``
+topic ``session``, ``run`` and ``index`` name the presentation (see :func:`presentation_id`).
 """
 
 import dataclasses
@@ -29,6 +31,9 @@ NONNEGATIVE_PAYOFFS = ('useful_path', 'coverage')
 #: Beyond what any payoff per step can be (m, m^2 or a score): refused outright, so no
 #: sum or square the learner forms from accepted payoffs can overflow.
 MAX_STEP_PAYOFF = 1e6
+#: ``payoff`` and the sum of ``step_payoffs`` may differ by this share of the sum of
+#: their magnitudes (at least 1e-9 absolute): the rounding of a recorder's differences.
+SUM_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -43,6 +48,8 @@ class Presentation:
     learns one kind; it is not part of the presentation's identity. ``source``:
     ``(session or session#run, index)`` where the record names them (a recorder's
     presentation), so a replay drops a repeat as the learner node does.
+    ``step_payoffs``: the payoff of each step (None for a step without its own), or
+    None when the presentation has only its total, as in the paper.
     """
 
     states: tuple
@@ -51,6 +58,7 @@ class Presentation:
     nonnegative: bool = False
     kind: Optional[str] = dataclasses.field(default=None, compare=False)
     source: Optional[tuple] = dataclasses.field(default=None, compare=False)
+    step_payoffs: Optional[tuple] = None
 
     def check(self, m, K):
         """Raise InputError naming the field if this does not fit m states, K decisions."""
@@ -72,7 +80,49 @@ class Presentation:
         if abs(self.payoff) > MAX_STEP_PAYOFF * steps:
             raise InputError('payoff', self.payoff, f'beyond any payoff of {steps} steps '
                              f'(at most {MAX_STEP_PAYOFF:g} per step)')
+        if self.step_payoffs is not None:
+            self._check_steps(steps)
         return self
+
+    def _check_steps(self, steps):
+        values = self.step_payoffs
+        if len(values) != steps:
+            raise InputError('step_payoffs', f'{len(values)} entries', f'must have one per '
+                             f'decision ({steps}), null for a step without a payoff')
+        given = []
+        for n, v in enumerate(values):
+            if v is None:
+                continue
+            if not (isinstance(v, (float, int)) and not isinstance(v, bool) and
+                    math.isfinite(v)):
+                raise InputError(f'step_payoffs[{n}]', v, 'must be a finite number or null')
+            if abs(v) > MAX_STEP_PAYOFF:
+                raise InputError(f'step_payoffs[{n}]', v, f'beyond any payoff of a step '
+                                 f'(at most {MAX_STEP_PAYOFF:g})')
+            if self.nonnegative and v < 0.0:
+                raise InputError(f'step_payoffs[{n}]', v, 'cannot be negative: it is a '
+                                 'path or an area')
+            given.append(float(v))
+        total = math.fsum(given)
+        tolerance = max(1e-9, SUM_TOLERANCE * (math.fsum(map(abs, given)) + abs(self.payoff)))
+        if len(given) == steps and abs(total - self.payoff) > tolerance:
+            raise InputError('step_payoffs', f'sum {total:.12g}', f'must equal payoff '
+                             f'{self.payoff:.12g} (within {tolerance:.3g})')
+        if self.nonnegative and self.payoff - total < -tolerance:
+            raise InputError('step_payoffs', f'sum {total:.12g}', f'exceeds payoff '
+                             f'{self.payoff:.12g}: the steps without a payoff would be '
+                             'negative')
+
+    @property
+    def scored_steps(self):
+        """How many steps carry a payoff of their own (0 without ``step_payoffs``)."""
+        return 0 if self.step_payoffs is None else \
+            sum(v is not None for v in self.step_payoffs)
+
+    def totals_only(self):
+        """Return this presentation without its step payoffs, as the paper sees it."""
+        return self if self.step_payoffs is None else \
+            dataclasses.replace(self, step_payoffs=None)
 
 
 def finite_number(field, value):
@@ -111,20 +161,30 @@ def presentation_from_obj(obj, states, decisions):
                                  f'{list(names)}')
             out.append(names.index(name))
         idx.append(tuple(out))
+    steps = obj.get('step_payoffs')
+    if steps is not None:
+        if not isinstance(steps, list):
+            raise InputError('step_payoffs', steps, 'must be a list of numbers or nulls')
+        steps = tuple(None if v is None else finite_number(f'step_payoffs[{n}]', v)
+                      for n, v in enumerate(steps))
     source = None
     if 'session' in obj and 'index' in obj:
         try:
             source = presentation_id(obj)
         except InputError:
             source = None  # a file's line without a usable name: learned, never a repeat
-    p = Presentation(idx[0], idx[1], payoff, kind in NONNEGATIVE_PAYOFFS, kind, source)
+    p = Presentation(idx[0], idx[1], payoff, kind in NONNEGATIVE_PAYOFFS, kind, source,
+                     steps)
     return p.check(len(states), len(decisions))
 
 
 def presentation_to_obj(p, states, decisions):
     """Inverse of :func:`presentation_from_obj`."""
-    return {'states': [states[i] for i in p.states],
-            'decisions': [decisions[k] for k in p.decisions], 'payoff': p.payoff}
+    obj = {'states': [states[i] for i in p.states],
+           'decisions': [decisions[k] for k in p.decisions], 'payoff': p.payoff}
+    if p.step_payoffs is not None:
+        obj['step_payoffs'] = list(p.step_payoffs)
+    return obj
 
 
 def presentation_id(obj):

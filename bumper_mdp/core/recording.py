@@ -10,6 +10,9 @@ steps so far become one presentation, whose payoff is, by ``payoff``:
 * ``coverage``: newly covered area in m^2;
 * ``operator_score``: the score the operator gives at the end of the presentation.
 
+With a path or an area each step has its payoff too (``step_payoffs``): what it
+travelled or covered from its bump to the next; they add up to the total.
+
 Odometry and bumps arrive on different topics, so they are matched by their stamps,
 not by arrival order: a presentation ending at a bump stamped ``t`` is finished
 when odometry stamped at or after ``t`` has arrived, and a bump that comes while the
@@ -61,7 +64,8 @@ class OpenPresentation:
     times: list = field(default_factory=list)      # stamp of each state's bump
     decisions: list = field(default_factory=list)  # 0-based
     decided_by: list = field(default_factory=list)  # source per decision, or None
-    useful_start: Optional[float] = None  # useful path at t_start, once odometry has it
+    useful: list = field(default_factory=list)   # useful path at each bump, once known
+    covered: list = field(default_factory=list)  # covered area at each bump
     t_end: Optional[float] = None
     payoff: Optional[float] = None
     ended_by: str = 'bumps'  # or 'service', 'bump without reaction', 'odometry lost',
@@ -125,7 +129,7 @@ class PresentationCutter:
                 self._useful += math.hypot(dx, dy)
         self._last_pose = (x, y, yaw)
         self._odom.append((t, self._useful, yaw))
-        self._resolve_start(self._current)
+        self._resolve(self._current)
         while self._waiting and self._waiting[0][1] <= t:
             self._take_bump(*self._waiting.popleft())
         r = self._reaction
@@ -213,11 +217,13 @@ class PresentationCutter:
         if self._current is not None:
             self._current.states.append(i)
             self._current.times.append(t)
+            self._current.covered.append(self._coverage)
             if self.per_presentation and \
                     len(self._current.decisions) >= self.per_presentation:
                 self._close(t)
         if self._current is None and self.recording:
-            self._current = OpenPresentation(t, self._coverage, [i], [t])
+            self._current = OpenPresentation(t, self._coverage, [i], [t],
+                                             covered=[self._coverage])
         if self._current is not None:
             self._reaction = Reaction(t, i)
 
@@ -281,15 +287,18 @@ class PresentationCutter:
         sample = self._sample_at(t)
         return (sample if sample is not None else self._odom[0])[1]
 
-    def _resolve_start(self, cur):
+    def _resolve(self, cur):
         """
-        Read the useful path at a presentation's start as soon as odometry has it.
+        Read the useful path at each of a presentation's bumps as soon as odometry has it.
 
-        Done early, while that sample is still in the (bounded) odometry history: a
+        Done early, while those samples are still in the (bounded) odometry history: a
         presentation can last far longer than the history does.
         """
-        if cur is not None and cur.useful_start is None:
-            cur.useful_start = self._useful_at(cur.t_start)
+        while cur is not None and len(cur.useful) < len(cur.times):
+            value = self._useful_at(cur.times[len(cur.useful)])
+            if value is None:
+                return
+            cur.useful.append(value)
 
     def _decide(self, yaw):
         r, self._reaction = self._reaction, None
@@ -361,17 +370,27 @@ class PresentationCutter:
     def _try_close(self):
         while self._closing:
             c = self._closing[0]
+            n = len(c.decisions)
+            steps = None
             if self.payoff_kind == 'useful_path':
-                self._resolve_start(c)
-                start, end = c.useful_start, self._useful_at(c.t_end)
-                if start is None or end is None:
+                self._resolve(c)
+                if len(c.useful) <= n:
                     return
-                c.payoff = end - start
+                c.payoff = c.useful[n] - c.useful[0]
+                steps = c.useful[:n + 1]
+            elif self.payoff_kind == 'coverage':  # the area at each bump, then at the end
+                steps = c.covered[:n] + [c.coverage_start + c.payoff]
             if c.payoff is None:
                 return
             self._closing.pop(0)
+            if steps is not None:  # from the value at each bump to the steps' payoffs
+                steps = tuple(b - a for a, b in zip(steps, steps[1:]))
+                if min(steps) < -1e-9:  # an area that shrank (a world reset): total only
+                    steps = None
+                else:  # what rounding made a hair below 0
+                    steps = tuple(max(v, 0.0) for v in steps)
             p = Presentation(tuple(c.states), tuple(c.decisions), c.payoff,
-                             self.payoff_kind in NONNEGATIVE_PAYOFFS)
+                             self.payoff_kind in NONNEGATIVE_PAYOFFS, step_payoffs=steps)
             try:
                 p.check(len(self.states), len(self.decisions))
             except InputError as e:  # dropped, so the ones after it are not held up

@@ -53,6 +53,30 @@ class RecursiveLeastSquares:
         err = float(y) - float(x[nz] @ self.theta[nz])
         theta = self.theta + g * err
         C = self.C - np.outer(g, Cx)
+        return theta, self._bounded(C), err
+
+    def block_proposal(self, X, y):
+        """
+        ``(theta, C, e, S)`` after taking the rows of ``X`` (r, n) with ``y`` (r,) at once.
+
+        One forgetting step for the block, as for one observation:
+        ``S = lam I + X C X'``, ``G = C X' S^-1``, ``theta += G (y - X theta)``,
+        ``C = (C - G X C) / lam``. ``e`` is the block's prediction error and ``S / lam``
+        its variance factor (in units of the noise variance). Nothing is changed.
+        """
+        X, y = np.atleast_2d(np.asarray(X, float)), np.asarray(y, float).reshape(-1)
+        nz = np.flatnonzero(np.abs(X).sum(axis=0))  # the columns the block touches
+        Xn = X[:, nz]
+        XC = Xn @ self.C[nz, :]                      # (r, n)
+        S = self.forgetting * np.eye(len(y)) + XC[:, nz] @ Xn.T
+        err = y - Xn @ self.theta[nz]
+        G = np.linalg.solve(S, XC).T                 # C X' S^-1, (n, r); S is symmetric
+        theta = self.theta + G @ err
+        C = self.C - G @ XC
+        return theta, self._bounded(C), err, S
+
+    def _bounded(self, C):
+        """Forget, symmetrise and bound the variances of a proposed covariance."""
         if self.forgetting < 1.0:
             C /= self.forgetting
         C += C.T
@@ -64,7 +88,7 @@ class RecursiveLeastSquares:
             d[wound] = np.sqrt(self.max_variance / var[wound])
             C *= d[:, None]
             C *= d[None, :]
-        return theta, C, err
+        return C
 
     def commit(self, theta, C):
         """Take a proposal."""

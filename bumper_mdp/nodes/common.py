@@ -15,6 +15,7 @@ import os
 import signal
 import sys
 import time
+import weakref
 
 from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -161,28 +162,44 @@ def subscribe(node, msg_type, topic, callback, qos, **kwargs):
     ``create_subscription`` whose callback can never kill the node.
 
     A message the callback refuses (InputError) or chokes on (any exception) is
-    logged in one short line and counted in ``node.rejected[topic]``: the first
+    logged in one short line and counted in ``rejected(node)[topic]``: the first
     ``LOG_EVERY`` of a topic each, then at most one line a second with the count.
     The node keeps its last good state because every handler validates before it
     changes anything.
     """
-    rejected = node.__dict__.setdefault('rejected', {})
-    rejected.setdefault(topic, 0)
+    counts = rejected(node)
+    counts.setdefault(topic, 0)
     last_log = [-math.inf]
 
     def guarded(msg):
         try:
             callback(msg)
         except Exception as e:  # noqa: B902 - whatever a message holds, the node lives on
-            rejected[topic] += 1
+            counts[topic] += 1
             now = time.monotonic()
-            if rejected[topic] <= LOG_EVERY or now - last_log[0] >= 1.0:
+            if counts[topic] <= LOG_EVERY or now - last_log[0] >= 1.0:
                 last_log[0] = now
                 kind = '' if isinstance(e, InputError) else f'{type(e).__name__}: '
-                node.get_logger().warn(loggable(f'{topic}: message rejected ({rejected[topic]}'
+                node.get_logger().warn(loggable(f'{topic}: message rejected ({counts[topic]}'
                                                 f' so far): {kind}{str(e)[:300]}', 400))
     guarded.handler = callback
     return node.create_subscription(msg_type, topic, guarded, qos, **kwargs)
+
+
+#: Per node: messages refused per topic (``subscribe``), and the runtime parameters'
+#: checks and appliers (``declare``). Kept beside the node, not on it.
+_REJECTED = weakref.WeakKeyDictionary()
+_RUNTIME = weakref.WeakKeyDictionary()
+
+
+def rejected(node):
+    """Return ``{topic: messages refused}`` of a node's :func:`subscribe` callbacks."""
+    return _REJECTED.setdefault(node, {})
+
+
+def runtime_parameters(node):
+    """Return the names of the parameters :func:`declare` made writable on a node."""
+    return set(_RUNTIME.get(node, ()))
 
 
 def declare(node, name, default, description, read_only=False, check=None, apply=None,
@@ -214,9 +231,9 @@ def declare(node, name, default, description, read_only=False, check=None, apply
     if check is not None:
         value = check(value)
     if not read_only:
-        runtime = node.__dict__.get('_runtime_parameters')
+        runtime = _RUNTIME.get(node)
         if runtime is None:
-            runtime = node._runtime_parameters = {}
+            runtime = _RUNTIME[node] = {}
             node.add_on_set_parameters_callback(lambda ps: _set_parameters(runtime, ps))
         runtime[name] = (check, apply)
     return value

@@ -3,10 +3,10 @@
 
 Subscribes:
   ``presentations`` (std_msgs/String, reliable, transient local, depth 1000): JSON
-  presentations from the recorder, named by ``session``, ``run`` and ``index``.
-  Repeats are dropped and counted (a learner that restarts is handed the recorder's
-  backlog and counts each once); out-of-order ones fill their gap; an index that
-  skips ahead is counted as a gap (presentations lost on the way).
+  presentations from the recorder, named by ``session``, ``run`` and ``index``, with
+  the payoff of each step where the recorder measured one (``step_payoffs``).
+  What becomes of each (repeat, gap, refused, held back) is
+  :class:`bumper_mdp.core.session.LearningSession`'s, logged here.
 Publishes (at most every ``publish_period`` s, at once when the last was longer ago):
   ``strategy`` (std_msgs/Int32MultiArray, latched): dim ``state``, 0-based decisions:
   what the executor must run, chosen by ``exploration`` (``none``: the estimates'
@@ -56,20 +56,23 @@ from bumper_mdp.core.closed_loop import (DEFAULT_EXPLORATION, explore, EXPLORATI
                                          THOMPSON_SCALE)
 from bumper_mdp.core.direct import METHODS
 from bumper_mdp.core.errors import bytes_over, InputError, loggable, MultichainError, shown
-from bumper_mdp.core.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator, REGRESSORS
+from bumper_mdp.core.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, REGRESSORS
 from bumper_mdp.core.journal import (
     CheckpointLock, checkpoint_path, Journal, journal_path, read_snapshot, replay,
-    SeenIndices, write_snapshot)
+    write_snapshot)
 from bumper_mdp.core.model import describe_strategy
 from bumper_mdp.core.posterior import belief, belief_rng, SAMPLES
 from bumper_mdp.core.presentations import load_obj, presentation_from_obj, presentation_id
+from bumper_mdp.core.session import LearningSession, STEP_PAYOFFS
 from bumper_mdp.nodes.common import (
     declare, declare_names, float_array, labelled_array, LATCHED_QOS, PRESENTATIONS_QOS,
-    run, strategy_msg, STREAM_QOS, subscribe)
+    rejected, run, strategy_msg, STREAM_QOS, subscribe)
 
 PUBLISH_WHEN = ('identifiable', 'confident')
 
 SNAPSHOT_FORMAT = 'bumper_mdp.learner/2'
+#: Snapshot formats a learner reads (the estimator inside is versioned on its own).
+READABLE_SNAPSHOTS = (SNAPSHOT_FORMAT,)
 
 
 class Learner(Node):
@@ -87,6 +90,10 @@ class Learner(Node):
         self.gate = declare(self, 'outlier_gate', DEFAULT_GATE, 'hold back a presentation '
                             'whose payoff is this many predicted standard deviations off '
                             '(0: never)', read_only=True, float_range=(0.0, 1e6))
+        self.step_payoffs = declare(self, 'step_payoffs', 'use', "'use': learn each "
+                                    "step's payoff where a presentation has one; 'ignore': "
+                                    'the totals only, as the paper', read_only=True,
+                                    choices=STEP_PAYOFFS)
         self.world = declare(self, 'world', '', 'what it learns about, e.g. '
                              'room:l_shaped@<hash> (the launch and the demo set it); a '
                              'checkpoint saved for another world is refused (empty: not '
@@ -170,13 +177,11 @@ class Learner(Node):
 
     def reset_state(self):
         """Start a new estimator with nothing learned, and fresh counters."""
-        self.est = OnlineEstimator(len(self.states), len(self.decisions), self.regressor,
-                                   self.forgetting, self.prior, gate=self.gate,
-                                   keep_history=False)
+        self.session = LearningSession(
+            len(self.states), len(self.decisions), self.step_payoffs,
+            regressor=self.regressor, forgetting=self.forgetting, prior=self.prior,
+            gate=self.gate, keep_history=False)
         self.best = None
-        self.seen = {}          # source -> SeenIndices
-        self.counts = dict.fromkeys(('repeats', 'gaps', 'out_of_order', 'refused',
-                                     'held', 'lost'), 0)
         self.strategy = None    # last published
         self.solution = None
         self.belief = None      # the posterior's Belief after the last update
@@ -225,32 +230,18 @@ class Learner(Node):
                 raise InputError('checkpoint', self.checkpoint, 'was written for other '
                                  f'states or decisions ({shown(data.get("states"))}, '
                                  f'{shown(data.get("decisions"))})')
-            record = data['estimator']
-            if not isinstance(record, dict) or record.get('m') != len(self.states) or \
-                    record.get('K') != len(self.decisions):
-                raise InputError('checkpoint: estimator.m, .K', (
-                    record.get('m'), record.get('K')) if isinstance(record, dict) else record,
-                    f'must be {len(self.states)} states and {len(self.decisions)} decisions')
-            est = OnlineEstimator.from_dict(record)
             saved = data.get('world') or ''
             if saved and self.world and saved != self.world:
                 raise InputError('checkpoint', self.checkpoint, f"learned world '{saved}', "
                                  f"not this learner's '{self.world}': give it a checkpoint "
                                  'of its own (the default has {world} in it)')
-            seen = {str(k): SeenIndices.from_runs(v, f'checkpoint: seen.{k}')
-                    for k, v in data['seen'].items()}
-            counts = {k: int(data['counts'].get(k, 0)) for k in self.counts}
             offset = int(data['journal_offset'])
-            if offset < 0:
-                raise InputError('checkpoint: journal_offset', offset, 'must be >= 0')
-            taken = sum(s.count for s in seen.values())
-            if taken > est.offered + counts['refused']:
-                # more seen than ever taken: journal lines would be dropped as repeats
-                raise InputError('checkpoint: seen', f'{taken} indices', f'more than the '
-                                 f'{est.offered + counts["refused"]} presentations taken')
         except (KeyError, TypeError, ValueError, AttributeError) as e:
             raise InputError('checkpoint', self.checkpoint, f'malformed: {e}') from None
-        self.est, self.seen, self.counts = est, seen, counts
+        if offset < 0:
+            raise InputError('checkpoint: journal_offset', offset, 'must be >= 0')
+        self.session = LearningSession.from_dict(data, len(self.states), len(self.decisions),
+                                                 self.step_payoffs)
         return offset
 
     def save(self):
@@ -260,9 +251,8 @@ class Learner(Node):
         write_snapshot(self.checkpoint, {
             'format': SNAPSHOT_FORMAT, 'states': list(self.states),
             'decisions': list(self.decisions), 'world': self.world,
-            'seen': {k: v.runs for k, v in self.seen.items()}, 'counts': self.counts,
             'journal_offset': self.journal.offset if self.journal else 0,
-            'estimator': self.est.to_dict()})
+            **self.session.to_dict()})
         self.since_snapshot = 0
 
     def prime(self, files):
@@ -293,42 +283,32 @@ class Learner(Node):
     def take(self, obj, line=None, journal=True):
         """Learn one decoded presentation object, unless it is a repeat."""
         p = presentation_from_obj(obj, self.states, self.decisions)
-        source, index = presentation_id(obj)
-        seen = self.seen.get(source)
-        if seen is not None and index in seen:
-            self.counts['repeats'] += 1
-            if journal:
-                self.get_logger().info(loggable(f'repeat dropped: {source} index {index}'))
+        source, index = presentation_id(obj)  # on the topic a presentation is named
+        log = self.get_logger() if journal else None
+
+        def write():
+            if journal and self.journal is not None:
+                self.journal.append(line if line is not None else
+                                    json.dumps(obj, separators=(',', ':')))
+
+        out = self.session.offer(p, write)
+        if log is not None:
+            if out.kind == 'repeat':
+                log.info(loggable(f'repeat dropped: {source} index {index}'))
+            if out.skipped:
+                log.warn(loggable(f'gap: {source} skipped {out.skipped} presentations '
+                                  f'before index {index}'))
+            if out.kind == 'refused':
+                log.warn(loggable(f'presentation {source} {index} refused: {out.why}'))
+            elif out.kind == 'held':
+                log.warn(loggable(f'presentation {source} {index} held back: payoff '
+                                  f'{p.payoff:.6g} is {out.z:.1f} standard deviations '
+                                  'from the prediction'))
+            elif out.kind == 'change':
+                log.warn(f'the world changed: {self.est.change_window} implausible '
+                         'presentations in a row; posterior widened')
+        if out.kind in ('repeat', 'refused'):
             return
-        if journal and self.journal is not None:
-            self.journal.append(line if line is not None else
-                                json.dumps(obj, separators=(',', ':')))
-        seen = self.seen.setdefault(source, SeenIndices())
-        before = seen.last
-        skipped = seen.add(index)
-        if skipped and (before >= 0 or index > 0):
-            self.counts['gaps'] += 1
-            if journal:
-                self.get_logger().warn(loggable(f'gap: {source} skipped {skipped} '
-                                                f'presentations before index {index}'))
-        elif index < before:
-            self.counts['out_of_order'] += 1
-        try:
-            step = self.est.update(p)
-        except InputError as e:
-            self.counts['refused'] += 1
-            if journal:
-                self.get_logger().warn(loggable(f'presentation {source} {index} refused: {e}'))
-            return
-        if step.outcome == 'held':
-            self.counts['held'] += 1
-            if journal:
-                self.get_logger().warn(loggable(
-                    f'presentation {source} {index} held back: payoff {p.payoff:.6g} is '
-                    f'{step.z:.1f} standard deviations from the prediction'))
-        elif step.outcome == 'change' and journal:
-            self.get_logger().warn(f'the world changed: {self.est.change_window} '
-                                   'implausible presentations in a row; posterior widened')
         self.since_snapshot += 1
         self.dirty = True
         if journal:
@@ -337,9 +317,14 @@ class Learner(Node):
             if self.started:
                 self.publish_if_dirty()
 
+    @property
+    def est(self):
+        """Return the estimator of this learner's session."""
+        return self.session.est
+
     def on_lost(self, info):
         """Count messages the middleware reports lost (a reader that fell behind)."""
-        self.counts['lost'] += info.total_count_change
+        self.session.counts['lost'] += info.total_count_change
         self.get_logger().warn(f'{info.total_count_change} presentation messages lost by '
                                'the middleware')
 
@@ -447,10 +432,12 @@ class Learner(Node):
                   'covariance_trace': f'{est.covariance_trace:.6g}',
                   'noise_sd': f'{est.s2 ** 0.5:.6g}',
                   'regressor': est.regressor, 'forgetting': est.forgetting,
-                  'rejected': sum(self.__dict__.get('rejected', {}).values()),
+                  'rejected': sum(rejected(self).values()),
                   'held_back_now': len(est.held), 'outliers': est.outliers,
-                  'changes': est.changes, 'sources': len(self.seen),
-                  'missing': sum(s.missing() for s in self.seen.values()), **self.counts}
+                  'changes': est.changes, 'sources': len(self.session.seen),
+                  'missing': self.session.missing, 'step_payoffs': self.step_payoffs,
+                  'learned_steps': est.step_observations,
+                  'learned_totals': est.total_observations, **self.session.counts}
         if self.belief is not None:
             b = self.belief
             values['confidence'] = f'{b.confidence:.4g}'

@@ -1,0 +1,111 @@
+"""
+Learning from every step's payoff against learning from each presentation's total.
+
+The same simulated sessions (random teaching, presentations of 30 steps, seeds
+0..n-1 per model) are learned twice: from the totals only (``step_payoffs: ignore``,
+the paper) and from the steps' payoffs (``use``). The noise is normal, on each
+step's payoff, sd ``NOISE`` (20% of the random models' payoff scale, R ~ U(0, 100)),
+or none. Reported, per model, side by side:
+
+* presentations until the strategy is the optimum with confidence >= 0.95 and stays so
+  (``bench teaching``'s effort), median and p90, a run that never got there counted
+  as the horizon + 1; noise-free steps are what a learner that knew every payoff
+  would need (only the transitions left to learn);
+* calibration: of the claims >= 0.95 over every presentation of those runs, how many
+  were right;
+* hints against random teaching, with steps;
+* the closed loop under drift (``bench adaptive``'s random m=4, K=3 pairs, drift at
+  presentation 100 of 200, Thompson sampling, change detector on): the regret from the
+  drift on, with steps, against totals only and against an oracle whose learner
+  restarts at the exact presentation of the change.
+"""
+
+from multiprocessing import Pool
+
+import numpy as np
+
+from bumper_mdp.bench.adaptive import DRIFT_AT, PRESENTATIONS, random_pairs, STEPS, TEACH
+from bumper_mdp.bench.teaching import effort, models, summary, THRESHOLD
+from bumper_mdp.core.closed_loop import closed_loop, score
+from bumper_mdp.core.direct import brute_force
+from bumper_mdp.core.teaching import teach
+
+#: sd of the noise on a step's payoff: 20% of the random models' payoff scale.
+NOISE = 20.0
+
+
+def _teach(job):
+    """Effort and claims of one taught run: ``(effort, [(confidence, right)])``."""
+    model, seed, horizon, noise, use, rule = job
+    true = tuple(int(k) for k in brute_force(model.P, model.r).strategy)
+    _, learner = teach(model, horizon, 30, np.random.default_rng(seed), rule, seed,
+                       'use' if use else 'ignore', step_noise=noise,
+                       with_step_payoffs=use)
+    return effort(learner.beliefs, true), [(b.confidence, b.strategy == true)
+                                           for b in learner.beliefs]
+
+
+def _drift(job):
+    """Regret from the drift on of one closed-loop run."""
+    (model, other), seed, use, oracle = job
+    res = closed_loop(model, PRESENTATIONS, STEPS, TEACH, 'thompson',
+                      np.random.default_rng(seed), drift_model=other, drift_at=DRIFT_AT,
+                      step_noise=NOISE, step_payoffs='use' if use else 'ignore',
+                      restart_at=DRIFT_AT if oracle else None)
+    return score(other, res.strategies[DRIFT_AT:]).regret
+
+
+def main(quick=False):
+    """Print effort, calibration, hints and drift regret, steps against totals."""
+    seeds = 6 if quick else 12
+    horizon = {(4, 3): 300 if quick else 800, (5, 4): 300 if quick else 800}
+    claims = []
+    print(f'== step payoffs: {seeds} seeds per model, random teaching, presentations of '
+          f'30 steps; effort = presentations until the optimum with confidence >= '
+          f'{THRESHOLD} and stays so; noise sd {NOISE:g} per step (20% of the payoff '
+          'scale) or none')
+    with Pool(2) as pool:
+        for (m, K), H in horizon.items():
+            ms, _ = models(m, K, seeds)
+            row = {}
+            for noise in (NOISE, 0.0):
+                for use in (False, True):
+                    out = pool.map(_teach, [(model, s, H, noise, use, 'random')
+                                            for s, model in enumerate(ms)])
+                    row[noise, use] = summary([e for e, _ in out], H)
+                    if use and noise:
+                        claims += [c for _, cs in out for c in cs]
+            hint = pool.map(_teach, [(model, s, H, NOISE, True, 'hints')
+                                     for s, model in enumerate(ms)])
+            hm = summary([e for e, _ in hint], H)
+            claims += [c for _, cs in hint for c in cs]
+            print(f'  random m={m} K={K}, horizon {H}:')
+            for noise in (NOISE, 0.0):
+                (tm, tp, tn), (sm, sp, sn) = row[noise, False], row[noise, True]
+                print(f'    noise {noise:4g}: totals median {tm:5.1f} p90 {tp:5.1f} never '
+                      f'{tn:2d} | steps median {sm:5.1f} p90 {sp:5.1f} never {sn:2d} | '
+                      f'steps / totals {sm / tm:.2f}')
+            rm = row[NOISE, True][0]
+            print(f'    hints with steps (noise {NOISE:g}): median {hm[0]:5.1f} p90 '
+                  f'{hm[1]:5.1f} never {hm[2]}; hints / random {hm[0] / rm:.2f}')
+            print(f'    a learner that knew every payoff (noise-free steps) needs '
+                  f'{row[0.0, True][0]:.1f}: the transitions alone; best possible '
+                  f'steps / totals at noise {NOISE:g}: '
+                  f'{row[0.0, True][0] / row[NOISE, False][0]:.2f}')
+        sel = [right for c, right in claims if c >= THRESHOLD]
+        print(f'  calibration with steps (noise {NOISE:g}, random and hints): claimed >= '
+              f'{THRESHOLD} {len(sel)} times, right {np.mean(sel):.1%} (target >= 95%)')
+        pairs = random_pairs(4, 3, 6 if quick else 20)
+        regret = {}
+        for label, use, oracle in (('totals only', False, False), ('steps', True, False),
+                                   ('steps, oracle restart', True, True)):
+            regret[label] = float(np.median(pool.map(
+                _drift, [(pair, s, use, oracle) for s, pair in enumerate(pairs)])))
+    print(f'  closed loop under drift, random m=4 K=3 pairs ({len(pairs)} seeds, drift at '
+          f'{DRIFT_AT} of {PRESENTATIONS}, thompson, noise {NOISE:g}): median regret from '
+          'the drift on')
+    for label, value in regret.items():
+        print(f'    {label:24s} {value:8.1f}')
+    print(f'    steps / oracle {regret["steps"] / regret["steps, oracle restart"]:.2f} '
+          f'(target <= 1.5), steps / totals {regret["steps"] / regret["totals only"]:.2f} '
+          '(target <= 0.5)')

@@ -1,0 +1,189 @@
+"""Per-step payoffs: the record, the recorder, the estimator, the session, the posterior."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from bumper_mdp.core.direct import brute_force
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.inverse import OnlineEstimator
+from bumper_mdp.core.model import random_model
+from bumper_mdp.core.operator import simulate
+from bumper_mdp.core.presentations import (
+    dumps, parse_line, Presentation, presentation_from_obj)
+from bumper_mdp.core.recording import PresentationCutter
+from bumper_mdp.core.session import LearningSession
+from bumper_mdp.core.teaching import teach
+
+from test_recording import ANGLES, DECISIONS, Drive, STATES
+
+
+def test_the_recorder_gives_each_step_its_path_and_they_add_up_to_the_total():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=3)
+    d = Drive(c)
+    d.bump('left_bumper')
+    for metres, state in ((2.0, 'right_bumper'), (0.5, 'left_bumper'),
+                          (1.25, 'left_bumper')):
+        d.react(1.5)
+        d.forward(metres)
+        d.bump(state)
+    p = c.finished[0].presentation
+    assert p.step_payoffs == pytest.approx((2.0, 0.5, 1.25))
+    assert math.fsum(p.step_payoffs) == pytest.approx(p.payoff, abs=1e-12)
+
+
+def test_a_step_longer_than_the_odometry_history_still_has_its_path():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=2)
+    d = Drive(c)
+    d.bump('left_bumper')
+    d.react(1.5)
+    d.forward(1.0)
+    d.bump('right_bumper')
+    d.react(1.5)
+    for _ in range(10):            # 10 m in 5,000 samples: more than the history holds
+        d.forward(1.0, steps=500)
+    d.bump('right_bumper')
+    assert c.finished[0].presentation.step_payoffs == pytest.approx((1.0, 10.0))
+
+
+def test_the_recorder_gives_each_step_its_new_area():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, 2, payoff='coverage')
+    d = Drive(c)
+    c.coverage(1.0)
+    d.bump('left_bumper')
+    d.react(1.5)
+    d.forward(1.0)
+    c.coverage(1.75)
+    d.bump('right_bumper')
+    d.react(1.5)
+    d.forward(1.0)
+    c.coverage(2.0)
+    d.bump('right_bumper')
+    p = c.finished[0].presentation
+    assert p.payoff == pytest.approx(1.0) and p.step_payoffs == pytest.approx((0.75, 0.25))
+
+
+def test_a_score_is_the_total_only():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, 1, payoff='operator_score')
+    d = Drive(c)
+    d.bump('left_bumper')
+    d.react(1.5)
+    d.forward(1.0)
+    d.bump('right_bumper')
+    c.score(3.0)
+    assert c.finished[0].presentation.step_payoffs is None
+
+
+def obj(steps, payoff=3.0, kind=None):
+    out = {'states': ['a', 'b', 'a', 'b'], 'decisions': ['x', 'y', 'x'], 'payoff': payoff,
+           'step_payoffs': steps}
+    if kind:
+        out['payoff_kind'] = kind
+    return out
+
+
+@pytest.mark.parametrize('steps, payoff, kind, field', [
+    ([1.0, 1.0, 1.5], 3.0, None, 'step_payoffs'),      # the sum is not the total
+    ([1.0, 2.0], 3.0, None, 'step_payoffs'),           # one per decision
+    ([1.0, 'x', 2.0], 3.0, None, r'step_payoffs\[1\]'),
+    ([1.0, True, 2.0], 3.0, None, r'step_payoffs\[1\]'),
+    ([4.0, -1.0, 0.0], 3.0, 'useful_path', r'step_payoffs\[1\]'),  # a path back
+    ([2.0, None, 2.0], 3.0, 'useful_path', 'step_payoffs'),  # the unscored one < 0
+    ([1.0, 1e300, 1.0], 3.0, None, r'step_payoffs\[1\]'),
+    ({'a': 1}, 3.0, None, 'step_payoffs'),
+])
+def test_step_payoffs_that_do_not_fit_are_refused_by_name(steps, payoff, kind, field):
+    with pytest.raises(InputError, match=field):
+        presentation_from_obj(obj(steps, payoff, kind), ('a', 'b'), ('x', 'y'))
+
+
+def test_step_payoffs_survive_a_line_and_a_step_may_have_none():
+    p = presentation_from_obj(obj([1.0, None, 0.5]), ('a', 'b'), ('x', 'y'))
+    assert p.step_payoffs == (1.0, None, 0.5) and p.scored_steps == 2
+    assert parse_line(dumps(p, ('a', 'b'), ('x', 'y')), ('a', 'b'), ('x', 'y')) == p
+    assert p.totals_only().step_payoffs is None and p.totals_only().payoff == 3.0
+    exact = presentation_from_obj(obj([0.1, 0.2, 2.7]), ('a', 'b'), ('x', 'y'))
+    assert exact.scored_steps == 3  # 0.1 + 0.2 + 2.7 != 3.0 in floats: within tolerance
+
+
+def model_and_sessions(step_noise, presentations=40, seed=3):
+    model = random_model(3, 2, np.random.default_rng(seed))
+    ps = simulate(model, presentations, 30, np.random.default_rng(seed),
+                  step_noise=step_noise, with_step_payoffs=True)
+    return model, ps
+
+
+def test_noise_free_steps_pin_each_payoff_seen_and_totals_do_not():
+    model, ps = model_and_sessions(0.0, presentations=3)
+    steps, totals = OnlineEstimator(3, 2), OnlineEstimator(3, 2)
+    for p in ps:
+        steps.update(p)
+        totals.update(p.totals_only())
+    seen = steps.counts.ravel() > 0
+    assert np.allclose(steps.rls.theta[seen], model.R.ravel()[seen], atol=1e-3)
+    assert not np.allclose(totals.rls.theta[seen], model.R.ravel()[seen], atol=1.0)
+    assert steps.step_observations == 90 and steps.total_observations == 0
+    assert totals.step_observations == 0 and totals.total_observations == 3
+
+
+def test_ignore_learns_exactly_what_the_totals_alone_teach():
+    _, ps = model_and_sessions(5.0)
+    ignore, totals = LearningSession(3, 2, 'ignore'), LearningSession(3, 2)
+    for p in ps:
+        ignore.offer(p)
+        totals.offer(p.totals_only())
+    assert json.dumps(ignore.to_dict()) == json.dumps(totals.to_dict())
+    assert ignore.est.step_observations == 0
+
+
+def test_the_noise_of_a_step_is_estimated_in_units_of_a_total():
+    sd = 8.0
+    _, ps = model_and_sessions(sd, presentations=60)
+    est = OnlineEstimator(3, 2)
+    for p in ps:
+        est.update(p)
+    assert est.s2 == pytest.approx(30 * sd ** 2, rel=0.15)  # a total of 30 such steps
+
+
+def test_a_session_may_score_some_steps_only():
+    model, ps = model_and_sessions(0.0, presentations=60, seed=4)
+    rng = np.random.default_rng(0)
+    est = OnlineEstimator(3, 2)
+    for p in ps:
+        kept = tuple(v if rng.random() < 0.3 else None for v in p.step_payoffs)
+        est.update(Presentation(p.states, p.decisions, p.payoff, step_payoffs=kept))
+    assert 0 < est.step_observations < 60 * 30 and est.total_observations == 60
+    seen = est.counts.ravel() > 5
+    assert np.allclose(est.rls.theta[seen], model.R.ravel()[seen], atol=1e-3)
+
+
+def test_a_held_step_presentation_survives_the_checkpoint_and_v3_still_reads():
+    _, ps = model_and_sessions(1.0, presentations=30)
+    est = OnlineEstimator(3, 2)
+    for p in ps:
+        est.update(p)
+    odd = ps[-1]
+    wild = Presentation(odd.states, odd.decisions, odd.payoff + 1e4,
+                        step_payoffs=tuple(v + 1e4 / 30 for v in odd.step_payoffs))
+    assert est.update(wild).outcome == 'held'
+    again = OnlineEstimator.from_dict(json.loads(json.dumps(est.to_dict())))
+    assert again.held[0][1] == wild and again.step_observations == est.step_observations
+    assert json.dumps(again.to_dict()) == json.dumps(est.to_dict())
+    old = est.to_dict()
+    old.update(format='bumper_mdp.estimator/3', held=[])
+    del old['observations']
+    v3 = OnlineEstimator.from_dict(old)
+    assert v3.step_observations == 0 and v3.total_observations == v3.presentations
+
+
+def test_confident_claims_from_steps_are_right():
+    claims = []
+    for seed in range(4):
+        model = random_model(3, 2, np.random.default_rng(100 + seed))
+        true = tuple(int(k) for k in brute_force(model.P, model.r).strategy)
+        _, learner = teach(model, 25, 30, np.random.default_rng(seed), 'random', seed,
+                           step_noise=20.0, with_step_payoffs=True)
+        claims += [b.strategy == true for b in learner.beliefs if b.confidence >= 0.95]
+    assert len(claims) >= 20 and np.mean(claims) >= 0.95
