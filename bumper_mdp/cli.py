@@ -207,12 +207,24 @@ def cmd_teach(args):
 
 
 def cmd_demo(args):
+    import signal
+    from rclpy.executors import ExternalShutdownException
     from bumper_mdp.demo import DemoError, run_demo
+
+    def terminated(signum, frame):
+        raise KeyboardInterrupt  # SIGTERM (as timeout sends it) stops it as Ctrl-C does
+
+    previous = signal.signal(signal.SIGTERM, terminated)  # before rclpy chains to it
     try:
         return run_demo(args)
     except DemoError as e:
         print(f'bumper-mdp demo: {e}', file=sys.stderr)
         return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        print('bumper-mdp demo: stopped; its nodes are stopped too', file=sys.stderr)
+        return 130
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def cmd_report(args):
@@ -334,6 +346,9 @@ def build_parser():
                    help="scan: bumps from scan_bumper on the simulated lidar (room world)")
     p.add_argument('--exploration', choices=EXPLORATION, default=DEFAULT_EXPLORATION,
                    help='what the learner has the executor run (default %(default)s)')
+    p.add_argument('--step-payoffs', choices=STEP_PAYOFFS, default='use',
+                   help="the learner's step_payoffs: use each step's path (default), or "
+                   'ignore them and learn the totals only, as the paper')
     p.add_argument('--drift', help='the world changes to this file (model or room) ...')
     p.add_argument('--drift-at', type=int, help='... after this many presentations')
     p.add_argument('--out', default='out/demo', help='session files and logs')

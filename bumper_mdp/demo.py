@@ -67,9 +67,9 @@ class Demo:
         self.rtf = args.rtf or d['rtf']
         # lock-stepped, what the nodes command is what the world does at any speed-up
         self.lockstep = args.lockstep
-        self.lockstep_timeout = getattr(args, 'lockstep_timeout', None)  # None: base_sim's
+        self.lockstep_timeout = args.lockstep_timeout  # None: base_sim's
         # the drivers' promises let a lock-stepped base_sim take a whole segment at once
-        self.horizon = DRIVER_HORIZON if getattr(args, 'horizon', True) else 0.0
+        self.horizon = DRIVER_HORIZON if args.horizon else 0.0
         self.out = Path(args.out)
         self.out.mkdir(parents=True, exist_ok=True)
         self.model_path = args.model or str(config_path('paper_table1.yaml'))
@@ -123,6 +123,7 @@ class Demo:
             'learner': dict(common, checkpoint=str(self.out / 'learner_checkpoint.json'),
                             exploration=self.exploration, use_sim_time=False,
                             publish_period=0.0,
+                            step_payoffs=self.args.step_payoffs,
                             world=world_id(self.world, self.room_path, self.model_path)),
             'cmd_vel_mux': dict(common),
             'scan_bumper': dict(common),

@@ -141,3 +141,25 @@ def test_a_fleet_of_two_robots_feeds_one_learner(tmp_path):
     recorded = sum(len((out / f'demo_robot{i}.jsonl').read_text().splitlines())
                    for i in (1, 2))
     assert 6 <= len(ids) <= recorded
+
+
+def test_a_demo_stopped_by_sigterm_stops_its_nodes_and_says_so(tmp_path):
+    import signal
+    import time
+    proc = subprocess.Popen(
+        [node_executable('bumper-mdp'), 'demo', '--world', 'markov', '--model', str(TABLE1),
+         '--out', str(tmp_path / 'out'), '--timeout', '120'],
+        cwd=ROOT, env=os.environ.copy(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+        text=True, start_new_session=True)
+    deadline = time.monotonic() + 60
+    seen = ''
+    while 'phase 1:' not in seen and time.monotonic() < deadline:
+        seen += proc.stdout.readline()
+    assert 'phase 1:' in seen
+    proc.send_signal(signal.SIGTERM)  # as `timeout` sends it, to the demo alone
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert 'Traceback' not in err and 'stopped; its nodes are stopped too' in err
+    left = subprocess.run(['pgrep', '-f', str(tmp_path / 'out')], capture_output=True,
+                          text=True).stdout.split()
+    assert not left, f'nodes left running: {left}'

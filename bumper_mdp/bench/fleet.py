@@ -9,7 +9,6 @@ one robot (the baseline, same run), and the wall time until the learner is confi
 of the machine, so N robots should scale until the cores run out.
 """
 
-from argparse import Namespace
 import os
 import tempfile
 import time
@@ -28,11 +27,12 @@ def one_fleet(robots, presentations, seed=0):
     from bumper_mdp.demo_monitor import Monitor
     from bumper_mdp.processes import child_env
     with tempfile.TemporaryDirectory() as out:
-        args = Namespace(world='markov', model=str(config_path('paper_table1.yaml')),
-                         room=None, teach=presentations, run=1, bumps=BUMPS, rtf=RTF,
-                         seed=seed, strategies=None, epsilon=0.0, out=out, summary=None,
-                         timeout=300.0, confidence=0.95, robots=robots, sensor='bumper',
-                         exploration='none', drift=None, drift_at=None, lockstep=True)
+        from bumper_mdp.cli import build_parser
+        args = build_parser().parse_args([
+            'demo', '--world', 'markov', '--model', str(config_path('paper_table1.yaml')),
+            '--teach', str(presentations), '--run', '1', '--bumps', str(BUMPS),
+            '--rtf', str(RTF), '--seed', str(seed), '--out', out, '--robots', str(robots),
+            '--exploration', 'none'])
         demo = Demo(args)
         os.environ.update(child_env(out))
         rclpy.init()
