@@ -187,3 +187,29 @@ def test_confident_claims_from_steps_are_right():
                            step_noise=20.0, with_step_payoffs=True)
         claims += [b.strategy == true for b in learner.beliefs if b.confidence >= 0.95]
     assert len(claims) >= 20 and np.mean(claims) >= 0.95
+
+
+@pytest.mark.parametrize('mode', ['use', 'ignore'])
+def test_the_node_and_learn_agree_to_the_bit_with_step_payoffs(make_node, table1, tmp_path,
+                                                               capsys, mode):
+    from bumper_mdp.cli import main as cli
+    from bumper_mdp.nodes.learner import Learner
+    from conftest import TABLE1
+    ps = simulate(table1, 12, 30, np.random.default_rng(7), step_noise=3.0,
+                  with_step_payoffs=True)
+    lines = [dumps(p, table1.states, table1.decisions, {'session': 's', 'index': q})
+             for q, p in enumerate(ps)]
+    path = tmp_path / 'steps.jsonl'
+    path.write_text('\n'.join(lines) + '\n')
+    learner = make_node(Learner, model_file=str(TABLE1), step_payoffs=mode)
+    for line in lines + lines[:3]:  # and a backlog again: repeats
+        learner.take(json.loads(line))
+    capsys.readouterr()
+    assert cli(['learn', '--model', str(TABLE1), str(path), '--step-payoffs', mode,
+                '--json']) == 0
+    offline = json.loads(capsys.readouterr().out)
+    assert np.array_equal(np.array(offline['payoff_estimates']), learner.est.r_hat)
+    assert learner.session.counts['repeats'] == 3
+    steps = learner.est.step_observations
+    assert offline['learned_steps'] == steps == (12 * 30 if mode == 'use' else 0)
+    assert offline['learned_totals'] == (0 if mode == 'use' else 12)
