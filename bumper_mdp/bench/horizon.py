@@ -44,6 +44,7 @@ def one_demo(world, seed, extra):
             summary = Demo(args).main()
         summary['total_wall_seconds'] = time.monotonic() - t0
         summary['turns'] = turns_driven(Path(out) / 'demo')
+        summary['recorded'] = (Path(out) / 'demo.jsonl').read_text().splitlines()
     return summary
 
 

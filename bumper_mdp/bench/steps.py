@@ -17,7 +17,12 @@ or none. Reported, per model, side by side:
 * the closed loop under drift (``bench adaptive``'s random m=4, K=3 pairs, drift at
   presentation 100 of 200, Thompson sampling, change detector on): the regret from the
   drift on, with steps, against totals only and against an oracle whose learner
-  restarts at the exact presentation of the change.
+  restarts at the exact presentation of the change;
+* the room demo (the README's command, L room, seeds 1-6; ``--quick``: 1-3) with the
+  learner's ``step_payoffs`` ``use`` and ``ignore``: presentations until phase 1 ended
+  confident, whether the strategy was the room's best (by ``bench rooms``' driving,
+  600 s x 4 starts per strategy), operator against policy; and each session re-learned
+  offline both ways, its claims >= 0.95 counted right or wrong.
 """
 
 from multiprocessing import Pool
@@ -55,10 +60,52 @@ def _drift(job):
     return score(other, res.strategies[DRIFT_AT:]).regret
 
 
+def room_best(seconds=600.0, starts=4):
+    """The L room's best pure strategy by driving each (0-based) and its path per bump."""
+    from bumper_mdp.bench.rooms import drive
+    from bumper_mdp.core.direct import all_strategies
+    from bumper_mdp.resources import config_path
+    from bumper_mdp.sim.room import load_room
+    room = load_room(config_path('rooms/l_shaped.yaml'))
+    value = {tuple(f): np.mean([drive(room, f, s, seconds)[0] for s in range(starts)])
+             for f in all_strategies(2, 2)}
+    return max(value, key=value.get), value
+
+
+def room(quick=False):
+    """Print the room demo's figures with step payoffs used and ignored."""
+    from bumper_mdp.bench.horizon import one_demo
+    from bumper_mdp.core.presentations import parse_line
+    from bumper_mdp.core.reactions import DEFAULT_DECISIONS, DEFAULT_STATES
+    from bumper_mdp.core.teaching import SimulatedLearner
+    best, value = room_best()
+    print(f'  room demo (L room; the best by driving: {tuple(k + 1 for k in best)}, '
+          f'{value[best]:.2f} m per bump, the next {sorted(value.values())[-2]:.2f})')
+    claims = {mode: [] for mode in ('use', 'ignore')}
+    for mode in ('use', 'ignore'):
+        for seed in range(1, 4 if quick else 7):
+            s = one_demo('room', seed, ['--step-payoffs', mode])
+            right = tuple(k - 1 for k in s['strategy_index']) == best \
+                if s['strategy_index'] else False
+            print(f'    {mode:6s} seed {seed}: phase 1 {s["presentations"]:2d} presentations, '
+                  f'ended {s["phase1_ended"]}, strategy {s["strategy_index"]} '
+                  f'{"right" if right else "WRONG"}, operator {s["operator_mean_payoff"]:.2f}'
+                  f' policy {s["policy_mean_payoff"]:.2f} m per bump', flush=True)
+            ps = [parse_line(line, DEFAULT_STATES, DEFAULT_DECISIONS) for line in s['recorded']]
+            for offline in ('use', 'ignore'):
+                learner = SimulatedLearner(2, 2, 0, offline)
+                learner.take(ps)
+                claims[offline] += [b.strategy == best for b in learner.beliefs
+                                    if b.confidence >= THRESHOLD]
+    for mode, sel in claims.items():
+        print(f'    the sessions re-learned offline, step_payoffs {mode}: claimed >= '
+              f'{THRESHOLD} {len(sel)} times, right {np.mean(sel) if sel else float("nan"):.1%}')
+
+
 def main(quick=False):
     """Print effort, calibration, hints and drift regret, steps against totals."""
-    seeds = 6 if quick else 12
-    horizon = {(4, 3): 300 if quick else 800, (5, 4): 300 if quick else 800}
+    seeds = 6 if quick else 10
+    horizon = {(4, 3): 300 if quick else 600, (5, 4): 300 if quick else 600}
     claims = []
     print(f'== step payoffs: {seeds} seeds per model, random teaching, presentations of '
           f'30 steps; effort = presentations until the optimum with confidence >= '
@@ -109,3 +156,4 @@ def main(quick=False):
     print(f'    steps / oracle {regret["steps"] / regret["steps, oracle restart"]:.2f} '
           f'(target <= 1.5), steps / totals {regret["steps"] / regret["totals only"]:.2f} '
           '(target <= 0.5)')
+    room(quick)
