@@ -22,6 +22,8 @@ MOVES = {'i': (1, 0), ',': (-1, 0), 'j': (0, 1), 'l': (0, -1), 'u': (1, 1), 'o':
 #: The arrow keys' escape sequences (xterm and VT100 forms), as the driving key they are.
 ARROWS = {'\x1b[A': 'i', '\x1b[B': ',', '\x1b[C': 'l', '\x1b[D': 'j',
           '\x1bOA': 'i', '\x1bOB': ',', '\x1bOC': 'l', '\x1bOD': 'j'}
+#: With ``payoff: operator_score``: the score a key gives the last reaction decided.
+REACTION_SCORES = {'g': 1.0, 'b': -1.0}
 CLEAR = '\x1b[H\x1b[2J'
 #: Odometry older than this (wall s) means the robot is not connected.
 LINK_TIMEOUT = 1.0
@@ -76,7 +78,8 @@ class TeleopView:
 def key_map(view):
     """Return the key map, always on screen."""
     return ['keys: i/Up forward  ,/Down back  j/Left l/Right turn  u/o forward-turn',
-            '      k/space stop  c: cruise on/off  ' + ('s: score  ' if view.scores else '')
+            '      k/space stop  c: cruise on/off  '
+            + ('s: score  g/b: good/bad reaction  ' if view.scores else '')
             + 'h: help  q: quit',
             '      after a bump: ' + '  '.join(f'{k + 1}: {d}' for k, d in
                                                enumerate(view.decisions))]
@@ -118,7 +121,8 @@ def progress(view):
         n = rec.get('bumps_per_presentation', n)
         done = rec.get('decisions', 0)
         text = (f'presentation {rec.get("index", 0) + 1} in progress: '
-                + (f'{min(done, n)} of {n} bumps' if n else f'{done} bumps (cut by service)'))
+                + (f'{min(done, n)} of {n} bumps' if n else f'{done} bumps (cut by service)')
+                + (f', {rec["scored"]} reactions scored' if rec.get('scored') else ''))
         unseen = [s for s in view.states if s not in rec.get('seen', [])]
         return [text] + (['not bumped yet: ' + ', '.join(unseen)
                           + ' (steer towards it to show it)'] if unseen else [])
@@ -129,8 +133,11 @@ def progress(view):
 def presentation_lines(view, p, width):
     """Return a finished presentation's lines, wrapped at word boundaries."""
     steps = len(p['decisions'])
+    scored = sum(v is not None for v in p.get('step_payoffs') or ()) \
+        if p.get('payoff_kind') == 'operator_score' else 0
     text = (f'presentation {p["index"] + 1}: {steps} bumps, payoff {p["payoff"]:.2f} '
-            f'({p["payoff"] / steps:.2f} per bump)'
+            f'({p["payoff"] / steps:.2f} per bump'
+            + (f'; {scored} reactions scored)' if scored else ')')
             + (f', ended by {p["ended_by"]}' if p.get('ended_by', 'bumps') != 'bumps'
                else '') + '; recorded ' + shown_decisions(p))
     return textwrap.wrap(text, width, initial_indent='  ', subsequent_indent='      ',

@@ -213,3 +213,82 @@ def test_the_node_and_learn_agree_to_the_bit_with_step_payoffs(make_node, table1
     steps = learner.est.step_observations
     assert offline['learned_steps'] == steps == (12 * 30 if mode == 'use' else 0)
     assert offline['learned_totals'] == (0 if mode == 'use' else 12)
+
+
+def scored_session(bumps):
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps, payoff='operator_score')
+    d = Drive(c)
+    d.bump('left_bumper')
+    return c, d
+
+
+def react_and_bump(d, state='right_bumper'):
+    d.react(1.5)
+    d.forward(1.0)
+    d.bump(state)
+
+
+def test_a_scored_reaction_is_its_steps_payoff_and_the_score_its_total():
+    c, d = scored_session(3)
+    with pytest.raises(InputError, match='reaction_score'):
+        c.score_reaction(1.0)  # nothing decided yet
+    react_and_bump(d)
+    assert c.score_reaction(1.0) == 0
+    react_and_bump(d)
+    react_and_bump(d)         # the third closes it; it waits for its score
+    assert c.finished == [] and c.waiting_for_score
+    assert c.score_reaction(-1.0) == 2  # the last reaction of the one waiting
+    c.score(4.0)
+    p = c.finished[0].presentation
+    assert p.payoff == 4.0 and p.step_payoffs == (1.0, None, -1.0)
+
+
+def test_every_reaction_scored_needs_no_presentation_score():
+    c, d = scored_session(2)
+    react_and_bump(d)
+    c.score_reaction(2.0)
+    react_and_bump(d)
+    assert c.waiting_for_score
+    c.score_reaction(0.5)
+    assert not c.waiting_for_score
+    p = c.finished[0].presentation
+    assert p.payoff == 2.5 and p.step_payoffs == (2.0, 0.5)
+
+
+def test_a_reaction_is_scored_only_where_the_payoff_is_a_score():
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, 2)
+    with pytest.raises(InputError, match='useful_path'):
+        c.score_reaction(1.0)
+    with pytest.raises(InputError, match='finite'):
+        scored_session(2)[0].score_reaction(float('nan'))
+
+
+def test_g_and_b_score_the_last_reaction_where_the_payoff_is_a_score(make_node):
+    import io
+    from std_msgs.msg import Float64
+    from bumper_mdp.nodes.keyboard_teleop import KeyboardTeleop
+    from bumper_mdp.teleop_screen import render
+    teleop = make_node(lambda **kw: KeyboardTeleop(stream=io.StringIO(), out=io.StringIO(),
+                                                   **kw), payoff='operator_score')
+    sent = []
+    teleop.create_subscription(Float64, 'reaction_score', lambda m: sent.append(m.data), 10)
+    teleop.view.last_reaction = 'left_bumper -> back_turn_right'
+    teleop.on_key('g')
+    assert 'scored +1' in teleop.view.message and 'back_turn_right' in teleop.view.message
+    teleop.on_key('b')
+    assert 'scored -1' in teleop.view.message
+    assert 'g/b: good/bad reaction' in '\n'.join(render(teleop.view))
+    import time
+    from rclpy.executors import SingleThreadedExecutor
+    executor = SingleThreadedExecutor(context=teleop.context)
+    executor.add_node(teleop)
+    deadline = time.monotonic() + 5.0
+    while len(sent) < 2 and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    executor.remove_node(teleop)
+    assert sent == [1.0, -1.0]
+    path = make_node(lambda **kw: KeyboardTeleop(stream=io.StringIO(), out=io.StringIO(),
+                                                 **kw))
+    path.on_key('g')  # a path is measured, not scored
+    assert 'unknown key' in path.view.message
+    assert 'g/b' not in '\n'.join(render(path.view))

@@ -61,7 +61,7 @@ def _drift(job):
 
 
 def room_best(seconds=600.0, starts=4):
-    """The L room's best pure strategy by driving each (0-based) and its path per bump."""
+    """Return the L room's best pure strategy (0-based) by driving each, and the paths."""
     from bumper_mdp.bench.rooms import drive
     from bumper_mdp.core.direct import all_strategies
     from bumper_mdp.resources import config_path

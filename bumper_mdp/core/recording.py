@@ -11,7 +11,11 @@ steps so far become one presentation, whose payoff is, by ``payoff``:
 * ``operator_score``: the score the operator gives at the end of the presentation.
 
 With a path or an area each step has its payoff too (``step_payoffs``): what it
-travelled or covered from its bump to the next; they add up to the total.
+travelled or covered from its bump to the next; they add up to the total. With a
+score the operator may also score single reactions (``score_reaction``): those are
+the payoffs of their steps, a reaction left unscored is a step without one, and the
+presentation's score is its total, the scored reactions' included. A presentation
+whose every reaction was scored needs no score of its own: it is their sum.
 
 Odometry and bumps arrive on different topics, so they are matched by their stamps,
 not by arrival order: a presentation ending at a bump stamped ``t`` is finished
@@ -66,6 +70,7 @@ class OpenPresentation:
     decided_by: list = field(default_factory=list)  # source per decision, or None
     useful: list = field(default_factory=list)   # useful path at each bump, once known
     covered: list = field(default_factory=list)  # covered area at each bump
+    scores: dict = field(default_factory=dict)   # decision number -> the operator's score
     t_end: Optional[float] = None
     payoff: Optional[float] = None
     ended_by: str = 'bumps'  # or 'service', 'bump without reaction', 'odometry lost',
@@ -172,6 +177,28 @@ class PresentationCutter:
             raise InputError('operator_score', value, 'no presentation is waiting for a '
                              'score')
         self._try_close()
+
+    def score_reaction(self, value):
+        """
+        Take the operator's score of the last reaction decided; returns its 0-based step.
+
+        The last one of the presentation being recorded, or, while none is decided in it
+        yet, of the last one that ended and waits for its score. Scoring it again
+        replaces the score.
+        """
+        if not math.isfinite(value):
+            raise InputError('reaction_score', value, 'must be a finite number')
+        if self.payoff_kind != 'operator_score':
+            raise InputError('reaction_score', value, f'the payoff is {self.payoff_kind}, '
+                             'not operator_score')
+        for c in [self._current] + self._closing[::-1]:
+            if c is not None and c.decisions and (c is self._current or c.payoff is None):
+                n = len(c.decisions) - 1
+                c.scores[n] = float(value)
+                if c is not self._current:
+                    self._try_close()
+                return n
+        raise InputError('reaction_score', value, 'no reaction to score yet')
 
     def check_bump(self, state, t):
         """Refuse a bump that cannot be taken (InputError naming the field); changes nothing."""
@@ -380,10 +407,14 @@ class PresentationCutter:
                 steps = c.useful[:n + 1]
             elif self.payoff_kind == 'coverage':  # the area at each bump, then at the end
                 steps = c.covered[:n] + [c.coverage_start + c.payoff]
+            elif c.payoff is None and n and len(c.scores) == n:  # all scored: their sum
+                c.payoff = math.fsum(c.scores.values())
             if c.payoff is None:
                 return
             self._closing.pop(0)
-            if steps is not None:  # from the value at each bump to the steps' payoffs
+            if self.payoff_kind == 'operator_score' and c.scores:
+                steps = tuple(c.scores.get(k) for k in range(n))
+            elif steps is not None:  # from the value at each bump to the steps' payoffs
                 steps = tuple(b - a for a, b in zip(steps, steps[1:]))
                 if min(steps) < -1e-9:  # an area that shrank (a world reset): total only
                     steps = None

@@ -9,9 +9,10 @@ whether odometry arrives, the bump waiting, why the robot stands still, the
 presentation in progress as the recorder counts it, the last presentations as the
 recorder recorded them, and what the learner believes.
 
-Publishes ``cmd_vel`` (geometry_msgs/Twist or TwistStamped) and ``operator_score``
+Publishes ``cmd_vel`` (geometry_msgs/Twist or TwistStamped), ``operator_score``
 (std_msgs/Float64, with the ``s`` key, when the recorder's payoff is
-``operator_score``). Subscribes ``bumper`` (std_msgs/Header), ``odom``
+``operator_score``) and ``reaction_score`` (std_msgs/Float64: ``g`` +1, ``b`` -1 for
+the last reaction, then). Subscribes ``bumper`` (std_msgs/Header), ``odom``
 (nav_msgs/Odometry), the recorder's ``presentations`` and latched ``recording``
 (std_msgs/String), the learner's latched ``best_strategy`` (its belief),
 ``strategy`` (what the robot will run, explored), ``next_demonstration``
@@ -50,7 +51,7 @@ from bumper_mdp.nodes.common import (
     subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
 from bumper_mdp.teleop_screen import (
-    ARROWS, DEFAULT_SIZE, LINK_TIMEOUT, MOVES, screen, SHOWN, TeleopView)
+    ARROWS, DEFAULT_SIZE, LINK_TIMEOUT, MOVES, REACTION_SCORES, screen, SHOWN, TeleopView)
 
 #: A reaction key read sooner than this after the bump was drawn was typed before it
 #: (faster than anyone reacts to what they see, s).
@@ -81,6 +82,8 @@ class KeyboardTeleop(ReactiveDriver):
         self.view = TeleopView(self.decisions, self.states, per, payoff,
                                self.forward_speed, self.turn_rate)
         self.score_pub = self.create_publisher(Float64, 'operator_score', STREAM_QOS)
+        self.reaction_score_pub = self.create_publisher(Float64, 'reaction_score',
+                                                        STREAM_QOS)
         self.held = (0.0, 0.0)
         self.bump_stamps = deque(maxlen=10_000)
         self.last_odom = -math.inf
@@ -308,6 +311,11 @@ class KeyboardTeleop(ReactiveDriver):
         elif key == 's' and view.scores:
             view.typing = ''
             view.message = ''
+        elif key in REACTION_SCORES and view.scores:
+            value = REACTION_SCORES[key]
+            self.reaction_score_pub.publish(Float64(data=value))
+            view.message = (f'last reaction ({view.last_reaction or "none yet"}) scored '
+                            f'{value:+g}')
         elif key == 'h':
             view.help = not view.help
         elif key == '\x1b':

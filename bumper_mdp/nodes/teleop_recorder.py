@@ -5,7 +5,9 @@ Subscribes:
   ``bumper`` (std_msgs/Header), ``cmd_vel`` (geometry_msgs/Twist, or TwistStamped with
   ``enable_stamped_cmd_vel``), ``odom`` (nav_msgs/Odometry), ``coverage``
   (std_msgs/Float64), ``operator_score`` (std_msgs/Float64: the operator's score
-  for the presentation that just ended, with ``payoff: operator_score``).
+  for the presentation that just ended, with ``payoff: operator_score``),
+  ``reaction_score`` (std_msgs/Float64: the score of the last reaction decided, the
+  payoff of its step, with ``payoff: operator_score``).
 Publishes:
   ``presentations`` (std_msgs/String, reliable, transient local): one JSON object
   per finished presentation, the same as a line of the presentations file, plus
@@ -19,7 +21,8 @@ Publishes:
   ``recording`` (std_msgs/String, latched): JSON of the presentation being recorded,
   published when it changes: ``session``, ``index`` (0-based, the presentation's
   number once finished), ``bumps`` (bumps in it so far), ``decisions`` (decided so
-  far), ``bumps_per_presentation``, ``payoff_kind``, ``waiting_for`` (null,
+  far), ``scored`` (reactions scored in it so far), ``bumps_per_presentation``,
+  ``payoff_kind``, ``waiting_for`` (null,
   ``score``: the presentation ended and waits for ``operator_score``), ``seen``
   (the states bumped in this session so far). A teleop shows its progress from it,
   also after the teleop restarted.
@@ -115,6 +118,7 @@ class TeleopRecorder(Node):
         subscribe(self, cmd_type, 'cmd_vel', self.on_cmd_vel, WHOLE_STREAM_QOS)
         subscribe(self, Float64, 'coverage', self.on_coverage, STREAM_QOS)
         subscribe(self, Float64, 'operator_score', self.on_score, STREAM_QOS)
+        subscribe(self, Float64, 'reaction_score', self.on_reaction_score, STREAM_QOS)
         subscribe(self, String, 'cmd_vel_source', self.on_source, LATCHED_QOS)
         self.cmd_type = 'geometry_msgs/msg/' + cmd_type.__name__
         self.create_service(Trigger, '~/start_presentation', self.on_start)
@@ -224,6 +228,13 @@ class TeleopRecorder(Node):
         finally:
             self.flush()
 
+    def on_reaction_score(self, msg):
+        try:
+            self.cutter.score_reaction(msg.data)
+            self.record('reaction_score', 'std_msgs/msg/Float64', msg)
+        finally:
+            self.flush()
+
     def on_start(self, request, response):
         return self.trigger(self.cutter.start, 'presentation starts at the next bump',
                             response)
@@ -250,6 +261,7 @@ class TeleopRecorder(Node):
         status = {'session': self.session, 'index': c.count + len(c.closing),
                   'bumps': len(cur.states) if cur is not None else 0,
                   'decisions': len(cur.decisions) if cur is not None else 0,
+                  'scored': len(cur.scores) if cur is not None else 0,
                   'bumps_per_presentation': c.per_presentation,
                   'payoff_kind': c.payoff_kind, 'waiting_for': waiting,
                   'seen': sorted(self.seen_states, key=self.states.index)}
