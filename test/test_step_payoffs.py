@@ -292,3 +292,59 @@ def test_g_and_b_score_the_last_reaction_where_the_payoff_is_a_score(make_node):
     path.on_key('g')  # a path is measured, not scored
     assert 'unknown key' in path.view.message
     assert 'g/b' not in '\n'.join(render(path.view))
+
+
+def test_the_correlation_of_consecutive_steps_is_estimated_and_whitened():
+    model = random_model(3, 2, np.random.default_rng(5))
+    rng, rho, sd = np.random.default_rng(6), -0.55, 6.0
+    est = OnlineEstimator(3, 2)
+    ps = simulate(model, 60, 30, np.random.default_rng(5))
+    for p in ps:  # the same chain, its steps' noise AR(1) as a room's paths are
+        noise, last = [], 0.0
+        for _ in p.decisions:
+            last = rho * last + math.sqrt(1 - rho ** 2) * sd * rng.standard_normal()
+            noise.append(last)
+        steps = tuple(float(model.R[k, i, j] + e) for k, i, j, e in
+                      zip(p.decisions, p.states, p.states[1:], noise))
+        est.update(Presentation(p.states, p.decisions, math.fsum(steps),
+                                step_payoffs=steps))
+    assert est.step_correlation == pytest.approx(rho, abs=0.1)
+    assert est.s2 == pytest.approx(30 * sd ** 2, rel=0.2)  # a step's marginal variance
+    independent = OnlineEstimator(3, 2)
+    for p in model_and_sessions(sd, presentations=60)[1]:
+        independent.update(p)
+    assert abs(independent.step_correlation) < 0.1
+
+
+def ar_session_error(monkeypatch, max_lag, seed):
+    """Mean squared z of the predicted totals of 20 new presentations, given the truth."""
+    import bumper_mdp.core.inverse as inverse
+    from bumper_mdp.core.inverse import transition_counts
+    from bumper_mdp.core.posterior import payoff_posterior
+    monkeypatch.setattr(inverse, 'MAX_STEP_LAG', max_lag)
+    model = random_model(3, 2, np.random.default_rng(seed))
+    rng, rho, sd = np.random.default_rng(seed + 1), -0.55, 6.0
+    est = OnlineEstimator(3, 2)
+    ps = simulate(model, 80, 30, np.random.default_rng(seed))
+    for p in ps[:60]:
+        noise, last = [], 0.0
+        for _ in p.decisions:
+            last = rho * last + math.sqrt(1 - rho ** 2) * sd * rng.standard_normal()
+            noise.append(last)
+        steps = tuple(float(model.R[k, i, j] + e) for k, i, j, e in
+                      zip(p.decisions, p.states, p.states[1:], noise))
+        est.update(Presentation(p.states, p.decisions, math.fsum(steps),
+                                step_payoffs=steps))
+    mean, root = payoff_posterior(est)
+    z2 = []
+    for p in ps[60:]:
+        x = transition_counts(p, 3, 2).ravel()
+        z2.append((x @ (mean - model.R.ravel())) ** 2 / (x @ root @ root.T @ x))
+    return float(np.mean(z2))
+
+
+def test_whitened_steps_give_the_totals_an_honest_posterior(monkeypatch):
+    whitened = np.mean([ar_session_error(monkeypatch, 0.9, s) for s in range(8)])
+    independent = np.mean([ar_session_error(monkeypatch, 0.0, s) for s in range(8)])
+    assert 0.75 <= whitened <= 1.5            # calibrated: errors as wide as claimed
+    assert independent < 0.8 * whitened       # taken as independent: far too wide

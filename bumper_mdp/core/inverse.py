@@ -35,6 +35,9 @@ CHANGE_SPAN = 2
 #: The gate's noise never counts as less than this share of the mean |payoff|: a
 #: payoff that is exact in the model (Table 1) would otherwise make it a hair trigger.
 NOISE_FLOOR = 0.01
+#: Steps learned before their correlation is estimated, and its largest magnitude.
+STEP_LAG_WARMUP = 30
+MAX_STEP_LAG = 0.9
 #: Normalised innovations needed before the gate opens.
 WARMUP = 10
 #: An innovation estimates the noise once its variance factor 1 + x'Cx/lam is below this.
@@ -153,6 +156,8 @@ class OnlineEstimator:
         self.frequencies = []  # stage 1: freq[i][k] per presentation
         self.payoffs = []     # each presentation's total payoff
         self.steps = []       # each presentation's number of decisions
+        #: Residuals of consecutive steps: (sum r_t r_t+1, sum r_t^2), forgetting-weighted.
+        self.lags = (0.0, 0.0)
         self.step_observations = 0   # step payoffs learned from
         self.total_observations = 0  # totals learned from (of steps without a payoff)
         #: The payoffs cannot be negative (a presentation of a path or an area was
@@ -168,6 +173,20 @@ class OnlineEstimator:
         """Return the regressor row of a presentation."""
         n = transition_counts(p, self.m, self.K)
         return n.ravel() if self.regressor == 'transitions' else n.sum(axis=2).ravel()
+
+    @property
+    def step_correlation(self):
+        """
+        Return the correlation of consecutive steps' noises, as the residuals show it.
+
+        0 until ``STEP_LAG_WARMUP`` steps were seen, and within +-``MAX_STEP_LAG``: in a
+        room a long path is followed by a short one (a 90 degree turn changes the axis
+        the robot crosses), -0.5 to -0.64 in the L room; simulated steps have none.
+        """
+        num, den = self.lags
+        if self.step_observations < STEP_LAG_WARMUP or den <= 0.0:
+            return 0.0
+        return float(np.clip(num / den, -MAX_STEP_LAG, MAX_STEP_LAG))
 
     @property
     def gate_open(self):
@@ -259,9 +278,8 @@ class OnlineEstimator:
         """
         if not p.scored_steps:
             return self._z(*self._innovation(p))
-        rows, ys, _, _ = self._step_rows(p)
+        X, y = self._step_rows(p)
         rls = self.rls
-        X, y = np.array(rows), np.array(ys)
         theta = rls.theta if rls.updates else np.full(rls.n, p.payoff / len(p.decisions))
         nz = np.flatnonzero(np.abs(X).sum(axis=0))
         with np.errstate(all='ignore'):
@@ -295,8 +313,9 @@ class OnlineEstimator:
         scored = p.scored_steps
         try:
             with np.errstate(all='ignore'):  # overflow shows as non-finite, refused below
+                lag = None
                 if scored:
-                    theta, C, noise = self._steps_proposal(p)
+                    theta, C, noise, lag = self._steps_proposal(p)
                 else:
                     e, s = rls.innovation(x, y)
                     theta, C, _ = rls.proposal(x, y)
@@ -316,9 +335,13 @@ class OnlineEstimator:
         for u, dof in noise:  # (mean noise sample, how many it is worth)
             weight = weight * self.forgetting + dof
             s2, count = s2 + (u - s2) * dof / weight, count + dof
+        lags = self.lags
+        if scored and lag is not None:
+            lags = (self.lags[0] * self.forgetting + lag[0],
+                    self.lags[1] * self.forgetting + lag[1])
         if not (np.isfinite(theta).all() and np.isfinite(C).all() and np.isfinite(s2) and
                 np.isfinite(counts).all() and np.isfinite(scale) and
-                np.isfinite(step_mean)):
+                np.isfinite(step_mean) and np.isfinite(lags).all()):
             raise InputError('payoff', y, 'refused: the estimates would not stay finite')
         if self.bound is not None:
             # all or nothing itself; nothing above is committed yet. It bounds the
@@ -329,6 +352,7 @@ class OnlineEstimator:
         self.payoff_kind = self.payoff_kind or p.kind
         self.counts, self.s2, self.s2_weight, self.s2_count = counts, s2, weight, count
         self.scale, self.step_mean = scale, step_mean
+        self.lags = lags
         self.presentations += 1
         self.step_observations += scored
         self.total_observations += scored < len(p.decisions)
@@ -347,53 +371,77 @@ class OnlineEstimator:
             else k * self.m + i
 
     def _step_rows(self, p):
-        """``(rows, ys, scatter, dof)`` of a presentation's steps (see _steps_proposal)."""
-        N, rls = len(p.decisions), self.rls
-        cells, rest = {}, np.zeros(rls.n)
-        for n, (k, v) in enumerate(zip(p.decisions, p.step_payoffs)):
-            c = self._cell(k, p.states[n], p.states[n + 1])
+        """
+        ``(X, y)``: the rows of a presentation's step payoffs, in a total's units.
+
+        One row per step with a payoff, ``sqrt(N)`` times its unknown's indicator and
+        its payoff (the noises of ``N`` steps add up to a total's). Consecutive steps'
+        noises are correlated (``step_correlation``, AR(1)): each run of scored steps is
+        whitened (Prais and Winsten), ``(row_t - rho row_{t-1}) / sqrt(1 - rho^2)``, so
+        its rows' noises are independent with a total's variance again. The steps
+        without a payoff make one more row: the total minus the given payoffs, on their
+        transition counts.
+        """
+        N, n = len(p.decisions), self.rls.n
+        w, rho = math.sqrt(N), self.step_correlation
+        scale = 1.0 / math.sqrt(1.0 - rho * rho)
+        rows, ys, rest, prev = [], [], np.zeros(n), None
+        for t, (k, v) in enumerate(zip(p.decisions, p.step_payoffs)):
+            c = self._cell(k, p.states[t], p.states[t + 1])
             if v is None:
                 rest[c] += 1.0
-            else:
-                cells.setdefault(c, []).append(v)
-        rows, ys, scatter, dof = [], [], 0.0, 0
-        for c, values in cells.items():
-            v = np.asarray(values, float)
-            w = np.sqrt(N * v.size)
-            row = np.zeros(rls.n)
+                prev = None
+                continue
+            row = np.zeros(n)
             row[c] = w
-            rows.append(row)
-            ys.append(w * v.mean())
-            scatter += N * float(((v - v.mean()) ** 2).sum())
-            dof += v.size - 1
+            y = w * v
+            if prev is not None and rho:
+                row_w = (row - rho * prev[0]) * scale
+                y_w = (y - rho * prev[1]) * scale
+            else:
+                row_w, y_w = row, y
+            rows.append(row_w)
+            ys.append(y_w)
+            prev = (row, y)
         if rest.any():
             rows.append(rest)
             ys.append(p.payoff - math.fsum(v for v in p.step_payoffs if v is not None))
-        return rows, ys, scatter, dof
+        return np.array(rows), np.array(ys)
 
     def _steps_proposal(self, p):
         """
-        ``(theta, C, noise)`` of a presentation with step payoffs, as one block update.
+        ``(theta, C, noise, lag)`` of a presentation with step payoffs, one block update.
 
-        Units are those of a presentation's total: its ``N`` steps' noises add up, so
-        one step's payoff has ``1/N`` of a total's variance and enters with weight
-        ``N``. The steps of one unknown make one row, their mean with weight ``N n``;
-        the steps without a payoff of their own make one more, the total minus the
-        given payoffs on their counts. ``noise``: the block's normalised innovation
-        (once informative) and the scatter of the steps around each unknown's mean,
-        each with the degrees of freedom it is worth.
+        ``noise``: the block's normalised innovations in the directions where the
+        prediction was informative (variance factor below ``INFORMATIVE``, as for a
+        total: within the first presentation, the differences between the steps of
+        one unknown), their mean and how many. ``lag``: the steps' residuals after the
+        update, ``(sum r_t r_t+1, sum r_t^2)`` over runs of scored steps, for
+        ``step_correlation``.
         """
         rls = self.rls
-        rows, ys, scatter, dof = self._step_rows(p)
-        theta, C, e, S = rls.block_proposal(np.array(rows), np.array(ys))
-        noise = [(scatter / dof, dof)] if dof else []
-        F = S / rls.forgetting  # the innovations' variance factor, per noise variance
-        if np.trace(F) / len(ys) < INFORMATIVE:
-            u = float(e @ np.linalg.solve(F, e)) / len(ys)
+        X, y = self._step_rows(p)
+        theta, C, e, S = rls.block_proposal(X, y)
+        noise = []
+        lam, Q = np.linalg.eigh(S / rls.forgetting)
+        keep = lam < INFORMATIVE
+        if keep.any():
+            u = (Q[:, keep].T @ e) ** 2 / lam[keep]
             if self.gate_open:
-                u = min(u, self.gate ** 2 * self.s2)
-            noise.append((u, len(ys)))
-        return theta, C, noise
+                u = np.minimum(u, self.gate ** 2 * self.s2)
+            noise.append((float(u.mean()), int(keep.sum())))
+        num = den = 0.0
+        last = None
+        for t, (k, v) in enumerate(zip(p.decisions, p.step_payoffs)):
+            if v is None:
+                last = None
+                continue
+            r = v - theta[self._cell(k, p.states[t], p.states[t + 1])]
+            den += r * r
+            if last is not None:
+                num += r * last
+            last = r
+        return theta, C, noise, (num, den)
 
     def _widen(self, steps):
         """Widen after a lasting change: forget the payoff fit, keep the counts as a prior."""
@@ -533,7 +581,8 @@ class OnlineEstimator:
                          q.payoff] + ([list(q.step_payoffs)] if q.step_payoffs else [])
                         for n, q in self.held], 'offered': self.offered,
                'observations': {'steps': self.step_observations,
-                                'totals': self.total_observations},
+                                'totals': self.total_observations,
+                                'lags': list(self.lags)},
                'outliers': self.outliers, 'changes': self.changes,
                'keep_history': self.keep_history, 'nonnegative': self.nonnegative,
                'payoff_kind': self.payoff_kind,
@@ -568,6 +617,9 @@ class OnlineEstimator:
             seen = data.get('observations', {})  # v3 and before: totals only
             est.step_observations = int(seen.get('steps', 0))
             est.total_observations = int(seen.get('totals', est.presentations))
+            est.lags = tuple(float(x) for x in seen.get('lags', (0.0, 0.0)))
+            if len(est.lags) != 2 or not all(math.isfinite(x) for x in est.lags):
+                raise ValueError(f'observations.lags: {est.lags!r}')
             est.offered = int(data['offered'])
             est.outliers, est.changes = int(data['outliers']), int(data['changes'])
             est.nonnegative = bool(data.get('nonnegative', False))

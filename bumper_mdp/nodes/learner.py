@@ -437,7 +437,8 @@ class Learner(Node):
                   'changes': est.changes, 'sources': len(self.session.seen),
                   'missing': self.session.missing, 'step_payoffs': self.step_payoffs,
                   'learned_steps': est.step_observations,
-                  'learned_totals': est.total_observations, **self.session.counts}
+                  'learned_totals': est.total_observations,
+                  'step_correlation': f'{est.step_correlation:.3g}', **self.session.counts}
         if self.belief is not None:
             b = self.belief
             values['confidence'] = f'{b.confidence:.4g}'
