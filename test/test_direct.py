@@ -94,3 +94,22 @@ def test_iterative_evaluation_matches_the_direct_solve(self_loop):
             f = sol.strategy.copy()
             f[i] = k
             assert direct.mean_payoff(model, f) <= sol.mean_payoff + 1e-9
+
+
+def test_the_batched_policy_iteration_is_the_same_rule():
+    from bumper_mdp.core.direct import policy_iteration, policy_iteration_many
+    from bumper_mdp.core.model import random_model
+    models = [random_model(5, 3, np.random.default_rng(s)) for s in range(20)]
+    P = np.stack([m.P for m in models])
+    r = np.stack([m.r for m in models])
+    batched = policy_iteration_many(P, r, np.zeros(5, dtype=int))
+    for m, f in zip(models, batched):
+        assert tuple(f) == tuple(policy_iteration(m.P, m.r, start=np.zeros(5, int)).strategy)
+    # an exact tie keeps the decision it starts from, in both
+    tied = random_model(5, 2, np.random.default_rng(99))
+    rt = tied.r.copy()
+    Pt = tied.P.copy()
+    Pt[1], rt[1] = Pt[0], rt[0]
+    for start in ((0,) * 5, (1,) * 5):
+        assert tuple(policy_iteration(Pt, rt, start=np.array(start)).strategy) == start
+        assert tuple(policy_iteration_many(Pt[None], rt[None], start)[0]) == start

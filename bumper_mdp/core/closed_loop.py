@@ -18,11 +18,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bumper_mdp.core.direct import BRUTE_FORCE_LIMIT, brute_force, mean_payoff, solve
+from bumper_mdp.core.direct import (
+    BRUTE_FORCE_LIMIT, brute_force, mean_payoff, policy_iteration_many, solve)
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.inverse import DEFAULT_GATE
 from bumper_mdp.core.operator import random_strategy, simulate
-from bumper_mdp.core.posterior import optima, sample
+from bumper_mdp.core.posterior import sample
 from bumper_mdp.core.session import LearningSession
 
 EXPLORATION = ('none', 'thompson', 'epsilon')
@@ -48,7 +49,7 @@ def explore(est, exploration, rng, epsilon=0.1, method='policy-iteration', best=
         best = tuple(int(k) for k in est.solve(method).strategy)
     if exploration == 'thompson':
         P, r = sample(est, 1, rng, thompson_scale)
-        return tuple(int(k) for k in optima(P, r, best)[0])
+        return tuple(int(k) for k in policy_iteration_many(P, r, best)[0])
     if exploration == 'epsilon' and rng.random() < epsilon:
         return random_strategy(rng, est.m, est.K)
     return best

@@ -161,12 +161,19 @@ def evaluate(Pf, rf, strategy=None, ref=0):
     return float(g), h
 
 
-def policy_iteration(P, r, start=None, max_iter=1000, tol=1e-9):
+#: Policy improvement keeps the current decision unless another is better by more
+#: than this share of the payoff scale (``max(1, max |r|)``), so it cannot cycle
+#: between ties. The one rule of both policy iterations below.
+TIE_TOLERANCE = 1e-9
+
+
+def policy_iteration(P, r, start=None, max_iter=1000, tol=TIE_TOLERANCE):
     """
     Howard's policy iteration for the average-reward criterion (unichain).
 
     Improvement keeps the current decision unless another is better by more than
     ``tol`` (relative to the payoff scale), so it cannot cycle between ties.
+    :func:`policy_iteration_many` is the same on many chains at once.
     """
     K, m = r.shape
     # Greedy on the one-step payoff is a good first guess.
@@ -183,6 +190,41 @@ def policy_iteration(P, r, start=None, max_iter=1000, tol=1e-9):
             return Solution(f.copy(), g, 'policy-iteration', it)
         f = np.where(improve, best, f)
     raise RuntimeError(f'policy iteration did not converge in {max_iter} iterations')
+
+
+def evaluate_many(P, r, f):
+    """
+    Gains and biases of strategies ``f`` (n, m) in chains ``P`` (n, K, m, m), ``r`` (n, K, m).
+
+    :func:`evaluate` on each at once (``h_0 = 0``), without the unichain check: the
+    chains it is given (posterior samples, Dirichlet-drawn) have no zero entry.
+    """
+    n, m = f.shape
+    s, i = np.arange(n)[:, None], np.arange(m)[None, :]
+    Pf, rf = P[s, f, i, :], r[s, f, i]
+    A = np.empty((n, m, m))
+    A[:, :, 0] = 1.0
+    A[:, :, 1:] = (np.eye(m)[None] - Pf)[:, :, 1:]
+    x = np.linalg.solve(A, rf[:, :, None])[:, :, 0]
+    h = np.concatenate([np.zeros((n, 1)), x[:, 1:]], axis=1)
+    return x[:, 0], h
+
+
+def policy_iteration_many(P, r, start, max_iter=100, tol=TIE_TOLERANCE):
+    """Each chain's optimal strategy, by :func:`policy_iteration`'s rule on all at once."""
+    n, K, m, _ = P.shape
+    f = np.broadcast_to(np.asarray(start, dtype=int), (n, m)).copy()
+    scale = tol * np.maximum(1.0, np.abs(r).max(axis=(1, 2)))[:, None]
+    for _ in range(max_iter):
+        _, h = evaluate_many(P, r, f)
+        q = r + np.einsum('skij,sj->ski', P, h)
+        best = q.max(axis=1)
+        current = np.take_along_axis(q, f[:, None, :], axis=1)[:, 0, :]
+        better = best > current + scale
+        if not better.any():
+            return f
+        f = np.where(better, q.argmax(axis=1), f)
+    return f
 
 
 #: The direct problem's solvers, by name.

@@ -34,7 +34,7 @@ CHANGE_WINDOW = 3
 CHANGE_SPAN = 2
 #: The gate's noise never counts as less than this share of the mean |payoff|: a
 #: payoff that is exact in the model (Table 1) would otherwise make it a hair trigger.
-NOISE_FLOOR = 0.01
+GATE_NOISE_FLOOR = 0.01
 #: Steps learned before their correlation is estimated, and its largest magnitude.
 STEP_LAG_WARMUP = 30
 MAX_STEP_LAG = 0.9
@@ -103,7 +103,7 @@ class OnlineEstimator:
     the normalised innovations ``e**2 / (1 + x'Cx/lam)`` once predictions are
     informative; after ``WARMUP`` of them a presentation whose innovation exceeds
     ``gate`` predicted standard deviations (the noise counted as at least
-    ``NOISE_FLOOR`` of the mean |payoff|) is implausible and held back. One that
+    ``GATE_NOISE_FLOOR`` of the mean |payoff|) is implausible and held back. One that
     stays isolated is dropped (``outliers``) once ``CHANGE_SPAN * change_window``
     presentations have followed it; ``change_window`` of them within that span are a
     lasting change of the world (``changes``): the posterior is widened and they are
@@ -238,7 +238,8 @@ class OnlineEstimator:
         """How implausible an innovation ``e`` (variance factor ``s``) is, in sds."""
         with np.errstate(over='ignore', invalid='ignore'):
             scale = min(self.scale, MAX_MAGNITUDE)  # bounded payoffs: no square overflows
-            return float(abs(e) / np.sqrt(max(self.s2, (NOISE_FLOOR * scale) ** 2) * s))
+            floor = (GATE_NOISE_FLOOR * scale) ** 2
+            return float(abs(e) / np.sqrt(max(self.s2, floor) * s))
 
     def _agree(self, held):
         """
@@ -287,7 +288,8 @@ class OnlineEstimator:
             F = np.eye(len(y)) + X[:, nz] @ rls.C[np.ix_(nz, nz)] @ X[:, nz].T / \
                 rls.forgetting
             scale = min(self.scale, MAX_MAGNITUDE)
-            chi2 = float(e @ np.linalg.solve(F, e)) / max(self.s2, (NOISE_FLOOR * scale) ** 2)
+            floor = (GATE_NOISE_FLOOR * scale) ** 2
+            chi2 = float(e @ np.linalg.solve(F, e)) / max(self.s2, floor)
             r = len(y)
             z = ((chi2 / r) ** (1.0 / 3.0) - (1.0 - 2.0 / (9.0 * r))) / np.sqrt(2.0 / (9.0 * r))
         return float(z) if np.isfinite(z) else float('inf')

@@ -4,12 +4,12 @@ What the learner knows: a posterior over (P, payoffs), and what to teach next.
 From what the estimator keeps: each row ``P[k, i, :]`` is Dirichlet with the
 (forgetting-weighted) transition counts plus the prior's pseudo-counts; the RLS
 unknowns are normal, ``N(theta, s2 C)``, with the noise variance ``s2`` estimated from
-the innovations (never counted as less than ``NOISE_FLOOR`` of the mean |payoff|),
-under a prior of the payoffs' own scale (:func:`payoff_posterior`). Samples of both give,
-per sample, every strategy's mean payoff ``V`` (by policy iteration on all samples at
-once): the probability that a strategy is the
-optimum is the share of samples whose optimum it is, and a credible interval of its
-``V`` the quantiles of its ``V`` over the samples.
+the innovations (never counted as less than ``POSTERIOR_NOISE_FLOOR`` of the mean
+|payoff|), under a prior of the payoffs' own scale (:func:`payoff_posterior`). Samples
+of both give, per sample, every strategy's mean payoff ``V`` (by
+``core.direct.policy_iteration_many`` on all samples at once): the probability that a
+strategy is the optimum is the share of samples whose optimum it is, and a credible
+interval of its ``V`` the quantiles of its ``V`` over the samples.
 
 What to teach next (:func:`next_demonstration`): while a (state, decision) pair was
 never seen, a strategy that shows the unseen ones; then, between the most probable
@@ -22,16 +22,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bumper_mdp.core.direct import evaluate_many, policy_iteration_many
+
 
 #: Posterior samples per belief: the probability of the optimum is a share of them.
 SAMPLES = 400
 #: Credible level of the interval of V.
 LEVEL = 0.90
-#: The payoff noise is never counted as less than this share of the mean |payoff|.
-#: Smaller than the gate's floor (which guards against a hair trigger): with 0.01 the
-#: posterior was as calibrated but needed more teaching to reach a confidence of 0.95
-#: (bench teaching).
-NOISE_FLOOR = 0.001
+#: The posterior counts the payoff noise as no less than this share of the mean
+#: |payoff|. Smaller than the gate's (``inverse.GATE_NOISE_FLOOR``, which guards
+#: against a hair trigger): the larger one cost teaching for no gain in calibration
+#: (docs/benchmarks.md).
+POSTERIOR_NOISE_FLOOR = 0.001
 #: The noise's prior guess: sd this share of the mean |payoff|, worth this many
 #: innovations (:func:`noise_variance`).
 NOISE_PRIOR = 0.2
@@ -100,7 +102,7 @@ def noise_variance(est):
     return (n * est.s2 + NOISE_PRIOR_WEIGHT * prior) / (n + NOISE_PRIOR_WEIGHT)
 
 
-def payoff_posterior(est, floor=NOISE_FLOOR):
+def payoff_posterior(est, floor=POSTERIOR_NOISE_FLOOR):
     """
     Return the mean and a square root of the covariance of the payoff unknowns.
 
@@ -145,37 +147,8 @@ def nonnegative_mean(mean, root):
 
 def gains(P, r, strategy):
     """Mean payoff ``V`` of one strategy in each sample: shape (n,)."""
-    g, _ = _evaluate(P, r, np.broadcast_to(np.asarray(strategy), (P.shape[0], P.shape[2])))
+    g, _ = evaluate_many(P, r, np.broadcast_to(np.asarray(strategy), (P.shape[0], P.shape[2])))
     return g
-
-
-def _evaluate(P, r, f):
-    """Solve ``g + h_i = r_i + sum_j P_ij h_j``, ``h_0 = 0``, per sample."""
-    n, m = f.shape
-    s, i = np.arange(n)[:, None], np.arange(m)[None, :]
-    Pf, rf = P[s, f, i, :], r[s, f, i]
-    A = np.empty((n, m, m))
-    A[:, :, 0] = 1.0
-    A[:, :, 1:] = (np.eye(m)[None] - Pf)[:, :, 1:]
-    x = np.linalg.solve(A, rf[:, :, None])[:, :, 0]
-    h = np.concatenate([np.zeros((n, 1)), x[:, 1:]], axis=1)
-    return x[:, 0], h
-
-
-def optima(P, r, start, max_iter=100):
-    """Each sample's optimal strategy, by policy iteration on all samples at once."""
-    n, K, m, _ = P.shape
-    f = np.broadcast_to(np.asarray(start, dtype=int), (n, m)).copy()
-    for _ in range(max_iter):
-        _, h = _evaluate(P, r, f)
-        q = r + np.einsum('skij,sj->ski', P, h)
-        best = q.max(axis=1)
-        current = np.take_along_axis(q, f[:, None, :], axis=1)[:, 0, :]
-        better = current < best - 1e-9 * (1.0 + np.abs(best))
-        if not better.any():
-            return f
-        f = np.where(better, q.argmax(axis=1), f)
-    return f
 
 
 def next_demonstration(est, best, leader):
@@ -218,7 +191,7 @@ def belief(est, rng, samples=SAMPLES, method='policy-iteration'):
         return None
     point = tuple(int(k) for k in est.solve(method).strategy)
     P, r = sample(est, samples, rng)
-    best = optima(P, r, point)
+    best = policy_iteration_many(P, r, point)
     keys, counts = np.unique(best, axis=0, return_counts=True)
     prob = {tuple(int(k) for k in key): c / samples for key, c in zip(keys, counts)}
     leader = max(prob, key=prob.get)

@@ -36,7 +36,7 @@ TUNABLE = (('forward_speed', 'cruise speed (m/s)', (0.0, 2.0)),
 
 
 @dataclass
-class Reaction:
+class RunningManoeuvre:
     """The manoeuvre running for one bump."""
 
     manoeuvre: Manoeuvre
@@ -57,7 +57,7 @@ class ReactiveDriver(Node):
         self.states, self.decisions = declare_names(self)
         self.turn_angles = declare_manoeuvre(self, self.decisions,
                                              apply=lambda v: setattr(self, 'turn_angles', v))
-        self.active = None  # the Reaction running, if any
+        self.active = None  # the RunningManoeuvre, if any
         for key, description, bounds in TUNABLE:
             setattr(self, key, declare(self, key, getattr(DEFAULT_MANOEUVRE, key),
                                        description, float_range=bounds,
@@ -162,7 +162,7 @@ class ReactiveDriver(Node):
         """Run decision ``k``'s manoeuvre for a bump in state ``i``."""
         m = manoeuvre(self.turn_angles[k], self.backup_speed, self.backup_duration,
                       self.turn_rate)
-        self.active = Reaction(m, self.now(), i, k)
+        self.active = RunningManoeuvre(m, self.now(), i, k)
         self.get_logger().debug(f'bump {self.states[i]}: {self.decisions[k]}')
         first = m.command_at(0.0)
         if first is None:
