@@ -117,7 +117,7 @@ class Demo:
             'teleop_recorder': dict(common, bumps_per_presentation=self.bumps,
                                     session_dir=str(self.out), session_name='demo'),
             # the learner follows no robot's clock: it controls nothing, and /clock at
-            # 60x real time would wake it 1,200 times a second
+            # a high real-time factor would wake it far more often than people look
             # and it publishes after every presentation, so each line below shows
             # the confidence that presentation gave
             'learner': dict(common, checkpoint=str(self.out / 'learner_checkpoint.json'),

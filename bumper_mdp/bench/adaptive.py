@@ -120,7 +120,7 @@ def pre_drift(run, model):
 
 #: The paper's rule: certainty equivalence, no change detector, no forgetting.
 PAPER = 'none, no detector (the paper)'
-#: The rows of adaptive.md: no change detector, forgetting 1.0 or 0.9.
+#: The reference table's rows (docs/benchmarks.md): no change detector, forgetting 1.0 or 0.9.
 NOTES_ROWS = [(PAPER, 'none', {'gate': 0.0}),
               ('none, no detector, forgetting 0.9', 'none', {'gate': 0.0, 'forgetting': 0.9}),
               ('epsilon 0.1, no det., forgetting 0.9', 'epsilon',
@@ -173,7 +173,7 @@ def main(quick=False):
     else:
         print('  (MABWiser not installed: pip install -r requirements-bench.txt for the '
               'bandit peer)')
-    print("== adaptive: closed loop; the rows of adaptive.md (no change detector), then the "
+    print("== adaptive: closed loop; the reference table's rows (no change detector), then the "
           "learner's rules (change detector on, forgetting 1.0)")
     table1 = [(t1, load_model(config_path('paper_table1_swapped.yaml')))] * seeds
     pairs43 = random_pairs(4, 3, seeds)

@@ -27,13 +27,11 @@ from bumper_mdp.core.posterior import sample
 from bumper_mdp.core.session import LearningSession
 
 EXPLORATION = ('none', 'thompson', 'epsilon')
-#: What the learner runs by default: tempered Thompson sampling was at most the paper's
-#: rule's regret in every case of bench adaptive, with and without drift (0.10-1.00x).
+#: What the learner runs by default: tempered Thompson sampling, the lowest regret of
+#: the rules in bench adaptive (docs/benchmarks.md).
 DEFAULT_EXPLORATION = 'thompson'
-#: Thompson sampling's spread, a share of the posterior's (``posterior.sample``).
-#: With the posterior itself (1.0) it explored too long on random m=4, K=3 models:
-#: regret 1.40x the paper's rule's without drift; 0.4 was the best of 0.1-1.0 on 20
-#: seeds and held on 40 others, under drift and without (bench adaptive).
+#: Thompson sampling's spread, a share of the posterior's (``posterior.sample``): the
+#: posterior itself explores too long; this share was the best (docs/benchmarks.md).
 THOMPSON_SCALE = 0.4
 
 

@@ -89,9 +89,8 @@ def noise_variance(est):
     it from. The guess is sd ``NOISE_PRIOR`` of the mean |payoff|, or, once the paper
     regressor fitted beside the transitions one (``est.bound``) has ``BOUND_WARMUP``
     innovations, the smaller of that and its innovation variance, which bounds the
-    noise from above (it also holds the spread of the transitions). Weight 0 left 4
-    of 48 confident claims wrong in eight room sessions, 1 none of 33 (3: none of 35,
-    but 25% more teaching at m=5, K=4).
+    noise from above (it also holds the spread of the transitions). The weight is
+    the one calibrated in room sessions (docs/benchmarks.md).
     """
     prior = (NOISE_PRIOR * est.scale) ** 2
     if est.bound is not None and est.bound.s2_count >= BOUND_WARMUP:
