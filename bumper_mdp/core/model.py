@@ -75,8 +75,8 @@ class ControlledMarkovChain:
     start: np.ndarray = None
 
     def __post_init__(self):
-        states = check_names('states', list(self.states))
-        decisions = check_names('decisions', list(self.decisions))
+        states = check_names('states', self.states)
+        decisions = check_names('decisions', self.decisions)
         shape = (len(decisions), len(states), len(states))
         P = _array('P', self.P, shape)
         check_stochastic('P', P)
@@ -124,9 +124,10 @@ def model_from_dict(data, source='model'):
     if not isinstance(data, dict):
         raise ModelError(source, type(data).__name__, 'must be a mapping with states, '
                          'decisions, P and R')
-    unknown = set(data) - {'states', 'decisions', 'P', 'R', 'start', 'description'}
+    unknown = [k for k in data if k not in ('states', 'decisions', 'P', 'R', 'start',
+                                             'description')]
     if unknown:
-        raise ModelError(sorted(unknown)[0], data[sorted(unknown)[0]], 'unknown field')
+        raise ModelError(str(unknown[0]), data[unknown[0]], 'unknown field')
     for field in ('states', 'decisions', 'P', 'R'):
         if field not in data:
             raise ModelError(field, None, 'missing')

@@ -76,12 +76,19 @@ def room_from_dict(data, name='room'):
     if not isinstance(data, dict):
         raise InputError('room', data, 'must be a mapping with walls and start')
     outline = _polygon('walls', data.get('walls'))
-    obstacles = [_polygon(f'obstacles[{n}]', o) for n, o in
-                 enumerate(data.get('obstacles') or [])]
+    obstacles = data.get('obstacles') or []
+    if not isinstance(obstacles, list):
+        raise InputError('obstacles', obstacles, 'must be a list of polygons')
+    obstacles = [_polygon(f'obstacles[{n}]', o) for n, o in enumerate(obstacles)]
     start = data.get('start')
-    if not (isinstance(start, list) and len(start) == 3):
-        raise InputError('start', start, 'must be [x, y, heading]')
-    room = Room(data.get('name', name), outline, obstacles, tuple(float(s) for s in start))
+    if not (isinstance(start, list) and len(start) == 3 and all(
+            isinstance(s, (int, float)) and not isinstance(s, bool) and math.isfinite(s)
+            for s in start)):
+        raise InputError('start', start, 'must be [x, y, heading], three finite numbers')
+    label = data.get('name', name)
+    if not isinstance(label, str):
+        raise InputError('name', label, 'must be a string')
+    room = Room(label, outline, obstacles, tuple(float(s) for s in start))
     if not room.contains(*room.start[:2]):
         raise InputError('start', start, 'must be inside the room, outside the obstacles')
     return room
