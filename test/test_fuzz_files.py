@@ -27,7 +27,7 @@ JSON = st.recursive(
 
 
 def paths(obj, prefix=()):
-    """Every path into a nested dict/list, leaves and branches."""
+    """Yield every path into a nested dict or list, leaves and branches."""
     yield prefix
     if isinstance(obj, dict):
         for k, v in obj.items():
@@ -38,7 +38,7 @@ def paths(obj, prefix=()):
 
 
 def replaced(obj, path, value):
-    """A copy of ``obj`` with the value at ``path`` replaced (or the whole, for ())."""
+    """Return a copy of ``obj`` with the value at ``path`` swapped (the whole, for ())."""
     if not path:
         return value
     out = copy.deepcopy(obj)

@@ -124,8 +124,8 @@ def model_from_dict(data, source='model'):
     if not isinstance(data, dict):
         raise ModelError(source, type(data).__name__, 'must be a mapping with states, '
                          'decisions, P and R')
-    unknown = [k for k in data if k not in ('states', 'decisions', 'P', 'R', 'start',
-                                             'description')]
+    known = ('states', 'decisions', 'P', 'R', 'start', 'description')
+    unknown = [k for k in data if k not in known]
     if unknown:
         raise ModelError(str(unknown[0]), data[unknown[0]], 'unknown field')
     for field in ('states', 'decisions', 'P', 'R'):
