@@ -191,3 +191,23 @@ def test_closed_loop_takes_a_model_too_large_to_enumerate(tmp_path, capsys):
                  '--teach', '2', '--exploration', 'none', '--json']) == 0
     out = json.loads(capsys.readouterr().out)
     assert len(out['strategies']) == 6 and len(out['true_optimum'][0]) == m
+
+
+def test_simulate_writes_step_payoffs_and_learn_says_what_it_learned_from(tmp_path, capsys):
+    steps, totals = tmp_path / 'steps.jsonl', tmp_path / 'totals.jsonl'
+    for path, extra in ((steps, []), (totals, ['--no-step-payoffs'])):
+        assert main(['simulate', str(TABLE1), '--presentations', '6', '--steps', '10',
+                     '--seed', '1', '--step-noise', '2.5', '--out', str(path)] + extra) == 0
+    first = json.loads(steps.read_text().splitlines()[0])
+    assert len(first['step_payoffs']) == 10
+    assert abs(sum(first['step_payoffs']) - first['payoff']) < 1e-9
+    assert 'step_payoffs' not in json.loads(totals.read_text().splitlines()[0])
+    capsys.readouterr()
+    for path, mode, learned in ((steps, 'use', (60, 0)), (steps, 'ignore', (0, 6)),
+                                (totals, 'use', (0, 6))):
+        out = run_json(capsys, 'learn', '--model', str(TABLE1), str(path), '--step-payoffs',
+                       mode, '--json')
+        assert (out['learned_steps'], out['learned_totals']) == learned
+    with pytest.raises(SystemExit):
+        main(['learn', '--model', str(TABLE1), str(steps), '--step-payoffs', 'some'])
+    assert main(['simulate', str(TABLE1), '--out', str(steps), '--step-noise', 'nan']) == 2
