@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
 # The test suite: set up .venv if needed, then run pytest (unit, lint, DDS integration).
+# --fast: the DDS-free lane only (no node processes, no ROS traffic), under 90 s.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$ROOT/scripts/setup-venv.sh"
 cd "$ROOT"
-exec python -m pytest test --durations=15 "$@"
+args=()
+for a in "$@"; do
+  if [ "$a" = "--fast" ]; then args+=(-m "not ros"); else args+=("$a"); fi
+done
+exec python -m pytest test --durations=15 "${args[@]}"
