@@ -294,20 +294,28 @@ def test_g_and_b_score_the_last_reaction_where_the_payoff_is_a_score(make_node):
     assert 'g/b' not in '\n'.join(render(path.view))
 
 
-def test_the_correlation_of_consecutive_steps_is_estimated_and_whitened():
-    model = random_model(3, 2, np.random.default_rng(5))
-    rng, rho, sd = np.random.default_rng(6), -0.55, 6.0
-    est = OnlineEstimator(3, 2)
-    ps = simulate(model, 60, 30, np.random.default_rng(5))
-    for p in ps:  # the same chain, its steps' noise AR(1) as a room's paths are
+def ar_steps(model, presentations, seed, rho, sd):
+    """Sessions of 30 steps whose steps' noises are AR(1), as a room's paths are."""
+    rng = np.random.default_rng(seed + 1)
+    out = []
+    for p in simulate(model, presentations, 30, np.random.default_rng(seed)):
         noise, last = [], 0.0
         for _ in p.decisions:
             last = rho * last + math.sqrt(1 - rho ** 2) * sd * rng.standard_normal()
             noise.append(last)
         steps = tuple(float(model.R[k, i, j] + e) for k, i, j, e in
                       zip(p.decisions, p.states, p.states[1:], noise))
-        est.update(Presentation(p.states, p.decisions, math.fsum(steps),
+        out.append(Presentation(p.states, p.decisions, math.fsum(steps),
                                 step_payoffs=steps))
+    return out
+
+
+def test_the_correlation_of_consecutive_steps_is_estimated_and_whitened():
+    model = random_model(3, 2, np.random.default_rng(5))
+    rho, sd = -0.55, 6.0
+    est = OnlineEstimator(3, 2)
+    for p in ar_steps(model, 60, 5, rho, sd):
+        est.update(p)
     assert est.step_correlation == pytest.approx(rho, abs=0.1)
     assert est.s2 == pytest.approx(30 * sd ** 2, rel=0.2)  # a step's marginal variance
     independent = OnlineEstimator(3, 2)
@@ -323,18 +331,10 @@ def ar_session_error(monkeypatch, max_lag, seed):
     from bumper_mdp.core.posterior import payoff_posterior
     monkeypatch.setattr(inverse, 'MAX_STEP_LAG', max_lag)
     model = random_model(3, 2, np.random.default_rng(seed))
-    rng, rho, sd = np.random.default_rng(seed + 1), -0.55, 6.0
     est = OnlineEstimator(3, 2)
-    ps = simulate(model, 80, 30, np.random.default_rng(seed))
+    ps = ar_steps(model, 80, seed, -0.55, 6.0)
     for p in ps[:60]:
-        noise, last = [], 0.0
-        for _ in p.decisions:
-            last = rho * last + math.sqrt(1 - rho ** 2) * sd * rng.standard_normal()
-            noise.append(last)
-        steps = tuple(float(model.R[k, i, j] + e) for k, i, j, e in
-                      zip(p.decisions, p.states, p.states[1:], noise))
-        est.update(Presentation(p.states, p.decisions, math.fsum(steps),
-                                step_payoffs=steps))
+        est.update(p)
     mean, root = payoff_posterior(est)
     z2 = []
     for p in ps[60:]:

@@ -222,16 +222,16 @@ class TeleopRecorder(Node):
         self.cutter.coverage(msg.data)
 
     def on_score(self, msg):
-        try:
-            self.cutter.score(msg.data)
-            self.record('operator_score', 'std_msgs/msg/Float64', msg)
-        finally:
-            self.flush()
+        self.take_score(self.cutter.score, 'operator_score', msg)
 
     def on_reaction_score(self, msg):
+        self.take_score(self.cutter.score_reaction, 'reaction_score', msg)
+
+    def take_score(self, take, topic, msg):
+        """Give the cutter a score, record it if taken, publish what it finished."""
         try:
-            self.cutter.score_reaction(msg.data)
-            self.record('reaction_score', 'std_msgs/msg/Float64', msg)
+            take(msg.data)
+            self.record(topic, 'std_msgs/msg/Float64', msg)
         finally:
             self.flush()
 
