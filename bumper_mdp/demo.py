@@ -208,17 +208,20 @@ class Demo:
             mon = Monitor(self.model, self.namespaces)
             self.wait_connected(mon)
             wall0 = time.monotonic()
-            self.phase(mon, 1, lambda: len(mon.presentations) >= self.teach or (
+            shown, last = self.phase(mon, 1, lambda: len(mon.presentations) >= self.teach or (
                 mon.presentations and mon.strategy is not None and
                 mon.confidence >= self.threshold), self.teach)
-            self.ended = 'confident' if mon.confidence >= self.threshold else 'maximum'
-            self.confidence = mon.confidence
-            print(f'phase 1 ended after {len(mon.presentations)} presentations: '
-                  + (f'the learner is confident ({mon.confidence:.3f} >= {self.threshold})'
-                     if self.ended == 'confident' else
-                     f'the maximum of {self.teach} (confidence {mon.confidence:.3f})'),
-                  flush=True)
             switch = mon.mark_switch(self.sessions)
+            # what the operator taught: also one that ended while phase 1 was ending
+            taught = [p for p in mon.presentations if p['t_end'] <= mon.switch_of(p)]
+            last = self.finish_lines(mon, taught, shown, self.teach, last)
+            self.confidence = last[0] if last else mon.confidence
+            self.ended = 'confident' if self.confidence >= self.threshold else 'maximum'
+            print(f'phase 1 ended after {len(taught)} presentations: '
+                  + (f'the learner is confident ({self.confidence:.3f} >= {self.threshold})'
+                     if self.ended == 'confident' else
+                     f'the maximum of {self.teach} (confidence {self.confidence:.3f})'),
+                  flush=True)
             for ns in self.namespaces:
                 mon.set_enabled(f'{ns}/scripted_operator'.lstrip('/'), False)
                 mon.set_enabled(f'{ns}/policy_executor'.lstrip('/'), True)
@@ -226,7 +229,9 @@ class Demo:
                   f'(hot-swapped while running)', flush=True)
             self.switch = switch
             total = self.run_n * self.robots
-            self.phase(mon, 2, lambda: len(mon.policy_presentations()) >= total, total)
+            shown, last = self.phase(mon, 2, lambda: len(mon.policy_presentations()) >=
+                                     total, total)
+            self.finish_lines(mon, list(mon.policy_presentations()), shown, total, last)
             wall = time.monotonic() - wall0
             return self.summary(mon, wall)
         finally:
@@ -263,7 +268,7 @@ class Demo:
                                 'learned policy runs for') + f' {total} presentations of '
               f'{self.bumps} bumps', flush=True)
         deadline = time.monotonic() + self.args.timeout
-        shown = 0
+        shown, last = 0, None
         while not done():
             rclpy.spin_once(mon, timeout_sec=0.05)
             self.check_alive()
@@ -275,18 +280,28 @@ class Demo:
                 if belief is None:
                     break
                 shown += 1
+                last = belief
                 self.show_line(shown, total, ps[shown - 1], *belief)
-        deadline = time.monotonic() + 2.0  # the last lines: what the learner said of them
-        # the phase's own (a copy), not those that come while it waits
-        ps = list(mon.presentations if n == 1 else mon.policy_presentations())
+        return shown, last
+
+    def finish_lines(self, mon, ps, shown, total, last=None):
+        """
+        Print the lines of ``ps[shown:]``, the phase's own presentations, once each.
+
+        Each waits (2 s at most in all) for what the learner said after it; returns the
+        last line's ``(confidence, strategy)`` (``last``: that of the lines before).
+        """
+        import rclpy
+        deadline = time.monotonic() + 2.0
         while shown < len(ps):
             rclpy.spin_once(mon, timeout_sec=0.05)
             belief = mon.learned_at(ps[shown])
             if belief is None and time.monotonic() < deadline:
                 continue
             shown += 1
-            self.show_line(shown, total, ps[shown - 1], *(belief or (
-                mon.confidence, mon.show(mon.strategy))))
+            last = belief or (mon.confidence, mon.show(mon.strategy))
+            self.show_line(shown, total, ps[shown - 1], *last)
+        return last
 
     @staticmethod
     def show_line(shown, total, p, confidence, strategy):

@@ -10,6 +10,7 @@ from rclpy.node import Node
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 
 from bumper_mdp.core.model import describe_strategy
+from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
 from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS, STREAM_QOS
 
 #: The learner's diagnostics counters that together count the presentations it took.
@@ -94,12 +95,15 @@ class Monitor(Node):
         Presentations wholly after the switch to the executor.
 
         The one running at the switch started where the last finished one ended; it
-        is part operator, part policy, so it counts for neither. In a fleet each
-        robot runs on its own simulated clock: the switch is per session.
+        is part operator, part policy, so it counts for neither; nor does one the
+        operator still drove while the switch took effect (its ``decided_by`` says
+        so: a lock-stepped world runs many bumps in that time). In a fleet each robot
+        runs on its own simulated clock: the switch is per session.
         """
         if self.phase2_from is None:
             return []
-        return [p for p in self.presentations if p['t_start'] > self.switch_of(p)]
+        return [p for p in self.presentations if p['t_start'] > self.switch_of(p) and
+                TELEOP_SOURCE not in (p.get('decided_by') or ())]
 
     def switch_of(self, p):
         """Return the switch time on the clock of ``p``'s robot."""

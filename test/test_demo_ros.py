@@ -25,8 +25,9 @@ def test_demo_markov_world_learns_and_hot_swaps_the_optimum(tmp_path):
     assert s['strategy_index'] == [1, 2] and s['true_strategy_index'] == [1, 2]
     assert s['strategy'] == ['back_turn_left', 'back_turn_right']
     assert s['executor_strategy_index'] == [1, 2]  # hot-swapped into the executor
-    # phase 1 ends once the learner is confident, or at the default maximum of 12
-    assert 2 <= s['presentations'] <= 12
+    # phase 1 ends once the learner is confident, or at the default maximum of 12 (the
+    # markov world's step payoffs are exact: one presentation can be enough)
+    assert 1 <= s['presentations'] <= 12
     assert (s['phase1_ended'] == 'confident') == (s['confidence'] >= 0.95)
     assert f'phase 1 ended after {s["presentations"]} presentations' in proc.stdout
     # each presentation's line shows what the learner said after it: the last one of

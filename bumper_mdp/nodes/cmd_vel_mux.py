@@ -34,8 +34,10 @@ from bumper_mdp.core.mux import (
 from bumper_mdp.nodes.common import (
     declare, LATCHED_QOS, run, stamp_s, STREAM_QOS, subscribe)
 
-DEFAULT_TOPICS = (('executor', 'executor_cmd_vel', 0.5, 10),
-                  ('teleop', 'teleop_cmd_vel', 0.5, 100))
+#: The sources' names (``cmd_vel_source``, the recorder's ``decided_by``).
+EXECUTOR_SOURCE, TELEOP_SOURCE = 'executor', 'teleop'
+DEFAULT_TOPICS = ((EXECUTOR_SOURCE, 'executor_cmd_vel', 0.5, 10),
+                  (TELEOP_SOURCE, 'teleop_cmd_vel', 0.5, 100))
 DEFAULT_LOCKS = (('pause_executor', 'pause_executor', 0.0, 50),)
 #: How often the selection is checked for a source that timed out (Hz).
 CHECK_RATE = 20.0

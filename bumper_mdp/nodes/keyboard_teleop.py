@@ -50,6 +50,7 @@ from bumper_mdp.nodes.common import (
     declare, LATCHED_QOS, PRESENTATIONS_QOS, run, stamp_s, strategy_from_msg, STREAM_QOS,
     subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
+from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
 from bumper_mdp.teleop_screen import (
     ARROWS, DEFAULT_SIZE, LINK_TIMEOUT, MOVES, REACTION_SCORES, screen, SHOWN, TeleopView)
 
@@ -57,7 +58,7 @@ from bumper_mdp.teleop_screen import (
 #: (faster than anyone reacts to what they see, s).
 REACTION_GRACE = 0.15
 #: The mux's name of this teleop's source (config/bumper_mdp.yaml): its bumps are ours.
-OWN_SOURCE = 'teleop'
+OWN_SOURCE = TELEOP_SOURCE
 
 
 class KeyboardTeleop(ReactiveDriver):
