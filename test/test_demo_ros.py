@@ -37,7 +37,7 @@ def test_demo_markov_world_learns_and_hot_swaps_the_optimum(tmp_path):
     assert len(lines) == s['presentations'], phase1
     assert lines[-1].endswith(f'confidence {s["confidence"]:.3f}'), (lines[-1], s['confidence'])
     lo, hi = s['policy_mean_payoff_interval']
-    assert lo < s['policy_mean_payoff'] < hi
+    assert lo <= s['policy_mean_payoff'] <= hi  # equal payoffs: an interval of width 0
     assert len(s['payoff_estimates']) == 2 and len(s['payoff_estimates'][0]) == 2
     # the learned policy beats the operator's random teaching, near the optimum 71.15
     assert s['policy_mean_payoff'] > s['operator_mean_payoff']
