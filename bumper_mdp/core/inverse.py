@@ -234,12 +234,20 @@ class OnlineEstimator:
         self._drop_stale(len(stale))
         return Step('learned', z, len(stale))
 
+    def _gate_noise(self):
+        """Return the noise variance the gate counts: ``s2``, at least its floor."""
+        scale = min(self.scale, MAX_MAGNITUDE)  # bounded payoffs: no square overflows
+        return max(self.s2, (GATE_NOISE_FLOOR * scale) ** 2)
+
+    def _first_guess(self, p):
+        """Return the unknowns' fit, or before any update ``p``'s mean payoff per step."""
+        return self.rls.theta if self.rls.updates else \
+            np.full(self.rls.n, p.payoff / len(p.decisions))
+
     def _z(self, e, s):
         """How implausible an innovation ``e`` (variance factor ``s``) is, in sds."""
         with np.errstate(over='ignore', invalid='ignore'):
-            scale = min(self.scale, MAX_MAGNITUDE)  # bounded payoffs: no square overflows
-            floor = (GATE_NOISE_FLOOR * scale) ** 2
-            return float(abs(e) / np.sqrt(max(self.s2, floor) * s))
+            return float(abs(e) / np.sqrt(self._gate_noise() * s))
 
     def _agree(self, held):
         """
@@ -281,22 +289,19 @@ class OnlineEstimator:
             return self._z(*self._innovation(p))
         X, y = self._step_rows(p)
         rls = self.rls
-        theta = rls.theta if rls.updates else np.full(rls.n, p.payoff / len(p.decisions))
+        theta = self._first_guess(p)
         nz = np.flatnonzero(np.abs(X).sum(axis=0))
         with np.errstate(all='ignore'):
             e = y - X[:, nz] @ theta[nz]
             F = np.eye(len(y)) + X[:, nz] @ rls.C[np.ix_(nz, nz)] @ X[:, nz].T / \
                 rls.forgetting
-            scale = min(self.scale, MAX_MAGNITUDE)
-            floor = (GATE_NOISE_FLOOR * scale) ** 2
-            chi2 = float(e @ np.linalg.solve(F, e)) / max(self.s2, floor)
+            chi2 = float(e @ np.linalg.solve(F, e)) / self._gate_noise()
             r = len(y)
             z = ((chi2 / r) ** (1.0 / 3.0) - (1.0 - 2.0 / (9.0 * r))) / np.sqrt(2.0 / (9.0 * r))
         return float(z) if np.isfinite(z) else float('inf')
 
     def _innovation(self, p):
-        theta0 = self.rls.theta if self.rls.updates else \
-            np.full(self.rls.n, p.payoff / len(p.decisions))
+        theta0 = self._first_guess(p)
         x = self.regressor_of(p)
         nz = np.flatnonzero(x)
         e = p.payoff - float(x[nz] @ theta0[nz])
@@ -311,7 +316,7 @@ class OnlineEstimator:
             # presentation's mean payoff per step, not at 0 (which would rank every
             # pair not yet demonstrated as worthless). Both regressors' unknowns are
             # per-step payoffs.
-            rls.theta = np.full(rls.n, y / len(p.decisions))
+            rls.theta = self._first_guess(p)
         scored = p.scored_steps
         try:
             with np.errstate(all='ignore'):  # overflow shows as non-finite, refused below
@@ -338,7 +343,7 @@ class OnlineEstimator:
             weight = weight * self.forgetting + dof
             s2, count = s2 + (u - s2) * dof / weight, count + dof
         lags = self.lags
-        if scored and lag is not None:
+        if lag is not None:
             lags = (self.lags[0] * self.forgetting + lag[0],
                     self.lags[1] * self.forgetting + lag[1])
         if not (np.isfinite(theta).all() and np.isfinite(C).all() and np.isfinite(s2) and

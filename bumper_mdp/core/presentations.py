@@ -93,16 +93,14 @@ class Presentation:
         for n, v in enumerate(values):
             if v is None:
                 continue
-            if not (isinstance(v, (float, int)) and not isinstance(v, bool) and
-                    math.isfinite(v)):
-                raise InputError(f'step_payoffs[{n}]', v, 'must be a finite number or null')
+            v = finite_number(f'step_payoffs[{n}]', v)
             if abs(v) > MAX_STEP_PAYOFF:
                 raise InputError(f'step_payoffs[{n}]', v, f'beyond any payoff of a step '
                                  f'(at most {MAX_STEP_PAYOFF:g})')
             if self.nonnegative and v < 0.0:
                 raise InputError(f'step_payoffs[{n}]', v, 'cannot be negative: it is a '
                                  'path or an area')
-            given.append(float(v))
+            given.append(v)
         total = math.fsum(given)
         tolerance = max(1e-9, SUM_TOLERANCE * (math.fsum(map(abs, given)) + abs(self.payoff)))
         if len(given) == steps and abs(total - self.payoff) > tolerance:

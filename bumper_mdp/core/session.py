@@ -39,11 +39,6 @@ class Outcome:
     skipped: int = 0          # presentations of its source skipped before it (a gap)
     out_of_order: bool = False  # it came after a later one of its source
 
-    @property
-    def learned(self) -> bool:
-        """Whether the estimator took it (now, or as part of a change)."""
-        return self.kind in ('learned', 'change')
-
 
 class LearningSession:
     """
@@ -88,11 +83,10 @@ class LearningSession:
             source, index = p.source
             seen = self.seen.setdefault(source, SeenIndices())
             before = seen.last
-            skipped = seen.add(index)
-            if skipped and (before >= 0 or index > 0):
+            skipped = seen.add(index)  # a new source's first index 0 skips nothing
+            if skipped:
                 self.counts['gaps'] += 1
             else:
-                skipped = 0
                 late = index < before
                 self.counts['out_of_order'] += late
         if self.step_payoffs == 'ignore':

@@ -71,8 +71,6 @@ from bumper_mdp.nodes.common import (
 PUBLISH_WHEN = ('identifiable', 'confident')
 
 SNAPSHOT_FORMAT = 'bumper_mdp.learner/2'
-#: Snapshot formats a learner reads (the estimator inside is versioned on its own).
-READABLE_SNAPSHOTS = (SNAPSHOT_FORMAT,)
 
 
 class Learner(Node):
