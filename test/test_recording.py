@@ -37,6 +37,18 @@ class Drive:
             self.c.bump(state, self.t)
             self.c.odom(self.t, self.x, self.y, self.yaw, 0.0, 0.0)
 
+    def leg(self, state, metres=1.0, angle=1.5, covered=None):
+        """
+        React to the last bump, drive on ``metres`` and bump ``state``.
+
+        ``covered``: the area the coverage says just before that bump.
+        """
+        self.react(angle)
+        self.forward(metres)
+        if covered is not None:
+            self.c.coverage(covered)
+        self.bump(state)
+
     def react(self, angle):
         for _ in range(3):  # back up 0.3 m: not useful path
             self.x -= 0.1 * math.cos(self.yaw)
@@ -114,10 +126,7 @@ def test_coverage_payoff_and_bad_input():
     d = Drive(c)
     c.coverage(1.0)
     d.bump('left_bumper')
-    d.react(1.5)
-    d.forward(1.0)
-    c.coverage(1.75)
-    d.bump('right_bumper')
+    d.leg('right_bumper', covered=1.75)
     assert c.finished[0].presentation.payoff == pytest.approx(0.75)
     with pytest.raises(InputError, match='bumper.frame_id'):
         c.bump('rear_bumper', 99.0)

@@ -26,9 +26,7 @@ def test_the_recorder_gives_each_step_its_path_and_they_add_up_to_the_total():
     d.bump('left_bumper')
     for metres, state in ((2.0, 'right_bumper'), (0.5, 'left_bumper'),
                           (1.25, 'left_bumper')):
-        d.react(1.5)
-        d.forward(metres)
-        d.bump(state)
+        d.leg(state, metres)
     p = c.finished[0].presentation
     assert p.step_payoffs == pytest.approx((2.0, 0.5, 1.25))
     assert math.fsum(p.step_payoffs) == pytest.approx(p.payoff, abs=1e-12)
@@ -38,9 +36,7 @@ def test_a_step_longer_than_the_odometry_history_still_has_its_path():
     c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=2)
     d = Drive(c)
     d.bump('left_bumper')
-    d.react(1.5)
-    d.forward(1.0)
-    d.bump('right_bumper')
+    d.leg('right_bumper')
     d.react(1.5)
     for _ in range(10):            # 10 m in 5,000 samples: more than the history holds
         d.forward(1.0, steps=500)
@@ -53,14 +49,8 @@ def test_the_recorder_gives_each_step_its_new_area():
     d = Drive(c)
     c.coverage(1.0)
     d.bump('left_bumper')
-    d.react(1.5)
-    d.forward(1.0)
-    c.coverage(1.75)
-    d.bump('right_bumper')
-    d.react(1.5)
-    d.forward(1.0)
-    c.coverage(2.0)
-    d.bump('right_bumper')
+    d.leg('right_bumper', covered=1.75)
+    d.leg('right_bumper', covered=2.0)
     p = c.finished[0].presentation
     assert p.payoff == pytest.approx(1.0) and p.step_payoffs == pytest.approx((0.75, 0.25))
 
@@ -69,9 +59,7 @@ def test_a_score_is_the_total_only():
     c = PresentationCutter(STATES, DECISIONS, ANGLES, 1, payoff='operator_score')
     d = Drive(c)
     d.bump('left_bumper')
-    d.react(1.5)
-    d.forward(1.0)
-    d.bump('right_bumper')
+    d.leg('right_bumper')
     c.score(3.0)
     assert c.finished[0].presentation.step_payoffs is None
 
@@ -222,20 +210,14 @@ def scored_session(bumps):
     return c, d
 
 
-def react_and_bump(d, state='right_bumper'):
-    d.react(1.5)
-    d.forward(1.0)
-    d.bump(state)
-
-
 def test_a_scored_reaction_is_its_steps_payoff_and_the_score_its_total():
     c, d = scored_session(3)
     with pytest.raises(InputError, match='reaction_score'):
         c.score_reaction(1.0)  # nothing decided yet
-    react_and_bump(d)
+    d.leg('right_bumper')
     assert c.score_reaction(1.0) == 0
-    react_and_bump(d)
-    react_and_bump(d)         # the third closes it; it waits for its score
+    d.leg('right_bumper')
+    d.leg('right_bumper')         # the third closes it; it waits for its score
     assert c.finished == [] and c.waiting_for_score
     assert c.score_reaction(-1.0) == 2  # the last reaction of the one waiting
     c.score(4.0)
@@ -245,9 +227,9 @@ def test_a_scored_reaction_is_its_steps_payoff_and_the_score_its_total():
 
 def test_every_reaction_scored_needs_no_presentation_score():
     c, d = scored_session(2)
-    react_and_bump(d)
+    d.leg('right_bumper')
     c.score_reaction(2.0)
-    react_and_bump(d)
+    d.leg('right_bumper')
     assert c.waiting_for_score
     c.score_reaction(0.5)
     assert not c.waiting_for_score
