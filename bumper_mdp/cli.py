@@ -209,22 +209,25 @@ def cmd_teach(args):
 def cmd_demo(args):
     import signal
     from rclpy.executors import ExternalShutdownException
-    from bumper_mdp.demo import DemoError, run_demo
+    from bumper_mdp.demo import DemoError, run_demo, TERMINATED
 
-    def terminated(signum, frame):
-        raise KeyboardInterrupt  # SIGTERM (as timeout sends it) stops it as Ctrl-C does
-
-    previous = signal.signal(signal.SIGTERM, terminated)  # before rclpy chains to it
+    # SIGTERM (as timeout sends it) stops it as Ctrl-C does. The handler only notes it:
+    # raised at once it could land inside rclpy's C code; the demo's loops raise it.
+    previous = signal.signal(signal.SIGTERM, lambda signum, frame: TERMINATED.set())
     try:
         return run_demo(args)
     except DemoError as e:
         print(f'bumper-mdp demo: {e}', file=sys.stderr)
         return 1
-    except (KeyboardInterrupt, ExternalShutdownException):
-        print('bumper-mdp demo: stopped; its nodes are stopped too', file=sys.stderr)
-        return 130
+    except Exception as e:  # noqa: B902 - rclpy raises what it likes once shut down
+        if not (isinstance(e, ExternalShutdownException) or TERMINATED.is_set()):
+            raise
+    except KeyboardInterrupt:
+        pass
     finally:
         signal.signal(signal.SIGTERM, previous)
+    print('bumper-mdp demo: stopped; its nodes are stopped too', file=sys.stderr)
+    return 130
 
 
 def cmd_report(args):

@@ -23,6 +23,7 @@ the start, so you can watch the executor follow it (or, with ``none``, not).
 import json
 import os
 from pathlib import Path
+import threading
 import time
 
 import numpy as np
@@ -33,6 +34,9 @@ from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.processes import child_env, NodeProcess, REMAPS, robot_remaps, world_id
 from bumper_mdp.report import per_bump
 from bumper_mdp.resources import config_path
+
+#: Set by ``bumper-mdp demo``'s SIGTERM handler: the demo's loops stop as on Ctrl-C.
+TERMINATED = threading.Event()
 
 DEMO_NODES = ('base_sim', 'teleop_recorder', 'learner', 'policy_executor', 'scripted_operator',
               'cmd_vel_mux')
@@ -190,6 +194,9 @@ class Demo:
             proc.close()
 
     def check_alive(self):
+        """Raise DemoError if a node died, KeyboardInterrupt once SIGTERM was noted."""
+        if TERMINATED.is_set():
+            raise KeyboardInterrupt
         for name, proc in self.procs.items():
             if not proc.alive():
                 tail = proc.output().strip().splitlines()[-3:]
@@ -295,6 +302,7 @@ class Demo:
         deadline = time.monotonic() + 2.0
         while shown < len(ps):
             rclpy.spin_once(mon, timeout_sec=0.05)
+            self.check_alive()
             belief = mon.learned_at(ps[shown])
             if belief is None and time.monotonic() < deadline:
                 continue
