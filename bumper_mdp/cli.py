@@ -378,8 +378,9 @@ def build_parser():
     p.set_defaults(func=cmd_report)
 
     p = sub.add_parser('bench', help='benchmarks that print figures')
-    p.add_argument('name', choices=['learning', 'teaching', 'steps', 'adaptive', 'fleet',
-                                    'solvers', 'rooms', 'ros', 'durability', 'horizon', 'all'])
+    p.add_argument('name', choices=['learning', 'teaching', 'steps', 'discovery', 'adaptive',
+                                    'fleet', 'solvers', 'rooms', 'ros', 'durability',
+                                    'horizon', 'all'])
     p.add_argument('--quick', action='store_true', help='smaller sizes, for a smoke run')
     p.set_defaults(func=cmd_bench)
     return parser

@@ -19,7 +19,8 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 import numpy as np
 import pytest
-from std_msgs.msg import Bool, Float64, Header, Int32MultiArray, MultiArrayDimension, String
+from std_msgs.msg import (
+    Bool, Float64, Float64MultiArray, Header, Int32MultiArray, MultiArrayDimension, String)
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.nodes.base_sim import BaseSim
@@ -122,6 +123,21 @@ arrays = st.one_of(
               st.lists(st.one_of(st.integers(-3, 3), int32), max_size=6)),
     st.builds(int_array, st.just([('state', 2)]),
               st.lists(st.integers(0, 1), min_size=2, max_size=2)))
+
+
+def float_array(dims, data):
+    msg = Float64MultiArray(data=data)
+    msg.layout.dim = [MultiArrayDimension(label=label, size=size, stride=size)
+                      for label, size in dims]
+    return msg
+
+
+float_arrays = st.one_of(
+    st.builds(float_array, st.lists(st.tuples(st.sampled_from(['state', 'bound', '', 'x']),
+                                              st.integers(0, 2**32 - 1)), max_size=3),
+              st.lists(floats, max_size=6)),
+    st.builds(float_array, st.just([('state', 2)]),
+              st.lists(st.floats(-4.0, 4.0), min_size=2, max_size=2)))
 floats32 = st.one_of(st.floats(width=32), st.sampled_from([0.2, 0.1, math.inf, 3.0]))
 
 
@@ -137,7 +153,7 @@ scans = st.builds(laser_scan, st.tuples(floats32, floats32, floats32),
                   st.integers(0, 2**31 - 1))
 MESSAGES = {String: texts, Header: headers, Twist: twists, TwistStamped: promises,
             Odometry: odoms,
-            Float64: float64s, Int32MultiArray: arrays,
+            Float64: float64s, Int32MultiArray: arrays, Float64MultiArray: float_arrays,
             Bool: st.builds(Bool, data=st.booleans()), LaserScan: scans}
 
 
@@ -154,7 +170,7 @@ def state_of(node):
     if isinstance(node, CmdVelMux):
         return repr((node.arbiter.sources, node.arbiter.locks, node.current))
     return repr((getattr(node, 'strategy', None), getattr(node, 'pending', None),
-                 node.active, getattr(node, 'waiting', None)))
+                 getattr(node, 'reactions', None), node.active, getattr(node, 'waiting', None)))
 
 
 def check_invariants(node):
@@ -170,6 +186,7 @@ def check_invariants(node):
 
 
 NODE_SETUPS = [(Learner, {'model_file': str(TABLE1)}),
+               (Learner, {'discover': True}),
                (PolicyExecutor, {}),
                (ScriptedOperatorNode, {}),
                (TeleopRecorder, {'session_dir': ''}),
@@ -184,6 +201,7 @@ NODE_SETUPS = [(Learner, {'model_file': str(TABLE1)}),
 
 @pytest.mark.parametrize('node_class, params', NODE_SETUPS,
                          ids=[f'{c.__name__}-{p.get("world", "")}'
+                              + ('-discover' if p.get('discover') else '')
                               + ('-lockstep' if p.get('lockstep') else '')
                               for c, p in NODE_SETUPS])
 def test_generated_messages_are_taken_or_refused_cleanly(make_node, node_class, params):

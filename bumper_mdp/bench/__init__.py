@@ -1,8 +1,9 @@
 """
 Benchmarks that print figures; each compares against a baseline in the same run.
 
-``bumper-mdp bench learning|teaching|steps|adaptive|solvers|rooms|ros|durability|fleet|
+``bumper-mdp bench learning|teaching|steps|discovery|adaptive|solvers|rooms|ros|durability|fleet|
 horizon|all``; ``steps`` learns from each step's payoff against the totals only;
+``discovery`` lets the robot find reactions it was never shown, in the rooms;
 ``ros`` runs the nodes over DDS (latency, simulator speed-up, learner update, the
 node pipeline's levers, and ``durability``: the learner's sustained rate with its
 journal on); ``fleet`` runs 1, 2 and 3 robots feeding one learner; ``horizon`` the
@@ -24,6 +25,9 @@ def run_bench(name, quick=False):
     if name in ('steps', 'all'):
         from bumper_mdp.bench.steps import main as steps
         steps(quick)
+    if name in ('discovery', 'all'):
+        from bumper_mdp.bench.discovery import main as discovery
+        discovery(quick)
     if name in ('adaptive', 'all'):
         from bumper_mdp.bench.adaptive import main as adaptive
         adaptive(quick)

@@ -50,6 +50,9 @@ class Presentation:
     presentation), so a replay drops a repeat as the learner node does.
     ``step_payoffs``: the payoff of each step (None for a step without its own), or
     None when the presentation has only its total, as in the paper.
+    ``turns``: the turn each reaction actually drove (rad, + = left, REP 103), or
+    None: ``decisions[n]`` is its nearest named decision, ``turns[n]`` the reaction
+    itself, which reaction discovery learns from.
     """
 
     states: tuple
@@ -59,6 +62,7 @@ class Presentation:
     kind: Optional[str] = dataclasses.field(default=None, compare=False)
     source: Optional[tuple] = dataclasses.field(default=None, compare=False)
     step_payoffs: Optional[tuple] = None
+    turns: Optional[tuple] = None
 
     def check(self, m, K):
         """Raise InputError naming the field if this does not fit m states, K decisions."""
@@ -82,6 +86,13 @@ class Presentation:
                              f'(at most {MAX_STEP_PAYOFF:g} per step)')
         if self.step_payoffs is not None:
             self._check_steps(steps)
+        if self.turns is not None:
+            if len(self.turns) != steps:
+                raise InputError('turns', f'{len(self.turns)} entries', f'must have one per '
+                                 f'decision ({steps})')
+            for n, a in enumerate(self.turns):
+                if abs(finite_number(f'turns[{n}]', a)) > math.pi + 1e-9:
+                    raise InputError(f'turns[{n}]', a, 'must be a turn in [-pi, pi] rad')
         return self
 
     def _check_steps(self, steps):
@@ -165,6 +176,11 @@ def presentation_from_obj(obj, states, decisions):
             raise InputError('step_payoffs', steps, 'must be a list of numbers or nulls')
         steps = tuple(None if v is None else finite_number(f'step_payoffs[{n}]', v)
                       for n, v in enumerate(steps))
+    turns = obj.get('turns')
+    if turns is not None:
+        if not isinstance(turns, list):
+            raise InputError('turns', turns, 'must be a list of angles (rad)')
+        turns = tuple(finite_number(f'turns[{n}]', v) for n, v in enumerate(turns))
     source = None
     if 'session' in obj and 'index' in obj:
         try:
@@ -172,7 +188,7 @@ def presentation_from_obj(obj, states, decisions):
         except InputError:
             source = None  # a file's line without a usable name: learned, never a repeat
     p = Presentation(idx[0], idx[1], payoff, kind in NONNEGATIVE_PAYOFFS, kind, source,
-                     steps)
+                     steps, turns)
     return p.check(len(states), len(decisions))
 
 
@@ -182,6 +198,8 @@ def presentation_to_obj(p, states, decisions):
            'decisions': [decisions[k] for k in p.decisions], 'payoff': p.payoff}
     if p.step_payoffs is not None:
         obj['step_payoffs'] = list(p.step_payoffs)
+    if p.turns is not None:
+        obj['turns'] = list(p.turns)
     return obj
 
 

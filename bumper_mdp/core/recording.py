@@ -29,7 +29,9 @@ without reaction``); the same bumper again within ``bump_debounce`` s with no mo
 is the same contact, not a new bump (counted in ``repeated_bumps``). A reaction
 whose turn lies between two decisions' angles (``classify_reaction``) is no
 decision either: the presentation ends at its bump (``ended_by: unclear
-reaction``, with the turn in ``unclear_turn``).
+reaction``, with the turn in ``unclear_turn``). With ``discover`` (reaction
+discovery) every turn is a reaction: each presentation records the turn driven in
+``turns`` and the nearest named decision in ``decisions``, and no turn is unclear.
 """
 
 from collections import deque
@@ -39,7 +41,7 @@ from typing import Optional
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.presentations import NONNEGATIVE_PAYOFFS, PAYOFFS, Presentation
-from bumper_mdp.core.reactions import classify_reaction, wrap_angle
+from bumper_mdp.core.reactions import classify_reaction, UNCLEAR_MARGIN, wrap_angle
 
 #: The same bumper again within this long, with no motion, is the same contact (s);
 #: base_sim debounces its contacts by the same time.
@@ -68,6 +70,7 @@ class OpenPresentation:
     times: list = field(default_factory=list)      # stamp of each state's bump
     decisions: list = field(default_factory=list)  # 0-based
     decided_by: list = field(default_factory=list)  # source per decision, or None
+    turns: list = field(default_factory=list)    # rad, the turn of each decision
     useful: list = field(default_factory=list)   # useful path at each bump, once known
     covered: list = field(default_factory=list)  # covered area at each bump
     scores: dict = field(default_factory=dict)   # decision number -> the operator's score
@@ -95,7 +98,7 @@ class PresentationCutter:
     """Feed ``bump``, ``odom``, ``coverage`` and ``score``; collect ``finished``."""
 
     def __init__(self, states, decisions, turn_angles, bumps_per_presentation=30,
-                 payoff='useful_path', debounce=DEFAULT_DEBOUNCE):
+                 payoff='useful_path', debounce=DEFAULT_DEBOUNCE, discover=False):
         if payoff not in PAYOFFS:
             raise InputError('payoff', payoff, f'must be one of {list(PAYOFFS)}')
         if bumps_per_presentation < 0:
@@ -104,6 +107,9 @@ class PresentationCutter:
         self.states, self.decisions = tuple(states), tuple(decisions)
         self.turn_angles = list(turn_angles)
         self.per_presentation = int(bumps_per_presentation)
+        #: Reaction discovery: every turn is a reaction, recorded in ``turns``; its
+        #: decision is the nearest named one, and no turn is unclear.
+        self.discover = bool(discover)
         self.payoff_kind = payoff
         self.recording = self.per_presentation > 0  # manual mode waits for start()
         self.finished = []   # Finished, in order
@@ -332,13 +338,15 @@ class PresentationCutter:
         if self._current is None:
             return
         turn = wrap_angle(yaw - self._yaw_at(r.t))
-        k = classify_reaction(turn, self.turn_angles)
+        k = classify_reaction(turn, self.turn_angles,
+                              margin=0.0 if self.discover else UNCLEAR_MARGIN)
         if k is None:  # between two decisions: refuse to guess
             self._reaction = r
             self._cut('unclear reaction', turn)
             return
         if len(self._current.decisions) < len(self._current.states):
             self._current.decisions.append(k)
+            self._current.turns.append(turn)
             self._current.decided_by.append(r.decided_by if r.started else self.source)
 
     def _still_since(self, r, t):
@@ -421,7 +429,8 @@ class PresentationCutter:
                 else:  # what rounding made a hair below 0
                     steps = tuple(max(v, 0.0) for v in steps)
             p = Presentation(tuple(c.states), tuple(c.decisions), c.payoff,
-                             self.payoff_kind in NONNEGATIVE_PAYOFFS, step_payoffs=steps)
+                             self.payoff_kind in NONNEGATIVE_PAYOFFS, step_payoffs=steps,
+                             turns=tuple(c.turns) if self.discover else None)
             try:
                 p.check(len(self.states), len(self.decisions))
             except InputError as e:  # dropped, so the ones after it are not held up

@@ -91,6 +91,30 @@ def strategy_from_msg(msg, states, decisions):
     return tuple(int(k) for k in data)
 
 
+def reactions_msg(angles):
+    """``Float64MultiArray`` of a reaction strategy: dim ``state``, the turn (rad) per state."""
+    return labelled_array(Float64MultiArray, [float(a) for a in angles],
+                          [('state', len(angles))])
+
+
+def reactions_from_msg(msg, states, limits=(-math.pi, math.pi)):
+    """Validate a reaction strategy message; returns the turns (rad) or raises InputError."""
+    dims = list(msg.layout.dim)
+    if len(dims) != 1 or dims[0].label != 'state':
+        raise InputError('layout.dim', [d.label for d in dims],
+                         "must be one dimension labelled 'state'")
+    data = list(msg.data)
+    if len(data) != len(states) or dims[0].size != len(states):
+        raise InputError('data', data, f'must have one turn per state '
+                         f'({len(states)}: {list(states)})')
+    lo, hi = limits
+    for i, a in enumerate(data):
+        if not math.isfinite(a) or not lo - 1e-9 <= a <= hi + 1e-9:
+            raise InputError(f'data[{i}]', a, f'the turn for state {states[i]!r} must be '
+                             f'within the executor\'s turn_limits [{lo:.4g}, {hi:.4g}] rad')
+    return tuple(float(a) for a in data)
+
+
 def run(node_class, args=None):
     """
     Spin one node the way demo_nodes_py does; returns the process's exit code.

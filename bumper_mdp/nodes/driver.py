@@ -114,6 +114,10 @@ class ReactiveDriver(Node):
     def manoeuvre_done(self):
         """Call after each manoeuvre, before cruising on."""
 
+    def turn_of(self, state, decision):
+        """Return the turn (rad) to run for ``decision`` in ``state``: its turn angle."""
+        return self.turn_angles[decision]
+
     def idle_command(self):
         """Return the command between manoeuvres: cruise forward (None: publish nothing)."""
         return (self.forward_speed, 0.0)
@@ -160,7 +164,7 @@ class ReactiveDriver(Node):
 
     def start_manoeuvre(self, i, k):
         """Run decision ``k``'s manoeuvre for a bump in state ``i``."""
-        m = manoeuvre(self.turn_angles[k], self.backup_speed, self.backup_duration,
+        m = manoeuvre(self.turn_of(i, k), self.backup_speed, self.backup_duration,
                       self.turn_rate)
         self.active = RunningManoeuvre(m, self.now(), i, k)
         self.get_logger().debug(f'bump {self.states[i]}: {self.decisions[k]}')

@@ -55,6 +55,9 @@ from std_srvs.srv import Trigger
 from bumper_mdp.core.closed_loop import (DEFAULT_EXPLORATION, explore, EXPLORATION,
                                          THOMPSON_SCALE)
 from bumper_mdp.core.direct import METHODS
+from bumper_mdp.core.discovery import (
+    DEFAULT_RANGE, DEFAULT_RESOLUTION, DEFAULT_TRIAL_SHARE, Discovery, reaction_name,
+    ReactionSpace)
 from bumper_mdp.core.errors import bytes_over, InputError, loggable, MultichainError, shown
 from bumper_mdp.core.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, REGRESSORS
 from bumper_mdp.core.journal import (
@@ -66,7 +69,7 @@ from bumper_mdp.core.presentations import load_obj, presentation_from_obj, prese
 from bumper_mdp.core.session import LearningSession, STEP_PAYOFFS
 from bumper_mdp.nodes.common import (
     declare, declare_names, float_array, labelled_array, LATCHED_QOS, PRESENTATIONS_QOS,
-    rejected, run, strategy_msg, STREAM_QOS, subscribe)
+    reactions_msg, rejected, run, strategy_msg, STREAM_QOS, subscribe)
 
 PUBLISH_WHEN = ('identifiable', 'confident')
 
@@ -137,6 +140,22 @@ class Learner(Node):
             self, 'thompson_scale', THOMPSON_SCALE, "spread of Thompson sampling's "
             "posterior sample, a share of the posterior's (1: the posterior itself; less "
             'explores less)', float_range=(0.01, 1.0), apply=self._setter('thompson_scale'))
+        self.discover = declare(self, 'discover', False, 'reaction discovery: learn each '
+                                'step at the turn driven, propose reactions never shown '
+                                'and publish reaction_strategy instead of strategy',
+                                read_only=True)
+        span = declare(self, 'reaction_range', list(DEFAULT_RANGE), 'reaction space: '
+                       'turns of [smallest, largest] rad either way', read_only=True)
+        if len(span) != 2:
+            raise InputError('reaction_range', list(span), 'must be [smallest, largest]')
+        self.space = ReactionSpace.from_range(span[0], span[1], declare(
+            self, 'reaction_resolution', DEFAULT_RESOLUTION, 'reaction space: rad between '
+            'two candidate turns', read_only=True))
+        self.trial_share = declare(self, 'max_trial_share', DEFAULT_TRIAL_SHARE, 'share of '
+                                   'bumps reaction discovery may spend on trials',
+                                   float_range=(0.0, 1.0), apply=self.set_trial_share)
+        self.reaction_pub = self.create_publisher(Float64MultiArray, 'reaction_strategy',
+                                                  LATCHED_QOS)
         self.best = None
         self.best_pub = self.create_publisher(Int32MultiArray, 'best_strategy', LATCHED_QOS)
         self.confidence_pub = self.create_publisher(Float64, 'confidence', LATCHED_QOS)
@@ -185,6 +204,16 @@ class Learner(Node):
         self.belief = None      # the posterior's Belief after the last update
         self.dirty, self.last_publish = False, -1e9
         self.since_snapshot = 0
+        self.discovery = Discovery(len(self.states), self.space, self.trial_share) \
+            if self.discover else None
+        self.trial = None      # (state, candidate) of the trial last asked for
+        self.reactions = None  # the reaction strategy last published
+
+    def set_trial_share(self, value):
+        """Apply ``max_trial_share`` from the next choice on."""
+        self.trial_share = value
+        if self.discovery is not None:
+            self.discovery.max_trial_share = value
 
     def _setter(self, name):
         """Apply a runtime parameter at once: the next publication takes it into account."""
@@ -238,8 +267,11 @@ class Learner(Node):
             raise InputError('checkpoint', self.checkpoint, f'malformed: {e}') from None
         if offset < 0:
             raise InputError('checkpoint: journal_offset', offset, 'must be >= 0')
-        self.session = LearningSession.from_dict(data, len(self.states), len(self.decisions),
-                                                 self.step_payoffs)
+        session = LearningSession.from_dict(data, len(self.states), len(self.decisions),
+                                            self.step_payoffs)
+        if self.discovery is not None and data.get('discovery') is not None:
+            self.discovery.load(data['discovery'])
+        self.session = session
         return offset
 
     def save(self):
@@ -250,7 +282,8 @@ class Learner(Node):
             'format': SNAPSHOT_FORMAT, 'states': list(self.states),
             'decisions': list(self.decisions), 'world': self.world,
             'journal_offset': self.journal.offset if self.journal else 0,
-            **self.session.to_dict()})
+            **self.session.to_dict(),
+            **({'discovery': self.discovery.to_dict()} if self.discovery else {})})
         self.since_snapshot = 0
 
     def prime(self, files):
@@ -307,6 +340,8 @@ class Learner(Node):
                          'presentations in a row; posterior widened')
         if out.kind in ('repeat', 'refused'):
             return
+        if self.discovery is not None and p.turns is not None and p.step_payoffs is not None:
+            self.discovery.learn(p.states, p.turns, p.step_payoffs, self.trial)
         self.since_snapshot += 1
         self.dirty = True
         if journal:
@@ -352,8 +387,36 @@ class Learner(Node):
             if best != self.best:
                 self.best = best
                 self.best_pub.publish(strategy_msg(best))
-            self.publish_strategy(self.to_run(best), force)
+            if self.discovery is None:
+                self.publish_strategy(self.to_run(best), force)
+        if self.discovery is not None:
+            self.publish_reactions(force)
         self.publish_diagnostics()
+
+    def publish_reactions(self, force=False):
+        """Publish the reaction strategy discovery chooses: the incumbent, or one trial."""
+        d = self.discovery
+        rng = np.random.default_rng([self.seed, self.est.presentations, 2])
+        expected = d.bumps / max(self.est.presentations, 1)
+        try:
+            f, self.trial = d.choose(rng, expected)
+        except (LinAlgError, ValueError) as e:
+            self.get_logger().warn(f'reaction discovery failed, running the incumbent: {e}')
+            f, self.trial = d.incumbent(), None
+        if f is None:
+            return False
+        angles = d.angles(f)
+        if angles == self.reactions and not force:
+            return True
+        self.reactions = angles
+        self.reaction_pub.publish(reactions_msg(angles))
+        shown_angles = ', '.join(f'{s} -> {reaction_name(a)}'
+                                 for s, a in zip(self.states, angles))
+        self.get_logger().info(f'reaction strategy ({shown_angles}) after '
+                               f'{self.est.presentations} presentations'
+                               + (f', a trial in {self.states[self.trial[0]]}'
+                                  if self.trial else ''))
+        return True
 
     def to_run(self, best):
         """Return the strategy the executor runs now, by ``exploration``."""
@@ -449,10 +512,34 @@ class Learner(Node):
         if sol is not None:
             values['strategy'] = describe_strategy(sol.strategy, self.states, self.decisions)
             values['mean_payoff_estimate'] = f'{sol.mean_payoff:.6g}'
+        if self.discovery is not None:
+            values.update(self.discovery_values())
         status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(msg)
+
+    def discovery_values(self):
+        """Return what reaction discovery believes and tries, for people."""
+        d = self.discovery
+        out = {'reaction_steps': d.bumps, 'reaction_trial_steps': d.trial_bumps}
+        if self.reactions is not None:
+            out['reactions_running'] = ', '.join(
+                f'{s} -> {reaction_name(a)}' for s, a in zip(self.states, self.reactions))
+            out['reaction_trial'] = 'none' if self.trial is None else \
+                f'{self.states[self.trial[0]]} -> ' \
+                f'{reaction_name(self.space.angles[self.trial[1]])}'
+        inc = d.incumbent() if d.bumps else None
+        if inc is not None:
+            out['reactions_best'] = ', '.join(
+                f'{s} -> {reaction_name(a)}' for s, a in zip(self.states, d.angles(inc)))
+            out['reactions_best_mean_payoff'] = f'{d.value(inc):.4g}'
+        for i, tried in enumerate(d.summary() if d.bumps else []):
+            tried.sort(key=lambda t: -t[2])
+            out[f'reactions_tried[{self.states[i]}]'] = '; '.join(
+                f'{reaction_name(a)} {n} steps {mean:.3g}+-{sd:.2g}'
+                + (' retired' if retired else '') for a, n, mean, sd, retired in tried)
+        return out
 
     # -- services ------------------------------------------------------------------------
     def on_reset(self, request, response):
@@ -480,6 +567,11 @@ class Learner(Node):
         return response
 
     def on_publish_strategy(self, request, response):
+        if self.discovery is not None:
+            response.success = self.publish_reactions(force=True)
+            response.message = 'published reaction_strategy' if response.success else \
+                'no step with a turn and a payoff learned yet'
+            return response
         solved = self.solve() is not None
         why = self.held_back() or (None if solved else 'direct problem not solved (see the log)')
         if why is not None:

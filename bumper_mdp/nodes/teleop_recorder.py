@@ -17,7 +17,8 @@ Publishes:
   ``t_end``, ``payoff_kind``, and, once a
   ``cmd_vel_source`` was heard, ``decided_by``: per decision the name of the source
   that drove its reaction (``executor``, ``teleop``; null: none had yet); with
-  ``ended_by: unclear reaction``, ``unclear_turn`` (rad): the turn that was no decision.
+  ``ended_by: unclear reaction``, ``unclear_turn`` (rad): the turn that was no decision;
+  with ``discover``, ``turns`` (rad): the turn each reaction drove.
   ``recording`` (std_msgs/String, latched): JSON of the presentation being recorded,
   published when it changes: ``session``, ``index`` (0-based, the presentation's
   number once finished), ``bumps`` (bumps in it so far), ``decisions`` (decided so
@@ -98,11 +99,14 @@ class TeleopRecorder(Node):
                            'within this long, without motion, is the same contact (s)',
                            float_range=(0.0, 10.0),
                            apply=lambda v: setattr(self.cutter, 'debounce', v))
+        discover = declare(self, 'discover', False, 'reaction discovery: record the turn '
+                           'of every reaction (turns), and take a turn between two '
+                           'decisions as the nearest one', read_only=True)
         #: Unique to this run of the recorder: with ``session`` and ``index`` it names a
         #: presentation, so a restarted recorder is never taken for its own backlog.
         self.run_id = uuid.uuid4().hex[:12]
         self.cutter = PresentationCutter(self.states, self.decisions, angles, per, payoff,
-                                         debounce)
+                                         debounce, discover)
         self.seen_states = set()
         self.status = None  # the last ``recording`` published
         self.repeated_logged = 0

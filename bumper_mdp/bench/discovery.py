@@ -1,0 +1,168 @@
+"""
+Reaction discovery in the shipped rooms: a robot shown +-90 degrees against the oracle.
+
+Driven as the nodes drive (the executor's manoeuvre, 20 Hz control, ``bench rooms``'s
+room world), in presentations of ``BUMPS`` bumps. The operator teaches the first
+``TEACH`` presentations, each a random one of the four +-90 degree strategies; then
+the learner's :class:`~bumper_mdp.core.discovery.Discovery` chooses every presentation
+from every step learned (the turn actually driven, measured by the heading change,
+and the useful path to the next bump).
+
+Printed per room, median over the seeds: the oracle (the best angle per bumper state
+by grid search over the reaction space), the best +-90 degree strategy, what the
+robot made in presentations 31-40 and its ratios to both, the worst window of 10
+consecutive presentations once the learner drives (as a share of the best +-90),
+and the reactions it settled on.
+"""
+
+import math
+
+import numpy as np
+
+from bumper_mdp.core.discovery import Discovery, reaction_name, ReactionSpace
+from bumper_mdp.core.reactions import DEFAULT_MANOEUVRE, manoeuvre, wrap_angle
+from bumper_mdp.resources import config_dir
+from bumper_mdp.sim.room import BUMPERS, load_room, RoomWorld
+
+PRESENTATIONS, BUMPS, TEACH = 40, 8, 4
+DT = 0.05
+#: The +-90 degree strategies an operator shows: (left bumper, right bumper) turns.
+SHOWN = [(a, b) for a in (math.pi / 2, -math.pi / 2) for b in (math.pi / 2, -math.pi / 2)]
+
+
+class Drive:
+    """A room world driven reaction by reaction, as the executor drives it."""
+
+    def __init__(self, room, seed, settings=DEFAULT_MANOEUVRE):
+        self.w = RoomWorld(room, np.random.default_rng(seed))
+        self.s = settings
+        self.t = 0.0
+        self.state = None
+
+    def _cruise(self, limit):
+        """Drive forward until a bump; return (useful path, the state bumped or None)."""
+        useful = 0.0
+        while self.t < limit:
+            x, y = self.w.x, self.w.y
+            fired = self.w.step(self.s.forward_speed, 0.0, DT)
+            self.t += DT
+            useful += math.hypot(self.w.x - x, self.w.y - y)
+            if fired:
+                return useful, BUMPERS.index(fired)
+        return useful, None
+
+    def first_bump(self):
+        """Cruise to the first bump."""
+        _, self.state = self._cruise(math.inf)
+        return self.state
+
+    def react(self, angle, limit=600.0):
+        """Run one reaction in the current state; return (turn driven, useful path, next state)."""
+        m = manoeuvre(angle, self.s.backup_speed, self.s.backup_duration, self.s.turn_rate)
+        yaw0, t0 = self.w.theta, self.t
+        while True:
+            cmd = m.command_at(self.t - t0)
+            if cmd is None:
+                break
+            self.w.step(*cmd, DT)  # a bump while reacting is not a decision's bump
+            self.t += DT
+        turn = wrap_angle(self.w.theta - yaw0)
+        useful, self.state = self._cruise(self.t + limit)
+        return turn, useful, self.state
+
+
+def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teach=TEACH,
+        fixed=None):
+    """Return the path per bump of each presentation and the final incumbent's angles."""
+    rng = np.random.default_rng(seed + 1000)
+    d = Discovery(len(BUMPERS), space or ReactionSpace.from_list(fixed), share)
+    drive = Drive(room, seed)
+    drive.first_bump()
+    out = []
+    for q in range(presentations):
+        trial = None
+        if fixed is not None:
+            angles = fixed
+        elif q < teach:
+            angles = SHOWN[rng.integers(len(SHOWN))]
+        else:
+            f, trial = d.choose(rng, bumps)
+            angles = d.angles(f)
+        states, turns, steps = [drive.state], [], []
+        for _ in range(bumps):
+            turn, useful, nxt = drive.react(angles[drive.state])
+            turns.append(turn)
+            steps.append(useful)
+            states.append(nxt)
+            if nxt is None:
+                break
+        d.learn(states, turns, steps, trial)
+        out.append(sum(steps) / len(steps))
+    inc = d.incumbent()
+    return np.array(out), (d.angles(inc) if inc else None)
+
+
+def fixed_runs(job):
+    """Per-presentation path per bump of a fixed strategy: ``job`` = (room file, angles, seed)."""
+    path, angles, seed = job
+    return run(load_room(path), seed, None, 0.0, fixed=angles)[0]
+
+
+def discovery_runs(job):
+    """Per-presentation path per bump of the learner: ``job`` = (room file, space, share, seed)."""
+    path, space, share, seed = job
+    per, inc = run(load_room(path), seed, space, share)
+    return per, inc
+
+
+def late(per):
+    """Return the mean path per bump of presentations 31-40."""
+    return float(np.mean(per[30:40]))
+
+
+def main(quick=False, workers=2):
+    """Print the discovery benchmark (module docstring)."""
+    from multiprocessing import Pool
+    step = math.radians(45 if quick else 15)
+    space = ReactionSpace.from_range(math.radians(45), math.pi, step)
+    seeds = list(range(1, 3 if quick else 6))
+    rooms = sorted((config_dir() / 'rooms').glob('*.yaml'))
+    mirrored = [(a, -a) for a in space.angles if a <= math.pi and (a > 0 or a == -math.pi)]
+    mirrored += [(a, -a) for a in space.angles if a < 0]
+    print(f'== reaction discovery: {PRESENTATIONS} presentations of {BUMPS} bumps, the '
+          f'first {TEACH} shown by an operator (a random +-90 degree strategy each); '
+          f'reaction space: turns of 45-180 degrees either way every '
+          f'{math.degrees(step):.0f} ({len(space)} candidates); trials <= 20% of bumps; '
+          f'seeds {seeds[0]}-{seeds[-1]}, medians over them')
+    print('  path per bump (m) of presentations 31-40. oracle: the best of the '
+          f'{len(mirrored)} mirror-symmetric strategies (left bumper a, right -a) and the '
+          'four +-90; worst 10: the lowest mean of 10 consecutive presentations once the '
+          'learner drives, over the best +-90\'s mean of all 40')
+    with Pool(workers) as pool:
+        for path in rooms:
+            fixed = list(dict.fromkeys(SHOWN + mirrored))
+            jobs = [(path, f, s) for f in fixed for s in seeds]
+            runs = pool.map(fixed_runs, jobs)
+            by = {f: [runs[n * len(seeds) + k] for k in range(len(seeds))]
+                  for n, f in enumerate(fixed)}
+            value = {f: float(np.median([late(p) for p in by[f]])) for f in fixed}
+            best90 = max(SHOWN, key=lambda f: value[f])
+            whole90 = float(np.median([p.mean() for p in by[best90]]))
+            oracle_f = max(fixed, key=lambda f: value[f])
+            learned = pool.map(discovery_runs, [(path, space, 0.2, s) for s in seeds])
+            robot = float(np.median([late(p) for p, _ in learned]))
+            worst = float(np.median([min(p[q:q + 10].mean()
+                                         for q in range(TEACH, len(p) - 9))
+                                     for p, _ in learned]))
+            print(f'  {load_room(path).name:<10} oracle {value[oracle_f]:5.2f} '
+                  f'{shown(oracle_f)}, best +-90 {value[best90]:5.2f} {shown(best90)} '
+                  f'(all 40: {whole90:4.2f}); robot {robot:5.2f} = '
+                  f'{robot / value[oracle_f]:4.2f} x oracle, '
+                  f'{robot / value[best90]:5.2f} x +-90; worst 10 {worst / whole90:4.2f} x '
+                  f'+-90; settled on ' + ', '.join(shown(inc) for _, inc in learned),
+                  flush=True)
+
+
+def shown(angles):
+    """(left, right) reactions for people."""
+    return '(' + ', '.join(reaction_name(a) for a in angles) + ')' if angles else '-'

@@ -1,0 +1,166 @@
+"""Reaction discovery: the reaction space, the learner's proposals, and their record."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from bumper_mdp.core.discovery import Discovery, reaction_name, ReactionSpace
+from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.presentations import dumps, Presentation, presentation_from_obj
+from bumper_mdp.core.recording import PresentationCutter
+from bumper_mdp.nodes.common import reactions_msg
+from bumper_mdp.nodes.learner import Learner
+from bumper_mdp.nodes.policy_executor import PolicyExecutor
+from test_recording import Drive
+
+STATES = ('left_bumper', 'right_bumper')
+DECISIONS = ('back_turn_left', 'back_turn_right')
+DEG = math.pi / 180
+
+
+def test_the_reaction_space_from_a_range_or_a_list():
+    space = ReactionSpace.from_range(45 * DEG, math.pi, 45 * DEG)
+    assert [round(a / DEG) for a in space.angles] == [-135, -90, -45, 45, 90, 135, 180]
+    assert space.nearest(-170 * DEG) == space.angles.index(math.pi)  # on the circle
+    assert len(ReactionSpace.from_list([math.pi, -math.pi, 1.0])) == 2
+    assert reaction_name(-math.pi) == 'turn_180' and reaction_name(2.356) == 'turn_+135'
+    for args, field in (((1.0, 0.5, 0.1), 'reaction_range'),
+                        ((0.5, 4.0, 0.1), 'reaction_range'),
+                        ((0.5, 3.0, 0.0), 'reaction_resolution'),
+                        ((math.nan, 3.0, 0.1), 'reaction_range[0]')):
+        with pytest.raises(InputError, match=field.replace('[', r'\[')):
+            ReactionSpace.from_range(*args)
+    with pytest.raises(InputError, match=r'reaction_angles\[1\]'):
+        ReactionSpace.from_list([1.0, 7.0])
+
+
+def world(rng, state, angle):
+    """Return a step of a synthetic room: turning away pays, most at 135 degrees."""
+    away = -angle if state == 0 else angle
+    mean = 0.2 + 2.0 * max(0.0, math.cos(away - 135 * DEG))
+    return max(0.0, mean + rng.normal(0.0, 0.5)), int(rng.integers(2))
+
+
+def teach_and_discover(share, presentations=40, bumps=8, seed=1):
+    """Show +-90 for 4 presentations, then run what discovery chooses; return both."""
+    rng = np.random.default_rng(seed)
+    d = Discovery(2, ReactionSpace.from_range(45 * DEG, math.pi, 15 * DEG), share)
+    state, runs = 0, []
+    for q in range(presentations):
+        trial = None
+        if q < 4:
+            angles = [(math.pi / 2, -math.pi / 2), (-math.pi / 2, math.pi / 2)][q % 2]
+        else:
+            f, trial = d.choose(rng, bumps)
+            angles = d.angles(f)
+        states, turns, steps = [state], [], []
+        for _ in range(bumps):
+            y, state = world(rng, state, angles[state])
+            turns.append(angles[states[-1]])
+            steps.append(y)
+            states.append(state)
+        d.learn(states, turns, steps, trial)
+        runs.append(angles)
+    return d, runs
+
+
+def test_discovery_finds_a_reaction_better_than_both_it_was_shown():
+    d, runs = teach_and_discover(0.2)
+    best = d.angles(d.incumbent())
+    assert abs(best[0] - (-135 * DEG)) <= 15.1 * DEG and abs(best[1] - 135 * DEG) <= 15.1 * DEG
+    assert d.value(d.incumbent()) > 1.5  # the shown +-90 make at most 0.2 + 2 cos 45 = 1.61
+    assert d.trial_bumps <= 0.2 * d.bumps + 8  # the budget, give or take a presentation
+    tried = {a for f in runs[4:] for a in f}
+    assert len(tried) > 2  # it tried reactions it was never shown
+
+
+def test_no_trial_budget_runs_only_what_was_seen():
+    d, runs = teach_and_discover(0.0)
+    assert d.trial_bumps == 0
+    assert {a for f in runs for a in f} <= {math.pi / 2, -math.pi / 2}
+
+
+def test_a_bad_step_changes_nothing_and_a_snapshot_fits_only_its_space():
+    d, _ = teach_and_discover(0.2, presentations=6)
+    before = json.dumps(d.to_dict())
+    with pytest.raises(InputError, match=r'turns\[1\]'):
+        d.learn([0, 1, 0], [1.0, math.nan], [1.0, 1.0])
+    with pytest.raises(InputError, match=r'step_payoffs\[0\]'):
+        d.learn([0, 1, 0], [1.0, 1.0], [math.inf, 1.0])
+    assert json.dumps(d.to_dict()) == before
+    again = Discovery(2, d.space).load(json.loads(before))
+    assert again.incumbent() == d.incumbent() and again.bumps == d.bumps
+    with pytest.raises(InputError, match='discovery.angles'):
+        Discovery(2, ReactionSpace.from_range(DEG * 90, math.pi, DEG * 45)).load(d.to_dict())
+
+
+def test_a_presentation_carries_the_turns_driven():
+    p = Presentation((0, 1, 0), (0, 1), 3.0, turns=(2.9, -1.2))
+    obj = json.loads(dumps(p, STATES, DECISIONS))
+    assert obj['turns'] == [2.9, -1.2]
+    assert presentation_from_obj(obj, STATES, DECISIONS) == p
+    for turns, field in (([2.9], 'turns'), ([2.9, 'x'], r'turns\[1\]'),
+                         ([2.9, 4.0], r'turns\[1\]')):
+        with pytest.raises(InputError, match=field):
+            presentation_from_obj(dict(obj, turns=turns), STATES, DECISIONS)
+
+
+@pytest.mark.parametrize('discover', [False, True])
+def test_the_recorder_records_a_turn_around_only_when_discovering(discover):
+    c = PresentationCutter(STATES, DECISIONS, (math.pi / 2, -math.pi / 2), 2,
+                           discover=discover)
+    d = Drive(c)
+    d.forward(1.0)
+    d.bump('left_bumper')
+    d.leg('right_bumper', angle=3.1)  # nearly around: as near +90 as -90
+    d.leg('left_bumper', angle=-2.2)
+    d.react(1.5)
+    d.forward(0.5)
+    if not discover:  # no decision: dropped, the next bump starts a presentation anew
+        assert not c.finished and c.current.states[0] == 1
+        assert c.current.decisions == [1, 0]
+        return
+    (done,) = c.finished
+    assert done.presentation.turns == pytest.approx((3.1, -2.2))
+    assert done.presentation.decisions == (0, 1)  # the nearest named decisions
+
+
+def test_the_executor_runs_reactions_within_its_limits_and_keeps_the_last_good(make_node):
+    ex = make_node(PolicyExecutor, turn_limits=[-2.5, 2.5])
+    handler = next(s.callback.handler for s in ex.subscriptions
+                   if s.topic_name.endswith('/reaction_strategy'))
+    published = []
+    ex.reactions_pub.publish = lambda m: published.append(list(m.data))
+    handler(reactions_msg([-2.4, 2.0]))
+    assert ex.reactions == (-2.4, 2.0) and ex.strategy == (1, 0)  # nearest decisions
+    assert published[-1] == [-2.4, 2.0]
+    ex.start_manoeuvre(0, ex.choose(0))
+    assert ex.active.manoeuvre.segments[-1][1] < 0  # turning right, by 2.4 rad
+    assert ex.active.manoeuvre.duration == pytest.approx(0.5 + 2.4 / 2.0)
+    for bad in ([3.0, 1.0], [math.nan, 1.0], [1.0]):
+        with pytest.raises(InputError):
+            handler(reactions_msg(bad))
+    assert ex.reactions == (-2.4, 2.0)
+    handler(reactions_msg([1.8, -1.8]))  # mid-manoeuvre: waits for its end
+    assert ex.reactions == (-2.4, 2.0) and ex.pending[1] == (1.8, -1.8)
+    ex.cut_manoeuvre()
+    assert ex.reactions == (1.8, -1.8)
+
+
+def test_the_discovering_learner_publishes_reactions_from_turns(make_node):
+    learner = make_node(Learner, discover=True, publish_period=0.0, max_trial_share=0.0)
+    sent = []
+    learner.reaction_pub.publish = lambda m: sent.append(list(m.data))
+    obj = {'states': ['left_bumper', 'right_bumper', 'left_bumper'],
+           'decisions': ['back_turn_right', 'back_turn_left'], 'payoff': 3.0,
+           'step_payoffs': [1.0, 2.0], 'turns': [-2.4, 2.4], 'session': 's', 'index': 0,
+           'payoff_kind': 'useful_path'}
+    learner.take(obj)
+    learner.publish_all()
+    # the candidates nearest to the turns driven: -135 and +135 degrees (15 apart)
+    assert sent[-1] == pytest.approx([-135 * DEG, 135 * DEG])
+    assert learner.discovery.bumps == 2
+    learner.take(dict(obj, index=1, turns=None))  # no turns: nothing for discovery
+    assert learner.discovery.bumps == 2 and learner.est.presentations == 2
