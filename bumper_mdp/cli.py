@@ -173,6 +173,8 @@ def cmd_learn(args):
 
 def cmd_closed_loop(args):
     from bumper_mdp.core.closed_loop import closed_loop
+    if args.discover:
+        return closed_loop_discovering(args)
     model, drift, drift_at = model_and_drift(args)
     res = closed_loop(model, args.presentations, args.steps, args.teach, args.exploration,
                       np.random.default_rng(args.seed), args.epsilon, args.forgetting,
@@ -193,6 +195,53 @@ def cmd_closed_loop(args):
           f'last run {format_strategy(res.strategies[-1])}, true optimum '
           f'{format_strategy(res.true_optimum[-1])}')
     return 0
+
+
+def closed_loop_discovering(args):
+    """``closed-loop --discover``: the learner proposes reactions it was never shown."""
+    import math
+    from bumper_mdp.core.closed_loop import discovery_loop
+    from bumper_mdp.core.discovery import reaction_name, ReactionSpace
+    model = load_model(args.model)
+    lo, hi, step = (math.radians(v) for v in args.reaction_space)
+    space = ReactionSpace.from_range(lo, hi, step)
+    shown = parse_numbers('--shown', args.shown, model.K)
+    res = discovery_loop(model, args.presentations, args.steps, args.teach,
+                         np.random.default_rng(args.seed), space, shown,
+                         args.max_trial_share, args.step_noise)
+
+    def names(angles):
+        return [reaction_name(a) for a in angles]
+    late = res.values[-10:]
+    out = {'regret': res.regret, 'oracle': names(res.oracle),
+           'oracle_mean_payoff': res.oracle_value, 'shown_mean_payoff': res.shown_value,
+           'last_ten_mean_payoff': float(np.mean(late)), 'trial_share': res.trial_share,
+           'reactions': [names(f) for f in res.angles], 'mean_payoffs': res.values}
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    print(f'{args.presentations} presentations of {args.steps} steps, {args.teach} shown '
+          f'with decisions {", ".join(str(k + 1) for k in shown)}, then discovery over '
+          f'{len(space)} turns: regret {res.regret:.1f}, trials {res.trial_share:.0%} of '
+          'the steps')
+    print(f'the last ten presentations made {np.mean(late):.4g} per step: '
+          f'{np.mean(late) / res.oracle_value:.0%} of the best turns '
+          f'({", ".join(names(res.oracle))}: {res.oracle_value:.4g}), '
+          f'{np.mean(late) / res.shown_value:.2f}x the best shown strategy '
+          f'({res.shown_value:.4g}); last run {", ".join(names(res.angles[-1]))}')
+    return 0
+
+
+def parse_numbers(flag, text, K):
+    """Turn ``1,2`` into 0-based decisions; InputError naming the flag."""
+    try:
+        out = tuple(int(v) - 1 for v in text.split(','))
+    except ValueError:
+        raise InputError(flag, text, 'must be 1-based decision numbers, e.g. 1,2') from None
+    for k in out:
+        if not 0 <= k < K:
+            raise InputError(flag, k + 1, f'must be a decision in 1..{K}')
+    return out
 
 
 def cmd_reproduce(args):
@@ -309,6 +358,18 @@ def build_parser():
                    help="sd of a normal noise on each step's payoff")
     p.add_argument('--step-payoffs', choices=STEP_PAYOFFS, default='ignore',
                    help="use: the learner is given each step's payoff; ignore: the totals")
+    p.add_argument('--discover', action='store_true',
+                   help='reaction discovery: the model gives each decision its turn '
+                   '(turn_angles); the operator shows --shown, the learner proposes turns '
+                   'from --reaction-space and learns every step')
+    p.add_argument('--shown', default='1,2', help='with --discover: the decisions the '
+                   'operator shows (1-based)')
+    p.add_argument('--reaction-space', type=float, nargs=3, default=(45.0, 180.0, 15.0),
+                   metavar=('SMALLEST', 'LARGEST', 'STEP'),
+                   help='with --discover: turns of SMALLEST..LARGEST degrees either way, '
+                   'every STEP')
+    p.add_argument('--max-trial-share', type=float, default=0.2,
+                   help='with --discover: share of steps that may be trials')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--json', action='store_true')
     p.set_defaults(func=cmd_closed_loop)

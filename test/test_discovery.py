@@ -2,11 +2,14 @@
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from bumper_mdp.core.discovery import Discovery, reaction_name, ReactionSpace
+from bumper_mdp.cli import main as cli
+from bumper_mdp.core.discovery import AngleFamily, Discovery, reaction_name, ReactionSpace
+from bumper_mdp.core.model import load_model, model_from_dict
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.presentations import dumps, Presentation, presentation_from_obj
 from bumper_mdp.core.recording import PresentationCutter
@@ -164,3 +167,39 @@ def test_the_discovering_learner_publishes_reactions_from_turns(make_node):
     assert learner.discovery.bumps == 2
     learner.take(dict(obj, index=1, turns=None))  # no turns: nothing for discovery
     assert learner.discovery.bumps == 2 and learner.est.presentations == 2
+
+
+FAMILY = Path(__file__).resolve().parents[1] / 'config' / 'reaction_family.yaml'
+
+
+def test_a_model_family_over_the_angle_interpolates_on_the_circle():
+    model = load_model(FAMILY)
+    family = AngleFamily(model)
+    for k, a in enumerate(model.turn_angles):  # at each decision's turn: its own rows
+        for i in range(model.m):
+            P, R = family.at(a, i)
+            assert P == pytest.approx(model.P[k, i]) and R == pytest.approx(model.R[k, i])
+    # -135 degrees: halfway between turning around (180 = -180) and -90
+    P, R = family.at(-135 * DEG, 0)
+    assert R == pytest.approx((model.R[2, 0] + model.R[1, 0]) / 2)
+    assert P.sum() == pytest.approx(1.0)
+    with pytest.raises(InputError, match=r'turn_angles\[1\]'):
+        model_from_dict(dict(model.to_dict(), turn_angles=[1.0, 9.0, 3.0, 0.5, -0.5]))
+    with pytest.raises(InputError, match='turn_angles'):
+        AngleFamily(load_model(FAMILY.parent / 'paper_table1.yaml'))
+
+
+def test_closed_loop_discover_surpasses_the_shown_reactions(capsys):
+    assert cli(['closed-loop', str(FAMILY), '--discover', '--presentations', '40',
+                '--steps', '8', '--step-noise', '0.5', '--seed', '3', '--json']) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out['oracle'] == ['turn_180', 'turn_180']
+    assert out['last_ten_mean_payoff'] >= 0.9 * out['oracle_mean_payoff']
+    assert out['last_ten_mean_payoff'] >= 1.25 * out['shown_mean_payoff']
+    assert out['trial_share'] <= 0.2 + 8 / 320
+    assert out['reactions'][0] != out['reactions'][-1]
+    assert cli(['closed-loop', str(FAMILY), '--discover', '--max-trial-share', '0',
+                '--presentations', '20', '--seed', '3', '--json']) == 0
+    still = json.loads(capsys.readouterr().out)
+    assert still['trial_share'] == 0.0
+    assert {r for f in still['reactions'] for r in f} <= {'turn_+90', 'turn_-90'}

@@ -128,3 +128,69 @@ def score(model, run, drift_model=None, drift_at=None):
     regret = sum(best[id(t)].mean_payoff - mean_payoff(t, np.asarray(f))
                  for t, f in zip(truths, run))
     return ClosedLoop(run, optimum, [f == o for f, o in zip(run, optimum)], float(regret))
+
+
+@dataclass
+class DiscoveryLoop:
+    """What a closed loop with reaction discovery ran, against the best it could run."""
+
+    angles: list        # the turn per state run in each presentation (rad)
+    values: list        # the mean payoff per step of each
+    oracle: tuple       # the best candidate turns per state
+    oracle_value: float
+    shown_value: float  # the best of the strategies over the decisions shown
+    regret: float       # sum over presentations of oracle_value - value
+    trial_share: float  # share of the steps that were trials
+
+
+def discovery_loop(model, presentations, steps, teach, rng, space, shown=(0, 1),
+                   max_trial_share=0.2, step_noise=0.0):
+    """
+    Teach with the decisions ``shown`` for ``teach`` presentations, then discover.
+
+    ``model``'s decisions have turns (:class:`~bumper_mdp.core.discovery.AngleFamily`):
+    every step of a presentation is learned at the turn run, with its payoff (and a
+    normal noise of sd ``step_noise``); after the teaching, each presentation runs
+    what :class:`~bumper_mdp.core.discovery.Discovery` chooses from ``space``.
+    """
+    from bumper_mdp.core.direct import all_strategies, policy_iteration
+    from bumper_mdp.core.discovery import AngleFamily, Discovery
+    family = AngleFamily(model)
+    for n, k in enumerate(shown):
+        if not 0 <= k < model.K:
+            raise InputError(f'shown[{n}]', k + 1, f'must be a decision in 1..{model.K}')
+    if not 0 <= teach <= presentations:
+        raise InputError('teach', teach, f'must be in 0..{presentations}')
+    P, r = family.chain(space.angles)
+    best = tuple(int(c) for c in policy_iteration(P, r).strategy)
+    oracle = tuple(space.angles[c] for c in best)
+    oracle_value = family.value(oracle)
+    shown_value = max(family.value([model.turn_angles[shown[k]] for k in f])
+                      for f in all_strategies(model.m, len(shown)))
+    d = Discovery(model.m, space, max_trial_share)
+    start = model.start if model.start is not None else np.full(model.m, 1.0 / model.m)
+    state = int(rng.choice(model.m, p=start))
+    run, values = [], []
+    for q in range(presentations):
+        trial = None
+        if q < teach or d.incumbent() is None:
+            angles = tuple(model.turn_angles[shown[rng.integers(len(shown))]]
+                           for _ in range(model.m))
+        else:
+            f, trial = d.choose(rng, steps)
+            angles = d.angles(f)
+        states, turns, ys = [state], [], []
+        for _ in range(steps):
+            p_row, r_row = family.at(angles[state], state)
+            nxt = int(rng.choice(model.m, p=p_row))
+            ys.append(float(r_row[nxt] + rng.normal(0.0, step_noise)) if step_noise
+                      else float(r_row[nxt]))
+            turns.append(angles[state])
+            states.append(nxt)
+            state = nxt
+        d.learn(states, turns, ys, trial)
+        run.append(angles)
+        values.append(family.value(angles))
+    regret = float(sum(oracle_value - v for v in values))
+    return DiscoveryLoop(run, values, oracle, oracle_value, shown_value, regret,
+                         d.trial_bumps / max(d.bumps, 1))

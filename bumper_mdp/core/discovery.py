@@ -351,3 +351,59 @@ class Discovery:
         self.trial_bumps = int(data.get('trial_bumps', 0))
         self._cache = None
         return self
+
+
+class AngleFamily:
+    """
+    A controlled Markov chain over the turn angle: a model whose decisions have turns.
+
+    The chain at any turn is the linear interpolation, on the circle, of the two
+    decisions whose turns bracket it (``P`` and ``R`` alike, so rows stay
+    probabilities): a model family with a continuous parameter, to test discovery
+    offline.
+    """
+
+    def __init__(self, model):
+        if model.turn_angles is None:
+            raise InputError('turn_angles', None, 'the model must give each decision its '
+                             'turn (rad) to be a family over the angle')
+        self.model = model
+        order = np.argsort(model.turn_angles)
+        self.anchors = np.array(model.turn_angles)[order]
+        self.P, self.R = model.P[order], model.R[order]
+
+    def at(self, angle, state):
+        """Return ``(P row, R row)`` of a turn of ``angle`` rad in ``state``."""
+        a = self.anchors
+        x = wrap_angle(angle - a[0]) % (2 * math.pi) + a[0]  # in [a0, a0 + 2 pi)
+        hi = int(np.searchsorted(a, x, side='right'))
+        lo = hi - 1
+        lo_a = a[lo]
+        if hi == len(a):  # past the last anchor: towards the first, once round
+            hi, hi_a = 0, a[0] + 2 * math.pi
+        else:
+            hi_a = a[hi]
+        w = 0.0 if hi_a == lo_a else (x - lo_a) / (hi_a - lo_a)
+        P = (1 - w) * self.P[lo, state] + w * self.P[hi, state]
+        R = (1 - w) * self.R[lo, state] + w * self.R[hi, state]
+        return P, R
+
+    def chain(self, angles):
+        """Return ``(P, r)`` over the candidate turns ``angles``: shapes (C, m, m), (C, m)."""
+        m = self.model.m
+        P = np.empty((len(angles), m, m))
+        r = np.empty((len(angles), m))
+        for c, a in enumerate(angles):
+            for i in range(m):
+                P[c, i], R = self.at(a, i)
+                r[c, i] = P[c, i] @ R
+        return P, r
+
+    def value(self, strategy_angles):
+        """Return the mean payoff per step of running a turn per state."""
+        from bumper_mdp.core.direct import stationary_distribution
+        m = self.model.m
+        Pf = np.array([self.at(a, i)[0] for i, a in enumerate(strategy_angles)])
+        rf = np.array([self.at(a, i)[0] @ self.at(a, i)[1]
+                       for i, a in enumerate(strategy_angles)])
+        return float(stationary_distribution(Pf) @ rf) if m else 0.0

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 import yaml
 
-from bumper_mdp.core.errors import ModelError
+from bumper_mdp.core.errors import InputError, ModelError
 from bumper_mdp.core.files import read_yaml
 
 ROW_SUM_TOLERANCE = 1e-9
@@ -73,6 +73,9 @@ class ControlledMarkovChain:
     P: np.ndarray
     R: np.ndarray
     start: np.ndarray = None
+    #: Optional: the turn (rad, + = left) of each decision, for a model family over
+    #: the angle (:class:`bumper_mdp.core.discovery.AngleFamily`).
+    turn_angles: tuple = None
 
     def __post_init__(self):
         states = check_names('states', self.states)
@@ -85,8 +88,15 @@ class ControlledMarkovChain:
         if start is not None:
             start = _array('start', start, (len(states),))
             check_stochastic('start', start)
+        turn_angles = self.turn_angles
+        if turn_angles is not None:
+            from bumper_mdp.core.reactions import check_turn_angles
+            try:
+                turn_angles = tuple(check_turn_angles(turn_angles, decisions))
+            except InputError as e:
+                raise ModelError(e.field, e.value, e.reason) from None
         for name, value in (('states', states), ('decisions', decisions), ('P', P),
-                            ('R', R), ('start', start)):
+                            ('R', R), ('start', start), ('turn_angles', turn_angles)):
             if isinstance(value, np.ndarray):
                 value.setflags(write=False)
             object.__setattr__(self, name, value)
@@ -116,6 +126,8 @@ class ControlledMarkovChain:
                'P': self.P.tolist(), 'R': self.R.tolist()}
         if self.start is not None:
             out['start'] = self.start.tolist()
+        if self.turn_angles is not None:
+            out['turn_angles'] = list(self.turn_angles)
         return out
 
 
@@ -124,7 +136,7 @@ def model_from_dict(data, source='model'):
     if not isinstance(data, dict):
         raise ModelError(source, type(data).__name__, 'must be a mapping with states, '
                          'decisions, P and R')
-    known = ('states', 'decisions', 'P', 'R', 'start', 'description')
+    known = ('states', 'decisions', 'P', 'R', 'start', 'description', 'turn_angles')
     unknown = [k for k in data if k not in known]
     if unknown:
         raise ModelError(str(unknown[0]), data[unknown[0]], 'unknown field')
@@ -132,7 +144,8 @@ def model_from_dict(data, source='model'):
         if field not in data:
             raise ModelError(field, None, 'missing')
     return ControlledMarkovChain(states=data['states'], decisions=data['decisions'],
-                                 P=data['P'], R=data['R'], start=data.get('start'))
+                                 P=data['P'], R=data['R'], start=data.get('start'),
+                                 turn_angles=data.get('turn_angles'))
 
 
 def load_model(path):
