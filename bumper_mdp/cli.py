@@ -413,6 +413,11 @@ def build_parser():
     p.add_argument('--step-payoffs', choices=STEP_PAYOFFS, default='use',
                    help="the learner's step_payoffs: use each step's path (default), or "
                    'ignore them and learn the totals only, as the paper')
+    p.add_argument('--discover', action='store_true', help='room world: the learner '
+                   'discovers reactions (turns) the operator never showed, and the executor '
+                   'runs them')
+    p.add_argument('--max-trial-share', type=float, help="with --discover: the learner's "
+                   'max_trial_share (share of bumps spent on trials)')
     p.add_argument('--drift', help='the world changes to this file (model or room) ...')
     p.add_argument('--drift-at', type=int, help='... after this many presentations')
     p.add_argument('--out', default='out/demo', help='session files and logs')

@@ -17,7 +17,10 @@ what the learner has the executor run (its default, ``thompson``, keeps explorin
 while the executor drives; ``none`` is the paper's rule); with
 ``--drift FILE --drift-at Q`` base_sim's world changes to FILE (a model file in the
 markov world, a room file in the room world) after Q presentations, counted from
-the start, so you can watch the executor follow it (or, with ``none``, not).
+the start, so you can watch the executor follow it (or, with ``none``, not). With
+``--discover`` (room world) the learner discovers reactions: the operator shows
++-90 degrees, and in phase 2 the executor runs the turns the learner proposes, trials
+included (``DISCOVER_RUN`` presentations unless ``--run`` says otherwise).
 """
 
 import json
@@ -50,6 +53,9 @@ DEFAULTS = {'room': {'teach': 20, 'run': 10, 'bumps': 8, 'rtf': 60.0,
             'markov': {'teach': 12, 'run': 4, 'bumps': 30, 'rtf': 60.0, 'room': None}}
 
 
+#: Phase 2's presentations with ``--discover``: trials take time to pay off.
+DISCOVER_RUN = 30
+
 #: How far ahead the demo's drivers promise a cruise command (s; see ``command_horizon``).
 DRIVER_HORIZON = 1.0
 
@@ -66,7 +72,13 @@ class Demo:
         self.world = args.world
         d = DEFAULTS[self.world]
         self.teach = args.teach or d['teach']
-        self.run_n = args.run or d['run']
+        self.discover = args.discover
+        if self.discover and args.world != 'room':
+            raise DemoError('--discover needs the room world (the markov world has no '
+                            'turns to discover)')
+        if self.discover and args.robots > 1:
+            raise DemoError('--discover runs one robot (a fleet shares no reaction_strategy)')
+        self.run_n = args.run or (DISCOVER_RUN if self.discover else d['run'])
         self.bumps = args.bumps or d['bumps']
         self.rtf = args.rtf or d['rtf']
         # lock-stepped, what the nodes command is what the world does at any speed-up
@@ -119,7 +131,8 @@ class Demo:
                                       strategies=self.args.strategies or '',
                                       epsilon=self.args.epsilon),
             'teleop_recorder': dict(common, bumps_per_presentation=self.bumps,
-                                    session_dir=str(self.out), session_name='demo'),
+                                    session_dir=str(self.out), session_name='demo',
+                                    discover=self.discover),
             # the learner follows no robot's clock: it controls nothing, and /clock at
             # a high real-time factor would wake it far more often than people look
             # and it publishes after every presentation, so each line below shows
@@ -127,7 +140,9 @@ class Demo:
             'learner': dict(common, checkpoint=str(self.out / 'learner_checkpoint.json'),
                             exploration=self.exploration, use_sim_time=False,
                             publish_period=0.0,
-                            step_payoffs=self.args.step_payoffs,
+                            step_payoffs=self.args.step_payoffs, discover=self.discover,
+                            **({'max_trial_share': self.args.max_trial_share}
+                               if self.args.max_trial_share is not None else {}),
                             world=world_id(self.world, self.room_path, self.model_path)),
             'cmd_vel_mux': dict(common),
             'scan_bumper': dict(common),
@@ -216,7 +231,7 @@ class Demo:
             self.wait_connected(mon)
             wall0 = time.monotonic()
             shown, last = self.phase(mon, 1, lambda: len(mon.presentations) >= self.teach or (
-                mon.presentations and mon.strategy is not None and
+                mon.presentations and (mon.strategy is not None or self.discover) and
                 mon.confidence >= self.threshold), self.teach)
             switch = mon.mark_switch(self.sessions)
             # what the operator taught: also one that ended while phase 1 was ending
@@ -232,7 +247,7 @@ class Demo:
             for ns in self.namespaces:
                 mon.set_enabled(f'{ns}/scripted_operator'.lstrip('/'), False)
                 mon.set_enabled(f'{ns}/policy_executor'.lstrip('/'), True)
-            print(f'phase 2: policy_executor drives with {mon.show(mon.active)} '
+            print(f'phase 2: policy_executor drives with {self.running(mon)} '
                   f'(hot-swapped while running)', flush=True)
             self.switch = switch
             total = self.run_n * self.robots
@@ -246,6 +261,15 @@ class Demo:
                 mon.destroy_node()
             rclpy.try_shutdown()
             self.stop()
+
+    def running(self, mon):
+        """Return the executor's strategy in words; with ``--discover`` its turns."""
+        from bumper_mdp.core.discovery import reaction_name
+        turns = mon.reactions.get(self.namespaces[0])
+        if self.discover and turns:
+            return '(' + ', '.join(f'{s} -> {reaction_name(a)}'
+                                   for s, a in zip(self.model.states, turns)) + ')'
+        return mon.show(mon.active)
 
     def wait_connected(self, mon, timeout=30.0):
         """
@@ -357,7 +381,8 @@ class Demo:
                            'strategy_index': ([k + 1 for k in mon.actives[ns]]
                                               if mon.actives.get(ns) else None)}
                           for ns, session in zip(self.namespaces, self.sessions)],
-               'drift_at': self.drift_at or None,
+               'drift_at': self.drift_at or None, 'discover': self.discover,
+               'executor_reactions': self.reaction_names(mon),
                'decided_by': self.decided_by(mon.presentations),
                'wall_seconds': wall, 'sim_seconds': mon.sim_now(),
                'speed_up': mon.sim_now() / wall if wall else None,
@@ -376,6 +401,12 @@ class Demo:
                 out['true_mean_payoff_after_drift'] = best.mean_payoff
         return out
 
+    def reaction_names(self, mon):
+        """Return the turns the executor runs at the end, by name (None before any)."""
+        from bumper_mdp.core.discovery import reaction_name
+        turns = mon.reactions.get(self.namespaces[0])
+        return [reaction_name(a) for a in turns] if turns else None
+
     @staticmethod
     def decided_by(presentations):
         """Count the decisions by who drove them (the mux's source names)."""
@@ -392,7 +423,10 @@ def run_demo(args):
     s = demo.main()
     print('\nsummary')
     print(f'  world {s["world"]}: {s["presentations"]} presentations taught')
-    if demo.learned:
+    if s['discover']:
+        turns = zip(demo.model.states, s['executor_reactions'] or [])
+        print('  the executor runs ' + ', '.join(f'{state} -> {name}' for state, name in turns))
+    elif demo.learned:
         print('  learned strategy '
               + describe_strategy(demo.learned, demo.model.states, demo.model.decisions))
     else:

@@ -33,9 +33,13 @@ class Monitor(Node):
         self.create_subscription(Int32MultiArray, 'strategy', self.on_strategy, LATCHED_QOS)
         self.namespaces = list(namespaces)
         self.actives = {}   # namespace -> the strategy its executor runs
+        self.reactions = {}  # namespace -> the turn (rad) per state its executor runs
         for ns in self.namespaces:
             self.create_subscription(Int32MultiArray, f'{ns}/active_strategy'.lstrip('/'),
                                      lambda m, ns=ns: self.on_active(ns, m), LATCHED_QOS)
+            self.create_subscription(
+                Float64MultiArray, f'{ns}/active_reactions'.lstrip('/'),
+                lambda m, ns=ns: self.reactions.__setitem__(ns, tuple(m.data)), LATCHED_QOS)
         self.create_subscription(Float64MultiArray, 'payoff_estimates', self.on_payoffs,
                                  LATCHED_QOS)
         self.create_subscription(Float64, 'confidence', self.on_confidence, LATCHED_QOS)
@@ -56,7 +60,8 @@ class Monitor(Node):
             except ValueError:
                 continue
             if not self.beliefs or taken > self.beliefs[-1][0]:
-                self.beliefs.append((taken, confidence, values.get('running', 'none yet')))
+                running = values.get('reactions_running') or values.get('running', 'none yet')
+                self.beliefs.append((taken, confidence, running))
 
     def learned_at(self, p):
         """

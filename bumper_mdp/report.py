@@ -83,6 +83,29 @@ def read_session_lines(out, sessions):
             yield obj
 
 
+def draw_reactions(ax, objs, states):
+    """Draw the turn of every reaction per presentation, and the count of distinct ones."""
+    import math
+    markers = ('o', 's', '^', 'v', 'D', 'x')
+    seen, sizes = set(), []
+    for q, o in enumerate(objs, 1):
+        for s, t in zip(o['states'], o.get('turns') or []):
+            seen.add((s, int(round(math.degrees(t) / 15.0))))
+        sizes.append(len(seen))
+    for n, state in enumerate(states):
+        pts = [(q, math.degrees(t)) for q, o in enumerate(objs, 1)
+               for s, t in zip(o['states'], o.get('turns') or []) if s == state]
+        if pts:
+            ax.plot(*zip(*pts), markers[n % len(markers)], ms=4, alpha=0.6, label=state)
+    ax.set_xlabel('presentation')
+    ax.set_ylabel('turn driven (degrees, + = left)')
+    ax.set_title('the reactions run: the set grows as the learner tries turns')
+    twin = ax.twinx()
+    twin.step(range(1, len(sizes) + 1), sizes, where='post', color='k', lw=1)
+    twin.set_ylabel('distinct (bumper, turn) reactions so far (15 degree bins)')
+    ax.legend(fontsize=8, loc='upper left')
+
+
 def draw(out_dir, path=None):
     """Draw ``report.png`` (or ``path``) from a demo's output folder; returns its path."""
     import matplotlib
@@ -101,7 +124,10 @@ def draw(out_dir, path=None):
         return switch.get(o.get('session'), 0.0) if isinstance(switch, dict) else switch
     phase1 = [o for o in objs if o['t_end'] <= switch_of(o)]
     phase2 = [o for o in objs if o['t_start'] > switch_of(o)]
-    beliefs, (P, r) = learn_again(model, objs)
+    discover = bool(summary.get('discover'))
+    # discovering, phase 2's decisions are only the nearest named ones: the named
+    # strategies are judged on what the operator showed
+    beliefs, (P, r) = learn_again(model, phase1 if discover and phase1 else objs)
     strategies = [tuple(f) for f in all_strategies(model.m, model.K)]
 
     fig, axes = plt.subplots(2, 2, figsize=(12, 8.5))
@@ -113,6 +139,11 @@ def draw(out_dir, path=None):
         if objs_:
             ax.axhline(np.mean(per_bump(objs_)), color=color, ls='--', lw=1)
     unit = 'm' if summary['world'] == 'room' else 'payoff'
+    if discover and beliefs:
+        lo, hi = beliefs[-1].interval
+        ax.axhspan(lo, hi, color='tab:orange', alpha=0.2,
+                   label=f'best shown strategy {format_strategy(beliefs[-1].strategy)}, '
+                   f'{LEVEL:.0%} interval')
     ax.set_xlabel('presentation')
     ax.set_ylabel(f'payoff per bump ({unit}); dashed: mean')
     ax.set_title('what each presentation earned')
@@ -131,22 +162,27 @@ def draw(out_dir, path=None):
     ax.legend(fontsize=8, loc='lower right')
 
     ax = axes[1, 0]
+    if discover:
+        draw_reactions(ax, objs, model.states)
     lo_q, hi_q = (1 - LEVEL) / 2, (1 + LEVEL) / 2
     learned = beliefs[-1].strategy
-    for n, f in enumerate(strategies):
+    for n, f in enumerate([] if discover else strategies):
         v = gains(P, r, f)
         lo, mid, hi = np.quantile(v, [lo_q, 0.5, hi_q])
         color = 'tab:green' if f == learned else 'tab:gray'
         ax.errorbar(n, mid, yerr=[[mid - lo], [hi - mid]], fmt='o', color=color, capsize=4)
-    if summary['world'] == 'markov':
+    if discover:
+        pass
+    elif summary['world'] == 'markov':
         truth = brute_force(model.P, model.r)
         ax.plot(range(len(strategies)), [v for _, v in truth.table], 'x', color='k',
                 label='true V')
         ax.legend(fontsize=8)
-    ax.set_xticks(range(len(strategies)), [format_strategy(f) for f in strategies])
-    ax.set_xlabel('strategy (green: learned)')
-    ax.set_ylabel(f'V, mean payoff per step ({LEVEL:.0%} credible interval)')
-    ax.set_title('what every strategy is worth, at the end')
+    if not discover:
+        ax.set_xticks(range(len(strategies)), [format_strategy(f) for f in strategies])
+        ax.set_xlabel('strategy (green: learned)')
+        ax.set_ylabel(f'V, mean payoff per step ({LEVEL:.0%} credible interval)')
+        ax.set_title('what every strategy is worth, at the end')
 
     ax = axes[1, 1]
     if summary['world'] == 'room':

@@ -6,13 +6,16 @@ node fills from what it hears: its own keys and bumps, odometry (is the robot
 connected?), the recorder's ``recording`` (the presentation in progress, as the
 recorder counts it) and ``presentations`` (what was recorded, as the recorder
 classified it), and the learner's belief (``best_strategy`` with its
-``confidence``), what the robot will run (``strategy``) and its hint. It always fits
+``confidence``), what the robot will run (``strategy``) and its hint; discovering,
+the turns the robot runs (``reaction_strategy``), the one it tries and the best so
+far (the learner's diagnostics). It always fits
 the terminal: lines are cut to its width, and the list of finished presentations
 keeps the newest that fit in its height. Keeping it ROS-free makes it testable as
 text.
 """
 
 from dataclasses import dataclass, field
+import math
 import textwrap
 from typing import Optional
 
@@ -58,6 +61,9 @@ class TeleopView:
     belief: Optional[str] = None         # the learner's best_strategy, shown with names
     confidence: Optional[float] = None   # the learner's confidence in ``belief``
     strategy: Optional[str] = None       # what the learner has the robot run
+    reactions: Optional[str] = None      # discovering: the turns the robot runs
+    trial: Optional[str] = None          # discovering: the reaction being tried
+    reactions_best: Optional[str] = None  # discovering: the best turns so far
     hint: Optional[str] = None
     typing: Optional[str] = None         # the score being typed
     message: str = ''                    # one line: what the last key did
@@ -174,6 +180,11 @@ def render(view, size=DEFAULT_SIZE):
               + (view.belief or 'nothing yet')]
     if view.strategy is not None and view.strategy != view.belief:
         bottom.append(f'robot tries next: {view.strategy} (exploring)')
+    if view.reactions is not None:
+        bottom.append(f'robot runs: {view.reactions}'
+                      + (f' (trying {view.trial})' if view.trial else ''))
+    if view.reactions_best is not None:
+        bottom.append(f'best reactions so far: {view.reactions_best}')
     bottom.append(f'teach next: {view.hint or "-"}')
     if view.typing is not None:
         bottom.append(f'score: {view.typing}_   (Enter sends, Backspace, Esc cancels)')
@@ -198,9 +209,12 @@ def fit(line, width):
 
 
 def shown_decisions(p):
-    """Return the decisions of a recorded presentation, counted per state."""
+    """Return a recorded presentation's decisions (its turns, if any), counted per state."""
     counts = {}
-    for state, decision in zip(p['states'], p['decisions']):
+    reactions = p['decisions']
+    if p.get('turns'):  # what was driven, not only its nearest decision
+        reactions = [f'turn_{round(math.degrees(t)):+d}' for t in p['turns']]
+    for state, decision in zip(p['states'], reactions):
         counts[(state, decision)] = counts.get((state, decision), 0) + 1
     return ', '.join(f'{s}->{d} x{n}' for (s, d), n in sorted(counts.items()))
 

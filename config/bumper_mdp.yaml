@@ -45,6 +45,7 @@
 /**/teleop_recorder:
   ros__parameters: {}
   # session_dir: sessions
+  # discover: false               # record every reaction's turn (reaction discovery)
 
 /**/learner:
   ros__parameters:
@@ -56,6 +57,11 @@
     # require_identifiable: true
     # exploration: thompson       # none | thompson | epsilon
     # thompson_scale: 0.4
+    # Reaction discovery: propose turns never shown, publish reaction_strategy.
+    # discover: false
+    # reaction_range: [0.7853981633974483, 3.141592653589793]  # 45-180 deg either way
+    # reaction_resolution: 0.2617993877991494                  # 15 deg
+    # max_trial_share: 0.2
 
 /**/cmd_vel_mux:
   ros__parameters:
@@ -81,3 +87,4 @@
 /**/policy_executor:
   ros__parameters: {}
   # initial_strategy: ['']        # decision names, one per state; [''] waits for one
+  # turn_limits: [-3.141592653589793, 3.141592653589793]  # turns it runs from reaction_strategy

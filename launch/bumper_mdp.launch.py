@@ -54,6 +54,9 @@ ARGUMENTS = (
     ('exploration', '', "what the learner has the executor run: none (the estimates' "
      "optimum), thompson or epsilon (default: the parameter file's; the learner's own: "
      'thompson)', ('', 'none', 'thompson', 'epsilon')),
+    ('discover', '', 'true: reaction discovery, the learner proposes turns never shown and '
+     "the recorder records every turn (default: the parameter file's; the nodes' own: "
+     'false)', ('', 'true', 'false')),
     ('robots', '1', 'how many robots (1 or more), each in /robotI when more than one', None),
     ('learner_per_robot', 'false', 'with robots > 1: a learner in each namespace '
      'instead of one for the fleet', ('true', 'false')),
@@ -109,7 +112,7 @@ def nodes(context):
     params = arg['params_file']
     shared = robots > 1 and arg['learner_per_robot'].lower() != 'true'
     given = {k: v.lower() == 'true' for k, v in arg.items()
-             if k in ('use_sim_time', 'lockstep', 'executor_enabled') and v}
+             if k in ('use_sim_time', 'lockstep', 'executor_enabled', 'discover') and v}
     sim = {'use_sim_time': given['use_sim_time']} if 'use_sim_time' in given else {}
     base = {}
     if arg['world']:
@@ -128,6 +131,12 @@ def nodes(context):
                                  sim_file.get('model_file', ''))}
     if arg['exploration']:
         learner['exploration'] = arg['exploration']
+    recorder = {}
+    if 'discover' in given:  # the recorder records the turns the learner learns from
+        learner['discover'] = recorder['discover'] = given['discover']
+        if given['discover'] and robots > 1:
+            raise ValueError("launch argument discover:='true': runs one robot (a fleet "
+                             'shares no reaction_strategy)')
 
     def node(executable, ns, overrides=None, remaps=None):
         values = dict(sim, **(overrides or {}))
@@ -156,7 +165,7 @@ def nodes(context):
             out.append(LogInfo(msg=f'you teach{" robot " + ns if ns else ""}: in a terminal '
                                'run  ' + keyboard_command(params, sim, wired('keyboard_teleop'),
                                                           ns)))
-        out.append(node('teleop_recorder', ns, remaps=wired('teleop_recorder')))
+        out.append(node('teleop_recorder', ns, recorder, wired('teleop_recorder')))
         out.append(node('policy_executor', ns, executor, wired('policy_executor')))
         out.append(node('cmd_vel_mux', ns, remaps=wired('cmd_vel_mux')))
         if not shared:

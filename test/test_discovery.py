@@ -203,3 +203,24 @@ def test_closed_loop_discover_surpasses_the_shown_reactions(capsys):
     still = json.loads(capsys.readouterr().out)
     assert still['trial_share'] == 0.0
     assert {r for f in still['reactions'] for r in f} <= {'turn_+90', 'turn_-90'}
+
+
+def test_the_report_of_a_discovering_demo_draws_the_reactions_run(tmp_path):
+    from bumper_mdp.report import draw
+    table1 = FAMILY.parent / 'paper_table1.yaml'
+    rng = np.random.default_rng(0)
+    lines = []
+    for q in range(6):
+        turns = [float(a) for a in rng.choice([1.57, -1.57, 2.36, 3.14], 4)]
+        lines.append({'states': ['left_bumper', 'right_bumper'] * 2 + ['left_bumper'],
+                      'decisions': ['back_turn_left', 'back_turn_right'] * 2,
+                      'payoff': 4.0, 'step_payoffs': [1.0] * 4, 'turns': turns,
+                      'session': 'demo', 'index': q, 't_start': 10.0 * q,
+                      't_end': 10.0 * q + 9.0})
+    (tmp_path / 'demo.jsonl').write_text(''.join(json.dumps(o) + '\n' for o in lines))
+    (tmp_path / 'summary.json').write_text(json.dumps({
+        'world': 'markov', 'model_file': str(table1), 'switch_time': 25.0,
+        'confidence_threshold': 0.95, 'discover': True, 'operator_mean_payoff': 1.0,
+        'policy_mean_payoff': 1.0}))
+    png = draw(tmp_path)
+    assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b'\x89PNG'

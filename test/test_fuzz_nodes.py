@@ -19,6 +19,7 @@ from nav_msgs.msg import Odometry
 from sensor_msgs.msg import LaserScan
 import numpy as np
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import (
     Bool, Float64, Float64MultiArray, Header, Int32MultiArray, MultiArrayDimension, String)
 
@@ -151,10 +152,24 @@ def laser_scan(angles, limits, ranges, sec):
 scans = st.builds(laser_scan, st.tuples(floats32, floats32, floats32),
                   st.tuples(floats32, floats32), st.lists(floats32, max_size=400),
                   st.integers(0, 2**31 - 1))
+
+
+def diagnostics(name, pairs):
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    return DiagnosticArray(status=[DiagnosticStatus(
+        name=name, values=[KeyValue(key=k, value=v) for k, v in pairs])])
+
+
+diagnostic_arrays = st.builds(
+    diagnostics, st.sampled_from(['/learner: inverse problem', 'x', '']),
+    st.lists(st.tuples(st.sampled_from(['reaction_steps', 'reaction_trial', 'reactions_best',
+                                        'reactions_best_mean_payoff', 'x']),
+                       st.text(max_size=300)), max_size=6))
 MESSAGES = {String: texts, Header: headers, Twist: twists, TwistStamped: promises,
             Odometry: odoms,
             Float64: float64s, Int32MultiArray: arrays, Float64MultiArray: float_arrays,
-            Bool: st.builds(Bool, data=st.booleans()), LaserScan: scans}
+            Bool: st.builds(Bool, data=st.booleans()), LaserScan: scans,
+            DiagnosticArray: diagnostic_arrays}
 
 
 def state_of(node):

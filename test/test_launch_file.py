@@ -97,6 +97,19 @@ def test_exploration_reaches_the_learner_only_when_given(launch_module):
     assert learner_params(robots='2', exploration='epsilon')['exploration'] == 'epsilon'
 
 
+def test_discover_reaches_the_learner_and_the_recorder_only_when_given(launch_module):
+    def params(node, **args):
+        found = [n for n in launch_module(**args) if n['executable'] == node][0]
+        return {k: v for p in found['parameters'] if isinstance(p, dict)
+                for k, v in p.items()}
+    assert 'discover' not in params('learner') and 'discover' not in params('teleop_recorder')
+    assert params('learner', discover='true')['discover'] is True
+    assert params('teleop_recorder', discover='true')['discover'] is True
+    assert params('teleop_recorder', discover='false')['discover'] is False
+    with pytest.raises(ValueError, match="discover:='true'"):
+        launch_module(discover='true', robots='2')
+
+
 def test_a_fleet_shares_one_learner_and_keeps_its_clocks_apart(launch_module):
     nodes = launch_module(robots='2', use_sim_time='true', sensor='scan')
     learners = [n for n in nodes if n['executable'] == 'learner']

@@ -43,3 +43,20 @@ def test_the_belief_comes_with_its_confidence_and_says_when_it_is_enough():
 
 def test_help_names_the_number_of_bumps():
     assert 'Every 8 bumps' in '\n'.join(render(view(bumps_per_presentation=8, help=True)))
+
+
+def test_a_discovering_robot_shows_the_turns_it_runs_tries_and_believes_best():
+    recorded = {'index': 0, 'states': ['left_bumper', 'right_bumper', 'left_bumper'],
+                'decisions': ['back_turn_right', 'back_turn_left'], 'payoff': 4.0,
+                'turns': [-2.36, 1.57]}
+    v = view(reactions='left_bumper -> turn_-135, right_bumper -> turn_+90',
+             trial='left_bumper -> turn_-135',
+             reactions_best='left_bumper -> turn_-90, right_bumper -> turn_+90 (1.8 per bump)',
+             finished=[recorded])
+    text = '\n'.join(render(v, (120, 30)))
+    assert 'robot runs: left_bumper -> turn_-135, right_bumper -> turn_+90 (trying ' \
+        'left_bumper -> turn_-135)' in text
+    assert 'best reactions so far: left_bumper -> turn_-90' in text
+    # what was driven, not the nearest named decision
+    assert 'recorded left_bumper->turn_-135 x1, right_bumper->turn_+90 x1' in text
+    assert 'robot runs' not in '\n'.join(render(view()))

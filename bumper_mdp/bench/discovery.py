@@ -127,8 +127,7 @@ def main(quick=False, workers=2):
     space = ReactionSpace.from_range(math.radians(45), math.pi, step)
     seeds = list(range(1, 3 if quick else 6))
     rooms = sorted((config_dir() / 'rooms').glob('*.yaml'))
-    mirrored = [(a, -a) for a in space.angles if a <= math.pi and (a > 0 or a == -math.pi)]
-    mirrored += [(a, -a) for a in space.angles if a < 0]
+    mirrored = [(a, -a) for a in space.angles]  # left bumper a, right bumper -a
     print(f'== reaction discovery: {PRESENTATIONS} presentations of {BUMPS} bumps, the '
           f'first {TEACH} shown by an operator (a random +-90 degree strategy each); '
           f'reaction space: turns of 45-180 degrees either way every '
@@ -146,6 +145,8 @@ def main(quick=False, workers=2):
             by = {f: [runs[n * len(seeds) + k] for k in range(len(seeds))]
                   for n, f in enumerate(fixed)}
             value = {f: float(np.median([late(p) for p in by[f]])) for f in fixed}
+            early = {f: float(np.median([p[:10].mean() for p in by[f]])) for f in fixed}
+            around = (math.pi, -math.pi)
             best90 = max(SHOWN, key=lambda f: value[f])
             whole90 = float(np.median([p.mean() for p in by[best90]]))
             oracle_f = max(fixed, key=lambda f: value[f])
@@ -161,6 +162,9 @@ def main(quick=False, workers=2):
                   f'{robot / value[best90]:5.2f} x +-90; worst 10 {worst / whole90:4.2f} x '
                   f'+-90; settled on ' + ', '.join(shown(inc) for _, inc in learned),
                   flush=True)
+            print(f'  {"":<10} presentations 1-10: oracle\'s {early[oracle_f]:5.2f}, best '
+                  f'+-90\'s {early[best90]:5.2f}; turning around {early[around]:5.2f} in '
+                  f'1-10, {value[around]:5.2f} in 31-40', flush=True)
 
 
 def shown(angles):

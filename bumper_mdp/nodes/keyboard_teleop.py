@@ -16,8 +16,11 @@ the last reaction, then). Subscribes ``bumper`` (std_msgs/Header), ``odom``
 (nav_msgs/Odometry), the recorder's ``presentations`` and latched ``recording``
 (std_msgs/String), the learner's latched ``best_strategy`` (its belief),
 ``strategy`` (what the robot will run, explored), ``next_demonstration``
-(std_msgs/Int32MultiArray), ``confidence`` (std_msgs/Float64) and
-``cmd_vel_source`` (std_msgs/String: who drives, shown).
+(std_msgs/Int32MultiArray), ``confidence`` (std_msgs/Float64),
+``cmd_vel_source`` (std_msgs/String: who drives, shown), and for reaction
+discovery ``reaction_strategy`` (std_msgs/Float64MultiArray: the turns the robot
+runs) and ``/diagnostics`` (diagnostic_msgs/DiagnosticArray: the learner's trial and
+best reactions).
 A reaction key counts only for a bump the screen has shown for ``REACTION_GRACE``
 s: a digit typed as the bump arrived was meant for nothing on screen.
 Run it on the simulation's clock (``-p use_sim_time:=true``) so
@@ -38,17 +41,19 @@ import select
 import sys
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
-from std_msgs.msg import Float64, Int32MultiArray, String
+from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 
+from bumper_mdp.core.discovery import reaction_name
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.presentations import (
     finite_number, load_obj, presentation_from_obj, presentation_id)
 from bumper_mdp.core.presentations import PAYOFFS
 from bumper_mdp.nodes.common import (
-    declare, LATCHED_QOS, PRESENTATIONS_QOS, run, stamp_s, strategy_from_msg, STREAM_QOS,
-    subscribe)
+    declare, LATCHED_QOS, PRESENTATIONS_QOS, reactions_from_msg, run, stamp_s,
+    strategy_from_msg, STREAM_QOS, subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
 from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
 from bumper_mdp.teleop_screen import (
@@ -99,6 +104,8 @@ class KeyboardTeleop(ReactiveDriver):
         subscribe(self, Int32MultiArray, 'strategy', self.on_strategy, LATCHED_QOS)
         subscribe(self, Float64, 'confidence', self.on_confidence, LATCHED_QOS)
         subscribe(self, Int32MultiArray, 'next_demonstration', self.on_hint, LATCHED_QOS)
+        subscribe(self, Float64MultiArray, 'reaction_strategy', self.on_reactions, LATCHED_QOS)
+        subscribe(self, DiagnosticArray, '/diagnostics', self.on_diagnostics, STREAM_QOS)
         subscribe(self, String, 'cmd_vel_source', self.on_source, LATCHED_QOS)
         steady = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(0.02, self.read_keys, clock=steady)
@@ -159,6 +166,27 @@ class KeyboardTeleop(ReactiveDriver):
     def on_strategy(self, msg):
         self.view.strategy = self.show(strategy_from_msg(msg, self.states, self.decisions))
         self.dirty = True
+
+    def on_reactions(self, msg):
+        """Show the turns the discovering learner has the robot run."""
+        turns = reactions_from_msg(msg, self.states)
+        self.view.reactions = ', '.join(f'{s} -> {reaction_name(a)}'
+                                        for s, a in zip(self.states, turns))
+        self.dirty = True
+
+    def on_diagnostics(self, msg):
+        """Show what the discovering learner tries and believes best."""
+        for status in msg.status:
+            if status.name.endswith(': inverse problem'):
+                values = {kv.key: kv.value for kv in status.values}
+                if 'reaction_steps' in values:
+                    trial = values.get('reaction_trial', 'none')
+                    self.view.trial = None if trial == 'none' else trial[:200]
+                    best = values.get('reactions_best')
+                    mean = values.get('reactions_best_mean_payoff')
+                    self.view.reactions_best = None if best is None else \
+                        best[:200] + (f' ({mean[:20]} per bump)' if mean else '')
+                    self.dirty = True
 
     def on_confidence(self, msg):
         if not math.isfinite(msg.data) or not 0.0 <= msg.data <= 1.0:
