@@ -224,3 +224,23 @@ def test_the_report_of_a_discovering_demo_draws_the_reactions_run(tmp_path):
         'policy_mean_payoff': 1.0}))
     png = draw(tmp_path)
     assert png.stat().st_size > 10_000 and png.read_bytes()[:4] == b'\x89PNG'
+
+
+def test_the_learner_keeps_what_discovery_learned_across_a_restart(make_node, tmp_path):
+    checkpoint = str(tmp_path / 'learner.json')
+    listed = [-math.pi / 2, math.pi / 2, 2.0, math.pi]
+    first = make_node(Learner, discover=True, checkpoint=checkpoint, reaction_angles=listed)
+    assert first.space.angles == tuple(sorted(listed))
+    obj = {'states': ['left_bumper', 'right_bumper', 'left_bumper'],
+           'decisions': ['back_turn_right', 'back_turn_left'], 'payoff': 3.0,
+           'step_payoffs': [1.0, 2.0], 'turns': [-1.6, 2.1], 'session': 's', 'index': 0,
+           'payoff_kind': 'useful_path'}
+    first.take(obj)
+    first.take(dict(obj, index=1))
+    learned = first.discovery.to_dict()
+    first.destroy_node()  # writes its snapshot
+    again = make_node(Learner, discover=True, checkpoint=checkpoint, reaction_angles=listed)
+    assert again.discovery.to_dict() == learned and again.discovery.bumps == 4
+    again.destroy_node()
+    with pytest.raises(InputError, match='discovery.angles'):  # another space: refused
+        make_node(Learner, discover=True, checkpoint=checkpoint)

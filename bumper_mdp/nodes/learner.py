@@ -48,6 +48,7 @@ import numpy as np
 from numpy.linalg import LinAlgError
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.event_handler import SubscriptionEventCallbacks
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 from std_srvs.srv import Trigger
@@ -148,9 +149,13 @@ class Learner(Node):
                        'turns of [smallest, largest] rad either way', read_only=True)
         if len(span) != 2:
             raise InputError('reaction_range', list(span), 'must be [smallest, largest]')
-        self.space = ReactionSpace.from_range(span[0], span[1], declare(
-            self, 'reaction_resolution', DEFAULT_RESOLUTION, 'reaction space: rad between '
-            'two candidate turns', read_only=True))
+        resolution = declare(self, 'reaction_resolution', DEFAULT_RESOLUTION, 'reaction '
+                             'space: rad between two candidate turns', read_only=True)
+        listed = declare(self, 'reaction_angles', Parameter.Type.DOUBLE_ARRAY, 'reaction '
+                         'space as a list of turns (rad, + = left); unset: reaction_range '
+                         'and reaction_resolution', read_only=True)
+        self.space = ReactionSpace.from_list(listed) if listed is not None else \
+            ReactionSpace.from_range(span[0], span[1], resolution)
         self.trial_share = declare(self, 'max_trial_share', DEFAULT_TRIAL_SHARE, 'share of '
                                    'bumps reaction discovery may spend on trials',
                                    float_range=(0.0, 1.0), apply=self.set_trial_share)
