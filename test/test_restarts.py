@@ -10,11 +10,13 @@ import json
 import math
 import os
 import re
+import time
 
 import numpy as np
 import pytest
 
 from bumper_mdp.core.errors import InputError
+from bumper_mdp.core.model import load_model
 from bumper_mdp.core.operator import simulate
 from bumper_mdp.core.presentations import dumps, presentation_from_obj
 from bumper_mdp.nodes.common import rejected
@@ -37,6 +39,34 @@ def test_recorder_restarted_on_its_session_goes_on(make_node, tmp_path):
     assert second.cutter.count == 2  # its next presentation is index 2
     assert (tmp_path / 's_2').is_dir() and second.bag.path == str(tmp_path / 's_2')
     assert second.run_id != first.run_id
+
+
+def test_a_restarted_recorder_hands_a_learner_what_it_missed(make_node, tmp_path):
+    """The recorder died while the learner was down: its file reaches the learner."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    lines = [dumps(p, *NAMES, {'session': 's', 'run': 'old', 'index': n,
+                               'payoff_kind': 'useful_path'})
+             for n, p in enumerate(simulate(load_model(TABLE1), 3, 5,
+                                            np.random.default_rng(1)))]
+    (tmp_path / 's.jsonl').write_text('\n'.join(lines + ['{"session": "other"}', '']))
+    recorder = make_node(TeleopRecorder, session_dir=str(tmp_path), session_name='s')
+    learner = Learner(context=recorder.context, namespace=recorder.get_namespace(),
+                      parameter_overrides=[Parameter('model_file', value=str(TABLE1))])
+    executor = SingleThreadedExecutor(context=recorder.context)
+    for node in (recorder, learner):
+        executor.add_node(node)
+    try:
+        deadline = time.monotonic() + 10.0
+        while learner.est.presentations < 3 and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        assert learner.est.presentations == 3  # the file's, and only this session's
+        assert recorder.cutter.count == 3
+    finally:
+        executor.shutdown()
+        learner.destroy_node()
+    assert rclpy.ok(context=recorder.context)
 
 
 def take(learner, p, session, index, run=None):

@@ -31,8 +31,10 @@ Services:
   ``~/start_presentation``, ``~/end_presentation`` (std_srvs/Trigger) when
   ``bumps_per_presentation`` is 0.
 Files (``session_dir``): ``<session>.jsonl`` (each presentation fsynced when it is
-finished; a restart appends) and the rosbag2 ``<session>/`` (MCAP) with every
-message received (a restart writes ``<session>_2/``, ...).
+finished; a restart appends, after publishing again the presentations the file holds,
+so that a learner that was down while the recorder ran gets them) and the rosbag2
+``<session>/`` (MCAP) with every message received (a restart writes ``<session>_2/``,
+...).
 Reactions are classified from odometry, so any teleop that publishes ``cmd_vel``
 works (teleop_twist_keyboard, a joystick, keyboard_teleop, scripted_operator).
 """
@@ -52,7 +54,8 @@ from std_srvs.srv import Trigger
 
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.journal import Journal
-from bumper_mdp.core.presentations import last_index, presentation_to_obj
+from bumper_mdp.core.presentations import (
+    iter_lines, last_index, load_obj, presentation_to_obj)
 from bumper_mdp.core.recording import DEFAULT_DEBOUNCE, PAYOFFS, PresentationCutter
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, declare_names, EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, run,
@@ -112,9 +115,9 @@ class TeleopRecorder(Node):
         self.repeated_logged = 0
         self.jsonl = self.bag = None
         self.topics = {}  # relative name -> resolved name, for the bag
+        self.pub = self.create_publisher(String, 'presentations', PRESENTATIONS_QOS)
         if session_dir:
             self.open_files(session_dir)
-        self.pub = self.create_publisher(String, 'presentations', PRESENTATIONS_QOS)
         self.status_pub = self.create_publisher(String, 'recording', LATCHED_QOS)
         cmd_type = TwistStamped if stamped else Twist
         subscribe(self, Header, 'bumper', self.on_bump, EVENTS_QOS)
@@ -146,6 +149,7 @@ class TeleopRecorder(Node):
         os.makedirs(session_dir, exist_ok=True)
         path = os.path.join(session_dir, self.session + '.jsonl')
         self.cutter.count = last_index(path, self.session) + 1
+        self.publish_file(path)
         self.jsonl = Journal(path)  # appended and fsynced line by line
         bag, part = os.path.join(session_dir, self.session), 1
         while os.path.exists(bag):
@@ -155,6 +159,32 @@ class TeleopRecorder(Node):
         if self.cutter.count or part > 1:
             self.get_logger().info(f'session {self.session!r} goes on at presentation '
                                    f'{self.cutter.count + 1}, bag part {bag}')
+
+    def publish_file(self, path):
+        """
+        Publish again the session's presentations its file holds (the newest, up to depth).
+
+        What a recorder wrote durably reaches a learner that was down while it ran:
+        the learner names each by (session#run, index), so it learns what it missed
+        (filling its gaps) and drops what it has as repeats.
+        """
+        if not os.path.exists(path):
+            return
+        lines = []
+        for _, line in iter_lines(path):
+            try:
+                obj = load_obj(line) if isinstance(line, str) else None
+            except InputError:
+                obj = None
+            if isinstance(obj, dict) and obj.get('session') == self.session:
+                lines.append(line.strip())
+        lines = lines[-PRESENTATIONS_QOS.depth:]
+        for line in lines:
+            self.pub.publish(String(data=line))
+        if lines:
+            self.get_logger().info(f'published again the {len(lines)} presentations of '
+                                   f'session {self.session!r} in {path}: a learner that '
+                                   'missed them learns them, one that has them drops them')
 
     def set_turn_angles(self, angles):
         """Classify reactions with the new angles from the next one on."""
