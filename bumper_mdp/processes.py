@@ -29,7 +29,7 @@ REMAPS = {'policy_executor': {'cmd_vel': 'executor_cmd_vel',
 #: In a fleet sharing one learner, the learner's topics: every robot's recorder feeds
 #: ``/presentations``, every robot's executor and teleop reads the rest from the root.
 FLEET_SHARED = ('presentations', 'strategy', 'best_strategy', 'confidence',
-                'next_demonstration')
+                'next_demonstration', 'learned_presentations')
 
 
 def robot_remaps(node, namespace, shared_learner):

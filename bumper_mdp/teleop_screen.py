@@ -32,6 +32,8 @@ CLEAR = '\x1b[H\x1b[2J'
 LINK_TIMEOUT = 1.0
 #: Finished presentations shown at most (fewer when the terminal is short).
 SHOWN = 3
+#: The recorder's ``learner_behind`` from which the screen says the learner lags.
+LAGGING = 3
 #: The confidence at which the screen says the learner has been taught enough.
 CONFIDENT = 0.95
 #: The screen's size when the terminal does not tell (columns, rows).
@@ -130,8 +132,11 @@ def progress(view):
                 + (f'{min(done, n)} of {n} bumps' if n else f'{done} bumps (cut by service)')
                 + (f', {rec["scored"]} reactions scored' if rec.get('scored') else ''))
         unseen = [s for s in view.states if s not in rec.get('seen', [])]
+        behind = rec.get('learner_behind')
+        lag = [f'the learner has not taken the last {behind} presentations yet (behind)'] \
+            if isinstance(behind, int) and behind >= LAGGING else []
         return [text] + (['not bumped yet: ' + ', '.join(unseen)
-                          + ' (steer towards it to show it)'] if unseen else [])
+                          + ' (steer towards it to show it)'] if unseen else []) + lag
     return [f'presentation in progress: {view.bumps_now} bumps'
             + (f' of {n}' if n else ' (cut by service)')]
 

@@ -277,3 +277,44 @@ def test_poison_neither_sticks_nor_kills_the_learner_or_its_restart(make_node, t
     again = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
     assert again.est.presentations == 80
     assert np.allclose(again.est.r_hat, clean.est.r_hat, rtol=0.01)
+
+
+def test_the_recorder_knows_how_far_behind_the_learner_is(make_node, tmp_path):
+    """The learner acknowledges per source; the recorder's status says what is missing."""
+    import json as json_
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from bumper_mdp.core.recording import Finished
+    recorder = make_node(TeleopRecorder, session_dir='', session_name='s')
+    status = []
+    recorder.status_pub.publish = lambda m: status.append(json_.loads(m.data))
+    ps = simulate(load_model(TABLE1), 5, 5, np.random.default_rng(2))
+    executor = SingleThreadedExecutor(context=recorder.context)
+    executor.add_node(recorder)
+
+    def finish(n):
+        for p in ps[recorder.published:recorder.published + n]:
+            recorder.cutter.finished.append(Finished(p, 0.0, 1.0, recorder.cutter.count))
+            recorder.cutter.count += 1
+        recorder.flush()
+
+    def spin_until(done):
+        deadline = time.monotonic() + 10.0
+        while not done() and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        return done()
+    finish(3)
+    assert recorder.learner_behind is None  # no learner heard yet: not a guess
+    learner = Learner(context=recorder.context, namespace=recorder.get_namespace(),
+                      parameter_overrides=[Parameter('model_file', value=str(TABLE1)),
+                                           Parameter('publish_period', value=0.0)])
+    executor.add_node(learner)
+    try:
+        assert spin_until(lambda: recorder.learner_behind == 0), recorder.acknowledged
+        assert status[-1]['learner_behind'] == 0
+    finally:
+        executor.remove_node(learner)
+        learner.destroy_node()
+    finish(2)  # the learner is gone: these two are not acknowledged
+    assert recorder.learner_behind == 2 and status[-1]['learner_behind'] == 2
+    executor.shutdown()

@@ -60,3 +60,11 @@ def test_a_discovering_robot_shows_the_turns_it_runs_tries_and_believes_best():
     # what was driven, not the nearest named decision
     assert 'recorded left_bumper->turn_-135 x1, right_bumper->turn_+90 x1' in text
     assert 'robot runs' not in '\n'.join(render(view()))
+
+
+def test_the_screen_says_when_the_learner_lags_behind_the_recorder():
+    rec = {'session': 's', 'index': 4, 'decisions': 1, 'bumps_per_presentation': 8,
+           'seen': list(STATES)}
+    assert 'has not taken' not in '\n'.join(render(view(recording=dict(rec, learner_behind=1))))
+    text = '\n'.join(render(view(recording=dict(rec, learner_behind=7)), (100, 24)))
+    assert 'the learner has not taken the last 7 presentations yet' in text

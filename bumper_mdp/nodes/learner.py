@@ -27,6 +27,12 @@ Publishes (at most every ``publish_period`` s, at once when the last was longer 
   the strategy the operator should demonstrate next.
   ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): what it learned, what it
   refused, dropped or held back, and why; its confidence and suggestion.
+  ``learned_presentations`` (std_msgs/String, latched): JSON, per source
+  (``session#run``) ``taken`` (presentations taken, repeats not counted), ``last``
+  (the highest index) and ``missing`` (indices below it never taken): the
+  acknowledgement a recorder measures its backlog by.
+  With ``discover``: ``reaction_strategy`` (std_msgs/Float64MultiArray, latched,
+  dim ``state``): the turn (rad) to run per state, instead of ``strategy``.
 The strategy is published once identifiable (``publish_when: identifiable``) or once
 the confidence reaches ``confidence_threshold`` (``publish_when: confident``); while
 it explores (``exploration`` not ``none``, the default ``thompson``) it need not be
@@ -174,6 +180,7 @@ class Learner(Node):
         self.transition_pub = self.create_publisher(Float64MultiArray,
                                                     'transition_estimates', LATCHED_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', STREAM_QOS)
+        self.ack_pub = self.create_publisher(String, 'learned_presentations', LATCHED_QOS)
         self.journal = self.lock = None
         self.reset_state()
         self.started = False  # priming and recovery publish once, when they are done
@@ -396,7 +403,14 @@ class Learner(Node):
                 self.publish_strategy(self.to_run(best), force)
         if self.discovery is not None:
             self.publish_reactions(force)
+        self.publish_acknowledgements()
         self.publish_diagnostics()
+
+    def publish_acknowledgements(self):
+        """Say, per source, how many presentations were taken: a recorder sees its backlog."""
+        acks = {source: {'taken': s.count, 'last': s.last, 'missing': s.missing()}
+                for source, s in self.session.seen.items()}
+        self.ack_pub.publish(String(data=json.dumps(acks, separators=(',', ':'))))
 
     def publish_reactions(self, force=False):
         """Publish the reaction strategy discovery chooses: the incumbent, or one trial."""

@@ -25,8 +25,12 @@ Publishes:
   far), ``scored`` (reactions scored in it so far), ``bumps_per_presentation``,
   ``payoff_kind``, ``waiting_for`` (null,
   ``score``: the presentation ended and waits for ``operator_score``), ``seen``
-  (the states bumped in this session so far). A teleop shows its progress from it,
-  also after the teleop restarted.
+  (the states bumped in this session so far), ``learner_behind`` (presentations this
+  run published that the learner's ``learned_presentations`` does not count yet; null
+  until it was heard). A teleop shows its progress from it, also after the teleop
+  restarted.
+Subscribes also ``learned_presentations`` (std_msgs/String, latched): the learner's
+acknowledgement; half the topic's depth behind, it warns.
 Services:
   ``~/start_presentation``, ``~/end_presentation`` (std_srvs/Trigger) when
   ``bumps_per_presentation`` is 0.
@@ -114,6 +118,9 @@ class TeleopRecorder(Node):
         self.status = None  # the last ``recording`` published
         self.repeated_logged = 0
         self.jsonl = self.bag = None
+        self.published = 0       # presentations this run published
+        self.acknowledged = None  # of those, how many the learner says it took
+        self.behind_warned = False
         self.topics = {}  # relative name -> resolved name, for the bag
         self.pub = self.create_publisher(String, 'presentations', PRESENTATIONS_QOS)
         if session_dir:
@@ -126,6 +133,7 @@ class TeleopRecorder(Node):
         subscribe(self, Float64, 'coverage', self.on_coverage, STREAM_QOS)
         subscribe(self, Float64, 'operator_score', self.on_score, STREAM_QOS)
         subscribe(self, Float64, 'reaction_score', self.on_reaction_score, STREAM_QOS)
+        subscribe(self, String, 'learned_presentations', self.on_learned, LATCHED_QOS)
         subscribe(self, String, 'cmd_vel_source', self.on_source, LATCHED_QOS)
         self.cmd_type = 'geometry_msgs/msg/' + cmd_type.__name__
         self.create_service(Trigger, '~/start_presentation', self.on_start)
@@ -255,6 +263,45 @@ class TeleopRecorder(Node):
         self.record('coverage', 'std_msgs/msg/Float64', msg)
         self.cutter.coverage(msg.data)
 
+    def on_learned(self, msg):
+        """Take the learner's acknowledgement: how many of this run's it has taken."""
+        if len(msg.data) > 50_000_000:
+            raise InputError('learned_presentations.data', f'{len(msg.data)} characters',
+                             'too long')
+        acks = load_obj(msg.data)
+        if not isinstance(acks, dict):
+            raise InputError('learned_presentations', type(acks).__name__,
+                             'must be a JSON object')
+        mine = acks.get(f'{self.session}#{self.run_id}')
+        if mine is None:
+            return
+        taken = mine.get('taken') if isinstance(mine, dict) else None
+        if isinstance(taken, bool) or not isinstance(taken, int) or taken < 0:
+            raise InputError('learned_presentations.taken', taken, 'must be a count')
+        self.acknowledged = taken
+        self.check_backlog()
+        self.publish_status()
+
+    @property
+    def learner_behind(self):
+        """Presentations this run published that the learner has not said it took."""
+        if self.acknowledged is None:
+            return None
+        return max(0, self.published - self.acknowledged)
+
+    def check_backlog(self):
+        """Warn once the learner falls half the topic's depth behind (and once back)."""
+        behind = self.learner_behind or 0
+        if behind > PRESENTATIONS_QOS.depth // 2 and not self.behind_warned:
+            self.behind_warned = True
+            self.get_logger().warn(
+                f'the learner is {behind} presentations behind: beyond '
+                f'{PRESENTATIONS_QOS.depth} DDS drops the oldest (they stay in the JSONL, '
+                'and a restart of this recorder publishes them again)')
+        elif behind == 0 and self.behind_warned:
+            self.behind_warned = False
+            self.get_logger().info('the learner has caught up')
+
     def on_score(self, msg):
         self.take_score(self.cutter.score, 'operator_score', msg)
 
@@ -298,7 +345,8 @@ class TeleopRecorder(Node):
                   'scored': len(cur.scores) if cur is not None else 0,
                   'bumps_per_presentation': c.per_presentation,
                   'payoff_kind': c.payoff_kind, 'waiting_for': waiting,
-                  'seen': sorted(self.seen_states, key=self.states.index)}
+                  'seen': sorted(self.seen_states, key=self.states.index),
+                  'learner_behind': self.learner_behind}
         if status != self.status:
             self.status = status
             self.status_pub.publish(String(data=json.dumps(status, separators=(',', ':'))))
@@ -330,6 +378,8 @@ class TeleopRecorder(Node):
             if self.jsonl is not None:
                 self.jsonl.append(line)
             self.pub.publish(msg)
+            self.published += 1
+            self.check_backlog()
             self.record('presentations', 'std_msgs/msg/String', msg)
             if self.bag is not None:
                 self.bag.flush()
