@@ -111,34 +111,24 @@ odoms = st.builds(odometry, st.tuples(floats, floats, floats, floats),
 float64s = st.builds(Float64, data=floats)
 
 
-def int_array(dims, data):
-    msg = Int32MultiArray(data=data)
-    msg.layout.dim = [MultiArrayDimension(label=label, size=size, stride=size)
-                      for label, size in dims]
-    return msg
-
-
-arrays = st.one_of(
-    st.builds(int_array, st.lists(st.tuples(st.sampled_from(['state', 'decision', '', 'x']),
+def multi_arrays(msg_type, labels, values, good):
+    """Arrays of any layout, and of the right one (dim ``state`` of 2) with ``good`` data."""
+    def build(dims, data):
+        msg = msg_type(data=data)
+        msg.layout.dim = [MultiArrayDimension(label=label, size=size, stride=size)
+                          for label, size in dims]
+        return msg
+    return st.one_of(
+        st.builds(build, st.lists(st.tuples(st.sampled_from(labels),
                                             st.integers(0, 2**32 - 1)), max_size=3),
-              st.lists(st.one_of(st.integers(-3, 3), int32), max_size=6)),
-    st.builds(int_array, st.just([('state', 2)]),
-              st.lists(st.integers(0, 1), min_size=2, max_size=2)))
+                  st.lists(values, max_size=6)),
+        st.builds(build, st.just([('state', 2)]), st.lists(good, min_size=2, max_size=2)))
 
 
-def float_array(dims, data):
-    msg = Float64MultiArray(data=data)
-    msg.layout.dim = [MultiArrayDimension(label=label, size=size, stride=size)
-                      for label, size in dims]
-    return msg
-
-
-float_arrays = st.one_of(
-    st.builds(float_array, st.lists(st.tuples(st.sampled_from(['state', 'bound', '', 'x']),
-                                              st.integers(0, 2**32 - 1)), max_size=3),
-              st.lists(floats, max_size=6)),
-    st.builds(float_array, st.just([('state', 2)]),
-              st.lists(st.floats(-4.0, 4.0), min_size=2, max_size=2)))
+arrays = multi_arrays(Int32MultiArray, ['state', 'decision', '', 'x'],
+                      st.one_of(st.integers(-3, 3), int32), st.integers(0, 1))
+float_arrays = multi_arrays(Float64MultiArray, ['state', 'bound', '', 'x'], floats,
+                            st.floats(-4.0, 4.0))
 floats32 = st.one_of(st.floats(width=32), st.sampled_from([0.2, 0.1, math.inf, 3.0]))
 
 

@@ -98,10 +98,6 @@ class ReactionSpace:
         """Return the 0-based candidate nearest to a turn (rad)."""
         return int(np.argmin([abs(wrap_angle(angle - a)) for a in self.angles]))
 
-    def contains(self, angle, tol=1e-6):
-        """Whether ``angle`` is one of the candidates."""
-        return any(_same(angle, a) for a in self.angles)
-
 
 def reaction_name(angle):
     """Name a reaction for people: ``turn_+135`` (degrees, + = left)."""

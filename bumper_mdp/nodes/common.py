@@ -74,16 +74,22 @@ def strategy_msg(strategy):
                           [('state', len(strategy))])
 
 
-def strategy_from_msg(msg, states, decisions):
-    """Validate a strategy message; returns the 0-based tuple or raises InputError."""
+def per_state(msg, states, what):
+    """Return the data of a message with one dim ``state``, one ``what`` per state."""
     dims = list(msg.layout.dim)
     if len(dims) != 1 or dims[0].label != 'state':
         raise InputError('layout.dim', [d.label for d in dims],
                          "must be one dimension labelled 'state'")
     data = list(msg.data)
     if len(data) != len(states) or dims[0].size != len(states):
-        raise InputError('data', data, f'must have one decision per state '
+        raise InputError('data', data, f'must have one {what} per state '
                          f'({len(states)}: {list(states)})')
+    return data
+
+
+def strategy_from_msg(msg, states, decisions):
+    """Validate a strategy message; returns the 0-based tuple or raises InputError."""
+    data = per_state(msg, states, 'decision')
     for i, k in enumerate(data):
         if not 0 <= k < len(decisions):
             raise InputError(f'data[{i}]', k, f'unknown decision for state {states[i]!r}, '
@@ -99,14 +105,7 @@ def reactions_msg(angles):
 
 def reactions_from_msg(msg, states, limits=(-math.pi, math.pi)):
     """Validate a reaction strategy message; returns the turns (rad) or raises InputError."""
-    dims = list(msg.layout.dim)
-    if len(dims) != 1 or dims[0].label != 'state':
-        raise InputError('layout.dim', [d.label for d in dims],
-                         "must be one dimension labelled 'state'")
-    data = list(msg.data)
-    if len(data) != len(states) or dims[0].size != len(states):
-        raise InputError('data', data, f'must have one turn per state '
-                         f'({len(states)}: {list(states)})')
+    data = per_state(msg, states, 'turn')
     lo, hi = limits
     for i, a in enumerate(data):
         if not math.isfinite(a) or not lo - 1e-9 <= a <= hi + 1e-9:
