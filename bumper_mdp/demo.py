@@ -255,6 +255,7 @@ class Demo:
                                      total, total)
             self.finish_lines(mon, list(mon.policy_presentations()), shown, total, last)
             wall = time.monotonic() - wall0
+            self.settle(mon)
             return self.summary(mon, wall)
         finally:
             if mon is not None:
@@ -270,6 +271,20 @@ class Demo:
             return '(' + ', '.join(f'{s} -> {reaction_name(a)}'
                                    for s, a in zip(self.model.states, turns)) + ')'
         return mon.show(mon.active)
+
+    def settle(self, mon, timeout=2.0):
+        """
+        Wait (``timeout`` s at most) until every executor runs the learner's last strategy.
+
+        One in the middle of a manoeuvre takes a new strategy when the manoeuvre ends,
+        so the summary would catch the robots of a fleet running different ones.
+        """
+        import rclpy
+        deadline = time.monotonic() + timeout
+        while mon.strategy is not None and time.monotonic() < deadline and any(
+                mon.actives.get(ns) != tuple(mon.strategy) for ns in self.namespaces):
+            rclpy.spin_once(mon, timeout_sec=0.05)
+            self.check_alive()
 
     def wait_connected(self, mon, timeout=30.0):
         """

@@ -37,9 +37,20 @@ class Probe:
         self.bump_pub.publish(Header(frame_id=state))
         return t
 
-    def reaction(self, since, seconds=1.2):
-        """Spin; return (first command, net turn angle) of the reaction after ``since``."""
-        spin_for(self.node, seconds)
+    def reaction(self, since, timeout=5.0):
+        """
+        Return (first command, net turn angle, commands) of the reaction after ``since``.
+
+        Spins until the robot turned and drove on (``timeout`` s at most): on a busy
+        machine the bump and the commands arrive late, and a fixed wait cut the turn.
+        """
+        def drove_on():
+            cmds = [c for c in self.cmds if c[0] >= since]
+            turned = next((n for n, c in enumerate(cmds) if c[2] != 0.0), None)
+            return turned is not None and any(v > 0.0 and w == 0.0
+                                              for _, v, w in cmds[turned:])
+        spin_until(self.node, drove_on, timeout)
+        spin_for(self.node, 0.1)
         cmds = [c for c in self.cmds if c[0] >= since]
         # a cruise command or two may have left before the bump arrived: skip them
         while cmds and cmds[0][1] > 0.0 and cmds[0][2] == 0.0:
