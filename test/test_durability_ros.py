@@ -66,3 +66,27 @@ def test_random_kills_lose_nothing_and_replay_identically(ros_node, nodes, tmp_p
     offline = json.loads(capsys.readouterr().out)
     assert np.array_equal(np.array(offline['payoff_estimates']), live.r_hat)
     assert np.array_equal(np.array(offline['transition_estimates']), live.P_hat)
+
+
+def test_what_a_killed_recorder_wrote_reaches_a_learner_that_was_down(ros_node, nodes,
+                                                                      tmp_path, table1):
+    """The recorder's file holds presentations no learner heard; its restart sends them."""
+    ps = simulate(table1, 5, 10, np.random.default_rng(3))
+    lines = [dumps(p, *NAMES, {'session': 's', 'run': 'killed', 'index': n,
+                               'payoff_kind': 'useful_path'}) for n, p in enumerate(ps)]
+    (tmp_path / 's.jsonl').write_text(''.join(line + '\n' for line in lines))
+    journal = tmp_path / 'ckpt.journal.jsonl'
+    nodes('learner', {'model_file': str(TABLE1), 'checkpoint': str(tmp_path / 'ckpt.json')},
+          remaps={'__ns': '/lost'})
+    recorder_params = {'model_file': str(TABLE1), 'session_dir': str(tmp_path),
+                       'session_name': 's'}
+    recorder = nodes('teleop_recorder', recorder_params, remaps={'__ns': '/lost'})
+
+    def learned():
+        return [json.loads(line) for line in journal.read_text().splitlines()] \
+            if journal.exists() else []
+    assert spin_until(ros_node, lambda: len(learned()) == 5, 30), recorder.output()
+    recorder.kill()  # killed again: its restart sends the same five, taken as repeats
+    nodes('teleop_recorder', recorder_params, remaps={'__ns': '/lost'})
+    spin_for(ros_node, 3.0)
+    assert [(p['run'], p['index']) for p in learned()] == [('killed', n) for n in range(5)]

@@ -135,16 +135,28 @@ def main(quick=False, workers=2):
           f'seeds {seeds[0]}-{seeds[-1]}, medians over them')
     print('  path per bump (m) of presentations 31-40. oracle: the best of the '
           f'{len(mirrored)} mirror-symmetric strategies (left bumper a, right -a) and the '
-          'four +-90; worst 10: the lowest mean of 10 consecutive presentations once the '
+          'four +-90, then each bumper\'s turn over the grid with the other one\'s kept; '
+          'worst 10: the lowest mean of 10 consecutive presentations once the '
           'learner drives, over the best +-90\'s mean of all 40')
     with Pool(workers) as pool:
+        def drive_all(strategies, by):
+            new = [f for f in dict.fromkeys(strategies) if f not in by]
+            runs = pool.map(fixed_runs, [(path, f, s) for f in new for s in seeds])
+            for n, f in enumerate(new):
+                by[f] = runs[n * len(seeds):(n + 1) * len(seeds)]
         for path in rooms:
-            fixed = list(dict.fromkeys(SHOWN + mirrored))
-            jobs = [(path, f, s) for f in fixed for s in seeds]
-            runs = pool.map(fixed_runs, jobs)
-            by = {f: [runs[n * len(seeds) + k] for k in range(len(seeds))]
-                  for n, f in enumerate(fixed)}
+            by = {}
+            drive_all(SHOWN + mirrored, by)
+            fixed = list(by)
             value = {f: float(np.median([late(p) for p in by[f]])) for f in fixed}
+            best = max(fixed, key=lambda f: value[f])
+            for i in range(2):  # each bumper's turn over the grid, the other one's kept
+                sweep = [tuple(a if j == i else best[j] for j in range(2))
+                         for a in space.angles]
+                drive_all(sweep, by)
+                value.update({f: float(np.median([late(p) for p in by[f]])) for f in sweep})
+                best = max(sweep, key=lambda f: value[f])
+            fixed = list(by)
             early = {f: float(np.median([p[:10].mean() for p in by[f]])) for f in fixed}
             around = (math.pi, -math.pi)
             best90 = max(SHOWN, key=lambda f: value[f])
