@@ -56,7 +56,8 @@ def imported_modules(path):
 #: (None: no rosdep key, pip only: the README's ROS install says so).
 ROSDEP_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
                'matplotlib': 'python3-matplotlib', 'hypothesis': 'python3-hypothesis',
-               'pytest': 'python3-pytest', 'rosbags': None, 'mcap': None}
+               'pytest': 'python3-pytest', 'mypy': 'python3-mypy', 'rosbags': None,
+               'mcap': None}
 
 
 def test_package_xml_declares_every_python_module_imported():

@@ -23,13 +23,15 @@ import os
 from pathlib import Path
 import tempfile
 import time
+from typing import List, Tuple
 
 import numpy as np
 
 
 #: The modes compared: label and the demo's extra arguments.
-MODES = (('horizon', []), ('fixed tick', ['--no-horizon']),
-         ('fixed, waits', ['--no-horizon', '--lockstep-timeout', '0.5']))
+MODES: Tuple[Tuple[str, List[str]], ...] = (
+    ('horizon', []), ('fixed tick', ['--no-horizon']),
+    ('fixed, waits', ['--no-horizon', '--lockstep-timeout', '0.5']))
 
 
 def one_demo(world, seed, extra):

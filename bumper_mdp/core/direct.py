@@ -8,20 +8,26 @@ A stationary pure strategy ``f`` is an int array of length m with 0-based decisi
 
 from dataclasses import dataclass, field
 import itertools
+from typing import Any, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import gmres
 
 from bumper_mdp.core.errors import InputError, MultichainError
 
+Array = NDArray[np.floating[Any]]
+IntArray = NDArray[np.int_]
+StrategyLike = Union[Sequence[int], NDArray[Any]]
+
 BRUTE_FORCE_LIMIT = 1_000_000
 #: policy evaluation tries GMRES (with a residual check) from this many states on
 ITERATIVE_FROM = 200
 
 
-def closed_classes(P, tol=0.0):
+def closed_classes(P: Array, tol: float = 0.0) -> List[List[int]]:
     """Return the closed communicating classes of a stochastic matrix."""
     m = P.shape[0]
     graph = csr_matrix(P > tol)
@@ -35,7 +41,7 @@ def closed_classes(P, tol=0.0):
     return [np.flatnonzero(labels == c).tolist() for c in range(n) if c not in open_classes]
 
 
-def check_unichain(P, strategy=None):
+def check_unichain(P: Array, strategy: Optional[StrategyLike] = None) -> None:
     """Raise MultichainError unless ``P`` has exactly one closed class."""
     # Fast path: a state every row reaches in one step lies in the only closed class.
     if (P > 0).all(axis=0).any():
@@ -45,14 +51,14 @@ def check_unichain(P, strategy=None):
         raise MultichainError(strategy if strategy is not None else [], classes)
 
 
-def strategy_chain(P, r, strategy):
+def strategy_chain(P: Array, r: Array, strategy: StrategyLike) -> Tuple[Array, Array]:
     """``(P^f, r^f)`` for a strategy: row i of each from decision ``strategy[i]``."""
     idx = np.arange(P.shape[1])
     f = np.asarray(strategy, dtype=int)
     return P[f, idx, :], r[f, idx]
 
 
-def stationary_distribution(Pf, strategy=None):
+def stationary_distribution(Pf: Array, strategy: Optional[StrategyLike] = None) -> Array:
     """
     Return the unique stationary distribution of ``Pf``.
 
@@ -72,7 +78,8 @@ def stationary_distribution(Pf, strategy=None):
     return pi
 
 
-def mean_payoff(model_or_P, r_or_strategy, strategy=None):
+def mean_payoff(model_or_P: Any, r_or_strategy: Any,
+                strategy: Optional[StrategyLike] = None) -> float:
     """
     Steady-state mean one-step payoff ``V^f``.
 
@@ -86,7 +93,7 @@ def mean_payoff(model_or_P, r_or_strategy, strategy=None):
     return float(stationary_distribution(Pf, strategy) @ rf)
 
 
-def all_strategies(m, K):
+def all_strategies(m: int, K: int) -> Iterator[Tuple[int, ...]]:
     """Every pure strategy in the paper's order: (1,1), (1,2), (2,1), (2,2), ..."""
     return itertools.product(range(K), repeat=m)
 
@@ -95,16 +102,16 @@ def all_strategies(m, K):
 class Solution:
     """The optimum of the direct problem, and how it was found."""
 
-    strategy: np.ndarray
+    strategy: IntArray
     mean_payoff: float
     method: str
     iterations: int = 0
     # brute force only: (strategy tuple, V or None if multichain) for every strategy
-    table: list = field(default_factory=list)
-    multichain: list = field(default_factory=list)
+    table: List[Tuple[Tuple[int, ...], Optional[float]]] = field(default_factory=list)
+    multichain: List[MultichainError] = field(default_factory=list)
 
 
-def brute_force(P, r):
+def brute_force(P: Array, r: Array) -> Solution:
     """
     Evaluate all ``K**m`` strategies (the paper's method and the reference).
 
@@ -115,7 +122,8 @@ def brute_force(P, r):
     if K ** m > BRUTE_FORCE_LIMIT:
         raise InputError('method', 'brute', f'K**m = {K}**{m} strategies is over '
                          f'{BRUTE_FORCE_LIMIT:,}; use policy-iteration')
-    table, multichain = [], []
+    table: List[Tuple[Tuple[int, ...], Optional[float]]] = []
+    multichain: List[MultichainError] = []
     best, best_v = None, -np.inf
     for f in all_strategies(m, K):
         try:
@@ -132,7 +140,8 @@ def brute_force(P, r):
     return Solution(np.array(best), best_v, 'brute', len(table), table, multichain)
 
 
-def evaluate(Pf, rf, strategy=None, ref=0):
+def evaluate(Pf: Array, rf: Array, strategy: Optional[StrategyLike] = None,
+             ref: int = 0) -> Tuple[float, Array]:
     """
     Average-reward evaluation: gain ``g`` and bias ``h`` with ``h[ref] = 0``.
 
@@ -167,7 +176,8 @@ def evaluate(Pf, rf, strategy=None, ref=0):
 TIE_TOLERANCE = 1e-9
 
 
-def policy_iteration(P, r, start=None, max_iter=1000, tol=TIE_TOLERANCE):
+def policy_iteration(P: Array, r: Array, start: Optional[StrategyLike] = None,
+                     max_iter: int = 1000, tol: float = TIE_TOLERANCE) -> Solution:
     """
     Howard's policy iteration for the average-reward criterion (unichain).
 
@@ -192,7 +202,7 @@ def policy_iteration(P, r, start=None, max_iter=1000, tol=TIE_TOLERANCE):
     raise RuntimeError(f'policy iteration did not converge in {max_iter} iterations')
 
 
-def evaluate_many(P, r, f):
+def evaluate_many(P: Array, r: Array, f: IntArray) -> Tuple[Array, Array]:
     """
     Gains and biases of strategies ``f`` (n, m) in chains ``P`` (n, K, m, m), ``r`` (n, K, m).
 
@@ -210,7 +220,8 @@ def evaluate_many(P, r, f):
     return x[:, 0], h
 
 
-def policy_iteration_many(P, r, start, max_iter=100, tol=TIE_TOLERANCE):
+def policy_iteration_many(P: Array, r: Array, start: StrategyLike, max_iter: int = 100,
+                          tol: float = TIE_TOLERANCE) -> IntArray:
     """Each chain's optimal strategy, by :func:`policy_iteration`'s rule on all at once."""
     n, K, m, _ = P.shape
     f = np.broadcast_to(np.asarray(start, dtype=int), (n, m)).copy()
@@ -231,7 +242,7 @@ def policy_iteration_many(P, r, start, max_iter=100, tol=TIE_TOLERANCE):
 METHODS = ('policy-iteration', 'brute')
 
 
-def solve(P, r, method='policy-iteration'):
+def solve(P: Array, r: Array, method: str = 'policy-iteration') -> Solution:
     """Solve the direct problem by ``brute`` force or ``policy-iteration``."""
     if method == 'brute':
         return brute_force(P, r)

@@ -1,17 +1,19 @@
 """Errors raised by the core, each naming the field and the offending value."""
 
+from typing import Any, Iterable, Optional
+
 
 class InputError(ValueError):
     """Bad input: a file, a message or an argument that does not fit."""
 
-    def __init__(self, field, value, reason):
+    def __init__(self, field: str, value: Any, reason: str) -> None:
         self.field = field
         self.value = value
         self.reason = reason
         super().__init__(f'{field}: {reason} (got {shown(value)})')
 
 
-def shown(value, limit=120):
+def shown(value: Any, limit: int = 120) -> str:
     """``repr(value)`` cut to ``limit`` characters: a hostile value never floods a log."""
     try:
         text = repr(value)
@@ -20,19 +22,19 @@ def shown(value, limit=120):
     return text if len(text) <= limit else f'{text[:limit]}... ({len(text)} chars)'
 
 
-def loggable(text, limit=300):
+def loggable(text: Any, limit: int = 300) -> str:
     """
     ``text`` as a log line can always take it: cut, and escaped where not UTF-8.
 
     A lone surrogate (U+D800 alone, as JSON may hold) is a valid Python string but
     no valid UTF-8, and rclpy's logging raises on it; it is written escaped instead.
     """
-    text = str(text)
-    text = text if len(text) <= limit else f'{text[:limit]}... ({len(text)} chars)'
-    return text.encode('utf-8', 'backslashreplace').decode('utf-8')
+    line = str(text)
+    line = line if len(line) <= limit else f'{line[:limit]}... ({len(line)} chars)'
+    return line.encode('utf-8', 'backslashreplace').decode('utf-8')
 
 
-def bytes_over(text, limit):
+def bytes_over(text: str, limit: int) -> Optional[int]:
     """
     Return the size of ``text`` in UTF-8 bytes if it is over ``limit``, else None.
 
@@ -52,7 +54,7 @@ class ModelError(InputError):
 class MultichainError(ValueError):
     """A strategy whose chain has several closed classes: no unique stationary law."""
 
-    def __init__(self, strategy, classes):
+    def __init__(self, strategy: Iterable[int], classes: Iterable[Iterable[int]]) -> None:
         self.strategy = tuple(int(k) for k in strategy)
         self.classes = [sorted(int(s) for s in c) for c in classes]
         shown = '; '.join('{' + ', '.join(str(s + 1) for s in c) + '}'

@@ -7,6 +7,7 @@ People see 1-based numbers or the names.
 """
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 import yaml
@@ -72,10 +73,10 @@ class ControlledMarkovChain:
     decisions: tuple
     P: np.ndarray
     R: np.ndarray
-    start: np.ndarray = None
+    start: Optional[np.ndarray] = None
     #: Optional: the turn (rad, + = left) of each decision, for a model family over
     #: the angle (:class:`bumper_mdp.core.discovery.AngleFamily`).
-    turn_angles: tuple = None
+    turn_angles: Optional[tuple] = None
 
     def __post_init__(self):
         states = check_names('states', self.states)

@@ -1,6 +1,11 @@
 """Recursive least squares with a forgetting factor and a bounded covariance."""
 
+from typing import Any, Dict, Optional, Tuple
+
 import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+Array = NDArray[np.floating[Any]]
 
 
 class RecursiveLeastSquares:
@@ -21,21 +26,22 @@ class RecursiveLeastSquares:
     ``s2 (1 + x^T C x / lam)``.
     """
 
-    def __init__(self, n, forgetting=1.0, initial_covariance=1e4, theta0=None,
-                 max_variance=None):
+    def __init__(self, n: int, forgetting: float = 1.0, initial_covariance: float = 1e4,
+                 theta0: Optional[ArrayLike] = None,
+                 max_variance: Optional[float] = None) -> None:
         if not 0.0 < forgetting <= 1.0:
             raise ValueError(f'forgetting: must be in (0, 1] (got {forgetting!r})')
         if not initial_covariance > 0.0:
             raise ValueError(f'initial_covariance: must be > 0 (got {initial_covariance!r})')
         self.n = int(n)
         self.forgetting = float(forgetting)
-        self.theta = np.zeros(self.n) if theta0 is None else np.array(theta0, float)
-        self.C = np.eye(self.n) * float(initial_covariance)
+        self.theta: Array = np.zeros(self.n) if theta0 is None else np.array(theta0, float)
+        self.C: Array = np.eye(self.n) * float(initial_covariance)
         self.max_variance = float(initial_covariance if max_variance is None
                                   else max_variance)
         self.updates = 0
 
-    def innovation(self, x, y):
+    def innovation(self, x: ArrayLike, y: float) -> Tuple[float, float]:
         """``(e, s)``: prediction error of ``y`` and its variance factor ``1 + x'Cx/lam``."""
         x = np.asarray(x, float)
         nz = np.flatnonzero(x)
@@ -43,7 +49,7 @@ class RecursiveLeastSquares:
         s = 1.0 + float(x[nz] @ self.C[np.ix_(nz, nz)] @ x[nz]) / self.forgetting
         return e, s
 
-    def proposal(self, x, y):
+    def proposal(self, x: ArrayLike, y: float) -> Tuple[Array, Array, float]:
         """``(theta, C, e)`` after taking ``(x, y)``, without changing this estimator."""
         x = np.asarray(x, float)
         nz = np.flatnonzero(x)  # regressors are sparse counts: use only the columns touched
@@ -55,7 +61,8 @@ class RecursiveLeastSquares:
         C = self.C - np.outer(g, Cx)
         return theta, self._bounded(C), err
 
-    def block_proposal(self, X, y):
+    def block_proposal(self, X: ArrayLike,
+                       y: ArrayLike) -> Tuple[Array, Array, Array, Array]:
         """
         ``(theta, C, e, S)`` after taking the rows of ``X`` (r, n) with ``y`` (r,) at once.
 
@@ -75,7 +82,7 @@ class RecursiveLeastSquares:
         C = self.C - G @ XC
         return theta, self._bounded(C), err, S
 
-    def _bounded(self, C):
+    def _bounded(self, C: Array) -> Array:
         """Forget, symmetrise and bound the variances of a proposed covariance."""
         if self.forgetting < 1.0:
             C /= self.forgetting
@@ -90,28 +97,28 @@ class RecursiveLeastSquares:
             C *= d[None, :]
         return C
 
-    def commit(self, theta, C):
+    def commit(self, theta: Array, C: Array) -> None:
         """Take a proposal."""
         self.theta, self.C = theta, C
         self.updates += 1
 
-    def update(self, x, y):
+    def update(self, x: ArrayLike, y: float) -> float:
         """Take one observation; returns the prediction error before the update."""
         theta, C, err = self.proposal(x, y)
         self.commit(theta, C)
         return err
 
-    def widen(self):
+    def widen(self) -> None:
         """Forget what the data said about ``theta`` (keep it as the prior mean)."""
         self.C = np.eye(self.n) * self.max_variance
 
-    def to_dict(self):
+    def to_dict(self) -> Dict[str, Any]:
         """Whole state as plain data."""
         return {'n': self.n, 'forgetting': self.forgetting, 'theta': self.theta.tolist(),
                 'C': self.C.tolist(), 'max_variance': self.max_variance, 'updates': self.updates}
 
     @classmethod
-    def from_dict(cls, data):
+    def from_dict(cls, data: Dict[str, Any]) -> 'RecursiveLeastSquares':
         """Inverse of :meth:`to_dict`."""
         rls = cls(data['n'], data['forgetting'], max_variance=data['max_variance'])
         rls.theta = np.array(data['theta'], float).reshape(rls.n)

@@ -16,6 +16,7 @@ import signal
 import sys
 import time
 import weakref
+from typing import Any, Dict
 
 from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -211,8 +212,8 @@ def subscribe(node, msg_type, topic, callback, qos, **kwargs):
 
 #: Per node: messages refused per topic (``subscribe``), and the runtime parameters'
 #: checks and appliers (``declare``). Kept beside the node, not on it.
-_REJECTED = weakref.WeakKeyDictionary()
-_RUNTIME = weakref.WeakKeyDictionary()
+_REJECTED: 'weakref.WeakKeyDictionary[Any, Dict[str, int]]' = weakref.WeakKeyDictionary()
+_RUNTIME: 'weakref.WeakKeyDictionary[Any, Dict[str, Any]]' = weakref.WeakKeyDictionary()
 
 
 def rejected(node):

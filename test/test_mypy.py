@@ -1,0 +1,29 @@
+"""Type checks: mypy on the whole package, strict on the maths."""
+
+from pathlib import Path
+
+from mypy import api
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+#: Checked with ``--strict``: every function typed, no implicit Any.
+STRICT = ('bumper_mdp/core/direct.py', 'bumper_mdp/core/rls.py', 'bumper_mdp/core/errors.py')
+
+
+def mypy(tmp_path_factory, *args):
+    cache = tmp_path_factory.getbasetemp() / 'mypy_cache'
+    out, err, rc = api.run(['--ignore-missing-imports', '--cache-dir', str(cache), *args])
+    return rc, out + err
+
+
+@pytest.mark.linter
+def test_mypy_finds_nothing_in_the_package(tmp_path_factory):
+    rc, report = mypy(tmp_path_factory, str(ROOT / 'bumper_mdp'))
+    assert rc == 0, report
+
+
+@pytest.mark.linter
+def test_mypy_strict_finds_nothing_in_the_maths(tmp_path_factory):
+    rc, report = mypy(tmp_path_factory, '--strict', '--follow-imports=silent',
+                      *(str(ROOT / f) for f in STRICT))
+    assert rc == 0, report
