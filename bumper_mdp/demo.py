@@ -34,15 +34,13 @@ import numpy as np
 from bumper_mdp.core.direct import brute_force
 from bumper_mdp.core.journal import journal_path
 from bumper_mdp.core.model import describe_strategy, format_strategy, load_model
-from bumper_mdp.processes import child_env, NodeProcess, REMAPS, robot_remaps, world_id
+from bumper_mdp.processes import child_env, node_graph, NodeProcess, world_id
 from bumper_mdp.report import per_bump
 from bumper_mdp.resources import config_path
 
 #: Set by ``bumper-mdp demo``'s SIGTERM handler: the demo's loops stop as on Ctrl-C.
 TERMINATED = threading.Event()
 
-DEMO_NODES = ('base_sim', 'teleop_recorder', 'learner', 'policy_executor', 'scripted_operator',
-              'cmd_vel_mux')
 #: Per world: at most ``teach`` presentations in phase 1 (it ends earlier once the
 #: learner is confident), ``run`` in phase 2, of ``bumps`` bumps each. The room world's
 #: default room is the L: there the best strategy (2,1) earns 2.13 m per bump against
@@ -101,13 +99,12 @@ class Demo:
         if self.sensor == 'scan' and self.world != 'room':
             raise DemoError('--sensor scan needs the room world (the markov world has '
                             'no geometry to scan)')
-        self.nodes = DEMO_NODES + (('scan_bumper',) if self.sensor == 'scan' else ())
-        self.remaps = {k: dict(v) for k, v in REMAPS.items()}
-        if self.sensor == 'scan':  # the base's own contacts are not the bumps any more
-            self.remaps['base_sim'] = {'bumper': 'contact_bumper'}
         self.robots = args.robots
         if self.robots < 1:
             raise DemoError(f'--robots must be >= 1 (got {self.robots})')
+        #: The node graph the launch file starts too: one learner for a fleet.
+        self.graph = node_graph(self.robots, self.sensor)
+        self.nodes = tuple(dict.fromkeys(spec.executable for spec in self.graph))
         # one robot: the plain names; a fleet: /robot1, /robot2, ... and one learner
         self.namespaces = [''] if self.robots == 1 else [f'/robot{i + 1}'
                                                          for i in range(self.robots)]
@@ -165,19 +162,10 @@ class Demo:
             elif old.suffix == '.jsonl':
                 old.unlink()
         params = self.write_params()
-        for ns in self.namespaces:
-            for name in self.nodes:
-                if name == 'learner' and ns != self.namespaces[0]:
-                    continue  # one learner for the fleet
-                remaps = dict(self.remaps.get(name, {}))
-                if ns and name != 'learner':
-                    # the robot's own topics (and simulated clock) in its namespace;
-                    # what the fleet shares with the learner at the root
-                    remaps = {**robot_remaps(name, ns, shared_learner=True), **remaps,
-                              '__ns': ns}
-                key = name if name == 'learner' else f'{ns}/{name}'.lstrip('/')
-                self.procs[key] = NodeProcess(
-                    name, self.out / 'logs', params_file=params, remaps=remaps or None)
+        for spec in self.graph:
+            remaps = dict(spec.remaps, **({'__ns': spec.namespace} if spec.namespace else {}))
+            self.procs[spec.key] = NodeProcess(spec.executable, self.out / 'logs',
+                                               params_file=params, remaps=remaps or None)
 
     def write_params(self):
         """

@@ -9,11 +9,13 @@ process group with the caller's environment (the wheels re-exec python to set
 widened it, and is stopped with SIGINT to its group, as a launcher or a terminal does.
 """
 
+from dataclasses import dataclass
 import os
 from pathlib import Path
 import signal
 import subprocess
 import time
+from typing import Dict, List, Optional
 
 from bumper_mdp.core.errors import InputError
 
@@ -45,6 +47,50 @@ def robot_remaps(node, namespace, shared_learner):
         out['/clock'] = f'{namespace}/clock'
         if shared_learner:
             out.update({name: f'/{name}' for name in FLEET_SHARED})
+    return out
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    """One node of the graph: its executable, namespace and remaps, and whose it is."""
+
+    executable: str
+    namespace: str           # '' or '/robotI'
+    remaps: Dict[str, str]   # without ``__ns``
+    robot: Optional[int]     # 0-based robot; None: the fleet's shared learner
+
+    @property
+    def key(self) -> str:
+        """Return a unique name for the node: ``robot1/base_sim``, ``learner``."""
+        return f'{self.namespace}/{self.executable}'.lstrip('/')
+
+
+def node_graph(robots: int = 1, sensor: str = 'bumper', operator: str = 'scripted',
+               learner_per_robot: bool = False) -> List[NodeSpec]:
+    """
+    The nodes of the closed loop, as the launch file and the demo both start them.
+
+    Per robot (``/robot1``, ... when more than one): base_sim (its contacts on
+    ``contact_bumper`` with ``sensor: scan``, where scan_bumper makes the bumps), the
+    operator (``scripted_operator``, or ``keyboard_teleop``, which a person runs in a
+    terminal), teleop_recorder, policy_executor and cmd_vel_mux; the learner per robot,
+    or one at the root for the fleet (``learner_per_robot`` false, more than one robot).
+    """
+    shared = robots > 1 and not learner_per_robot
+    out = []
+    for i in range(robots):
+        ns = f'/robot{i + 1}' if robots > 1 else ''
+        names = ['base_sim'] + (['scan_bumper'] if sensor == 'scan' else []) + [
+            'scripted_operator' if operator == 'scripted' else 'keyboard_teleop',
+            'teleop_recorder', 'policy_executor', 'cmd_vel_mux'] + \
+            ([] if shared else ['learner'])
+        for name in names:
+            remaps = robot_remaps(name, ns, shared)
+            if name == 'base_sim' and sensor == 'scan':
+                remaps['bumper'] = 'contact_bumper'
+            out.append(NodeSpec(name, ns, remaps, i))
+    if shared:
+        out.append(NodeSpec('learner', '', {}, None))
     return out
 
 

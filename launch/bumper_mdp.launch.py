@@ -27,7 +27,7 @@ from launch.actions import DeclareLaunchArgument, LogInfo, OpaqueFunction, Shutd
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from bumper_mdp.processes import robot_remaps, world_id
+from bumper_mdp.processes import node_graph, world_id
 
 #: name, default, description, choices (None: any value). '' as a default: not given,
 #: the parameter file's value (or the node's default) holds.
@@ -147,31 +147,18 @@ def nodes(context):
                     on_exit=Shutdown(reason=f'{executable} exited: the loop cannot run '
                                      'without it'))
     out = []
-    for i in range(robots):
-        ns = f'/robot{i + 1}' if robots > 1 else ''
-        seed = {'seed': i} if robots > 1 else {}
-
-        def wired(name, ns=ns):
-            return robot_remaps(name, ns, shared)
-        sim_remaps = wired('base_sim')
-        if arg['sensor'] == 'scan':
-            sim_remaps['bumper'] = 'contact_bumper'
-        out.append(node('base_sim', ns, dict(base, **seed), sim_remaps))
-        if arg['sensor'] == 'scan':
-            out.append(node('scan_bumper', ns, remaps=wired('scan_bumper')))
-        if arg['operator'] == 'scripted':
-            out.append(node('scripted_operator', ns, seed, wired('scripted_operator')))
-        else:
-            out.append(LogInfo(msg=f'you teach{" robot " + ns if ns else ""}: in a terminal '
-                               'run  ' + keyboard_command(params, sim, wired('keyboard_teleop'),
-                                                          ns)))
-        out.append(node('teleop_recorder', ns, recorder, wired('teleop_recorder')))
-        out.append(node('policy_executor', ns, executor, wired('policy_executor')))
-        out.append(node('cmd_vel_mux', ns, remaps=wired('cmd_vel_mux')))
-        if not shared:
-            out.append(node('learner', ns, learner, wired('learner')))
-    if shared:  # one for the fleet, on no robot's clock
-        out.append(node('learner', '', dict(learner, use_sim_time=False)))
+    for spec in node_graph(robots, arg['sensor'], arg['operator'], not shared):
+        seed = {'seed': spec.robot} if robots > 1 else {}
+        if spec.executable == 'keyboard_teleop':
+            robot = f' robot {spec.namespace}' if spec.namespace else ''
+            out.append(LogInfo(msg=f'you teach{robot}: in a terminal run  ' +
+                               keyboard_command(params, sim, spec.remaps, spec.namespace)))
+            continue
+        overrides = {'base_sim': dict(base, **seed), 'scripted_operator': seed,
+                     'teleop_recorder': recorder, 'policy_executor': executor,
+                     'learner': learner if spec.robot is not None else
+                     dict(learner, use_sim_time=False)}.get(spec.executable)
+        out.append(node(spec.executable, spec.namespace, overrides, spec.remaps))
     return out
 
 

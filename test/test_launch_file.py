@@ -210,3 +210,22 @@ def test_rcl_lets_the_launch_dict_beat_the_file_so_only_given_arguments_go_in(tm
         finally:
             rclpy.shutdown(context=context)
     assert got == [20.0, 5.0]
+
+
+@pytest.mark.parametrize('robots, sensor', [('1', 'bumper'), ('2', 'scan')])
+def test_the_launch_and_the_demo_start_one_node_graph(launch_module, tmp_path, robots, sensor):
+    from bumper_mdp.cli import build_parser
+    from bumper_mdp.demo import Demo
+    launched = [(n['executable'], n['namespace'], dict(n['remappings']))
+                for n in launch_module(robots=robots, sensor=sensor)]
+    args = build_parser().parse_args(['demo', '--robots', robots, '--sensor', sensor,
+                                      '--out', str(tmp_path)])
+    demo = Demo(args)
+    assert launched == [(s.executable, s.namespace, s.remaps) for s in demo.graph]
+    learners = [s for s in demo.graph if s.executable == 'learner']
+    assert len(learners) == 1 and (learners[0].namespace == '') and \
+        (learners[0].robot is None) == (robots == '2')
+    if sensor == 'scan':
+        sims = [s for s in demo.graph if s.executable == 'base_sim']
+        assert all(s.remaps['bumper'] == 'contact_bumper' for s in sims)
+        assert all(s.remaps['/clock'] == f'/robot{s.robot + 1}/clock' for s in sims)
