@@ -68,7 +68,7 @@ class NodeSpec:
 def node_graph(robots: int = 1, sensor: str = 'bumper', operator: str = 'scripted',
                learner_per_robot: bool = False) -> List[NodeSpec]:
     """
-    The nodes of the closed loop, as the launch file and the demo both start them.
+    Return the nodes of the closed loop, as the launch file and the demo start them.
 
     Per robot (``/robot1``, ... when more than one): base_sim (its contacts on
     ``contact_bumper`` with ``sensor: scan``, where scan_bumper makes the bumps), the
