@@ -201,7 +201,8 @@ def closed_loop_discovering(args):
     """``closed-loop --discover``: the learner proposes reactions it was never shown."""
     import math
     from bumper_mdp.core.closed_loop import discovery_loop
-    from bumper_mdp.core.discovery import reaction_name, ReactionSpace
+    from bumper_mdp.core.discovery import ReactionSpace
+    from bumper_mdp.core.reactions import reaction_name
     model = load_model(args.model)
     lo, hi, step = (math.radians(v) for v in args.reaction_space)
     space = ReactionSpace.from_range(lo, hi, step)

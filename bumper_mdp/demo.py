@@ -253,7 +253,7 @@ class Demo:
 
     def running(self, mon):
         """Return the executor's strategy in words; with ``--discover`` its turns."""
-        from bumper_mdp.core.discovery import reaction_name
+        from bumper_mdp.core.reactions import reaction_name
         turns = mon.reactions.get(self.namespaces[0])
         if self.discover and turns:
             return '(' + ', '.join(f'{s} -> {reaction_name(a)}'
@@ -406,7 +406,7 @@ class Demo:
 
     def reaction_names(self, mon):
         """Return the turns the executor runs at the end, by name (None before any)."""
-        from bumper_mdp.core.discovery import reaction_name
+        from bumper_mdp.core.reactions import reaction_name
         turns = mon.reactions.get(self.namespaces[0])
         return [reaction_name(a) for a in turns] if turns else None
 

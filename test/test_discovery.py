@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from bumper_mdp.cli import main as cli
-from bumper_mdp.core.discovery import AngleFamily, Discovery, reaction_name, ReactionSpace
+from bumper_mdp.core.discovery import AngleFamily, Discovery, ReactionSpace
 from bumper_mdp.core.model import load_model, model_from_dict
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.presentations import dumps, Presentation, presentation_from_obj
+from bumper_mdp.core.reactions import reaction_name
 from bumper_mdp.core.recording import PresentationCutter
 from bumper_mdp.nodes.common import reactions_msg
 from bumper_mdp.nodes.learner import Learner

@@ -114,6 +114,13 @@ def test_ctrl_c_twice_to_every_node_ends_cleanly(ros_node, nodes, tmp_path):
              nodes('learner', dict(common, checkpoint=str(tmp_path / 'c.json')),
                    remaps={'__ns': '/cc'}),
              nodes('policy_executor', common, remaps={'__ns': '/cc'})]
+    # a person presses Ctrl-C once the nodes run (on a busy machine the last one
+    # started could still be importing, and then ends saying nothing)
+    names = {'base_sim', 'scripted_operator', 'teleop_recorder', 'learner', 'policy_executor'}
+
+    def running():
+        return {n for n, ns in ros_node.get_node_names_and_namespaces() if ns == '/cc'}
+    assert spin_until(ros_node, lambda: names <= running(), 60)
     seen = []
     ros_node.create_subscription(String, '/cc/presentations', seen.append,
                                  PRESENTATIONS_QOS)

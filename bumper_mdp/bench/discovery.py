@@ -19,8 +19,8 @@ import math
 
 import numpy as np
 
-from bumper_mdp.core.discovery import Discovery, reaction_name, ReactionSpace
-from bumper_mdp.core.reactions import DEFAULT_MANOEUVRE, manoeuvre, wrap_angle
+from bumper_mdp.core.discovery import Discovery, ReactionSpace
+from bumper_mdp.core.reactions import DEFAULT_MANOEUVRE, manoeuvre, reaction_name, wrap_angle
 from bumper_mdp.resources import config_dir
 from bumper_mdp.sim.room import BUMPERS, load_room, RoomWorld
 

@@ -99,12 +99,6 @@ class ReactionSpace:
         return int(np.argmin([abs(wrap_angle(angle - a)) for a in self.angles]))
 
 
-def reaction_name(angle):
-    """Name a reaction for people: ``turn_+135`` (degrees, + = left)."""
-    deg = int(round(math.degrees(angle)))
-    return 'turn_180' if abs(deg) == 180 else f'turn_{deg:+d}'
-
-
 def _kernel(a, b, length):
     """Periodic squared-exponential correlation of angles ``a`` (n,) and ``b`` (k,)."""
     d = np.sin((a[:, None] - b[None, :]) / 2.0)

@@ -18,6 +18,12 @@ def wrap_angle(a):
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
+def reaction_name(angle):
+    """Name a reaction for people: ``turn_+135`` (degrees, + = left)."""
+    deg = int(round(math.degrees(angle)))
+    return 'turn_180' if abs(deg) == 180 else f'turn_{deg:+d}'
+
+
 def check_turn_angles(turn_angles, decisions):
     """Validate one finite turn angle per decision; InputError names the field."""
     try:

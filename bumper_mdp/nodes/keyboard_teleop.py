@@ -46,7 +46,7 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 
-from bumper_mdp.core.discovery import reaction_name
+from bumper_mdp.core.reactions import reaction_name
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.presentations import (
     finite_number, load_obj, presentation_from_obj, presentation_id)

@@ -63,14 +63,14 @@ from bumper_mdp.core.closed_loop import (DEFAULT_EXPLORATION, explore, EXPLORATI
                                          THOMPSON_SCALE)
 from bumper_mdp.core.direct import METHODS
 from bumper_mdp.core.discovery import (
-    DEFAULT_RANGE, DEFAULT_RESOLUTION, DEFAULT_TRIAL_SHARE, Discovery, reaction_name,
-    ReactionSpace)
+    DEFAULT_RANGE, DEFAULT_RESOLUTION, DEFAULT_TRIAL_SHARE, Discovery, ReactionSpace)
 from bumper_mdp.core.errors import bytes_over, InputError, loggable, MultichainError, shown
 from bumper_mdp.core.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, REGRESSORS
 from bumper_mdp.core.journal import (
     CheckpointLock, checkpoint_path, Journal, journal_path, read_snapshot, replay,
     write_snapshot)
 from bumper_mdp.core.model import describe_strategy
+from bumper_mdp.core.reactions import reaction_name
 from bumper_mdp.core.posterior import belief, belief_rng, SAMPLES
 from bumper_mdp.core.presentations import load_obj, presentation_from_obj, presentation_id
 from bumper_mdp.core.session import LearningSession, STEP_PAYOFFS

@@ -29,9 +29,8 @@ import math
 
 from std_msgs.msg import Float64MultiArray, Int32MultiArray
 
-from bumper_mdp.core.discovery import reaction_name
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.reactions import classify_turn
+from bumper_mdp.core.reactions import classify_turn, reaction_name
 from bumper_mdp.nodes.common import (
     declare, LATCHED_QOS, reactions_from_msg, reactions_msg, run, strategy_from_msg,
     strategy_msg, subscribe)
