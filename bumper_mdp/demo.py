@@ -253,11 +253,10 @@ class Demo:
 
     def running(self, mon):
         """Return the executor's strategy in words; with ``--discover`` its turns."""
-        from bumper_mdp.core.reactions import reaction_name
+        from bumper_mdp.core.reactions import describe_reactions
         turns = mon.reactions.get(self.namespaces[0])
         if self.discover and turns:
-            return '(' + ', '.join(f'{s} -> {reaction_name(a)}'
-                                   for s, a in zip(self.model.states, turns)) + ')'
+            return f'({describe_reactions(turns, self.model.states)})'
         return mon.show(mon.active)
 
     def settle(self, mon, timeout=2.0):

@@ -15,9 +15,10 @@ text.
 """
 
 from dataclasses import dataclass, field
-import math
 import textwrap
 from typing import Optional
+
+from bumper_mdp.core.reactions import reaction_name
 
 #: Driving keys, as teleop_twist_keyboard lays them out: (forward, turn) factors.
 MOVES = {'i': (1, 0), ',': (-1, 0), 'j': (0, 1), 'l': (0, -1), 'u': (1, 1), 'o': (1, -1),
@@ -218,7 +219,7 @@ def shown_decisions(p):
     counts = {}
     reactions = p['decisions']
     if p.get('turns'):  # what was driven, not only its nearest decision
-        reactions = [f'turn_{round(math.degrees(t)):+d}' for t in p['turns']]
+        reactions = [reaction_name(t) for t in p['turns']]
     for state, decision in zip(p['states'], reactions):
         counts[(state, decision)] = counts.get((state, decision), 0) + 1
     return ', '.join(f'{s}->{d} x{n}' for (s, d), n in sorted(counts.items()))

@@ -24,6 +24,11 @@ def reaction_name(angle):
     return 'turn_180' if abs(deg) == 180 else f'turn_{deg:+d}'
 
 
+def describe_reactions(angles, states):
+    """Show a turn per state to people: ``left_bumper -> turn_-135, right_bumper -> ...``."""
+    return ', '.join(f'{s} -> {reaction_name(a)}' for s, a in zip(states, angles))
+
+
 def check_turn_angles(turn_angles, decisions):
     """Validate one finite turn angle per decision; InputError names the field."""
     try:

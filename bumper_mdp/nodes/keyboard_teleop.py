@@ -46,7 +46,7 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 
-from bumper_mdp.core.reactions import reaction_name
+from bumper_mdp.core.reactions import describe_reactions
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.presentations import (
     finite_number, load_obj, presentation_from_obj, presentation_id)
@@ -170,8 +170,7 @@ class KeyboardTeleop(ReactiveDriver):
     def on_reactions(self, msg):
         """Show the turns the discovering learner has the robot run."""
         turns = reactions_from_msg(msg, self.states)
-        self.view.reactions = ', '.join(f'{s} -> {reaction_name(a)}'
-                                        for s, a in zip(self.states, turns))
+        self.view.reactions = describe_reactions(turns, self.states)
         self.dirty = True
 
     def on_diagnostics(self, msg):

@@ -70,7 +70,7 @@ from bumper_mdp.core.journal import (
     CheckpointLock, checkpoint_path, Journal, journal_path, read_snapshot, replay,
     write_snapshot)
 from bumper_mdp.core.model import describe_strategy
-from bumper_mdp.core.reactions import reaction_name
+from bumper_mdp.core.reactions import describe_reactions, reaction_name
 from bumper_mdp.core.posterior import belief, belief_rng, SAMPLES
 from bumper_mdp.core.presentations import load_obj, presentation_from_obj, presentation_id
 from bumper_mdp.core.session import LearningSession, STEP_PAYOFFS
@@ -429,10 +429,8 @@ class Learner(Node):
             return True
         self.reactions = angles
         self.reaction_pub.publish(reactions_msg(angles))
-        shown_angles = ', '.join(f'{s} -> {reaction_name(a)}'
-                                 for s, a in zip(self.states, angles))
-        self.get_logger().info(f'reaction strategy ({shown_angles}) after '
-                               f'{self.est.presentations} presentations'
+        self.get_logger().info(f'reaction strategy ({describe_reactions(angles, self.states)})'
+                               f' after {self.est.presentations} presentations'
                                + (f', a trial in {self.states[self.trial[0]]}'
                                   if self.trial else ''))
         return True
@@ -543,15 +541,13 @@ class Learner(Node):
         d = self.discovery
         out = {'reaction_steps': d.bumps, 'reaction_trial_steps': d.trial_bumps}
         if self.reactions is not None:
-            out['reactions_running'] = ', '.join(
-                f'{s} -> {reaction_name(a)}' for s, a in zip(self.states, self.reactions))
+            out['reactions_running'] = describe_reactions(self.reactions, self.states)
             out['reaction_trial'] = 'none' if self.trial is None else \
                 f'{self.states[self.trial[0]]} -> ' \
                 f'{reaction_name(self.space.angles[self.trial[1]])}'
         inc = d.incumbent() if d.bumps else None
         if inc is not None:
-            out['reactions_best'] = ', '.join(
-                f'{s} -> {reaction_name(a)}' for s, a in zip(self.states, d.angles(inc)))
+            out['reactions_best'] = describe_reactions(d.angles(inc), self.states)
             out['reactions_best_mean_payoff'] = f'{d.value(inc):.4g}'
         for i, tried in enumerate(d.summary() if d.bumps else []):
             tried.sort(key=lambda t: -t[2])

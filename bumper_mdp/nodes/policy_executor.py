@@ -30,7 +30,7 @@ import math
 from std_msgs.msg import Float64MultiArray, Int32MultiArray
 
 from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.reactions import classify_turn, reaction_name
+from bumper_mdp.core.reactions import classify_turn, describe_reactions
 from bumper_mdp.nodes.common import (
     declare, LATCHED_QOS, reactions_from_msg, reactions_msg, run, strategy_from_msg,
     strategy_msg, subscribe)
@@ -129,8 +129,7 @@ class PolicyExecutor(ReactiveDriver):
         """Show a strategy to people: decisions by name, a reaction strategy by its turns."""
         if reactions is None:
             return self.show(strategy)
-        return '(' + ', '.join(f'{s} -> {reaction_name(a)}'
-                               for s, a in zip(self.states, reactions)) + ')'
+        return f'({describe_reactions(reactions, self.states)})'
 
 
 def main(args=None):
