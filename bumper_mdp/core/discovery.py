@@ -32,7 +32,7 @@ import math
 
 import numpy as np
 
-from bumper_mdp.core.direct import policy_iteration
+from bumper_mdp.core.direct import mean_payoff, policy_iteration, stationary_distribution
 from bumper_mdp.core.errors import InputError, shown
 from bumper_mdp.core.reactions import wrap_angle
 
@@ -134,7 +134,7 @@ class Discovery:
         self.counts = np.zeros((C, m, m))   # next bump's state
         self.bumps = 0                      # steps learned
         self.trial_bumps = 0                # of those, trials
-        self._cache = None
+        self._beliefs = {}                  # posteriors and incumbent, until the next step
 
     # -- learning -----------------------------------------------------------------------
     def learn_step(self, state, angle, payoff, next_state, trial=False):
@@ -147,7 +147,7 @@ class Discovery:
             self.counts[c, state, next_state] += 1
         self.bumps += 1
         self.trial_bumps += bool(trial)
-        self._cache = None
+        self._beliefs = {}
 
     def learn(self, states, turns, step_payoffs, trial=None):
         """
@@ -180,16 +180,15 @@ class Discovery:
         dof = float(np.sum(np.maximum(self.n - 1, 0)))
         if dof < 2:
             return max(1e-6, float(np.var(self.total / np.maximum(self.n, 1))) or 1.0)
-        with np.errstate(invalid='ignore', divide='ignore'):
-            ss = self.squares - np.where(self.n > 0, self.total ** 2 / np.maximum(self.n, 1), 0)
+        ss = self.squares - self.total ** 2 / np.maximum(self.n, 1)  # 0 where none
         return max(1e-9, float(np.sum(np.clip(ss, 0, None))) / dof)
 
     def posterior(self, state):
         """Return the :class:`StatePosterior` of the payoffs in ``state``."""
-        if self._cache is None:
+        if 'posteriors' not in self._beliefs:
             noise = self.noise()
-            self._cache = [self._posterior(i, noise) for i in range(self.m)]
-        return self._cache[state]
+            self._beliefs['posteriors'] = [self._posterior(i, noise) for i in range(self.m)]
+        return self._beliefs['posteriors'][state]
 
     def _posterior(self, i, noise):
         x = np.array(self.space.angles)
@@ -244,6 +243,11 @@ class Discovery:
 
     def incumbent(self):
         """0-based candidate per state, the best seen; None until each state has one."""
+        if 'incumbent' not in self._beliefs:
+            self._beliefs['incumbent'] = self._incumbent()
+        return self._beliefs['incumbent']
+
+    def _incumbent(self):
         seen = self.n >= MIN_STEPS
         if not seen.any(axis=0).all():
             seen = self.n > 0
@@ -259,7 +263,6 @@ class Discovery:
 
     def value(self, strategy):
         """Posterior mean payoff per step of a candidate strategy."""
-        from bumper_mdp.core.direct import mean_payoff
         return float(mean_payoff(self.transitions(), self.payoffs(), np.array(strategy)))
 
     def choose(self, rng, expected_bumps):
@@ -339,7 +342,7 @@ class Discovery:
             setattr(self, name, a)
         self.bumps = int(data.get('bumps', 0))
         self.trial_bumps = int(data.get('trial_bumps', 0))
-        self._cache = None
+        self._beliefs = {}
         return self
 
 
@@ -391,9 +394,7 @@ class AngleFamily:
 
     def value(self, strategy_angles):
         """Return the mean payoff per step of running a turn per state."""
-        from bumper_mdp.core.direct import stationary_distribution
-        m = self.model.m
-        Pf = np.array([self.at(a, i)[0] for i, a in enumerate(strategy_angles)])
-        rf = np.array([self.at(a, i)[0] @ self.at(a, i)[1]
-                       for i, a in enumerate(strategy_angles)])
-        return float(stationary_distribution(Pf) @ rf) if m else 0.0
+        rows = [self.at(a, i) for i, a in enumerate(strategy_angles)]
+        Pf = np.array([P for P, _ in rows])
+        rf = np.array([P @ R for P, R in rows])
+        return float(stationary_distribution(Pf) @ rf)
