@@ -278,19 +278,19 @@ def dumps(p, states, decisions, extra=None):
     return json.dumps(obj, separators=(',', ':'))
 
 
-def last_index(path, session):
-    """Highest ``index`` of ``session`` in a presentations file; -1 if none or no file."""
-    best = -1
+def session_lines(path, session):
+    """``(index, line)`` of each named presentation of ``session`` in a file, in order."""
+    out = []
     if not os.path.exists(path):
-        return best
+        return out
     for _, line in iter_lines(path):
         try:
             obj = load_obj(line) if isinstance(line, str) else None
             if isinstance(obj, dict) and obj.get('session') == session:
-                best = max(best, presentation_id(obj)[1])
+                out.append((presentation_id(obj)[1], line.strip()))
         except InputError:
             continue
-    return best
+    return out
 
 
 def write_jsonl(path, presentations, states, decisions):

@@ -59,7 +59,7 @@ from std_srvs.srv import Trigger
 from bumper_mdp.core.errors import InputError
 from bumper_mdp.core.journal import Journal
 from bumper_mdp.core.presentations import (
-    iter_lines, last_index, load_obj, presentation_to_obj)
+    load_obj, presentation_to_obj, session_lines)
 from bumper_mdp.core.recording import DEFAULT_DEBOUNCE, PAYOFFS, PresentationCutter
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, declare_names, EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, run,
@@ -156,8 +156,9 @@ class TeleopRecorder(Node):
         from bumper_mdp.bag import BagWriter
         os.makedirs(session_dir, exist_ok=True)
         path = os.path.join(session_dir, self.session + '.jsonl')
-        self.cutter.count = last_index(path, self.session) + 1
-        self.publish_file(path)
+        lines = session_lines(path, self.session)  # read once, for both
+        self.cutter.count = max((index for index, _ in lines), default=-1) + 1
+        self.publish_again([line for _, line in lines], path)
         self.jsonl = Journal(path)  # appended and fsynced line by line
         bag, part = os.path.join(session_dir, self.session), 1
         while os.path.exists(bag):
@@ -168,7 +169,7 @@ class TeleopRecorder(Node):
             self.get_logger().info(f'session {self.session!r} goes on at presentation '
                                    f'{self.cutter.count + 1}, bag part {bag}')
 
-    def publish_file(self, path):
+    def publish_again(self, lines, path):
         """
         Publish again the session's presentations its file holds (the newest, up to depth).
 
@@ -176,16 +177,6 @@ class TeleopRecorder(Node):
         the learner names each by (session#run, index), so it learns what it missed
         (filling its gaps) and drops what it has as repeats.
         """
-        if not os.path.exists(path):
-            return
-        lines = []
-        for _, line in iter_lines(path):
-            try:
-                obj = load_obj(line) if isinstance(line, str) else None
-            except InputError:
-                obj = None
-            if isinstance(obj, dict) and obj.get('session') == self.session:
-                lines.append(line.strip())
         lines = lines[-PRESENTATIONS_QOS.depth:]
         for line in lines:
             self.pub.publish(String(data=line))
