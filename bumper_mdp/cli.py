@@ -206,7 +206,11 @@ def closed_loop_discovering(args):
     model = load_model(args.model)
     lo, hi, step = (math.radians(v) for v in args.reaction_space)
     space = ReactionSpace.from_range(lo, hi, step)
-    shown = parse_numbers('--shown', args.shown, model.K)
+    try:
+        shown = tuple(int(v) - 1 for v in args.shown.split(','))
+    except ValueError:
+        raise InputError('--shown', args.shown, 'must be 1-based decision numbers, e.g. '
+                         '1,2') from None
     res = discovery_loop(model, args.presentations, args.steps, args.teach,
                          np.random.default_rng(args.seed), space, shown,
                          args.max_trial_share, args.step_noise)
@@ -231,18 +235,6 @@ def closed_loop_discovering(args):
           f'{np.mean(late) / res.shown_value:.2f}x the best shown strategy '
           f'({res.shown_value:.4g}); last run {", ".join(names(res.angles[-1]))}')
     return 0
-
-
-def parse_numbers(flag, text, K):
-    """Turn ``1,2`` into 0-based decisions; InputError naming the flag."""
-    try:
-        out = tuple(int(v) - 1 for v in text.split(','))
-    except ValueError:
-        raise InputError(flag, text, 'must be 1-based decision numbers, e.g. 1,2') from None
-    for k in out:
-        if not 0 <= k < K:
-            raise InputError(flag, k + 1, f'must be a decision in 1..{K}')
-    return out
 
 
 def cmd_reproduce(args):

@@ -162,23 +162,22 @@ def draw(out_dir, path=None):
     ax.legend(fontsize=8, loc='lower right')
 
     ax = axes[1, 0]
+    learned = beliefs[-1].strategy
     if discover:
         draw_reactions(ax, objs, model.states)
-    lo_q, hi_q = (1 - LEVEL) / 2, (1 + LEVEL) / 2
-    learned = beliefs[-1].strategy
-    for n, f in enumerate([] if discover else strategies):
-        v = gains(P, r, f)
-        lo, mid, hi = np.quantile(v, [lo_q, 0.5, hi_q])
-        color = 'tab:green' if f == learned else 'tab:gray'
-        ax.errorbar(n, mid, yerr=[[mid - lo], [hi - mid]], fmt='o', color=color, capsize=4)
-    if discover:
-        pass
-    elif summary['world'] == 'markov':
-        truth = brute_force(model.P, model.r)
-        ax.plot(range(len(strategies)), [v for _, v in truth.table], 'x', color='k',
-                label='true V')
-        ax.legend(fontsize=8)
-    if not discover:
+    else:
+        lo_q, hi_q = (1 - LEVEL) / 2, (1 + LEVEL) / 2
+        for n, f in enumerate(strategies):
+            v = gains(P, r, f)
+            lo, mid, hi = np.quantile(v, [lo_q, 0.5, hi_q])
+            color = 'tab:green' if f == learned else 'tab:gray'
+            ax.errorbar(n, mid, yerr=[[mid - lo], [hi - mid]], fmt='o', color=color,
+                        capsize=4)
+        if summary['world'] == 'markov':
+            truth = brute_force(model.P, model.r)
+            ax.plot(range(len(strategies)), [v for _, v in truth.table], 'x', color='k',
+                    label='true V')
+            ax.legend(fontsize=8)
         ax.set_xticks(range(len(strategies)), [format_strategy(f) for f in strategies])
         ax.set_xlabel('strategy (green: learned)')
         ax.set_ylabel(f'V, mean payoff per step ({LEVEL:.0%} credible interval)')
