@@ -38,7 +38,7 @@ setup(
     description='Learn bumper reactions from teleoperation; hot-swap the learned strategy.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': ['bumper-mdp = bumper_mdp.cli:main'] +
+        'console_scripts': ['bumper-mdp = bumper_mdp.app.cli:main'] +
         [f'{name} = {target}' for name, target in NODES.items()],
     },
 )

@@ -1,8 +1,11 @@
 """
 bumper_mdp: learn a robot's bumper reactions from teleoperation, act on them live.
 
-The maths lives in :mod:`bumper_mdp.core` (no ROS import), the simulated worlds in
-:mod:`bumper_mdp.sim` (no ROS import), and the rclpy nodes in :mod:`bumper_mdp.nodes`.
+Layers, each importing only those before it: :mod:`bumper_mdp.io` (records and files),
+:mod:`bumper_mdp.mdp` (the maths), :mod:`bumper_mdp.robot` (robot behaviour),
+:mod:`bumper_mdp.sim` (simulated worlds), none of them importing rclpy; then
+:mod:`bumper_mdp.nodes` (the rclpy nodes), :mod:`bumper_mdp.app` (the command line and
+the demo) and :mod:`bumper_mdp.bench`.
 """
 
 __version__ = '0.1.0'

@@ -27,7 +27,7 @@ from launch.actions import DeclareLaunchArgument, LogInfo, OpaqueFunction, Shutd
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from bumper_mdp.processes import node_graph, world_id
+from bumper_mdp.app.processes import node_graph, world_id
 
 #: name, default, description, choices (None: any value). '' as a default: not given,
 #: the parameter file's value (or the node's default) holds.

@@ -27,14 +27,14 @@ def ros_log_dir(tmp_path_factory):
 @pytest.fixture
 def table1():
     """Load the paper's Table 1 as a validated model."""
-    from bumper_mdp.core.model import load_model
+    from bumper_mdp.mdp.model import load_model
     return load_model(TABLE1)
 
 
 @pytest.fixture
 def table1_swapped():
     """Load Table 1 with its decisions swapped, the shipped drift model."""
-    from bumper_mdp.core.model import load_model
+    from bumper_mdp.mdp.model import load_model
     return load_model(TABLE1_SWAPPED)
 
 
@@ -54,11 +54,11 @@ def nodes(ros_log_dir):
     """
     Start node processes, e.g. ``start('learner', {'prior': 2.0}, remaps=...)``.
 
-    Each is a :class:`bumper_mdp.processes.NodeProcess` (the installed executable,
+    Each is a :class:`bumper_mdp.app.processes.NodeProcess` (the installed executable,
     its own process group, logs under the test's ROS_LOG_DIR); all are stopped with
     SIGINT after the test.
     """
-    from bumper_mdp.processes import NodeProcess
+    from bumper_mdp.app.processes import NodeProcess
     started = []
 
     def start(name, params=None, **kwargs):

@@ -1,7 +1,7 @@
 """
 Talk to real nodes over DDS from the test.
 
-The nodes themselves are started with :class:`bumper_mdp.processes.NodeProcess`
+The nodes themselves are started with :class:`bumper_mdp.app.processes.NodeProcess`
 (through the ``nodes`` fixture): the installed executables found through the ament
 index, each in its own process group, with the test's loopback-only environment.
 """

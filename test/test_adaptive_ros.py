@@ -18,11 +18,11 @@ import numpy as np
 import pytest
 from std_msgs.msg import Int32MultiArray, String
 
-from bumper_mdp.core.model import load_model
-from bumper_mdp.core.operator import simulate
-from bumper_mdp.core.presentations import write_jsonl
+from bumper_mdp.app.processes import NodeProcess
+from bumper_mdp.io.presentations import write_jsonl
+from bumper_mdp.mdp.model import load_model
+from bumper_mdp.mdp.operator import simulate
 from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
-from bumper_mdp.processes import NodeProcess
 from conftest import TABLE1, TABLE1_SWAPPED
 from ros_harness import spin_until
 

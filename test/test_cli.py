@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from bumper_mdp.cli import main
+from bumper_mdp.app.cli import main
 from conftest import TABLE1
 
 
@@ -108,7 +108,7 @@ def test_reproduce_paper_writes_figures_and_csv(tmp_path, capsys):
     (['learn', '--model', str(TABLE1), str(TABLE1), '--forgetting', '0'], 'forgetting'),
 ])
 def test_bad_input_is_one_line_and_exit_2(argv, message):
-    proc = subprocess.run([sys.executable, '-m', 'bumper_mdp.cli'] + argv,
+    proc = subprocess.run([sys.executable, '-m', 'bumper_mdp.app.cli'] + argv,
                           capture_output=True, text=True)
     assert proc.returncode == 2
     err = proc.stderr.strip()
@@ -116,8 +116,8 @@ def test_bad_input_is_one_line_and_exit_2(argv, message):
 
 
 def test_teach_wires_the_nodes_as_the_launch_does_and_refuses_bad_options(tmp_path):
-    from bumper_mdp.core.errors import InputError
-    from bumper_mdp.teach import node_parameters, TeachSettings
+    from bumper_mdp.app.teach import node_parameters, TeachSettings
+    from bumper_mdp.io.errors import InputError
     settings = TeachSettings(bumps=5, payoff='coverage', session_dir=str(tmp_path),
                              speed=2.0)
     params = node_parameters(settings, 's')

@@ -5,9 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from bumper_mdp.cli import main as cli
-from bumper_mdp.core.closed_loop import closed_loop
-from bumper_mdp.core.errors import InputError
+from bumper_mdp.app.cli import main as cli
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.sim.closed_loop import closed_loop
 from conftest import TABLE1, TABLE1_SWAPPED
 
 
@@ -46,7 +46,7 @@ def test_without_drift_exploring_costs_little(table1):
 
 
 def test_a_tempered_thompson_sample_explores_less():
-    from bumper_mdp.core.model import random_model
+    from bumper_mdp.mdp.model import random_model
     model = random_model(4, 3, np.random.default_rng(7))
 
     def switches(**kw):

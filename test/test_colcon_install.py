@@ -80,7 +80,7 @@ def test_installed_cli_finds_its_files_through_the_ament_index(workspace, tmp_pa
     env, prefix = installed_env(workspace)
     share = prefix / 'share' / 'bumper_mdp'
     where = subprocess.run([str(ROOT / '.venv-colcon' / 'bin' / 'python'), '-c',
-                            'from bumper_mdp.resources import config_dir; '
+                            'from bumper_mdp.io.resources import config_dir; '
                             'import bumper_mdp; print(config_dir()); print(bumper_mdp.__file__)'],
                            env=env, capture_output=True, text=True, timeout=60, cwd=tmp_path)
     config, module = where.stdout.split()

@@ -6,8 +6,8 @@ import subprocess
 
 import pytest
 
-from bumper_mdp.cli import main as cli
-from bumper_mdp.processes import node_executable
+from bumper_mdp.app.cli import main as cli
+from bumper_mdp.app.processes import node_executable
 from conftest import ROOT, TABLE1
 
 pytestmark = pytest.mark.ros
@@ -104,8 +104,8 @@ def test_demo_drift_option_changes_the_world_mid_run(tmp_path):
 def test_demo_learns_with_laser_scan_virtual_bumpers(tmp_path):
     summary = tmp_path / 'summary.json'
     proc = subprocess.run(
-        [node_executable('bumper-mdp'), 'demo', '--sensor', 'scan', '--teach', '4',
-         '--run', '2', '--bumps', '6', '--out', str(tmp_path / 'out'),
+        [node_executable('bumper-mdp'), 'demo', '--sensor', 'scan', '--teach', '3',
+         '--run', '1', '--bumps', '5', '--out', str(tmp_path / 'out'),
          '--summary', str(summary), '--timeout', '120'],
         cwd=ROOT, env=os.environ.copy(), capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr

@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from bumper_mdp.core import direct
-from bumper_mdp.core.errors import MultichainError
-from bumper_mdp.core.model import ControlledMarkovChain, random_model
+from bumper_mdp.io.errors import MultichainError
+from bumper_mdp.mdp import direct
+from bumper_mdp.mdp.model import ControlledMarkovChain, random_model
 
 
 def test_table1_mean_payoffs_match_the_method_note(table1):
@@ -97,8 +97,8 @@ def test_iterative_evaluation_matches_the_direct_solve(self_loop):
 
 
 def test_the_batched_policy_iteration_is_the_same_rule():
-    from bumper_mdp.core.direct import policy_iteration, policy_iteration_many
-    from bumper_mdp.core.model import random_model
+    from bumper_mdp.mdp.direct import policy_iteration, policy_iteration_many
+    from bumper_mdp.mdp.model import random_model
     models = [random_model(5, 3, np.random.default_rng(s)) for s in range(20)]
     P = np.stack([m.P for m in models])
     r = np.stack([m.r for m in models])

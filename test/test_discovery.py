@@ -7,16 +7,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bumper_mdp.cli import main as cli
-from bumper_mdp.core.discovery import AngleFamily, Discovery, ReactionSpace
-from bumper_mdp.core.model import load_model, model_from_dict
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.presentations import dumps, Presentation, presentation_from_obj
-from bumper_mdp.core.reactions import reaction_name
-from bumper_mdp.core.recording import PresentationCutter
+from bumper_mdp.app.cli import main as cli
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.presentations import dumps, Presentation, presentation_from_obj
+from bumper_mdp.mdp.model import load_model, model_from_dict
 from bumper_mdp.nodes.common import reactions_msg
 from bumper_mdp.nodes.learner import Learner
 from bumper_mdp.nodes.policy_executor import PolicyExecutor
+from bumper_mdp.robot.discovery import AngleFamily, Discovery, ReactionSpace
+from bumper_mdp.robot.reactions import reaction_name
+from bumper_mdp.robot.recording import PresentationCutter
 from test_recording import Drive
 
 STATES = ('left_bumper', 'right_bumper')
@@ -207,7 +207,7 @@ def test_closed_loop_discover_surpasses_the_shown_reactions(capsys):
 
 
 def test_the_report_of_a_discovering_demo_draws_the_reactions_run(tmp_path):
-    from bumper_mdp.report import draw
+    from bumper_mdp.app.report import draw
     table1 = FAMILY.parent / 'paper_table1.yaml'
     rng = np.random.default_rng(0)
     lines = []
@@ -231,7 +231,7 @@ def test_the_learner_keeps_what_discovery_learned_across_a_restart(make_node, tm
     checkpoint = str(tmp_path / 'learner.json')
     listed = [-math.pi / 2, math.pi / 2, 2.0, math.pi]
     first = make_node(Learner, discover=True, checkpoint=checkpoint, reaction_angles=listed)
-    assert first.space.angles == tuple(sorted(listed))
+    assert first.discovery.space.angles == tuple(sorted(listed))
     obj = {'states': ['left_bumper', 'right_bumper', 'left_bumper'],
            'decisions': ['back_turn_right', 'back_turn_left'], 'payoff': 3.0,
            'step_payoffs': [1.0, 2.0], 'turns': [-1.6, 2.1], 'session': 's', 'index': 0,

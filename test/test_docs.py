@@ -19,6 +19,37 @@ def test_readme_is_short_and_points_to_the_reference():
         assert f']({doc}' in text, doc
 
 
+def readme_layout():
+    """Return the README's layout: {folder: the module files it names there}."""
+    text = (ROOT / 'README.md').read_text()
+    block = text.split('## Layout', 1)[1].split('```')[1]
+    layout, folder = {}, None
+    for line in block.splitlines():
+        start = re.match(r'bumper_mdp/(\w+)/', line)
+        if start:
+            folder = start.group(1)
+            layout[folder] = set()
+        elif not line.startswith(' '):
+            folder = None
+        if folder:
+            layout[folder] |= set(re.findall(r'\b(\w+\.py)\b', line))
+    return layout
+
+
+def test_the_readme_layout_names_every_module_where_it_is():
+    layout = readme_layout()
+    package = ROOT / 'bumper_mdp'
+    folders = {p.name for p in package.iterdir() if (p / '__init__.py').exists()}
+    assert set(layout) == folders
+    # "one module per node": the node modules are the README's table of executables
+    nodes = re.findall(r'^\| `(\w+)` \|', (ROOT / 'README.md').read_text(), re.M)
+    layout['nodes'] |= {f'{name}.py' for name in nodes}
+    for folder, named in layout.items():
+        modules = {p.name for p in (package / folder).glob('*.py')} - {'__init__.py'}
+        assert named == modules, (folder, 'not in the README', sorted(modules - named),
+                                  'no such module', sorted(named - modules))
+
+
 def test_relative_links_resolve():
     for doc in DOCS:
         path = ROOT / doc

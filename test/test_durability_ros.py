@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 from std_msgs.msg import String
 
-from bumper_mdp.cli import main as cli
-from bumper_mdp.core.operator import simulate
-from bumper_mdp.core.presentations import dumps
+from bumper_mdp.app.cli import main as cli
+from bumper_mdp.io.presentations import dumps
+from bumper_mdp.mdp.operator import simulate
 from bumper_mdp.nodes.common import PRESENTATIONS_QOS
 from conftest import TABLE1
 from ros_harness import spin_for, spin_until
@@ -58,7 +58,7 @@ def test_random_kills_lose_nothing_and_replay_identically(ros_node, nodes, tmp_p
     assert sorted(ids) == list(range(len(ps)))  # none lost, none twice
     snapshot = json.loads(checkpoint.read_text())
     assert snapshot['estimator']['presentations'] == len(ps)
-    from bumper_mdp.core.inverse import OnlineEstimator
+    from bumper_mdp.mdp.inverse import OnlineEstimator
     live = OnlineEstimator.from_dict(snapshot['estimator'])
     capsys.readouterr()
     assert cli(['learn', '--model', str(TABLE1), str(journal), '--forgetting', '0.98',

@@ -5,7 +5,7 @@ import json
 import pytest
 from std_msgs.msg import Int32MultiArray
 
-from bumper_mdp.core.journal import journal_path
+from bumper_mdp.io.journal import journal_path
 from bumper_mdp.nodes.common import LATCHED_QOS
 from conftest import TABLE1
 from ros_harness import spin_for, spin_until

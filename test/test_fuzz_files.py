@@ -7,10 +7,10 @@ from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 import yaml
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.model import load_model
-from bumper_mdp.core.operator import simulate
-from bumper_mdp.core.session import LearningSession
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.mdp.model import load_model
+from bumper_mdp.mdp.operator import simulate
+from bumper_mdp.mdp.session import LearningSession
 from bumper_mdp.sim.room import load_room
 from conftest import ROOT, TABLE1
 

@@ -23,7 +23,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from std_msgs.msg import (
     Bool, Float64, Float64MultiArray, Header, Int32MultiArray, MultiArrayDimension, String)
 
-from bumper_mdp.core.errors import InputError
+from bumper_mdp.io.errors import InputError
 from bumper_mdp.nodes.base_sim import BaseSim
 from bumper_mdp.nodes.cmd_vel_mux import CmdVelMux
 from bumper_mdp.nodes.keyboard_teleop import KeyboardTeleop

@@ -13,7 +13,7 @@ import time
 import pytest
 from std_msgs.msg import Int32MultiArray, String
 
-from bumper_mdp.core.presentations import dumps
+from bumper_mdp.io.presentations import dumps
 from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS, strategy_msg
 from conftest import ROOT, TABLE1
 from ros_harness import get_parameters, spin_for, spin_until
@@ -56,7 +56,7 @@ def presentation(p, index, session='good'):
 def test_killer_messages_neither_kill_nor_teach_even_as_a_backlog(ros_node, nodes,
                                                                   tmp_path, table1):
     import numpy as np
-    from bumper_mdp.core.operator import simulate
+    from bumper_mdp.mdp.operator import simulate
     ps = simulate(table1, 3, 30, np.random.default_rng(1))
     pub = ros_node.create_publisher(String, '/kill/presentations', PRESENTATIONS_QOS)
     strategies = []

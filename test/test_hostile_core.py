@@ -11,13 +11,13 @@ import json
 import numpy as np
 import pytest
 
-from bumper_mdp.cli import main as cli
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.inverse import learn, OnlineEstimator
-from bumper_mdp.core.journal import SeenIndices
-from bumper_mdp.core.operator import simulate
-from bumper_mdp.core.presentations import (
+from bumper_mdp.app.cli import main as cli
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.journal import SeenIndices
+from bumper_mdp.io.presentations import (
     dumps, load_obj, parse_line, Presentation, presentation_id)
+from bumper_mdp.mdp.inverse import learn, OnlineEstimator
+from bumper_mdp.mdp.operator import simulate
 from conftest import TABLE1
 
 NAMES = (('left_bumper', 'right_bumper'), ('back_turn_left', 'back_turn_right'))

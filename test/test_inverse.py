@@ -5,11 +5,11 @@ import json
 import numpy as np
 import pytest
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.inverse import (
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.mdp.inverse import (
     closest_pure_strategy, decision_frequencies, learn, OnlineEstimator, Presentation)
-from bumper_mdp.core.operator import simulate
-from bumper_mdp.core.rls import RecursiveLeastSquares
+from bumper_mdp.mdp.operator import simulate
+from bumper_mdp.mdp.rls import RecursiveLeastSquares
 
 
 def test_rls_recovers_a_noise_free_linear_model():

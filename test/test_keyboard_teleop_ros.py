@@ -13,9 +13,9 @@ from geometry_msgs.msg import Twist
 import pytest
 from std_msgs.msg import Float64, Header, Int32MultiArray, String
 
+from bumper_mdp.app.processes import node_executable as executable
 from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, strategy_msg
-from bumper_mdp.processes import node_executable as executable
-from bumper_mdp.teleop_screen import CLEAR
+from bumper_mdp.robot.teleop_screen import CLEAR
 from conftest import ROOT, TABLE1
 from ros_harness import spin_for, spin_until, wait_subscribed
 

@@ -214,8 +214,8 @@ def test_rcl_lets_the_launch_dict_beat_the_file_so_only_given_arguments_go_in(tm
 
 @pytest.mark.parametrize('robots, sensor', [('1', 'bumper'), ('2', 'scan')])
 def test_the_launch_and_the_demo_start_one_node_graph(launch_module, tmp_path, robots, sensor):
-    from bumper_mdp.cli import build_parser
-    from bumper_mdp.demo import Demo
+    from bumper_mdp.app.cli import build_parser
+    from bumper_mdp.app.demo import Demo
     launched = [(n['executable'], n['namespace'], dict(n['remappings']))
                 for n in launch_module(robots=robots, sensor=sensor)]
     args = build_parser().parse_args(['demo', '--robots', robots, '--sensor', sensor,

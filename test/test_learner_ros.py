@@ -7,7 +7,7 @@ import pytest
 from std_msgs.msg import Float64MultiArray, Int32MultiArray, String
 from std_srvs.srv import Trigger
 
-from bumper_mdp.cli import main as cli
+from bumper_mdp.app.cli import main as cli
 from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
 from conftest import TABLE1
 from ros_harness import spin_for, spin_until

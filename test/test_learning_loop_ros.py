@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 from std_msgs.msg import Int32MultiArray, String
 
-from bumper_mdp.cli import main as cli
-from bumper_mdp.core.direct import brute_force
-from bumper_mdp.core.inverse import OnlineEstimator
+from bumper_mdp.app.cli import main as cli
+from bumper_mdp.mdp.direct import brute_force
+from bumper_mdp.mdp.inverse import OnlineEstimator
 from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
 from conftest import TABLE1
-from bumper_mdp.core.journal import journal_path
-from bumper_mdp.processes import NodeProcess
+from bumper_mdp.app.processes import NodeProcess
+from bumper_mdp.io.journal import journal_path
 from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros

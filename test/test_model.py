@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 import yaml
 
-from bumper_mdp.core.errors import ModelError
-from bumper_mdp.core.model import load_model, model_from_dict, save_model
+from bumper_mdp.io.errors import ModelError
+from bumper_mdp.mdp.model import load_model, model_from_dict, save_model
 
 
 def base():

@@ -4,8 +4,8 @@ import math
 
 import pytest
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.mux import Arbiter, Input
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.robot.mux import Arbiter, Input
 
 
 def arbiter(lock_timeout=0.0):

@@ -7,7 +7,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Checked with ``--strict``: every function typed, no implicit Any.
-STRICT = ('bumper_mdp/core/direct.py', 'bumper_mdp/core/rls.py', 'bumper_mdp/core/errors.py')
+STRICT = ('bumper_mdp/mdp/direct.py', 'bumper_mdp/mdp/rls.py', 'bumper_mdp/io/errors.py')
 
 
 def mypy(tmp_path_factory, *args):

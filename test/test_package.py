@@ -93,8 +93,44 @@ def test_a_command_called_by_its_path_with_nothing_sourced_finds_what_it_ships(t
     assert (tmp_path / 'out').is_dir() and any((tmp_path / 'out').iterdir())
 
 
-def test_core_and_sim_never_import_ros():
-    for sub in ('core', 'sim'):
+#: The package's folders, lowest first: a module imports from its own folder and the
+#: ones before it only (app and bench, the top, use each other).
+LAYERS = (('io',), ('mdp',), ('robot',), ('sim',), ('nodes',), ('app', 'bench'))
+#: The folders that never import ROS middleware.
+ROS_FREE = ('io', 'mdp', 'robot', 'sim')
+
+
+def package_imports(path):
+    """Return the package's folders (``io``, ``mdp``...) a file imports from."""
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        names = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                 [node.module] if isinstance(node, ast.ImportFrom) and node.module else [])
+        out |= {n.split('.')[1] for n in names if n.startswith('bumper_mdp.')}
+    return out
+
+
+def test_every_module_lives_in_a_layer_and_imports_only_layers_below_it():
+    below = set()
+    allowed = {}
+    for layer in LAYERS:
+        below |= set(layer)
+        allowed.update({folder: set(below) for folder in layer})
+    modules = sorted((ROOT / 'bumper_mdp').rglob('*.py'))
+    loose = [p.name for p in modules if p.parent.name == 'bumper_mdp' and
+             p.name != '__init__.py']
+    assert not loose, f'modules outside a folder: {loose}'
+    for path in modules:
+        folder = path.parent.name
+        if folder == 'bumper_mdp':
+            continue
+        assert folder in allowed, f'{path}: {folder}/ is in no layer'
+        up = package_imports(path) - allowed[folder]
+        assert not up, f'{path.relative_to(ROOT)} imports from {sorted(up)}, a layer above'
+
+
+def test_the_ros_free_layers_never_import_ros():
+    for sub in ROS_FREE:
         for path in (ROOT / 'bumper_mdp' / sub).rglob('*.py'):
             ros = {m for m in imported_modules(path)
                    if m in ('rclpy', 'launch', 'launch_ros') or

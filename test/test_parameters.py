@@ -12,8 +12,9 @@ import pytest
 from rclpy.exceptions import ParameterException
 from rclpy.parameter import Parameter
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.presentations import dumps, Presentation
+from bumper_mdp.app.processes import node_executable
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.presentations import dumps, Presentation
 from bumper_mdp.nodes.base_sim import BaseSim
 from bumper_mdp.nodes.cmd_vel_mux import CmdVelMux
 from bumper_mdp.nodes.common import rejected, runtime_parameters
@@ -22,7 +23,6 @@ from bumper_mdp.nodes.policy_executor import PolicyExecutor
 from bumper_mdp.nodes.scan_bumper import ScanBumper
 from bumper_mdp.nodes.scripted_operator import ScriptedOperatorNode
 from bumper_mdp.nodes.teleop_recorder import TeleopRecorder
-from bumper_mdp.processes import node_executable
 from conftest import ROOT, TABLE1
 
 NODE_CLASSES = (BaseSim, CmdVelMux, Learner, PolicyExecutor, ScanBumper,
@@ -170,7 +170,7 @@ def test_a_node_started_with_a_bad_value_says_why_in_one_line():
 
 
 def test_a_primed_learner_publishes_its_strategy_once_when_primed(make_node, tmp_path):
-    from bumper_mdp.cli import main as cli
+    from bumper_mdp.app.cli import main as cli
     prime = tmp_path / 'prime.jsonl'
     assert cli(['simulate', str(TABLE1), '--presentations', '30', '--seed', '4',
                 '--out', str(prime)]) == 0
@@ -208,7 +208,7 @@ def test_learner_exploration_runs_posterior_samples_and_publishes_what_it_believ
         make_node, table1):
     import json
     import numpy as np
-    from bumper_mdp.core.operator import simulate
+    from bumper_mdp.mdp.operator import simulate
     learner = make_node(Learner, model_file=str(TABLE1), publish_period=0.0,
                         exploration='thompson')
     ps = simulate(table1, 12, 30, np.random.default_rng(1))
@@ -233,7 +233,7 @@ def test_keyboard_teleop_lets_go_after_release_after_and_shows_who_drives(make_n
     import time
     from std_msgs.msg import String
     from bumper_mdp.nodes.keyboard_teleop import KeyboardTeleop
-    from bumper_mdp.teleop_screen import render
+    from bumper_mdp.robot.teleop_screen import render
     teleop = make_node(lambda **kw: KeyboardTeleop(stream=io.StringIO(), out=io.StringIO(),
                                                    **kw), release_after=0.3)
     teleop.on_source(String(data='executor'))
@@ -264,7 +264,7 @@ def test_recorders_in_namespaces_get_their_own_default_session(make_node, tmp_pa
 
 
 def test_a_float_parameter_is_never_nan(make_node):
-    from bumper_mdp.core.errors import InputError
+    from bumper_mdp.io.errors import InputError
     from bumper_mdp.nodes.base_sim import BaseSim
     with pytest.raises((InputError, ParameterException), match='metres_per_payoff'):
         make_node(BaseSim, world='markov', model_file=str(TABLE1),

@@ -5,16 +5,16 @@ import json
 import numpy as np
 import pytest
 
-from bumper_mdp.cli import main as cli
-from bumper_mdp.core.direct import brute_force
-from bumper_mdp.core.inverse import learn, OnlineEstimator
-from bumper_mdp.core.operator import simulate
-from bumper_mdp.core.posterior import belief, belief_rng
-from bumper_mdp.core.presentations import dumps
-from bumper_mdp.core.teaching import teach
+from bumper_mdp.app.cli import main as cli
+from bumper_mdp.io.presentations import dumps
+from bumper_mdp.mdp.direct import brute_force
+from bumper_mdp.mdp.inverse import learn, OnlineEstimator
+from bumper_mdp.mdp.operator import simulate
+from bumper_mdp.mdp.posterior import belief, belief_rng
+from bumper_mdp.mdp.teaching import teach
+from bumper_mdp.nodes.common import strategy_msg
 from bumper_mdp.nodes.learner import Learner
 from bumper_mdp.nodes.scripted_operator import ScriptedOperatorNode
-from bumper_mdp.nodes.common import strategy_msg
 from conftest import TABLE1
 
 
@@ -104,7 +104,7 @@ def test_learner_node_publishes_belief_and_waits_for_confidence(make_node, table
     for q, p in enumerate(ps):
         learner.take(json.loads(dumps(p, table1.states, table1.decisions,
                                       {'session': 's', 'index': q})))
-    b = learner.belief
+    b = learner.core.belief
     assert learner.est.identifiable() and b is not None and b.confidence < 0.999
     assert learner.strategy is None  # identifiable, but not confident enough
     expected = belief(learner.est, belief_rng(0, learner.est))
@@ -132,10 +132,10 @@ def test_scripted_operator_follows_the_hints(make_node):
 
 
 def test_the_paper_fit_beside_bounds_the_noise_long_before_the_transitions_can():
-    from bumper_mdp.core.inverse import OnlineEstimator
-    from bumper_mdp.core.model import random_model
-    from bumper_mdp.core.operator import simulate
-    from bumper_mdp.core.posterior import noise_variance, NOISE_PRIOR
+    from bumper_mdp.mdp.inverse import OnlineEstimator
+    from bumper_mdp.mdp.model import random_model
+    from bumper_mdp.mdp.operator import simulate
+    from bumper_mdp.mdp.posterior import noise_variance, NOISE_PRIOR
     rng = np.random.default_rng(3)
     model = random_model(5, 4, rng)
     est = OnlineEstimator(5, 4)  # 100 unknowns: no informative innovation for ~100
@@ -153,7 +153,7 @@ def test_the_paper_fit_beside_bounds_the_noise_long_before_the_transitions_can()
 
 
 def test_a_tempered_sample_keeps_the_mean_and_scales_the_spread(table1):
-    from bumper_mdp.core.posterior import sample
+    from bumper_mdp.mdp.posterior import sample
     est = learn(simulate(table1, 20, 30, np.random.default_rng(5)), 2, 2)
     full = sample(est, 4000, np.random.default_rng(0))
     half = sample(est, 4000, np.random.default_rng(1), scale=0.5)
@@ -166,7 +166,7 @@ def test_a_tempered_sample_keeps_the_mean_and_scales_the_spread(table1):
 
 def _room_like_sessions(seed, shown, n=30):
     """Presentations of a path payoff in a two-bumper world where (2,1) is best."""
-    from bumper_mdp.core.presentations import Presentation
+    from bumper_mdp.io.presentations import Presentation
     P = np.array([[[0.9, 0.1], [0.8, 0.2]], [[0.2, 0.8], [0.1, 0.9]]])
     R = np.array([[[0.1, 0.4], [2.5, 1.5]], [[1.8, 2.6], [0.2, 0.3]]])
     rng = np.random.default_rng(seed)
@@ -185,8 +185,8 @@ def _room_like_sessions(seed, shown, n=30):
 
 def test_a_path_is_never_estimated_negative_and_the_point_lies_in_its_interval():
     """Four presentations for eight unknowns: the raw fit went negative in 22 of 30."""
-    from bumper_mdp.core.inverse import OnlineEstimator
-    from bumper_mdp.core.posterior import belief, belief_rng
+    from bumper_mdp.mdp.inverse import OnlineEstimator
+    from bumper_mdp.mdp.posterior import belief, belief_rng
     raw_negative = 0
     for seed in range(30):
         est = OnlineEstimator(2, 2)
@@ -201,8 +201,8 @@ def test_a_path_is_never_estimated_negative_and_the_point_lies_in_its_interval()
 
 
 def test_a_score_may_be_estimated_negative():
-    from bumper_mdp.core.inverse import OnlineEstimator
-    from bumper_mdp.core.presentations import Presentation
+    from bumper_mdp.io.presentations import Presentation
+    from bumper_mdp.mdp.inverse import OnlineEstimator
     est = OnlineEstimator(2, 2)
     for p in _room_like_sessions(3, [(1, 0), (0, 0), (1, 0), (0, 1)]):
         est.update(Presentation(p.states, p.decisions, p.payoff - 40.0))  # a score
@@ -210,8 +210,8 @@ def test_a_score_may_be_estimated_negative():
 
 
 def test_a_negative_path_is_refused_by_name():
-    from bumper_mdp.core.errors import InputError
-    from bumper_mdp.core.presentations import presentation_from_obj
+    from bumper_mdp.io.errors import InputError
+    from bumper_mdp.io.presentations import presentation_from_obj
     obj = {'states': ['a', 'b'], 'decisions': ['x'], 'payoff': -0.5,
            'payoff_kind': 'useful_path'}
     with pytest.raises(InputError, match='payoff.*cannot be negative'):

@@ -1,8 +1,8 @@
-"""Starting and stopping node processes (bumper_mdp.processes), without DDS."""
+"""Starting and stopping node processes (bumper_mdp.app.processes), without DDS."""
 
 import sys
 
-from bumper_mdp.processes import NodeProcess, ros_value
+from bumper_mdp.app.processes import NodeProcess, ros_value
 
 
 def test_output_stays_readable_after_close(tmp_path):

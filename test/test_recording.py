@@ -4,8 +4,8 @@ import math
 
 import pytest
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.recording import PresentationCutter
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.robot.recording import PresentationCutter
 
 STATES = ('left_bumper', 'right_bumper')
 DECISIONS = ('back_turn_left', 'back_turn_right')
@@ -147,7 +147,7 @@ def test_a_presentation_longer_than_the_odometry_history():
 
 
 def test_bag_flush_puts_a_chunk_on_disk_and_fails_loudly_without_its_api(tmp_path):
-    from bumper_mdp.bag import BagWriter, chunk_storage
+    from bumper_mdp.io.bag import BagWriter, chunk_storage
     bag = BagWriter(tmp_path / 'b')
     mcap = tmp_path / 'b' / 'b.mcap'
     size = mcap.stat().st_size
@@ -329,7 +329,7 @@ def test_a_turn_between_two_decisions_is_no_decision_and_says_so():
 
 
 def test_classify_reaction_refuses_only_what_is_between():
-    from bumper_mdp.core.reactions import classify_reaction
+    from bumper_mdp.robot.reactions import classify_reaction
     assert classify_reaction(0.0, ANGLES) is None
     assert classify_reaction(math.radians(8), ANGLES) is None
     assert classify_reaction(math.radians(10), ANGLES) == 0

@@ -15,10 +15,10 @@ import time
 import numpy as np
 import pytest
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.model import load_model
-from bumper_mdp.core.operator import simulate
-from bumper_mdp.core.presentations import dumps, presentation_from_obj
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.presentations import dumps, presentation_from_obj
+from bumper_mdp.mdp.model import load_model
+from bumper_mdp.mdp.operator import simulate
 from bumper_mdp.nodes.common import rejected
 from bumper_mdp.nodes.learner import Learner
 from bumper_mdp.nodes.teleop_recorder import TeleopRecorder
@@ -102,14 +102,14 @@ def test_snapshot_size_does_not_grow_with_the_history(make_node, tmp_path, table
                             snapshot_every=10**6)
         for q, p in enumerate(ps[:n]):
             take(learner, p, 's', q)
-        learner.save()
+        learner.core.save()
         sizes.append(path.stat().st_size)
-        assert learner.journal.offset == (tmp_path / f'ckpt{n}.journal.jsonl').stat().st_size
+        assert learner.core.journal.offset == (tmp_path / f'ckpt{n}.journal.jsonl').stat().st_size
     assert abs(sizes[1] - sizes[0]) < 200, sizes  # the numbers' digits, not the history
 
 
 def test_a_learner_never_resumes_the_checkpoint_of_another_world(make_node, tmp_path, table1):
-    from bumper_mdp.core.errors import InputError
+    from bumper_mdp.io.errors import InputError
     ps = simulate(table1, 3, 5, np.random.default_rng(4))
     path = tmp_path / 'ckpt.json'
     first = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path),
@@ -134,14 +134,15 @@ def test_the_default_checkpoint_is_per_world_under_ros_home(make_node, tmp_path,
     shipped = yaml.safe_load((ROOT / 'config' / 'bumper_mdp.yaml').read_text())
     value = shipped['/**/learner']['ros__parameters']['checkpoint']
     paths = {w: make_node(Learner, model_file=str(TABLE1), checkpoint=value,
-                          world=w).checkpoint for w in ('room:square@1', 'markov:t@2')}
+                          world=w).core.settings.checkpoint
+             for w in ('room:square@1', 'markov:t@2')}
     assert len(set(paths.values())) == 2
     for path in paths.values():
         assert path.startswith(str(tmp_path / 'home' / 'bumper_mdp') + os.sep)
 
 
 def test_one_learner_learns_one_payoff_kind(make_node, table1):
-    from bumper_mdp.core.errors import InputError
+    from bumper_mdp.io.errors import InputError
     ps = simulate(table1, 2, 5, np.random.default_rng(5))
     learner = make_node(Learner, model_file=str(TABLE1))
     obj = json.loads(dumps(ps[0], *NAMES,
@@ -156,7 +157,7 @@ def test_one_learner_learns_one_payoff_kind(make_node, table1):
 
 
 def test_two_learners_never_share_a_checkpoint(make_node, tmp_path, table1):
-    from bumper_mdp.core.errors import InputError
+    from bumper_mdp.io.errors import InputError
     path = tmp_path / 'ckpt.json'
     first = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
     with pytest.raises(InputError, match=f'in use by a learner, pid {os.getpid()}'):
@@ -180,7 +181,7 @@ def test_a_lone_surrogate_in_a_name_is_learned_and_logged_escaped(make_node, tab
 
 def test_max_message_bytes_counts_bytes_not_characters(make_node):
     from std_msgs.msg import String
-    from bumper_mdp.core.errors import InputError
+    from bumper_mdp.io.errors import InputError
     learner = make_node(Learner, model_file=str(TABLE1), max_message_bytes=1000)
     emoji = '{"states": ["' + '\U0001F600' * 300 + '"]}'  # 316 characters, 1216 bytes
     with pytest.raises(InputError, match='1216 bytes'):
@@ -233,7 +234,7 @@ CRAFTED = {
 
 @pytest.mark.parametrize('name', list(CRAFTED))
 def test_a_crafted_snapshot_is_one_line_naming_its_field(make_node, tmp_path, table1, name):
-    from bumper_mdp.core.errors import InputError
+    from bumper_mdp.io.errors import InputError
     path = tmp_path / 'ckpt.json'
     first = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
     for q, p in enumerate(simulate(table1, 3, 5, np.random.default_rng(8))):
@@ -247,7 +248,7 @@ def test_a_crafted_snapshot_is_one_line_naming_its_field(make_node, tmp_path, ta
 
 
 def test_a_deeply_nested_snapshot_is_refused(make_node, tmp_path):
-    from bumper_mdp.core.errors import InputError
+    from bumper_mdp.io.errors import InputError
     path = tmp_path / 'ckpt.json'
     path.write_text('[' * 100_000 + ']' * 100_000)
     with pytest.raises(InputError, match='nested too deeply'):
@@ -284,7 +285,7 @@ def test_the_recorder_knows_how_far_behind_the_learner_is(make_node, tmp_path):
     import json as json_
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
-    from bumper_mdp.core.recording import Finished
+    from bumper_mdp.robot.recording import Finished
     recorder = make_node(TeleopRecorder, session_dir='', session_name='s')
     status = []
     recorder.status_pub.publish = lambda m: status.append(json_.loads(m.data))

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.scan_zones import DEFAULT_ZONES, Zone, ZoneDetector
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.robot.scan_zones import DEFAULT_ZONES, Zone, ZoneDetector
 from bumper_mdp.sim.room import load_room, RoomWorld
 from conftest import ROOT
 

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.reactions import classify_turn, manoeuvre
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.robot.reactions import classify_turn, manoeuvre
 from bumper_mdp.sim.markov_world import MarkovWorld
 from bumper_mdp.sim.room import load_room, room_from_dict, RoomWorld
 from conftest import ROOT
@@ -154,7 +154,7 @@ def test_markov_world_reaction_shorter_than_a_step_does_not_deadlock(table1):
 
 
 def test_the_room_start_heading_is_honoured():
-    from bumper_mdp.resources import config_path
+    from bumper_mdp.io.resources import config_path
     room = load_room(config_path('rooms/furnished.yaml'))
     for seed in range(10):
         w = RoomWorld(room, np.random.default_rng(seed))

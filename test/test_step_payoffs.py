@@ -6,16 +6,16 @@ import math
 import numpy as np
 import pytest
 
-from bumper_mdp.core.direct import brute_force
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.inverse import OnlineEstimator
-from bumper_mdp.core.model import random_model
-from bumper_mdp.core.operator import simulate
-from bumper_mdp.core.presentations import (
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.presentations import (
     dumps, parse_line, Presentation, presentation_from_obj)
-from bumper_mdp.core.recording import PresentationCutter
-from bumper_mdp.core.session import LearningSession
-from bumper_mdp.core.teaching import teach
+from bumper_mdp.mdp.direct import brute_force
+from bumper_mdp.mdp.inverse import OnlineEstimator
+from bumper_mdp.mdp.model import random_model
+from bumper_mdp.mdp.operator import simulate
+from bumper_mdp.mdp.session import LearningSession
+from bumper_mdp.mdp.teaching import teach
+from bumper_mdp.robot.recording import PresentationCutter
 
 from test_recording import ANGLES, DECISIONS, Drive, STATES
 
@@ -180,7 +180,7 @@ def test_confident_claims_from_steps_are_right():
 @pytest.mark.parametrize('mode', ['use', 'ignore'])
 def test_the_node_and_learn_agree_to_the_bit_with_step_payoffs(make_node, table1, tmp_path,
                                                                capsys, mode):
-    from bumper_mdp.cli import main as cli
+    from bumper_mdp.app.cli import main as cli
     from bumper_mdp.nodes.learner import Learner
     from conftest import TABLE1
     ps = simulate(table1, 12, 30, np.random.default_rng(7), step_noise=3.0,
@@ -249,7 +249,7 @@ def test_g_and_b_score_the_last_reaction_where_the_payoff_is_a_score(make_node):
     import io
     from std_msgs.msg import Float64
     from bumper_mdp.nodes.keyboard_teleop import KeyboardTeleop
-    from bumper_mdp.teleop_screen import render
+    from bumper_mdp.robot.teleop_screen import render
     teleop = make_node(lambda **kw: KeyboardTeleop(stream=io.StringIO(), out=io.StringIO(),
                                                    **kw), payoff='operator_score')
     sent = []
@@ -308,9 +308,9 @@ def test_the_correlation_of_consecutive_steps_is_estimated_and_whitened():
 
 def ar_session_error(monkeypatch, max_lag, seed):
     """Mean squared z of the predicted totals of 20 new presentations, given the truth."""
-    import bumper_mdp.core.inverse as inverse
-    from bumper_mdp.core.inverse import transition_counts
-    from bumper_mdp.core.posterior import payoff_posterior
+    import bumper_mdp.mdp.inverse as inverse
+    from bumper_mdp.mdp.inverse import transition_counts
+    from bumper_mdp.mdp.posterior import payoff_posterior
     monkeypatch.setattr(inverse, 'MAX_STEP_LAG', max_lag)
     model = random_model(3, 2, np.random.default_rng(seed))
     est = OnlineEstimator(3, 2)

@@ -1,6 +1,6 @@
 """What keyboard_teleop shows, as text (no ROS)."""
 
-from bumper_mdp.teleop_screen import render, TeleopView
+from bumper_mdp.robot.teleop_screen import render, TeleopView
 
 STATES = ('left_bumper', 'right_bumper')
 DECISIONS = ('back_turn_left', 'back_turn_right')

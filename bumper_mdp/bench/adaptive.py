@@ -19,13 +19,14 @@ MABWiser is a benchmark-only dependency (``pip install -r requirements-bench.txt
 
 import numpy as np
 
+from bumper_mdp.app.progress import Progress
 from bumper_mdp.bench.teaching import clear_optimum
-from bumper_mdp.core.closed_loop import THOMPSON_SCALE, closed_loop, score
-from bumper_mdp.core.direct import brute_force
-from bumper_mdp.core.model import ControlledMarkovChain, load_model, random_model
-from bumper_mdp.core.operator import simulate
-from bumper_mdp.progress import Progress
-from bumper_mdp.resources import config_path
+from bumper_mdp.io.resources import config_path
+from bumper_mdp.mdp.direct import brute_force
+from bumper_mdp.mdp.exploration import THOMPSON_SCALE
+from bumper_mdp.mdp.model import ControlledMarkovChain, load_model, random_model
+from bumper_mdp.mdp.operator import simulate
+from bumper_mdp.sim.closed_loop import closed_loop, score
 
 PRESENTATIONS, TEACH, DRIFT_AT, STEPS = 200, 4, 100, 30
 WINDOW = 30

@@ -4,7 +4,7 @@ Reaction discovery in the shipped rooms: a robot shown +-90 degrees against the 
 Driven as the nodes drive (the executor's manoeuvre, 20 Hz control, ``bench rooms``'s
 room world), in presentations of ``BUMPS`` bumps. The operator teaches the first
 ``TEACH`` presentations, each a random one of the four +-90 degree strategies; then
-the learner's :class:`~bumper_mdp.core.discovery.Discovery` chooses every presentation
+the learner's :class:`~bumper_mdp.robot.discovery.Discovery` chooses every presentation
 from every step learned (the turn actually driven, measured by the heading change,
 and the useful path to the next bump).
 
@@ -19,9 +19,10 @@ import math
 
 import numpy as np
 
-from bumper_mdp.core.discovery import Discovery, ReactionSpace
-from bumper_mdp.core.reactions import DEFAULT_MANOEUVRE, manoeuvre, reaction_name, wrap_angle
-from bumper_mdp.resources import config_dir
+from bumper_mdp.io.resources import config_dir
+from bumper_mdp.mdp.angles import wrap_angle
+from bumper_mdp.robot.discovery import Discovery, ReactionSpace
+from bumper_mdp.robot.reactions import DEFAULT_MANOEUVRE, manoeuvre, reaction_name
 from bumper_mdp.sim.room import BUMPERS, load_room, RoomWorld
 
 PRESENTATIONS, BUMPS, TEACH = 40, 8, 4

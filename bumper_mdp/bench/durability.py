@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from bumper_mdp.processes import NodeProcess
+from bumper_mdp.app.processes import NodeProcess
 
 WINDOW = 500
 
@@ -43,9 +43,9 @@ except KeyboardInterrupt:
 
 def messages(n, m, K, seed=0):
     """``n`` presentation messages of a random model, named, indexed, as JSON text."""
-    from bumper_mdp.core.model import random_model
-    from bumper_mdp.core.operator import simulate
-    from bumper_mdp.core.presentations import dumps
+    from bumper_mdp.io.presentations import dumps
+    from bumper_mdp.mdp.model import random_model
+    from bumper_mdp.mdp.operator import simulate
     rng = np.random.default_rng(seed)
     model = random_model(m, K, rng)
     out = [dumps(p, model.states, model.decisions, {'session': 'bench', 'index': q})
@@ -135,7 +135,7 @@ def main(quick=False):
         model, texts = messages(n, m, K)
 
         def learner(out, model=model):
-            from bumper_mdp.core.model import save_model
+            from bumper_mdp.mdp.model import save_model
             path = os.path.join(out, 'model.yaml')
             save_model(model, path)
             ckpt = os.path.join(out, 'ckpt.json')

@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from bumper_mdp.resources import config_path
+from bumper_mdp.io.resources import config_path
 
 RTF, BUMPS = 5.0, 10
 
@@ -23,11 +23,11 @@ RTF, BUMPS = 5.0, 10
 def one_fleet(robots, presentations, seed=0):
     """Run ``robots`` robots until ``presentations`` are learned; returns the figures."""
     import rclpy
-    from bumper_mdp.demo import Demo
-    from bumper_mdp.demo_monitor import Monitor
-    from bumper_mdp.processes import child_env
+    from bumper_mdp.app.demo import Demo
+    from bumper_mdp.app.processes import child_env
+    from bumper_mdp.nodes.demo_monitor import Monitor
     with tempfile.TemporaryDirectory() as out:
-        from bumper_mdp.cli import build_parser
+        from bumper_mdp.app.cli import build_parser
         args = build_parser().parse_args([
             'demo', '--world', 'markov', '--model', str(config_path('paper_table1.yaml')),
             '--teach', str(presentations), '--run', '1', '--bumps', str(BUMPS),

@@ -36,8 +36,8 @@ MODES: Tuple[Tuple[str, List[str]], ...] = (
 
 def one_demo(world, seed, extra):
     """Run one demo quietly; return its summary with the whole run's wall time."""
-    from bumper_mdp.cli import build_parser
-    from bumper_mdp.demo import Demo
+    from bumper_mdp.app.cli import build_parser
+    from bumper_mdp.app.demo import Demo
     with tempfile.TemporaryDirectory() as out:
         argv = ['demo', '--world', world, '--seed', str(seed), '--out', out]
         args = build_parser().parse_args(argv + extra)
@@ -53,7 +53,7 @@ def one_demo(world, seed, extra):
 def turns_driven(bag):
     """Return the turn of every reaction in a recording (degrees, absolute)."""
     from rosbags.highlevel import AnyReader
-    from bumper_mdp.core.reactions import wrap_angle
+    from bumper_mdp.mdp.angles import wrap_angle
     from bumper_mdp.nodes.teleop_recorder import yaw_of  # read as the recorder reads it
     odom, bumps = [], []
     with AnyReader([bag]) as reader:

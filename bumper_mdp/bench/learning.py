@@ -10,12 +10,12 @@ operator who only demonstrates (1,1) and (2,2), how often the optimum is found.
 
 import numpy as np
 
-from bumper_mdp.core.direct import brute_force
-from bumper_mdp.core.inverse import OnlineEstimator
-from bumper_mdp.core.model import format_strategy, load_model
-from bumper_mdp.core.operator import simulate
-from bumper_mdp.progress import Progress
-from bumper_mdp.resources import config_path
+from bumper_mdp.app.progress import Progress
+from bumper_mdp.io.resources import config_path
+from bumper_mdp.mdp.direct import brute_force
+from bumper_mdp.mdp.inverse import OnlineEstimator
+from bumper_mdp.mdp.model import format_strategy, load_model
+from bumper_mdp.mdp.operator import simulate
 
 COMPARED_REGRESSORS = ('transitions', 'paper')
 

@@ -10,10 +10,10 @@ import math
 
 import numpy as np
 
-from bumper_mdp.core.direct import all_strategies
-from bumper_mdp.core.model import format_strategy
-from bumper_mdp.core.reactions import DEFAULT_MANOEUVRE
-from bumper_mdp.resources import config_dir
+from bumper_mdp.io.resources import config_dir
+from bumper_mdp.mdp.direct import all_strategies
+from bumper_mdp.mdp.model import format_strategy
+from bumper_mdp.robot.reactions import DEFAULT_MANOEUVRE
 from bumper_mdp.sim.room import BUMPERS, load_room, RoomWorld
 
 

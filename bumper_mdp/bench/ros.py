@@ -15,7 +15,7 @@ import time
 
 import numpy as np
 
-from bumper_mdp.processes import child_env, NodeProcess
+from bumper_mdp.app.processes import child_env, NodeProcess
 
 ECHO = '''
 import rclpy
@@ -178,11 +178,11 @@ def pipeline(presentations, steps, rtf, odom_rate=20.0, control_rate=20.0, time_
     import json
     import rclpy
     from std_msgs.msg import String
-    from bumper_mdp.core.inverse import OnlineEstimator
-    from bumper_mdp.core.model import load_model
-    from bumper_mdp.core.operator import simulate
+    from bumper_mdp.io.resources import config_path
+    from bumper_mdp.mdp.inverse import OnlineEstimator
+    from bumper_mdp.mdp.model import load_model
+    from bumper_mdp.mdp.operator import simulate
     from bumper_mdp.nodes.common import PRESENTATIONS_QOS
-    from bumper_mdp.resources import config_path
     model = load_model(config_path('paper_table1.yaml'))
     t = time.perf_counter()
     est = OnlineEstimator(2, 2)
@@ -273,9 +273,9 @@ def levers(presentations, steps, rtf):
 
 def learner_update(repeats):
     """Time the learner update + re-solve per presentation against batch LS."""
-    from bumper_mdp.core.inverse import OnlineEstimator, transition_counts
-    from bumper_mdp.core.model import random_model
-    from bumper_mdp.core.operator import simulate
+    from bumper_mdp.mdp.inverse import OnlineEstimator, transition_counts
+    from bumper_mdp.mdp.model import random_model
+    from bumper_mdp.mdp.operator import simulate
     print('== learner update + re-solve per presentation (30 steps each), after 100')
     for m, K in ((2, 2), (50, 5)):
         print(f'  m={m} K={K}: regressor auto is {OnlineEstimator(m, K).regressor}')

@@ -12,8 +12,8 @@ import time
 
 import numpy as np
 
-from bumper_mdp.core.direct import brute_force, mean_payoff, policy_iteration
-from bumper_mdp.core.model import random_model
+from bumper_mdp.mdp.direct import brute_force, mean_payoff, policy_iteration
+from bumper_mdp.mdp.model import random_model
 
 
 def peer_rvi(model, max_iter):
@@ -75,7 +75,7 @@ def main(quick=False):
                   f'peer policy {v_peer:.4f}, peer reported gain {gain:.4f}')
 
     print('== periodic 2-cycle (states swap every step; state 1 pays 1, state 2 pays 0)')
-    from bumper_mdp.core.model import ControlledMarkovChain
+    from bumper_mdp.mdp.model import ControlledMarkovChain
     cyc = ControlledMarkovChain(['a', 'b'], ['x'], [[[0, 1], [1, 0]]],
                                 [[[0, 1], [0, 0]]])
     p = policy_iteration(cyc.P, cyc.r)

@@ -31,9 +31,9 @@ import numpy as np
 
 from bumper_mdp.bench.adaptive import DRIFT_AT, PRESENTATIONS, random_pairs, STEPS, TEACH
 from bumper_mdp.bench.teaching import effort, models, summary, THRESHOLD
-from bumper_mdp.core.closed_loop import closed_loop, score
-from bumper_mdp.core.direct import brute_force
-from bumper_mdp.core.teaching import teach
+from bumper_mdp.mdp.direct import brute_force
+from bumper_mdp.mdp.teaching import teach
+from bumper_mdp.sim.closed_loop import closed_loop, score
 
 #: sd of the noise on a step's payoff: 20% of the random models' payoff scale.
 NOISE = 20.0
@@ -63,8 +63,8 @@ def _drift(job):
 def room_best(seconds=600.0, starts=4):
     """Return the L room's best pure strategy (0-based) by driving each, and the paths."""
     from bumper_mdp.bench.rooms import drive
-    from bumper_mdp.core.direct import all_strategies
-    from bumper_mdp.resources import config_path
+    from bumper_mdp.io.resources import config_path
+    from bumper_mdp.mdp.direct import all_strategies
     from bumper_mdp.sim.room import load_room
     room = load_room(config_path('rooms/l_shaped.yaml'))
     value = {tuple(f): np.mean([drive(room, f, s, seconds)[0] for s in range(starts)])
@@ -75,9 +75,9 @@ def room_best(seconds=600.0, starts=4):
 def room(quick=False):
     """Print the room demo's figures with step payoffs used and ignored."""
     from bumper_mdp.bench.horizon import one_demo
-    from bumper_mdp.core.presentations import parse_line
-    from bumper_mdp.core.reactions import DEFAULT_DECISIONS, DEFAULT_STATES
-    from bumper_mdp.core.teaching import SimulatedLearner
+    from bumper_mdp.io.presentations import parse_line
+    from bumper_mdp.mdp.teaching import SimulatedLearner
+    from bumper_mdp.robot.reactions import DEFAULT_DECISIONS, DEFAULT_STATES
     best, value = room_best()
     print(f'  room demo (L room; the best by driving: {tuple(k + 1 for k in best)}, '
           f'{value[best]:.2f} m per bump, the next {sorted(value.values())[-2]:.2f})')

@@ -14,11 +14,11 @@ import time
 
 import numpy as np
 
-from bumper_mdp.core.direct import brute_force
-from bumper_mdp.core.model import load_model, random_model
-from bumper_mdp.core.teaching import teach
-from bumper_mdp.progress import Progress
-from bumper_mdp.resources import config_path
+from bumper_mdp.app.progress import Progress
+from bumper_mdp.io.resources import config_path
+from bumper_mdp.mdp.direct import brute_force
+from bumper_mdp.mdp.model import load_model, random_model
+from bumper_mdp.mdp.teaching import teach
 
 THRESHOLD = 0.95
 BINS = (0.0, 0.5, 0.8, 0.9, 0.95, 0.99, 1.0001)
@@ -108,9 +108,9 @@ def main(quick=False):
 
 def cost_only(repeats=50):
     """Time the posterior, confidence and hint beside the estimator's update."""
-    from bumper_mdp.core.inverse import OnlineEstimator
-    from bumper_mdp.core.operator import simulate
-    from bumper_mdp.core.posterior import belief
+    from bumper_mdp.mdp.inverse import OnlineEstimator
+    from bumper_mdp.mdp.operator import simulate
+    from bumper_mdp.mdp.posterior import belief
     print('== cost per presentation, after 50 presentations (median)')
     for m, K in ((2, 2), (5, 4)):
         rng = np.random.default_rng(0)

@@ -71,14 +71,14 @@ from std_msgs.msg import Float64, Header
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.model import check_same_names, load_model
-from bumper_mdp.core.mux import MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED
-from bumper_mdp.core.recording import DEFAULT_DEBOUNCE
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.resources import config_path
+from bumper_mdp.mdp.model import check_same_names, load_model
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, EVENTS_QOS, LATCHED_QOS, run, STREAM_QOS, subscribe,
     WHOLE_STREAM_QOS)
-from bumper_mdp.resources import config_path
+from bumper_mdp.robot.mux import MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED
+from bumper_mdp.robot.recording import DEFAULT_DEBOUNCE
 from bumper_mdp.sim.markov_world import MarkovWorld
 from bumper_mdp.sim.room import check_start, load_room, RoomWorld
 

@@ -19,7 +19,7 @@ Command horizons: each source's ``<topic>_horizon`` (geometry_msgs/TwistStamped,
 the promise that its command holds until ``header.stamp``) keeps that source from
 expiring before then (at most ``MAX_PROMISE`` s ahead), and goes out on
 ``cmd_vel_out_horizon`` while the source drives.
-Arbitration: :mod:`bumper_mdp.core.mux`.
+Arbitration: :mod:`bumper_mdp.robot.mux`.
 """
 
 import math
@@ -28,11 +28,11 @@ from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.node import Node
 from std_msgs.msg import Bool, String
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.mux import (
-    Arbiter, check_input, clipped, Input, MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED, PRIORITY_RANGE)
+from bumper_mdp.io.errors import InputError
 from bumper_mdp.nodes.common import (
     declare, LATCHED_QOS, run, stamp_s, STREAM_QOS, subscribe)
+from bumper_mdp.robot.mux import (
+    Arbiter, check_input, clipped, Input, MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED, PRIORITY_RANGE)
 
 #: The sources' names (``cmd_vel_source``, the recorder's ``decided_by``).
 EXECUTOR_SOURCE, TELEOP_SOURCE = 'executor', 'teleop'

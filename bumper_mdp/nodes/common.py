@@ -22,7 +22,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64MultiArray, Int32MultiArray, MultiArrayDimension
 
-from bumper_mdp.core.errors import InputError, loggable
+from bumper_mdp.io.errors import InputError, loggable
 
 #: The latest strategy: latched, so a node that starts late gets it at once.
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -302,11 +302,11 @@ def declare_names(node):
     A non-empty ``model_file`` supplies the names (and wins over ``states`` and
     ``decisions``), so every node can be pointed at the same model.
     """
-    from bumper_mdp.core.model import check_names, load_model
+    from bumper_mdp.mdp.model import check_names, load_model
     model_file = declare(node, 'model_file', '', 'YAML model file whose state and '
                          'decision names are used (empty: use states and decisions)',
                          read_only=True)
-    from bumper_mdp.core.reactions import DEFAULT_DECISIONS, DEFAULT_STATES
+    from bumper_mdp.robot.reactions import DEFAULT_DECISIONS, DEFAULT_STATES
     states = declare(node, 'states', list(DEFAULT_STATES),
                      'state names = bumper frame ids, in model order', read_only=True)
     decisions = declare(node, 'decisions', list(DEFAULT_DECISIONS),
@@ -324,7 +324,8 @@ def declare_manoeuvre(node, decisions, apply):
     Writable: ``apply(angles)`` gets the checked list (one distinct, finite angle per
     decision) when it is set at run time.
     """
-    from bumper_mdp.core.reactions import check_turn_angles, DEFAULT_MANOEUVRE
+    from bumper_mdp.mdp.angles import check_turn_angles
+    from bumper_mdp.robot.reactions import DEFAULT_MANOEUVRE
     return declare(node, 'turn_angles', list(DEFAULT_MANOEUVRE.turn_angles),
                    'heading change (rad, + = left) of each decision after backing up',
                    check=lambda v: check_turn_angles(v, decisions), apply=apply)

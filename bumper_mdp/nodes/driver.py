@@ -21,11 +21,11 @@ from rclpy.node import Node
 from rclpy.time import Time
 from std_msgs.msg import Header
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.model import describe_strategy
-from bumper_mdp.core.reactions import DEFAULT_MANOEUVRE, Manoeuvre, manoeuvre
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, declare_names, EVENTS_QOS, STREAM_QOS, subscribe)
+from bumper_mdp.robot.reactions import DEFAULT_MANOEUVRE, Manoeuvre, manoeuvre
 
 #: The manoeuvre's runtime-settable numbers: name, description, range (defaults:
 #: core.reactions.DEFAULT_MANOEUVRE).

@@ -4,7 +4,7 @@
 In the manner of teleop_twist_keyboard: you drive with the keys on screen; after a
 bump the robot holds still until you pick the reaction with its number, and then runs
 its manoeuvre (the one the executor would run), so the recorder sees a clean decision.
-One screen, redrawn in place (bumper_mdp.teleop_screen), shows the keys, the speeds,
+One screen, redrawn in place (bumper_mdp.robot.teleop_screen), shows the keys, the speeds,
 whether odometry arrives, the bump waiting, why the robot stands still, the
 presentation in progress as the recorder counts it, the last presentations as the
 recorder recorded them, and what the learner believes.
@@ -46,17 +46,17 @@ from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 
-from bumper_mdp.core.reactions import describe_reactions
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.presentations import (
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.presentations import (
     finite_number, load_obj, presentation_from_obj, presentation_id)
-from bumper_mdp.core.presentations import PAYOFFS
+from bumper_mdp.io.presentations import PAYOFFS
+from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
 from bumper_mdp.nodes.common import (
     declare, LATCHED_QOS, PRESENTATIONS_QOS, reactions_from_msg, run, stamp_s,
     strategy_from_msg, STREAM_QOS, subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
-from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
-from bumper_mdp.teleop_screen import (
+from bumper_mdp.robot.reactions import describe_reactions
+from bumper_mdp.robot.teleop_screen import (
     ARROWS, DEFAULT_SIZE, LINK_TIMEOUT, MOVES, REACTION_SCORES, screen, SHOWN, TeleopView)
 
 #: A reaction key read sooner than this after the bump was drawn was typed before it

@@ -29,12 +29,12 @@ import math
 
 from std_msgs.msg import Float64MultiArray, Int32MultiArray
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.reactions import classify_turn, describe_reactions
+from bumper_mdp.io.errors import InputError
 from bumper_mdp.nodes.common import (
     declare, LATCHED_QOS, reactions_from_msg, reactions_msg, run, strategy_from_msg,
     strategy_msg, subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
+from bumper_mdp.robot.reactions import classify_turn, describe_reactions
 
 
 class PolicyExecutor(ReactiveDriver):

@@ -6,7 +6,7 @@ takes a lidar driver's scan and base_sim's alike). Publishes ``bumper``
 (std_msgs/Header, the same contract as a real bumper: one message per new contact,
 ``frame_id`` the zone's name = the state, ``stamp`` the scan's stamp).
 
-Zones (:mod:`bumper_mdp.core.scan_zones`): ``zones`` lists their names (default
+Zones (:mod:`bumper_mdp.robot.scan_zones`): ``zones`` lists their names (default
 ``left_bumper``, ``right_bumper``); per zone ``zones.<name>.min_angle`` and
 ``.max_angle`` (rad in the scan's frame, REP 103: 0 ahead, + to the left),
 ``.distance`` (fires below it, m) and ``.release_distance`` (re-arms above it:
@@ -20,9 +20,9 @@ from rclpy.qos import qos_profile_sensor_data
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.scan_zones import DEFAULT_ZONES, Zone, ZoneDetector
+from bumper_mdp.io.errors import InputError
 from bumper_mdp.nodes.common import declare, EVENTS_QOS, run, stamp_s, subscribe
+from bumper_mdp.robot.scan_zones import DEFAULT_ZONES, Zone, ZoneDetector
 
 #: A scan longer than this is refused unread (a 0.1 degree lidar has 3,600 beams).
 MAX_BEAMS = 100_000

@@ -14,14 +14,14 @@ import numpy as np
 
 from std_msgs.msg import Int32MultiArray
 
-from bumper_mdp.core.operator import parse_strategies, ScriptedOperator
+from bumper_mdp.mdp.operator import parse_strategies, ScriptedOperator
 from bumper_mdp.nodes.common import (
     declare, LATCHED_QOS, run, strategy_from_msg, subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
 
 
 class ScriptedOperatorNode(ReactiveDriver):
-    """Teaches with a :class:`bumper_mdp.core.operator.ScriptedOperator`."""
+    """Teaches with a :class:`bumper_mdp.mdp.operator.ScriptedOperator`."""
 
     def __init__(self, **kwargs):
         super().__init__('scripted_operator', **kwargs)

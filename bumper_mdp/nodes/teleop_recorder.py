@@ -56,14 +56,14 @@ from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64, Header, String
 from std_srvs.srv import Trigger
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.journal import Journal
-from bumper_mdp.core.presentations import (
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.journal import Journal
+from bumper_mdp.io.presentations import (
     load_obj, presentation_to_obj, session_lines)
-from bumper_mdp.core.recording import DEFAULT_DEBOUNCE, PAYOFFS, PresentationCutter
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, declare_names, EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, run,
     stamp_s, STREAM_QOS, subscribe, WHOLE_STREAM_QOS)
+from bumper_mdp.robot.recording import DEFAULT_DEBOUNCE, PAYOFFS, PresentationCutter
 
 
 #: A bump stamped further ahead of this node's clock is refused (s): the recorder
@@ -153,7 +153,7 @@ class TeleopRecorder(Node):
         go into the next bag part (``<session>``, then ``<session>_2``, ...), since a
         closed bag cannot be reopened.
         """
-        from bumper_mdp.bag import BagWriter
+        from bumper_mdp.io.bag import BagWriter
         os.makedirs(session_dir, exist_ok=True)
         path = os.path.join(session_dir, self.session + '.jsonl')
         lines = session_lines(path, self.session)  # read once, for both

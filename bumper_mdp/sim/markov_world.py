@@ -13,8 +13,9 @@ import math
 
 import numpy as np
 
-from bumper_mdp.core.model import check_same_names
-from bumper_mdp.core.reactions import classify_turn, wrap_angle
+from bumper_mdp.mdp.angles import wrap_angle
+from bumper_mdp.mdp.model import check_same_names
+from bumper_mdp.robot.reactions import classify_turn
 
 
 class MarkovWorld:

@@ -12,8 +12,8 @@ import math
 
 import numpy as np
 
-from bumper_mdp.core.errors import InputError
-from bumper_mdp.core.files import read_yaml
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.files import read_yaml
 
 BUMPERS = ('left_bumper', 'right_bumper')
 

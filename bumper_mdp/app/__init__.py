@@ -1,0 +1,1 @@
+"""The ``bumper-mdp`` command line, the demo, the hand-teaching session, reports."""

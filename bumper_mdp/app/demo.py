@@ -1,0 +1,459 @@
+"""
+``bumper-mdp demo``: the closed loop, every node in its own process over DDS.
+
+Phase 1: ``scripted_operator`` teaches for ``--teach`` presentations (at most; it
+ends once the learner is ``--confidence`` sure) while the ``learner`` publishes its
+estimates, confidence and strategy. Phase 2: the
+operator hands over and ``policy_executor``, which has been running all along and
+took the learned strategy by hot swap, drives for ``--run`` presentations. The
+``teleop_recorder`` measures both phases the same way, so the summary compares the
+operator's mean payoff per bump with the learned policy's. Both drive through
+``cmd_vel_mux`` (the operator's priority wins), so handing over is the operator
+letting go, and every presentation says who decided (``decided_by``).
+
+With ``--sensor scan`` (room world) the bumps come from ``scan_bumper`` on
+base_sim's simulated lidar, as on a robot without bumpers. ``--exploration`` is
+what the learner has the executor run (its default, ``thompson``, keeps exploring
+while the executor drives; ``none`` is the paper's rule); with
+``--drift FILE --drift-at Q`` base_sim's world changes to FILE (a model file in the
+markov world, a room file in the room world) after Q presentations, counted from
+the start, so you can watch the executor follow it (or, with ``none``, not). With
+``--discover`` (room world) the learner discovers reactions: the operator shows
++-90 degrees, and in phase 2 the executor runs the turns the learner proposes, trials
+included (``DISCOVER_RUN`` presentations unless ``--run`` says otherwise).
+"""
+
+import json
+import os
+from pathlib import Path
+import threading
+import time
+
+import numpy as np
+
+from bumper_mdp.app.processes import child_env, node_graph, NodeProcess, world_id
+from bumper_mdp.app.report import per_bump
+from bumper_mdp.io.journal import journal_path
+from bumper_mdp.io.resources import config_path
+from bumper_mdp.mdp.direct import brute_force
+from bumper_mdp.mdp.model import describe_strategy, format_strategy, load_model
+
+#: Set by ``bumper-mdp demo``'s SIGTERM handler: the demo's loops stop as on Ctrl-C.
+TERMINATED = threading.Event()
+
+#: Per world: at most ``teach`` presentations in phase 1 (it ends earlier once the
+#: learner is confident), ``run`` in phase 2, of ``bumps`` bumps each. The room world's
+#: default room is the L: there the best strategy (2,1) earns 2.13 m per bump against
+#: 1.70-1.87 for the next ones (docs/benchmarks.md), so a user sees the difference;
+#: in the empty square the three good strategies are within 0.16 m of each other.
+DEFAULTS = {'room': {'teach': 20, 'run': 10, 'bumps': 8, 'rtf': 60.0,
+                     'room': 'rooms/l_shaped.yaml'},
+            'markov': {'teach': 12, 'run': 4, 'bumps': 30, 'rtf': 60.0, 'room': None}}
+
+
+#: Phase 2's presentations with ``--discover``: trials take time to pay off.
+DISCOVER_RUN = 30
+
+#: How far ahead the demo's drivers promise a cruise command (s; see ``command_horizon``).
+DRIVER_HORIZON = 1.0
+
+
+class DemoError(RuntimeError):
+    """The demo could not finish: a node died or a phase timed out."""
+
+
+class Demo:
+    """Start the nodes, switch phases, collect the figures, stop the nodes."""
+
+    def __init__(self, args):
+        self.args = args
+        self.world = args.world
+        d = DEFAULTS[self.world]
+        self.teach = args.teach or d['teach']
+        self.discover = args.discover
+        if self.discover and args.world != 'room':
+            raise DemoError('--discover needs the room world (the markov world has no '
+                            'turns to discover)')
+        if self.discover and args.robots > 1:
+            raise DemoError('--discover runs one robot (a fleet shares no reaction_strategy)')
+        self.run_n = args.run or (DISCOVER_RUN if self.discover else d['run'])
+        self.bumps = args.bumps or d['bumps']
+        self.rtf = args.rtf or d['rtf']
+        # lock-stepped, what the nodes command is what the world does at any speed-up
+        self.lockstep = args.lockstep
+        self.lockstep_timeout = args.lockstep_timeout  # None: base_sim's
+        # the drivers' promises let a lock-stepped base_sim take a whole segment at once
+        self.horizon = DRIVER_HORIZON if args.horizon else 0.0
+        self.out = Path(args.out)
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.model_path = args.model or str(config_path('paper_table1.yaml'))
+        self.room_path = args.room or (str(config_path(d['room'])) if d['room'] else '')
+        self.threshold = args.confidence
+        self.model = load_model(self.model_path)
+        self.exploration = args.exploration
+        self.drift = args.drift
+        self.drift_at = args.drift_at or 0
+        if self.drift and not self.drift_at:
+            raise DemoError('--drift needs --drift-at Q (presentations from the start)')
+        self.sensor = args.sensor
+        if self.sensor == 'scan' and self.world != 'room':
+            raise DemoError('--sensor scan needs the room world (the markov world has '
+                            'no geometry to scan)')
+        self.robots = args.robots
+        if self.robots < 1:
+            raise DemoError(f'--robots must be >= 1 (got {self.robots})')
+        #: The node graph the launch file starts too: one learner for a fleet.
+        self.graph = node_graph(self.robots, self.sensor)
+        self.nodes = tuple(dict.fromkeys(spec.executable for spec in self.graph))
+        # one robot: the plain names; a fleet: /robot1, /robot2, ... and one learner
+        self.namespaces = [''] if self.robots == 1 else [f'/robot{i + 1}'
+                                                         for i in range(self.robots)]
+        self.sessions = ['demo'] if self.robots == 1 else [f'demo_robot{i + 1}'
+                                                           for i in range(self.robots)]
+        self.procs = {}
+
+    def params(self, name):
+        common = {'use_sim_time': True, 'model_file': self.model_path}
+        p = {
+            'base_sim': {'use_sim_time': False, 'world': self.world, 'publish_clock': True,
+                         'real_time_factor': self.rtf, 'seed': self.args.seed,
+                         'time_step': 0.05, 'lockstep': self.lockstep,
+                         'model_file': self.model_path,
+                         'room_file': self.room_path, 'drift_file': self.drift or '',
+                         'drift_at_presentation': self.drift_at,
+                         'bumps_per_presentation': self.bumps},
+            'scripted_operator': dict(common, seed=self.args.seed,
+                                      command_horizon=self.horizon,
+                                      bumps_per_presentation=self.bumps,
+                                      strategies=self.args.strategies or '',
+                                      epsilon=self.args.epsilon),
+            'teleop_recorder': dict(common, bumps_per_presentation=self.bumps,
+                                    session_dir=str(self.out), session_name='demo',
+                                    discover=self.discover),
+            # the learner follows no robot's clock: it controls nothing, and /clock at
+            # a high real-time factor would wake it far more often than people look
+            # and it publishes after every presentation, so each line below shows
+            # the confidence that presentation gave
+            'learner': dict(common, checkpoint=str(self.out / 'learner_checkpoint.json'),
+                            exploration=self.exploration, use_sim_time=False,
+                            publish_period=0.0,
+                            step_payoffs=self.args.step_payoffs, discover=self.discover,
+                            **({'max_trial_share': self.args.max_trial_share}
+                               if self.args.max_trial_share is not None else {}),
+                            world=world_id(self.world, self.room_path, self.model_path)),
+            'cmd_vel_mux': dict(common),
+            'scan_bumper': dict(common),
+            'policy_executor': dict(common, enabled=False, command_horizon=self.horizon),
+        }[name]
+        if name == 'base_sim' and self.lockstep_timeout is not None:
+            p['lockstep_timeout'] = self.lockstep_timeout
+        return p
+
+    def start(self):
+        """Start the nodes on a clean folder: nothing of an earlier run is resumed."""
+        import shutil
+        checkpoint = self.out / 'learner_checkpoint.json'
+        for f in (checkpoint, Path(journal_path(str(checkpoint))),
+                  self.out / 'summary.json', self.out / 'report.png'):
+            f.unlink(missing_ok=True)
+        for old in self.out.glob('demo*'):  # JSONL, the bags and any later parts
+            if old.is_dir():
+                shutil.rmtree(old)
+            elif old.suffix == '.jsonl':
+                old.unlink()
+        params = self.write_params()
+        for spec in self.graph:
+            remaps = dict(spec.remaps, **({'__ns': spec.namespace} if spec.namespace else {}))
+            self.procs[spec.key] = NodeProcess(spec.executable, self.out / 'logs',
+                                               params_file=params, remaps=remaps or None)
+
+    def write_params(self):
+        """
+        Write ``params.yaml``: config/bumper_mdp.yaml with the demo's settings merged.
+
+        A node-specific section of a parameter file wins over ``-p`` overrides (which
+        rcl files under ``/**``), so the demo's values go into the sections themselves.
+        """
+        import yaml
+        with open(config_path('bumper_mdp.yaml'), encoding='utf-8') as f:
+            data = yaml.safe_load(f)
+        for name in self.nodes:
+            section = data.setdefault(f'/**/{name}', {}).setdefault('ros__parameters', {})
+            section.update(self.params(name))
+        if self.robots > 1:  # after the /** sections, so these win for their robot
+            for i, ns in enumerate(self.namespaces):
+                seed = self.args.seed + i
+                for name, values in (('base_sim', {'seed': seed}),
+                                     ('scripted_operator', {'seed': seed}),
+                                     ('teleop_recorder', {'session_name': self.sessions[i]})):
+                    data[f'{ns}/{name}'] = {'ros__parameters': values}
+        path = self.out / 'params.yaml'
+        with open(path, 'w', encoding='utf-8') as f:
+            yaml.safe_dump(data, f, sort_keys=False)
+        return path
+
+    def stop(self):
+        for proc in self.procs.values():
+            proc.close()
+
+    def check_alive(self):
+        """Raise DemoError if a node died, KeyboardInterrupt once SIGTERM was noted."""
+        if TERMINATED.is_set():
+            raise KeyboardInterrupt
+        for name, proc in self.procs.items():
+            if not proc.alive():
+                tail = proc.output().strip().splitlines()[-3:]
+                raise DemoError(f'{name} exited with {proc.proc.returncode}: '
+                                + ' | '.join(tail))
+
+    def main(self):
+        """Run both phases; returns the summary dict."""
+        import rclpy
+        from bumper_mdp.nodes.demo_monitor import Monitor
+        os.environ.update(child_env(self.out))
+        mon = None
+        try:
+            self.start()
+            rclpy.init()
+            mon = Monitor(self.model, self.namespaces)
+            self.wait_connected(mon)
+            wall0 = time.monotonic()
+            shown, last = self.phase(mon, 1, lambda: len(mon.presentations) >= self.teach or (
+                mon.presentations and (mon.strategy is not None or self.discover) and
+                mon.confidence >= self.threshold), self.teach)
+            switch = mon.mark_switch(self.sessions)
+            # what the operator taught: also one that ended while phase 1 was ending
+            taught = [p for p in mon.presentations if p['t_end'] <= mon.switch_of(p)]
+            last = self.finish_lines(mon, taught, shown, self.teach, last)
+            self.confidence = last[0] if last else mon.confidence
+            self.ended = 'confident' if self.confidence >= self.threshold else 'maximum'
+            print(f'phase 1 ended after {len(taught)} presentations: '
+                  + (f'the learner is confident ({self.confidence:.3f} >= {self.threshold})'
+                     if self.ended == 'confident' else
+                     f'the maximum of {self.teach} (confidence {self.confidence:.3f})'),
+                  flush=True)
+            for ns in self.namespaces:
+                mon.set_enabled(f'{ns}/scripted_operator'.lstrip('/'), False)
+                mon.set_enabled(f'{ns}/policy_executor'.lstrip('/'), True)
+            print(f'phase 2: policy_executor drives with {self.running(mon)} '
+                  f'(hot-swapped while running)', flush=True)
+            self.switch = switch
+            total = self.run_n * self.robots
+            shown, last = self.phase(mon, 2, lambda: len(mon.policy_presentations()) >=
+                                     total, total)
+            self.finish_lines(mon, list(mon.policy_presentations()), shown, total, last)
+            wall = time.monotonic() - wall0
+            self.settle(mon)
+            return self.summary(mon, wall)
+        finally:
+            if mon is not None:
+                mon.destroy_node()
+            rclpy.try_shutdown()
+            self.stop()
+
+    def running(self, mon):
+        """Return the executor's strategy in words; with ``--discover`` its turns."""
+        from bumper_mdp.robot.reactions import describe_reactions
+        turns = mon.reactions.get(self.namespaces[0])
+        if self.discover and turns:
+            return f'({describe_reactions(turns, self.model.states)})'
+        return mon.show(mon.active)
+
+    def settle(self, mon, timeout=2.0):
+        """
+        Wait (``timeout`` s at most) until every executor runs the learner's last strategy.
+
+        One in the middle of a manoeuvre takes a new strategy when the manoeuvre ends,
+        so the summary would catch the robots of a fleet running different ones.
+        """
+        import rclpy
+        deadline = time.monotonic() + timeout
+        while mon.strategy is not None and time.monotonic() < deadline and any(
+                mon.actives.get(ns) != tuple(mon.strategy) for ns in self.namespaces):
+            rclpy.spin_once(mon, timeout_sec=0.05)
+            self.check_alive()
+
+    def wait_connected(self, mon, timeout=30.0):
+        """
+        Wait until the recorder's presentations reach the learner and this monitor.
+
+        A short demo (three 10-bump presentations are a second of wall time at 60x)
+        could otherwise end before discovery had joined them: the learner learned
+        nothing, or the monitor heard the learner before any presentation.
+        """
+        import rclpy
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            subs = {i.node_name for i in mon.get_subscriptions_info_by_topic(
+                mon.resolve_topic_name('presentations'))}
+            pubs = {i.node_name for i in mon.get_publishers_info_by_topic(
+                mon.resolve_topic_name('presentations'))}
+            if {'learner', 'demo_monitor'} <= subs and 'teleop_recorder' in pubs:
+                return
+            rclpy.spin_once(mon, timeout_sec=0.05)
+            self.check_alive()
+        raise DemoError(f'the nodes did not connect within {timeout:.0f} s')
+
+    def phase(self, mon, n, done, total):
+        import rclpy
+        print(f'phase {n}: ' + (f'scripted_operator teaches until the learner is confident '
+                                f'(>= {self.threshold}), at most' if n == 1 else
+                                'learned policy runs for') + f' {total} presentations of '
+              f'{self.bumps} bumps', flush=True)
+        deadline = time.monotonic() + self.args.timeout
+        shown, last = 0, None
+        while not done():
+            rclpy.spin_once(mon, timeout_sec=0.05)
+            self.check_alive()
+            if time.monotonic() > deadline:
+                raise DemoError(f'phase {n} timed out after {self.args.timeout:.0f} s')
+            ps = mon.presentations if n == 1 else mon.policy_presentations()
+            while len(ps) > shown:
+                belief = mon.learned_at(ps[shown])
+                if belief is None:
+                    break
+                shown += 1
+                last = belief
+                self.show_line(shown, total, ps[shown - 1], *belief)
+        return shown, last
+
+    def finish_lines(self, mon, ps, shown, total, last=None):
+        """
+        Print the lines of ``ps[shown:]``, the phase's own presentations, once each.
+
+        Each waits (2 s at most in all) for what the learner said after it; returns the
+        last line's ``(confidence, strategy)`` (``last``: that of the lines before).
+        """
+        import rclpy
+        deadline = time.monotonic() + 2.0
+        while shown < len(ps):
+            rclpy.spin_once(mon, timeout_sec=0.05)
+            self.check_alive()
+            belief = mon.learned_at(ps[shown])
+            if belief is None and time.monotonic() < deadline:
+                continue
+            shown += 1
+            last = belief or (mon.confidence, mon.show(mon.strategy))
+            self.show_line(shown, total, ps[shown - 1], *last)
+        return last
+
+    @staticmethod
+    def show_line(shown, total, p, confidence, strategy):
+        """Print one presentation's line: its payoff, what the learner said after it."""
+        print(f'  presentation {shown}/{total}: {p["payoff"] / len(p["decisions"]):7.2f}'
+              f' per bump; learner strategy {strategy}, confidence {confidence:.3f}',
+              flush=True)
+
+    def summary(self, mon, wall):
+        """Return the figures of both phases; keep the strategies 0-based on ``self``."""
+        def mean_per_bump(ps):
+            n = sum(len(p['decisions']) for p in ps)
+            return sum(p['payoff'] for p in ps) / n if n else None
+
+        def interval(ps):
+            """90% interval of the mean payoff per bump, over the presentations."""
+            v = per_bump(ps)
+            if len(v) < 2:
+                return None
+            half = 1.645 * float(np.std(v, ddof=1)) / len(v) ** 0.5
+            return [float(np.mean(v)) - half, float(np.mean(v)) + half]
+        teach = [p for p in mon.presentations if p['t_end'] <= mon.switch_of(p)]
+        self.learned = tuple(mon.strategy) if mon.strategy else None
+        out = {'world': self.world,
+               'presentations': len(teach),
+               'strategy': (self.model.strategy_names(self.learned)
+                            if self.learned else None),
+               'strategy_index': [k + 1 for k in self.learned] if self.learned else None,
+               'payoff_estimates': mon.payoffs,
+               'operator_mean_payoff': mean_per_bump(teach),
+               'operator_mean_payoff_interval': interval(teach),
+               'policy_mean_payoff': mean_per_bump(mon.policy_presentations()),
+               'policy_mean_payoff_interval': interval(mon.policy_presentations()),
+               'phase1_ended': self.ended, 'confidence': self.confidence,
+               'confidence_threshold': self.threshold, 'switch_time': self.switch,
+               'model_file': self.model_path, 'room_file': self.room_path,
+               'executor_strategy_index': ([k + 1 for k in mon.active]
+                                           if mon.active else None),
+               'exploration': self.exploration, 'drift_file': self.drift,
+               'sensor': self.sensor, 'sessions': self.sessions, 'lockstep': self.lockstep,
+               'command_horizon': self.horizon, 'lockstep_timeout': self.lockstep_timeout,
+               'robots': [{'namespace': ns or '/', 'session': session,
+                           'presentations': sum(p.get('session') == session
+                                                for p in mon.presentations),
+                           'strategy_index': ([k + 1 for k in mon.actives[ns]]
+                                              if mon.actives.get(ns) else None)}
+                          for ns, session in zip(self.namespaces, self.sessions)],
+               'drift_at': self.drift_at or None, 'discover': self.discover,
+               'executor_reactions': self.reaction_names(mon),
+               'decided_by': self.decided_by(mon.presentations),
+               'wall_seconds': wall, 'sim_seconds': mon.sim_now(),
+               'speed_up': mon.sim_now() / wall if wall else None,
+               'session_files': [str(self.out / f) for session in self.sessions
+                                 for f in (session + '.jsonl', session)]}
+        self.best = None
+        if self.world == 'markov':
+            best = brute_force(self.model.P, self.model.r)
+            self.best = tuple(int(k) for k in best.strategy)
+            out['true_strategy_index'] = [k + 1 for k in self.best]
+            out['true_mean_payoff'] = best.mean_payoff
+            if self.drift:
+                after = load_model(self.drift)
+                best = brute_force(after.P, after.r)
+                out['true_strategy_index_after_drift'] = [int(k) + 1 for k in best.strategy]
+                out['true_mean_payoff_after_drift'] = best.mean_payoff
+        return out
+
+    def reaction_names(self, mon):
+        """Return the turns the executor runs at the end, by name (None before any)."""
+        from bumper_mdp.robot.reactions import reaction_name
+        turns = mon.reactions.get(self.namespaces[0])
+        return [reaction_name(a) for a in turns] if turns else None
+
+    @staticmethod
+    def decided_by(presentations):
+        """Count the decisions by who drove them (the mux's source names)."""
+        counts = {}
+        for p in presentations:
+            for who in p.get('decided_by') or []:
+                counts[who or 'nobody'] = counts.get(who or 'nobody', 0) + 1
+        return counts
+
+
+def run_demo(args):
+    """``bumper-mdp demo``: returns the exit code."""
+    demo = Demo(args)
+    s = demo.main()
+    print('\nsummary')
+    print(f'  world {s["world"]}: {s["presentations"]} presentations taught')
+    if s['discover']:
+        turns = zip(demo.model.states, s['executor_reactions'] or [])
+        print('  the executor runs ' + ', '.join(f'{state} -> {name}' for state, name in turns))
+    elif demo.learned:
+        print('  learned strategy '
+              + describe_strategy(demo.learned, demo.model.states, demo.model.decisions))
+    else:
+        print('  learned strategy: none yet (not identifiable)')
+    if demo.best:
+        print(f'  true optimum {format_strategy(demo.best)} with V = '
+              f'{s["true_mean_payoff"]:.2f}')
+    print(f'  phase 1 ended: {s["phase1_ended"]} (confidence {s["confidence"]:.3f})')
+    print('  decisions by who drove them: ' + (', '.join(
+        f'{who} {n}' for who, n in s['decided_by'].items()) or 'not marked'))
+    if s['drift_file']:
+        after = s.get('true_strategy_index_after_drift')
+        print(f'  the world changed to {s["drift_file"]} after {s["drift_at"]} presentations'
+              + (f'; its optimum is {format_strategy([k - 1 for k in after])}' if after
+                 else ''))
+    for name in ('operator_mean_payoff', 'policy_mean_payoff'):
+        v, ci = s[name], s[name + '_interval']
+        print(f'  {name.replace("_", " ")} per bump: ' + ('n/a' if v is None else f'{v:.2f}')
+              + (f' (90% interval {ci[0]:.2f} to {ci[1]:.2f})' if ci else ''))
+    print(f'  {s["sim_seconds"]:.0f} s simulated in {s["wall_seconds"]:.1f} s '
+          f'({s["speed_up"]:.0f}x real time); files: {", ".join(s["session_files"])}')
+    (demo.out / 'summary.json').write_text(json.dumps(s, indent=2))
+    if args.summary:
+        Path(args.summary).write_text(json.dumps(s, indent=2))
+        print(f'  summary written to {args.summary}')
+    from bumper_mdp.app.report import draw
+    print(f'  figure: {draw(demo.out)}')
+    return 0

@@ -1,0 +1,135 @@
+"""
+``bumper-mdp teach``: teach the robot by hand in one terminal.
+
+Starts the simulated robot (``base_sim``, room world), ``cmd_vel_mux``,
+``teleop_recorder`` and ``learner`` as node processes in the background (their logs
+in ``<session_dir>/<session>.logs/``), then runs ``keyboard_teleop`` on this
+terminal, wired as the launch file wires it (``cmd_vel`` -> ``teleop_cmd_vel``
+through the mux). When you quit the teleop (``q``) the nodes are stopped, and it
+prints where the recording is and what was learned from it.
+
+The learner's checkpoint is ``<session_dir>/<session>.learner.json``: one per
+session, so a session never resumes another one's learning.
+"""
+
+from dataclasses import dataclass
+import datetime
+import os
+import signal
+import subprocess
+import sys
+import time
+
+from bumper_mdp.app.processes import (
+    child_env, node_executable, NodeProcess, REMAPS, ros_arguments, world_id)
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.presentations import PAYOFFS
+
+#: A first session that is worth it in about ten minutes: presentations of 8 bumps.
+FIRST_SESSION_BUMPS = 8
+
+
+@dataclass(frozen=True)
+class TeachSettings:
+    """What ``bumper-mdp teach`` was asked for."""
+
+    room: str = ''                  # room YAML; empty: the shipped square room
+    bumps: int = FIRST_SESSION_BUMPS
+    payoff: str = 'useful_path'
+    session_dir: str = 'sessions'
+    session: str = ''               # empty: teach_<date>_<time>
+    speed: float = 1.0              # simulated seconds per wall second
+    seed: int = 0
+
+    def check(self):
+        """Refuse settings that cannot work, naming the option."""
+        if self.bumps < 1:
+            raise InputError('--bumps', self.bumps, 'must be >= 1')
+        if self.payoff not in PAYOFFS:
+            raise InputError('--payoff', self.payoff, f'must be one of {list(PAYOFFS)}')
+        if not 0.05 <= self.speed <= 20.0:
+            raise InputError('--speed', self.speed, 'must be within 0.05..20 (x real time)')
+        if self.room and not os.path.isfile(self.room):
+            raise InputError('--room', self.room, 'no such file')
+        return self
+
+
+def node_parameters(settings, session):
+    """Return each node's parameters (``-p`` overrides) for a teaching session."""
+    sim = settings.speed != 1.0
+    common = {'use_sim_time': sim, 'bumps_per_presentation': settings.bumps,
+              'payoff': settings.payoff}
+    return {
+        'base_sim': {'world': 'room', 'room_file': settings.room, 'seed': settings.seed,
+                     'publish_clock': sim, 'real_time_factor': settings.speed,
+                     'bumps_per_presentation': settings.bumps},
+        'cmd_vel_mux': {'use_sim_time': sim},
+        'teleop_recorder': dict(common, session_dir=settings.session_dir,
+                                session_name=session),
+        'learner': {'checkpoint': os.path.join(settings.session_dir,
+                                               session + '.learner.json'),
+                    'world': world_id('room', settings.room)},
+        'keyboard_teleop': dict(common, release_after=0.0),
+    }
+
+
+def teleop_command(params):
+    """Return the keyboard_teleop command line of a session, wired as the launch does."""
+    return [node_executable('keyboard_teleop')] + ros_arguments(
+        params['keyboard_teleop'], remaps=REMAPS['keyboard_teleop'])
+
+
+def run_teach(settings, out=sys.stdout):
+    """Run a teaching session; returns the exit code."""
+    settings.check()
+    if not sys.stdin.isatty():
+        raise InputError('stdin', 'not a terminal', 'bumper-mdp teach needs a terminal '
+                         '(the keyboard teleop reads your keys)')
+    session = settings.session or datetime.datetime.now().strftime('teach_%Y%m%d_%H%M%S')
+    os.makedirs(settings.session_dir, exist_ok=True)
+    logs = os.path.join(settings.session_dir, session + '.logs')
+    params = node_parameters(settings, session)
+    procs = []
+
+    def hang_up(signum, frame):  # the terminal closed: stop the nodes all the same
+        raise SystemExit(128 + signum)
+    for sig in (signal.SIGHUP, signal.SIGTERM):
+        signal.signal(sig, hang_up)
+    try:
+        for name in ('base_sim', 'cmd_vel_mux', 'teleop_recorder', 'learner'):
+            procs.append(NodeProcess(name, logs, params[name], remaps=REMAPS.get(name)))
+        time.sleep(1.0)  # let them come up before the screen asks for keys
+        for p in procs:
+            if not p.alive():
+                raise InputError(p.name, p.output()[-500:], 'exited at start')
+        code = subprocess.call(teleop_command(params), env=child_env(logs))
+    finally:
+        for p in reversed(procs):
+            p.close()
+    jsonl = os.path.join(settings.session_dir, session + '.jsonl')
+    print(f'teaching ended (keyboard_teleop exit {code}); the recording: {jsonl} and the '
+          f'rosbag2 {os.path.join(settings.session_dir, session)}/; node logs in {logs}/',
+          file=out)
+    if os.path.exists(jsonl) and os.path.getsize(jsonl) > 0:
+        summary(jsonl, out)
+    else:
+        print('no presentation was finished', file=out)
+    return 0 if code == 0 else 1
+
+
+def summary(jsonl, out):
+    """Print what the learner believes after the session's presentations."""
+    from bumper_mdp.io.bag import read_presentations
+    from bumper_mdp.mdp.inverse import learn
+    from bumper_mdp.mdp.model import describe_strategy
+    from bumper_mdp.mdp.posterior import belief, belief_rng
+    from bumper_mdp.robot.reactions import DEFAULT_DECISIONS as decisions
+    from bumper_mdp.robot.reactions import DEFAULT_STATES as states
+    ps, _ = read_presentations(jsonl, states, decisions)
+    est = learn(ps, len(states), len(decisions))
+    if not est.presentations:
+        return
+    b = belief(est, belief_rng(0, est))
+    print(f'{est.presentations} presentations: the learner believes '
+          f'{describe_strategy(b.strategy, states, decisions)}, '
+          f'{b.confidence:.0%} sure', file=out)

@@ -1,0 +1,1 @@
+"""Records and files, no rclpy: presentations, the journal, YAML, MCAP bags, shipped files."""

@@ -1,0 +1,104 @@
+"""
+rosbag2 recordings in MCAP storage, written and read with the pure-Python ``rosbags``.
+
+The recorder writes the messages it received as CDR (what ``ros2 bag record`` would
+store) into ``<dir>/<name>/<name>.mcap`` plus ``metadata.yaml``, so ``ros2 bag
+info``, ``ros2 bag play``, Foxglove and the ``mcap`` readers open it. Each finished
+presentation flushes a chunk to disk; the summary and ``metadata.yaml`` are written
+when the recorder stops.
+"""
+
+import json
+import os
+
+from rosbags.rosbag2 import Reader, StoragePlugin, Writer
+from rosbags.typesys import get_typestore, Stores
+
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.presentations import presentation_from_obj, read_jsonl
+
+PRESENTATIONS_TOPIC = 'presentations'
+TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
+
+
+def chunk_storage(writer):
+    """
+    Return the MCAP storage object behind a rosbags Writer, whose chunks ``flush`` closes.
+
+    rosbags has no public call to end a chunk early, so this reaches into its
+    storage (``close_chunk``, ``chunk.bio``, ``bio``), which requirements.txt pins;
+    if a rosbags release moves them, recording refuses to start rather than
+    silently keeping presentations in memory only.
+    """
+    storage = getattr(writer, 'storage', None)
+    missing = [name for name in ('close_chunk', 'chunk', 'bio')
+               if not hasattr(storage, name)]
+    if storage is None or missing or not hasattr(storage.chunk, 'bio'):
+        import rosbags
+        raise RuntimeError(f'rosbags {getattr(rosbags, "__version__", "?")}: its MCAP writer '
+                           f'has no {missing or ["chunk.bio"]}; bumper_mdp needs the '
+                           'rosbags version pinned in requirements.txt to flush chunks')
+    return storage
+
+
+class BagWriter:
+    """Write raw CDR messages per topic; ``flush()`` puts what was written on disk."""
+
+    def __init__(self, path):
+        self.path = str(path)
+        self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
+        self._writer.open()
+        self._storage = chunk_storage(self._writer)
+        self._connections = {}
+
+    def write(self, topic, msgtype, data, stamp_ns):
+        """Write one serialized message (``msgtype`` like ``std_msgs/msg/Header``)."""
+        conn = self._connections.get(topic)
+        if conn is None:
+            conn = self._writer.add_connection(topic, msgtype, typestore=TYPESTORE)
+            self._connections[topic] = conn
+        self._writer.write(conn, int(stamp_ns), bytes(data))
+
+    def flush(self):
+        """Close the pending chunk and fsync, so everything written so far is on disk."""
+        storage = self._storage
+        if storage.chunk.bio.tell():
+            storage.close_chunk()
+            storage.bio.flush()
+            os.fsync(storage.bio.fileno())
+
+    def close(self):
+        """Write the summary and metadata.yaml."""
+        self._writer.close()
+
+
+def read_bag_presentations(path, states, decisions):
+    """Presentations recorded on the ``presentations`` topic; ``(list, errors)``."""
+    path = str(path)
+    if path.endswith('.mcap'):
+        path = os.path.dirname(path) or '.'
+    good, errors = [], []
+    try:
+        reader = Reader(path)
+        reader.open()
+    except Exception as e:  # rosbags raises several types for unreadable bags
+        raise InputError('FILE', path, f'not a readable rosbag2: {e}') from None
+    try:
+        conns = [c for c in reader.connections if c.topic.lstrip('/').endswith(
+            PRESENTATIONS_TOPIC)]
+        for n, (conn, _, raw) in enumerate(reader.messages(connections=conns), 1):
+            try:
+                text = TYPESTORE.deserialize_cdr(raw, conn.msgtype).data
+                good.append(presentation_from_obj(json.loads(text), states, decisions))
+            except (InputError, ValueError) as e:
+                errors.append(f'{path}:{conn.topic}#{n}: {e}')
+    finally:
+        reader.close()
+    return good, errors
+
+
+def read_presentations(path, states, decisions):
+    """Presentations from a JSONL file or a rosbag2 recording; ``(list, errors)``."""
+    if str(path).endswith(('.jsonl', '.json')):
+        return read_jsonl(path, states, decisions)
+    return read_bag_presentations(path, states, decisions)

@@ -1,0 +1,38 @@
+"""
+What the learner runs next, from what it knows (0-based strategies).
+
+* ``none``: the optimum of the point estimates (certainty equivalence, the paper's rule);
+* ``thompson``: the optimum of one sample of the posterior (:mod:`bumper_mdp.mdp.posterior`)
+  tempered by ``thompson_scale`` (:data:`THOMPSON_SCALE`);
+* ``epsilon``: a random pure strategy with probability ``epsilon``, else as ``none``.
+"""
+
+from bumper_mdp.mdp.direct import policy_iteration_many
+from bumper_mdp.mdp.operator import random_strategy
+from bumper_mdp.mdp.posterior import sample
+
+EXPLORATION = ('none', 'thompson', 'epsilon')
+#: What the learner runs by default: tempered Thompson sampling, the lowest regret of
+#: the rules in bench adaptive (docs/benchmarks.md).
+DEFAULT_EXPLORATION = 'thompson'
+#: Thompson sampling's spread, a share of the posterior's (``posterior.sample``): the
+#: posterior itself explores too long; this share was the best (docs/benchmarks.md).
+THOMPSON_SCALE = 0.4
+
+
+def explore(est, exploration, rng, epsilon=0.1, method='policy-iteration', best=None,
+            thompson_scale=THOMPSON_SCALE):
+    """
+    Return the strategy to run next by ``exploration`` (0-based), from what ``est`` knows.
+
+    ``best``: the optimum of the point estimates, if already solved. The learner node
+    and :func:`bumper_mdp.sim.closed_loop.closed_loop` both choose with it.
+    """
+    if best is None:
+        best = tuple(int(k) for k in est.solve(method).strategy)
+    if exploration == 'thompson':
+        P, r = sample(est, 1, rng, thompson_scale)
+        return tuple(int(k) for k in policy_iteration_many(P, r, best)[0])
+    if exploration == 'epsilon' and rng.random() < epsilon:
+        return random_strategy(rng, est.m, est.K)
+    return best

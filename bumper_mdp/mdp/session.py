@@ -1,0 +1,141 @@
+"""
+A learning session: what a learner does with each presentation offered to it (no ROS).
+
+The learner node, ``bumper-mdp learn``, the simulated teaching and the closed loop all
+learn through :class:`LearningSession`, so one presentation stream gives one result
+wherever it is learned. Per presentation (:meth:`LearningSession.offer`):
+
+* a named one (``Presentation.source``) already seen is a ``repeat`` and is dropped;
+* an index that skips ahead is a gap (presentations lost on the way), one that comes
+  back to fill a gap is out of order; both are learned;
+* with ``step_payoffs: ignore`` its step payoffs are set aside (the paper's learner);
+* the estimator learns it (``learned``), holds it back as implausible (``held``),
+  takes it as part of a lasting change (``change``), or refuses it (``refused``, and
+  why). A refused one changes nothing but the count.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Callable, Dict, Optional, Tuple
+
+from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.journal import SeenIndices
+from bumper_mdp.io.presentations import Presentation
+from bumper_mdp.mdp.inverse import OnlineEstimator
+
+#: Whether the learner uses the payoffs of single steps where a presentation has them.
+STEP_PAYOFFS = ('use', 'ignore')
+#: What a session counts, beside what its estimator counts.
+COUNTS = ('repeats', 'gaps', 'out_of_order', 'refused', 'held', 'lost')
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What became of one presentation offered to a :class:`LearningSession`."""
+
+    kind: str                 # 'learned', 'held', 'change', 'repeat' or 'refused'
+    why: str = ''             # with 'refused': the reason, naming the field
+    z: float = math.nan       # the innovation in predicted sds (held: how far off)
+    skipped: int = 0          # presentations of its source skipped before it (a gap)
+    out_of_order: bool = False  # it came after a later one of its source
+
+
+class LearningSession:
+    """
+    An estimator, the indices seen per source, and the counts of what was not learned.
+
+    ``step_payoffs``: ``use`` (the default) learns each step's payoff where a
+    presentation has one; ``ignore`` learns the totals only, as the paper does.
+    The other keywords go to :class:`~bumper_mdp.mdp.inverse.OnlineEstimator`.
+    """
+
+    def __init__(self, m: int, K: int, step_payoffs: str = 'use', **estimator) -> None:
+        if step_payoffs not in STEP_PAYOFFS:
+            raise InputError('step_payoffs', step_payoffs, f'must be one of '
+                             f'{list(STEP_PAYOFFS)}')
+        self.step_payoffs = step_payoffs
+        self.est = OnlineEstimator(m, K, **estimator)
+        self.seen: Dict[str, SeenIndices] = {}
+        self.counts: Dict[str, int] = dict.fromkeys(COUNTS, 0)
+
+    def is_repeat(self, source: Optional[Tuple[str, int]]) -> bool:
+        """Whether a presentation named ``(source, index)`` was already offered."""
+        if source is None:
+            return False
+        seen = self.seen.get(source[0])
+        return seen is not None and source[1] in seen
+
+    def offer(self, p: Presentation,
+              before_learning: Optional[Callable[[], None]] = None) -> Outcome:
+        """
+        Learn one presentation unless it is a repeat; returns its :class:`Outcome`.
+
+        ``before_learning`` is called once it is known not to be a repeat, before
+        anything is learned (the learner node journals it then).
+        """
+        if self.is_repeat(p.source):
+            self.counts['repeats'] += 1
+            return Outcome('repeat')
+        if before_learning is not None:
+            before_learning()
+        skipped, late = 0, False
+        if p.source is not None:
+            source, index = p.source
+            seen = self.seen.setdefault(source, SeenIndices())
+            before = seen.last
+            skipped = seen.add(index)  # a new source's first index 0 skips nothing
+            if skipped:
+                self.counts['gaps'] += 1
+            else:
+                late = index < before
+                self.counts['out_of_order'] += late
+        if self.step_payoffs == 'ignore':
+            p = p.totals_only()
+        try:
+            update = self.est.update(p)
+        except InputError as e:
+            self.counts['refused'] += 1
+            return Outcome('refused', str(e), skipped=skipped, out_of_order=late)
+        self.counts['held'] += update.outcome == 'held'
+        return Outcome(update.outcome, z=update.z, skipped=skipped, out_of_order=late)
+
+    @property
+    def missing(self) -> int:
+        """Presentations skipped by their sources and not come since."""
+        return sum(s.missing() for s in self.seen.values())
+
+    # -- persistence ---------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        """Return the session as plain data: estimator, seen indices (runs), counts."""
+        return {'seen': {k: v.runs for k, v in self.seen.items()}, 'counts': self.counts,
+                'estimator': self.est.to_dict()}
+
+    @classmethod
+    def from_dict(cls, data: dict, m: int, K: int, step_payoffs: str = 'use',
+                  where: str = 'checkpoint') -> 'LearningSession':
+        """
+        Inverse of :meth:`to_dict` for ``m`` states, ``K`` decisions; InputError if not.
+
+        ``step_payoffs`` is the learner's setting now, not saved: a journal replayed
+        after the snapshot is learned as what comes next will be.
+        """
+        try:
+            record = data['estimator']
+            if not isinstance(record, dict) or record.get('m') != m or record.get('K') != K:
+                raise InputError(f'{where}: estimator.m, .K', (
+                    record.get('m'), record.get('K')) if isinstance(record, dict) else record,
+                    f'must be {m} states and {K} decisions')
+            est = OnlineEstimator.from_dict(record)
+            seen = {str(k): SeenIndices.from_runs(v, f'{where}: seen.{k}')
+                    for k, v in data['seen'].items()}
+            counts = {k: int(data['counts'].get(k, 0)) for k in COUNTS}
+        except (KeyError, TypeError, ValueError, AttributeError) as e:
+            raise InputError(where, 'session', f'malformed: {e}') from None
+        taken = sum(s.count for s in seen.values())
+        if taken > est.offered + counts['refused']:
+            # more seen than ever taken: journal lines would be dropped as repeats
+            raise InputError(f'{where}: seen', f'{taken} indices', f'more than the '
+                             f'{est.offered + counts["refused"]} presentations taken')
+        session = cls(m, K, step_payoffs)
+        session.est, session.seen, session.counts = est, seen, counts
+        return session

@@ -1,0 +1,1 @@
+"""What a robot does, no rclpy: reactions, cutting presentations, arbitration, scan zones."""

@@ -1,0 +1,400 @@
+"""
+Reaction discovery: the learner proposes reactions it was never shown (no ROS).
+
+A reaction is "back up, then turn in place by an angle"; the **reaction space** is
+the family of angles the user allows (a range and a resolution, or a list). The
+operator's reactions are members of it: each step is learned at the angle the robot
+actually turned, snapped to the nearest candidate.
+
+What :class:`Discovery` keeps, per state ``i`` and candidate angle ``c``: the steps
+seen (their count, the mean and the spread of their payoffs) and where the next
+bump was. From them:
+
+* **payoffs** ``r[c, i]``: a Gaussian process over the angle per state, on the circle
+  (a periodic squared-exponential kernel, so +180 and -180 degrees are one reaction),
+  fitted to each candidate's mean payoff with its own noise ``s^2 / n``. Its length
+  scale and spread are chosen per state by the marginal likelihood on a grid:
+  neighbouring angles share what is learned as far as the data say they are alike;
+* **transitions** ``P[c, i, :]``: the next-bump counts with one prior count spread by
+  the state's transitions under every reaction;
+* **the incumbent**: the optimum of the posterior means over the candidates with at
+  least ``MIN_STEPS`` steps in that state (the direct problem over candidates, by
+  policy iteration): a reaction is run as best only once it was seen;
+* **a trial**: the optimum of one posterior sample (Thompson), changed in one state
+  only (the one whose sampled gain is largest), among the candidates not
+  **retired**: a candidate whose upper bound is below the incumbent's lower bound in
+  that state is clearly worse and not tried again while that holds;
+* **the budget**: trials take at most ``max_trial_share`` of the bumps.
+"""
+
+from dataclasses import dataclass
+import math
+
+import numpy as np
+
+from bumper_mdp.io.errors import InputError, shown
+from bumper_mdp.mdp.angles import wrap_angle
+from bumper_mdp.mdp.direct import mean_payoff, policy_iteration, stationary_distribution
+
+#: A candidate is run as the best reaction in a state only after this many steps there.
+MIN_STEPS = 3
+#: The bounds that retire a candidate: posterior mean -+ this many sds.
+RETIRE_Z = 2.0
+#: Default share of bumps that may be trials.
+DEFAULT_TRIAL_SHARE = 0.2
+#: Length scales (rad) the marginal likelihood chooses from, per state.
+LENGTH_SCALES = (0.13, 0.26, 0.52, 1.05)
+#: The default reaction space: turns of 45 to 180 degrees either way, every 15.
+DEFAULT_RANGE = (math.radians(45.0), math.pi)
+DEFAULT_RESOLUTION = math.radians(15.0)
+
+
+def _same(a, b):
+    return abs(wrap_angle(a - b)) < 1e-6
+
+
+@dataclass(frozen=True)
+class ReactionSpace:
+    """The candidate turn angles (rad, + = left): ``angles`` sorted, unique on the circle."""
+
+    angles: tuple
+
+    @classmethod
+    def from_range(cls, smallest, largest, resolution):
+        """Build the turns of ``smallest``..``largest`` rad either way, every ``resolution``."""
+        for name, v in (('reaction_range[0]', smallest), ('reaction_range[1]', largest),
+                        ('reaction_resolution', resolution)):
+            if not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise InputError(name, v, 'must be a finite number')
+        if not 0.0 <= smallest <= largest <= math.pi:
+            raise InputError('reaction_range', [smallest, largest],
+                             'must be 0 <= smallest <= largest <= pi (turns either way)')
+        if not math.radians(1.0) <= resolution <= math.pi:
+            raise InputError('reaction_resolution', resolution, 'must be in [1 deg, pi]')
+        n = int(math.floor((largest - smallest) / resolution + 1e-9))
+        sizes = [smallest + j * resolution for j in range(n + 1)]
+        angles = [s * sign for s in sizes for sign in (1.0, -1.0)]
+        return cls.from_list(angles)
+
+    @classmethod
+    def from_list(cls, angles, field='reaction_angles'):
+        """Build an explicit list of turn angles (rad); duplicates on the circle count once."""
+        out = []
+        for n, a in enumerate(angles):
+            if isinstance(a, bool) or not isinstance(a, (int, float)) or \
+                    not math.isfinite(a) or abs(a) > math.pi:
+                raise InputError(f'{field}[{n}]', a, 'must be a finite angle in [-pi, pi]')
+            a = math.pi if _same(a, math.pi) else float(a)
+            if not any(_same(a, b) for b in out):
+                out.append(a)
+        if not out:
+            raise InputError(field, list(angles), 'needs at least one angle')
+        return cls(tuple(sorted(out)))
+
+    def __len__(self):
+        return len(self.angles)
+
+    def nearest(self, angle):
+        """Return the 0-based candidate nearest to a turn (rad)."""
+        return int(np.argmin([abs(wrap_angle(angle - a)) for a in self.angles]))
+
+
+def _kernel(a, b, length):
+    """Periodic squared-exponential correlation of angles ``a`` (n,) and ``b`` (k,)."""
+    d = np.sin((a[:, None] - b[None, :]) / 2.0)
+    return np.exp(-2.0 * d * d / (length * length))
+
+
+@dataclass
+class StatePosterior:
+    """The payoff posterior over the candidates in one state."""
+
+    mean: np.ndarray   # (C,)
+    cov: np.ndarray    # (C, C)
+    length: float      # the chosen length scale, rad
+
+    @property
+    def sd(self):
+        """Return the posterior sd per candidate."""
+        return np.sqrt(np.clip(np.diag(self.cov), 0.0, None))
+
+
+class Discovery:
+    """Steps at candidate angles in, the incumbent and trial strategies out (module doc)."""
+
+    def __init__(self, m, space, max_trial_share=DEFAULT_TRIAL_SHARE):
+        if not 0.0 <= max_trial_share <= 1.0:
+            raise InputError('max_trial_share', max_trial_share, 'must be in [0, 1]')
+        self.m, self.space = int(m), space
+        self.max_trial_share = float(max_trial_share)
+        C = len(space)
+        self.n = np.zeros((C, m))           # steps per candidate and state
+        self.total = np.zeros((C, m))       # sum of their payoffs
+        self.squares = np.zeros((C, m))     # sum of squared payoffs
+        self.counts = np.zeros((C, m, m))   # next bump's state
+        self.bumps = 0                      # steps learned
+        self.trial_bumps = 0                # of those, trials
+        self._beliefs = {}                  # posteriors and incumbent, until the next step
+
+    # -- learning -----------------------------------------------------------------------
+    def learn_step(self, state, angle, payoff, next_state, trial=False):
+        """Learn one step: a bump in ``state``, a turn of ``angle`` rad, its payoff."""
+        c = self.space.nearest(angle)
+        self.n[c, state] += 1
+        self.total[c, state] += payoff
+        self.squares[c, state] += payoff * payoff
+        if next_state is not None:
+            self.counts[c, state, next_state] += 1
+        self.bumps += 1
+        self.trial_bumps += bool(trial)
+        self._beliefs = {}
+
+    def learn(self, states, turns, step_payoffs, trial=None):
+        """
+        Learn a presentation's steps.
+
+        ``turns[n]`` rad in ``states[n]``, payoff ``step_payoffs[n]`` (a None step is
+        skipped). ``trial``: ``(state,
+        candidate)`` of the trial that was asked for; a step that ran it counts
+        against the budget. Checked first, so it is all or nothing.
+        """
+        steps = list(zip(states, turns, step_payoffs))
+        if len(steps) != len(turns) or len(states) != len(turns) + 1:
+            raise InputError('turns', len(turns), f'must have one per step '
+                             f'({len(states) - 1})')
+        for n, (i, a, y) in enumerate(steps):
+            if not 0 <= i < self.m:
+                raise InputError(f'states[{n}]', i, f'must be in 0..{self.m - 1}')
+            if a is None or not math.isfinite(a):
+                raise InputError(f'turns[{n}]', a, 'must be a finite angle')
+            if y is not None and not math.isfinite(y):
+                raise InputError(f'step_payoffs[{n}]', y, 'must be finite')
+        for n, (i, a, y) in enumerate(steps):
+            if y is not None:
+                ran = (i, self.space.nearest(a))
+                self.learn_step(i, a, y, states[n + 1], trial=ran == trial)
+
+    # -- beliefs ------------------------------------------------------------------------
+    def noise(self):
+        """Pooled variance of one step's payoff about its candidate's mean."""
+        dof = float(np.sum(np.maximum(self.n - 1, 0)))
+        if dof < 2:
+            return max(1e-6, float(np.var(self.total / np.maximum(self.n, 1))) or 1.0)
+        ss = self.squares - self.total ** 2 / np.maximum(self.n, 1)  # 0 where none
+        return max(1e-9, float(np.sum(np.clip(ss, 0, None))) / dof)
+
+    def posterior(self, state):
+        """Return the :class:`StatePosterior` of the payoffs in ``state``."""
+        if 'posteriors' not in self._beliefs:
+            noise = self.noise()
+            self._beliefs['posteriors'] = [self._posterior(i, noise) for i in range(self.m)]
+        return self._beliefs['posteriors'][state]
+
+    def _posterior(self, i, noise):
+        x = np.array(self.space.angles)
+        n = self.n[:, i]
+        seen = n > 0
+        C = len(x)
+        if not seen.any():
+            return StatePosterior(np.zeros(C), np.eye(C) * 1e6, LENGTH_SCALES[-1])
+        y = self.total[seen, i] / n[seen]
+        mu = float(np.sum(self.total[:, i]) / np.sum(n))
+        spread = max(float(np.var(y)), noise / max(float(np.mean(n[seen])), 1.0), 1e-9)
+        nd = noise / n[seen]
+        best = None
+        for length in LENGTH_SCALES:
+            K = spread * _kernel(x[seen], x[seen], length) + np.diag(nd)
+            L = np.linalg.cholesky(K + 1e-9 * np.eye(len(y)))
+            alpha = np.linalg.solve(L.T, np.linalg.solve(L, y - mu))
+            ll = -0.5 * (y - mu) @ alpha - np.sum(np.log(np.diag(L)))
+            if best is None or ll > best[0]:
+                best = (ll, length, L, alpha)
+        _, length, L, alpha = best
+        Ks = spread * _kernel(x, x[seen], length)
+        mean = mu + Ks @ alpha
+        V = np.linalg.solve(L, Ks.T)
+        cov = spread * _kernel(x, x, length) - V.T @ V
+        return StatePosterior(mean, (cov + cov.T) / 2.0, length)
+
+    def transitions(self, rng=None):
+        """Mean transition rows (C, m, m), or one Dirichlet draw with ``rng``."""
+        pooled = self.counts.sum(axis=0) + 1.0
+        prior = pooled / pooled.sum(axis=1, keepdims=True)
+        alpha = self.counts + prior[None]
+        if rng is None:
+            return alpha / alpha.sum(axis=2, keepdims=True)
+        return np.apply_along_axis(rng.dirichlet, 2, alpha)
+
+    def payoffs(self):
+        """Posterior mean payoff per candidate and state, (C, m)."""
+        return np.stack([self.posterior(i).mean for i in range(self.m)], axis=1)
+
+    def retired(self):
+        """Boolean (C, m): candidates clearly worse than the incumbent in that state."""
+        inc = self.incumbent()
+        out = np.zeros((len(self.space), self.m), bool)
+        if inc is None:
+            return out
+        for i in range(self.m):
+            post = self.posterior(i)
+            lower = post.mean[inc[i]] - RETIRE_Z * post.sd[inc[i]]
+            out[:, i] = post.mean + RETIRE_Z * post.sd < lower
+        return out
+
+    def incumbent(self):
+        """0-based candidate per state, the best seen; None until each state has one."""
+        if 'incumbent' not in self._beliefs:
+            self._beliefs['incumbent'] = self._incumbent()
+        return self._beliefs['incumbent']
+
+    def _incumbent(self):
+        seen = self.n >= MIN_STEPS
+        if not seen.any(axis=0).all():
+            seen = self.n > 0
+            if not seen.any(axis=0).all():
+                return None
+        return self._optimum(self.payoffs(), self.transitions(), seen)
+
+    def _optimum(self, r, P, allowed):
+        low = r.min() - 1e3 * (abs(r).max() + 1.0)
+        r = np.where(allowed, r, low)
+        start = np.argmax(r, axis=0)
+        return tuple(int(k) for k in policy_iteration(P, r, start).strategy)
+
+    def value(self, strategy):
+        """Posterior mean payoff per step of a candidate strategy."""
+        return float(mean_payoff(self.transitions(), self.payoffs(), np.array(strategy)))
+
+    def choose(self, rng, expected_bumps):
+        """
+        Choose what to run next.
+
+        Returns ``(strategy, trial)``: the candidate per state, and
+        ``(state, candidate)`` of its one trial reaction (None: the incumbent).
+        ``expected_bumps``: how many bumps the next run will likely take (for the
+        budget).
+        """
+        inc = self.incumbent()
+        if inc is None:
+            return None, None
+        budget = self.max_trial_share * (self.bumps + expected_bumps) - self.trial_bumps
+        if budget < expected_bumps / self.m:
+            return inc, None
+        r = np.stack([rng.multivariate_normal(self.posterior(i).mean, self.posterior(i).cov,
+                                              method='cholesky')
+                      for i in range(self.m)], axis=1)
+        P = self.transitions(rng)
+        allowed = ~self.retired()
+        for i in range(self.m):
+            allowed[inc[i], i] = True
+        sample = self._optimum(r, P, allowed)
+        gains = [r[sample[i], i] - r[inc[i], i] if sample[i] != inc[i] else -np.inf
+                 for i in range(self.m)]
+        i = int(np.argmax(gains))
+        if not np.isfinite(gains[i]):
+            return inc, None
+        out = list(inc)
+        out[i] = sample[i]
+        return tuple(out), (i, sample[i])
+
+    def angles(self, strategy):
+        """Return the turns (rad) of a candidate strategy, one per state."""
+        return tuple(self.space.angles[c] for c in strategy)
+
+    def summary(self):
+        """Per state: the candidates tried (angle, steps, mean payoff, sd) for people."""
+        out = []
+        retired = self.retired()
+        for i in range(self.m):
+            post = self.posterior(i)
+            out.append([(self.space.angles[c], int(self.n[c, i]), float(post.mean[c]),
+                         float(post.sd[c]), bool(retired[c, i]))
+                        for c in range(len(self.space)) if self.n[c, i] > 0])
+        return out
+
+    # -- snapshots ----------------------------------------------------------------------
+    def to_dict(self):
+        """Plain data: the space and what was learned at each candidate."""
+        return {'angles': list(self.space.angles), 'n': self.n.tolist(),
+                'total': self.total.tolist(), 'squares': self.squares.tolist(),
+                'counts': self.counts.tolist(), 'bumps': self.bumps,
+                'trial_bumps': self.trial_bumps}
+
+    def load(self, data):
+        """Take what :meth:`to_dict` saved, for this same space; InputError if it does not fit."""
+        C = len(self.space)
+        if not isinstance(data, dict) or len(data.get('angles') or []) != C or any(
+                not _same(a, b) for a, b in zip(data['angles'], self.space.angles)):
+            raise InputError('discovery.angles', shown(data), 'was saved for another '
+                             'reaction space')
+        arrays = {}
+        for name, shape in (('n', (C, self.m)), ('total', (C, self.m)),
+                            ('squares', (C, self.m)), ('counts', (C, self.m, self.m))):
+            try:
+                a = np.array(data[name], float)
+            except (KeyError, TypeError, ValueError):
+                raise InputError(f'discovery.{name}', None, 'missing or not numbers') from None
+            if a.shape != shape or not np.isfinite(a).all():
+                raise InputError(f'discovery.{name}', f'shape {a.shape}',
+                                 f'must be finite, of shape {shape}')
+            arrays[name] = a
+        for name, a in arrays.items():
+            setattr(self, name, a)
+        self.bumps = int(data.get('bumps', 0))
+        self.trial_bumps = int(data.get('trial_bumps', 0))
+        self._beliefs = {}
+        return self
+
+
+class AngleFamily:
+    """
+    A controlled Markov chain over the turn angle: a model whose decisions have turns.
+
+    The chain at any turn is the linear interpolation, on the circle, of the two
+    decisions whose turns bracket it (``P`` and ``R`` alike, so rows stay
+    probabilities): a model family with a continuous parameter, to test discovery
+    offline.
+    """
+
+    def __init__(self, model):
+        if model.turn_angles is None:
+            raise InputError('turn_angles', None, 'the model must give each decision its '
+                             'turn (rad) to be a family over the angle')
+        self.model = model
+        order = np.argsort(model.turn_angles)
+        self.anchors = np.array(model.turn_angles)[order]
+        self.P, self.R = model.P[order], model.R[order]
+
+    def at(self, angle, state):
+        """Return ``(P row, R row)`` of a turn of ``angle`` rad in ``state``."""
+        a = self.anchors
+        x = wrap_angle(angle - a[0]) % (2 * math.pi) + a[0]  # in [a0, a0 + 2 pi)
+        hi = int(np.searchsorted(a, x, side='right'))
+        lo = hi - 1
+        lo_a = a[lo]
+        if hi == len(a):  # past the last anchor: towards the first, once round
+            hi, hi_a = 0, a[0] + 2 * math.pi
+        else:
+            hi_a = a[hi]
+        w = 0.0 if hi_a == lo_a else (x - lo_a) / (hi_a - lo_a)
+        P = (1 - w) * self.P[lo, state] + w * self.P[hi, state]
+        R = (1 - w) * self.R[lo, state] + w * self.R[hi, state]
+        return P, R
+
+    def chain(self, angles):
+        """Return ``(P, r)`` over the candidate turns ``angles``: shapes (C, m, m), (C, m)."""
+        m = self.model.m
+        P = np.empty((len(angles), m, m))
+        r = np.empty((len(angles), m))
+        for c, a in enumerate(angles):
+            for i in range(m):
+                P[c, i], R = self.at(a, i)
+                r[c, i] = P[c, i] @ R
+        return P, r
+
+    def value(self, strategy_angles):
+        """Return the mean payoff per step of running a turn per state."""
+        rows = [self.at(a, i) for i, a in enumerate(strategy_angles)]
+        Pf = np.array([P for P, _ in rows])
+        rf = np.array([P @ R for P, R in rows])
+        return float(stationary_distribution(Pf) @ rf)

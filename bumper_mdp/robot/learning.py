@@ -1,0 +1,421 @@
+"""
+The learner, without ROS: what the ``learner`` node does with presentations and files.
+
+:class:`OnlineLearner` owns a :class:`~bumper_mdp.mdp.session.LearningSession`, the
+reaction discovery (``discover``), the checkpoint (snapshot, journal and its lock) and
+the choices made from what was learned: the estimates' optimum, the strategy to run
+by ``exploration``, why a strategy is held back, the posterior's belief and the
+reaction strategy. The node declares parameters, converts messages and publishes; it
+decides nothing of this itself.
+
+Random draws are seeded by ``seed`` and the count learned, so the same presentations
+give the same beliefs and choices wherever they are learned.
+"""
+
+from dataclasses import dataclass
+import json
+import os
+import time
+from typing import Any, Dict, List, Optional, Protocol, Tuple
+
+import numpy as np
+from numpy.linalg import LinAlgError
+
+from bumper_mdp.io.errors import InputError, loggable, MultichainError, shown
+from bumper_mdp.io.journal import (
+    CheckpointLock, Journal, journal_path, read_snapshot, replay, write_snapshot)
+from bumper_mdp.io.presentations import load_obj, presentation_from_obj, presentation_id
+from bumper_mdp.mdp.direct import Solution
+from bumper_mdp.mdp.exploration import DEFAULT_EXPLORATION, explore, THOMPSON_SCALE
+from bumper_mdp.mdp.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator
+from bumper_mdp.mdp.model import describe_strategy
+from bumper_mdp.mdp.posterior import Belief, belief, belief_rng, SAMPLES
+from bumper_mdp.mdp.session import LearningSession, Outcome
+from bumper_mdp.robot.discovery import DEFAULT_TRIAL_SHARE, Discovery, ReactionSpace
+from bumper_mdp.robot.reactions import describe_reactions, reaction_name
+
+#: When the strategy may first be published.
+PUBLISH_WHEN = ('identifiable', 'confident')
+#: The snapshot's format: a learner refuses a snapshot of another.
+SNAPSHOT_FORMAT = 'bumper_mdp.learner/2'
+
+
+class Log(Protocol):
+    """Where the learner says what it did: an rclpy logger, or anything with these."""
+
+    def info(self, message: str) -> Any:
+        """Say what happened."""
+
+    def warn(self, message: str) -> Any:
+        """Say what went wrong and was survived."""
+
+
+@dataclass(frozen=True)
+class LearnerSettings:
+    """What is fixed for a learner's life (the node's read-only parameters)."""
+
+    states: Tuple[str, ...]
+    decisions: Tuple[str, ...]
+    step_payoffs: str = 'use'
+    regressor: str = DEFAULT_REGRESSOR
+    forgetting: float = 1.0
+    prior: float = 1.0
+    gate: float = DEFAULT_GATE
+    method: str = 'policy-iteration'
+    samples: int = SAMPLES
+    seed: int = 0
+    world: str = ''
+    checkpoint: str = ''     # expanded already; empty: nothing is saved
+    snapshot_every: int = 500
+    space: Optional[ReactionSpace] = None  # reaction discovery's candidates, or None
+
+
+class OnlineLearner:
+    """
+    Learn presentations as they come; say what to run and how sure it is (module docstring).
+
+    The writable settings are plain attributes, read at each choice: ``exploration``,
+    ``epsilon``, ``thompson_scale``, ``publish_when``, ``threshold`` and
+    ``require_identifiable``; :meth:`set_trial_share` for reaction discovery.
+    """
+
+    def __init__(self, settings: LearnerSettings, log: Log) -> None:
+        self.settings = settings
+        self.log = log
+        self.exploration = DEFAULT_EXPLORATION
+        self.epsilon = 0.1
+        self.thompson_scale = THOMPSON_SCALE
+        self.publish_when = 'identifiable'
+        self.threshold = 0.95
+        self.require_identifiable = True
+        self.trial_share = DEFAULT_TRIAL_SHARE
+        self.journal: Optional[Journal] = None
+        self.lock: Optional[CheckpointLock] = None
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget everything learned: a new session, and discovery afresh."""
+        s = self.settings
+        self.session = LearningSession(
+            len(s.states), len(s.decisions), s.step_payoffs, regressor=s.regressor,
+            forgetting=s.forgetting, prior=s.prior, gate=s.gate, keep_history=False)
+        self.discovery = Discovery(len(s.states), s.space, self.trial_share) \
+            if s.space is not None else None
+        self.trial: Optional[Tuple[int, int]] = None  # (state, candidate) last asked for
+        self.solution: Optional[Solution] = None
+        self.belief: Optional[Belief] = None
+        self.since_snapshot = 0
+
+    @property
+    def est(self) -> OnlineEstimator:
+        """Return the estimator of this learner's session."""
+        return self.session.est
+
+    def set_trial_share(self, value: float) -> None:
+        """Apply ``max_trial_share`` from the next choice on."""
+        self.trial_share = value
+        if self.discovery is not None:
+            self.discovery.max_trial_share = value
+
+    # -- learning ------------------------------------------------------------------------
+    def take(self, obj: Dict[str, Any], line: Optional[str] = None,
+             journal: bool = True) -> Outcome:
+        """
+        Learn one decoded presentation object, unless it is a repeat; say what became of it.
+
+        ``journal``: append it to the journal (``line`` as received, else ``obj`` as
+        JSON) before learning it, and snapshot every ``snapshot_every``; replaying the
+        journal does neither, and logs nothing. InputError if it is malformed.
+        """
+        s = self.settings
+        p = presentation_from_obj(obj, s.states, s.decisions)
+        source, index = presentation_id(obj)  # on the topic a presentation is named
+        log = self.log if journal else None
+
+        def write() -> None:
+            if journal and self.journal is not None:
+                self.journal.append(line if line is not None else
+                                    json.dumps(obj, separators=(',', ':')))
+
+        out = self.session.offer(p, write)
+        if log is not None:
+            self._say(log, out, source, index, p.payoff)
+        if out.kind in ('repeat', 'refused'):
+            return out
+        if self.discovery is not None and p.turns is not None and p.step_payoffs is not None:
+            self.discovery.learn(p.states, p.turns, p.step_payoffs, self.trial)
+        self.since_snapshot += 1
+        if journal and self.since_snapshot >= s.snapshot_every:
+            self.save()
+        return out
+
+    def _say(self, log: Log, out: Outcome, source: str, index: int, payoff: float) -> None:
+        """Log what became of a presentation received."""
+        if out.kind == 'repeat':
+            log.info(loggable(f'repeat dropped: {source} index {index}'))
+        if out.skipped:
+            log.warn(loggable(f'gap: {source} skipped {out.skipped} presentations '
+                              f'before index {index}'))
+        if out.kind == 'refused':
+            log.warn(loggable(f'presentation {source} {index} refused: {out.why}'))
+        elif out.kind == 'held':
+            log.warn(loggable(f'presentation {source} {index} held back: payoff '
+                              f'{payoff:.6g} is {out.z:.1f} standard deviations from the '
+                              'prediction'))
+        elif out.kind == 'change':
+            log.warn(f'the world changed: {self.est.change_window} implausible '
+                     'presentations in a row; posterior widened')
+
+    # -- choices -------------------------------------------------------------------------
+    def solve(self) -> Optional[Solution]:
+        """Solve the direct problem on the estimates (None, and a warning, if it cannot)."""
+        try:
+            self.solution = self.est.solve(self.settings.method)
+        except (MultichainError, InputError) as e:
+            self.log.warn(f'direct problem not solved: {e}')
+            self.solution = None
+        return self.solution
+
+    def best(self) -> Optional[Tuple[int, ...]]:
+        """Return the estimates' optimum last solved (0-based), or None."""
+        sol = self.solution
+        return None if sol is None else tuple(int(k) for k in sol.strategy)
+
+    def update_belief(self) -> Optional[Belief]:
+        """Sample the posterior: confidence, interval and hint (None if it cannot)."""
+        s = self.settings
+        try:
+            self.belief = belief(self.est, belief_rng(s.seed, self.est), s.samples, s.method)
+        except (LinAlgError, ValueError) as e:
+            self.log.warn(f'posterior not computed: {e}')
+            self.belief = None
+        return self.belief
+
+    def to_run(self, best: Tuple[int, ...]) -> Tuple[int, ...]:
+        """Return the strategy the executor runs now, by ``exploration``."""
+        if self.exploration == 'none':
+            return best
+        rng = np.random.default_rng([self.settings.seed, self.est.presentations, 1])
+        try:
+            return tuple(explore(self.est, self.exploration, rng, self.epsilon,
+                                 self.settings.method, best, self.thompson_scale))
+        except (LinAlgError, ValueError) as e:
+            self.log.warn(f'exploration failed, running the optimum: {e}')
+            return best
+
+    def held_back(self) -> Optional[str]:
+        """
+        Return why the strategy may not be published yet, or None if it may.
+
+        It must be identifiable, and confident enough. While it explores
+        (``exploration`` not ``none``) it need not be identifiable: running what it is
+        unsure of is how it gets sure. ``publish_when: confident`` holds it back
+        whatever the exploration. With nothing learned there is nothing to publish.
+        """
+        if not self.est.presentations:
+            return 'nothing learned yet'
+        if self.publish_when == 'confident' and not (
+                self.belief is not None and self.belief.confidence >= self.threshold):
+            return 'not confident enough yet'
+        if self.exploration == 'none' and self.require_identifiable and \
+                not self.est.identifiable():
+            return 'no identifiable strategy yet'
+        return None
+
+    def choose_reactions(self) -> Optional[Tuple[float, ...]]:
+        """Return the turn per state to run, the incumbent or one trial (None: none yet)."""
+        d = self.discovery
+        if d is None:
+            return None
+        rng = np.random.default_rng([self.settings.seed, self.est.presentations, 2])
+        expected = d.bumps / max(self.est.presentations, 1)
+        try:
+            f, self.trial = d.choose(rng, expected)
+        except (LinAlgError, ValueError) as e:
+            self.log.warn(f'reaction discovery failed, running the incumbent: {e}')
+            f, self.trial = d.incumbent(), None
+        return None if f is None else tuple(d.angles(f))
+
+    def acknowledgements(self) -> Dict[str, Dict[str, Any]]:
+        """Per source, what was taken: the backlog a recorder measures."""
+        return {source: {'taken': s.count, 'last': s.last, 'missing': s.missing()}
+                for source, s in self.session.seen.items()}
+
+    def diagnostics(self, rejected: int, running: Optional[Tuple[int, ...]],
+                    reactions: Optional[Tuple[float, ...]]) -> Dict[str, Any]:
+        """
+        Return what it learned, refused and believes, for people: ``/diagnostics`` values.
+
+        ``rejected``: messages refused before they were presentations; ``running``,
+        ``reactions``: the strategy and the reaction strategy published last.
+        """
+        s, est, sol, b = self.settings, self.est, self.solution, self.belief
+        unvisited = [f'{s.states[i]}/{s.decisions[k]}' for i, k in est.unvisited()]
+        values: Dict[str, Any] = {
+            'presentations': est.presentations, 'identifiable': est.identifiable(),
+            'unvisited': ', '.join(unvisited) or 'none',
+            'covariance_trace': f'{est.covariance_trace:.6g}',
+            'noise_sd': f'{est.s2 ** 0.5:.6g}', 'regressor': est.regressor,
+            'forgetting': est.forgetting, 'rejected': rejected,
+            'held_back_now': len(est.held), 'outliers': est.outliers,
+            'changes': est.changes, 'sources': len(self.session.seen),
+            'missing': self.session.missing, 'step_payoffs': s.step_payoffs,
+            'learned_steps': est.step_observations, 'learned_totals': est.total_observations,
+            'step_correlation': f'{est.step_correlation:.3g}', **self.session.counts}
+        if b is not None:
+            values['confidence'] = f'{b.confidence:.4g}'
+            values['mean_payoff_interval'] = f'{b.interval[0]:.6g} .. {b.interval[1]:.6g}'
+            values['next_demonstration'] = describe_strategy(
+                b.next_demonstration, s.states, s.decisions)
+        values['exploration'] = self.exploration
+        if running is not None:
+            values['running'] = describe_strategy(running, s.states, s.decisions)
+        if sol is not None:
+            values['strategy'] = describe_strategy(sol.strategy, s.states, s.decisions)
+            values['mean_payoff_estimate'] = f'{sol.mean_payoff:.6g}'
+        if self.discovery is not None:
+            values.update(self.discovery_values(reactions))
+        return values
+
+    def discovery_values(self, reactions: Optional[Tuple[float, ...]]) -> Dict[str, Any]:
+        """Return what reaction discovery believes and tries, for people."""
+        d, trial, states = self.discovery, self.trial, self.settings.states
+        assert d is not None
+        out: Dict[str, Any] = {'reaction_steps': d.bumps, 'reaction_trial_steps': d.trial_bumps}
+        if reactions is not None:
+            out['reactions_running'] = describe_reactions(reactions, states)
+            out['reaction_trial'] = 'none' if trial is None else \
+                f'{states[trial[0]]} -> {reaction_name(d.space.angles[trial[1]])}'
+        inc = d.incumbent() if d.bumps else None
+        if inc is not None:
+            out['reactions_best'] = describe_reactions(d.angles(inc), states)
+            out['reactions_best_mean_payoff'] = f'{d.value(inc):.4g}'
+        for i, tried in enumerate(d.summary() if d.bumps else []):
+            tried.sort(key=lambda t: -t[2])
+            out[f'reactions_tried[{states[i]}]'] = '; '.join(
+                f'{reaction_name(a)} {n} steps {mean:.3g}+-{sd:.2g}'
+                + (' retired' if retired else '') for a, n, mean, sd, retired in tried)
+        return out
+
+    # -- persistence ---------------------------------------------------------------------
+    def recover(self, prime: List[str]) -> None:
+        """
+        Load the snapshot and replay the journal after it; else learn ``prime`` files.
+
+        With a checkpoint the checkpoint is locked first, and released again if this
+        fails (a refused snapshot leaves it free for another learner).
+        """
+        try:
+            self._recover(prime)
+        except BaseException:
+            self.release()
+            raise
+
+    def _recover(self, prime: List[str]) -> None:
+        checkpoint = self.settings.checkpoint
+        if not checkpoint:
+            self.prime(prime)
+            return
+        self.lock = CheckpointLock(checkpoint)  # before anything is read
+        path = journal_path(checkpoint)
+        offset = 0
+        if os.path.exists(checkpoint):
+            offset = self.load(read_snapshot(checkpoint, SNAPSHOT_FORMAT))
+        replayed = 0
+        for line, _ in replay(path, offset):
+            try:
+                self.take(load_obj(line), journal=False)
+                replayed += 1
+            except InputError as e:
+                self.log.warn(f'journal line refused again: {e}')
+        self.journal = Journal(path)
+        if offset or replayed:
+            self.log.info(f'resumed from {checkpoint} and {replayed} journal lines after '
+                          f'it: {self.est.presentations} presentations')
+        else:
+            self.prime(prime)
+        if replayed:
+            self.save()
+
+    def load(self, data: Dict[str, Any]) -> int:
+        """Take a snapshot's state; returns the journal offset it covers."""
+        s = self.settings
+        try:
+            if data.get('states') != list(s.states) or \
+                    data.get('decisions') != list(s.decisions):
+                raise InputError('checkpoint', s.checkpoint, 'was written for other '
+                                 f'states or decisions ({shown(data.get("states"))}, '
+                                 f'{shown(data.get("decisions"))})')
+            saved = data.get('world') or ''
+            if saved and s.world and saved != s.world:
+                raise InputError('checkpoint', s.checkpoint, f"learned world '{saved}', "
+                                 f"not this learner's '{s.world}': give it a checkpoint "
+                                 'of its own (the default has {world} in it)')
+            offset = int(data['journal_offset'])
+        except (KeyError, TypeError, ValueError, AttributeError) as e:
+            raise InputError('checkpoint', s.checkpoint, f'malformed: {e}') from None
+        if offset < 0:
+            raise InputError('checkpoint: journal_offset', offset, 'must be >= 0')
+        session = LearningSession.from_dict(data, len(s.states), len(s.decisions),
+                                            s.step_payoffs)
+        if self.discovery is not None and data.get('discovery') is not None:
+            self.discovery.load(data['discovery'])
+        self.session = session
+        return offset
+
+    def save(self) -> None:
+        """Write a snapshot (atomic) covering the journal so far."""
+        s = self.settings
+        if not s.checkpoint:
+            return
+        write_snapshot(s.checkpoint, {
+            'format': SNAPSHOT_FORMAT, 'states': list(s.states),
+            'decisions': list(s.decisions), 'world': s.world,
+            'journal_offset': self.journal.offset if self.journal else 0,
+            **self.session.to_dict(),
+            **({'discovery': self.discovery.to_dict()} if self.discovery else {})})
+        self.since_snapshot = 0
+
+    def prime(self, files: List[str]) -> None:
+        """Learn from presentation files (journalled like any other)."""
+        from bumper_mdp.io.bag import read_presentations
+        from bumper_mdp.io.presentations import presentation_to_obj
+        s = self.settings
+        for path in files:
+            ps, errors = read_presentations(path, s.states, s.decisions)
+            for e in errors:
+                self.log.warn(f'prime: skipped {e}')
+            for n, p in enumerate(ps):
+                obj = presentation_to_obj(p, s.states, s.decisions)
+                obj.update(session=f'prime:{path}', index=n)
+                self.take(obj)
+            self.log.info(f'primed from {path}: {len(ps)} presentations')
+        if files:
+            self.save()
+
+    def forget(self) -> str:
+        """Reset, keeping the old journal beside the new one; say where it is."""
+        self.reset()
+        message = 'estimator reset'
+        if self.journal is not None:
+            self.journal.close()
+            old = f'{self.journal.path}.{time.strftime("%Y%m%d_%H%M%S")}.reset'
+            os.replace(self.journal.path, old)
+            self.journal = Journal(self.journal.path)
+            message = f'estimator reset; old journal kept as {old}'
+        self.save()
+        return message
+
+    def close(self) -> None:
+        """Write a last snapshot, so the next start replays nothing; free the checkpoint."""
+        if self.journal is not None:
+            self.save()
+            self.journal.close()
+            self.journal = None
+        self.release()
+
+    def release(self) -> None:
+        """Free the checkpoint's lock, if held."""
+        if self.lock is not None:
+            self.lock.release()
+            self.lock = None

@@ -1,0 +1,230 @@
+"""
+What ``keyboard_teleop`` shows: one fixed screen, redrawn in place (no rclpy).
+
+The screen is a function of a :class:`TeleopView` and the terminal's size, which the
+node fills from what it hears: its own keys and bumps, odometry (is the robot
+connected?), the recorder's ``recording`` (the presentation in progress, as the
+recorder counts it) and ``presentations`` (what was recorded, as the recorder
+classified it), and the learner's belief (``best_strategy`` with its
+``confidence``), what the robot will run (``strategy``) and its hint; discovering,
+the turns the robot runs (``reaction_strategy``), the one it tries and the best so
+far (the learner's diagnostics). It always fits
+the terminal: lines are cut to its width, and the list of finished presentations
+keeps the newest that fit in its height. Keeping it ROS-free makes it testable as
+text.
+"""
+
+from dataclasses import dataclass, field
+import textwrap
+from typing import Optional
+
+from bumper_mdp.robot.reactions import reaction_name
+
+#: Driving keys, as teleop_twist_keyboard lays them out: (forward, turn) factors.
+MOVES = {'i': (1, 0), ',': (-1, 0), 'j': (0, 1), 'l': (0, -1), 'u': (1, 1), 'o': (1, -1),
+         'k': (0, 0), ' ': (0, 0)}
+#: The arrow keys' escape sequences (xterm and VT100 forms), as the driving key they are.
+ARROWS = {'\x1b[A': 'i', '\x1b[B': ',', '\x1b[C': 'l', '\x1b[D': 'j',
+          '\x1bOA': 'i', '\x1bOB': ',', '\x1bOC': 'l', '\x1bOD': 'j'}
+#: With ``payoff: operator_score``: the score a key gives the last reaction decided.
+REACTION_SCORES = {'g': 1.0, 'b': -1.0}
+CLEAR = '\x1b[H\x1b[2J'
+#: Odometry older than this (wall s) means the robot is not connected.
+LINK_TIMEOUT = 1.0
+#: Finished presentations shown at most (fewer when the terminal is short).
+SHOWN = 3
+#: The recorder's ``learner_behind`` from which the screen says the learner lags.
+LAGGING = 3
+#: The confidence at which the screen says the learner has been taught enough.
+CONFIDENT = 0.95
+#: The screen's size when the terminal does not tell (columns, rows).
+DEFAULT_SIZE = (80, 24)
+
+
+@dataclass
+class TeleopView:
+    """Everything the screen shows."""
+
+    decisions: tuple
+    states: tuple
+    bumps_per_presentation: int = 0      # 0: cut by the recorder's services
+    payoff_kind: str = 'useful_path'
+    forward_speed: float = 0.25
+    turn_rate: float = 2.0
+    cruising: bool = False
+    command: tuple = (0.0, 0.0)          # what the robot is told now (m/s, rad/s)
+    connected: bool = False
+    waiting: Optional[int] = None        # state of a bump waiting for its reaction
+    last_bump: Optional[str] = None
+    last_reaction: Optional[str] = None
+    reacting: bool = False               # a manoeuvre chosen by the person runs
+    bumps_now: int = 0                   # bumps of the presentation in progress
+    recording: Optional[dict] = None     # the recorder's ``recording``, once heard
+    finished: list = field(default_factory=list)  # the recorder's presentations (dicts)
+    belief: Optional[str] = None         # the learner's best_strategy, shown with names
+    confidence: Optional[float] = None   # the learner's confidence in ``belief``
+    strategy: Optional[str] = None       # what the learner has the robot run
+    reactions: Optional[str] = None      # discovering: the turns the robot runs
+    trial: Optional[str] = None          # discovering: the reaction being tried
+    reactions_best: Optional[str] = None  # discovering: the best turns so far
+    hint: Optional[str] = None
+    typing: Optional[str] = None         # the score being typed
+    message: str = ''                    # one line: what the last key did
+    help: bool = False
+    driver: Optional[str] = None         # the mux's source driving ('' : nobody)
+
+    @property
+    def scores(self):
+        """Whether the recorder's payoff is the operator's score (the s key works)."""
+        return self.payoff_kind == 'operator_score'
+
+    @property
+    def score_wanted(self):
+        """Whether the recorder waits for the score of the presentation that ended."""
+        return bool(self.recording and self.recording.get('waiting_for') == 'score')
+
+
+def key_map(view):
+    """Return the key map, always on screen."""
+    return ['keys: i/Up forward  ,/Down back  j/Left l/Right turn  u/o forward-turn',
+            '      k/space stop  c: cruise on/off  '
+            + ('s: score  g/b: good/bad reaction  ' if view.scores else '')
+            + 'h: help  q: quit',
+            '      after a bump: ' + '  '.join(f'{k + 1}: {d}' for k, d in
+                                               enumerate(view.decisions))]
+
+
+def help_lines(view):
+    """Return the help text (the ``h`` key)."""
+    n = view.bumps_per_presentation
+    cut = (f'Every {n} bumps the recorder closes a presentation' if n else
+           'The recorder closes a presentation when its end service is called')
+    return ['Drive as in teleop_twist_keyboard. When a bumper fires the robot stops and',
+            'waits: press the number of the reaction you choose; it backs up and turns as',
+            'policy_executor would, and the recorder reads the decision off the odometry.',
+            'Driving keys wait while a bump does. ' + cut + ';',
+            'the learner learns it. "believes" is its best strategy and how sure it is;',
+            '"teach next" is what it would most like to be shown.']
+
+
+def stopped_because(view):
+    """Say why the robot stands still, or None while it moves or reacts."""
+    if view.waiting is not None:  # stopped on contact, and held still by the teleop
+        return 'robot stopped: a bump waits for your reaction'
+    if view.command != (0.0, 0.0) or view.reacting:
+        return None
+    if view.score_wanted:
+        return None
+    if view.driver == '':
+        return 'robot stopped: nobody drives it (c: cruise, or a driving key)'
+    if not view.cruising:
+        return 'robot stopped: cruise is off (c: cruise, or a driving key)'
+    return None
+
+
+def progress(view):
+    """Return the presentation-in-progress lines, from the recorder once it was heard."""
+    n = view.bumps_per_presentation
+    rec = view.recording
+    if rec is not None:
+        n = rec.get('bumps_per_presentation', n)
+        done = rec.get('decisions', 0)
+        text = (f'presentation {rec.get("index", 0) + 1} in progress: '
+                + (f'{min(done, n)} of {n} bumps' if n else f'{done} bumps (cut by service)')
+                + (f', {rec["scored"]} reactions scored' if rec.get('scored') else ''))
+        unseen = [s for s in view.states if s not in rec.get('seen', [])]
+        behind = rec.get('learner_behind')
+        lag = [f'the learner has not taken the last {behind} presentations yet (behind)'] \
+            if isinstance(behind, int) and behind >= LAGGING else []
+        return [text] + (['not bumped yet: ' + ', '.join(unseen)
+                          + ' (steer towards it to show it)'] if unseen else []) + lag
+    return [f'presentation in progress: {view.bumps_now} bumps'
+            + (f' of {n}' if n else ' (cut by service)')]
+
+
+def presentation_lines(view, p, width):
+    """Return a finished presentation's lines, wrapped at word boundaries."""
+    steps = len(p['decisions'])
+    scored = sum(v is not None for v in p.get('step_payoffs') or ()) \
+        if p.get('payoff_kind') == 'operator_score' else 0
+    text = (f'presentation {p["index"] + 1}: {steps} bumps, payoff {p["payoff"]:.2f} '
+            f'({p["payoff"] / steps:.2f} per bump'
+            + (f'; {scored} reactions scored)' if scored else ')')
+            + (f', ended by {p["ended_by"]}' if p.get('ended_by', 'bumps') != 'bumps'
+               else '') + '; recorded ' + shown_decisions(p))
+    return textwrap.wrap(text, width, initial_indent='  ', subsequent_indent='      ',
+                         break_long_words=True, break_on_hyphens=False)
+
+
+def render(view, size=DEFAULT_SIZE):
+    """Return the screen's lines for a terminal of ``size`` (columns, rows)."""
+    width, height = max(size[0], 20), max(size[1], 8)
+    top = ['bumper_mdp keyboard teleop ' + ('(robot connected)' if view.connected else
+                                            '(NO ODOMETRY: robot not connected)')]
+    top += key_map(view)
+    v, w = view.command
+    top.append(f'speed {view.forward_speed:.2f} m/s, turn {view.turn_rate:.2f} rad/s, '
+               f'cruise {"on" if view.cruising else "off"}; now {v:+.2f} m/s {w:+.2f} rad/s')
+    if view.driver is not None:
+        top.append(f'driving the robot: {view.driver or "nobody"} (cmd_vel_mux)')
+    if view.waiting is not None:
+        top.append(f'>>> BUMP {view.states[view.waiting]}: react with '
+                   + ', '.join(f'{k + 1}={d}' for k, d in enumerate(view.decisions)))
+    elif view.score_wanted:
+        top.append(f'>>> SCORE presentation {view.recording.get("index", 0) + 1}: '
+                   'press s, type its score, Enter')
+    else:
+        top.append(f'last bump: {view.last_bump or "none"}; reaction: '
+                   f'{view.last_reaction or "none"}')
+    why = stopped_because(view)
+    if why:
+        top.append(why)
+    top += progress(view)
+    conf = '' if view.confidence is None else f' ({view.confidence:.0%} sure'
+    conf += ', enough taught)' if conf and view.confidence >= CONFIDENT else ')' if conf else ''
+    bottom = ['', 'learner believes' + (conf if view.belief else '') + ': '
+              + (view.belief or 'nothing yet')]
+    if view.strategy is not None and view.strategy != view.belief:
+        bottom.append(f'robot tries next: {view.strategy} (exploring)')
+    if view.reactions is not None:
+        bottom.append(f'robot runs: {view.reactions}'
+                      + (f' (trying {view.trial})' if view.trial else ''))
+    if view.reactions_best is not None:
+        bottom.append(f'best reactions so far: {view.reactions_best}')
+    bottom.append(f'teach next: {view.hint or "-"}')
+    if view.typing is not None:
+        bottom.append(f'score: {view.typing}_   (Enter sends, Backspace, Esc cancels)')
+    bottom.append(view.message)
+    middle = []
+    room = height - len(top) - len(bottom)
+    if view.help:
+        middle = help_lines(view)[:max(room, 0)]
+    else:
+        for p in reversed(view.finished[-SHOWN:]):  # the newest that fit
+            lines = presentation_lines(view, p, width)
+            if len(middle) + len(lines) > room:
+                break
+            middle = lines + middle
+    lines = top + middle + bottom
+    return [fit(line, width) for line in lines[:height]]
+
+
+def fit(line, width):
+    """Cut a line to the terminal's width (the last character says it was cut)."""
+    return line if len(line) <= width else line[:width - 1] + '>'
+
+
+def shown_decisions(p):
+    """Return a recorded presentation's decisions (its turns, if any), counted per state."""
+    counts = {}
+    reactions = p['decisions']
+    if p.get('turns'):  # what was driven, not only its nearest decision
+        reactions = [reaction_name(t) for t in p['turns']]
+    for state, decision in zip(p['states'], reactions):
+        counts[(state, decision)] = counts.get((state, decision), 0) + 1
+    return ', '.join(f'{s}->{d} x{n}' for (s, d), n in sorted(counts.items()))
+
+
+def screen(view, size=DEFAULT_SIZE):
+    """Return the whole screen as one string that redraws the terminal in place."""
+    return CLEAR + '\r\n'.join(render(view, size))
