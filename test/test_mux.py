@@ -1,4 +1,4 @@
-"""Velocity arbitration (core.mux), the way twist_mux does it: priorities, timeouts, locks."""
+"""Velocity arbitration (robot.mux), the way twist_mux does it: priorities, timeouts, locks."""
 
 import math
 

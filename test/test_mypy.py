@@ -6,8 +6,10 @@ from mypy import api
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-#: Checked with ``--strict``: every function typed, no implicit Any.
-STRICT = ('bumper_mdp/mdp/direct.py', 'bumper_mdp/mdp/rls.py', 'bumper_mdp/io/errors.py')
+#: Checked with ``--strict``: every function typed, no implicit Any. The maths (every
+#: module of ``mdp/``) and the errors it raises.
+STRICT = tuple(str(p.relative_to(ROOT)) for p in sorted((ROOT / 'bumper_mdp' / 'mdp').glob(
+    '*.py'))) + ('bumper_mdp/io/errors.py',)
 
 
 def mypy(tmp_path_factory, *args):

@@ -1,4 +1,4 @@
-"""What the learner knows: posterior, confidence, intervals, hints, in core, CLI and nodes."""
+"""What the learner knows: posterior, confidence, intervals, hints; offline and in the nodes."""
 
 import json
 

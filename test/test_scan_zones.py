@@ -1,4 +1,4 @@
-"""Virtual bumpers from a laser scan (core.scan_zones) and the simulated scan."""
+"""Virtual bumpers from a laser scan (robot.scan_zones) and the simulated scan."""
 
 import math
 

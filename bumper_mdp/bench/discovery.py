@@ -15,6 +15,7 @@ consecutive presentations once the learner drives (as a share of the best +-90),
 and the reactions it settled on.
 """
 
+import copy
 import math
 
 import numpy as np
@@ -26,6 +27,8 @@ from bumper_mdp.robot.reactions import DEFAULT_MANOEUVRE, manoeuvre, reaction_na
 from bumper_mdp.sim.room import BUMPERS, load_room, RoomWorld
 
 PRESENTATIONS, BUMPS, TEACH = 40, 8, 4
+#: The figures compare presentations 31-40 (0-based from 30).
+LATE = 30
 DT = 0.05
 #: The +-90 degree strategies an operator shows: (left bumper, right bumper) turns.
 SHOWN = [(a, b) for a in (math.pi / 2, -math.pi / 2) for b in (math.pi / 2, -math.pi / 2)]
@@ -72,15 +75,36 @@ class Drive:
         return turn, useful, self.state
 
 
+def present(drive, angles, bumps=BUMPS):
+    """Drive one presentation of a turn per state; return (states, turns, step paths)."""
+    states, turns, steps = [drive.state], [], []
+    for _ in range(bumps):
+        turn, useful, nxt = drive.react(angles[drive.state])
+        turns.append(turn)
+        steps.append(useful)
+        states.append(nxt)
+        if nxt is None:
+            break
+    return states, turns, steps
+
+
 def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teach=TEACH,
-        fixed=None):
-    """Return the path per bump of each presentation and the final incumbent's angles."""
+        fixed=None, then=None):
+    """
+    Return the path per bump of each presentation and the final incumbent's angles.
+
+    ``then``: a fixed strategy also driven, on a copy of the world taken after
+    presentation 30, over presentations 31-40; its path per bump of those is returned
+    third (None without ``then``).
+    """
     rng = np.random.default_rng(seed + 1000)
     d = Discovery(len(BUMPERS), space or ReactionSpace.from_list(fixed), share)
     drive = Drive(room, seed)
     drive.first_bump()
-    out = []
+    out, fork = [], None
     for q in range(presentations):
+        if q == LATE and then is not None:
+            fork = copy.deepcopy(drive)
         trial = None
         if fixed is not None:
             angles = fixed
@@ -89,18 +113,14 @@ def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teac
         else:
             f, trial = d.choose(rng, bumps)
             angles = d.angles(f)
-        states, turns, steps = [drive.state], [], []
-        for _ in range(bumps):
-            turn, useful, nxt = drive.react(angles[drive.state])
-            turns.append(turn)
-            steps.append(useful)
-            states.append(nxt)
-            if nxt is None:
-                break
+        states, turns, steps = present(drive, angles, bumps)
         d.learn(states, turns, steps, trial)
         out.append(sum(steps) / len(steps))
     inc = d.incumbent()
-    return np.array(out), (d.angles(inc) if inc else None)
+    late = None
+    if fork is not None:
+        late = [np.mean(present(fork, then, bumps)[2]) for _ in range(LATE, presentations)]
+    return np.array(out), (d.angles(inc) if inc else None), late
 
 
 def fixed_runs(job):
@@ -110,15 +130,19 @@ def fixed_runs(job):
 
 
 def discovery_runs(job):
-    """Per-presentation path per bump of the learner: ``job`` = (room file, space, share, seed)."""
-    path, space, share, seed = job
-    per, inc = run(load_room(path), seed, space, share)
-    return per, inc
+    """
+    Return the learner's path per bump in each presentation, its choice and the oracle's.
+
+    ``job`` = (room file, space, share, seed, oracle): the oracle's strategy is driven
+    from where the learner is after presentation 30 (:func:`run`'s ``then``).
+    """
+    path, space, share, seed, oracle = job
+    return run(load_room(path), seed, space, share, then=oracle)
 
 
 def late(per):
     """Return the mean path per bump of presentations 31-40."""
-    return float(np.mean(per[30:40]))
+    return float(np.mean(per[LATE:LATE + 10]))
 
 
 def main(quick=False, workers=2):
@@ -163,18 +187,23 @@ def main(quick=False, workers=2):
             best90 = max(SHOWN, key=lambda f: value[f])
             whole90 = float(np.median([p.mean() for p in by[best90]]))
             oracle_f = max(fixed, key=lambda f: value[f])
-            learned = pool.map(discovery_runs, [(path, space, 0.2, s) for s in seeds])
-            robot = float(np.median([late(p) for p, _ in learned]))
+            learned = pool.map(discovery_runs, [(path, space, 0.2, s, oracle_f)
+                                                for s in seeds])
+            robot = float(np.median([late(p) for p, _, _ in learned]))
             worst = float(np.median([min(p[q:q + 10].mean()
                                          for q in range(TEACH, len(p) - 9))
-                                     for p, _ in learned]))
+                                     for p, _, _ in learned]))
+            there = float(np.median([np.mean(o) for _, _, o in learned]))
             print(f'  {load_room(path).name:<10} oracle {value[oracle_f]:5.2f} '
                   f'{shown(oracle_f)}, best +-90 {value[best90]:5.2f} {shown(best90)} '
                   f'(all 40: {whole90:4.2f}); robot {robot:5.2f} = '
                   f'{robot / value[oracle_f]:4.2f} x oracle, '
                   f'{robot / value[best90]:5.2f} x +-90; worst 10 {worst / whole90:4.2f} x '
-                  f'+-90; settled on ' + ', '.join(shown(inc) for _, inc in learned),
+                  f'+-90; settled on ' + ', '.join(shown(inc) for _, inc, _ in learned),
                   flush=True)
+            print(f'  {"":<10} the oracle\'s strategy driven from where the robot is after '
+                  f'presentation 30: {there:5.2f} in 31-40; robot / that '
+                  f'{robot / there:4.2f}', flush=True)
             print(f'  {"":<10} presentations 1-10: oracle\'s {early[oracle_f]:5.2f}, best '
                   f'+-90\'s {early[best90]:5.2f}; turning around {early[around]:5.2f} in '
                   f'1-10, {value[around]:5.2f} in 31-40', flush=True)

@@ -1,4 +1,4 @@
-"""Errors raised by the core, each naming the field and the offending value."""
+"""Errors raised on bad input, each naming the field and the offending value."""
 
 from typing import Any, Iterable, Optional
 

@@ -1,6 +1,7 @@
 """Reading the YAML files the package takes (models, rooms)."""
 
 import os
+from typing import Any, Type
 
 from bumper_mdp.io.errors import InputError
 
@@ -9,7 +10,7 @@ MAX_BYTES = 10_000_000
 MAX_DEPTH = 50
 
 
-def _loader():
+def _loader() -> Any:
     """Return a safe loader that takes no aliases (no "billion laughs") nor deep nesting."""
     import yaml
     from yaml.events import AliasEvent
@@ -35,7 +36,8 @@ def _loader():
     return Bounded
 
 
-def read_yaml(path, field, error=InputError):
+def read_yaml(path: 'os.PathLike[str] | str', field: str,
+              error: Type[InputError] = InputError) -> Any:
     """
     Read a YAML file; ``error(field, path, reason)`` if it cannot be taken.
 

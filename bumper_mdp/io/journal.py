@@ -14,6 +14,7 @@ import bisect
 from dataclasses import dataclass, field
 import json
 import os
+from typing import Any, Iterable, List, Sequence
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.presentations import MAX_INDEX
@@ -34,10 +35,10 @@ class SeenIndices:
     size is the number of gaps, not of presentations.
     """
 
-    runs: list = field(default_factory=list)
+    runs: List[List[int]] = field(default_factory=list)
 
     @classmethod
-    def from_runs(cls, runs, name):
+    def from_runs(cls, runs: Iterable[Sequence[Any]], name: str) -> 'SeenIndices':
         """Rebuild saved runs; InputError ``name`` unless sorted, disjoint, in 0..2**53."""
         out, last = cls(), -1
         for a, b in runs:
@@ -49,23 +50,25 @@ class SeenIndices:
         return out
 
     @property
-    def count(self):
+    def count(self) -> int:
         """How many indices were taken."""
         return sum(b - a + 1 for a, b in self.runs)
 
-    def __contains__(self, index):
-        i = bisect.bisect_right(self.runs, [index, float('inf')]) - 1
+    def __contains__(self, index: object) -> bool:
+        if not isinstance(index, int):
+            return False
+        i = bisect.bisect_right(self.runs, [index, MAX_INDEX + 1]) - 1
         return i >= 0 and self.runs[i][0] <= index <= self.runs[i][1]
 
     @property
-    def last(self):
+    def last(self) -> int:
         """Highest index taken (-1: none)."""
         return self.runs[-1][1] if self.runs else -1
 
-    def add(self, index):
+    def add(self, index: int) -> int:
         """Record ``index`` (not yet in); returns how many indices it skipped ahead."""
         skipped = max(0, index - self.last - 1)
-        i = bisect.bisect_right(self.runs, [index, float('inf')])
+        i = bisect.bisect_right(self.runs, [index, MAX_INDEX + 1])
         self.runs.insert(i, [index, index])
         # merge with the neighbours it touches
         if i + 1 < len(self.runs) and self.runs[i + 1][0] == index + 1:
@@ -74,7 +77,7 @@ class SeenIndices:
             self.runs[i - 1][1] = self.runs.pop(i)[1]
         return skipped
 
-    def missing(self):
+    def missing(self) -> int:
         """Count the indices below the last one never taken (gaps still open)."""
         return sum(b[0] - a[1] - 1 for a, b in zip(self.runs, self.runs[1:])) + \
             (self.runs[0][0] if self.runs else 0)

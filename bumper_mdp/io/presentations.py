@@ -64,7 +64,7 @@ class Presentation:
     step_payoffs: Optional[tuple] = None
     turns: Optional[tuple] = None
 
-    def check(self, m, K):
+    def check(self, m: int, K: int) -> 'Presentation':
         """Raise InputError naming the field if this does not fit m states, K decisions."""
         if len(self.states) != len(self.decisions) + 1:
             raise InputError('states', len(self.states), 'must have one entry more than '
@@ -123,12 +123,12 @@ class Presentation:
                              'negative')
 
     @property
-    def scored_steps(self):
+    def scored_steps(self) -> int:
         """How many steps carry a payoff of their own (0 without ``step_payoffs``)."""
         return 0 if self.step_payoffs is None else \
             sum(v is not None for v in self.step_payoffs)
 
-    def totals_only(self):
+    def totals_only(self) -> 'Presentation':
         """Return this presentation without its step payoffs, as the paper sees it."""
         return self if self.step_payoffs is None else \
             dataclasses.replace(self, step_payoffs=None)

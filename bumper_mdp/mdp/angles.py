@@ -1,16 +1,17 @@
 """Turn angles on the circle: wrapping, and the check of one turn angle per decision."""
 
 import math
+from typing import Any, Iterable, List, Sequence
 
 from bumper_mdp.io.errors import InputError
 
 
-def wrap_angle(a):
+def wrap_angle(a: float) -> float:
     """Wrap an angle to [-pi, pi)."""
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-def check_turn_angles(turn_angles, decisions):
+def check_turn_angles(turn_angles: Iterable[Any], decisions: Sequence[str]) -> List[float]:
     """Validate one finite turn angle per decision; InputError names the field."""
     try:
         angles = [float(a) for a in turn_angles]

@@ -7,9 +7,19 @@ What the learner runs next, from what it knows (0-based strategies).
 * ``epsilon``: a random pure strategy with probability ``epsilon``, else as ``none``.
 """
 
+from typing import Optional, Tuple, TYPE_CHECKING
+
+import numpy as np
+
 from bumper_mdp.mdp.direct import policy_iteration_many
 from bumper_mdp.mdp.operator import random_strategy
 from bumper_mdp.mdp.posterior import sample
+
+if TYPE_CHECKING:
+    from bumper_mdp.mdp.inverse import OnlineEstimator
+
+#: A pure strategy: a 0-based decision per state.
+Strategy = Tuple[int, ...]
 
 EXPLORATION = ('none', 'thompson', 'epsilon')
 #: What the learner runs by default: tempered Thompson sampling, the lowest regret of
@@ -20,8 +30,10 @@ DEFAULT_EXPLORATION = 'thompson'
 THOMPSON_SCALE = 0.4
 
 
-def explore(est, exploration, rng, epsilon=0.1, method='policy-iteration', best=None,
-            thompson_scale=THOMPSON_SCALE):
+def explore(est: 'OnlineEstimator', exploration: str, rng: np.random.Generator,
+            epsilon: float = 0.1, method: str = 'policy-iteration',
+            best: Optional[Strategy] = None,
+            thompson_scale: float = THOMPSON_SCALE) -> Strategy:
     """
     Return the strategy to run next by ``exploration`` (0-based), from what ``est`` knows.
 

@@ -8,12 +8,13 @@ of each presentation's total payoff on its counts. See ``docs/method.md``.
 
 from dataclasses import dataclass
 import math
+from typing import Any, Dict, Iterable, List, Optional, Tuple
 
 import numpy as np
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.presentations import PAYOFFS, Presentation
-from bumper_mdp.mdp.direct import solve
+from bumper_mdp.mdp.direct import solve, Solution
 from bumper_mdp.mdp.rls import RecursiveLeastSquares
 
 REGRESSORS = ('auto', 'transitions', 'paper')
@@ -44,7 +45,7 @@ WARMUP = 10
 INFORMATIVE = 10.0
 
 
-def decision_frequencies(p, m, K):
+def decision_frequencies(p: Presentation, m: int, K: int) -> np.ndarray:
     """Stage 1: ``freq[i, k]``, the share of visits to state i where k was decided."""
     counts = np.zeros((m, K))
     np.add.at(counts, (np.asarray(p.states[:-1]), np.asarray(p.decisions)), 1.0)
@@ -53,7 +54,7 @@ def decision_frequencies(p, m, K):
         return np.where(visits > 0, counts / np.maximum(visits, 1), np.nan)
 
 
-def closest_pure_strategy(freq):
+def closest_pure_strategy(freq: np.ndarray) -> np.ndarray:
     """Per-state majority decision; -1 for a state the presentation never visited."""
     out = np.full(freq.shape[0], -1, dtype=int)
     seen = ~np.isnan(freq).all(axis=1)
@@ -61,7 +62,7 @@ def closest_pure_strategy(freq):
     return out
 
 
-def transition_counts(p, m, K):
+def transition_counts(p: Presentation, m: int, K: int) -> np.ndarray:
     """``n[k, i, j]``: how often decision k in state i led to state j in ``p``."""
     n = np.zeros((K, m, m))
     s = np.asarray(p.states)
@@ -110,9 +111,10 @@ class OnlineEstimator:
     learned.
     """
 
-    def __init__(self, m, K, regressor=DEFAULT_REGRESSOR, forgetting=1.0, prior=1.0,
-                 initial_covariance=1e4, gate=DEFAULT_GATE, change_window=CHANGE_WINDOW,
-                 keep_history=True):
+    def __init__(self, m: int, K: int, regressor: str = DEFAULT_REGRESSOR,
+                 forgetting: float = 1.0, prior: float = 1.0,
+                 initial_covariance: float = 1e4, gate: float = DEFAULT_GATE,
+                 change_window: int = CHANGE_WINDOW, keep_history: bool = True) -> None:
         if regressor not in REGRESSORS:
             raise InputError('regressor', regressor, f'must be one of {list(REGRESSORS)}')
         if not 0.0 < forgetting <= 1.0:
@@ -138,7 +140,8 @@ class OnlineEstimator:
         self.s2, self.s2_weight, self.s2_count = 0.0, 0.0, 0  # noise variance estimate
         self.scale = 0.0      # mean |payoff| of the presentations learned
         self.step_mean = 0.0  # mean payoff per step
-        self.held = []        # (offer number, presentation) kept back as implausible
+        #: (offer number, presentation) kept back as implausible
+        self.held: List[Tuple[int, Presentation]] = []
         self.offered = 0      # valid presentations offered to update()
         self.outliers = 0     # held-back presentations dropped
         self.changes = 0      # lasting changes detected
@@ -148,16 +151,17 @@ class OnlineEstimator:
         #: innovations are informative after ~K*m presentations instead of ~K*m*m, and
         #: their variance (noise plus the spread of the transitions, which it does not
         #: model) bounds the noise from above until the transitions' own innovations
-        #: can say (core.posterior.noise_variance).
-        self.bound = OnlineEstimator(self.m, self.K, 'paper', self.forgetting, self.prior,
-                                     initial_covariance, gate=0.0, keep_history=False) \
-            if regressor == 'transitions' else None
-        self.strategies = []  # stage 1: closest pure strategy per presentation
-        self.frequencies = []  # stage 1: freq[i][k] per presentation
-        self.payoffs = []     # each presentation's total payoff
-        self.steps = []       # each presentation's number of decisions
+        #: can say (mdp.posterior.noise_variance).
+        self.bound: Optional[OnlineEstimator] = None
+        if regressor == 'transitions':
+            self.bound = OnlineEstimator(self.m, self.K, 'paper', self.forgetting, self.prior,
+                                         initial_covariance, gate=0.0, keep_history=False)
+        self.strategies: List[List[int]] = []  # stage 1: closest pure strategy per one
+        self.frequencies: List[Any] = []  # stage 1: freq[i][k] per presentation
+        self.payoffs: List[float] = []    # each presentation's total payoff
+        self.steps: List[int] = []        # each presentation's number of decisions
         #: Residuals of consecutive steps: (sum r_t r_t+1, sum r_t^2), forgetting-weighted.
-        self.lags = (0.0, 0.0)
+        self.lags: Tuple[float, float] = (0.0, 0.0)
         self.step_observations = 0   # step payoffs learned from
         self.total_observations = 0  # totals learned from (of steps without a payoff)
         #: The payoffs cannot be negative (a presentation of a path or an area was
@@ -165,17 +169,18 @@ class OnlineEstimator:
         self.nonnegative = False
         #: What the payoffs learned measure (``payoff_kind``; None until one said so):
         #: a presentation of another kind is refused, paths and scores never mix.
-        self.payoff_kind = None
-        self._cache = None  # (key, {name: value}) derived once per update
+        self.payoff_kind: Optional[str] = None
+        #: (key, {name: value}) derived once per update
+        self._cache: Optional[Tuple[Tuple[Any, ...], Dict[str, Any]]] = None
 
     # -- updates -------------------------------------------------------------------------
-    def regressor_of(self, p):
+    def regressor_of(self, p: Presentation) -> np.ndarray:
         """Return the regressor row of a presentation."""
         n = transition_counts(p, self.m, self.K)
         return n.ravel() if self.regressor == 'transitions' else n.sum(axis=2).ravel()
 
     @property
-    def step_correlation(self):
+    def step_correlation(self) -> float:
         """
         Return the correlation of consecutive steps' noises, as the residuals show it.
 
@@ -189,11 +194,11 @@ class OnlineEstimator:
         return float(np.clip(num / den, -MAX_STEP_LAG, MAX_STEP_LAG))
 
     @property
-    def gate_open(self):
+    def gate_open(self) -> bool:
         """Whether there are enough innovations to judge a presentation's plausibility."""
         return self.gate > 0.0 and self.s2_count >= WARMUP and self.s2 > 0.0
 
-    def update(self, p):
+    def update(self, p: Presentation) -> Step:
         """
         Take one presentation; returns a :class:`Step`.
 
@@ -234,22 +239,22 @@ class OnlineEstimator:
         self._drop_stale(len(stale))
         return Step('learned', z, len(stale))
 
-    def _gate_noise(self):
+    def _gate_noise(self) -> float:
         """Return the noise variance the gate counts: ``s2``, at least its floor."""
         scale = min(self.scale, MAX_MAGNITUDE)  # bounded payoffs: no square overflows
         return max(self.s2, (GATE_NOISE_FLOOR * scale) ** 2)
 
-    def _first_guess(self, p):
+    def _first_guess(self, p: Presentation) -> np.ndarray:
         """Return the unknowns' fit, or before any update ``p``'s mean payoff per step."""
         return self.rls.theta if self.rls.updates else \
             np.full(self.rls.n, p.payoff / len(p.decisions))
 
-    def _z(self, e, s):
+    def _z(self, e: float, s: float) -> float:
         """How implausible an innovation ``e`` (variance factor ``s``) is, in sds."""
         with np.errstate(over='ignore', invalid='ignore'):
             return float(abs(e) / np.sqrt(self._gate_noise() * s))
 
-    def _agree(self, held):
+    def _agree(self, held: List[Presentation]) -> bool:
         """
         Whether ``held`` presentations agree: one new fit explains them all.
 
@@ -271,12 +276,12 @@ class OnlineEstimator:
                 return False
         return True
 
-    def _drop_stale(self, n):
+    def _drop_stale(self, n: int) -> None:
         """Drop the ``n`` oldest held-back presentations: isolated outliers after all."""
         self.held = self.held[n:]
         self.outliers += n
 
-    def _plausibility(self, p):
+    def _plausibility(self, p: Presentation) -> float:
         """
         How implausible a presentation is under the fit, in predicted sds.
 
@@ -300,14 +305,14 @@ class OnlineEstimator:
             z = ((chi2 / r) ** (1.0 / 3.0) - (1.0 - 2.0 / (9.0 * r))) / np.sqrt(2.0 / (9.0 * r))
         return float(z) if np.isfinite(z) else float('inf')
 
-    def _innovation(self, p):
+    def _innovation(self, p: Presentation) -> Tuple[float, float]:
         theta0 = self._first_guess(p)
         x = self.regressor_of(p)
         nz = np.flatnonzero(x)
         e = p.payoff - float(x[nz] @ theta0[nz])
         return e, self.rls.innovation(x, p.payoff)[1]
 
-    def _learn(self, p):
+    def _learn(self, p: Presentation) -> None:
         x, y = self.regressor_of(p), p.payoff
         rls = self.rls
         theta_before = rls.theta
@@ -320,7 +325,8 @@ class OnlineEstimator:
         scored = p.scored_steps
         try:
             with np.errstate(all='ignore'):  # overflow shows as non-finite, refused below
-                lag = None
+                lag: Optional[Tuple[float, float]] = None
+                noise: List[Tuple[float, int]]
                 if scored:
                     theta, C, noise, lag = self._steps_proposal(p)
                 else:
@@ -372,12 +378,12 @@ class OnlineEstimator:
             self.payoffs.append(float(p.payoff))
             self.steps.append(len(p.decisions))
 
-    def _cell(self, k, i, j):
+    def _cell(self, k: int, i: int, j: int) -> int:
         """Index of the unknown a step (decision k in state i, to state j) observes."""
         return (k * self.m + i) * self.m + j if self.regressor == 'transitions' \
             else k * self.m + i
 
-    def _step_rows(self, p):
+    def _step_rows(self, p: Presentation) -> Tuple[np.ndarray, np.ndarray]:
         """
         ``(X, y)``: the rows of a presentation's step payoffs, in a total's units.
 
@@ -389,10 +395,14 @@ class OnlineEstimator:
         without a payoff make one more row: the total minus the given payoffs, on their
         transition counts.
         """
+        assert p.step_payoffs is not None
         N, n = len(p.decisions), self.rls.n
         w, rho = math.sqrt(N), self.step_correlation
         scale = 1.0 / math.sqrt(1.0 - rho * rho)
-        rows, ys, rest, prev = [], [], np.zeros(n), None
+        rows: List[np.ndarray] = []
+        ys: List[float] = []
+        rest = np.zeros(n)
+        prev: Optional[Tuple[np.ndarray, float]] = None
         for t, (k, v) in enumerate(zip(p.decisions, p.step_payoffs)):
             c = self._cell(k, p.states[t], p.states[t + 1])
             if v is None:
@@ -415,7 +425,8 @@ class OnlineEstimator:
             ys.append(p.payoff - math.fsum(v for v in p.step_payoffs if v is not None))
         return np.array(rows), np.array(ys)
 
-    def _steps_proposal(self, p):
+    def _steps_proposal(self, p: Presentation) -> Tuple[
+            np.ndarray, np.ndarray, List[Tuple[float, int]], Tuple[float, float]]:
         """
         ``(theta, C, noise, lag)`` of a presentation with step payoffs, one block update.
 
@@ -427,9 +438,10 @@ class OnlineEstimator:
         ``step_correlation``.
         """
         rls = self.rls
+        assert p.step_payoffs is not None
         X, y = self._step_rows(p)
         theta, C, e, S = rls.block_proposal(X, y)
-        noise = []
+        noise: List[Tuple[float, int]] = []
         lam, Q = np.linalg.eigh(S / rls.forgetting)
         keep = lam < INFORMATIVE
         if keep.any():
@@ -438,7 +450,7 @@ class OnlineEstimator:
                 u = np.minimum(u, self.gate ** 2 * self.s2)
             noise.append((float(u.mean()), int(keep.sum())))
         num = den = 0.0
-        last = None
+        last: Optional[float] = None
         for t, (k, v) in enumerate(zip(p.decisions, p.step_payoffs)):
             if v is None:
                 last = None
@@ -450,7 +462,7 @@ class OnlineEstimator:
             last = r
         return theta, C, noise, (num, den)
 
-    def _widen(self, steps):
+    def _widen(self, steps: int) -> None:
         """Widen after a lasting change: forget the payoff fit, keep the counts as a prior."""
         if self.bound is not None:
             self.bound._widen(steps)
@@ -461,22 +473,22 @@ class OnlineEstimator:
 
     # -- estimates -----------------------------------------------------------------------
     @property
-    def visits(self):
+    def visits(self) -> np.ndarray:
         """``visits[k, i]``: (forgetting-weighted) number of times k was decided in i."""
-        return self.counts.sum(axis=2)
+        return np.asarray(self.counts.sum(axis=2))
 
     @property
-    def visited(self):
+    def visited(self) -> np.ndarray:
         """``visited[k, i]``: whether decision k was ever taken in state i."""
         return self.visits > 0
 
     @property
-    def P_hat(self):
+    def P_hat(self) -> np.ndarray:
         """Stage 2: normalised counts with the prior; unvisited rows are uniform."""
         a = self.counts + self.prior / self.m
-        return a / a.sum(axis=2, keepdims=True)
+        return np.asarray(a / a.sum(axis=2, keepdims=True))
 
-    def _cached(self):
+    def _cached(self) -> Dict[str, Any]:
         """Return this update's cache: what is derived from the estimates, once each."""
         key = (id(self.rls), self.rls.updates, self.presentations, self.changes,
                self.nonnegative, self.s2, self.s2_count)
@@ -484,7 +496,7 @@ class OnlineEstimator:
             self._cache = (key, {})
         return self._cache[1]
 
-    def payoff_moments(self):
+    def payoff_moments(self) -> Tuple[np.ndarray, np.ndarray]:
         """
         Return the payoff posterior's mean and a square root of its covariance.
 
@@ -498,10 +510,11 @@ class OnlineEstimator:
             mean.setflags(write=False)
             root.setflags(write=False)
             cache['moments'] = (mean, root)
-        return cache['moments']
+        moments: Tuple[np.ndarray, np.ndarray] = cache['moments']
+        return moments
 
     @property
-    def theta_hat(self):
+    def theta_hat(self) -> np.ndarray:
         """
         Return the point estimates of the payoff unknowns: the posterior's mean.
 
@@ -515,10 +528,11 @@ class OnlineEstimator:
         cache = self._cached()
         if 'theta' not in cache:
             cache['theta'] = self._point_estimate()
-        return cache['theta']
+        theta: np.ndarray = cache['theta']
+        return theta
 
-    def _point_estimate(self):
-        theta = None
+    def _point_estimate(self) -> np.ndarray:
+        theta: Optional[np.ndarray] = None
         if self.presentations:
             from bumper_mdp.mdp.posterior import nonnegative_mean
             try:
@@ -537,47 +551,48 @@ class OnlineEstimator:
         return theta
 
     @property
-    def R_hat(self):
+    def R_hat(self) -> np.ndarray:
         """Per-transition payoffs (transitions regressor only), shape (K, m, m)."""
         if self.regressor != 'transitions':
             raise InputError('regressor', self.regressor, 'has no per-transition payoffs')
         return self.theta_hat.reshape(self.K, self.m, self.m)
 
     @property
-    def r_hat(self):
+    def r_hat(self) -> np.ndarray:
         """Return the expected one-step payoff estimates ``r_hat[k, i]``, (K, m)."""
         if self.regressor == 'transitions':
-            return np.einsum('kij,kij->ki', self.P_hat, self.R_hat)
+            return np.asarray(np.einsum('kij,kij->ki', self.P_hat, self.R_hat))
         return self.theta_hat.reshape(self.K, self.m).copy()
 
     @property
-    def covariance_trace(self):
+    def covariance_trace(self) -> float:
         """Trace of the RLS covariance: how uncertain the payoff estimates still are."""
         return float(np.trace(self.rls.C))
 
-    def unvisited(self):
+    def unvisited(self) -> List[Tuple[int, int]]:
         """0-based (state, decision) pairs never seen; the learner cannot rank them."""
         return [(i, k) for i in range(self.m) for k in range(self.K) if not self.visited[k, i]]
 
-    def identifiable(self):
+    def identifiable(self) -> bool:
         """Whether every (state, decision) pair was seen, so all strategies can be ranked."""
         return self.presentations > 0 and bool(self.visited.all())
 
-    def solve(self, method='policy-iteration'):
+    def solve(self, method: str = 'policy-iteration') -> Solution:
         """Direct problem on the estimates; MultichainError if P_hat is multichain."""
         return solve(self.P_hat, self.r_hat, method)
 
-    def best_demonstrated(self):
+    def best_demonstrated(self) -> Optional[Tuple[int, ...]]:
         """Naive baseline: the demonstrated strategy with the best mean payoff per step."""
-        scores = {}
+        scores: Dict[Tuple[int, ...], List[float]] = {}
         for f, v, n in zip(self.strategies, self.payoffs, self.steps):
             scores.setdefault(tuple(f), []).append(v / n)
-        return max(scores, key=lambda f: np.mean(scores[f])) if scores else None
+        return max(scores, key=lambda f: float(np.mean(scores[f]))) if scores else None
 
     # -- persistence ---------------------------------------------------------------------
-    def to_dict(self):
+    def to_dict(self) -> Dict[str, Any]:
         """Whole state as plain data (JSON-ready); the history only if it is kept."""
-        out = {'format': ESTIMATOR_FORMAT, 'm': self.m, 'K': self.K,
+        out: Dict[str, Any] = {
+               'format': ESTIMATOR_FORMAT, 'm': self.m, 'K': self.K,
                'regressor': self.regressor, 'forgetting': self.forgetting,
                'prior': self.prior, 'gate': self.gate, 'change_window': self.change_window,
                'rls': self.rls.to_dict(), 'counts': self.counts.tolist(),
@@ -600,7 +615,7 @@ class OnlineEstimator:
         return out
 
     @classmethod
-    def from_dict(cls, data):
+    def from_dict(cls, data: Any) -> 'OnlineEstimator':
         """Inverse of :meth:`to_dict`; InputError naming the field if it does not fit."""
         if not isinstance(data, dict) or data.get('format') not in READABLE_FORMATS:
             raise InputError('format', data.get('format') if isinstance(data, dict) else data,
@@ -624,9 +639,10 @@ class OnlineEstimator:
             seen = data.get('observations', {})  # v3 and before: totals only
             est.step_observations = int(seen.get('steps', 0))
             est.total_observations = int(seen.get('totals', est.presentations))
-            est.lags = tuple(float(x) for x in seen.get('lags', (0.0, 0.0)))
-            if len(est.lags) != 2 or not all(math.isfinite(x) for x in est.lags):
-                raise ValueError(f'observations.lags: {est.lags!r}')
+            lags = tuple(float(x) for x in seen.get('lags', (0.0, 0.0)))
+            if len(lags) != 2 or not all(math.isfinite(x) for x in lags):
+                raise ValueError(f'observations.lags: {lags!r}')
+            est.lags = (lags[0], lags[1])
             est.offered = int(data['offered'])
             est.outliers, est.changes = int(data['outliers']), int(data['changes'])
             est.nonnegative = bool(data.get('nonnegative', False))
@@ -647,7 +663,7 @@ class OnlineEstimator:
             raise InputError('rls.n', est.rls.n, 'does not match m, K and regressor')
         for _, q in est.held:
             q.check(est.m, est.K)
-        finite = [est.rls.theta, est.rls.C, est.counts, est.s2]
+        finite = [est.rls.theta, est.rls.C, est.counts, np.array(est.s2)]
         if not all(np.isfinite(a).all() for a in finite):
             raise InputError('checkpoint', 'estimates', 'holds non-finite numbers')
         for name, value in (('noise.s2', est.s2), ('noise.weight', est.s2_weight),
@@ -664,7 +680,7 @@ class OnlineEstimator:
         return est
 
 
-def check_sizes(data):
+def check_sizes(data: Dict[str, Any]) -> None:
     """
     Refuse an estimator record whose sizes a learner could not hold, before allocating.
 
@@ -675,6 +691,7 @@ def check_sizes(data):
     for name, v in (('m', m), ('K', K)):
         if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= MAX_CELLS:
             raise InputError(f'estimator.{name}', v, 'must be a whole number >= 1')
+    assert isinstance(m, int) and isinstance(K, int)
     if K * m * m > MAX_CELLS:
         raise InputError('estimator.m', m, f'K*m*m = {K * m * m} cells, more than '
                          f'{MAX_CELLS:,} a learner holds')
@@ -686,7 +703,8 @@ def check_sizes(data):
                          f"regressor {data.get('regressor')!r}")
 
 
-def learn(presentations, m, K, **kwargs):
+def learn(presentations: Iterable[Presentation], m: int, K: int,
+          **kwargs: Any) -> OnlineEstimator:
     """Run the three stages over ``presentations``; returns the estimator."""
     est = OnlineEstimator(m, K, **kwargs)
     for p in presentations:

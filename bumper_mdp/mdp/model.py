@@ -7,7 +7,7 @@ People see 1-based numbers or the names.
 """
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Set, Tuple
 
 import numpy as np
 import yaml
@@ -18,14 +18,14 @@ from bumper_mdp.io.files import read_yaml
 ROW_SUM_TOLERANCE = 1e-9
 
 
-def check_names(field, names):
+def check_names(field: str, names: Any) -> Tuple[str, ...]:
     """Return ``names`` as a tuple of unique, non-empty strings, or raise ModelError."""
     if not isinstance(names, (list, tuple)) or not names:
         raise ModelError(field, names, 'must be a non-empty list of names')
     for n, name in enumerate(names):
         if not isinstance(name, str) or not name.strip():
             raise ModelError(f'{field}[{n}]', name, 'must be a non-empty string')
-    seen = set()
+    seen: Set[str] = set()
     for name in names:
         if name in seen:
             raise ModelError(field, name, 'names must be unique')
@@ -33,7 +33,7 @@ def check_names(field, names):
     return tuple(names)
 
 
-def _array(field, value, shape):
+def _array(field: str, value: Any, shape: Tuple[int, ...]) -> np.ndarray:
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError):
@@ -48,7 +48,7 @@ def _array(field, value, shape):
     return arr
 
 
-def check_stochastic(field, arr):
+def check_stochastic(field: str, arr: np.ndarray) -> None:
     """Check that the last axis of ``arr`` holds probability rows; raise ModelError."""
     neg = np.argwhere(arr < 0)
     if neg.size:
@@ -69,16 +69,16 @@ def check_stochastic(field, arr):
 class ControlledMarkovChain:
     """A validated controlled Markov chain with m states and K decisions."""
 
-    states: tuple
-    decisions: tuple
+    states: Tuple[str, ...]
+    decisions: Tuple[str, ...]
     P: np.ndarray
     R: np.ndarray
     start: Optional[np.ndarray] = None
     #: Optional: the turn (rad, + = left) of each decision, for a model family over
     #: the angle (:class:`bumper_mdp.robot.discovery.AngleFamily`).
-    turn_angles: Optional[tuple] = None
+    turn_angles: Optional[Tuple[float, ...]] = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         states = check_names('states', self.states)
         decisions = check_names('decisions', self.decisions)
         shape = (len(decisions), len(states), len(states))
@@ -103,28 +103,29 @@ class ControlledMarkovChain:
             object.__setattr__(self, name, value)
 
     @property
-    def m(self):
+    def m(self) -> int:
         """Return the number of states m."""
         return len(self.states)
 
     @property
-    def K(self):
+    def K(self) -> int:
         """Return the number of decisions K."""
         return len(self.decisions)
 
     @property
-    def r(self):
+    def r(self) -> np.ndarray:
         """Return the expected one-step payoff ``r[k, i] = sum_j P R``, shape (K, m)."""
-        return np.einsum('kij,kij->ki', self.P, self.R)
+        return np.asarray(np.einsum('kij,kij->ki', self.P, self.R))
 
-    def strategy_names(self, strategy):
+    def strategy_names(self, strategy: Iterable[int]) -> List[str]:
         """Decision names of a 0-based strategy, one per state."""
         return [self.decisions[k] for k in strategy]
 
-    def to_dict(self):
+    def to_dict(self) -> Dict[str, Any]:
         """Plain-data form, the same layout as the YAML model file."""
-        out = {'states': list(self.states), 'decisions': list(self.decisions),
-               'P': self.P.tolist(), 'R': self.R.tolist()}
+        out: Dict[str, Any] = {
+            'states': list(self.states), 'decisions': list(self.decisions),
+            'P': self.P.tolist(), 'R': self.R.tolist()}
         if self.start is not None:
             out['start'] = self.start.tolist()
         if self.turn_angles is not None:
@@ -132,7 +133,7 @@ class ControlledMarkovChain:
         return out
 
 
-def model_from_dict(data, source='model'):
+def model_from_dict(data: Any, source: str = 'model') -> ControlledMarkovChain:
     """Build a model from the YAML layout; raise ModelError naming the field."""
     if not isinstance(data, dict):
         raise ModelError(source, type(data).__name__, 'must be a mapping with states, '
@@ -149,7 +150,7 @@ def model_from_dict(data, source='model'):
                                  turn_angles=data.get('turn_angles'))
 
 
-def load_model(path):
+def load_model(path: str) -> ControlledMarkovChain:
     """Load and validate a YAML model file (docs/interfaces.md, 'Model files')."""
     data = read_yaml(path, 'model', ModelError)
     try:
@@ -158,20 +159,22 @@ def load_model(path):
         raise ModelError(f'{path}: {e.field}', e.value, e.reason) from None
 
 
-def save_model(model, path):
+def save_model(model: ControlledMarkovChain, path: str) -> None:
     """Write a model as YAML in the documented layout."""
     with open(path, 'w', encoding='utf-8') as f:
         yaml.safe_dump(model.to_dict(), f, sort_keys=False, default_flow_style=None)
 
 
-def check_same_names(field, value, model, other):
+def check_same_names(field: str, value: Any, model: ControlledMarkovChain,
+                     other: ControlledMarkovChain) -> None:
     """Refuse ``other`` (named by ``field`` and ``value``) unless it has ``model``'s names."""
     if other.states != model.states or other.decisions != model.decisions:
         raise ModelError(field, value, 'must have the same states and decisions as the '
                          'model')
 
 
-def random_model(m, K, rng, self_loop=None, density=1.0, payoff_scale=100.0):
+def random_model(m: int, K: int, rng: np.random.Generator, self_loop: Optional[float] = None,
+                 density: float = 1.0, payoff_scale: float = 100.0) -> ControlledMarkovChain:
     """
     Draw a random model (for benchmarks and property tests).
 
@@ -193,17 +196,18 @@ def random_model(m, K, rng, self_loop=None, density=1.0, payoff_scale=100.0):
         P[:, idx, idx] += self_loop
     P /= P.sum(axis=2, keepdims=True)
     R = rng.random((K, m, m)) * payoff_scale
-    names = [f's{i + 1}' for i in range(m)]
-    decisions = [f'd{k + 1}' for k in range(K)]
+    names = tuple(f's{i + 1}' for i in range(m))
+    decisions = tuple(f'd{k + 1}' for k in range(K))
     return ControlledMarkovChain(names, decisions, P, R)
 
 
-def describe_strategy(strategy, states, decisions):
+def describe_strategy(strategy: Iterable[int], states: Sequence[str],
+                      decisions: Sequence[str]) -> str:
     """Show a strategy to people: ``(1,2): left_bumper -> back_turn_left, ...``."""
     return format_strategy(strategy) + ': ' + ', '.join(
         f'{s} -> {decisions[k]}' for s, k in zip(states, strategy))
 
 
-def format_strategy(strategy):
+def format_strategy(strategy: Iterable[int]) -> str:
     """Show a 0-based strategy as the paper does: ``(1,2)``; unknown entries as ``?``."""
     return '(' + ','.join('?' if k < 0 else str(int(k) + 1) for k in strategy) + ')'

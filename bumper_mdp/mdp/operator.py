@@ -6,6 +6,7 @@ The same :class:`ScriptedOperator` decides in ``bumper-mdp simulate`` and in the
 """
 
 import math
+from typing import Callable, List, Optional, Sequence, Tuple, TYPE_CHECKING
 
 import numpy as np
 
@@ -13,8 +14,14 @@ from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.presentations import Presentation
 from bumper_mdp.mdp.model import check_same_names
 
+if TYPE_CHECKING:
+    from bumper_mdp.mdp.model import ControlledMarkovChain
 
-def parse_strategies(text, m, K):
+#: A pure strategy: a 0-based decision per state.
+Strategy = Tuple[int, ...]
+
+
+def parse_strategies(text: str, m: int, K: int) -> List[Strategy]:
     """Parse ``"1,1 2,2"`` (1-based, one decision per state) into 0-based tuples."""
     out = []
     for word in text.split():
@@ -31,7 +38,7 @@ def parse_strategies(text, m, K):
     return out
 
 
-def random_strategy(rng, m, K):
+def random_strategy(rng: np.random.Generator, m: int, K: int) -> Strategy:
     """Draw a pure strategy uniformly (0-based; K**m of them, never enumerated)."""
     return tuple(int(k) for k in rng.integers(K, size=m))
 
@@ -44,35 +51,40 @@ class ScriptedOperator:
     real operator who does not "feel" the strategy would.
     """
 
-    def __init__(self, m, K, rng, strategies=None, epsilon=0.0):
+    def __init__(self, m: int, K: int, rng: np.random.Generator,
+                 strategies: Optional[Sequence[Strategy]] = None,
+                 epsilon: float = 0.0) -> None:
         if not 0.0 <= epsilon <= 1.0:
             raise InputError('epsilon', epsilon, 'must be in [0, 1]')
         self.m, self.K, self.rng = m, K, rng
         # None: any pure strategy, drawn uniformly (K**m of them: never enumerated)
         self.strategies = list(strategies) if strategies else None
         self.epsilon = float(epsilon)
-        self.current = None
+        self.current: Strategy = ()
         self.new_presentation()
 
-    def new_presentation(self):
+    def new_presentation(self) -> Strategy:
         """Draw the strategy demonstrated in the next presentation."""
         if self.strategies is None:
             self.current = random_strategy(self.rng, self.m, self.K)
         else:
-            self.current = self.strategies[self.rng.integers(len(self.strategies))]
+            self.current = self.strategies[int(self.rng.integers(len(self.strategies)))]
         return self.current
 
-    def decide(self, state):
+    def decide(self, state: int) -> int:
         """0-based decision in 0-based ``state``."""
         k = self.current[state]
         if self.K > 1 and self.epsilon > 0.0 and self.rng.random() < self.epsilon:
-            k = (k + 1 + self.rng.integers(self.K - 1)) % self.K
+            k = (k + 1 + int(self.rng.integers(self.K - 1))) % self.K
         return int(k)
 
 
-def simulate(model, presentations, steps, rng, strategies=None, epsilon=0.0,
-             drift_model=None, drift_at=None, teacher=None, step_noise=0.0,
-             with_step_payoffs=False):
+def simulate(model: 'ControlledMarkovChain', presentations: int, steps: int,
+             rng: np.random.Generator, strategies: Optional[Sequence[Strategy]] = None,
+             epsilon: float = 0.0, drift_model: Optional['ControlledMarkovChain'] = None,
+             drift_at: Optional[int] = None,
+             teacher: Optional[Callable[[List[Presentation]], Optional[Strategy]]] = None,
+             step_noise: float = 0.0, with_step_payoffs: bool = False) -> List[Presentation]:
     """
     Simulate ``presentations`` sessions of ``steps`` decisions by a scripted operator.
 
@@ -95,14 +107,16 @@ def simulate(model, presentations, steps, rng, strategies=None, epsilon=0.0,
     op = ScriptedOperator(model.m, model.K, rng, strategies, epsilon)
     start = model.start if model.start is not None else np.full(model.m, 1.0 / model.m)
     state = int(rng.choice(model.m, p=start))
-    out = []
+    out: List[Presentation] = []
     for q in range(presentations):
-        truth = drift_model if (drift_model is not None and q >= drift_at) else model
+        truth = drift_model if (drift_model is not None and drift_at is not None and
+                                q >= drift_at) else model
         op.new_presentation()
         chosen = teacher(out) if teacher is not None else None
         if chosen is not None:
             op.current = tuple(chosen)
-        states, decisions, payoff, paid = [state], [], 0.0, []
+        states, decisions, payoff = [state], [], 0.0
+        paid: List[float] = []
         for _ in range(steps):
             k = op.decide(state)
             nxt = int(rng.choice(model.m, p=truth.P[k, state]))

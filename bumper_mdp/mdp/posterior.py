@@ -7,7 +7,7 @@ unknowns are normal, ``N(theta, s2 C)``, with the noise variance ``s2`` estimate
 the innovations (never counted as less than ``POSTERIOR_NOISE_FLOOR`` of the mean
 |payoff|), under a prior of the payoffs' own scale (:func:`payoff_posterior`). Samples
 of both give, per sample, every strategy's mean payoff ``V`` (by
-``core.direct.policy_iteration_many`` on all samples at once): the probability that a
+``mdp.direct.policy_iteration_many`` on all samples at once): the probability that a
 strategy is the optimum is the share of samples whose optimum it is, and a credible
 interval of its ``V`` the quantiles of its ``V`` over the samples.
 
@@ -19,10 +19,17 @@ answer, and it is measured against random teaching in ``bench teaching``.
 """
 
 from dataclasses import dataclass
+from typing import Dict, Optional, Tuple, TYPE_CHECKING
 
 import numpy as np
 
 from bumper_mdp.mdp.direct import evaluate_many, policy_iteration_many
+
+if TYPE_CHECKING:
+    from bumper_mdp.mdp.inverse import OnlineEstimator
+
+#: A pure strategy: a 0-based decision per state.
+Strategy = Tuple[int, ...]
 
 
 #: Posterior samples per belief: the probability of the optimum is a share of them.
@@ -46,15 +53,16 @@ BOUND_WARMUP = 3
 class Belief:
     """What the learner believes after some presentations (strategies 0-based)."""
 
-    strategy: tuple            # optimum of the point estimates: what it would publish
-    confidence: float          # posterior probability that ``strategy`` is the optimum
-    interval: tuple            # (lo, hi) LEVEL credible interval of V of ``strategy``
-    next_demonstration: tuple  # the strategy to teach next
-    leader: tuple              # the most probable optimum
-    prob_optimal: dict         # strategy -> posterior probability of being the optimum
+    strategy: Strategy            # optimum of the point estimates: what it would publish
+    confidence: float             # posterior probability that ``strategy`` is the optimum
+    interval: Tuple[float, float]  # (lo, hi) LEVEL credible interval of V of ``strategy``
+    next_demonstration: Strategy  # the strategy to teach next
+    leader: Strategy              # the most probable optimum
+    prob_optimal: Dict[Strategy, float]  # strategy -> probability of being the optimum
 
 
-def sample(est, n, rng, scale=1.0):
+def sample(est: 'OnlineEstimator', n: int, rng: np.random.Generator,
+           scale: float = 1.0) -> Tuple[np.ndarray, np.ndarray]:
     """
     ``(P, r)`` of ``n`` posterior samples: shapes (n, K, m, m) and (n, K, m).
 
@@ -79,7 +87,7 @@ def sample(est, n, rng, scale=1.0):
     return P, r
 
 
-def noise_variance(est):
+def noise_variance(est: 'OnlineEstimator') -> float:
     """
     Return the noise variance of a presentation's payoff that the posterior assumes.
 
@@ -101,7 +109,8 @@ def noise_variance(est):
     return (n * est.s2 + NOISE_PRIOR_WEIGHT * prior) / (n + NOISE_PRIOR_WEIGHT)
 
 
-def payoff_posterior(est, floor=POSTERIOR_NOISE_FLOOR):
+def payoff_posterior(est: 'OnlineEstimator',
+                     floor: float = POSTERIOR_NOISE_FLOOR) -> Tuple[np.ndarray, np.ndarray]:
     """
     Return the mean and a square root of the covariance of the payoff unknowns.
 
@@ -127,7 +136,7 @@ def payoff_posterior(est, floor=POSTERIOR_NOISE_FLOOR):
     return V @ coef, V * np.sqrt(var)
 
 
-def nonnegative_mean(mean, root):
+def nonnegative_mean(mean: np.ndarray, root: np.ndarray) -> np.ndarray:
     """
     Project a normal's mean onto the payoffs >= 0, in the normal's own metric.
 
@@ -141,16 +150,17 @@ def nonnegative_mean(mean, root):
     A = (U[:, keep] / sv[keep]).T  # A.T @ A is the precision (on the covariance's range)
     res = lsq_linear(A, A @ mean, bounds=(0.0, np.inf),
                      method='bvls' if mean.size <= 256 else 'trf')
-    return np.maximum(res.x, 0.0) if res.status >= 0 else np.maximum(mean, 0.0)
+    return np.asarray(np.maximum(res.x, 0.0) if res.status >= 0 else np.maximum(mean, 0.0))
 
 
-def gains(P, r, strategy):
+def gains(P: np.ndarray, r: np.ndarray, strategy: Strategy) -> np.ndarray:
     """Mean payoff ``V`` of one strategy in each sample: shape (n,)."""
     g, _ = evaluate_many(P, r, np.broadcast_to(np.asarray(strategy), (P.shape[0], P.shape[2])))
     return g
 
 
-def next_demonstration(est, best, leader):
+def next_demonstration(est: 'OnlineEstimator', best: np.ndarray,
+                       leader: Strategy) -> Strategy:
     """
     Return the strategy to teach next, from the samples' optima ``best`` (n, m).
 
@@ -174,7 +184,7 @@ def next_demonstration(est, best, leader):
     return tuple(out)
 
 
-def belief_rng(seed, est):
+def belief_rng(seed: int, est: 'OnlineEstimator') -> np.random.Generator:
     """
     Return the generator of the samples after ``est.presentations`` presentations.
 
@@ -184,7 +194,8 @@ def belief_rng(seed, est):
     return np.random.default_rng([seed, est.presentations])
 
 
-def belief(est, rng, samples=SAMPLES, method='policy-iteration'):
+def belief(est: 'OnlineEstimator', rng: np.random.Generator, samples: int = SAMPLES,
+           method: str = 'policy-iteration') -> Optional[Belief]:
     """Return the learner's :class:`Belief`, or None before its first presentation."""
     if est.presentations == 0:
         return None
@@ -193,7 +204,7 @@ def belief(est, rng, samples=SAMPLES, method='policy-iteration'):
     best = policy_iteration_many(P, r, point)
     keys, counts = np.unique(best, axis=0, return_counts=True)
     prob = {tuple(int(k) for k in key): c / samples for key, c in zip(keys, counts)}
-    leader = max(prob, key=prob.get)
+    leader = max(prob, key=lambda f: prob[f])
     lo, hi = np.quantile(gains(P, r, point), [(1 - LEVEL) / 2, (1 + LEVEL) / 2])
     return Belief(point, float(prob.get(point, 0.0)), (float(lo), float(hi)),
                   next_demonstration(est, best, leader), leader, prob)

@@ -16,7 +16,7 @@ wherever it is learned. Per presentation (:meth:`LearningSession.offer`):
 
 from dataclasses import dataclass
 import math
-from typing import Callable, Dict, Optional, Tuple
+from typing import Any, Callable, Dict, Optional, Tuple
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.journal import SeenIndices
@@ -49,7 +49,7 @@ class LearningSession:
     The other keywords go to :class:`~bumper_mdp.mdp.inverse.OnlineEstimator`.
     """
 
-    def __init__(self, m: int, K: int, step_payoffs: str = 'use', **estimator) -> None:
+    def __init__(self, m: int, K: int, step_payoffs: str = 'use', **estimator: Any) -> None:
         if step_payoffs not in STEP_PAYOFFS:
             raise InputError('step_payoffs', step_payoffs, f'must be one of '
                              f'{list(STEP_PAYOFFS)}')
@@ -105,13 +105,13 @@ class LearningSession:
         return sum(s.missing() for s in self.seen.values())
 
     # -- persistence ---------------------------------------------------------------------
-    def to_dict(self) -> dict:
+    def to_dict(self) -> Dict[str, Any]:
         """Return the session as plain data: estimator, seen indices (runs), counts."""
         return {'seen': {k: v.runs for k, v in self.seen.items()}, 'counts': self.counts,
                 'estimator': self.est.to_dict()}
 
     @classmethod
-    def from_dict(cls, data: dict, m: int, K: int, step_payoffs: str = 'use',
+    def from_dict(cls, data: Dict[str, Any], m: int, K: int, step_payoffs: str = 'use',
                   where: str = 'checkpoint') -> 'LearningSession':
         """
         Inverse of :meth:`to_dict` for ``m`` states, ``K`` decisions; InputError if not.

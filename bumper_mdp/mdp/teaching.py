@@ -5,8 +5,17 @@ A simulated operator that demonstrates, in each presentation, what the learner
 suggests after the presentations before it.
 """
 
-from bumper_mdp.mdp.posterior import belief, belief_rng
+from typing import Any, List, Optional, Tuple, TYPE_CHECKING
+
+import numpy as np
+
+from bumper_mdp.io.presentations import Presentation
+from bumper_mdp.mdp.inverse import OnlineEstimator
+from bumper_mdp.mdp.posterior import Belief, belief, belief_rng, Strategy
 from bumper_mdp.mdp.session import LearningSession
+
+if TYPE_CHECKING:
+    from bumper_mdp.mdp.model import ControlledMarkovChain
 
 TEACHING = ('random', 'hints')
 
@@ -14,31 +23,34 @@ TEACHING = ('random', 'hints')
 class SimulatedLearner:
     """A learning session fed presentations as they come, keeping its belief after each."""
 
-    def __init__(self, m, K, seed=0, step_payoffs='use', **estimator):
+    def __init__(self, m: int, K: int, seed: int = 0, step_payoffs: str = 'use',
+                 **estimator: Any) -> None:
         self.session = LearningSession(m, K, step_payoffs, **estimator)
         self.seed = seed
-        self.beliefs = []   # the Belief after each presentation
+        self.beliefs: List[Optional[Belief]] = []  # the Belief after each presentation
 
     @property
-    def est(self):
+    def est(self) -> OnlineEstimator:
         """Return the session's estimator."""
         return self.session.est
 
-    def take(self, done):
+    def take(self, done: List[Presentation]) -> Optional[Belief]:
         """Learn the presentations of ``done`` not yet learned; return the last Belief."""
         for p in done[len(self.beliefs):]:
             self.session.offer(p)
             self.beliefs.append(belief(self.est, belief_rng(self.seed, self.est)))
         return self.beliefs[-1] if self.beliefs else None
 
-    def hint(self, done):
+    def hint(self, done: List[Presentation]) -> Optional[Strategy]:
         """Return the strategy to demonstrate next (None before anything was learned)."""
         b = self.take(done)
         return b.next_demonstration if b is not None else None
 
 
-def teach(model, presentations, steps, rng, teaching='random', seed=0, step_payoffs='use',
-          **simulate_kwargs):
+def teach(model: 'ControlledMarkovChain', presentations: int, steps: int,
+          rng: np.random.Generator, teaching: str = 'random', seed: int = 0,
+          step_payoffs: str = 'use',
+          **simulate_kwargs: Any) -> Tuple[List[Presentation], SimulatedLearner]:
     """
     Simulate teaching by ``teaching``; returns ``(presentations, learner)``.
 

@@ -28,7 +28,7 @@ from bumper_mdp.nodes.common import (
 from bumper_mdp.robot.reactions import DEFAULT_MANOEUVRE, Manoeuvre, manoeuvre
 
 #: The manoeuvre's runtime-settable numbers: name, description, range (defaults:
-#: core.reactions.DEFAULT_MANOEUVRE).
+#: robot.reactions.DEFAULT_MANOEUVRE).
 TUNABLE = (('forward_speed', 'cruise speed (m/s)', (0.0, 2.0)),
            ('backup_speed', 'back-up speed (m/s)', (0.0, 2.0)),
            ('backup_duration', 'back-up time (s)', (0.0, 10.0)),
