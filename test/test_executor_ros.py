@@ -7,7 +7,9 @@ from geometry_msgs.msg import Twist
 import pytest
 from std_msgs.msg import Header, Int32MultiArray
 
-from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, strategy_msg
+from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS
+
+from bumper_mdp.nodes.messages import strategy_msg
 from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros

@@ -14,7 +14,8 @@ import pytest
 from std_msgs.msg import Int32MultiArray, String
 
 from bumper_mdp.io.presentations import dumps
-from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS, strategy_msg
+from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
+from bumper_mdp.nodes.messages import strategy_msg
 from conftest import ROOT, TABLE1
 from ros_harness import get_parameters, spin_for, spin_until
 

@@ -14,7 +14,8 @@ import pytest
 from std_msgs.msg import Float64, Header, Int32MultiArray, String
 
 from bumper_mdp.app.processes import node_executable as executable
-from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, strategy_msg
+from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS
+from bumper_mdp.nodes.messages import strategy_msg
 from bumper_mdp.robot.teleop_screen import CLEAR
 from conftest import ROOT, TABLE1
 from ros_harness import spin_for, spin_until, wait_subscribed

@@ -54,7 +54,7 @@ def turns_driven(bag):
     """Return the turn of every reaction in a recording (degrees, absolute)."""
     from rosbags.highlevel import AnyReader
     from bumper_mdp.mdp.angles import wrap_angle
-    from bumper_mdp.nodes.teleop_recorder import yaw_of  # read as the recorder reads it
+    from bumper_mdp.nodes.messages import yaw_of  # read as the recorder reads it
     odom, bumps = [], []
     with AnyReader([bag]) as reader:
         conns = [c for c in reader.connections if c.topic.strip('/') in ('odom', 'bumper')]

@@ -77,6 +77,7 @@ from bumper_mdp.mdp.model import check_same_names, load_model
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, EVENTS_QOS, LATCHED_QOS, run, STREAM_QOS, subscribe,
     WHOLE_STREAM_QOS)
+from bumper_mdp.nodes.messages import set_yaw
 from bumper_mdp.robot.mux import MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED
 from bumper_mdp.robot.recording import DEFAULT_DEBOUNCE
 from bumper_mdp.sim.markov_world import MarkovWorld
@@ -428,8 +429,7 @@ class BaseSim(Node):
         msg.header.frame_id = self.frame_odom
         msg.child_frame_id = self.frame_base
         msg.pose.pose.position.x, msg.pose.pose.position.y = w.x, w.y
-        msg.pose.pose.orientation.z = math.sin(w.theta / 2)
-        msg.pose.pose.orientation.w = math.cos(w.theta / 2)
+        set_yaw(msg.pose.pose.orientation, w.theta)
         msg.twist.twist.linear.x, msg.twist.twist.angular.z = w.v, w.w
         self.odom_pub.publish(msg)
         self.path.append((w.x, w.y))

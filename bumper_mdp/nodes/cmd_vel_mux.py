@@ -29,8 +29,8 @@ from rclpy.node import Node
 from std_msgs.msg import Bool, String
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.nodes.common import (
-    declare, LATCHED_QOS, run, stamp_s, STREAM_QOS, subscribe)
+from bumper_mdp.nodes.common import declare, LATCHED_QOS, run, STREAM_QOS, subscribe
+from bumper_mdp.nodes.messages import stamp_s
 from bumper_mdp.robot.mux import (
     Arbiter, check_input, clipped, Input, MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED, PRIORITY_RANGE)
 

@@ -1,13 +1,7 @@
 """
-What the nodes share: QoS profiles, labelled arrays, the strategy message, main().
+What the nodes share: QoS profiles, parameter declaration, guarded callbacks, main().
 
-Topic layouts (docs/interfaces.md has the whole topic contract):
-
-* ``strategy`` / ``active_strategy``: ``std_msgs/Int32MultiArray``, one dim labelled
-  ``state`` of size m; ``data[i]`` is the 0-based decision in 0-based state ``i``.
-* ``payoff_estimates``: ``std_msgs/Float64MultiArray`` dims ``decision`` (K) x
-  ``state`` (m), row-major: ``r_hat[k, i]``.
-* ``transition_estimates``: dims ``decision`` x ``state`` x ``next_state``.
+Messages and the records they carry are converted in :mod:`bumper_mdp.nodes.messages`.
 """
 
 import math
@@ -20,7 +14,6 @@ from typing import Any, Dict
 
 from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Float64MultiArray, Int32MultiArray, MultiArrayDimension
 
 from bumper_mdp.io.errors import InputError, loggable
 
@@ -42,77 +35,6 @@ STREAM_QOS = QoSProfile(depth=10)
 #: commands): reliable and deep, so a busy moment queues samples instead of overwriting
 #: them (at 100x real time a depth of 10 lost whole manoeuvres, bench ros).
 WHOLE_STREAM_QOS = QoSProfile(depth=1000)
-
-
-def labelled_array(msg_type, values, dims):
-    """Fill a ``*MultiArray`` with row-major ``values`` and ``(label, size)`` dims."""
-    msg = msg_type()
-    stride = 1
-    for _, size in dims:
-        stride *= size
-    for label, size in dims:
-        msg.layout.dim.append(MultiArrayDimension(label=label, size=size, stride=stride))
-        stride //= max(size, 1)
-    msg.layout.data_offset = 0
-    msg.data = list(values)
-    return msg
-
-
-def float_array(array, labels):
-    """``Float64MultiArray`` of a numpy array with one label per axis."""
-    return labelled_array(Float64MultiArray, [float(v) for v in array.ravel()],
-                          list(zip(labels, array.shape)))
-
-
-def stamp_s(stamp):
-    """Return a builtin_interfaces/Time as seconds."""
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-def strategy_msg(strategy):
-    """``Int32MultiArray`` of a 0-based strategy (dim ``state``)."""
-    return labelled_array(Int32MultiArray, [int(k) for k in strategy],
-                          [('state', len(strategy))])
-
-
-def per_state(msg, states, what):
-    """Return the data of a message with one dim ``state``, one ``what`` per state."""
-    dims = list(msg.layout.dim)
-    if len(dims) != 1 or dims[0].label != 'state':
-        raise InputError('layout.dim', [d.label for d in dims],
-                         "must be one dimension labelled 'state'")
-    data = list(msg.data)
-    if len(data) != len(states) or dims[0].size != len(states):
-        raise InputError('data', data, f'must have one {what} per state '
-                         f'({len(states)}: {list(states)})')
-    return data
-
-
-def strategy_from_msg(msg, states, decisions):
-    """Validate a strategy message; returns the 0-based tuple or raises InputError."""
-    data = per_state(msg, states, 'decision')
-    for i, k in enumerate(data):
-        if not 0 <= k < len(decisions):
-            raise InputError(f'data[{i}]', k, f'unknown decision for state {states[i]!r}, '
-                             f'expected 0..{len(decisions) - 1}')
-    return tuple(int(k) for k in data)
-
-
-def reactions_msg(angles):
-    """``Float64MultiArray`` of a reaction strategy: dim ``state``, the turn (rad) per state."""
-    return labelled_array(Float64MultiArray, [float(a) for a in angles],
-                          [('state', len(angles))])
-
-
-def reactions_from_msg(msg, states, limits=(-math.pi, math.pi)):
-    """Validate a reaction strategy message; returns the turns (rad) or raises InputError."""
-    data = per_state(msg, states, 'turn')
-    lo, hi = limits
-    for i, a in enumerate(data):
-        if not math.isfinite(a) or not lo - 1e-9 <= a <= hi + 1e-9:
-            raise InputError(f'data[{i}]', a, f'the turn for state {states[i]!r} must be '
-                             f'within the executor\'s turn_limits [{lo:.4g}, {hi:.4g}] rad')
-    return tuple(float(a) for a in data)
 
 
 def run(node_class, args=None):

@@ -11,7 +11,9 @@ from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
+from bumper_mdp.io.errors import InputError
 from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS, STREAM_QOS
+from bumper_mdp.nodes.messages import array_from_msg
 
 #: The learner's diagnostics counters that together count the presentations it took.
 TAKEN = ('presentations', 'held', 'refused', 'repeats', 'out_of_order')
@@ -92,8 +94,11 @@ class Monitor(Node):
         return self.actives.get(self.namespaces[0])
 
     def on_payoffs(self, msg):
-        K, m = (d.size for d in msg.layout.dim)
-        self.payoffs = [list(msg.data[k * m:(k + 1) * m]) for k in range(K)]
+        """Keep the learner's payoff estimates, ``r_hat[k][i]`` (a malformed one: the last)."""
+        try:
+            self.payoffs = array_from_msg(msg, ('decision', 'state'))
+        except InputError:
+            pass
 
     def policy_presentations(self):
         """

@@ -52,8 +52,8 @@ from bumper_mdp.io.presentations import (
 from bumper_mdp.io.presentations import PAYOFFS
 from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
 from bumper_mdp.nodes.common import (
-    declare, LATCHED_QOS, PRESENTATIONS_QOS, reactions_from_msg, run, stamp_s,
-    strategy_from_msg, STREAM_QOS, subscribe)
+    declare, LATCHED_QOS, PRESENTATIONS_QOS, run, STREAM_QOS, subscribe)
+from bumper_mdp.nodes.messages import reactions_from_msg, stamp_s, strategy_from_msg
 from bumper_mdp.nodes.driver import ReactiveDriver
 from bumper_mdp.robot.reactions import describe_reactions
 from bumper_mdp.robot.teleop_screen import (

@@ -66,8 +66,8 @@ from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.mdp.posterior import SAMPLES
 from bumper_mdp.mdp.session import STEP_PAYOFFS
 from bumper_mdp.nodes.common import (
-    declare, declare_names, float_array, labelled_array, LATCHED_QOS, PRESENTATIONS_QOS,
-    reactions_msg, rejected, run, strategy_msg, STREAM_QOS, subscribe)
+    declare, declare_names, LATCHED_QOS, PRESENTATIONS_QOS, rejected, run, STREAM_QOS, subscribe)
+from bumper_mdp.nodes.messages import float_array, labelled_array, reactions_msg, strategy_msg
 from bumper_mdp.robot.discovery import (
     DEFAULT_RANGE, DEFAULT_RESOLUTION, DEFAULT_TRIAL_SHARE, ReactionSpace)
 from bumper_mdp.robot.learning import LearnerSettings, OnlineLearner, PUBLISH_WHEN

@@ -21,7 +21,8 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.nodes.common import declare, EVENTS_QOS, run, stamp_s, subscribe
+from bumper_mdp.nodes.common import declare, EVENTS_QOS, run, subscribe
+from bumper_mdp.nodes.messages import stamp_s
 from bumper_mdp.robot.scan_zones import DEFAULT_ZONES, Zone, ZoneDetector
 
 #: A scan longer than this is refused unread (a 0.1 degree lidar has 3,600 beams).

@@ -62,7 +62,8 @@ from bumper_mdp.io.presentations import (
     load_obj, presentation_to_obj, session_lines)
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, declare_names, EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, run,
-    stamp_s, STREAM_QOS, subscribe, WHOLE_STREAM_QOS)
+    STREAM_QOS, subscribe, WHOLE_STREAM_QOS)
+from bumper_mdp.nodes.messages import stamp_s, yaw_of
 from bumper_mdp.robot.recording import DEFAULT_DEBOUNCE, PAYOFFS, PresentationCutter
 
 
@@ -75,11 +76,6 @@ MAX_FRAME = 100
 MAX_POSITION = 1e6
 MAX_SPEED = 1e3
 MAX_AREA = 1e12
-
-
-def yaw_of(q):
-    """Return the heading of a quaternion (rad)."""
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 class TeleopRecorder(Node):

@@ -1,0 +1,121 @@
+"""
+Messages and the records they carry: every conversion between the two, in one place.
+
+Topic layouts (docs/interfaces.md has the whole topic contract):
+
+* ``strategy`` / ``active_strategy`` / ``best_strategy`` / ``next_demonstration``:
+  ``std_msgs/Int32MultiArray``, one dim labelled ``state`` of size m; ``data[i]`` is
+  the 0-based decision in 0-based state ``i``.
+* ``reaction_strategy`` / ``active_reactions``: ``std_msgs/Float64MultiArray``, one dim
+  ``state``; ``data[i]`` is the turn (rad, + = left) in state ``i``.
+* ``payoff_estimates``: ``std_msgs/Float64MultiArray`` dims ``decision`` (K) x
+  ``state`` (m), row-major: ``r_hat[k, i]``.
+* ``transition_estimates``: dims ``decision`` x ``state`` x ``next_state``.
+* ``presentations``: ``std_msgs/String``, one presentation as JSON
+  (:func:`bumper_mdp.io.presentations.presentation_from_obj` reads it).
+
+A conversion from a message checks it and raises InputError naming the field.
+"""
+
+import math
+
+from std_msgs.msg import Float64MultiArray, Int32MultiArray, MultiArrayDimension
+
+from bumper_mdp.io.errors import InputError
+
+
+def labelled_array(msg_type, values, dims):
+    """Fill a ``*MultiArray`` with row-major ``values`` and ``(label, size)`` dims."""
+    msg = msg_type()
+    stride = 1
+    for _, size in dims:
+        stride *= size
+    for label, size in dims:
+        msg.layout.dim.append(MultiArrayDimension(label=label, size=size, stride=stride))
+        stride //= max(size, 1)
+    msg.layout.data_offset = 0
+    msg.data = list(values)
+    return msg
+
+
+def float_array(array, labels):
+    """``Float64MultiArray`` of a numpy array with one label per axis."""
+    return labelled_array(Float64MultiArray, [float(v) for v in array.ravel()],
+                          list(zip(labels, array.shape)))
+
+
+def stamp_s(stamp):
+    """Return a builtin_interfaces/Time as seconds."""
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def strategy_msg(strategy):
+    """``Int32MultiArray`` of a 0-based strategy (dim ``state``)."""
+    return labelled_array(Int32MultiArray, [int(k) for k in strategy],
+                          [('state', len(strategy))])
+
+
+def per_state(msg, states, what):
+    """Return the data of a message with one dim ``state``, one ``what`` per state."""
+    dims = list(msg.layout.dim)
+    if len(dims) != 1 or dims[0].label != 'state':
+        raise InputError('layout.dim', [d.label for d in dims],
+                         "must be one dimension labelled 'state'")
+    data = list(msg.data)
+    if len(data) != len(states) or dims[0].size != len(states):
+        raise InputError('data', data, f'must have one {what} per state '
+                         f'({len(states)}: {list(states)})')
+    return data
+
+
+def strategy_from_msg(msg, states, decisions):
+    """Validate a strategy message; returns the 0-based tuple or raises InputError."""
+    data = per_state(msg, states, 'decision')
+    for i, k in enumerate(data):
+        if not 0 <= k < len(decisions):
+            raise InputError(f'data[{i}]', k, f'unknown decision for state {states[i]!r}, '
+                             f'expected 0..{len(decisions) - 1}')
+    return tuple(int(k) for k in data)
+
+
+def reactions_msg(angles):
+    """``Float64MultiArray`` of a reaction strategy: dim ``state``, the turn (rad) per state."""
+    return labelled_array(Float64MultiArray, [float(a) for a in angles],
+                          [('state', len(angles))])
+
+
+def reactions_from_msg(msg, states, limits=(-math.pi, math.pi)):
+    """Validate a reaction strategy message; returns the turns (rad) or raises InputError."""
+    data = per_state(msg, states, 'turn')
+    lo, hi = limits
+    for i, a in enumerate(data):
+        if not math.isfinite(a) or not lo - 1e-9 <= a <= hi + 1e-9:
+            raise InputError(f'data[{i}]', a, f'the turn for state {states[i]!r} must be '
+                             f'within the executor\'s turn_limits [{lo:.4g}, {hi:.4g}] rad')
+    return tuple(float(a) for a in data)
+
+
+def array_from_msg(msg, labels):
+    """Return the data of a labelled ``*MultiArray`` as rows: a list per leading index."""
+    dims = list(msg.layout.dim)
+    if [d.label for d in dims] != list(labels):
+        raise InputError('layout.dim', [d.label for d in dims], f'must be {list(labels)}')
+    data = list(msg.data)
+    size = 1
+    for d in dims:
+        size *= d.size
+    if len(data) != size or not dims:
+        raise InputError('data', f'{len(data)} entries', f'must be {size} (the dims)')
+    inner = size // max(dims[0].size, 1)
+    return [data[k * inner:(k + 1) * inner] for k in range(dims[0].size)]
+
+
+def yaw_of(q):
+    """Return the heading of a ``geometry_msgs/Quaternion`` (rad, REP 103)."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def set_yaw(q, yaw):
+    """Set a ``geometry_msgs/Quaternion`` to a heading about z (rad)."""
+    q.z = math.sin(yaw / 2)
+    q.w = math.cos(yaw / 2)
