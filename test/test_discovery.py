@@ -11,8 +11,8 @@ from bumper_mdp.app.cli import main as cli
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.presentations import dumps, Presentation, presentation_from_obj
 from bumper_mdp.mdp.model import load_model, model_from_dict
-from bumper_mdp.nodes.messages import reactions_msg
 from bumper_mdp.nodes.learner import Learner
+from bumper_mdp.nodes.messages import reactions_msg
 from bumper_mdp.nodes.policy_executor import PolicyExecutor
 from bumper_mdp.robot.discovery import AngleFamily, Discovery, ReactionSpace
 from bumper_mdp.robot.reactions import reaction_name

@@ -12,8 +12,8 @@ from bumper_mdp.mdp.inverse import learn, OnlineEstimator
 from bumper_mdp.mdp.operator import simulate
 from bumper_mdp.mdp.posterior import belief, belief_rng
 from bumper_mdp.mdp.teaching import teach
-from bumper_mdp.nodes.messages import strategy_msg
 from bumper_mdp.nodes.learner import Learner
+from bumper_mdp.nodes.messages import strategy_msg
 from bumper_mdp.nodes.scripted_operator import ScriptedOperatorNode
 from conftest import TABLE1
 

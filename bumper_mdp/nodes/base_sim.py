@@ -79,7 +79,7 @@ from bumper_mdp.nodes.common import (
     WHOLE_STREAM_QOS)
 from bumper_mdp.nodes.messages import set_yaw
 from bumper_mdp.robot.mux import MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED
-from bumper_mdp.robot.recording import DEFAULT_DEBOUNCE
+from bumper_mdp.robot.recording import DEFAULT_BUMPS, DEFAULT_DEBOUNCE
 from bumper_mdp.sim.markov_world import MarkovWorld
 from bumper_mdp.sim.room import check_start, load_room, RoomWorld
 
@@ -166,7 +166,7 @@ class BaseSim(Node):
                                   read_only=True)
         self.drift_file = declare(self, 'drift_file', '', 'the world it switches to (room or '
                                   'model file; empty: none)', read_only=True)
-        per = declare(self, 'bumps_per_presentation', 30, 'bumps per presentation, to '
+        per = declare(self, 'bumps_per_presentation', DEFAULT_BUMPS, 'bumps per presentation, to '
                       'count drift_at_presentation', read_only=True, int_range=(1, 1_000_000))
         self.drift_bump = per * declare(
             self, 'drift_at_presentation', 0, 'switch to drift_file after this many '

@@ -9,9 +9,9 @@ from rcl_interfaces.srv import SetParameters
 from rclpy.node import Node
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 
+from bumper_mdp.io.errors import InputError
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
-from bumper_mdp.io.errors import InputError
 from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS, STREAM_QOS
 from bumper_mdp.nodes.messages import array_from_msg
 

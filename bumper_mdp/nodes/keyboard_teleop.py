@@ -48,14 +48,14 @@ from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.presentations import (
-    finite_number, load_obj, presentation_from_obj, presentation_id)
-from bumper_mdp.io.presentations import PAYOFFS
+    finite_number, load_obj, PAYOFFS, presentation_from_obj, presentation_id)
 from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
 from bumper_mdp.nodes.common import (
     declare, LATCHED_QOS, PRESENTATIONS_QOS, run, STREAM_QOS, subscribe)
-from bumper_mdp.nodes.messages import reactions_from_msg, stamp_s, strategy_from_msg
 from bumper_mdp.nodes.driver import ReactiveDriver
+from bumper_mdp.nodes.messages import reactions_from_msg, stamp_s, strategy_from_msg
 from bumper_mdp.robot.reactions import describe_reactions
+from bumper_mdp.robot.recording import DEFAULT_BUMPS
 from bumper_mdp.robot.teleop_screen import (
     ARROWS, DEFAULT_SIZE, LINK_TIMEOUT, MOVES, REACTION_SCORES, screen, SHOWN, TeleopView)
 
@@ -75,7 +75,7 @@ class KeyboardTeleop(ReactiveDriver):
         super().__init__('keyboard_teleop', enabled=True, **kwargs)
         self.stream = stream or sys.stdin
         self.out = out or sys.stdout
-        per = declare(self, 'bumps_per_presentation', 30, "the recorder's bumps per "
+        per = declare(self, 'bumps_per_presentation', DEFAULT_BUMPS, "the recorder's bumps per "
                       'presentation, for the progress shown (0: cut by service)',
                       read_only=True, int_range=(0, 1_000_000))
         payoff = declare(self, 'payoff', 'useful_path', "the recorder's payoff (the score "

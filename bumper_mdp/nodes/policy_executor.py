@@ -31,9 +31,9 @@ from std_msgs.msg import Float64MultiArray, Int32MultiArray
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.nodes.common import declare, LATCHED_QOS, run, subscribe
+from bumper_mdp.nodes.driver import ReactiveDriver
 from bumper_mdp.nodes.messages import (
     reactions_from_msg, reactions_msg, strategy_from_msg, strategy_msg)
-from bumper_mdp.nodes.driver import ReactiveDriver
 from bumper_mdp.robot.reactions import classify_turn, describe_reactions
 
 

@@ -16,8 +16,8 @@ from std_msgs.msg import Int32MultiArray
 
 from bumper_mdp.mdp.operator import parse_strategies, ScriptedOperator
 from bumper_mdp.nodes.common import declare, LATCHED_QOS, run, subscribe
-from bumper_mdp.nodes.messages import strategy_from_msg
 from bumper_mdp.nodes.driver import ReactiveDriver
+from bumper_mdp.nodes.messages import strategy_from_msg
 
 
 class ScriptedOperatorNode(ReactiveDriver):

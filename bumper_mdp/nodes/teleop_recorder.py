@@ -64,7 +64,7 @@ from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, declare_names, EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, run,
     STREAM_QOS, subscribe, WHOLE_STREAM_QOS)
 from bumper_mdp.nodes.messages import stamp_s, yaw_of
-from bumper_mdp.robot.recording import DEFAULT_DEBOUNCE, PAYOFFS, PresentationCutter
+from bumper_mdp.robot.recording import DEFAULT_BUMPS, DEFAULT_DEBOUNCE, PAYOFFS, PresentationCutter
 
 
 #: A bump stamped further ahead of this node's clock is refused (s): the recorder
@@ -85,7 +85,7 @@ class TeleopRecorder(Node):
         super().__init__('teleop_recorder', **kwargs)
         self.states, self.decisions = declare_names(self)
         angles = declare_manoeuvre(self, self.decisions, apply=self.set_turn_angles)
-        per = declare(self, 'bumps_per_presentation', 30, 'bumps per presentation (0: '
+        per = declare(self, 'bumps_per_presentation', DEFAULT_BUMPS, 'bumps per presentation (0: '
                       'start and end by service)', read_only=True, int_range=(0, 1_000_000))
         payoff = declare(self, 'payoff', 'useful_path', 'presentation payoff',
                          read_only=True, choices=PAYOFFS)

@@ -47,6 +47,8 @@ from bumper_mdp.robot.reactions import classify_reaction, UNCLEAR_MARGIN
 #: The same bumper again within this long, with no motion, is the same contact (s);
 #: base_sim debounces its contacts by the same time.
 DEFAULT_DEBOUNCE = 0.25
+#: Bumps per presentation, the recorder's and every node's that counts them.
+DEFAULT_BUMPS = 30
 #: Bumps kept waiting for odometry; one more means odometry is lost.
 MAX_WAITING = 64
 
@@ -98,7 +100,7 @@ class Finished:
 class PresentationCutter:
     """Feed ``bump``, ``odom``, ``coverage`` and ``score``; collect ``finished``."""
 
-    def __init__(self, states, decisions, turn_angles, bumps_per_presentation=30,
+    def __init__(self, states, decisions, turn_angles, bumps_per_presentation=DEFAULT_BUMPS,
                  payoff='useful_path', debounce=DEFAULT_DEBOUNCE, discover=False):
         if payoff not in PAYOFFS:
             raise InputError('payoff', payoff, f'must be one of {list(PAYOFFS)}')
