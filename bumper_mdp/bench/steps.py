@@ -13,7 +13,7 @@ or none. Reported, per model, side by side:
   would need (only the transitions left to learn);
 * calibration: of the claims >= 0.95 over every presentation of those runs, how many
   were right;
-* hints against random teaching, with steps;
+* hints against random teaching, with steps (on more seeds: ``hint_seeds``);
 * the closed loop under drift (``bench adaptive``'s random m=4, K=3 pairs, drift at
   presentation 100 of 200, Thompson sampling, change detector on): the regret from the
   drift on, with steps, against totals only and against an oracle whose learner
@@ -105,6 +105,9 @@ def room(quick=False):
 def main(quick=False):
     """Print effort, calibration, hints and drift regret, steps against totals."""
     seeds = 6 if quick else 10
+    #: Hints against random teaching take more seeds: a run that never gets there
+    #: counts as the horizon, and 10 seeds' medians move by half with one such run.
+    hint_seeds = 6 if quick else 20
     horizon = {(4, 3): 300 if quick else 600, (5, 4): 300 if quick else 600}
     claims = []
     print(f'== step payoffs: {seeds} seeds per model, random teaching, presentations of '
@@ -122,9 +125,14 @@ def main(quick=False):
                     row[noise, use] = summary([e for e, _ in out], H)
                     if use and noise:
                         claims += [c for _, cs in out for c in cs]
+                        taught = [e for e, _ in out]
+            more, _ = models(m, K, hint_seeds)  # the first ``seeds`` are ``ms``
+            taught += [e for e, _ in pool.map(_teach, [
+                (more[s], s, H, NOISE, True, 'random') for s in range(seeds, hint_seeds)])]
             hint = pool.map(_teach, [(model, s, H, NOISE, True, 'hints')
-                                     for s, model in enumerate(ms)])
-            hm = summary([e for e, _ in hint], H)
+                                     for s, model in enumerate(more)])
+            hm, rh = summary([e for e, _ in hint], H), summary(taught, H)
+            wins = sum((h or H + 1) < (r or H + 1) for (h, _), r in zip(hint, taught))
             claims += [c for _, cs in hint for c in cs]
             print(f'  random m={m} K={K}, horizon {H}:')
             for noise in (NOISE, 0.0):
@@ -132,9 +140,10 @@ def main(quick=False):
                 print(f'    noise {noise:4g}: totals median {tm:5.1f} p90 {tp:5.1f} never '
                       f'{tn:2d} | steps median {sm:5.1f} p90 {sp:5.1f} never {sn:2d} | '
                       f'steps / totals {sm / tm:.2f}')
-            rm = row[NOISE, True][0]
-            print(f'    hints with steps (noise {NOISE:g}): median {hm[0]:5.1f} p90 '
-                  f'{hm[1]:5.1f} never {hm[2]}; hints / random {hm[0] / rm:.2f}')
+            print(f'    {hint_seeds} seeds, with steps (noise {NOISE:g}): random median '
+                  f'{rh[0]:5.1f} p90 {rh[1]:5.1f} never {rh[2]}; hints median {hm[0]:5.1f} '
+                  f'p90 {hm[1]:5.1f} never {hm[2]}; hints / random {hm[0] / rh[0]:.2f}, '
+                  f'hints sooner in {wins} of {hint_seeds} seeds')
             print(f'    a learner that knew every payoff (noise-free steps) needs '
                   f'{row[0.0, True][0]:.1f}: the transitions alone; best possible '
                   f'steps / totals at noise {NOISE:g}: '
