@@ -2,6 +2,8 @@
 
 import os
 from pathlib import Path
+import signal
+import warnings
 
 import pytest
 
@@ -58,7 +60,7 @@ def nodes(ros_log_dir):
     its own process group, logs under the test's ROS_LOG_DIR); all are stopped with
     SIGINT after the test.
     """
-    from bumper_mdp.app.processes import NodeProcess
+    from bumper_mdp.app.processes import NodeProcess, stop_processes
     started = []
 
     def start(name, params=None, **kwargs):
@@ -67,6 +69,12 @@ def nodes(ros_log_dir):
         started.append(p)
         return p
     yield start
+    running = [p for p in started if p.alive()]
+    stop_processes([p.proc for p in running])  # all at once, as ros2 launch stops them
+    for p in running:
+        if p.proc.returncode == -signal.SIGKILL:  # it ignored SIGINT for 10 s: say so
+            warnings.warn(f'{p.name} needed SIGKILL to stop; its last output: '
+                          f'{p.output()[-1500:]}')
     for p in started:
         p.close()
 
