@@ -20,59 +20,17 @@ import math
 
 import numpy as np
 
+from bumper_mdp.bench.rooms import Drive
 from bumper_mdp.io.resources import config_dir
-from bumper_mdp.mdp.angles import wrap_angle
 from bumper_mdp.robot.discovery import Discovery, ReactionSpace
-from bumper_mdp.robot.reactions import DEFAULT_MANOEUVRE, manoeuvre, reaction_name
-from bumper_mdp.sim.room import BUMPERS, load_room, RoomWorld
+from bumper_mdp.robot.reactions import reaction_name
+from bumper_mdp.sim.room import BUMPERS, load_room
 
 PRESENTATIONS, BUMPS, TEACH = 40, 8, 4
 #: The figures compare presentations 31-40 (0-based from 30).
 LATE = 30
-DT = 0.05
 #: The +-90 degree strategies an operator shows: (left bumper, right bumper) turns.
 SHOWN = [(a, b) for a in (math.pi / 2, -math.pi / 2) for b in (math.pi / 2, -math.pi / 2)]
-
-
-class Drive:
-    """A room world driven reaction by reaction, as the executor drives it."""
-
-    def __init__(self, room, seed, settings=DEFAULT_MANOEUVRE):
-        self.w = RoomWorld(room, np.random.default_rng(seed))
-        self.s = settings
-        self.t = 0.0
-        self.state = None
-
-    def _cruise(self, limit):
-        """Drive forward until a bump; return (useful path, the state bumped or None)."""
-        useful = 0.0
-        while self.t < limit:
-            x, y = self.w.x, self.w.y
-            fired = self.w.step(self.s.forward_speed, 0.0, DT)
-            self.t += DT
-            useful += math.hypot(self.w.x - x, self.w.y - y)
-            if fired:
-                return useful, BUMPERS.index(fired)
-        return useful, None
-
-    def first_bump(self):
-        """Cruise to the first bump."""
-        _, self.state = self._cruise(math.inf)
-        return self.state
-
-    def react(self, angle, limit=600.0):
-        """Run one reaction in the current state; return (turn driven, useful path, next state)."""
-        m = manoeuvre(angle, self.s.backup_speed, self.s.backup_duration, self.s.turn_rate)
-        yaw0, t0 = self.w.theta, self.t
-        while True:
-            cmd = m.command_at(self.t - t0)
-            if cmd is None:
-                break
-            self.w.step(*cmd, DT)  # a bump while reacting is not a decision's bump
-            self.t += DT
-        turn = wrap_angle(self.w.theta - yaw0)
-        useful, self.state = self._cruise(self.t + limit)
-        return turn, useful, self.state
 
 
 def present(drive, angles, bumps=BUMPS):
