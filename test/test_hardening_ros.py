@@ -1,5 +1,5 @@
 """
-Real node processes over DDS in the situations issue 7 reproduced.
+Real node processes over DDS where nodes once died or hung.
 
 A namespace with the shipped parameter file, killer messages (also as a
 transient-local backlog that greets every restart), and Ctrl-C sent to the whole
@@ -143,3 +143,15 @@ def test_ctrl_c_twice_to_every_node_ends_cleanly(ros_node, nodes, tmp_path):
     assert (bag / 'metadata.yaml').exists()  # the recorder's cleanup ran to its end
     snapshot = json.loads((tmp_path / 'c.json').read_text())
     assert snapshot['estimator']['presentations'] >= 1  # and the learner's
+
+
+def test_sigusr1_prints_a_nodes_stacks_and_leaves_it_running(ros_node, nodes):
+    """What the tests' teardown asks a node that ignored SIGINT for, before SIGKILL."""
+    mux = nodes('cmd_vel_mux', remaps={'__ns': '/usr1'})
+    assert spin_until(ros_node, lambda: '/usr1' in str(
+        ros_node.get_node_names_and_namespaces()), 20), mux.output()
+    mux.signal(signal.SIGUSR1)
+    assert spin_until(ros_node, lambda: 'most recent call first' in mux.output(), 5), \
+        mux.output()
+    assert mux.alive()
+    assert mux.stop() == 0 and 'stopped cleanly' in mux.output()

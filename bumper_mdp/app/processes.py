@@ -160,15 +160,27 @@ def ros_arguments(params=None, params_file=None, remaps=None):
 
 
 def stop_processes(procs, timeout=10.0):
-    """SIGINT to each process group, as ros2 launch does; SIGKILL what hangs."""
+    """
+    SIGINT to each process group, as ros2 launch does; SIGKILL what hangs.
+
+    Before the SIGKILL a node that hangs gets SIGUSR1, on which it prints its threads'
+    stacks into its log (``nodes.common.run``): what it was stuck in.
+    """
     for proc in procs:
         if proc.poll() is None:
             with _gone():
                 os.killpg(proc.pid, signal.SIGINT)
+    deadline = time.monotonic() + timeout
     for proc in procs:
         try:
-            proc.wait(timeout)
+            proc.wait(max(0.0, deadline - time.monotonic()))
         except subprocess.TimeoutExpired:
+            with _gone():
+                os.killpg(proc.pid, signal.SIGUSR1)
+            try:
+                proc.wait(0.5)
+            except subprocess.TimeoutExpired:
+                pass
             with _gone():
                 os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()

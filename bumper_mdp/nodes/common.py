@@ -4,6 +4,7 @@ What the nodes share: QoS profiles, parameter declaration, guarded callbacks, ma
 Messages and the records they carry are converted in :mod:`bumper_mdp.nodes.messages`.
 """
 
+import faulthandler
 import math
 import os
 import signal
@@ -54,6 +55,8 @@ def run(node_class, args=None):
     stopper = _Stopper(os.path.basename(sys.argv[0]) or node_class.__name__)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, _behind_rclpy)  # before init: rclpy chains to it
+    # SIGUSR1 prints every thread's stack: what a node that does not stop is doing
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     try:
         rclpy.init(args=args)
         try:
