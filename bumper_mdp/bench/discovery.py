@@ -75,10 +75,10 @@ def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teac
         d.learn(states, turns, steps, trial)
         out.append(sum(steps) / len(steps))
     inc = d.incumbent()
-    late = None
+    then_per = None
     if fork is not None:
-        late = [np.mean(present(fork, then, bumps)[2]) for _ in range(LATE, presentations)]
-    return np.array(out), (d.angles(inc) if inc else None), late
+        then_per = [np.mean(present(fork, then, bumps)[2]) for _ in range(LATE, presentations)]
+    return np.array(out), (d.angles(inc) if inc else None), then_per
 
 
 def fixed_runs(job):

@@ -117,17 +117,17 @@ def main(quick=False):
     with Pool(2) as pool:
         for (m, K), H in horizon.items():
             ms, _ = models(m, K, seeds)
-            row = {}
+            row, efforts = {}, {}
             for noise in (NOISE, 0.0):
                 for use in (False, True):
                     out = pool.map(_teach, [(model, s, H, noise, use, 'random')
                                             for s, model in enumerate(ms)])
-                    row[noise, use] = summary([e for e, _ in out], H)
+                    efforts[noise, use] = [e for e, _ in out]
+                    row[noise, use] = summary(efforts[noise, use], H)
                     if use and noise:
                         claims += [c for _, cs in out for c in cs]
-                        taught = [e for e, _ in out]
             more, _ = models(m, K, hint_seeds)  # the first ``seeds`` are ``ms``
-            taught += [e for e, _ in pool.map(_teach, [
+            taught = efforts[NOISE, True] + [e for e, _ in pool.map(_teach, [
                 (more[s], s, H, NOISE, True, 'random') for s in range(seeds, hint_seeds)])]
             hint = pool.map(_teach, [(model, s, H, NOISE, True, 'hints')
                                      for s, model in enumerate(more)])

@@ -60,7 +60,7 @@ from bumper_mdp.io.errors import bytes_over, InputError
 from bumper_mdp.io.journal import checkpoint_path
 from bumper_mdp.io.presentations import load_obj
 from bumper_mdp.mdp.direct import METHODS
-from bumper_mdp.mdp.exploration import DEFAULT_EXPLORATION, EXPLORATION, THOMPSON_SCALE
+from bumper_mdp.mdp.exploration import EXPLORATION
 from bumper_mdp.mdp.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, REGRESSORS
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.mdp.posterior import SAMPLES
@@ -68,8 +68,7 @@ from bumper_mdp.mdp.session import STEP_PAYOFFS
 from bumper_mdp.nodes.common import (
     declare, declare_names, LATCHED_QOS, PRESENTATIONS_QOS, rejected, run, STREAM_QOS, subscribe)
 from bumper_mdp.nodes.messages import float_array, labelled_array, reactions_msg, strategy_msg
-from bumper_mdp.robot.discovery import (
-    DEFAULT_RANGE, DEFAULT_RESOLUTION, DEFAULT_TRIAL_SHARE, ReactionSpace)
+from bumper_mdp.robot.discovery import DEFAULT_RANGE, DEFAULT_RESOLUTION, ReactionSpace
 from bumper_mdp.robot.learning import LearnerSettings, OnlineLearner, PUBLISH_WHEN
 from bumper_mdp.robot.reactions import describe_reactions
 
@@ -181,26 +180,27 @@ class Learner(Node):
                 self.dirty = True
             return apply
         core.require_identifiable = declare(
-            self, 'require_identifiable', True, 'publish a strategy only once every '
-            '(state, decision) pair has been seen', apply=setter('require_identifiable'))
-        core.publish_when = declare(self, 'publish_when', 'identifiable', 'publish the '
+            self, 'require_identifiable', core.require_identifiable, 'publish a strategy '
+            'only once every (state, decision) pair has been seen',
+            apply=setter('require_identifiable'))
+        core.publish_when = declare(self, 'publish_when', core.publish_when, 'publish the '
                                     'strategy once', choices=PUBLISH_WHEN,
                                     apply=setter('publish_when'))
-        core.threshold = declare(self, 'confidence_threshold', 0.95, 'confidence needed '
-                                 'with publish_when: confident', float_range=(0.0, 1.0),
-                                 apply=setter('threshold'))
-        core.exploration = declare(self, 'exploration', DEFAULT_EXPLORATION, 'what the '
+        core.threshold = declare(self, 'confidence_threshold', core.threshold, 'confidence '
+                                 'needed with publish_when: confident',
+                                 float_range=(0.0, 1.0), apply=setter('threshold'))
+        core.exploration = declare(self, 'exploration', core.exploration, 'what the '
                                    'executor runs after each update', choices=EXPLORATION,
                                    apply=setter('exploration'))
-        core.epsilon = declare(self, 'epsilon', 0.1, 'probability of a random strategy '
-                               'with exploration: epsilon', float_range=(0.0, 1.0),
+        core.epsilon = declare(self, 'epsilon', core.epsilon, 'probability of a random '
+                               'strategy with exploration: epsilon', float_range=(0.0, 1.0),
                                apply=setter('epsilon'))
         core.thompson_scale = declare(
-            self, 'thompson_scale', THOMPSON_SCALE, "spread of Thompson sampling's "
+            self, 'thompson_scale', core.thompson_scale, "spread of Thompson sampling's "
             "posterior sample, a share of the posterior's (1: the posterior itself; less "
             'explores less)', float_range=(0.01, 1.0), apply=setter('thompson_scale'))
         core.set_trial_share(declare(
-            self, 'max_trial_share', DEFAULT_TRIAL_SHARE, 'share of bumps reaction '
+            self, 'max_trial_share', core.trial_share, 'share of bumps reaction '
             'discovery may spend on trials', float_range=(0.0, 1.0),
             apply=core.set_trial_share))
 

@@ -24,7 +24,8 @@ from numpy.linalg import LinAlgError
 from bumper_mdp.io.errors import InputError, loggable, MultichainError, shown
 from bumper_mdp.io.journal import (
     CheckpointLock, Journal, journal_path, read_snapshot, replay, write_snapshot)
-from bumper_mdp.io.presentations import load_obj, presentation_from_obj, presentation_id
+from bumper_mdp.io.presentations import (
+    load_obj, presentation_from_obj, presentation_id, presentation_to_obj)
 from bumper_mdp.mdp.direct import Solution
 from bumper_mdp.mdp.exploration import DEFAULT_EXPLORATION, explore, THOMPSON_SCALE
 from bumper_mdp.mdp.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator
@@ -130,7 +131,6 @@ class OnlineLearner:
         s = self.settings
         p = presentation_from_obj(obj, s.states, s.decisions)
         source, index = presentation_id(obj)  # on the topic a presentation is named
-        log = self.log if journal else None
 
         def write() -> None:
             if journal and self.journal is not None:
@@ -138,8 +138,8 @@ class OnlineLearner:
                                     json.dumps(obj, separators=(',', ':')))
 
         out = self.session.offer(p, write)
-        if log is not None:
-            self._say(log, out, source, index, p.payoff)
+        if journal:
+            self._say(out, source, index, p.payoff)
         if out.kind in ('repeat', 'refused'):
             return out
         if self.discovery is not None and p.turns is not None and p.step_payoffs is not None:
@@ -149,8 +149,9 @@ class OnlineLearner:
             self.save()
         return out
 
-    def _say(self, log: Log, out: Outcome, source: str, index: int, payoff: float) -> None:
+    def _say(self, out: Outcome, source: str, index: int, payoff: float) -> None:
         """Log what became of a presentation received."""
+        log = self.log
         if out.kind == 'repeat':
             log.info(loggable(f'repeat dropped: {source} index {index}'))
         if out.skipped:
@@ -378,8 +379,7 @@ class OnlineLearner:
 
     def prime(self, files: List[str]) -> None:
         """Learn from presentation files (journalled like any other)."""
-        from bumper_mdp.io.bag import read_presentations
-        from bumper_mdp.io.presentations import presentation_to_obj
+        from bumper_mdp.io.bag import read_presentations  # rosbags: only when priming
         s = self.settings
         for path in files:
             ps, errors = read_presentations(path, s.states, s.decisions)

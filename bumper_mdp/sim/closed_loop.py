@@ -2,12 +2,8 @@
 The learner in closed loop: after some teaching, the learner's choice runs each presentation.
 
 What runs in presentation q (0-based): a random pure strategy while ``q < teach``;
-then, by ``exploration``:
-
-* ``none``: the optimum of the point estimates (certainty equivalence, the paper's rule);
-* ``thompson``: the optimum of one sample of the posterior (:mod:`bumper_mdp.mdp.posterior`)
-  tempered by ``thompson_scale`` (:data:`THOMPSON_SCALE`);
-* ``epsilon``: a random pure strategy with probability ``epsilon``, else as ``none``.
+then what ``exploration`` chooses, as the learner node chooses it
+(:mod:`bumper_mdp.mdp.exploration`: ``none``, ``thompson`` or ``epsilon``).
 
 The learner learns from every presentation, its own included. Regret sums, over the
 presentations, the true optimum's ``V`` minus ``V`` of the strategy run, with the
