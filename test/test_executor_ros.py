@@ -3,39 +3,40 @@
 import math
 import time
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import TwistStamped
 import pytest
 from std_msgs.msg import Header, Int32MultiArray
 
 from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS
-
-from bumper_mdp.nodes.messages import strategy_msg
+from bumper_mdp.nodes.messages import stamp_s, strategy_msg
 from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros
 
+# stamped commands: a turn is measured by when the executor sent them, which a busy
+# machine does not bunch up as it does their arrival
 FAST = {'backup_duration': 0.3, 'backup_speed': 0.2, 'turn_rate': 4.0,
-        'control_rate': 50.0}
+        'control_rate': 50.0, 'enable_stamped_cmd_vel': True}
 
 
 class Probe:
-    """Publishes bumps and strategies, records cmd_vel and active_strategy."""
+    """Publishes bumps and strategies, records cmd_vel and active_strategy (system clock)."""
 
     def __init__(self, node, ns):
         self.node = node
         self.cmds, self.active = [], []
         self.bump_pub = node.create_publisher(Header, f'/{ns}/bumper', EVENTS_QOS)
         self.strategy_pub = node.create_publisher(Int32MultiArray, f'/{ns}/strategy', LATCHED_QOS)
-        node.create_subscription(Twist, f'/{ns}/cmd_vel', self.on_cmd, 50)
+        node.create_subscription(TwistStamped, f'/{ns}/cmd_vel', self.on_cmd, 50)
         node.create_subscription(Int32MultiArray, f'/{ns}/active_strategy',
-                                 lambda m: self.active.append((time.monotonic(),
+                                 lambda m: self.active.append((time.time(),
                                                                list(m.data))), LATCHED_QOS)
 
     def on_cmd(self, msg):
-        self.cmds.append((time.monotonic(), msg.linear.x, msg.angular.z))
+        self.cmds.append((stamp_s(msg.header.stamp), msg.twist.linear.x, msg.twist.angular.z))
 
     def bump(self, state):
-        t = time.monotonic()
+        t = time.time()
         self.bump_pub.publish(Header(frame_id=state))
         return t
 

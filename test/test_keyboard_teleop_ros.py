@@ -9,13 +9,13 @@ import subprocess
 import termios
 import time
 
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import Twist, TwistStamped
 import pytest
 from std_msgs.msg import Float64, Header, Int32MultiArray, String
 
 from bumper_mdp.app.processes import node_executable as executable
 from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS
-from bumper_mdp.nodes.messages import strategy_msg
+from bumper_mdp.nodes.messages import stamp_s, strategy_msg
 from bumper_mdp.robot.teleop_screen import CLEAR
 from conftest import ROOT, TABLE1
 from ros_harness import spin_for, spin_until, wait_subscribed
@@ -77,14 +77,14 @@ def test_without_a_terminal_it_says_so_and_exits_cleanly():
 
 
 def test_drive_react_score_and_quit_with_q(ros_node):
-    cmds, scores = [], []
-    ros_node.create_subscription(Twist, '/kb/cmd_vel', lambda m: cmds.append(
-        (time.monotonic(), m.linear.x, m.angular.z)), 50)
+    cmds, scores = [], []  # (when it was sent, by the sender's clock, linear, angular)
+    ros_node.create_subscription(TwistStamped, '/kb/cmd_vel', lambda m: cmds.append(
+        (stamp_s(m.header.stamp), m.twist.linear.x, m.twist.angular.z)), 50)
     ros_node.create_subscription(Float64, '/kb/operator_score',
                                  lambda m: scores.append(m.data), 10)
     bump = ros_node.create_publisher(Header, '/kb/bumper', EVENTS_QOS)
     term = Terminal('-r', '__ns:=/kb', '-p', 'backup_duration:=0.3', '-p', 'turn_rate:=4.0',
-                    '-p', 'payoff:=operator_score')
+                    '-p', 'payoff:=operator_score', '-p', 'enable_stamped_cmd_vel:=true')
     try:
         assert spin_until(ros_node, lambda: '1: back_turn_left' in term.screen(), 20)
         screen = term.screen()
@@ -111,13 +111,14 @@ def test_drive_react_score_and_quit_with_q(ros_node):
         term.type(b'i')  # a driving key while the bump waits: said, not remembered
         assert spin_until(ros_node, lambda: 'a bump waits' in term.screen(), 5)
         spin_for(ros_node, 0.3)
-        t0 = time.monotonic()
+        t0 = time.time()  # the node's clock is the system clock
         term.type(b'2')
         spin_for(ros_node, 1.2)
         reaction = [c for c in cmds if c[0] >= t0]
         while reaction and reaction[0][1:] == (0.0, 0.0):  # held still until the key
             reaction.pop(0)
         assert reaction[0][1] < 0.0  # backs up
+        # as the base turns: each command holds until the next one was sent
         turn = sum(w * (t2 - t1) for (t1, _, w), (t2, _, _) in zip(reaction, reaction[1:]))
         assert turn == pytest.approx(-math.pi / 2, abs=0.35)
         assert cmds[-1][1:] == (0.0, 0.0)  # and then nothing: the 'i' was not kept

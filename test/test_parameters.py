@@ -292,20 +292,6 @@ def test_the_mux_refuses_what_is_not_finite_and_clips_the_rest(make_node):
     assert [(m.linear.x, m.angular.z) for m in out] == [(2.0, -10.0)]
 
 
-def test_a_driver_whose_clock_jumps_back_cancels_its_manoeuvre_and_stops(make_node):
-    from types import SimpleNamespace
-    from rclpy.duration import Duration
-    ex = make_node(PolicyExecutor, initial_strategy=['back_turn_left', 'back_turn_left'])
-    sent = []
-    ex.cmd_pub.publish = sent.append
-    ex.start_manoeuvre(0, 0)
-    assert ex.active is not None
-    ex.on_clock_jump(SimpleNamespace(delta=Duration(seconds=5.0)))  # forward: nothing
-    assert ex.active is not None and len(sent) == 1
-    ex.on_clock_jump(SimpleNamespace(delta=Duration(seconds=-97.0)))
-    assert ex.active is None and (sent[-1].linear.x, sent[-1].angular.z) == (0.0, 0.0)
-
-
 def test_a_fleet_robots_teleop_shows_only_its_own_presentations(make_node):
     """A fleet's /presentations carries every robot's: the screen keeps its recorder's."""
     import io

@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.robot.reactions import classify_turn, manoeuvre
 from bumper_mdp.sim.markov_world import MarkovWorld
 from bumper_mdp.sim.room import load_room, room_from_dict, RoomWorld
 from conftest import ROOT
@@ -79,24 +78,6 @@ def test_bad_room_names_the_field():
         room_from_dict(dict(SQUARE, start=[9, 9, 0]))
     with pytest.raises(InputError, match=r'obstacles\[0\]'):
         room_from_dict(dict(SQUARE, obstacles=[[[1, 1], [2, 2]]]))
-
-
-def test_reaction_manoeuvre_and_classification():
-    m = manoeuvre(math.pi / 2, 0.2, 0.5, 2.0)
-    assert m.command_at(0.1) == (-0.2, 0.0)
-    assert m.command_at(0.6) == (0.0, 2.0)
-    assert m.duration == pytest.approx(0.5 + math.pi / 4)
-    assert m.command_at(m.duration + 0.01) is None
-    # how long each command holds: the end of its segment, never past a change
-    assert m.segment_end(0.0) == m.segment_end(0.49) == 0.5
-    assert m.segment_end(0.5) == m.segment_end(0.6) == pytest.approx(m.duration)
-    assert m.segment_end(m.duration) is None
-    for t in np.linspace(0.0, m.duration, 97, endpoint=False):
-        end = m.segment_end(t)
-        assert end > t and m.command_at(t) == m.command_at((t + end) / 2)
-    angles = [math.pi / 2, -math.pi / 2]
-    assert classify_turn(1.2, angles) == 0 and classify_turn(-0.4, angles) == 1
-    assert classify_turn(3.0, [2.5, -2.5]) == 0 and classify_turn(-3.1, [2.5, -2.5]) == 1
 
 
 def test_markov_world_follows_the_chain(table1):

@@ -25,7 +25,8 @@ from bumper_mdp.io.errors import InputError
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.common import (
     declare, declare_manoeuvre, declare_names, EVENTS_QOS, STREAM_QOS, subscribe)
-from bumper_mdp.robot.reactions import DEFAULT_MANOEUVRE, Manoeuvre, manoeuvre
+from bumper_mdp.robot.reactions import (
+    DEFAULT_MANOEUVRE, Manoeuvre, manoeuvre, ManoeuvreRun)
 
 #: The manoeuvre's runtime-settable numbers: name, description, range (defaults:
 #: robot.reactions.DEFAULT_MANOEUVRE).
@@ -40,7 +41,7 @@ class RunningManoeuvre:
     """The manoeuvre running for one bump."""
 
     manoeuvre: Manoeuvre
-    start: float    # node clock, s
+    run: ManoeuvreRun  # its segments on the node clock
     state: int      # 0-based state that was bumped
     decision: int   # 0-based decision being run
 
@@ -166,13 +167,13 @@ class ReactiveDriver(Node):
         """Run decision ``k``'s manoeuvre for a bump in state ``i``."""
         m = manoeuvre(self.turn_of(i, k), self.backup_speed, self.backup_duration,
                       self.turn_rate)
-        self.active = RunningManoeuvre(m, self.now(), i, k)
+        self.active = RunningManoeuvre(m, ManoeuvreRun(m, self.now()), i, k)
         self.get_logger().debug(f'bump {self.states[i]}: {self.decisions[k]}')
-        first = m.command_at(0.0)
+        first = self.active.run.command(self.now())
         if first is None:
             self.publish(0.0, 0.0)
         else:
-            self.publish(*first, until=self.active.start + m.segment_end(0.0))
+            self.publish(first[0], first[1], until=first[2])
 
     def on_timer(self):
         """Publish the manoeuvre's command, or cruise."""
@@ -180,10 +181,9 @@ class ReactiveDriver(Node):
             return
         now = self.now()
         if self.active is not None:
-            a = self.active
-            cmd = a.manoeuvre.command_at(now - a.start)
+            cmd = self.active.run.command(now)
             if cmd is not None:
-                self.publish(*cmd, until=a.start + a.manoeuvre.segment_end(now - a.start))
+                self.publish(cmd[0], cmd[1], until=cmd[2])
                 return
             self.active = None
             self.manoeuvre_done()

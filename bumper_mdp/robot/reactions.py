@@ -70,19 +70,32 @@ class Manoeuvre:
             t -= d
         return None
 
-    def segment_end(self, t):
-        """
-        Return when the command at ``t`` s into the manoeuvre changes (s into it).
 
-        None after the manoeuvre. A controller tells the base this horizon, so a
-        lock-stepped simulator can integrate the whole segment in one step.
-        """
-        end = 0.0
-        for _, _, d in self.segments:
-            if t < d:
-                return end + d
-            t -= d
-            end += d
+class ManoeuvreRun:
+    """
+    A manoeuvre being run on a clock: what to command now, and until when.
+
+    Each segment lasts its whole duration from the moment its first command is
+    given, not from where a fixed schedule put it. A control tick that comes late
+    (a busy machine) lengthens the segment it falls in, as the base keeps doing the
+    last command it got, but never shortens the next one: a late tick at the end of
+    the back-up leaves the turn its full angle.
+    """
+
+    def __init__(self, manoeuvre, start):
+        self.manoeuvre = manoeuvre
+        self.segment = 0             # 0-based index of the running segment
+        self.segment_start = start   # clock s its first command was given
+
+    def command(self, now):
+        """Return ``(linear, angular, until)`` at clock time ``now``, or None after it."""
+        segments = self.manoeuvre.segments
+        while self.segment < len(segments):
+            v, w, d = segments[self.segment]
+            if now - self.segment_start < d:
+                return v, w, self.segment_start + d
+            self.segment += 1
+            self.segment_start = now
         return None
 
 
