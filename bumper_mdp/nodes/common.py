@@ -1,9 +1,14 @@
 """
 What the nodes share: QoS profiles, parameter declaration, guarded callbacks, main().
 
+A node's parameters can be written as a spec, one :class:`Param` record each (name,
+default, one line of doc, limits, writable), that :func:`declare_params` declares, as
+generate_parameter_library does for C++ nodes.
+
 Messages and the records they carry are converted in :mod:`bumper_mdp.nodes.messages`.
 """
 
+from dataclasses import dataclass
 import faulthandler
 import math
 import os
@@ -11,7 +16,7 @@ import signal
 import sys
 import time
 import weakref
-from typing import Any, Dict
+from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -186,6 +191,33 @@ def declare(node, name, default, description, read_only=False, check=None, apply
             node.add_on_set_parameters_callback(lambda ps: _set_parameters(runtime, ps))
         runtime[name] = (check, apply)
     return value
+
+
+@dataclass(frozen=True)
+class Param:
+    """One parameter of a node: what :func:`declare` needs, in one record."""
+
+    name: str
+    default: Any    # its type is the parameter's (a list of str: a string array)
+    doc: str        # one line, shown by ``ros2 param describe``
+    writable: bool = False  # settable at run time (else read-only)
+    choices: Optional[Tuple[str, ...]] = None
+    float_range: Optional[Tuple[float, float]] = None
+    int_range: Optional[Tuple[int, int]] = None
+
+    def declare(self, node, apply=None):
+        """Declare it on ``node``; return its value (``apply``: how a set takes effect)."""
+        ranges = {k: v for k, v in (('float_range', self.float_range),
+                                    ('int_range', self.int_range)) if v is not None}
+        return declare(node, self.name, self.default, self.doc, read_only=not self.writable,
+                       apply=apply, choices=self.choices, **ranges)
+
+
+def declare_params(node, spec: Sequence[Param],
+                   apply: Optional[Callable[[str], Callable[[Any], None]]] = None
+                   ) -> Dict[str, Any]:
+    """Declare a spec's parameters; return their values by name (``apply(name)``: setter)."""
+    return {p.name: p.declare(node, apply(p.name) if p.writable else None) for p in spec}
 
 
 def _finite_check(name, check):

@@ -57,19 +57,15 @@ from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 from std_srvs.srv import Trigger
 
 from bumper_mdp.io.errors import bytes_over, InputError
-from bumper_mdp.io.journal import checkpoint_path
 from bumper_mdp.io.presentations import load_obj
-from bumper_mdp.mdp.direct import METHODS
-from bumper_mdp.mdp.exploration import EXPLORATION
-from bumper_mdp.mdp.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, REGRESSORS
 from bumper_mdp.mdp.model import describe_strategy
-from bumper_mdp.mdp.posterior import SAMPLES
-from bumper_mdp.mdp.session import STEP_PAYOFFS
 from bumper_mdp.nodes.common import (
-    declare, declare_names, LATCHED_QOS, PRESENTATIONS_QOS, rejected, run, STREAM_QOS, subscribe)
+    declare, declare_names, declare_params, LATCHED_QOS, PRESENTATIONS_QOS, rejected, run,
+    STREAM_QOS, subscribe)
+from bumper_mdp.nodes.learner_parameters import (
+    CHOICE_ATTRIBUTES, CHOICES, LEARNING, learner_settings, NODE, REACTION_ANGLES)
 from bumper_mdp.nodes.messages import float_array, labelled_array, reactions_msg, strategy_msg
-from bumper_mdp.robot.discovery import DEFAULT_RANGE, DEFAULT_RESOLUTION, ReactionSpace
-from bumper_mdp.robot.learning import LearnerSettings, OnlineLearner, PUBLISH_WHEN
+from bumper_mdp.robot.learning import OnlineLearner
 from bumper_mdp.robot.reactions import describe_reactions
 
 
@@ -80,15 +76,8 @@ class Learner(Node):
         super().__init__('learner', **kwargs)
         self.core = OnlineLearner(self.declare_settings(), self.get_logger())
         self.states, self.decisions = self.core.settings.states, self.core.settings.decisions
-        self.max_bytes = declare(self, 'max_message_bytes', 1_000_000, 'longest '
-                                 'presentation message taken', read_only=True,
-                                 int_range=(100, 2**31 - 1))
-        self.publish_period = declare(self, 'publish_period', 0.05, 'shortest time between '
-                                      'two publications of the estimates (s)',
-                                      float_range=(0.0, 10.0),
-                                      apply=lambda v: setattr(self, 'publish_period', v))
-        prime = declare(self, 'prime_files', [''], 'presentations JSONL or rosbag2 to learn '
-                        'from at start, when there is no checkpoint', read_only=True)
+        own = declare_params(self, NODE, lambda name: lambda v: setattr(self, name, v))
+        self.max_bytes, self.publish_period = own['max_message_bytes'], own['publish_period']
         self.declare_choices()
         self.best = self.strategy = self.reactions = None  # what was published last
         self.dirty, self.last_publish = False, -1e9
@@ -104,7 +93,7 @@ class Learner(Node):
         self.diag_pub = pub(DiagnosticArray, '/diagnostics', STREAM_QOS)
         self.ack_pub = pub(String, 'learned_presentations', LATCHED_QOS)
         self.started = False  # priming and recovery publish once, when they are done
-        self.core.recover([p for p in prime if p])
+        self.core.recover([p for p in own['prime_files'] if p])
         self.started = True
         subscribe(self, String, 'presentations', self.on_presentation, PRESENTATIONS_QOS,
                   event_callbacks=SubscriptionEventCallbacks(message_lost=self.on_lost))
@@ -122,53 +111,10 @@ class Learner(Node):
     def declare_settings(self):
         """Declare the read-only parameters of the learning itself; return its settings."""
         states, decisions = declare_names(self)
-        regressor = declare(self, 'regressor', DEFAULT_REGRESSOR, 'payoff regressor',
-                            read_only=True, choices=REGRESSORS)
-        forgetting = declare(self, 'forgetting', 1.0, 'RLS and count forgetting factor '
-                             '(1: none)', read_only=True, float_range=(0.5, 1.0))
-        prior = declare(self, 'prior', 1.0, 'Dirichlet pseudo-count per row of P_hat',
-                        read_only=True, float_range=(1e-6, 1e6))
-        gate = declare(self, 'outlier_gate', DEFAULT_GATE, 'hold back a presentation whose '
-                       'payoff is this many predicted standard deviations off (0: never)',
-                       read_only=True, float_range=(0.0, 1e6))
-        step_payoffs = declare(self, 'step_payoffs', 'use', "'use': learn each step's "
-                               "payoff where a presentation has one; 'ignore': the totals "
-                               'only, as the paper', read_only=True, choices=STEP_PAYOFFS)
-        world = declare(self, 'world', '', 'what it learns about, e.g. '
-                        'room:l_shaped@<hash> (the launch and the demo set it); a '
-                        'checkpoint saved for another world is refused (empty: not '
-                        'checked)', read_only=True)
-        checkpoint = checkpoint_path(declare(
-            self, 'checkpoint', '', 'snapshot file; the journal is beside it; $ROS_HOME '
-            '(~/.ros unless set), ~ and {world} (the world as a file name) are expanded '
-            '(empty: nothing is saved)', read_only=True), world)
-        snapshot_every = declare(self, 'snapshot_every', 500, 'presentations between '
-                                 'snapshots', read_only=True, int_range=(1, 10**9))
-        method = declare(self, 'solver', 'policy-iteration', 'direct problem solver',
-                         read_only=True, choices=METHODS)
-        samples = declare(self, 'posterior_samples', SAMPLES, 'posterior samples per '
-                          'belief', read_only=True, int_range=(10, 100_000))
-        seed = declare(self, 'seed', 0, 'seed of the posterior samples (with the count '
-                       'learned: the same beliefs as bumper-mdp learn)', read_only=True,
-                       int_range=(0, 2**31 - 1))
-        discover = declare(self, 'discover', False, 'reaction discovery: learn each step '
-                           'at the turn driven, propose reactions never shown and publish '
-                           'reaction_strategy instead of strategy', read_only=True)
-        span = declare(self, 'reaction_range', list(DEFAULT_RANGE), 'reaction space: '
-                       'turns of [smallest, largest] rad either way', read_only=True)
-        if len(span) != 2:
-            raise InputError('reaction_range', list(span), 'must be [smallest, largest]')
-        resolution = declare(self, 'reaction_resolution', DEFAULT_RESOLUTION, 'reaction '
-                             'space: rad between two candidate turns', read_only=True)
-        listed = declare(self, 'reaction_angles', Parameter.Type.DOUBLE_ARRAY, 'reaction '
-                         'space as a list of turns (rad, + = left); unset: reaction_range '
-                         'and reaction_resolution', read_only=True)
-        space = ReactionSpace.from_list(listed) if listed is not None else \
-            ReactionSpace.from_range(span[0], span[1], resolution)
-        return LearnerSettings(
-            tuple(states), tuple(decisions), step_payoffs, regressor, forgetting, prior,
-            gate, method, samples, seed, world, checkpoint, snapshot_every,
-            space if discover else None)
+        values = declare_params(self, LEARNING)
+        listed = declare(self, REACTION_ANGLES[0], Parameter.Type.DOUBLE_ARRAY,
+                         REACTION_ANGLES[1], read_only=True)
+        return learner_settings(states, decisions, values, listed)
 
     def declare_choices(self):
         """Declare the writable parameters of what is published; they apply at once."""
@@ -176,33 +122,15 @@ class Learner(Node):
 
         def setter(name):
             def apply(value):
-                setattr(core, name, value)
+                if name == 'max_trial_share':
+                    core.set_trial_share(value)
+                else:
+                    setattr(core, CHOICE_ATTRIBUTES.get(name, name), value)
                 self.dirty = True
             return apply
-        core.require_identifiable = declare(
-            self, 'require_identifiable', core.require_identifiable, 'publish a strategy '
-            'only once every (state, decision) pair has been seen',
-            apply=setter('require_identifiable'))
-        core.publish_when = declare(self, 'publish_when', core.publish_when, 'publish the '
-                                    'strategy once', choices=PUBLISH_WHEN,
-                                    apply=setter('publish_when'))
-        core.threshold = declare(self, 'confidence_threshold', core.threshold, 'confidence '
-                                 'needed with publish_when: confident',
-                                 float_range=(0.0, 1.0), apply=setter('threshold'))
-        core.exploration = declare(self, 'exploration', core.exploration, 'what the '
-                                   'executor runs after each update', choices=EXPLORATION,
-                                   apply=setter('exploration'))
-        core.epsilon = declare(self, 'epsilon', core.epsilon, 'probability of a random '
-                               'strategy with exploration: epsilon', float_range=(0.0, 1.0),
-                               apply=setter('epsilon'))
-        core.thompson_scale = declare(
-            self, 'thompson_scale', core.thompson_scale, "spread of Thompson sampling's "
-            "posterior sample, a share of the posterior's (1: the posterior itself; less "
-            'explores less)', float_range=(0.01, 1.0), apply=setter('thompson_scale'))
-        core.set_trial_share(declare(
-            self, 'max_trial_share', core.trial_share, 'share of bumps reaction '
-            'discovery may spend on trials', float_range=(0.0, 1.0),
-            apply=core.set_trial_share))
+        for name, value in declare_params(self, CHOICES, setter).items():
+            setter(name)(value)
+        self.dirty = False
 
     @property
     def est(self):

@@ -80,16 +80,18 @@ class OnlineLearner:
     ``require_identifiable``; :meth:`set_trial_share` for reaction discovery.
     """
 
+    # the writable settings' defaults (the node's parameters take theirs from here)
+    exploration: str = DEFAULT_EXPLORATION
+    epsilon: float = 0.1
+    thompson_scale: float = THOMPSON_SCALE
+    publish_when: str = 'identifiable'
+    threshold: float = 0.95
+    require_identifiable: bool = True
+    trial_share: float = DEFAULT_TRIAL_SHARE
+
     def __init__(self, settings: LearnerSettings, log: Log) -> None:
         self.settings = settings
         self.log = log
-        self.exploration = DEFAULT_EXPLORATION
-        self.epsilon = 0.1
-        self.thompson_scale = THOMPSON_SCALE
-        self.publish_when = 'identifiable'
-        self.threshold = 0.95
-        self.require_identifiable = True
-        self.trial_share = DEFAULT_TRIAL_SHARE
         self.journal: Optional[Journal] = None
         self.lock: Optional[CheckpointLock] = None
         self.reset()
