@@ -70,7 +70,9 @@ def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teac
             angles = SHOWN[rng.integers(len(SHOWN))]
         else:
             f, trial = d.choose(rng, bumps)
-            angles = d.angles(f)
+            # a state never bumped while taught: nothing to run there yet, the
+            # operator shows one more presentation
+            angles = d.angles(f) if f is not None else SHOWN[rng.integers(len(SHOWN))]
         states, turns, steps = present(drive, angles, bumps)
         d.learn(states, turns, steps, trial)
         out.append(sum(steps) / len(steps))
