@@ -5,10 +5,15 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from bumper_mdp.app.cli import main
+from bumper_mdp.io.presentations import dumps, Presentation
+from bumper_mdp.mdp.operator import simulate
 from conftest import TABLE1
+
+NAMES = (('left_bumper', 'right_bumper'), ('back_turn_left', 'back_turn_right'))
 
 
 def run_json(capsys, *argv):
@@ -211,3 +216,35 @@ def test_simulate_writes_step_payoffs_and_learn_says_what_it_learned_from(tmp_pa
     with pytest.raises(SystemExit):
         main(['learn', '--model', str(TABLE1), str(steps), '--step-payoffs', 'some'])
     assert main(['simulate', str(TABLE1), '--out', str(steps), '--step-noise', 'nan']) == 2
+
+
+def test_learn_on_overflowing_payoffs_prints_valid_json(tmp_path, capsys, table1):
+    ps = simulate(table1, 20, 30, np.random.default_rng(5))
+    path = tmp_path / 'p.jsonl'
+    lines = [dumps(p, *NAMES) for p in ps]
+    lines.insert(10, dumps(Presentation(ps[0].states, ps[0].decisions, 1.7e308), *NAMES))
+    lines.insert(11, dumps(Presentation(ps[0].states, ps[0].decisions, -1.7e308), *NAMES))
+    path.write_text('\n'.join(lines) + '\n')
+    assert main(['learn', '--model', str(TABLE1), str(path), '--json']) == 0
+    out = capsys.readouterr().out
+    assert 'NaN' not in out and 'Infinity' not in out
+    data = json.loads(out)
+    assert data['strategy_index'] == [1, 2] and data['presentations'] >= 20
+
+
+def test_learn_reports_binary_and_nested_lines_and_uses_the_good(tmp_path, capsys, table1):
+    ps = simulate(table1, 6, 30, np.random.default_rng(6))
+    path = tmp_path / 'p.jsonl'
+    with open(path, 'wb') as f:
+        for n, p in enumerate(ps):
+            f.write(dumps(p, *NAMES).encode() + b'\n')
+            if n == 1:
+                f.write(b'\xff\xfe\x00binary\x89PNG\n')
+            if n == 3:
+                f.write(b'[' * 50000 + b']' * 50000 + b'\n')
+    assert main(['learn', '--model', str(TABLE1), str(path), '--json']) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)['presentations'] == 6
+    assert f'{path}:3: encoding: not UTF-8' in captured.err
+    assert f'{path}:6: json: nested too deeply' in captured.err
+    assert 'Traceback' not in captured.err

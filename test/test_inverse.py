@@ -140,3 +140,72 @@ def test_checkpoint_round_trip_continues_identically(table1):
 def test_checkpoint_of_another_kind_is_refused():
     with pytest.raises(InputError, match='format'):
         OnlineEstimator.from_dict({'format': 'something/else'})
+
+
+# -- hostile payoffs: the gate holds back what would poison the estimates -------------
+def test_an_absurd_payoff_is_held_back_and_does_not_flip_the_strategy(table1):
+    ps = simulate(table1, 60, 30, np.random.default_rng(3))
+    clean = learn(ps, 2, 2)
+    est = OnlineEstimator(2, 2)
+    for q, p in enumerate(ps):
+        if q == 20:
+            step = est.update(Presentation(p.states, p.decisions, 5e6))  # 1.7e5 per step
+            assert step.outcome == 'held' and step.z > 1e3
+            with pytest.raises(InputError, match='beyond any payoff of 30 steps'):
+                est.update(Presentation(p.states, p.decisions, 1e12))  # refused outright
+        est.update(p)
+    assert est.outliers == 1 and est.changes == 0 and not est.held
+    assert tuple(est.solve().strategy) == tuple(clean.solve().strategy) == (0, 1)
+    assert np.allclose(est.r_hat, clean.r_hat)
+
+
+def test_overflowing_payoffs_never_make_the_estimates_non_finite(table1):
+    ps = simulate(table1, 5, 30, np.random.default_rng(4))
+    for warm in (0, 5):  # first thing it sees, or after some learning
+        est = learn(ps[:warm], 2, 2)
+        for v in (1.7e308, -1.7e308, 1.7e308, -1.7e308):
+            try:
+                est.update(Presentation(ps[0].states, ps[0].decisions, v))
+            except InputError as e:
+                assert e.field == 'payoff'
+            assert np.isfinite(est.r_hat).all() and np.isfinite(est.rls.C).all()
+        json.dumps(est.to_dict(), allow_nan=False)  # a checkpoint without NaN
+        assert np.isfinite(est.solve().mean_payoff)
+
+
+def test_a_lasting_change_still_gets_through_the_gate(table1, table1_swapped):
+    drift = table1_swapped
+    for seed in range(5):
+        ps = simulate(table1, 150, 30, np.random.default_rng(seed), drift_model=drift,
+                      drift_at=50)
+        est = learn(ps, 2, 2, forgetting=0.9)
+        assert tuple(est.solve().strategy) == (1, 0)  # the new optimum
+        assert est.changes >= 1
+        gated = learn(ps, 2, 2, forgetting=0.9, gate=0.0)  # the gate off: same answer
+        assert tuple(gated.solve().strategy) == (1, 0)
+
+
+def test_outliers_that_contradict_each_other_are_no_change_of_the_world(table1):
+    """Twenty valid, three wild (each within the bounds), twenty valid: as if never sent."""
+    ps = simulate(table1, 40, 30, np.random.default_rng(11))
+    clean = learn(ps, 2, 2)
+    for wild in ((3e7, -2e7, 2.9e7), (2.5e7, 2.5e7 * 0.001, -1e7)):
+        est = OnlineEstimator(2, 2)
+        for q, p in enumerate(ps):
+            if q == 20:
+                for v in wild:
+                    est.update(Presentation(p.states, p.decisions, v))
+            est.update(p)
+        assert est.changes == 0 and est.outliers == 3, wild
+        assert np.allclose(est.r_hat, clean.r_hat, rtol=0.01)
+
+
+def test_a_lasting_change_is_still_followed(table1, table1_swapped):
+    """Presentations that agree with each other (a new world) are a change, as before."""
+    before = simulate(table1, 30, 30, np.random.default_rng(12))
+    after = simulate(table1_swapped, 40, 30, np.random.default_rng(13))
+    est = OnlineEstimator(2, 2)
+    for p in before + after:
+        est.update(p)
+    assert est.changes >= 1
+    assert tuple(est.solve().strategy) == (1, 0)  # the swapped world's optimum, (2,1)
