@@ -47,16 +47,18 @@ def present(drive, angles, bumps=BUMPS):
 
 
 def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teach=TEACH,
-        fixed=None, then=None):
+        fixed=None, then=None, switch=None):
     """
     Return the path per bump of each presentation and the final incumbent's angles.
 
+    ``fixed``: a strategy driven from the start instead (no operator). ``switch``: a
+    strategy driven after the operator's presentations instead of discovery's.
     ``then``: a fixed strategy also driven, on a copy of the world taken after
     presentation 30, over presentations 31-40; its path per bump of those is returned
     third (None without ``then``).
     """
     rng = np.random.default_rng(seed + 1000)
-    d = Discovery(len(BUMPERS), space or ReactionSpace.from_list(fixed), share)
+    d = Discovery(len(BUMPERS), space or ReactionSpace.from_list(fixed or switch), share)
     drive = Drive(room, seed)
     drive.first_bump()
     out, fork = [], None
@@ -68,6 +70,8 @@ def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teac
             angles = fixed
         elif q < teach:
             angles = SHOWN[rng.integers(len(SHOWN))]
+        elif switch is not None:
+            angles = switch
         else:
             f, trial = d.choose(rng, bumps)
             # a state never bumped while taught: nothing to run there yet, the
@@ -89,6 +93,12 @@ def fixed_runs(job):
     return run(load_room(path), seed, None, 0.0, fixed=angles)[0]
 
 
+def switched_runs(job):
+    """Per-presentation path per bump of a strategy run once the operator has taught."""
+    path, angles, seed = job
+    return run(load_room(path), seed, None, 0.0, switch=angles)[0]
+
+
 def discovery_runs(job):
     """
     Return the learner's path per bump in each presentation, its choice and the oracle's.
@@ -98,6 +108,17 @@ def discovery_runs(job):
     """
     path, space, share, seed, oracle = job
     return run(load_room(path), seed, space, share, then=oracle)
+
+
+def mirror_symmetric(space):
+    """
+    Return the strategies "left bumper turns a, right bumper -a" of the space's members.
+
+    The right bumper's turn is the space's own member nearest -a: turning around is
+    one reaction, +180 degrees, as the robot runs it (a strategy with -180 would be
+    one the robot could never be told to run).
+    """
+    return list(dict.fromkeys((a, space.angles[space.nearest(-a)]) for a in space.angles))
 
 
 def late(per):
@@ -111,8 +132,10 @@ def main(quick=False, workers=2):
     step = math.radians(45 if quick else 15)
     space = ReactionSpace.from_range(math.radians(45), math.pi, step)
     seeds = list(range(1, 3 if quick else 6))
+    held_out = [s + len(seeds) for s in seeds]  # for the strategies chosen on ``seeds``
     rooms = sorted((config_dir() / 'rooms').glob('*.yaml'))
-    mirrored = [(a, -a) for a in space.angles]  # left bumper a, right bumper -a
+    mirrored = mirror_symmetric(space)
+    around = (math.pi, math.pi)
     print(f'== reaction discovery: {PRESENTATIONS} presentations of {BUMPS} bumps, the '
           f'first {TEACH} shown by an operator (a random +-90 degree strategy each); '
           f'reaction space: turns of 45-180 degrees either way every '
@@ -131,7 +154,7 @@ def main(quick=False, workers=2):
                 by[f] = runs[n * len(seeds):(n + 1) * len(seeds)]
         for path in rooms:
             by = {}
-            drive_all(SHOWN + mirrored, by)
+            drive_all(SHOWN + mirrored + [around], by)
             fixed = list(by)
             value = {f: float(np.median([late(p) for p in by[f]])) for f in fixed}
             best = max(fixed, key=lambda f: value[f])
@@ -143,17 +166,29 @@ def main(quick=False, workers=2):
                 best = max(sweep, key=lambda f: value[f])
             fixed = list(by)
             early = {f: float(np.median([p[:10].mean() for p in by[f]])) for f in fixed}
-            around = (math.pi, -math.pi)
             best90 = max(SHOWN, key=lambda f: value[f])
             whole90 = float(np.median([p.mean() for p in by[best90]]))
             oracle_f = max(fixed, key=lambda f: value[f])
             learned = pool.map(discovery_runs, [(path, space, 0.2, s, oracle_f)
                                                 for s in seeds])
+            # the oracle's strategy once the operator has taught (what a robot that
+            # switched to it at once would make), and everything on the held-out seeds
+            switched = pool.map(switched_runs, [(path, oracle_f, s) for s in seeds])
+            fresh = pool.map(fixed_runs, [(path, f, s) for f in (oracle_f, best90)
+                                          for s in held_out])
+            fresh_robot = pool.map(discovery_runs, [(path, space, 0.2, s, None)
+                                                    for s in held_out])
+            k = len(held_out)
+            fresh_oracle = float(np.median([late(p) for p in fresh[:k]]))
+            fresh90 = float(np.median([late(p) for p in fresh[k:]]))
+            fresh_rob = float(np.median([late(p) for p, _, _ in fresh_robot]))
+            spread = ' '.join(f'{late(p):.2f}' for p in by[oracle_f])
             robot = float(np.median([late(p) for p, _, _ in learned]))
             worst = float(np.median([min(p[q:q + 10].mean()
                                          for q in range(TEACH, len(p) - 9))
                                      for p, _, _ in learned]))
             there = float(np.median([np.mean(o) for _, _, o in learned]))
+            after = float(np.median([late(p) for p in switched]))
             print(f'  {load_room(path).name:<10} oracle {value[oracle_f]:5.2f} '
                   f'{shown(oracle_f)}, best +-90 {value[best90]:5.2f} {shown(best90)} '
                   f'(all 40: {whole90:4.2f}); robot {robot:5.2f} = '
@@ -164,6 +199,13 @@ def main(quick=False, workers=2):
             print(f'  {"":<10} the oracle\'s strategy driven from where the robot is after '
                   f'presentation 30: {there:5.2f} in 31-40; robot / that '
                   f'{robot / there:4.2f}', flush=True)
+            print(f'  {"":<10} the oracle per seed {spread}; its strategy run once the '
+                  f'operator has taught: {after:5.2f} (robot / that {robot / after:4.2f})',
+                  flush=True)
+            print(f'  {"":<10} held-out seeds {held_out[0]}-{held_out[-1]}: oracle\'s '
+                  f'strategy {fresh_oracle:5.2f}, best +-90\'s {fresh90:5.2f}, robot '
+                  f'{fresh_rob:5.2f} = {fresh_rob / fresh_oracle:4.2f} x oracle, '
+                  f'{fresh_rob / fresh90:4.2f} x +-90', flush=True)
             print(f'  {"":<10} presentations 1-10: oracle\'s {early[oracle_f]:5.2f}, best '
                   f'+-90\'s {early[best90]:5.2f}; turning around {early[around]:5.2f} in '
                   f'1-10, {value[around]:5.2f} in 31-40', flush=True)
