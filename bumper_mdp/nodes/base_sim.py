@@ -75,8 +75,8 @@ from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.resources import config_path
 from bumper_mdp.mdp.model import check_same_names, load_model
 from bumper_mdp.nodes.common import (
-    declare, declare_manoeuvre, EVENTS_QOS, LATCHED_QOS, run, STREAM_QOS, subscribe,
-    WHOLE_STREAM_QOS)
+    declare_manoeuvre, declare_params, EVENTS_QOS, LATCHED_QOS, Param, run, STREAM_QOS,
+    subscribe, WHOLE_STREAM_QOS)
 from bumper_mdp.nodes.messages import set_yaw
 from bumper_mdp.robot.mux import MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED
 from bumper_mdp.robot.recording import DEFAULT_BUMPS, DEFAULT_DEBOUNCE
@@ -86,6 +86,68 @@ from bumper_mdp.sim.room import check_start, load_room, RoomWorld
 
 #: The longest stretch of simulated time one promised command is integrated (s).
 MAX_HORIZON = 10.0
+
+
+#: Its parameters (``turn_angles`` too in the markov world: ``declare_manoeuvre``).
+PARAMETERS = (
+    Param('world', 'room', 'simulated world', choices=('room', 'markov'), attr='world_kind'),
+    Param('room_file', '', 'room YAML (empty: the shipped config/rooms/square.yaml)',
+          attr='room_file'),
+    Param('model_file', '', 'model YAML for the markov world (empty: the paper Table 1)',
+          attr='model_file'),
+    # read by reset_world, so ~/reset uses the new one
+    Param('seed', 0, 'random seed; applied by ~/reset', writable=True,
+          int_range=(0, 2**31 - 1)),
+    Param('time_step', 0.02, 'simulated seconds per step', float_range=(1e-4, 1.0),
+          attr='dt'),
+    Param('publish_clock', False, 'publish /clock and run on simulated time',
+          attr='publish_clock'),
+    Param('real_time_factor', 1.0, 'simulated seconds per wall second (with publish_clock)',
+          float_range=(0.01, 10000.0), attr='rtf'),
+    Param('odom_rate', 20.0, 'odometry rate, Hz of sim time', float_range=(0.1, 1000.0),
+          attr='odom_rate'),
+    Param('cmd_vel_timeout', 0.5, 'stop when cmd_vel is silent this long (s; 0: never, as '
+          'a twist_mux timeout of 0)', writable=True, float_range=(0.0, 60.0),
+          attr='timeout'),
+    Param('robot_radius', 0.17, 'robot disc radius (m)', float_range=(0.01, 2.0),
+          attr='radius'),
+    Param('metres_per_payoff', 1.0, 'markov world: forward travel per payoff unit (m)',
+          float_range=(1e-6, 1e6), attr='metres_per_payoff'),
+    Param('bump_repeat', 2.0, 'repeat the bump event while the robot keeps pushing forward '
+          'this long (s, 0: never)', writable=True, float_range=(0.0, 600.0), attr='repeat'),
+    Param('bump_debounce', DEFAULT_DEBOUNCE, 'a contact within this long after the bumper '
+          'was released is the same contact, no new bump (s, 0: every contact is a bump)',
+          writable=True, float_range=(0.0, 10.0), attr='debounce'),
+    Param('lockstep', False, 'with publish_clock: one time step per cmd_vel message (see '
+          'lockstep_timeout)', attr='lockstep'),
+    Param('lockstep_timeout', 0.05, 'lockstep: step anyway after this long without a '
+          'command (wall s)', writable=True, float_range=(0.0, 60.0),
+          attr='lockstep_timeout'),
+    Param('enable_stamped_cmd_vel', False, 'subscribe cmd_vel as TwistStamped',
+          attr='stamped'),
+    # a real base saturates its wheels; an absurd command must not stall the steps
+    Param('max_linear_speed', MAX_LINEAR_SPEED, 'commands are clipped to this speed (m/s)',
+          float_range=(0.01, 10.0), attr='max_v'),
+    Param('max_angular_speed', MAX_ANGULAR_SPEED, 'commands are clipped to this turn rate '
+          '(rad/s)', float_range=(0.01, 100.0), attr='max_w'),
+    Param('scan_rate', 5.0, 'room world: laser scans per second of sim time (0: none)',
+          float_range=(0.0, 100.0), attr='scan_rate'),
+    Param('scan_rays', 360, 'beams per scan', int_range=(1, 100_000), attr='scan_rays'),
+    Param('scan_range_min', 0.12, 'nearest range read (m)', float_range=(0.0, 100.0)),
+    Param('scan_range_max', 3.5, 'farthest range read (m)', float_range=(0.01, 1000.0)),
+    Param('scan_frame', 'base_scan', 'laser frame (at the robot centre, axes as base_link)',
+          attr='frame_scan'),
+    Param('odom_frame', 'odom', 'odometry frame', attr='frame_odom'),
+    Param('base_frame', 'base_link', 'robot frame', attr='frame_base'),
+    Param('drift_file', '', 'the world it switches to (room or model file; empty: none)',
+          attr='drift_file'),
+    Param('bumps_per_presentation', DEFAULT_BUMPS, 'bumps per presentation, to count '
+          'drift_at_presentation', int_range=(1, 1_000_000)),
+    Param('drift_at_presentation', 0, 'switch to drift_file after this many presentations '
+          '(0: never)', int_range=(0, 10**9)),
+    Param('drift_at_time', 0.0, "switch to drift_file at this time of the world's clock "
+          '(s, 0: never)', float_range=(0.0, 1e9), attr='drift_time'),
+)
 
 
 @dataclass
@@ -101,79 +163,10 @@ class BaseSim(Node):
 
     def __init__(self, **kwargs):
         super().__init__('base_sim', **kwargs)
-        self.world_kind = declare(self, 'world', 'room', 'simulated world', read_only=True,
-                                  choices=('room', 'markov'))
-        self.room_file = declare(self, 'room_file', '', 'room YAML (empty: the shipped '
-                                 'config/rooms/square.yaml)', read_only=True)
-        self.model_file = declare(self, 'model_file', '', 'model YAML for the markov world '
-                                  '(empty: the paper Table 1)', read_only=True)
-        declare(self, 'seed', 0, 'random seed; applied by ~/reset', int_range=(0, 2**31 - 1),
-                apply=lambda v: None)  # read by reset_world, so ~/reset uses the new one
-        self.dt = declare(self, 'time_step', 0.02, 'simulated seconds per step',
-                          read_only=True, float_range=(1e-4, 1.0))
-        self.publish_clock = declare(self, 'publish_clock', False, 'publish /clock and run '
-                                     'on simulated time', read_only=True)
-        self.rtf = declare(self, 'real_time_factor', 1.0, 'simulated seconds per wall second '
-                           '(with publish_clock)', read_only=True, float_range=(0.01, 10000.0))
-        self.odom_rate = declare(self, 'odom_rate', 20.0, 'odometry rate, Hz of sim time',
-                                 read_only=True, float_range=(0.1, 1000.0))
-        self.timeout = declare(self, 'cmd_vel_timeout', 0.5, 'stop when cmd_vel is silent '
-                               'this long (s; 0: never, as a twist_mux timeout of 0)',
-                               float_range=(0.0, 60.0),
-                               apply=lambda v: setattr(self, 'timeout', v))
-        self.radius = declare(self, 'robot_radius', 0.17, 'robot disc radius (m)',
-                              read_only=True, float_range=(0.01, 2.0))
-        self.metres_per_payoff = declare(self, 'metres_per_payoff', 1.0, 'markov world: '
-                                         'forward travel per payoff unit (m)', read_only=True,
-                                         float_range=(1e-6, 1e6))
-        self.repeat = declare(self, 'bump_repeat', 2.0, 'repeat the bump event while the '
-                              'robot keeps pushing forward this long (s, 0: never)',
-                              float_range=(0.0, 600.0),
-                              apply=lambda v: setattr(self, 'repeat', v))
-        self.debounce = declare(self, 'bump_debounce', DEFAULT_DEBOUNCE, 'a contact within '
-                                'this long after the bumper was released is the same '
-                                'contact, no new bump (s, 0: every contact is a bump)',
-                                float_range=(0.0, 10.0),
-                                apply=lambda v: setattr(self, 'debounce', v))
-        self.lockstep = declare(self, 'lockstep', False, 'with publish_clock: one time step '
-                                'per cmd_vel message (see lockstep_timeout)', read_only=True)
-        self.lockstep_timeout = declare(
-            self, 'lockstep_timeout', 0.05, 'lockstep: step anyway after this long without '
-            'a command (wall s)', float_range=(0.0, 60.0),
-            apply=lambda v: setattr(self, 'lockstep_timeout', v))
-        self.stamped = declare(self, 'enable_stamped_cmd_vel', False,
-                               'subscribe cmd_vel as TwistStamped', read_only=True)
-        # a real base saturates its wheels; an absurd command must not stall the steps
-        self.max_v = declare(self, 'max_linear_speed', MAX_LINEAR_SPEED, 'commands are '
-                             'clipped to this speed (m/s)', read_only=True,
-                             float_range=(0.01, 10.0))
-        self.max_w = declare(self, 'max_angular_speed', MAX_ANGULAR_SPEED, 'commands are '
-                             'clipped to this turn rate (rad/s)', read_only=True,
-                             float_range=(0.01, 100.0))
-        self.scan_rate = declare(self, 'scan_rate', 5.0, 'room world: laser scans per '
-                                 'second of sim time (0: none)', read_only=True,
-                                 float_range=(0.0, 100.0))
-        self.scan_rays = declare(self, 'scan_rays', 360, 'beams per scan', read_only=True,
-                                 int_range=(1, 100_000))
-        self.scan_limits = (declare(self, 'scan_range_min', 0.12, 'nearest range read (m)',
-                                    read_only=True, float_range=(0.0, 100.0)),
-                            declare(self, 'scan_range_max', 3.5, 'farthest range read (m)',
-                                    read_only=True, float_range=(0.01, 1000.0)))
-        self.frame_scan = declare(self, 'scan_frame', 'base_scan', 'laser frame (at the '
-                                  'robot centre, axes as base_link)', read_only=True)
-        self.frame_odom = declare(self, 'odom_frame', 'odom', 'odometry frame', read_only=True)
-        self.frame_base = declare(self, 'base_frame', 'base_link', 'robot frame',
-                                  read_only=True)
-        self.drift_file = declare(self, 'drift_file', '', 'the world it switches to (room or '
-                                  'model file; empty: none)', read_only=True)
-        per = declare(self, 'bumps_per_presentation', DEFAULT_BUMPS, 'bumps per presentation, to '
-                      'count drift_at_presentation', read_only=True, int_range=(1, 1_000_000))
-        self.drift_bump = per * declare(
-            self, 'drift_at_presentation', 0, 'switch to drift_file after this many '
-            'presentations (0: never)', read_only=True, int_range=(0, 10**9))
-        self.drift_time = declare(self, 'drift_at_time', 0.0, "switch to drift_file at this "
-                                  "time of the world's clock (s, 0: never)", read_only=True,
-                                  float_range=(0.0, 1e9))
+        values = declare_params(self, PARAMETERS,
+                                apply=lambda name: (lambda v: None) if name == 'seed' else None)
+        self.scan_limits = (values['scan_range_min'], values['scan_range_max'])
+        self.drift_bump = values['bumps_per_presentation'] * values['drift_at_presentation']
         if self.world_kind == 'markov':
             self.model = load_model(self.model_file or config_path('paper_table1.yaml'))
             self.turn_angles = declare_manoeuvre(self, self.model.decisions,

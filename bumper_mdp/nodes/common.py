@@ -204,6 +204,7 @@ class Param:
     choices: Optional[Tuple[str, ...]] = None
     float_range: Optional[Tuple[float, float]] = None
     int_range: Optional[Tuple[int, int]] = None
+    attr: Optional[str] = None  # the node attribute that holds its value, if any
 
     def declare(self, node, apply=None):
         """Declare it on ``node``; return its value (``apply``: how a set takes effect)."""
@@ -214,10 +215,28 @@ class Param:
 
 
 def declare_params(node, spec: Sequence[Param],
-                   apply: Optional[Callable[[str], Callable[[Any], None]]] = None
+                   apply: Optional[Callable[[str], Optional[Callable[[Any], None]]]] = None
                    ) -> Dict[str, Any]:
-    """Declare a spec's parameters; return their values by name (``apply(name)``: setter)."""
-    return {p.name: p.declare(node, apply(p.name) if p.writable else None) for p in spec}
+    """
+    Declare a spec's parameters; return their values by name.
+
+    A parameter with an ``attr`` is kept in that attribute of the node, and a
+    writable one sets it again when set at run time, unless ``apply(name)`` returns
+    another setter.
+    """
+    values = {}
+    for p in spec:
+        setter = apply(p.name) if p.writable and apply is not None else None
+        if p.writable and setter is None and p.attr:
+            setter = _attribute_setter(node, p.attr)
+        values[p.name] = p.declare(node, setter)
+        if p.attr:
+            setattr(node, p.attr, values[p.name])
+    return values
+
+
+def _attribute_setter(node, attr):
+    return lambda value: setattr(node, attr, value)
 
 
 def _finite_check(name, check):

@@ -76,8 +76,7 @@ class Learner(Node):
         super().__init__('learner', **kwargs)
         self.core = OnlineLearner(self.declare_settings(), self.get_logger())
         self.states, self.decisions = self.core.settings.states, self.core.settings.decisions
-        own = declare_params(self, NODE, lambda name: lambda v: setattr(self, name, v))
-        self.max_bytes, self.publish_period = own['max_message_bytes'], own['publish_period']
+        own = declare_params(self, NODE)
         self.declare_choices()
         self.best = self.strategy = self.reactions = None  # what was published last
         self.dirty, self.last_publish = False, -1e9

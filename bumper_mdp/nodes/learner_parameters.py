@@ -78,9 +78,9 @@ CHOICE_ATTRIBUTES = {'confidence_threshold': 'threshold', 'max_trial_share': 'tr
 #: The node's own: what it takes from the topic, how often it publishes, priming.
 NODE = (
     Param('max_message_bytes', 1_000_000, 'longest presentation message taken',
-          int_range=(100, 2**31 - 1)),
+          int_range=(100, 2**31 - 1), attr='max_bytes'),
     Param('publish_period', 0.05, 'shortest time between two publications of the '
-          'estimates (s)', writable=True, float_range=(0.0, 10.0)),
+          'estimates (s)', writable=True, float_range=(0.0, 10.0), attr='publish_period'),
     Param('prime_files', [''], 'presentations JSONL or rosbag2 to learn from at start, '
           'when there is no checkpoint'),
 )

@@ -1,0 +1,49 @@
+"""What the nodes share: a parameter spec declared on a real rclpy node."""
+
+import pytest
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from bumper_mdp.nodes.common import declare_params, Param
+
+SPEC = (Param('speed', 0.25, 'cruise speed (m/s)', writable=True, float_range=(0.0, 2.0),
+              attr='v'),
+        Param('frame', 'odom', 'odometry frame', attr='frame_odom'),
+        Param('mode', 'a', 'a mode', writable=True, choices=('a', 'b')),
+        Param('count', 3, 'a count', int_range=(1, 10)))
+
+
+class Spec(Node):
+    def __init__(self, **kwargs):
+        super().__init__('spec', **kwargs)
+        self.modes = []
+        self.values = declare_params(self, SPEC, apply=lambda name: (
+            self.modes.append if name == 'mode' else None))
+
+
+def test_a_spec_declares_keeps_and_applies_its_parameters(make_node):
+    node = make_node(Spec, speed=0.5)
+    assert node.values == {'speed': 0.5, 'frame': 'odom', 'mode': 'a', 'count': 3}
+    assert (node.v, node.frame_odom) == (0.5, 'odom') and not hasattr(node, 'count')
+    d = node.describe_parameter('speed')
+    assert d.description == 'cruise speed (m/s)' and not d.read_only
+    assert d.floating_point_range[0].to_value == 2.0
+    assert node.describe_parameter('frame').read_only
+    assert node.describe_parameter('count').integer_range[0].to_value == 10
+    assert node.set_parameters([Parameter('speed', value=1.5)])[0].successful
+    assert node.v == 1.5  # a writable one with an attribute sets it again
+    assert node.set_parameters([Parameter('mode', value='b')])[0].successful
+    assert node.modes == ['b']  # its own setter instead
+    result = node.set_parameters([Parameter('mode', value='c')])[0]
+    assert not result.successful and 'mode' in result.reason and node.modes == ['b']
+    assert not node.set_parameters([Parameter('frame', value='map')])[0].successful
+
+
+def test_a_writable_parameter_without_attribute_or_setter_is_refused_at_declaration(
+        make_node):
+    class Bad(Node):
+        def __init__(self, **kwargs):
+            super().__init__('bad', **kwargs)
+            declare_params(self, (Param('x', 1.0, 'x', writable=True),))
+    with pytest.raises(TypeError, match='x: a writable parameter needs apply'):
+        make_node(Bad)
