@@ -36,8 +36,9 @@ from bumper_mdp.io.errors import InputError, shown
 from bumper_mdp.mdp.angles import wrap_angle
 from bumper_mdp.mdp.direct import mean_payoff, policy_iteration, stationary_distribution
 
-#: A candidate is run as the best reaction in a state only after this many steps there.
-MIN_STEPS = 3
+#: A candidate is run as the best reaction in a state only after this many steps there
+#: (1: once seen; docs/benchmarks.md compares it with 3).
+MIN_STEPS = 1
 #: The bounds that retire a candidate: posterior mean -+ this many sds.
 RETIRE_Z = 2.0
 #: Default share of bumps that may be trials.
