@@ -13,7 +13,8 @@ from conftest import ROOT, TABLE1
 pytestmark = pytest.mark.ros
 
 
-def test_demo_markov_world_learns_and_hot_swaps_the_optimum(tmp_path):
+def test_demo_markov_world_learns_and_hot_swaps_the_optimum_and_a_rerun_starts_afresh(
+        tmp_path):
     summary = tmp_path / 'summary.json'
     proc = subprocess.run(
         [node_executable('bumper-mdp'), 'demo',
@@ -52,27 +53,26 @@ def test_demo_markov_world_learns_and_hot_swaps_the_optimum(tmp_path):
     (tmp_path / 'out' / 'report.png').unlink()
     assert cli(['report', str(tmp_path / 'out')]) == 0
     assert (tmp_path / 'out' / 'report.png').exists()
+    a_second_demo_in_the_same_folder_starts_afresh(tmp_path / 'out')
 
 
-def test_a_second_demo_in_the_same_folder_starts_afresh(tmp_path):
+def a_second_demo_in_the_same_folder_starts_afresh(out):
     """
-    Two runs, right after another demo: each teaches, none resumes an earlier one.
+    A short run right after another demo, in its folder: it teaches, and resumes nothing.
 
     A rerun once resumed the first run's journal and ended phase 1 at once; a short
     run once ended before discovery had joined the recorder, the learner and the
     demo's monitor (the learner learned nothing, or the monitor heard the learner's
     confidence before any presentation).
     """
-    out = tmp_path / 'out'
-    for run in range(2):
-        proc = subprocess.run(
-            [node_executable('bumper-mdp'), 'demo', '--world', 'markov', '--model',
-             str(TABLE1), '--teach', '3', '--run', '1', '--bumps', '10', '--out', str(out),
-             '--timeout', '120'],
-            cwd=ROOT, env=os.environ.copy(), capture_output=True, text=True, timeout=300)
-        assert proc.returncode == 0, proc.stdout + proc.stderr
-        s = json.loads((out / 'summary.json').read_text())
-        assert s['presentations'] >= 1, (run, proc.stdout)
+    proc = subprocess.run(
+        [node_executable('bumper-mdp'), 'demo', '--world', 'markov', '--model',
+         str(TABLE1), '--teach', '3', '--run', '1', '--bumps', '10', '--out', str(out),
+         '--timeout', '120'],
+        cwd=ROOT, env=os.environ.copy(), capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    s = json.loads((out / 'summary.json').read_text())
+    assert s['presentations'] >= 1, proc.stdout
     # the learner's journal holds this run's presentations only, never the first run's
     # (a run this short may end before the learner's match with the recorder is
     # complete, so it may hold none)
