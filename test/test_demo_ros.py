@@ -53,12 +53,12 @@ def test_demo_markov_world_learns_and_hot_swaps_the_optimum_and_a_rerun_starts_a
     (tmp_path / 'out' / 'report.png').unlink()
     assert cli(['report', str(tmp_path / 'out')]) == 0
     assert (tmp_path / 'out' / 'report.png').exists()
-    a_second_demo_in_the_same_folder_starts_afresh(tmp_path / 'out')
+    rerun_starts_afresh(tmp_path / 'out')
 
 
-def a_second_demo_in_the_same_folder_starts_afresh(out):
+def rerun_starts_afresh(out):
     """
-    A short run right after another demo, in its folder: it teaches, and resumes nothing.
+    Run a short demo right after another, in its folder: it teaches and resumes nothing.
 
     A rerun once resumed the first run's journal and ended phase 1 at once; a short
     run once ended before discovery had joined the recorder, the learner and the
