@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from rclpy.parameter import Parameter
 
 from bumper_mdp.app.cli import main as cli
 from bumper_mdp.io.errors import InputError
@@ -168,6 +169,12 @@ def test_the_discovering_learner_publishes_reactions_from_turns(make_node):
     assert learner.discovery.bumps == 2
     learner.take(dict(obj, index=1, turns=None))  # no turns: nothing for discovery
     assert learner.discovery.bumps == 2 and learner.est.presentations == 2
+    # max_trial_share is writable: it reaches discovery at once, and survives a reset
+    assert learner.discovery.max_trial_share == 0.0
+    assert learner.set_parameters([Parameter('max_trial_share', value=0.3)])[0].successful
+    assert learner.discovery.max_trial_share == 0.3 and learner.core.trial_share == 0.3
+    learner.core.forget()
+    assert learner.discovery.bumps == 0 and learner.discovery.max_trial_share == 0.3
 
 
 FAMILY = Path(__file__).resolve().parents[1] / 'config' / 'reaction_family.yaml'

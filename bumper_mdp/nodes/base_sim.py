@@ -97,7 +97,7 @@ PARAMETERS = (
           attr='model_file'),
     # read by reset_world, so ~/reset uses the new one
     Param('seed', 0, 'random seed; applied by ~/reset', writable=True,
-          int_range=(0, 2**31 - 1)),
+          int_range=(0, 2**31 - 1), attr='seed'),
     Param('time_step', 0.02, 'simulated seconds per step', float_range=(1e-4, 1.0),
           attr='dt'),
     Param('publish_clock', False, 'publish /clock and run on simulated time',
@@ -163,8 +163,7 @@ class BaseSim(Node):
 
     def __init__(self, **kwargs):
         super().__init__('base_sim', **kwargs)
-        values = declare_params(self, PARAMETERS,
-                                apply=lambda name: (lambda v: None) if name == 'seed' else None)
+        values = declare_params(self, PARAMETERS)
         self.scan_limits = (values['scan_range_min'], values['scan_range_max'])
         self.drift_bump = values['bumps_per_presentation'] * values['drift_at_presentation']
         if self.world_kind == 'markov':
@@ -222,7 +221,6 @@ class BaseSim(Node):
     # -- world ---------------------------------------------------------------------------
     def reset_world(self):
         """(Re)build the world from the parameters and the current seed."""
-        self.seed = self.get_parameter('seed').value
         rng = np.random.default_rng(self.seed)
         if self.world_kind == 'markov':
             self.world = MarkovWorld(self.model, self.turn_angles, rng,

@@ -40,10 +40,14 @@ TUNABLE = (('forward_speed', 'cruise speed (m/s)', (0.0, 2.0)),
 class RunningManoeuvre:
     """The manoeuvre running for one bump."""
 
-    manoeuvre: Manoeuvre
-    run: ManoeuvreRun  # its segments on the node clock
+    run: ManoeuvreRun  # the manoeuvre, its segments on the node clock
     state: int      # 0-based state that was bumped
     decision: int   # 0-based decision being run
+
+    @property
+    def manoeuvre(self) -> Manoeuvre:
+        """Return the manoeuvre being run."""
+        return self.run.manoeuvre
 
 
 class ReactiveDriver(Node):
@@ -167,9 +171,10 @@ class ReactiveDriver(Node):
         """Run decision ``k``'s manoeuvre for a bump in state ``i``."""
         m = manoeuvre(self.turn_of(i, k), self.backup_speed, self.backup_duration,
                       self.turn_rate)
-        self.active = RunningManoeuvre(m, ManoeuvreRun(m, self.now()), i, k)
+        now = self.now()
+        self.active = RunningManoeuvre(ManoeuvreRun(m, now), i, k)
         self.get_logger().debug(f'bump {self.states[i]}: {self.decisions[k]}')
-        first = self.active.run.command(self.now())
+        first = self.active.run.command(now)
         if first is None:
             self.publish(0.0, 0.0)
         else:

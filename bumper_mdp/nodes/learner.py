@@ -121,15 +121,11 @@ class Learner(Node):
 
         def setter(name):
             def apply(value):
-                if name == 'max_trial_share':
-                    core.set_trial_share(value)
-                else:
-                    setattr(core, CHOICE_ATTRIBUTES.get(name, name), value)
+                setattr(core, CHOICE_ATTRIBUTES.get(name, name), value)
                 self.dirty = True
             return apply
         for name, value in declare_params(self, CHOICES, setter).items():
-            setter(name)(value)
-        self.dirty = False
+            setattr(core, CHOICE_ATTRIBUTES.get(name, name), value)
 
     @property
     def est(self):

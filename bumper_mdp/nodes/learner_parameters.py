@@ -2,8 +2,9 @@
 The ``learner`` node's parameters, one :class:`~bumper_mdp.nodes.common.Param` each.
 
 The defaults are those of the ROS-free learner (:class:`LearnerSettings` for what is
-fixed for its life, :class:`OnlineLearner` for what may change while it runs), so
-each has one home; docs/interfaces.md's table is checked against the declared values.
+fixed for its life, :class:`OnlineLearner` and reaction discovery for what may change
+while it runs), so each has one home; docs/interfaces.md's table is checked against
+the declared values.
 ``model_file``, ``states`` and ``decisions`` are every node's (``declare_names``).
 """
 
@@ -14,7 +15,8 @@ from bumper_mdp.mdp.exploration import EXPLORATION
 from bumper_mdp.mdp.inverse import REGRESSORS
 from bumper_mdp.mdp.session import STEP_PAYOFFS
 from bumper_mdp.nodes.common import Param
-from bumper_mdp.robot.discovery import DEFAULT_RANGE, DEFAULT_RESOLUTION, ReactionSpace
+from bumper_mdp.robot.discovery import (
+    DEFAULT_RANGE, DEFAULT_RESOLUTION, DEFAULT_TRIAL_SHARE, ReactionSpace)
 from bumper_mdp.robot.learning import LearnerSettings, OnlineLearner, PUBLISH_WHEN
 
 S, L = LearnerSettings, OnlineLearner
@@ -68,7 +70,7 @@ CHOICES = (
     Param('thompson_scale', L.thompson_scale, "spread of Thompson sampling's posterior "
           "sample, a share of the posterior's (1: the posterior itself; less explores "
           'less)', writable=True, float_range=(0.01, 1.0)),
-    Param('max_trial_share', L.trial_share, 'share of bumps reaction discovery may spend '
+    Param('max_trial_share', DEFAULT_TRIAL_SHARE, 'share of bumps reaction discovery may spend '
           'on trials', writable=True, float_range=(0.0, 1.0)),
 )
 

@@ -77,7 +77,7 @@ class OnlineLearner:
 
     The writable settings are plain attributes, read at each choice: ``exploration``,
     ``epsilon``, ``thompson_scale``, ``publish_when``, ``threshold`` and
-    ``require_identifiable``; :meth:`set_trial_share` for reaction discovery.
+    ``require_identifiable``; ``trial_share`` for reaction discovery.
     """
 
     # the writable settings' defaults (the node's parameters take theirs from here)
@@ -87,11 +87,11 @@ class OnlineLearner:
     publish_when: str = 'identifiable'
     threshold: float = 0.95
     require_identifiable: bool = True
-    trial_share: float = DEFAULT_TRIAL_SHARE
 
     def __init__(self, settings: LearnerSettings, log: Log) -> None:
         self.settings = settings
         self.log = log
+        self._trial_share = DEFAULT_TRIAL_SHARE
         self.journal: Optional[Journal] = None
         self.lock: Optional[CheckpointLock] = None
         self.reset()
@@ -102,7 +102,7 @@ class OnlineLearner:
         self.session = LearningSession(
             len(s.states), len(s.decisions), s.step_payoffs, regressor=s.regressor,
             forgetting=s.forgetting, prior=s.prior, gate=s.gate, keep_history=False)
-        self.discovery = Discovery(len(s.states), s.space, self.trial_share) \
+        self.discovery = Discovery(len(s.states), s.space, self._trial_share) \
             if s.space is not None else None
         self.trial: Optional[Tuple[int, int]] = None  # (state, candidate) last asked for
         self.solution: Optional[Solution] = None
@@ -114,9 +114,15 @@ class OnlineLearner:
         """Return the estimator of this learner's session."""
         return self.session.est
 
-    def set_trial_share(self, value: float) -> None:
+    @property
+    def trial_share(self) -> float:
+        """Return the share of bumps discovery may spend on trials (``max_trial_share``)."""
+        return self._trial_share
+
+    @trial_share.setter
+    def trial_share(self, value: float) -> None:
         """Apply ``max_trial_share`` from the next choice on."""
-        self.trial_share = value
+        self._trial_share = value
         if self.discovery is not None:
             self.discovery.max_trial_share = value
 
