@@ -18,6 +18,15 @@ os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 101))
 
 
+def held_turn(commands):
+    """
+    Return the turn (rad) a base makes of ``(time s, linear, angular)`` commands.
+
+    As a base does it: each command holds until the next one (a zero-order hold).
+    """
+    return sum(w * (t2 - t1) for (t1, _, w), (t2, _, _) in zip(commands, commands[1:]))
+
+
 @pytest.fixture(scope='session', autouse=True)
 def ros_log_dir(tmp_path_factory):
     """Give every node started by the tests a log directory under tmp."""

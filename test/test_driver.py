@@ -6,6 +6,7 @@ from types import SimpleNamespace
 from rclpy.duration import Duration
 
 from bumper_mdp.nodes.policy_executor import PolicyExecutor
+from conftest import held_turn
 
 
 def executor(make_node, clock):
@@ -24,8 +25,7 @@ def run(ex, sent, clock, ticks):
     for t in ticks:
         clock[0] = t
         ex.on_timer()
-    # as a base does it: each command holds until the next one arrives
-    return sum(w * (t2 - t1) for (t1, _, w), (t2, _, _) in zip(sent, sent[1:]))
+    return held_turn(sent)
 
 
 def test_a_late_control_tick_leaves_the_turn_whole(make_node):

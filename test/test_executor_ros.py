@@ -9,6 +9,7 @@ from std_msgs.msg import Header, Int32MultiArray
 
 from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS
 from bumper_mdp.nodes.messages import stamp_s, strategy_msg
+from conftest import held_turn
 from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros
@@ -58,8 +59,7 @@ class Probe:
         # a cruise command or two may have left before the bump arrived: skip them
         while cmds and cmds[0][1] > 0.0 and cmds[0][2] == 0.0:
             cmds.pop(0)
-        # net turn = sum of w * dt between consecutive commands (zero-order hold)
-        turn = sum(w * (t2 - t1) for (t1, _, w), (t2, _, _) in zip(cmds, cmds[1:]))
+        turn = held_turn(cmds)
         return cmds[0], turn, cmds
 
 

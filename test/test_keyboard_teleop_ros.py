@@ -17,7 +17,7 @@ from bumper_mdp.app.processes import node_executable as executable
 from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS
 from bumper_mdp.nodes.messages import stamp_s, strategy_msg
 from bumper_mdp.robot.teleop_screen import CLEAR
-from conftest import ROOT, TABLE1
+from conftest import held_turn, ROOT, TABLE1
 from ros_harness import spin_for, spin_until, wait_subscribed
 
 pytestmark = pytest.mark.ros
@@ -118,8 +118,7 @@ def test_drive_react_score_and_quit_with_q(ros_node):
         while reaction and reaction[0][1:] == (0.0, 0.0):  # held still until the key
             reaction.pop(0)
         assert reaction[0][1] < 0.0  # backs up
-        # as the base turns: each command holds until the next one was sent
-        turn = sum(w * (t2 - t1) for (t1, _, w), (t2, _, _) in zip(reaction, reaction[1:]))
+        turn = held_turn(reaction)  # each command held until the next one was sent
         assert turn == pytest.approx(-math.pi / 2, abs=0.35)
         assert cmds[-1][1:] == (0.0, 0.0)  # and then nothing: the 'i' was not kept
         assert 'reaction: right_bumper -> back_turn_right' in term.screen()

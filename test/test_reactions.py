@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from bumper_mdp.robot.reactions import classify_turn, manoeuvre, ManoeuvreRun
+from conftest import held_turn
 
 
 def test_reaction_manoeuvre_and_classification():
@@ -20,9 +21,9 @@ def test_reaction_manoeuvre_and_classification():
 
 
 def commanded_turn(run, ticks):
-    """Integrate what a base does: each command holds until the next tick's."""
+    """Return the turn a base makes of the run's commands at ``ticks``, and them."""
     cmds = [(t, run.command(t)) for t in ticks]
-    return sum(c[1] * (t2 - t1) for (t1, c), (t2, _) in zip(cmds, cmds[1:]) if c), cmds
+    return held_turn([(t, *c[:2]) if c else (t, 0.0, 0.0) for t, c in cmds]), cmds
 
 
 def test_a_run_on_time_follows_the_manoeuvre_and_promises_each_segments_end():
