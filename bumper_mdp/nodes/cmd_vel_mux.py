@@ -29,7 +29,8 @@ from rclpy.node import Node
 from std_msgs.msg import Bool, String
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.nodes.common import declare, LATCHED_QOS, run, STREAM_QOS, subscribe
+from bumper_mdp.nodes.common import (
+    declare_params, LATCHED_QOS, Param, run, STREAM_QOS, subscribe)
 from bumper_mdp.nodes.messages import stamp_s
 from bumper_mdp.robot.mux import (
     Arbiter, check_input, clipped, Input, MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED, PRIORITY_RANGE)
@@ -45,20 +46,35 @@ CHECK_RATE = 20.0
 MAX_PROMISE = 10.0
 
 
+#: Its fixed parameters; each source and lock has three more (``input_spec``).
+PARAMETERS = (
+    Param('enable_stamped_cmd_vel', False, 'sources and output are TwistStamped'),
+    Param('max_linear_speed', MAX_LINEAR_SPEED, 'commands going out are clipped to this '
+          'speed (m/s)', float_range=(0.01, 10.0)),
+    Param('max_angular_speed', MAX_ANGULAR_SPEED, 'commands going out are clipped to this '
+          'turn rate (rad/s)', float_range=(0.01, 100.0)),
+)
+
+
+def input_spec(group: str, name: str, topic: str, timeout: float, priority: int):
+    """Return the parameters of source (``group`` topics) or lock (locks) ``name``."""
+    what = f'{group[:-1]} {name}'
+    kind = 'a command' if group == 'topics' else 'a heartbeat (0: not needed)'
+    return (Param(f'{group}.{name}.topic', topic, f'{what}: topic'),
+            Param(f'{group}.{name}.timeout', float(timeout), f'{what}: seconds without '
+                  f'{kind} before it expires', writable=True, float_range=(0.0, 1e6)),
+            Param(f'{group}.{name}.priority', int(priority), f'{what}: priority, higher wins',
+                  writable=True, int_range=PRIORITY_RANGE))
+
+
 class CmdVelMux(Node):
     """Forwards the selected source's commands to ``cmd_vel_out``."""
 
     def __init__(self, **kwargs):
         super().__init__('cmd_vel_mux', **kwargs)
-        stamped = declare(self, 'enable_stamped_cmd_vel', False,
-                          'sources and output are TwistStamped', read_only=True)
-        self.msg_type = TwistStamped if stamped else Twist
-        self.limits = (declare(self, 'max_linear_speed', MAX_LINEAR_SPEED, 'commands going '
-                               'out are clipped to this speed (m/s)', read_only=True,
-                               float_range=(0.01, 10.0)),
-                       declare(self, 'max_angular_speed', MAX_ANGULAR_SPEED, 'commands going '
-                               'out are clipped to this turn rate (rad/s)', read_only=True,
-                               float_range=(0.01, 100.0)))
+        values = declare_params(self, PARAMETERS)
+        self.msg_type = TwistStamped if values['enable_stamped_cmd_vel'] else Twist
+        self.limits = (values['max_linear_speed'], values['max_angular_speed'])
         sources = [self.declare_input('topics', *d)
                    for d in self.configured('topics', DEFAULT_TOPICS)]
         locks = [self.declare_input('locks', *d)
@@ -106,16 +122,11 @@ class CmdVelMux(Node):
     def declare_input(self, group, name, topic, timeout, priority):
         """Declare one source's or lock's parameters; returns its :class:`Input`."""
         key = f'{group}.{name}'
-        topic = declare(self, f'{key}.topic', topic, f'{group[:-1]} {name}: topic',
-                        read_only=True)
-        kind = 'a command' if group == 'topics' else 'a heartbeat (0: not needed)'
-        lo, hi = PRIORITY_RANGE
-        timeout = declare(self, f'{key}.timeout', float(timeout), f'{group[:-1]} {name}: '
-                          f'seconds without {kind} before it expires', float_range=(0.0, 1e6),
-                          apply=lambda v: setattr(x, 'timeout', v))
-        priority = declare(self, f'{key}.priority', int(priority), f'{group[:-1]} {name}: '
-                           'priority, higher wins', int_range=(lo, hi),
-                           apply=lambda v: setattr(x, 'priority', v))
+        values = declare_params(self, input_spec(group, name, topic, timeout, priority), apply={
+            f'{key}.timeout': lambda v: setattr(x, 'timeout', v),
+            f'{key}.priority': lambda v: setattr(x, 'priority', v)}.get)
+        topic, timeout, priority = (values[f'{key}.{field}']
+                                    for field in ('topic', 'timeout', 'priority'))
         check_input(key, topic, timeout, priority)
         x = Input(name, topic, timeout, priority)
         return x

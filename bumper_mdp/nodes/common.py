@@ -22,6 +22,9 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from bumper_mdp.io.errors import InputError, loggable
+from bumper_mdp.io.presentations import PAYOFFS
+from bumper_mdp.robot.reactions import DEFAULT_DECISIONS, DEFAULT_STATES
+from bumper_mdp.robot.recording import DEFAULT_BUMPS
 
 #: The latest strategy: latched, so a node that starts late gets it at once.
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -210,8 +213,16 @@ class Param:
         """Declare it on ``node``; return its value (``apply``: how a set takes effect)."""
         ranges = {k: v for k, v in (('float_range', self.float_range),
                                     ('int_range', self.int_range)) if v is not None}
-        return declare(node, self.name, self.default, self.doc, read_only=not self.writable,
+        default = list(self.default) if isinstance(self.default, list) else self.default
+        return declare(node, self.name, default, self.doc, read_only=not self.writable,
                        apply=apply, choices=self.choices, **ranges)
+
+
+#: How the recorder cuts and scores presentations (the teleop and the scripted operator
+#: share the count, each with a doc of its own).
+BUMPS = Param('bumps_per_presentation', DEFAULT_BUMPS, 'bumps per presentation (0: start and '
+              'end by service)', int_range=(0, 1_000_000))
+PAYOFF = Param('payoff', 'useful_path', 'presentation payoff', choices=PAYOFFS)
 
 
 def declare_params(node, spec: Sequence[Param],
@@ -271,6 +282,15 @@ def _set_parameters(runtime, params):
     return SetParametersResult(successful=True)
 
 
+#: The names every node that speaks of states and decisions declares (``declare_names``).
+NAMES = (
+    Param('model_file', '', 'YAML model file whose state and decision names are used (empty: '
+          'use states and decisions)'),
+    Param('states', list(DEFAULT_STATES), 'state names = bumper frame ids, in model order'),
+    Param('decisions', list(DEFAULT_DECISIONS), 'decision names, in model order'),
+)
+
+
 def declare_names(node):
     """
     Declare ``model_file``, ``states``, ``decisions``; returns the two name tuples.
@@ -279,14 +299,8 @@ def declare_names(node):
     ``decisions``), so every node can be pointed at the same model.
     """
     from bumper_mdp.mdp.model import check_names, load_model
-    model_file = declare(node, 'model_file', '', 'YAML model file whose state and '
-                         'decision names are used (empty: use states and decisions)',
-                         read_only=True)
-    from bumper_mdp.robot.reactions import DEFAULT_DECISIONS, DEFAULT_STATES
-    states = declare(node, 'states', list(DEFAULT_STATES),
-                     'state names = bumper frame ids, in model order', read_only=True)
-    decisions = declare(node, 'decisions', list(DEFAULT_DECISIONS),
-                        'decision names, in model order', read_only=True)
+    values = declare_params(node, NAMES)
+    model_file, states, decisions = (values[p.name] for p in NAMES)
     if model_file:
         model = load_model(model_file)
         return model.states, model.decisions

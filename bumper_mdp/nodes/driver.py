@@ -24,16 +24,30 @@ from std_msgs.msg import Header
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.common import (
-    declare, declare_manoeuvre, declare_names, EVENTS_QOS, STREAM_QOS, subscribe)
+    declare_manoeuvre, declare_names, declare_params, EVENTS_QOS, Param, STREAM_QOS,
+    subscribe)
 from bumper_mdp.robot.reactions import (
     DEFAULT_MANOEUVRE, Manoeuvre, manoeuvre, ManoeuvreRun)
 
-#: The manoeuvre's runtime-settable numbers: name, description, range (defaults:
-#: robot.reactions.DEFAULT_MANOEUVRE).
-TUNABLE = (('forward_speed', 'cruise speed (m/s)', (0.0, 2.0)),
-           ('backup_speed', 'back-up speed (m/s)', (0.0, 2.0)),
-           ('backup_duration', 'back-up time (s)', (0.0, 10.0)),
-           ('turn_rate', 'turn rate in place (rad/s)', (0.01, 10.0)))
+#: A driver's parameters (and ``model_file``, ``states``, ``decisions``, ``turn_angles``:
+#: ``declare_names``, ``declare_manoeuvre``). The manoeuvre's numbers default to
+#: robot.reactions.DEFAULT_MANOEUVRE.
+PARAMETERS = tuple(
+    Param(key, getattr(DEFAULT_MANOEUVRE, key), doc, writable=True, float_range=bounds,
+          attr=key)
+    for key, doc, bounds in (('forward_speed', 'cruise speed (m/s)', (0.0, 2.0)),
+                             ('backup_speed', 'back-up speed (m/s)', (0.0, 2.0)),
+                             ('backup_duration', 'back-up time (s)', (0.0, 10.0)),
+                             ('turn_rate', 'turn rate in place (rad/s)', (0.01, 10.0)))) + (
+    Param('enabled', True, 'drive the robot (false: another operator is in control and '
+          'nothing is published)', writable=True, attr='enabled'),
+    Param('control_rate', 20.0, 'command rate (Hz)', float_range=(1.0, 1000.0)),
+    Param('enable_stamped_cmd_vel', False, 'publish cmd_vel as TwistStamped', attr='stamped'),
+)
+#: A driver that plans its commands ahead (``PROMISES``) also has this one.
+HORIZON = Param('command_horizon', 1.0, "promise each cruise command for this long on "
+                "cmd_vel_horizon, each manoeuvre command to its segment's end (s, 0: no "
+                'promises)', writable=True, float_range=(0.0, 10.0), attr='horizon')
 
 
 @dataclass
@@ -57,32 +71,18 @@ class ReactiveDriver(Node):
     #: (not for a person at the keyboard, who may change it at any moment).
     PROMISES = True
 
-    def __init__(self, name, enabled=True, **kwargs):
+    def __init__(self, name, **kwargs):
         super().__init__(name, **kwargs)
         self.states, self.decisions = declare_names(self)
         self.turn_angles = declare_manoeuvre(self, self.decisions,
                                              apply=lambda v: setattr(self, 'turn_angles', v))
         self.active = None  # the RunningManoeuvre, if any
-        for key, description, bounds in TUNABLE:
-            setattr(self, key, declare(self, key, getattr(DEFAULT_MANOEUVRE, key),
-                                       description, float_range=bounds,
-                                       apply=self._setter(key)))
-        self.enabled = declare(self, 'enabled', enabled, 'drive the robot (false: another '
-                               'operator is in control and nothing is published)',
-                               apply=self.set_enabled)
-        rate = declare(self, 'control_rate', 20.0, 'command rate (Hz)', read_only=True,
-                       float_range=(1.0, 1000.0))
-        self.stamped = declare(self, 'enable_stamped_cmd_vel', False,
-                               'publish cmd_vel as TwistStamped', read_only=True)
+        self.horizon, self.horizon_pub = 0.0, None
+        spec = PARAMETERS + ((HORIZON,) if self.PROMISES else ())
+        rate = declare_params(self, spec, apply={'enabled': self.set_enabled}.get)['control_rate']
         self.cmd_pub = self.create_publisher(TwistStamped if self.stamped else Twist,
                                              'cmd_vel', STREAM_QOS)
-        self.horizon, self.horizon_pub = 0.0, None
         if self.PROMISES:
-            self.horizon = declare(self, 'command_horizon', 1.0, 'promise each cruise '
-                                   'command for this long on cmd_vel_horizon, each '
-                                   "manoeuvre command to its segment's end (s, 0: no "
-                                   'promises)', float_range=(0.0, 10.0),
-                                   apply=lambda v: setattr(self, 'horizon', v))
             self.horizon_pub = self.create_publisher(TwistStamped, 'cmd_vel_horizon',
                                                      STREAM_QOS)
         subscribe(self, Header, 'bumper', self.on_bump, EVENTS_QOS)
@@ -128,9 +128,6 @@ class ReactiveDriver(Node):
         return (self.forward_speed, 0.0)
 
     # -- parameters ----------------------------------------------------------------------
-    def _setter(self, name):
-        return lambda value: setattr(self, name, value)
-
     def set_enabled(self, value):
         """Hand the robot over (false) or take it (true); a running manoeuvre is cut."""
         self.enabled = value

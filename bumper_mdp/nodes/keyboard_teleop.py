@@ -35,6 +35,7 @@ to the executor; a bump while you are not driving is the executor's.
 """
 
 from collections import deque
+from dataclasses import replace
 import math
 import os
 import select
@@ -51,11 +52,11 @@ from bumper_mdp.io.presentations import (
     finite_number, load_obj, PAYOFFS, presentation_from_obj, presentation_id)
 from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
 from bumper_mdp.nodes.common import (
-    declare, LATCHED_QOS, PRESENTATIONS_QOS, run, STREAM_QOS, subscribe)
+    BUMPS, declare_params, LATCHED_QOS, Param, PAYOFF, PRESENTATIONS_QOS, run, STREAM_QOS,
+    subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
 from bumper_mdp.nodes.messages import reactions_from_msg, stamp_s, strategy_from_msg
 from bumper_mdp.robot.reactions import describe_reactions
-from bumper_mdp.robot.recording import DEFAULT_BUMPS
 from bumper_mdp.robot.teleop_screen import (
     ARROWS, DEFAULT_SIZE, LINK_TIMEOUT, MOVES, REACTION_SCORES, screen, SHOWN, TeleopView)
 
@@ -66,24 +67,28 @@ REACTION_GRACE = 0.15
 OWN_SOURCE = TELEOP_SOURCE
 
 
+#: Its parameters besides a driver's: the recorder's two it shows, and when it lets go.
+PARAMETERS = (
+    replace(BUMPS, doc="the recorder's bumps per presentation, for the progress shown (0: "
+            'cut by service)'),
+    replace(PAYOFF, doc="the recorder's payoff (the score key works with operator_score)"),
+    Param('release_after', 0.0, 'seconds without a key after which it stops publishing and '
+          'hands the robot back (0: it always drives)', writable=True,
+          float_range=(0.0, 3600.0), attr='release_after'),
+)
+
+
 class KeyboardTeleop(ReactiveDriver):
     """Reads keys from the terminal (already in cbreak mode); shows one fixed screen."""
 
     PROMISES = False  # a person may change the command at any key
 
     def __init__(self, stream=None, out=None, **kwargs):
-        super().__init__('keyboard_teleop', enabled=True, **kwargs)
+        super().__init__('keyboard_teleop', **kwargs)
         self.stream = stream or sys.stdin
         self.out = out or sys.stdout
-        per = declare(self, 'bumps_per_presentation', DEFAULT_BUMPS, "the recorder's bumps per "
-                      'presentation, for the progress shown (0: cut by service)',
-                      read_only=True, int_range=(0, 1_000_000))
-        payoff = declare(self, 'payoff', 'useful_path', "the recorder's payoff (the score "
-                         'key works with operator_score)', read_only=True, choices=PAYOFFS)
-        self.release_after = declare(
-            self, 'release_after', 0.0, 'seconds without a key after which it stops '
-            'publishing and hands the robot back (0: it always drives)',
-            float_range=(0.0, 3600.0), apply=lambda v: setattr(self, 'release_after', v))
+        values = declare_params(self, PARAMETERS)
+        per, payoff = values['bumps_per_presentation'], values['payoff']
         self.last_key = -math.inf   # steady clock
         self.view = TeleopView(self.decisions, self.states, per, payoff,
                                self.forward_speed, self.turn_rate)

@@ -30,11 +30,20 @@ import math
 from std_msgs.msg import Float64MultiArray, Int32MultiArray
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.nodes.common import declare, LATCHED_QOS, run, subscribe
+from bumper_mdp.nodes.common import declare_params, LATCHED_QOS, Param, run, subscribe
 from bumper_mdp.nodes.driver import ReactiveDriver
 from bumper_mdp.nodes.messages import (
     reactions_from_msg, reactions_msg, strategy_from_msg, strategy_msg)
 from bumper_mdp.robot.reactions import classify_turn, describe_reactions
+
+
+#: Its parameters besides a driver's.
+PARAMETERS = (
+    Param('initial_strategy', [''], 'decision names, one per state (empty: the first '
+          'decision everywhere)'),
+    Param('turn_limits', [-math.pi, math.pi], 'the turns (rad) it runs from '
+          'reaction_strategy: [smallest, largest]'),
+)
 
 
 class PolicyExecutor(ReactiveDriver):
@@ -42,10 +51,8 @@ class PolicyExecutor(ReactiveDriver):
 
     def __init__(self, **kwargs):
         super().__init__('policy_executor', **kwargs)
-        initial = declare(self, 'initial_strategy', [''], 'decision names, one per state '
-                          '(empty: the first decision everywhere)', read_only=True)
-        limits = declare(self, 'turn_limits', [-math.pi, math.pi], 'the turns (rad) it '
-                         'runs from reaction_strategy: [smallest, largest]', read_only=True)
+        values = declare_params(self, PARAMETERS)
+        initial, limits = values['initial_strategy'], values['turn_limits']
         if len(limits) != 2 or not -math.pi <= limits[0] <= limits[1] <= math.pi:
             raise InputError('turn_limits', list(limits), 'must be [lo, hi] with '
                              '-pi <= lo <= hi <= pi')

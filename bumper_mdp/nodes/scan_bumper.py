@@ -21,7 +21,7 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.nodes.common import declare, EVENTS_QOS, run, subscribe
+from bumper_mdp.nodes.common import declare_params, EVENTS_QOS, Param, run, subscribe
 from bumper_mdp.nodes.messages import stamp_s
 from bumper_mdp.robot.scan_zones import DEFAULT_ZONES, Zone, ZoneDetector
 
@@ -29,29 +29,36 @@ from bumper_mdp.robot.scan_zones import DEFAULT_ZONES, Zone, ZoneDetector
 MAX_BEAMS = 100_000
 
 
+#: Its parameters: the zones' names, then four per zone (``zone_spec``), then this.
+ZONES = Param('zones', [d[0] for d in DEFAULT_ZONES], 'zone names (= the states, bumper '
+              'frame ids)')
+REPEAT = Param('bump_repeat', 2.0, 'a zone still pressed fires again after this long (s, 0: '
+               'never)', writable=True, float_range=(0.0, 600.0))
+
+
+def zone_spec(name: str, lo: float, hi: float, distance: float, release: float):
+    """Return zone ``name``'s parameters, in :class:`Zone`'s order, with defaults."""
+    return tuple(Param(f'zones.{name}.{field}', float(default), doc) for field, default, doc in (
+        ('min_angle', lo, 'sector start (rad, + left)'),
+        ('max_angle', hi, 'sector end (rad)'),
+        ('distance', distance, 'fires when a return is nearer (m)'),
+        ('release_distance', release, 're-arms when the nearest return is farther (m)')))
+
+
 class ScanBumper(Node):
     """Turns scans into bumper events; see the module docstring."""
 
     def __init__(self, **kwargs):
         super().__init__('scan_bumper', **kwargs)
+        names = declare_params(self, (ZONES,))['zones']
         defaults = {d[0]: d for d in DEFAULT_ZONES}
-        names = declare(self, 'zones', [d[0] for d in DEFAULT_ZONES], 'zone names '
-                        '(= the states, bumper frame ids)', read_only=True)
         zones = []
         for name in names:
-            _, lo, hi, dist, release = defaults.get(name, (name, -0.5, 0.5, 0.25, 0.30))
-            values = [declare(self, f'zones.{name}.{field}', float(default), text,
-                              read_only=True)
-                      for field, default, text in (
-                          ('min_angle', lo, 'sector start (rad, + left)'),
-                          ('max_angle', hi, 'sector end (rad)'),
-                          ('distance', dist, 'fires when a return is nearer (m)'),
-                          ('release_distance', release, 're-arms when the nearest return '
-                           'is farther (m)'))]
-            zones.append(Zone(name, *values))
-        repeat = declare(self, 'bump_repeat', 2.0, 'a zone still pressed fires again after '
-                         'this long (s, 0: never)', float_range=(0.0, 600.0),
-                         apply=lambda v: setattr(self.detector, 'repeat', v))
+            spec = zone_spec(*defaults.get(name, (name, -0.5, 0.5, 0.25, 0.30)))
+            values = declare_params(self, spec)
+            zones.append(Zone(name, *(values[p.name] for p in spec)))
+        repeat = declare_params(self, (REPEAT,), apply={'bump_repeat': lambda v: setattr(
+            self.detector, 'repeat', v)}.get)['bump_repeat']
         self.detector = ZoneDetector(zones, repeat)
         self.pub = self.create_publisher(Header, 'bumper', EVENTS_QOS)
         subscribe(self, LaserScan, 'scan', self.on_scan, qos_profile_sensor_data)

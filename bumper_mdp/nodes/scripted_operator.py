@@ -10,14 +10,30 @@ presentation, the learner's latest ``next_demonstration`` (std_msgs/Int32MultiAr
 latched, dim ``state``) instead, as ``simulate --teach hints`` does.
 """
 
+from dataclasses import replace
+
 import numpy as np
 
 from std_msgs.msg import Int32MultiArray
 
 from bumper_mdp.mdp.operator import parse_strategies, ScriptedOperator
-from bumper_mdp.nodes.common import declare, LATCHED_QOS, run, subscribe
+from bumper_mdp.nodes.common import BUMPS, declare_params, LATCHED_QOS, Param, run, subscribe
 from bumper_mdp.nodes.driver import ReactiveDriver
 from bumper_mdp.nodes.messages import strategy_from_msg
+
+
+#: Its parameters besides a driver's: those of ``bumper-mdp simulate``.
+PARAMETERS = (
+    Param('strategies', '', '1-based pure strategies it picks from, e.g. "1,1 2,2" '
+          '(empty: all)'),
+    Param('epsilon', 0.0, 'probability per bump of a random other decision',
+          float_range=(0.0, 1.0)),
+    Param('seed', 0, 'random seed', int_range=(0, 2**31 - 1)),
+    replace(BUMPS, doc='bumps before a new strategy is drawn', int_range=(1, 1_000_000),
+            attr='per_presentation'),
+    Param('follow_hints', False, "demonstrate the learner's next_demonstration in each new "
+          'presentation', writable=True, attr='follow_hints'),
+)
 
 
 class ScriptedOperatorNode(ReactiveDriver):
@@ -25,22 +41,12 @@ class ScriptedOperatorNode(ReactiveDriver):
 
     def __init__(self, **kwargs):
         super().__init__('scripted_operator', **kwargs)
-        text = declare(self, 'strategies', '', '1-based pure strategies it picks from, '
-                       'e.g. "1,1 2,2" (empty: all)', read_only=True)
-        epsilon = declare(self, 'epsilon', 0.0, 'probability per bump of a random other '
-                          'decision', read_only=True, float_range=(0.0, 1.0))
-        seed = declare(self, 'seed', 0, 'random seed', read_only=True,
-                       int_range=(0, 2**31 - 1))
-        self.per_presentation = declare(self, 'bumps_per_presentation', 30, 'bumps before '
-                                        'a new strategy is drawn', read_only=True,
-                                        int_range=(1, 1_000_000))
+        values = declare_params(self, PARAMETERS)
         m, K = len(self.states), len(self.decisions)
+        text = values['strategies']
         strategies = parse_strategies(text, m, K) if text.strip() else None
-        self.operator = ScriptedOperator(m, K, np.random.default_rng(seed), strategies,
-                                         epsilon)
-        self.follow_hints = declare(self, 'follow_hints', False, "demonstrate the learner's "
-                                    'next_demonstration in each new presentation',
-                                    apply=lambda v: setattr(self, 'follow_hints', v))
+        self.operator = ScriptedOperator(m, K, np.random.default_rng(values['seed']),
+                                         strategies, values['epsilon'])
         self.hint = None
         subscribe(self, Int32MultiArray, 'next_demonstration', self.on_hint, LATCHED_QOS)
         self.bumps = 0

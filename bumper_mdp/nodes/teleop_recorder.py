@@ -61,10 +61,10 @@ from bumper_mdp.io.journal import Journal
 from bumper_mdp.io.presentations import (
     load_obj, presentation_to_obj, session_lines)
 from bumper_mdp.nodes.common import (
-    declare, declare_manoeuvre, declare_names, EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, run,
-    STREAM_QOS, subscribe, WHOLE_STREAM_QOS)
+    BUMPS, declare_manoeuvre, declare_names, declare_params, EVENTS_QOS, LATCHED_QOS, Param,
+    PAYOFF, PRESENTATIONS_QOS, run, STREAM_QOS, subscribe, WHOLE_STREAM_QOS)
 from bumper_mdp.nodes.messages import stamp_s, yaw_of
-from bumper_mdp.robot.recording import DEFAULT_BUMPS, DEFAULT_DEBOUNCE, PAYOFFS, PresentationCutter
+from bumper_mdp.robot.recording import DEFAULT_DEBOUNCE, PresentationCutter
 
 
 #: A bump stamped further ahead of this node's clock is refused (s): the recorder
@@ -77,6 +77,20 @@ MAX_POSITION = 1e6
 MAX_SPEED = 1e3
 MAX_AREA = 1e12
 
+#: Its parameters (and ``model_file``, ``states``, ``decisions``, ``turn_angles``:
+#: ``declare_names``, ``declare_manoeuvre``).
+PARAMETERS = (
+    BUMPS, PAYOFF,
+    Param('session_dir', 'sessions', 'folder for the JSONL and the rosbag2 (empty: write '
+          'no files)'),
+    Param('session_name', '', 'session name (empty: session_<date>_<time>)'),
+    Param('enable_stamped_cmd_vel', False, 'subscribe cmd_vel as TwistStamped'),
+    Param('bump_debounce', DEFAULT_DEBOUNCE, 'the same bumper again within this long, '
+          'without motion, is the same contact (s)', writable=True, float_range=(0.0, 10.0)),
+    Param('discover', False, 'reaction discovery: record the turn of every reaction '
+          '(turns), and take a turn between two decisions as the nearest one'),
+)
+
 
 class TeleopRecorder(Node):
     """Watches bumps, cmd_vel and odometry; publishes and records presentations."""
@@ -85,31 +99,18 @@ class TeleopRecorder(Node):
         super().__init__('teleop_recorder', **kwargs)
         self.states, self.decisions = declare_names(self)
         angles = declare_manoeuvre(self, self.decisions, apply=self.set_turn_angles)
-        per = declare(self, 'bumps_per_presentation', DEFAULT_BUMPS, 'bumps per presentation (0: '
-                      'start and end by service)', read_only=True, int_range=(0, 1_000_000))
-        payoff = declare(self, 'payoff', 'useful_path', 'presentation payoff',
-                         read_only=True, choices=PAYOFFS)
-        session_dir = declare(self, 'session_dir', 'sessions', 'folder for the JSONL and '
-                              'the rosbag2 (empty: write no files)', read_only=True)
+        values = declare_params(self, PARAMETERS, apply={'bump_debounce': self.set_debounce}.get)
         default_name = datetime.datetime.now().strftime('session_%Y%m%d_%H%M%S')
         if self.get_namespace() != '/':  # a fleet's robots record apart by default
             default_name += '_' + self.get_namespace().strip('/').replace('/', '_')
-        self.session = declare(self, 'session_name', '', 'session name (empty: '
-                               'session_<date>_<time>)', read_only=True) or default_name
-        stamped = declare(self, 'enable_stamped_cmd_vel', False,
-                          'subscribe cmd_vel as TwistStamped', read_only=True)
-        debounce = declare(self, 'bump_debounce', DEFAULT_DEBOUNCE, 'the same bumper again '
-                           'within this long, without motion, is the same contact (s)',
-                           float_range=(0.0, 10.0),
-                           apply=lambda v: setattr(self.cutter, 'debounce', v))
-        discover = declare(self, 'discover', False, 'reaction discovery: record the turn '
-                           'of every reaction (turns), and take a turn between two '
-                           'decisions as the nearest one', read_only=True)
+        self.session = values['session_name'] or default_name
+        session_dir, stamped = values['session_dir'], values['enable_stamped_cmd_vel']
         #: Unique to this run of the recorder: with ``session`` and ``index`` it names a
         #: presentation, so a restarted recorder is never taken for its own backlog.
         self.run_id = uuid.uuid4().hex[:12]
-        self.cutter = PresentationCutter(self.states, self.decisions, angles, per, payoff,
-                                         debounce, discover)
+        self.cutter = PresentationCutter(
+            self.states, self.decisions, angles, values['bumps_per_presentation'],
+            values['payoff'], values['bump_debounce'], values['discover'])
         self.seen_states = set()
         self.status = None  # the last ``recording`` published
         self.repeated_logged = 0
@@ -136,8 +137,9 @@ class TeleopRecorder(Node):
         self.create_service(Trigger, '~/end_presentation', self.on_end)
         self.publish_status()
         self.get_logger().info(
-            f'recording session {self.session!r}: {per or "service-cut"} bumps per '
-            f'presentation, payoff {payoff}'
+            f'recording session {self.session!r}: '
+            f'{self.cutter.per_presentation or "service-cut"} bumps per '
+            f'presentation, payoff {self.cutter.payoff_kind}'
             + (f', files in {session_dir}/' if session_dir else ', no files'))
 
     def open_files(self, session_dir):
@@ -180,6 +182,10 @@ class TeleopRecorder(Node):
             self.get_logger().info(f'published again the {len(lines)} presentations of '
                                    f'session {self.session!r} in {path}: a learner that '
                                    'missed them learns them, one that has them drops them')
+
+    def set_debounce(self, seconds):
+        """Apply ``bump_debounce`` set at run time."""
+        self.cutter.debounce = seconds
 
     def set_turn_angles(self, angles):
         """Classify reactions with the new angles from the next one on."""
