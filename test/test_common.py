@@ -47,3 +47,42 @@ def test_a_writable_parameter_without_attribute_or_setter_is_refused_at_declarat
             declare_params(self, (Param('x', 1.0, 'x', writable=True),))
     with pytest.raises(TypeError, match='x: a writable parameter needs apply'):
         make_node(Bad)
+
+
+#: A node whose context is shut down the way rclpy's signal thread does it on Ctrl-C:
+#: in C, after its guard condition woke the executor, and without waking it again.
+LATE_SHUTDOWN = '''
+import sys, threading
+import rclpy
+from rclpy.node import Node
+from bumper_mdp.nodes.common import run
+
+class Quiet(Node):
+    def __init__(self):
+        super().__init__('quiet')  # no timer, no subscription: nothing else wakes it
+        context = self.context
+        threading.Timer(1.0, lambda: context.handle.shutdown()).start()
+
+sys.exit(run(Quiet))
+'''
+
+
+def test_a_node_stops_when_its_context_is_shut_down_behind_the_executors_back(tmp_path):
+    """
+    On a busy machine Ctrl-C can shut the context down after the executor has woken.
+
+    rclpy's signal thread wakes the executors, then shuts the contexts down; an
+    executor that looked before the shutdown waits again, for ever if nothing else
+    comes (a teleop_recorder once needed SIGKILL after its inputs had stopped).
+    """
+    import os
+    import subprocess
+    import sys
+    env = dict(os.environ, ROS_LOG_DIR=str(tmp_path))
+    try:
+        out = subprocess.run([sys.executable, '-c', LATE_SHUTDOWN], env=env, timeout=20,
+                             capture_output=True, text=True)
+    except subprocess.TimeoutExpired:
+        pytest.fail('the node kept spinning after its context was shut down')
+    assert out.returncode == 0, out.stderr
+    assert '[quiet] stopped cleanly' in out.stdout

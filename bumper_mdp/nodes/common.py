@@ -18,7 +18,7 @@ import time
 import weakref
 from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from bumper_mdp.io.errors import InputError, loggable
@@ -45,10 +45,18 @@ STREAM_QOS = QoSProfile(depth=10)
 #: them (at 100x real time a depth of 10 lost whole manoeuvres, bench ros).
 WHOLE_STREAM_QOS = QoSProfile(depth=1000)
 
+#: The longest a node waits for work before it looks whether it was stopped (s). On
+#: Ctrl-C rclpy's signal thread wakes the executor, then shuts the context down; an
+#: executor that looked in between would otherwise wait again, for ever if no message
+#: or timer comes (seen on a busy machine).
+STOP_POLL = 0.5
+
 
 def run(node_class, args=None):
     """
     Spin one node the way demo_nodes_py does; returns the process's exit code.
+
+    It waits for work at most ``STOP_POLL`` at a time.
 
     Ctrl-C in a terminal signals the whole process group, and ``ros2 launch`` then
     signals its nodes again. rclpy's own handler shuts the context down, which ends
@@ -69,7 +77,10 @@ def run(node_class, args=None):
         rclpy.init(args=args)
         try:
             stopper.node = node_class()
-            rclpy.spin(stopper.node)
+            executor = SingleThreadedExecutor()
+            executor.add_node(stopper.node)
+            while rclpy.ok():  # not rclpy.spin: see STOP_POLL
+                executor.spin_once(timeout_sec=STOP_POLL)
         except (KeyboardInterrupt, ExternalShutdownException):
             pass
         except (InputError, ParameterException) as e:
