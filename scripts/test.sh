@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The test suite: set up .venv if needed, then run pytest (unit, lint, DDS integration).
 # --fast: the DDS-free lane only (no node processes, no ROS traffic), under 90 s.
+# Two workers (pytest-xdist), a test file each at a time: most DDS tests wait on the
+# middleware and on simulated time, not on a core. Pass -n 0 to run in one process.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$ROOT/scripts/setup-venv.sh"
@@ -9,4 +11,4 @@ args=()
 for a in "$@"; do
   if [ "$a" = "--fast" ]; then args+=(-m "not ros"); else args+=("$a"); fi
 done
-exec python -m pytest test --durations=15 "${args[@]}"
+exec python -m pytest test -n 2 --dist loadfile --durations=15 "${args[@]}"

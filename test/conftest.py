@@ -13,9 +13,14 @@ TABLE1 = ROOT / 'config' / 'paper_table1.yaml'
 TABLE1_SWAPPED = ROOT / 'config' / 'paper_table1_swapped.yaml'
 
 # Before anything imports rclpy: loopback only, a domain of our own (0-101 are the
-# ids whose ports are safe on Linux; 0 is everyone's default), logs in tmp.
+# ids whose ports are safe on Linux; 0 is everyone's default), logs in tmp. Under
+# pytest-xdist the workers inherit the domain the controller chose (or the user's),
+# and worker N talks on the Nth domain after it, so no two tests hear each other.
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 101))
+if 'PYTEST_XDIST_WORKER' in os.environ:  # pytest -n: each worker the next domain on
+    _worker = int(os.environ['PYTEST_XDIST_WORKER'].lstrip('gw'))
+    os.environ['ROS_DOMAIN_ID'] = str(1 + (int(os.environ['ROS_DOMAIN_ID']) - 1 + _worker) % 101)
 
 
 def held_turn(commands):
