@@ -134,13 +134,15 @@ def test_markers_at_most_once_per_wall_second_whatever_the_speed_up(ros_node, no
     markers = []
     ros_node.create_subscription(MarkerArray, '/fast/markers', markers.append, LATCHED_QOS)
     w = Watch(ros_node, 'fast')
-    nodes('base_sim', {'publish_clock': True, 'real_time_factor': 100.0},
+    nodes('base_sim', {'publish_clock': True, 'real_time_factor': 100.0, 'time_step': 0.05},
           remaps={'__ns': '/fast'})
     assert spin_until(ros_node, lambda: markers, 20)
     n, t0 = len(markers), len(w.clock)
     spin_for(ros_node, 3.0)
-    simulated = (len(w.clock) - t0) * 0.02  # time_step 0.02
-    assert simulated > 10.0  # markers once per simulated second would be > 10
+    simulated = (len(w.clock) - t0) * 0.05
+    # 100x is more than a busy machine gives; markers once per simulated second would
+    # still be more than the 4 that 3 wall seconds allow
+    assert simulated > 6.0
     assert 1 <= len(markers) - n <= 4
 
 
