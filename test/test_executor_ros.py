@@ -15,7 +15,10 @@ from ros_harness import spin_for, spin_until
 pytestmark = pytest.mark.ros
 
 # stamped commands: a turn is measured by when the executor sent them, which a busy
-# machine does not bunch up as it does their arrival
+# machine does not bunch up as it does their arrival; each held at most until its
+# promise on cmd_vel_horizon (as lock-stepped base_sim holds it), so that a tick that
+# came late at the turn's end (a process starved 0.3 s beside another test worker)
+# does not count as the executor's own overturn
 FAST = {'backup_duration': 0.3, 'backup_speed': 0.2, 'turn_rate': 4.0,
         'control_rate': 50.0, 'enable_stamped_cmd_vel': True}
 
@@ -29,12 +32,29 @@ class Probe:
         self.bump_pub = node.create_publisher(Header, f'/{ns}/bumper', EVENTS_QOS)
         self.strategy_pub = node.create_publisher(Int32MultiArray, f'/{ns}/strategy', LATCHED_QOS)
         node.create_subscription(TwistStamped, f'/{ns}/cmd_vel', self.on_cmd, 50)
+        self.promises = {}  # (v, w) -> the times promised for it (s)
+        node.create_subscription(TwistStamped, f'/{ns}/cmd_vel_horizon', self.on_promise, 50)
         node.create_subscription(Int32MultiArray, f'/{ns}/active_strategy',
                                  lambda m: self.active.append((time.time(),
                                                                list(m.data))), LATCHED_QOS)
 
     def on_cmd(self, msg):
         self.cmds.append((stamp_s(msg.header.stamp), msg.twist.linear.x, msg.twist.angular.z))
+
+    def on_promise(self, msg):
+        key = (msg.twist.linear.x, msg.twist.angular.z)
+        self.promises.setdefault(key, []).append(stamp_s(msg.header.stamp))
+
+    def held(self, cmds):
+        """Return ``cmds`` with a command that ends each one's hold at its promise."""
+        out = []
+        for (t, v, w), nxt in zip(cmds, cmds[1:] + [None]):
+            out.append((t, v, w))
+            until = min((u for u in self.promises.get((v, w), ()) if u >= t - 1e-6),
+                        default=None)
+            if nxt is not None and until is not None and until < nxt[0]:
+                out.append((until, 0.0, 0.0))
+        return out
 
     def bump(self, state):
         t = time.time()
@@ -59,7 +79,7 @@ class Probe:
         # a cruise command or two may have left before the bump arrived: skip them
         while cmds and cmds[0][1] > 0.0 and cmds[0][2] == 0.0:
             cmds.pop(0)
-        turn = held_turn(cmds)
+        turn = held_turn(self.held(cmds))
         return cmds[0], turn, cmds
 
 
@@ -171,3 +191,16 @@ def test_a_pending_strategy_survives_a_hand_over(ros_node, nodes):
     assert set_parameter(ros_node, fqn, 'enabled', False).successful
     probe.strategy_pub.publish(strategy_msg((0, 1)))
     assert spin_until(ros_node, lambda: probe.active[-1][1] == [0, 1], 5)
+
+
+def test_executor_never_logs_a_huge_strategy_whole(ros_node, nodes):
+    pub = ros_node.create_publisher(Int32MultiArray, '/huge/strategy', LATCHED_QOS)
+    ex = nodes('policy_executor', remaps={'__ns': '/huge'})
+    active = []
+    ros_node.create_subscription(Int32MultiArray, '/huge/active_strategy',
+                                 lambda m: active.append(list(m.data)), LATCHED_QOS)
+    assert spin_until(ros_node, lambda: active, 15)
+    pub.publish(strategy_msg([1] * 4_000_000))
+    assert spin_until(ros_node, lambda: 'message rejected' in ex.output(), 20)
+    assert ex.alive() and active[-1] == [0, 0]
+    assert max(len(line) for line in ex.output().splitlines()) < 1000

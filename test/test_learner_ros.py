@@ -8,6 +8,7 @@ from std_msgs.msg import Float64MultiArray, Int32MultiArray, String
 from std_srvs.srv import Trigger
 
 from bumper_mdp.app.cli import main as cli
+from bumper_mdp.io.presentations import dumps
 from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
 from conftest import TABLE1
 from ros_harness import spin_for, spin_until
@@ -87,3 +88,56 @@ def test_on_sim_time_with_no_clock_yet_it_publishes_and_reports(ros_node, nodes,
     assert spin_until(ros_node, lambda: strategies, 10), learner.output()
     assert spin_until(ros_node, lambda: any(
         '/simt/learner' in s.name for d in diags for s in d.status), 5)
+
+
+NAMES = (('left_bumper', 'right_bumper'), ('back_turn_left', 'back_turn_right'))
+#: Messages that once killed or hung a learner.
+KILLERS = ['[' * 100000 + ']' * 100000,
+           '{"states":["left_bumper","right_bumper"],"decisions":["back_turn_left"],'
+           '"payoff":' + '9' * 401 + ',"session":"k","index":0}',
+           '{"states":["left_bumper","right_bumper"],"decisions":["back_turn_left"],'
+           '"payoff":1,"session":"k","index":' + '7' * 5000 + '}',
+           '{"states":["left_bumper","right_bumper"],"decisions":["back_turn_left"],'
+           '"payoff":1,"session":"k","index":true}',
+           'x' * 2_000_000]
+
+
+def presentation(p, index, session='good'):
+    return String(data=dumps(p, *NAMES, {'session': session, 'index': index}))
+
+
+def test_killer_messages_neither_kill_nor_teach_even_as_a_backlog(ros_node, nodes,
+                                                                  tmp_path, table1):
+    import numpy as np
+    from bumper_mdp.mdp.operator import simulate
+    ps = simulate(table1, 3, 30, np.random.default_rng(1))
+    pub = ros_node.create_publisher(String, '/kill/presentations', PRESENTATIONS_QOS)
+    strategies = []
+    ros_node.create_subscription(Int32MultiArray, '/kill/strategy',
+                                 lambda m: strategies.append(list(m.data)), LATCHED_QOS)
+    pub.publish(presentation(ps[0], 0))
+    for text in KILLERS:  # published before the learner exists: its backlog
+        pub.publish(String(data=text))
+    pub.publish(presentation(ps[1], 1))
+    params = {'model_file': str(TABLE1), 'checkpoint': str(tmp_path / 'ckpt.json'),
+              'require_identifiable': False}
+    for attempt in range(2):  # a restarted learner is handed the same backlog
+        learner = nodes('learner', params, remaps={'__ns': '/kill'})
+        journal = tmp_path / 'ckpt.journal.jsonl'
+        assert spin_until(ros_node, lambda: journal.exists() and
+                          len(journal.read_text().splitlines()) == 2 and
+                          'max_message_bytes' in learner.output(), 20), learner.output()
+        spin_for(ros_node, 1.0)
+        assert learner.alive(), learner.output()
+        out = learner.output()
+        assert 'Traceback' not in out
+        assert 'json: nested too deeply' in out and 'payoff: is too large' in out
+        assert 'longer than max_message_bytes' in out and 'index: must be an integer' in out
+        assert max(len(line) for line in out.splitlines()) < 1000  # nothing logged whole
+        if attempt == 0:
+            assert learner.stop() == 0
+        else:  # the good ones of the backlog were recognised as learned already
+            assert 'repeat dropped: good index 0' in out and 'index 1' in out
+    pub.publish(presentation(ps[2], 2))  # and it still learns
+    assert spin_until(ros_node, lambda: len(journal.read_text().splitlines()) == 3, 10)
+    assert strategies
