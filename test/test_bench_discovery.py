@@ -1,4 +1,4 @@
-"""bench discovery's own parts: the oracle's candidates, and runs that teach too little."""
+"""bench discovery's own parts: the oracle's candidates, short teaching, the chain check."""
 
 import math
 
@@ -26,3 +26,23 @@ def test_a_state_never_bumped_while_taught_gets_more_teaching():
     per, incumbent, _ = bench.run(room, 1, space, 0.2, presentations=6, bumps=1, teach=1)
     assert len(per) == 6 and np.all(np.isfinite(per))
     assert incumbent is not None  # both bumpers were bumped in the end
+
+
+def test_the_chain_check_drives_the_models_own_optimum_and_ranks_the_oracle():
+    """The check's strategy is a member of the space; a rank is among all strategies."""
+    path = config_dir() / 'rooms' / 'square.yaml'
+    space = ReactionSpace.from_range(math.radians(90), math.pi, math.radians(90))
+    c = bench.chain_check(map_pool(), path, space, (math.pi, math.pi), seeds=[1],
+                          data_seeds=[1], data_presentations=4)
+    assert all(a in space.angles for a in c.chosen)
+    assert c.strategies == len(space) ** 2 == 9 and 1 <= c.rank <= c.strategies
+    assert c.steps == 4 * bench.BUMPS and c.real > 0.0
+    assert 0.0 < c.model < 100.0 and 0.0 < c.oracle_model < 100.0  # metres per step
+
+
+def map_pool():
+    """Return a stand-in for a multiprocessing pool that maps in this process."""
+    class Pool:
+        def map(self, f, jobs):
+            return list(map(f, jobs))
+    return Pool()

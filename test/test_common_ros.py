@@ -88,4 +88,5 @@ def test_sigusr1_prints_a_nodes_stacks_and_leaves_it_running(ros_node, nodes):
     assert spin_until(ros_node, lambda: 'most recent call first' in mux.output(), 5), \
         mux.output()
     assert mux.alive()
-    assert mux.stop() == 0 and 'stopped cleanly' in mux.output()
+    code = mux.stop()
+    assert code == 0 and 'stopped cleanly' in mux.output(), (code, mux.output())

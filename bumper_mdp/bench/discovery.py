@@ -12,10 +12,13 @@ Printed per room, median over the seeds: the oracle (the best angle per bumper s
 by grid search over the reaction space), the best +-90 degree strategy, what the
 robot made in presentations 31-40 and its ratios to both, the worst window of 10
 consecutive presentations once the learner drives (as a share of the best +-90),
-and the reactions it settled on.
+and the reactions it settled on; and the chain check (:func:`chain_check`): what the
+robot's own model, fed ten runs of steps under random strategies, picks and makes,
+and where it ranks the oracle.
 """
 
 import copy
+from dataclasses import dataclass
 import math
 
 import numpy as np
@@ -108,6 +111,59 @@ def discovery_runs(job):
     """
     path, space, share, seed, oracle = job
     return run(load_room(path), seed, space, share, then=oracle)
+
+
+def random_presentations(job):
+    """
+    Presentations under random strategies: ``job`` = (room file, space, seed, count).
+
+    Each presentation turns by a random member of the space per state; returns
+    ``(states, turns, step paths)`` of each, as :func:`present` does.
+    """
+    path, space, seed, count = job
+    rng = np.random.default_rng(seed + 5000)
+    drive = Drive(load_room(path), seed)
+    drive.first_bump()
+    return [present(drive, [space.angles[rng.integers(len(space))] for _ in BUMPERS])
+            for _ in range(count)]
+
+
+@dataclass
+class ChainCheck:
+    """What :func:`chain_check` found: the model's optimum, and the oracle in the model."""
+
+    chosen: tuple        # the model's optimum, a turn per state (rad)
+    real: float          # its path per bump when driven (31-40, median of the seeds)
+    model: float         # what the model says it makes per step
+    oracle_model: float  # what the model says the oracle makes per step
+    rank: int            # the oracle's rank (1-based) among the space's strategies in it
+    strategies: int      # how many strategies the space has
+    steps: int           # steps the model learned
+
+
+def chain_check(pool, path, space, oracle, seeds, data_seeds=range(1, 11),
+                data_presentations=PRESENTATIONS):
+    """
+    Find what the robot's own model concludes from plenty of steps, and its worth.
+
+    The robot's model is a chain over the bumper states: each reaction's mean step
+    path and next bump, per state. Fed every step of ``len(data_seeds)`` x
+    ``data_presentations`` presentations under random strategies, its optimum is driven for
+    real on ``seeds``. Returns a :class:`ChainCheck`.
+    """
+    d = Discovery(len(BUMPERS), space, 0.0)
+    for part in pool.map(random_presentations,
+                         [(path, space, s, data_presentations) for s in data_seeds]):
+        for states, turns, steps in part:
+            d.learn(states, turns, steps)
+    chosen = d.angles(d.incumbent())
+    real = float(np.median([late(p) for p in pool.map(
+        fixed_runs, [(path, chosen, s) for s in seeds])]))
+    C = len(space)
+    values = [d.value((a, b)) for a in range(C) for b in range(C)]
+    own = d.value(tuple(space.nearest(a) for a in oracle))
+    rank = 1 + sum(v > own + 1e-12 for v in values)
+    return ChainCheck(chosen, real, d.value(d.incumbent()), own, rank, len(values), d.bumps)
 
 
 def mirror_symmetric(space):
@@ -206,6 +262,12 @@ def main(quick=False, workers=2):
                   f'strategy {fresh_oracle:5.2f}, best +-90\'s {fresh90:5.2f}, robot '
                   f'{fresh_rob:5.2f} = {fresh_rob / fresh_oracle:4.2f} x oracle, '
                   f'{fresh_rob / fresh90:4.2f} x +-90', flush=True)
+            c = chain_check(pool, path, space, oracle_f, seeds)
+            print(f'  {"":<10} the robot\'s model fed {c.steps} steps under random '
+                  f'strategies picks {shown(c.chosen)} ({c.model:4.2f} in the model): '
+                  f'{c.real:5.2f} when driven = {c.real / value[oracle_f]:4.2f} x oracle; '
+                  f'the oracle is {c.oracle_model:4.2f} in it, rank {c.rank} of '
+                  f'{c.strategies}', flush=True)
             print(f'  {"":<10} presentations 1-10: oracle\'s {early[oracle_f]:5.2f}, best '
                   f'+-90\'s {early[best90]:5.2f}; turning around {early[around]:5.2f} in '
                   f'1-10, {value[around]:5.2f} in 31-40', flush=True)
