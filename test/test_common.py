@@ -86,3 +86,34 @@ def test_a_node_stops_when_its_context_is_shut_down_behind_the_executors_back(tm
         pytest.fail('the node kept spinning after its context was shut down')
     assert out.returncode == 0, out.stderr
     assert '[quiet] stopped cleanly' in out.stdout
+
+
+#: A node whose start is cut short by Ctrl-C: the context goes while it is being built.
+EARLY_SHUTDOWN = '''
+import sys
+from std_msgs.msg import String
+from rclpy.node import Node
+from bumper_mdp.nodes.common import run
+
+class Slow(Node):
+    def __init__(self):
+        super().__init__('slow')  # already in the graph: a test may signal it now
+        self.context.handle.shutdown()
+        self.create_publisher(String, 'late', 10)
+
+sys.argv[0] = 'slow'  # as an installed executable is named
+sys.exit(run(Slow))
+'''
+
+
+def test_a_node_stopped_while_it_starts_says_so_and_exits_cleanly(tmp_path):
+    """A node is in the graph before its constructor ends; Ctrl-C then left no word."""
+    import os
+    import subprocess
+    import sys
+    out = subprocess.run([sys.executable, '-c', EARLY_SHUTDOWN], timeout=20, text=True,
+                         env=dict(os.environ, ROS_LOG_DIR=str(tmp_path)),
+                         capture_output=True)
+    assert out.returncode == 0, out.stderr
+    assert '[slow] stopped while starting' in out.stdout, (out.stdout, out.stderr)
+    assert 'Traceback' not in out.stderr

@@ -82,8 +82,9 @@ def test_ctrl_c_twice_to_every_node_ends_cleanly(ros_node, nodes, tmp_path):
 def test_sigusr1_prints_a_nodes_stacks_and_leaves_it_running(ros_node, nodes):
     """What the tests' teardown asks a node that ignored SIGINT for, before SIGKILL."""
     mux = nodes('cmd_vel_mux', remaps={'__ns': '/usr1'})
-    assert spin_until(ros_node, lambda: '/usr1' in str(
-        ros_node.get_node_names_and_namespaces()), 20), mux.output()
+    # in the graph is not yet built: its last word, not its name (a mux signalled
+    # while it was declaring its parameters once stopped before it was up)
+    assert spin_until(ros_node, lambda: 'sources: ' in mux.output(), 20), mux.output()
     mux.signal(signal.SIGUSR1)
     assert spin_until(ros_node, lambda: 'most recent call first' in mux.output(), 5), \
         mux.output()

@@ -123,6 +123,8 @@ class _Stopper:
         rclpy.try_shutdown()
         if self.node is not None:
             print(f'[{name}] stopped cleanly', flush=True)
+        elif self.code == 0:  # a signal while the node was being built (it is in the
+            print(f'[{name}] stopped while starting', flush=True)  # graph already)
 
 
 def subscribe(node, msg_type, topic, callback, qos, **kwargs):
