@@ -33,7 +33,7 @@ def test_the_chain_check_drives_the_models_own_optimum_and_ranks_the_oracle():
     path = config_dir() / 'rooms' / 'square.yaml'
     space = ReactionSpace.from_range(math.radians(90), math.pi, math.radians(90))
     c = bench.chain_check(map_pool(), path, space, (math.pi, math.pi), seeds=[1],
-                          data_seeds=[1], data_presentations=4)
+                          data_seeds=[1], data_presentations=4, drive=short_runs)
     assert all(a in space.angles for a in c.chosen)
     assert c.strategies == len(space) ** 2 == 9 and 1 <= c.rank <= c.strategies
     assert c.steps == 4 * bench.BUMPS and c.real > 0.0
@@ -46,3 +46,10 @@ def map_pool():
         def map(self, f, jobs):
             return list(map(f, jobs))
     return Pool()
+
+
+def short_runs(job):
+    """Drive a fixed strategy as ``fixed_runs`` does, one bump per presentation."""
+    path, angles, seed = job
+    return bench.run(load_room(path), seed, None, 0.0, fixed=angles,
+                     presentations=bench.LATE + 10, bumps=1)[0]

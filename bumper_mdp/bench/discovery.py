@@ -142,14 +142,14 @@ class ChainCheck:
 
 
 def chain_check(pool, path, space, oracle, seeds, data_seeds=range(1, 11),
-                data_presentations=PRESENTATIONS):
+                data_presentations=PRESENTATIONS, drive=fixed_runs):
     """
     Find what the robot's own model concludes from plenty of steps, and its worth.
 
     The robot's model is a chain over the bumper states: each reaction's mean step
     path and next bump, per state. Fed every step of ``len(data_seeds)`` x
     ``data_presentations`` presentations under random strategies, its optimum is driven for
-    real on ``seeds``. Returns a :class:`ChainCheck`.
+    real on ``seeds`` (``drive``: :func:`fixed_runs`). Returns a :class:`ChainCheck`.
     """
     d = Discovery(len(BUMPERS), space, 0.0)
     for part in pool.map(random_presentations,
@@ -158,7 +158,7 @@ def chain_check(pool, path, space, oracle, seeds, data_seeds=range(1, 11),
             d.learn(states, turns, steps)
     chosen = d.angles(d.incumbent())
     real = float(np.median([late(p) for p in pool.map(
-        fixed_runs, [(path, chosen, s) for s in seeds])]))
+        drive, [(path, chosen, s) for s in seeds])]))
     C = len(space)
     values = [d.value((a, b)) for a in range(C) for b in range(C)]
     own = d.value(tuple(space.nearest(a) for a in oracle))
