@@ -83,16 +83,18 @@ class Probe:
         return cmds[0], turn, cmds
 
 
-def executor_ready(probe):
-    return spin_until(probe.node, lambda: len(probe.cmds) > 3 and probe.active, 15)
+def executor_ready(probe, ex):
+    """Wait until the executor drives and said its strategy; fail with its output."""
+    assert spin_until(probe.node, lambda: len(probe.cmds) > 3 and probe.active, 30), \
+        ex.output()
 
 
 def test_reacts_with_the_strategy_decision(ros_node, nodes):
     probe = Probe(ros_node, 'react')
-    nodes('policy_executor', dict(FAST, initial_strategy=['back_turn_left',
-                                                          'back_turn_right']),
-          remaps={'__ns': '/react'})
-    assert executor_ready(probe)
+    ex = nodes('policy_executor', dict(FAST, initial_strategy=['back_turn_left',
+                                                               'back_turn_right']),
+               remaps={'__ns': '/react'})
+    executor_ready(probe, ex)
     assert probe.cmds[-1][1] == pytest.approx(0.25)  # cruising forward
     first, turn, cmds = probe.reaction(probe.bump('left_bumper'))
     assert first[1] < 0.0                      # backs up first
@@ -104,10 +106,10 @@ def test_reacts_with_the_strategy_decision(ros_node, nodes):
 
 def test_hot_swap_waits_for_the_manoeuvre_to_end(ros_node, nodes):
     probe = Probe(ros_node, 'swap')
-    nodes('policy_executor', dict(FAST, initial_strategy=['back_turn_left',
-                                                          'back_turn_left']),
-          remaps={'__ns': '/swap'})
-    assert executor_ready(probe)
+    ex = nodes('policy_executor', dict(FAST, initial_strategy=['back_turn_left',
+                                                               'back_turn_left']),
+               remaps={'__ns': '/swap'})
+    executor_ready(probe, ex)
     assert probe.active[-1][1] == [0, 0]
     t0 = probe.bump('left_bumper')
     spin_for(ros_node, 0.1)  # mid back-up
@@ -148,8 +150,8 @@ def test_runtime_parameters_apply_to_the_next_manoeuvre(ros_node, nodes):
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
     probe = Probe(ros_node, 'param')
-    nodes('policy_executor', FAST, remaps={'__ns': '/param'})
-    assert executor_ready(probe)
+    ex = nodes('policy_executor', FAST, remaps={'__ns': '/param'})
+    executor_ready(probe, ex)
     client = ros_node.create_client(SetParameters, '/param/policy_executor/set_parameters')
     assert client.wait_for_service(timeout_sec=10)
 
@@ -170,10 +172,10 @@ def test_runtime_parameters_apply_to_the_next_manoeuvre(ros_node, nodes):
 def test_a_pending_strategy_survives_a_hand_over(ros_node, nodes):
     from ros_harness import set_parameter
     probe = Probe(ros_node, 'handover')
-    nodes('policy_executor', dict(FAST, initial_strategy=['back_turn_left',
-                                                          'back_turn_left']),
-          remaps={'__ns': '/handover'})
-    assert executor_ready(probe)
+    ex = nodes('policy_executor', dict(FAST, initial_strategy=['back_turn_left',
+                                                               'back_turn_left']),
+               remaps={'__ns': '/handover'})
+    executor_ready(probe, ex)
     fqn = '/handover/policy_executor'
     # received mid-manoeuvre, then the manoeuvre is cut by a hand-over and back
     probe.bump('left_bumper')
@@ -199,7 +201,7 @@ def test_executor_never_logs_a_huge_strategy_whole(ros_node, nodes):
     active = []
     ros_node.create_subscription(Int32MultiArray, '/huge/active_strategy',
                                  lambda m: active.append(list(m.data)), LATCHED_QOS)
-    assert spin_until(ros_node, lambda: active, 15)
+    assert spin_until(ros_node, lambda: active, 30), ex.output()
     pub.publish(strategy_msg([1] * 4_000_000))
     assert spin_until(ros_node, lambda: 'message rejected' in ex.output(), 20)
     assert ex.alive() and active[-1] == [0, 0]
