@@ -12,6 +12,12 @@ TABLE1 = ROOT / 'config' / 'paper_table1.yaml'
 #: Table 1 with its decisions' rows swapped (the optimum flips to (2,1)): a changed world.
 TABLE1_SWAPPED = ROOT / 'config' / 'paper_table1_swapped.yaml'
 
+
+def worker_domain(inherited, worker):
+    """Return the ROS domain of xdist worker ``worker`` ('gw1') from the inherited one."""
+    return str(1 + (int(inherited) - 1 + int(worker.lstrip('gw'))) % 101)
+
+
 # Before anything imports rclpy: loopback only, a domain of our own (0-101 are the
 # ids whose ports are safe on Linux; 0 is everyone's default), logs in tmp. Under
 # pytest-xdist the workers inherit the domain the controller chose (or the user's),
@@ -19,8 +25,8 @@ TABLE1_SWAPPED = ROOT / 'config' / 'paper_table1_swapped.yaml'
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(1 + os.getpid() % 101))
 if 'PYTEST_XDIST_WORKER' in os.environ:  # pytest -n: each worker the next domain on
-    _worker = int(os.environ['PYTEST_XDIST_WORKER'].lstrip('gw'))
-    os.environ['ROS_DOMAIN_ID'] = str(1 + (int(os.environ['ROS_DOMAIN_ID']) - 1 + _worker) % 101)
+    os.environ['ROS_DOMAIN_ID'] = worker_domain(os.environ['ROS_DOMAIN_ID'],
+                                                os.environ['PYTEST_XDIST_WORKER'])
 
 
 def held_turn(commands):
