@@ -77,7 +77,7 @@ def run(node_class, args=None):
         rclpy.init(args=args)
         try:
             stopper.node = node_class()
-            executor = SingleThreadedExecutor()
+            executor = stopper.executor = SingleThreadedExecutor()
             executor.add_node(stopper.node)
             while rclpy.ok():  # not rclpy.spin: see STOP_POLL
                 executor.spin_once(timeout_sec=STOP_POLL)
@@ -106,6 +106,7 @@ class _Stopper:
 
     def __init__(self, name):
         self.node, self.code, self.done, self._name = None, 0, False, name
+        self.executor = None
 
     def name(self):
         return self.node.get_name() if self.node is not None else self._name
@@ -118,6 +119,10 @@ class _Stopper:
         self.done = True
         import rclpy
         name = self.name()
+        if self.executor is not None:
+            # drops its wait, which may still hold the node's handles after a stop
+            # between two spins; destroying the node under it once hung a base_sim
+            self.executor.shutdown(timeout_sec=0)
         if self.node is not None:
             self.node.destroy_node()
         rclpy.try_shutdown()
