@@ -314,15 +314,24 @@ def test_the_screen_fits_80x24_and_follows_a_resize(ros_node):
     assert code == 0
 
 
-def busy_loops(n=2):
-    """Start ``n`` processes that burn a core each (a busy, shared machine)."""
+@pytest.fixture
+def busy_loops():
+    """
+    Burn a core each in two processes for the test's length (a busy, shared machine).
+
+    A fixture, so they end however the test does: stopped in the test's own cleanup,
+    a failure before it left them running through every later test.
+    """
     import sys
-    return [subprocess.Popen([sys.executable, '-c', 'while True: pass'])
-            for _ in range(n)]
+    loops = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(2)]
+    yield loops
+    for loop in loops:
+        loop.kill()
+        loop.wait()
 
 
 def test_teaching_by_hand_on_a_busy_machine_records_what_was_taught(ros_node, nodes,
-                                                                    tmp_path):
+                                                                    tmp_path, busy_loops):
     """
     A person at keyboard_teleop, through the mux, with two busy loops beside it.
 
@@ -341,7 +350,6 @@ def test_teaching_by_hand_on_a_busy_machine_records_what_was_taught(ros_node, no
     nodes('learner', {'checkpoint': ''}, remaps={'__ns': ns})
     teleop_args = ('-r', f'__ns:={ns}', '-r', 'cmd_vel:=teleop_cmd_vel', '-p',
                    'use_sim_time:=true', '-p', 'bumps_per_presentation:=3')
-    loops = busy_loops()
     pressed = []
     term = Terminal(*teleop_args)
     try:
@@ -379,9 +387,6 @@ def test_teaching_by_hand_on_a_busy_machine_records_what_was_taught(ros_node, no
                           ' '.join(term.screen().split()), 30), term.screen()
     finally:
         term.stop()
-        for loop in loops:
-            loop.kill()
-            loop.wait()
     lines = [json.loads(x) for x in (tmp_path / 'hand.jsonl').read_text().splitlines()]
     recorded = [d for p in lines for d in p['decisions']]
     taught = ['back_turn_left' if k == ord('1') else 'back_turn_right' for k in pressed]
