@@ -49,6 +49,19 @@ def test_a_writable_parameter_without_attribute_or_setter_is_refused_at_declarat
         make_node(Bad)
 
 
+def run_node_script(script, log_dir):
+    """Run ``script`` in a Python process of its own; fail if it has not ended in 20 s."""
+    import os
+    import subprocess
+    import sys
+    try:
+        return subprocess.run([sys.executable, '-c', script], timeout=20, text=True,
+                              env=dict(os.environ, ROS_LOG_DIR=str(log_dir)),
+                              capture_output=True)
+    except subprocess.TimeoutExpired:
+        pytest.fail('the node kept spinning after its context was shut down')
+
+
 #: A node whose context is shut down the way rclpy's signal thread does it on Ctrl-C:
 #: in C, after its guard condition woke the executor, and without waking it again.
 LATE_SHUTDOWN = '''
@@ -75,15 +88,7 @@ def test_a_node_stops_when_its_context_is_shut_down_behind_the_executors_back(tm
     executor that looked before the shutdown waits again, for ever if nothing else
     comes (a teleop_recorder once needed SIGKILL after its inputs had stopped).
     """
-    import os
-    import subprocess
-    import sys
-    env = dict(os.environ, ROS_LOG_DIR=str(tmp_path))
-    try:
-        out = subprocess.run([sys.executable, '-c', LATE_SHUTDOWN], env=env, timeout=20,
-                             capture_output=True, text=True)
-    except subprocess.TimeoutExpired:
-        pytest.fail('the node kept spinning after its context was shut down')
+    out = run_node_script(LATE_SHUTDOWN, tmp_path)
     assert out.returncode == 0, out.stderr
     assert '[quiet] stopped cleanly' in out.stdout
 
@@ -108,12 +113,7 @@ sys.exit(run(Slow))
 
 def test_a_node_stopped_while_it_starts_says_so_and_exits_cleanly(tmp_path):
     """A node is in the graph before its constructor ends; Ctrl-C then left no word."""
-    import os
-    import subprocess
-    import sys
-    out = subprocess.run([sys.executable, '-c', EARLY_SHUTDOWN], timeout=20, text=True,
-                         env=dict(os.environ, ROS_LOG_DIR=str(tmp_path)),
-                         capture_output=True)
+    out = run_node_script(EARLY_SHUTDOWN, tmp_path)
     assert out.returncode == 0, out.stderr
     assert '[slow] stopped while starting' in out.stdout, (out.stdout, out.stderr)
     assert 'Traceback' not in out.stderr

@@ -156,14 +156,15 @@ def chain_check(pool, path, space, oracle, seeds, data_seeds=range(1, 11),
                          [(path, space, s, data_presentations) for s in data_seeds]):
         for states, turns, steps in part:
             d.learn(states, turns, steps)
-    chosen = d.angles(d.incumbent())
+    inc = d.incumbent()
+    chosen = d.angles(inc)
     real = float(np.median([late(p) for p in pool.map(
         drive, [(path, chosen, s) for s in seeds])]))
     C = len(space)
     values = [d.value((a, b)) for a in range(C) for b in range(C)]
     own = d.value(tuple(space.nearest(a) for a in oracle))
     rank = 1 + sum(v > own + 1e-12 for v in values)
-    return ChainCheck(chosen, real, d.value(d.incumbent()), own, rank, len(values), d.bumps)
+    return ChainCheck(chosen, real, d.value(inc), own, rank, len(values), d.bumps)
 
 
 def mirror_symmetric(space):

@@ -57,7 +57,7 @@ PARAMETERS = (
 
 
 def input_spec(group: str, name: str, topic: str, timeout: float, priority: int):
-    """Return the parameters of source (``group`` topics) or lock (locks) ``name``."""
+    """Return the topic, timeout and priority of source (``group`` topics) or lock ``name``."""
     what = f'{group[:-1]} {name}'
     kind = 'a command' if group == 'topics' else 'a heartbeat (0: not needed)'
     return (Param(f'{group}.{name}.topic', topic, f'{what}: topic'),
@@ -121,13 +121,12 @@ class CmdVelMux(Node):
 
     def declare_input(self, group, name, topic, timeout, priority):
         """Declare one source's or lock's parameters; returns its :class:`Input`."""
-        key = f'{group}.{name}'
-        values = declare_params(self, input_spec(group, name, topic, timeout, priority), apply={
-            f'{key}.timeout': lambda v: setattr(x, 'timeout', v),
-            f'{key}.priority': lambda v: setattr(x, 'priority', v)}.get)
-        topic, timeout, priority = (values[f'{key}.{field}']
-                                    for field in ('topic', 'timeout', 'priority'))
-        check_input(key, topic, timeout, priority)
+        spec = input_spec(group, name, topic, timeout, priority)  # topic, timeout, priority
+        values = declare_params(self, spec, apply={
+            spec[1].name: lambda v: setattr(x, 'timeout', v),
+            spec[2].name: lambda v: setattr(x, 'priority', v)}.get)
+        topic, timeout, priority = (values[p.name] for p in spec)
+        check_input(f'{group}.{name}', topic, timeout, priority)
         x = Input(name, topic, timeout, priority)
         return x
 
