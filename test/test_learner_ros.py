@@ -141,3 +141,30 @@ def test_killer_messages_neither_kill_nor_teach_even_as_a_backlog(ros_node, node
     pub.publish(presentation(ps[2], 2))  # and it still learns
     assert spin_until(ros_node, lambda: len(journal.read_text().splitlines()) == 3, 10)
     assert strategies
+
+
+def test_diagnostics_count_no_presentation_before_the_update_is_published(
+        ros_node, nodes, table1):
+    # With publish_period, a presentation is taken at once and published later: the
+    # once-a-second diagnostics counted it beside the belief and strategy of before.
+    import time
+    import numpy as np
+    from bumper_mdp.mdp.operator import simulate
+    ps = simulate(table1, 3, 30, np.random.default_rng(2))
+    pub = ros_node.create_publisher(String, '/batch/presentations', PRESENTATIONS_QOS)
+    seen = []  # (wall time, presentations the learner's diagnostics count)
+    ros_node.create_subscription(DiagnosticArray, '/diagnostics', lambda m: seen.extend(
+        (time.monotonic(), kv.value) for s in m.status if '/batch/learner' in s.name
+        for kv in s.values if kv.key == 'presentations'), 10)
+    learner = nodes('learner', {'model_file': str(TABLE1), 'publish_period': 6.0,
+                                'require_identifiable': False}, remaps={'__ns': '/batch'})
+    assert spin_until(ros_node, lambda: pub.get_subscription_count() > 0, 20)
+    pub.publish(presentation(ps[0], 0, 'batch'))  # published at once: the first in 6 s
+    assert spin_until(ros_node, lambda: seen and seen[-1][1] == '1', 10), learner.output()
+    sent = time.monotonic()
+    pub.publish(presentation(ps[1], 1, 'batch'))  # both wait for the publish_period
+    pub.publish(presentation(ps[2], 2, 'batch'))
+    spin_for(ros_node, 4.0)
+    waiting = [n for t, n in seen if t > sent]
+    assert len(waiting) >= 2 and set(waiting) == {'1'}, waiting  # still reported, as before
+    assert spin_until(ros_node, lambda: seen[-1][1] == '3', 10), learner.output()

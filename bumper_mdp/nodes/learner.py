@@ -80,6 +80,7 @@ class Learner(Node):
         self.declare_choices()
         self.best = self.strategy = self.reactions = None  # what was published last
         self.dirty, self.last_publish = False, -1e9
+        self.last_diagnostics = None  # the DiagnosticArray published last
         pub = self.create_publisher
         self.reaction_pub = pub(Float64MultiArray, 'reaction_strategy', LATCHED_QOS)
         self.best_pub = pub(Int32MultiArray, 'best_strategy', LATCHED_QOS)
@@ -102,7 +103,7 @@ class Learner(Node):
         # For people and for batching, not for control: on the wall clock whatever
         # use_sim_time says (on sim time at 100x, the 20 Hz one fired 2,000 times a second).
         wall = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(1.0, self.publish_diagnostics, clock=wall)
+        self.create_timer(1.0, self.report, clock=wall)
         self.create_timer(0.05, self.publish_if_dirty, clock=wall)
         if self.est.presentations:
             self.publish_all(force=True)
@@ -228,6 +229,20 @@ class Learner(Node):
             + ('' if old is None or old == strategy else
                f' (was {describe_strategy(old, self.states, self.decisions)})'))
 
+    def report(self):
+        """
+        Publish ``/diagnostics`` once a second, the last message again while one waits.
+
+        Taken but not yet published (``publish_period``), a presentation is counted
+        while the belief, strategy and estimates are still those before it: each
+        message says what the learner published, all of it from one update.
+        """
+        if self.dirty and self.last_diagnostics is not None:
+            self.last_diagnostics.header.stamp = self.get_clock().now().to_msg()
+            self.diag_pub.publish(self.last_diagnostics)
+        else:
+            self.publish_diagnostics()
+
     def publish_diagnostics(self):
         """Publish what it learned, refused and believes, on ``/diagnostics``."""
         est = self.est
@@ -244,6 +259,7 @@ class Learner(Node):
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(msg)
+        self.last_diagnostics = msg
 
     # -- services ------------------------------------------------------------------------
     def on_reset(self, request, response):
@@ -251,6 +267,7 @@ class Learner(Node):
         response.message = self.core.forget()
         self.best = self.strategy = self.reactions = None
         self.dirty, self.last_publish = False, -1e9
+        self.last_diagnostics = None  # the DiagnosticArray published last
         response.success = True
         self.publish_diagnostics()
         return response
