@@ -54,6 +54,10 @@ DEFAULTS = {'room': {'teach': 20, 'run': 10, 'bumps': 8, 'rtf': 60.0,
 #: Phase 2's presentations with ``--discover``: trials take time to pay off.
 DISCOVER_RUN = 30
 
+#: Seconds phase 2 waits at most, before its first line, for every executor to say it
+#: runs the learner's strategy (it took a second on a busy machine).
+HANDOVER_TIMEOUT = 10.0
+
 #: How far ahead the demo's drivers promise a cruise command (s; see ``command_horizon``).
 DRIVER_HORIZON = 1.0
 
@@ -218,28 +222,26 @@ class Demo:
             mon = Monitor(self.model, self.namespaces)
             self.wait_connected(mon)
             wall0 = time.monotonic()
-            shown, last = self.phase(mon, 1, lambda: len(mon.presentations) >= self.teach or (
-                mon.presentations and (mon.strategy is not None or self.discover) and
-                mon.confidence >= self.threshold), self.teach)
+            shown, last = self.phase(mon, 1, self.taught_enough(mon), self.teach)
             switch = mon.mark_switch(self.sessions)
             # what the operator taught: also one that ended while phase 1 was ending
             taught = [p for p in mon.presentations if p['t_end'] <= mon.switch_of(p)]
             last = self.finish_lines(mon, taught, shown, self.teach, last)
             self.confidence = last[0] if last else mon.confidence
-            self.ended = 'confident' if self.confidence >= self.threshold else 'maximum'
-            print(f'phase 1 ended after {len(taught)} presentations: '
-                  + (f'the learner is confident ({self.confidence:.3f} >= {self.threshold})'
-                     if self.ended == 'confident' else
-                     f'the maximum of {self.teach} (confidence {self.confidence:.3f})'),
+            self.ended = ('confident' if self.confidence >= self.threshold else
+                          'maximum' if len(taught) >= self.teach else 'no longer confident')
+            print(f'phase 1 ended after {len(taught)} presentations: ' + {
+                'confident': f'the learner is confident ({self.confidence:.3f} >= '
+                             f'{self.threshold})',
+                'maximum': f'the maximum of {self.teach} (confidence {self.confidence:.3f})',
+                'no longer confident': f'the learner was confident, then {self.confidence:.3f}'
+                                       ' after one that ended during the switch'}[self.ended],
                   flush=True)
-            for ns in self.namespaces:
-                mon.set_enabled(f'{ns}/scripted_operator'.lstrip('/'), False)
-                mon.set_enabled(f'{ns}/policy_executor'.lstrip('/'), True)
-            print(f'phase 2: policy_executor drives with {self.running(mon)} '
+            print(f'phase 2: policy_executor drives with {self.handover(mon)} '
                   f'(hot-swapped while running)', flush=True)
             self.switch = switch
             total = self.run_n * self.robots
-            shown, last = self.phase(mon, 2, lambda: len(mon.policy_presentations()) >=
+            shown, last = self.phase(mon, 2, lambda last: len(mon.policy_presentations()) >=
                                      total, total)
             self.finish_lines(mon, list(mon.policy_presentations()), shown, total, last)
             wall = time.monotonic() - wall0
@@ -250,6 +252,36 @@ class Demo:
                 mon.destroy_node()
             rclpy.try_shutdown()
             self.stop()
+
+    def taught_enough(self, mon):
+        """
+        Return phase 1's end: given the last line's ``(confidence, strategy)``, is it over.
+
+        It is over at the maximum, or once the learner is confident after the last
+        presentation shown and has a strategy (with ``--discover``: reactions) to run.
+        The confidence is the one the learner said after that presentation, not the
+        latest on ``confidence``: that topic can overtake ``presentations`` and show a
+        belief from a presentation this monitor has not heard of yet.
+        """
+        def done(last):
+            return len(mon.presentations) >= self.teach or (
+                last is not None and last[0] >= self.threshold and
+                (mon.strategy is not None or self.discover))
+        return done
+
+    def handover(self, mon):
+        """
+        Have every executor drive instead of its operator; return what the first runs.
+
+        The executor says what it runs on ``active_strategy``, which can come after the
+        learner's ``strategy`` that ended phase 1: shown at once, phase 2 would open
+        with the strategy it ran before, or none.
+        """
+        for ns in self.namespaces:
+            mon.set_enabled(f'{ns}/scripted_operator'.lstrip('/'), False)
+            mon.set_enabled(f'{ns}/policy_executor'.lstrip('/'), True)
+        self.settle(mon, timeout=HANDOVER_TIMEOUT)
+        return self.running(mon)
 
     def running(self, mon):
         """Return the executor's strategy in words; with ``--discover`` its turns."""
@@ -266,11 +298,10 @@ class Demo:
         One in the middle of a manoeuvre takes a new strategy when the manoeuvre ends,
         so the summary would catch the robots of a fleet running different ones.
         """
-        import rclpy
         deadline = time.monotonic() + timeout
         while mon.strategy is not None and time.monotonic() < deadline and any(
                 mon.actives.get(ns) != tuple(mon.strategy) for ns in self.namespaces):
-            rclpy.spin_once(mon, timeout_sec=0.05)
+            mon.spin_once()
             self.check_alive()
 
     def wait_connected(self, mon, timeout=30.0):
@@ -281,7 +312,6 @@ class Demo:
         could otherwise end before discovery had joined them: the learner learned
         nothing, or the monitor heard the learner before any presentation.
         """
-        import rclpy
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
             subs = {i.node_name for i in mon.get_subscriptions_info_by_topic(
@@ -290,20 +320,19 @@ class Demo:
                 mon.resolve_topic_name('presentations'))}
             if {'learner', 'demo_monitor'} <= subs and 'teleop_recorder' in pubs:
                 return
-            rclpy.spin_once(mon, timeout_sec=0.05)
+            mon.spin_once()
             self.check_alive()
         raise DemoError(f'the nodes did not connect within {timeout:.0f} s')
 
     def phase(self, mon, n, done, total):
-        import rclpy
         print(f'phase {n}: ' + (f'scripted_operator teaches until the learner is confident '
                                 f'(>= {self.threshold}), at most' if n == 1 else
                                 'learned policy runs for') + f' {total} presentations of '
               f'{self.bumps} bumps', flush=True)
         deadline = time.monotonic() + self.args.timeout
         shown, last = 0, None
-        while not done():
-            rclpy.spin_once(mon, timeout_sec=0.05)
+        while not done(last):
+            mon.spin_once()
             self.check_alive()
             if time.monotonic() > deadline:
                 raise DemoError(f'phase {n} timed out after {self.args.timeout:.0f} s')
@@ -324,10 +353,9 @@ class Demo:
         Each waits (2 s at most in all) for what the learner said after it; returns the
         last line's ``(confidence, strategy)`` (``last``: that of the lines before).
         """
-        import rclpy
         deadline = time.monotonic() + 2.0
         while shown < len(ps):
-            rclpy.spin_once(mon, timeout_sec=0.05)
+            mon.spin_once()
             self.check_alive()
             belief = mon.learned_at(ps[shown])
             if belief is None and time.monotonic() < deadline:

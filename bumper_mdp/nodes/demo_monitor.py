@@ -6,6 +6,7 @@ import json
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
+import rclpy
 from rclpy.node import Node
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 
@@ -50,6 +51,10 @@ class Monitor(Node):
         self.beliefs = []
         self.create_subscription(DiagnosticArray, '/diagnostics', self.on_diagnostics,
                                  STREAM_QOS)
+
+    def spin_once(self, timeout: float = 0.05) -> None:
+        """Take what has come (waiting ``timeout`` s at most for something to)."""
+        rclpy.spin_once(self, timeout_sec=timeout)
 
     def on_diagnostics(self, msg):
         for status in msg.status:
@@ -144,7 +149,6 @@ class Monitor(Node):
 
     def set_enabled(self, node, value, timeout=10.0):
         """Set ``enabled`` on another node through its parameter service."""
-        import rclpy
         client = self.create_client(SetParameters, f'{node}/set_parameters')
         if not client.wait_for_service(timeout_sec=timeout):
             raise RuntimeError(f'{node} has no parameter service')

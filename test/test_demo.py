@@ -1,0 +1,87 @@
+"""How the demo reads the loop: when phase 1 ends, what phase 2 opens with (no DDS)."""
+
+from types import SimpleNamespace
+
+from bumper_mdp.app.cli import build_parser
+from bumper_mdp.app.demo import Demo
+from bumper_mdp.mdp.model import describe_strategy
+
+
+class LateMonitor(SimpleNamespace):
+    """
+    A stand-in for the demo's monitor node: what it has heard, and what comes later.
+
+    ``arrivals`` are ``(spins, attribute, value)``: after that many ``spin_once``
+    calls the attribute takes the value, as a message on its topic would set it.
+    """
+
+    def spin_once(self, timeout=0.05):
+        self.spins += 1
+        for spins, name, value in self.arrivals:
+            if spins == self.spins:
+                if name == 'active':
+                    self.actives[''] = value
+                else:
+                    setattr(self, name, value)
+
+    def set_enabled(self, node, value):
+        self.enabled[node] = value
+
+    def show(self, strategy):
+        if strategy is None:
+            return 'none yet'
+        return describe_strategy(strategy, self.model.states, self.model.decisions)
+
+    @property
+    def active(self):
+        return self.actives.get('')
+
+
+def markov_demo(tmp_path):
+    args = build_parser().parse_args(['demo', '--world', 'markov', '--out', str(tmp_path)])
+    return Demo(args)
+
+
+def monitor(demo, **heard):
+    base = dict(presentations=[], strategy=None, confidence=0.0, actives={}, reactions={},
+                model=demo.model, spins=0, arrivals=[], enabled={})
+    return LateMonitor(**dict(base, **heard))
+
+
+def test_phase_1_goes_by_the_belief_after_the_last_presentation_heard(tmp_path):
+    # The learner's confidence after presentation 2 can reach the monitor before
+    # presentation 2 itself: phase 1 ended after 1 and reported it as the maximum.
+    demo = markov_demo(tmp_path)
+    mon = monitor(demo, presentations=[{'t_end': 10.0}], strategy=(0, 1), confidence=1.0)
+    done = demo.taught_enough(mon)
+    after_first = (0.595, '(1,2)')
+    assert not done(after_first)
+    assert not done(None)
+    mon.presentations.append({'t_end': 20.0})
+    assert done((1.0, '(1,2)'))
+    # confident, but with no strategy to hand over yet
+    mon.strategy = None
+    assert not done((1.0, '(1,2)'))
+    # the maximum ends it whatever the learner believes
+    mon.presentations.extend({'t_end': 30.0 + i} for i in range(demo.teach))
+    assert done(None)
+
+
+def test_phase_2_opens_with_what_the_executor_runs_once_it_took_the_strategy(tmp_path):
+    # The executor's active_strategy can come seconds after the learner's strategy on a
+    # busy machine: phase 2's first line showed the strategy it ran before.
+    demo = markov_demo(tmp_path)
+    mon = monitor(demo, strategy=(0, 1), actives={'': (0, 0)},
+                  arrivals=[(5, 'active', (0, 1))])
+    shown = demo.handover(mon)
+    assert mon.enabled == {'scripted_operator': False, 'policy_executor': True}
+    assert shown == mon.show((0, 1)) and shown.startswith('(1,2)'), shown
+    assert mon.spins >= 5
+
+
+def test_phase_2_says_what_the_executor_runs_if_it_never_takes_the_strategy(
+        tmp_path, monkeypatch):
+    monkeypatch.setattr('bumper_mdp.app.demo.HANDOVER_TIMEOUT', 0.3)
+    demo = markov_demo(tmp_path)
+    mon = monitor(demo, strategy=(0, 1), actives={'': (0, 0)})
+    assert demo.handover(mon).startswith('(1,1)')
