@@ -1,58 +1,33 @@
 """
 ``learner``: the online inverse problem, then the direct problem on its estimates.
 
-Subscribes:
-  ``presentations`` (std_msgs/String, reliable, transient local, depth 1000): JSON
-  presentations from the recorder, named by ``session``, ``run`` and ``index``, with
-  the payoff of each step where the recorder measured one (``step_payoffs``).
-  What becomes of each (repeat, gap, refused, held back) is
-  :class:`bumper_mdp.mdp.session.LearningSession`'s, logged here.
-Publishes (at most every ``publish_period`` s, at once when the last was longer ago):
-  ``strategy`` (std_msgs/Int32MultiArray, latched): dim ``state``, 0-based decisions:
-  what the executor must run, chosen by ``exploration`` (``none``: the estimates'
-  optimum, the paper's rule; ``thompson``: the optimum of one posterior sample,
-  drawn anew after each update, its spread ``thompson_scale`` of the posterior's;
-  ``epsilon``: a random pure strategy with probability ``epsilon``, else the optimum);
-  only when it changes, or on ``~/publish_strategy``.
-  ``best_strategy`` (std_msgs/Int32MultiArray, latched, dim ``state``): what the
-  learner believes best, the estimates' optimum, whatever is explored.
-  ``payoff_estimates`` (std_msgs/Float64MultiArray, latched): dims ``decision`` x
-  ``state``, ``r_hat[k, i]``; ``transition_estimates``: dims ``decision`` x ``state``
-  x ``next_state``, ``P_hat[k, i, j]``.
-  ``confidence`` (std_msgs/Float64, latched): posterior probability that the
-  estimates' optimum is the true optimum. ``mean_payoff_interval``
-  (std_msgs/Float64MultiArray, latched): one dim ``bound`` of size 2, the 90% credible
-  interval ``[lo, hi]`` of that strategy's mean payoff per step.
-  ``next_demonstration`` (std_msgs/Int32MultiArray, latched, dim ``state``, 0-based):
-  the strategy the operator should demonstrate next.
-  ``/diagnostics`` (diagnostic_msgs/DiagnosticArray): what it learned, what it
-  refused, dropped or held back, and why; its confidence and suggestion.
-  ``learned_presentations`` (std_msgs/String, latched): JSON, per source
-  (``session#run``) ``taken`` (presentations taken, repeats not counted), ``last``
-  (the highest index) and ``missing`` (indices below it never taken): the
-  acknowledgement a recorder measures its backlog by.
-  With ``discover``: ``reaction_strategy`` (std_msgs/Float64MultiArray, latched,
-  dim ``state``): the turn (rad) to run per state, instead of ``strategy``.
-The strategy is published once identifiable (``publish_when: identifiable``) or once
-the confidence reaches ``confidence_threshold`` (``publish_when: confident``); while
-it explores (``exploration`` not ``none``, the default ``thompson``) it need not be
-identifiable: with ``publish_when: identifiable`` from the first presentation on.
+Subscribes to ``presentations`` (std_msgs/String, JSON, reliable, transient local,
+depth 1000): the recorder's presentations, named by ``session``, ``run`` and
+``index``. What becomes of each (learned, repeat, gap, refused, held back) is
+:class:`bumper_mdp.mdp.session.LearningSession`'s, logged here.
+
+Publishes after each update, at most every ``publish_period`` s, all latched:
+``strategy`` (or with ``discover`` ``reaction_strategy``), ``best_strategy``,
+``payoff_estimates``, ``transition_estimates``, ``confidence``,
+``mean_payoff_interval``, ``next_demonstration``, ``learned_presentations`` (the
+recorders' acknowledgement), and ``/diagnostics`` once a second too. Their layouts
+are :mod:`bumper_mdp.nodes.messages`'; docs/interfaces.md has the whole contract.
+The strategy is published once identifiable, or confident (``publish_when``), and
+only when it changes or on ``~/publish_strategy``.
+
 Services (std_srvs/Trigger): ``~/reset``, ``~/save``, ``~/publish_strategy``.
-Durability (``checkpoint``): every presentation taken is appended to the journal
-``<checkpoint stem>.journal.jsonl`` (fsynced) before it is learned; a snapshot
-``checkpoint`` is written every ``snapshot_every`` presentations and on stop. On
-start the snapshot is loaded and the journal after it replayed; ``prime_files``
-(JSONL or rosbag2) teach it a priori when there is neither.
+Durability (``checkpoint``): each presentation is journalled (fsynced) before it is
+learned, a snapshot is written every ``snapshot_every`` and on stop, and a start
+replays the journal after the snapshot; ``prime_files`` teach a new learner.
 """
 
 import json
 import time
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 from std_srvs.srv import Trigger
 
@@ -60,11 +35,10 @@ from bumper_mdp.io.errors import bytes_over, InputError
 from bumper_mdp.io.presentations import load_obj
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.common import (
-    declare, declare_names, declare_params, LATCHED_QOS, PRESENTATIONS_QOS, rejected, run,
-    STREAM_QOS, subscribe)
-from bumper_mdp.nodes.learner_parameters import (
-    CHOICE_ATTRIBUTES, CHOICES, LEARNING, learner_settings, NODE, REACTION_ANGLES)
-from bumper_mdp.nodes.messages import float_array, labelled_array, reactions_msg, strategy_msg
+    declare_params, LATCHED_QOS, PRESENTATIONS_QOS, rejected, run, STREAM_QOS, subscribe)
+from bumper_mdp.nodes.learner_parameters import declare_choices, declare_learning, NODE
+from bumper_mdp.nodes.messages import (
+    diagnostic_array, float_array, labelled_array, reactions_msg, strategy_msg)
 from bumper_mdp.robot.learning import OnlineLearner
 from bumper_mdp.robot.reactions import describe_reactions
 
@@ -74,10 +48,10 @@ class Learner(Node):
 
     def __init__(self, **kwargs):
         super().__init__('learner', **kwargs)
-        self.core = OnlineLearner(self.declare_settings(), self.get_logger())
+        self.core = OnlineLearner(declare_learning(self), self.get_logger())
         self.states, self.decisions = self.core.settings.states, self.core.settings.decisions
         own = declare_params(self, NODE)
-        self.declare_choices()
+        declare_choices(self, self.core, self.mark_dirty)
         self.best = self.strategy = self.reactions = None  # what was published last
         self.dirty, self.last_publish = False, -1e9
         self.last_diagnostics = None  # the DiagnosticArray published last
@@ -101,32 +75,16 @@ class Learner(Node):
         self.create_service(Trigger, '~/save', self.on_save)
         self.create_service(Trigger, '~/publish_strategy', self.on_publish_strategy)
         # For people and for batching, not for control: on the wall clock whatever
-        # use_sim_time says (on sim time at 100x, the 20 Hz one fired 2,000 times a second).
+        # use_sim_time says (on sim time they would fire at the simulation's speed-up).
         wall = Clock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(1.0, self.report, clock=wall)
         self.create_timer(0.05, self.publish_if_dirty, clock=wall)
         if self.est.presentations:
             self.publish_all(force=True)
 
-    def declare_settings(self):
-        """Declare the read-only parameters of the learning itself; return its settings."""
-        states, decisions = declare_names(self)
-        values = declare_params(self, LEARNING)
-        listed = declare(self, REACTION_ANGLES[0], Parameter.Type.DOUBLE_ARRAY,
-                         REACTION_ANGLES[1], read_only=True)
-        return learner_settings(states, decisions, values, listed)
-
-    def declare_choices(self):
-        """Declare the writable parameters of what is published; they apply at once."""
-        core = self.core
-
-        def setter(name):
-            def apply(value):
-                setattr(core, CHOICE_ATTRIBUTES.get(name, name), value)
-                self.dirty = True
-            return apply
-        for name, value in declare_params(self, CHOICES, setter).items():
-            setattr(core, CHOICE_ATTRIBUTES.get(name, name), value)
+    def mark_dirty(self):
+        """Note that what is published has changed (published within ``publish_period``)."""
+        self.dirty = True
 
     @property
     def est(self):
@@ -245,29 +203,19 @@ class Learner(Node):
 
     def publish_diagnostics(self):
         """Publish what it learned, refused and believes, on ``/diagnostics``."""
-        est = self.est
-        ok = est.identifiable()
-        status = DiagnosticStatus(
-            level=DiagnosticStatus.OK if ok else DiagnosticStatus.WARN,
-            name=f'{self.get_fully_qualified_name()}: inverse problem',
-            hardware_id='bumper_mdp',
-            message='strategy identifiable' if ok else
-            f'{len(est.unvisited())} (state, decision) pairs not seen yet')
         values = self.core.diagnostics(sum(rejected(self).values()), self.strategy,
                                        self.reactions)
-        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
-        msg = DiagnosticArray(status=[status])
-        msg.header.stamp = self.get_clock().now().to_msg()
-        self.diag_pub.publish(msg)
-        self.last_diagnostics = msg
+        self.last_diagnostics = diagnostic_array(
+            f'{self.get_fully_qualified_name()}: inverse problem', *self.core.status(),
+            values, self.get_clock().now().to_msg())
+        self.diag_pub.publish(self.last_diagnostics)
 
     # -- services ------------------------------------------------------------------------
     def on_reset(self, request, response):
         """Forget everything; the old journal is kept beside the new one."""
         response.message = self.core.forget()
         self.best = self.strategy = self.reactions = None
-        self.dirty, self.last_publish = False, -1e9
-        self.last_diagnostics = None  # the DiagnosticArray published last
+        self.dirty, self.last_publish, self.last_diagnostics = False, -1e9, None
         response.success = True
         self.publish_diagnostics()
         return response
@@ -289,13 +237,11 @@ class Learner(Node):
             response.message = 'published reaction_strategy' if response.success else \
                 'no step with a turn and a payoff learned yet'
             return response
-        best = self.core.best() if self.core.solve() is not None else None
-        why = self.core.held_back() or (
-            None if best is not None else 'direct problem not solved (see the log)')
+        strategy, why = self.core.runnable()
         if why is not None:
             response.success, response.message = False, why
             return response
-        self.publish_strategy(self.core.to_run(best), force=True)
+        self.publish_strategy(strategy, force=True)
         response.success = True
         response.message = describe_strategy(self.strategy, self.states, self.decisions)
         return response

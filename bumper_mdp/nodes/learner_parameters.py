@@ -14,7 +14,7 @@ from bumper_mdp.mdp.direct import METHODS
 from bumper_mdp.mdp.exploration import EXPLORATION
 from bumper_mdp.mdp.inverse import REGRESSORS
 from bumper_mdp.mdp.session import STEP_PAYOFFS
-from bumper_mdp.nodes.common import Param
+from bumper_mdp.nodes.common import declare, declare_names, declare_params, Param
 from bumper_mdp.robot.discovery import (
     DEFAULT_RANGE, DEFAULT_RESOLUTION, DEFAULT_TRIAL_SHARE, ReactionSpace)
 from bumper_mdp.robot.learning import LearnerSettings, OnlineLearner, PUBLISH_WHEN
@@ -106,3 +106,29 @@ def learner_settings(states, decisions, values, listed=None):
         v['posterior_samples'], v['seed'], v['world'],
         checkpoint_path(v['checkpoint'], v['world']), v['snapshot_every'],
         space if v['discover'] else None)
+
+
+def declare_learning(node) -> LearnerSettings:
+    """Declare the names and the read-only :data:`LEARNING` parameters; return the settings."""
+    from rclpy.parameter import Parameter
+    states, decisions = declare_names(node)
+    values = declare_params(node, LEARNING)
+    listed = declare(node, REACTION_ANGLES[0], Parameter.Type.DOUBLE_ARRAY,
+                     REACTION_ANGLES[1], read_only=True)
+    return learner_settings(states, decisions, values, listed)
+
+
+def declare_choices(node, core: OnlineLearner, changed) -> None:
+    """
+    Declare the writable :data:`CHOICES` on ``node``, kept on ``core``.
+
+    Set at run time, one takes effect at once, and ``changed()`` is called so the
+    node publishes what it changes.
+    """
+    def setter(name):
+        def apply(value):
+            setattr(core, CHOICE_ATTRIBUTES.get(name, name), value)
+            changed()
+        return apply
+    for name, value in declare_params(node, CHOICES, setter).items():
+        setattr(core, CHOICE_ATTRIBUTES.get(name, name), value)

@@ -11,14 +11,21 @@ Topic layouts (docs/interfaces.md has the whole topic contract):
 * ``payoff_estimates``: ``std_msgs/Float64MultiArray`` dims ``decision`` (K) x
   ``state`` (m), row-major: ``r_hat[k, i]``.
 * ``transition_estimates``: dims ``decision`` x ``state`` x ``next_state``.
+* ``mean_payoff_interval``: ``std_msgs/Float64MultiArray``, one dim ``bound`` of size
+  2, ``[lo, hi]``; ``confidence``: ``std_msgs/Float64``, a probability.
+* ``learned_presentations``: ``std_msgs/String``, JSON, per source ``taken``,
+  ``last`` and ``missing``.
 * ``presentations``: ``std_msgs/String``, one presentation as JSON
   (:func:`bumper_mdp.io.presentations.presentation_from_obj` reads it).
+* ``/diagnostics``: ``diagnostic_msgs/DiagnosticArray``, one status, its values as
+  strings.
 
 A conversion from a message checks it and raises InputError naming the field.
 """
 
 import math
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import Float64MultiArray, Int32MultiArray, MultiArrayDimension
 
 from bumper_mdp.io.errors import InputError
@@ -42,6 +49,17 @@ def float_array(array, labels):
     """``Float64MultiArray`` of a numpy array with one label per axis."""
     return labelled_array(Float64MultiArray, [float(v) for v in array.ravel()],
                           list(zip(labels, array.shape)))
+
+
+def diagnostic_array(name, ok, message, values, stamp):
+    """``DiagnosticArray`` of one status: OK or WARN, a key-value pair per ``values`` item."""
+    status = DiagnosticStatus(level=DiagnosticStatus.OK if ok else DiagnosticStatus.WARN,
+                              name=name, hardware_id='bumper_mdp', message=message,
+                              values=[KeyValue(key=k, value=str(v))
+                                      for k, v in values.items()])
+    msg = DiagnosticArray(status=[status])
+    msg.header.stamp = stamp
+    return msg
 
 
 def stamp_s(stamp):

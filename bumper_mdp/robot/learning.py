@@ -231,6 +231,22 @@ class OnlineLearner:
             return 'no identifiable strategy yet'
         return None
 
+    def runnable(self) -> Tuple[Optional[Tuple[int, ...]], Optional[str]]:
+        """Solve; return the strategy to run now, or None and why it cannot be."""
+        best = self.best() if self.solve() is not None else None
+        why = self.held_back()
+        if why is not None:
+            return None, why
+        if best is None:
+            return None, 'direct problem not solved (see the log)'
+        return self.to_run(best), None
+
+    def status(self) -> Tuple[bool, str]:
+        """Return whether the strategy is identifiable, and that in words."""
+        if self.est.identifiable():
+            return True, 'strategy identifiable'
+        return False, f'{len(self.est.unvisited())} (state, decision) pairs not seen yet'
+
     def choose_reactions(self) -> Optional[Tuple[float, ...]]:
         """Return the turn per state to run, the incumbent or one trial (None: none yet)."""
         d = self.discovery
