@@ -43,9 +43,8 @@ TERMINATED = threading.Event()
 
 #: Per world: at most ``teach`` presentations in phase 1 (it ends earlier once the
 #: learner is confident), ``run`` in phase 2, of ``bumps`` bumps each. The room world's
-#: default room is the L: there the best strategy (2,1) earns 2.13 m per bump against
-#: 1.70-1.87 for the next ones (docs/benchmarks.md), so a user sees the difference;
-#: in the empty square the three good strategies are within 0.16 m of each other.
+#: default room is the L: its best strategy stands out from the next ones, so a user
+#: sees the difference; in the empty square the good ones are close (docs/benchmarks.md).
 DEFAULTS = {'room': {'teach': 20, 'run': 10, 'bumps': 8, 'rtf': 60.0,
                      'room': 'rooms/l_shaped.yaml'},
             'markov': {'teach': 12, 'run': 4, 'bumps': 30, 'rtf': 60.0, 'room': None}}

@@ -15,8 +15,8 @@ Publishes:
   ``odom`` (nav_msgs/Odometry): pose and twist in ``odom`` -> ``base_link``.
   ``coverage`` (std_msgs/Float64): area swept so far, m^2.
   ``markers`` (visualization_msgs/MarkerArray, latched): room walls and the path, once
-  per wall-clock second (a display: at 100x real time, once per simulated second
-  cost the simulator 40% of its time).
+  per wall-clock second (a display: once per simulated second would cost a fast
+  simulation much of its time).
   ``/clock`` (rosgraph_msgs/Clock) when ``publish_clock``: simulated time, running
   ``real_time_factor`` times faster than the wall clock.
   ``scan`` (sensor_msgs/LaserScan, sensor-data QoS; room world, ``scan_rate`` > 0): a
@@ -73,15 +73,13 @@ from visualization_msgs.msg import Marker, MarkerArray
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.resources import config_path
-from bumper_mdp.mdp.model import check_same_names, load_model
 from bumper_mdp.nodes.common import (
     declare_manoeuvre, declare_params, EVENTS_QOS, LATCHED_QOS, Param, run, STREAM_QOS,
     subscribe, WHOLE_STREAM_QOS)
 from bumper_mdp.nodes.messages import set_yaw
 from bumper_mdp.robot.mux import MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED
 from bumper_mdp.robot.recording import DEFAULT_BUMPS, DEFAULT_DEBOUNCE
-from bumper_mdp.sim.markov_world import MarkovWorld
-from bumper_mdp.sim.room import check_start, load_room, RoomWorld
+from bumper_mdp.sim.worlds import WORLDS, WorldOptions
 
 
 #: The longest stretch of simulated time one promised command is integrated (s).
@@ -90,11 +88,9 @@ MAX_HORIZON = 10.0
 
 #: Its parameters (``turn_angles`` too in the markov world: ``declare_manoeuvre``).
 PARAMETERS = (
-    Param('world', 'room', 'simulated world', choices=('room', 'markov'), attr='world_kind'),
-    Param('room_file', '', 'room YAML (empty: the shipped config/rooms/square.yaml)',
-          attr='room_file'),
-    Param('model_file', '', 'model YAML for the markov world (empty: the paper Table 1)',
-          attr='model_file'),
+    Param('world', 'room', 'simulated world', choices=tuple(WORLDS), attr='world_kind'),
+    Param('room_file', '', 'room YAML (empty: the shipped config/rooms/square.yaml)'),
+    Param('model_file', '', 'model YAML for the markov world (empty: the paper Table 1)'),
     # read by reset_world, so ~/reset uses the new one
     Param('seed', 0, 'random seed; applied by ~/reset', writable=True,
           int_range=(0, 2**31 - 1), attr='seed'),
@@ -166,28 +162,25 @@ class BaseSim(Node):
         values = declare_params(self, PARAMETERS)
         self.scan_limits = (values['scan_range_min'], values['scan_range_max'])
         self.drift_bump = values['bumps_per_presentation'] * values['drift_at_presentation']
-        if self.world_kind == 'markov':
-            self.model = load_model(self.model_file or config_path('paper_table1.yaml'))
-            self.turn_angles = declare_manoeuvre(self, self.model.decisions,
-                                                 apply=self.set_turn_angles)
-        else:
-            self.room = load_room(self.room_file or config_path('rooms/square.yaml'))
+        self.kind = WORLDS[self.world_kind]
+        self.definition = self.kind.load(values[self.kind.file_parameter] or
+                                         config_path(self.kind.default_file))
+        decisions = self.kind.decisions(self.definition)
+        self.turn_angles = () if decisions is None else declare_manoeuvre(
+            self, decisions, apply=self.set_turn_angles)
         self.drift = None
         if self.drift_file:
-            self.drift = (load_model if self.world_kind == 'markov' else load_room)(
-                self.drift_file)
+            self.drift = self.kind.load(self.drift_file)
             # refused at start, not when it switches
-            if self.world_kind == 'markov':
-                check_same_names('drift_file', self.drift_file, self.model, self.drift)
-            else:
-                check_start(self.drift, self.radius)
+            self.kind.check_drift(self.drift_file, self.definition, self.drift,
+                                  self.options())
 
         self.bumper_pub = self.create_publisher(Header, 'bumper', EVENTS_QOS)
         self.odom_pub = self.create_publisher(Odometry, 'odom', STREAM_QOS)
         self.coverage_pub = self.create_publisher(Float64, 'coverage', STREAM_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, 'markers', LATCHED_QOS)
         self.scan_pub = self.create_publisher(LaserScan, 'scan', qos_profile_sensor_data) \
-            if self.world_kind == 'room' and self.scan_rate > 0 else None
+            if self.kind.scans and self.scan_rate > 0 else None
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10) \
             if self.publish_clock else None
         msg_type = TwistStamped if self.stamped else Twist
@@ -210,7 +203,7 @@ class BaseSim(Node):
         self.period = self.dt / self.rtf if self.publish_clock else self.dt
         # Stepping runs on the wall clock, whatever use_sim_time says: we *are* the clock.
         # Lock-stepped, commands step it and the timer only waits out a late one: at
-        # most 1 kHz (at 1000x a 50 us timer took three quarters of a core, bench ros).
+        # most 1 kHz (a faster timer costs a core at a high real-time factor, bench ros).
         timer_period = max(self.period, 1e-3) if self.lockstep and self.sim_time is not None \
             else self.period
         self.create_timer(timer_period, self.step, clock=Clock(clock_type=ClockType.STEADY_TIME))
@@ -221,12 +214,8 @@ class BaseSim(Node):
     # -- world ---------------------------------------------------------------------------
     def reset_world(self):
         """(Re)build the world from the parameters and the current seed."""
-        rng = np.random.default_rng(self.seed)
-        if self.world_kind == 'markov':
-            self.world = MarkovWorld(self.model, self.turn_angles, rng,
-                                     self.metres_per_payoff, width=2 * self.radius)
-        else:
-            self.world = RoomWorld(self.room, rng, self.radius)
+        self.world = self.kind.build(self.definition, np.random.default_rng(self.seed),
+                                     self.options())
         self.cmd = (0.0, 0.0)
         self.cmd_time = -math.inf
         self.path = deque([(self.world.x, self.world.y)], maxlen=5000)  # shown as a marker
@@ -297,6 +286,10 @@ class BaseSim(Node):
             else:  # after Ctrl-C the context is gone, and with it /rosout
                 print(f'[base_sim] {text}', flush=True)
         return super().destroy_node()
+
+    def options(self):
+        """Return what the parameters say of the world, for its kind to build or check."""
+        return WorldOptions(self.radius, tuple(self.turn_angles), self.metres_per_payoff)
 
     def set_turn_angles(self, angles):
         """Markov world: classify reactions with the new angles from now on."""
@@ -444,13 +437,13 @@ class BaseSim(Node):
     def publish_markers(self):
         stamp = self.now().to_msg()
         out = MarkerArray()
-        if self.world_kind == 'room':
+        if len(self.world.walls):
             walls = Marker(type=Marker.LINE_LIST, ns='room', id=0, action=Marker.ADD)
             walls.header.frame_id, walls.header.stamp = self.frame_odom, stamp
             walls.scale.x = 0.03
             walls.color.r = walls.color.g = walls.color.b = 0.2
             walls.color.a = 1.0
-            for a, b in self.world.room.segments:
+            for a, b in self.world.walls:
                 walls.points += [Point(x=float(a[0]), y=float(a[1])),
                                  Point(x=float(b[0]), y=float(b[1]))]
             out.markers.append(walls)

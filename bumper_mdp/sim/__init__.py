@@ -1,6 +1,6 @@
 """The simulated worlds behind ``base_sim``: a room, or an abstract Markov chain (no ROS)."""
 
-from typing import Optional, Protocol
+from typing import Any, Optional, Protocol
 
 
 class World(Protocol):
@@ -8,8 +8,7 @@ class World(Protocol):
     What ``base_sim`` drives: both worlds have this interface.
 
     Pose ``x``, ``y`` (m) and ``theta`` (rad, REP 103: x forward, counter-clockwise
-    positive) in the odometry frame; ``v``, ``w`` the twist the wheels actually do;
-    ``in_contact`` while a bumper is pressed; ``covered_area`` the m^2 swept so far.
+    positive) in the odometry frame; ``v``, ``w`` the twist the wheels actually do.
     """
 
     x: float
@@ -17,8 +16,18 @@ class World(Protocol):
     theta: float
     v: float
     w: float
-    in_contact: bool
-    covered_area: float
+
+    @property
+    def in_contact(self) -> bool:
+        """Whether a bumper is pressed."""
+
+    @property
+    def covered_area(self) -> float:
+        """Return the area swept so far, m^2."""
+
+    @property
+    def walls(self) -> Any:
+        """Return the segments a display draws, shape (s, 2, 2) (none: a Markov world)."""
 
     def command(self, v: float, w: float) -> None:
         """Note a velocity command as it arrives."""

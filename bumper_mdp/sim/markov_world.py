@@ -43,6 +43,11 @@ class MarkovWorld:
         self.model = model
 
     @property
+    def walls(self):
+        """Return no walls: the chain's bumps touch none (shape (0, 2, 2))."""
+        return np.empty((0, 2, 2))
+
+    @property
     def in_contact(self):
         """Whether the robot is held at a bump, waiting for its reaction."""
         return self.state is not None

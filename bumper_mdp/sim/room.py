@@ -161,6 +161,11 @@ class RoomWorld:
         """Return the area swept so far, m^2."""
         return self.coverage.area
 
+    @property
+    def walls(self):
+        """Return the wall and obstacle segments now, shape (s, 2, 2) (m, odom frame)."""
+        return self.room.segments
+
     def scan(self, rays=360, range_min=0.12, range_max=3.5):
         """
         Cast a laser scan from the robot's centre against the walls and obstacles.
