@@ -23,10 +23,10 @@ TAKEN = ('presentations', 'held', 'refused', 'repeats', 'out_of_order')
 class Monitor(Node):
     """Collects presentations, the learner's strategy and estimates, sim time."""
 
-    def __init__(self, model, namespaces=('',)):
+    def __init__(self, model, namespaces=('',), **kwargs):
         # No use_sim_time: waking on every /clock tick would slow the whole loop down;
         # simulated time is read off the presentations' stamps instead.
-        super().__init__('demo_monitor')
+        super().__init__('demo_monitor', **kwargs)
         self.model = model
         self.presentations, self.strategy, self.payoffs = [], None, None
         self.confidence = 0.0
