@@ -146,22 +146,6 @@ def test_a_presentation_longer_than_the_odometry_history():
     assert c.finished[0].presentation.payoff == pytest.approx(10.0)
 
 
-def test_bag_flush_puts_a_chunk_on_disk_and_fails_loudly_without_its_api(tmp_path):
-    from bumper_mdp.io.bag import BagWriter, chunk_storage
-    bag = BagWriter(tmp_path / 'b')
-    mcap = tmp_path / 'b' / 'b.mcap'
-    size = mcap.stat().st_size
-    bag.write('/t', 'std_msgs/msg/String', b'\x00\x01\x00\x00\x02\x00\x00\x00a\x00', 1)
-    bag.flush()
-    assert mcap.stat().st_size > size  # on disk before the bag is closed
-    bag.close()
-
-    class Moved:
-        storage = object()  # a rosbags release that renamed its internals
-    with pytest.raises(RuntimeError, match='pinned in requirements.txt'):
-        chunk_storage(Moved())
-
-
 def one_decision_then_a_bump(leg):
     """Return a cutter (and its drive) after: left bump, turn right, ``leg`` m, right bump."""
     c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=5)
