@@ -1,6 +1,5 @@
-"""The offline command line: solve, simulate, learn, reproduce-paper; errors exit 2."""
+"""The offline command line: solve, simulate, learn, closed-loop; errors exit 2."""
 
-import csv
 import json
 import subprocess
 import sys
@@ -93,17 +92,6 @@ def test_drift_model_changes_the_payoffs(tmp_path, capsys):
     assert all(v > 0 for v in payoffs[:10]) and all(v == 0 for v in payoffs[10:])
 
 
-def test_reproduce_paper_writes_figures_and_csv(tmp_path, capsys):
-    assert main(['reproduce-paper', '--out', str(tmp_path), '--seed', '1']) == 0
-    for n, name in enumerate(['mean_payoffs', 'probabilities', 'payoffs', 'strategies'], 1):
-        assert (tmp_path / f'fig{n}_{name}.png').stat().st_size > 10_000
-        assert (tmp_path / f'fig{n}_{name}.csv').exists()
-    with open(tmp_path / 'fig4_strategies.csv', newline='') as f:
-        rows = list(csv.reader(f))
-    assert len(rows) == 101 and rows[-1][2] == '(1,2)'
-    assert 'true optimum (1,2)' in capsys.readouterr().out
-
-
 @pytest.mark.parametrize('argv, message', [
     (['solve', 'no/such.yaml'], 'no/such.yaml'),
     (['simulate', str(TABLE1), '--out', '/tmp/x.jsonl', '--strategies', '1,3'],
@@ -118,25 +106,6 @@ def test_bad_input_is_one_line_and_exit_2(argv, message):
     assert proc.returncode == 2
     err = proc.stderr.strip()
     assert '\n' not in err and message in err and 'Traceback' not in err
-
-
-def test_teach_wires_the_nodes_as_the_launch_does_and_refuses_bad_options(tmp_path):
-    from bumper_mdp.app.teach import node_parameters, TeachSettings
-    from bumper_mdp.io.errors import InputError
-    settings = TeachSettings(bumps=5, payoff='coverage', session_dir=str(tmp_path),
-                             speed=2.0)
-    params = node_parameters(settings, 's')
-    for name in ('teleop_recorder', 'keyboard_teleop'):  # the teleop counts as it cuts
-        assert params[name]['bumps_per_presentation'] == 5
-        assert params[name]['payoff'] == 'coverage' and params[name]['use_sim_time']
-    assert params['base_sim']['publish_clock'] and params['base_sim']['real_time_factor'] == 2
-    assert params['learner']['checkpoint'] == str(tmp_path / 's.learner.json')  # its own
-    assert not node_parameters(TeachSettings(), 's')['keyboard_teleop']['use_sim_time']
-    for bad, field in ((dict(bumps=0), '--bumps'), (dict(speed=100.0), '--speed'),
-                       (dict(room=str(tmp_path / 'none.yaml')), '--room')):
-        with pytest.raises(InputError, match=field):
-            TeachSettings(**bad).check()
-    assert main(['teach', '--bumps', '0']) == 2
 
 
 @pytest.mark.parametrize('text, says', [
