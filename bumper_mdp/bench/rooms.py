@@ -15,7 +15,7 @@ from bumper_mdp.io.resources import config_dir
 from bumper_mdp.mdp.angles import wrap_angle
 from bumper_mdp.mdp.direct import all_strategies
 from bumper_mdp.mdp.model import format_strategy
-from bumper_mdp.robot.reactions import DEFAULT_MANOEUVRE, manoeuvre
+from bumper_mdp.robot.reactions import DEFAULT_MANOEUVRE, manoeuvre, ManoeuvreRun
 from bumper_mdp.sim.room import BUMPERS, load_room, RoomWorld
 
 #: The executor's control period (20 Hz), as lock-stepped base_sim integrates it.
@@ -67,13 +67,14 @@ class Drive:
         """
         m = manoeuvre(angle, self.s.backup_speed, self.s.backup_duration, self.s.turn_rate)
         yaw0, start = self.w.theta, self.ticks
+        # the executor's own run of it, on whole ticks since the bump, as lock-stepped
+        # base_sim integrates it
+        run = ManoeuvreRun(m, 0.0)
         while True:
-            # whole ticks since the bump: a 90 degree turn is 16 ticks (91.7 degrees)
-            # however long the run, as lock-stepped base_sim integrates it
-            cmd = m.command_at((self.ticks - start) * DT)
+            cmd = run.command((self.ticks - start) * DT)
             if cmd is None:
                 break
-            self.w.step(*cmd, DT)
+            self.w.step(cmd[0], cmd[1], DT)
             self.ticks += 1
         turn = wrap_angle(self.w.theta - yaw0)
         useful, self.state = self._cruise(self.t + 600.0 if until is None else until)
