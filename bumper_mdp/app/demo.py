@@ -54,7 +54,7 @@ DEFAULTS = {'room': {'teach': 20, 'run': 10, 'bumps': 8, 'rtf': 60.0,
 DISCOVER_RUN = 30
 
 #: Seconds phase 2 waits at most, before its first line, for every executor to say it
-#: runs the learner's strategy (it took a second on a busy machine).
+#: runs the learner's strategy (on a busy machine that can come well after it).
 HANDOVER_TIMEOUT = 10.0
 
 #: How far ahead the demo's drivers promise a cruise command (s; see ``command_horizon``).
