@@ -42,7 +42,7 @@ LOG_EVERY = 10
 STREAM_QOS = QoSProfile(depth=10)
 #: Streams a node must take whole (the recorder's odometry and commands, the simulator's
 #: commands): reliable and deep, so a busy moment queues samples instead of overwriting
-#: them (at 100x real time a depth of 10 lost whole manoeuvres, bench ros).
+#: them (a depth of 10 lost whole manoeuvres at a high real-time factor: docs/interfaces.md).
 WHOLE_STREAM_QOS = QoSProfile(depth=1000)
 
 #: The longest a node waits for work before it looks whether it was stopped (s). On
