@@ -120,8 +120,37 @@ def test_diagnostics_say_what_discovery_tried(table1):
     core, _ = learner(table1, space=space)
     p = Presentation((0, 1, 0), (1, 0), 3.0, step_payoffs=(1.0, 2.0), turns=(-1.6, 1.5))
     core.take(obj(p, table1, 0))
-    reactions = core.choose_reactions()
-    values = core.diagnostics(0, None, reactions)
+    assert core.reactions_to_publish() is not None  # what the node publishes, noted
+    values = core.diagnostics(0)
     assert values['reaction_steps'] == 2 and values['presentations'] == 1
     assert 'turn_-90 1 steps' in values['reactions_tried[left_bumper]']
     assert 'reactions_running' in values and 'running' not in values
+
+
+def test_an_update_gives_what_is_new_to_publish_once(table1):
+    from bumper_mdp.mdp.model import describe_strategy
+    core, log = learner(table1)
+    core.exploration = 'none'
+    ps = simulate(table1, 3, 30, np.random.default_rng(16))
+    core.take(obj(ps[0], table1, 0))
+    held = core.update()  # not identifiable yet: the optimum is new, nothing runs
+    assert held.best == core.published_best is not None
+    assert held.strategy is None and core.running is None
+    for q in (1, 2):
+        core.take(obj(ps[q], table1, q))
+    assert core.est.identifiable()
+    first = core.update()
+    assert first.belief is not None
+    assert first.strategy == core.running == core.published_best  # the optimum, running
+    said = describe_strategy(core.running, table1.states, table1.decisions)
+    assert ('info', f'strategy {said} after 3 presentations') in log.lines
+    again = core.update()  # nothing new learned
+    assert again.belief is not None  # the belief is given after every update
+    assert again.best is None and again.strategy is None  # the same: not again
+    assert core.update(force=True).strategy == core.running  # unless asked for
+    # held back, nothing is run, however it is asked
+    core.publish_when, core.threshold = 'confident', 1.0
+    core.running = None
+    assert core.update(force=True).strategy is None and core.running is None
+    core.forget()
+    assert (core.running, core.published_best) == (None, None)

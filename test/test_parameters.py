@@ -175,13 +175,20 @@ def test_a_primed_learner_publishes_its_strategy_once_when_primed(make_node, tmp
     assert cli(['simulate', str(TABLE1), '--presentations', '30', '--seed', '4',
                 '--out', str(prime)]) == 0
 
+    published = []
+
     class Counting(Learner):
-        def publish_strategy(self, strategy, force=False):
-            self.published = getattr(self, 'published', []) + [strategy]
-            super().publish_strategy(strategy, force)
+        """A learner whose ``strategy`` publisher notes each message it publishes."""
+
+        def create_publisher(self, msg_type, topic, *args, **kwargs):
+            pub = super().create_publisher(msg_type, topic, *args, **kwargs)
+            if topic == 'strategy':
+                send = pub.publish
+                pub.publish = lambda msg: (published.append(tuple(msg.data)), send(msg))
+            return pub
     learner = make_node(Counting, model_file=str(TABLE1), prime_files=[str(prime)])
     assert learner.est.presentations == 30
-    assert learner.published == [(0, 1)]  # not one per primed presentation on the way
+    assert published == [(0, 1)]  # not one per primed presentation on the way
 
 
 def test_learner_require_identifiable_takes_effect_at_once(make_node, table1):
@@ -192,7 +199,7 @@ def test_learner_require_identifiable_takes_effect_at_once(make_node, table1):
     p = Presentation((0, 1, 0, 1), (1, 0, 0), 120.0)
     learner.take(__import__('json').loads(dumps(p, table1.states, table1.decisions,
                                                 {'session': 's', 'index': 0})))
-    assert learner.strategy is None and not learner.est.identifiable()
+    assert learner.core.running is None and not learner.est.identifiable()
     # ~/publish_strategy names what holds it back, whatever publish_when says
     from std_srvs.srv import Trigger
     assert set_param(learner, 'publish_when', 'confident').successful
@@ -201,7 +208,7 @@ def test_learner_require_identifiable_takes_effect_at_once(make_node, table1):
     assert not answer.success and answer.message == 'no identifiable strategy yet'
     assert set_param(learner, 'require_identifiable', False).successful
     learner.publish_if_dirty()
-    assert learner.strategy is not None
+    assert learner.core.running is not None
 
 
 def test_learner_exploration_runs_posterior_samples_and_publishes_what_it_believes(
@@ -217,14 +224,14 @@ def test_learner_exploration_runs_posterior_samples_and_publishes_what_it_believ
         learner.take(json.loads(dumps(p, table1.states, table1.decisions,
                                       {'session': 's', 'index': q})))
         learner.publish_if_dirty()
-        run.append(learner.strategy)
-        best.append(learner.best)
+        run.append(learner.core.running)
+        best.append(learner.core.published_best)
     assert all(b == tuple(int(k) for k in learner.est.solve().strategy) for b in best[-1:])
     assert any(r != b for r, b in zip(run, best))  # it explored
     assert set_param(learner, 'exploration', 'none').successful
     assert learner.on_publish_strategy(None, __import__('std_srvs.srv').srv.Trigger.Response()
                                        ).success
-    assert learner.strategy == learner.best
+    assert learner.core.running == learner.core.published_best
     assert not set_param(learner, 'exploration', 'greedy').successful
 
 

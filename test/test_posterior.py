@@ -106,16 +106,16 @@ def test_learner_node_publishes_belief_and_waits_for_confidence(make_node, table
                                       {'session': 's', 'index': q})))
     b = learner.core.belief
     assert learner.est.identifiable() and b is not None and b.confidence < 0.999
-    assert learner.strategy is None  # identifiable, but not confident enough
+    assert learner.core.running is None  # identifiable, but not confident enough
     expected = belief(learner.est, belief_rng(0, learner.est))
     assert b == expected  # the same belief as bumper-mdp learn after 3
     from rclpy.parameter import Parameter
     assert learner.set_parameters([Parameter('confidence_threshold', value=0.0)])[0] \
         .successful
     learner.publish_if_dirty()
-    assert learner.strategy is not None
+    assert learner.core.running is not None
     if exploration == 'none':
-        assert learner.strategy == b.strategy
+        assert learner.core.running == b.strategy
 
 
 def test_scripted_operator_follows_the_hints(make_node):

@@ -40,7 +40,6 @@ from bumper_mdp.nodes.learner_parameters import declare_choices, declare_learnin
 from bumper_mdp.nodes.messages import (
     diagnostic_array, float_array, labelled_array, reactions_msg, strategy_msg)
 from bumper_mdp.robot.learning import OnlineLearner
-from bumper_mdp.robot.reactions import describe_reactions
 
 
 class Learner(Node):
@@ -52,7 +51,6 @@ class Learner(Node):
         self.states, self.decisions = self.core.settings.states, self.core.settings.decisions
         own = declare_params(self, NODE)
         declare_choices(self, self.core, self.mark_dirty)
-        self.best = self.strategy = self.reactions = None  # what was published last
         self.dirty, self.last_publish = False, -1e9
         self.last_diagnostics = None  # the DiagnosticArray published last
         pub = self.create_publisher
@@ -132,11 +130,10 @@ class Learner(Node):
             self.publish_all()
 
     def publish_all(self, force=False):
-        """Publish the estimates, the belief, the strategy and the acknowledgements."""
+        """Publish the estimates, the belief, what is new to run and the acknowledgements."""
         self.dirty, self.last_publish = False, time.monotonic()
-        core = self.core
-        core.solve()
-        b = core.update_belief()
+        out = self.core.update(force)
+        b = out.belief
         if b is not None:
             self.confidence_pub.publish(Float64(data=b.confidence))
             self.interval_pub.publish(labelled_array(Float64MultiArray, list(b.interval),
@@ -145,47 +142,15 @@ class Learner(Node):
         self.payoff_pub.publish(float_array(self.est.r_hat, ('decision', 'state')))
         self.transition_pub.publish(float_array(self.est.P_hat,
                                                 ('decision', 'state', 'next_state')))
-        best = core.best()
-        if best is not None:
-            if best != self.best:
-                self.best = best
-                self.best_pub.publish(strategy_msg(best))
-            if self.discovery is None:
-                self.publish_strategy(core.to_run(best), force)
-        if self.discovery is not None:
-            self.publish_reactions(force)
-        self.ack_pub.publish(String(data=json.dumps(core.acknowledgements(),
+        if out.best is not None:
+            self.best_pub.publish(strategy_msg(out.best))
+        if out.strategy is not None:
+            self.strategy_pub.publish(strategy_msg(out.strategy))
+        if out.reactions is not None:
+            self.reaction_pub.publish(reactions_msg(out.reactions))
+        self.ack_pub.publish(String(data=json.dumps(self.core.acknowledgements(),
                                                     separators=(',', ':'))))
         self.publish_diagnostics()
-
-    def publish_reactions(self, force=False):
-        """Publish the reaction strategy discovery chooses; False if it has none yet."""
-        angles = self.core.choose_reactions()
-        if angles is None:
-            return False
-        if angles == self.reactions and not force:
-            return True
-        self.reactions = angles
-        self.reaction_pub.publish(reactions_msg(angles))
-        trial = self.core.trial
-        self.get_logger().info(f'reaction strategy ({describe_reactions(angles, self.states)})'
-                               f' after {self.est.presentations} presentations'
-                               + (f', a trial in {self.states[trial[0]]}' if trial else ''))
-        return True
-
-    def publish_strategy(self, strategy, force=False):
-        """Publish the strategy to run, unless it is held back or was published already."""
-        if self.core.held_back() is not None:
-            return
-        if strategy == self.strategy and not force:
-            return
-        old, self.strategy = self.strategy, strategy
-        self.strategy_pub.publish(strategy_msg(strategy))
-        self.get_logger().info(
-            f'strategy {describe_strategy(strategy, self.states, self.decisions)} after '
-            f'{self.est.presentations} presentations'
-            + ('' if old is None or old == strategy else
-               f' (was {describe_strategy(old, self.states, self.decisions)})'))
 
     def report(self):
         """
@@ -203,8 +168,7 @@ class Learner(Node):
 
     def publish_diagnostics(self):
         """Publish what it learned, refused and believes, on ``/diagnostics``."""
-        values = self.core.diagnostics(sum(rejected(self).values()), self.strategy,
-                                       self.reactions)
+        values = self.core.diagnostics(sum(rejected(self).values()))
         self.last_diagnostics = diagnostic_array(
             f'{self.get_fully_qualified_name()}: inverse problem', *self.core.status(),
             values, self.get_clock().now().to_msg())
@@ -214,7 +178,6 @@ class Learner(Node):
     def on_reset(self, request, response):
         """Forget everything; the old journal is kept beside the new one."""
         response.message = self.core.forget()
-        self.best = self.strategy = self.reactions = None
         self.dirty, self.last_publish, self.last_diagnostics = False, -1e9, None
         response.success = True
         self.publish_diagnostics()
@@ -233,17 +196,19 @@ class Learner(Node):
     def on_publish_strategy(self, request, response):
         """Publish the strategy (or the reactions) again, or say what holds it back."""
         if self.discovery is not None:
-            response.success = self.publish_reactions(force=True)
+            angles = self.core.reactions_to_publish(force=True)
+            if angles is not None:
+                self.reaction_pub.publish(reactions_msg(angles))
+            response.success = angles is not None
             response.message = 'published reaction_strategy' if response.success else \
                 'no step with a turn and a payoff learned yet'
             return response
         strategy, why = self.core.runnable()
-        if why is not None:
-            response.success, response.message = False, why
-            return response
-        self.publish_strategy(strategy, force=True)
-        response.success = True
-        response.message = describe_strategy(self.strategy, self.states, self.decisions)
+        if why is None:
+            self.strategy_pub.publish(strategy_msg(self.core.strategy_to_publish(
+                strategy, force=True)))
+        response.success = why is None
+        response.message = why or describe_strategy(strategy, self.states, self.decisions)
         return response
 
     def destroy_node(self):

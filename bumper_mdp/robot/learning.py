@@ -4,9 +4,10 @@ The learner, without ROS: what the ``learner`` node does with presentations and 
 :class:`OnlineLearner` owns a :class:`~bumper_mdp.mdp.session.LearningSession`, the
 reaction discovery (``discover``), the checkpoint (snapshot, journal and its lock) and
 the choices made from what was learned: the estimates' optimum, the strategy to run
-by ``exploration``, why a strategy is held back, the posterior's belief and the
-reaction strategy. The node declares parameters, converts messages and publishes; it
-decides nothing of this itself.
+by ``exploration``, why a strategy is held back, the posterior's belief, the
+reaction strategy, and after each update what is new to publish (:class:`Publication`).
+The node declares parameters, converts messages and publishes; it decides nothing of
+this itself.
 
 Random draws are seeded by ``seed`` and the count learned, so the same presentations
 give the same beliefs and choices wherever they are learned.
@@ -71,6 +72,23 @@ class LearnerSettings:
     space: Optional[ReactionSpace] = None  # reaction discovery's candidates, or None
 
 
+@dataclass
+class Publication:
+    """
+    What an update gives the node to publish; None where nothing is new.
+
+    ``belief``: the posterior's confidence, interval and hint; ``best``: the estimates'
+    optimum, when it changed; ``strategy``: the strategy to run, when it changed or
+    was asked for again, and is not held back; ``reactions``: discovery's turn per
+    state, likewise.
+    """
+
+    belief: Optional[Belief] = None
+    best: Optional[Tuple[int, ...]] = None
+    strategy: Optional[Tuple[int, ...]] = None
+    reactions: Optional[Tuple[float, ...]] = None
+
+
 class OnlineLearner:
     """
     Learn presentations as they come; say what to run and how sure it is (module docstring).
@@ -108,6 +126,10 @@ class OnlineLearner:
         self.solution: Optional[Solution] = None
         self.belief: Optional[Belief] = None
         self.since_snapshot = 0
+        # what was published last: what the node says it runs, and what is new
+        self.published_best: Optional[Tuple[int, ...]] = None
+        self.running: Optional[Tuple[int, ...]] = None
+        self.reactions_running: Optional[Tuple[float, ...]] = None
 
     @property
     def est(self) -> OnlineEstimator:
@@ -231,6 +253,49 @@ class OnlineLearner:
             return 'no identifiable strategy yet'
         return None
 
+    def update(self, force: bool = False) -> Publication:
+        """
+        Solve, sample the posterior, and say what is new to publish.
+
+        ``force``: the strategy (or the reactions) even if it was published already.
+        """
+        self.solve()
+        out = Publication(belief=self.update_belief())
+        best = self.best()
+        if best is not None and best != self.published_best:
+            self.published_best = out.best = best
+        if self.discovery is not None:
+            out.reactions = self.reactions_to_publish(force)
+        elif best is not None:
+            out.strategy = self.strategy_to_publish(self.to_run(best), force)
+        return out
+
+    def strategy_to_publish(self, strategy: Tuple[int, ...],
+                            force: bool = False) -> Optional[Tuple[int, ...]]:
+        """Return ``strategy`` if it is to be published now, and note it as running."""
+        if self.held_back() is not None or (strategy == self.running and not force):
+            return None
+        old, self.running = self.running, strategy
+        s = self.settings
+        self.log.info(
+            f'strategy {describe_strategy(strategy, s.states, s.decisions)} after '
+            f'{self.est.presentations} presentations'
+            + ('' if old is None or old == strategy else
+               f' (was {describe_strategy(old, s.states, s.decisions)})'))
+        return strategy
+
+    def reactions_to_publish(self, force: bool = False) -> Optional[Tuple[float, ...]]:
+        """Return discovery's reaction strategy if it is to be published now (noted)."""
+        angles = self.choose_reactions()
+        if angles is None or (angles == self.reactions_running and not force):
+            return None
+        self.reactions_running = angles
+        trial, states = self.trial, self.settings.states
+        self.log.info(f'reaction strategy ({describe_reactions(angles, states)}) after '
+                      f'{self.est.presentations} presentations'
+                      + (f', a trial in {states[trial[0]]}' if trial else ''))
+        return angles
+
     def runnable(self) -> Tuple[Optional[Tuple[int, ...]], Optional[str]]:
         """Solve; return the strategy to run now, or None and why it cannot be."""
         best = self.best() if self.solve() is not None else None
@@ -266,15 +331,14 @@ class OnlineLearner:
         return {source: {'taken': s.count, 'last': s.last, 'missing': s.missing()}
                 for source, s in self.session.seen.items()}
 
-    def diagnostics(self, rejected: int, running: Optional[Tuple[int, ...]],
-                    reactions: Optional[Tuple[float, ...]]) -> Dict[str, Any]:
+    def diagnostics(self, rejected: int) -> Dict[str, Any]:
         """
         Return what it learned, refused and believes, for people: ``/diagnostics`` values.
 
-        ``rejected``: messages refused before they were presentations; ``running``,
-        ``reactions``: the strategy and the reaction strategy published last.
+        ``rejected``: messages refused before they were presentations.
         """
         s, est, sol, b = self.settings, self.est, self.solution, self.belief
+        running, reactions = self.running, self.reactions_running
         unvisited = [f'{s.states[i]}/{s.decisions[k]}' for i, k in est.unvisited()]
         values: Dict[str, Any] = {
             'presentations': est.presentations, 'identifiable': est.identifiable(),
