@@ -4,7 +4,7 @@ from types import SimpleNamespace
 
 from bumper_mdp.app.cli import build_parser
 from bumper_mdp.app.demo import Demo
-from bumper_mdp.mdp.model import describe_strategy
+from bumper_mdp.nodes.demo_monitor import Monitor
 
 
 class LateMonitor(SimpleNamespace):
@@ -27,14 +27,8 @@ class LateMonitor(SimpleNamespace):
     def set_enabled(self, node, value):
         self.enabled[node] = value
 
-    def show(self, strategy):
-        if strategy is None:
-            return 'none yet'
-        return describe_strategy(strategy, self.model.states, self.model.decisions)
-
-    @property
-    def active(self):
-        return self.actives.get('')
+    show = Monitor.show      # the monitor's own words for a strategy
+    active = Monitor.active  # and the first robot's executor's strategy
 
 
 def markov_demo(tmp_path):
@@ -44,7 +38,7 @@ def markov_demo(tmp_path):
 
 def monitor(demo, **heard):
     base = dict(presentations=[], strategy=None, confidence=0.0, actives={}, reactions={},
-                model=demo.model, spins=0, arrivals=[], enabled={})
+                model=demo.model, namespaces=[''], spins=0, arrivals=[], enabled={})
     return LateMonitor(**dict(base, **heard))
 
 
