@@ -21,6 +21,8 @@ class LateMonitor(SimpleNamespace):
             if spins == self.spins:
                 if name == 'active':
                     self.actives[''] = value
+                elif name == 'active_reactions':
+                    self.reactions[''] = value
                 else:
                     setattr(self, name, value)
 
@@ -36,8 +38,13 @@ def markov_demo(tmp_path):
     return Demo(args)
 
 
+def discovering_demo(tmp_path):
+    return Demo(build_parser().parse_args(['demo', '--discover', '--out', str(tmp_path)]))
+
+
 def monitor(demo, **heard):
-    base = dict(presentations=[], strategy=None, confidence=0.0, actives={}, reactions={},
+    base = dict(presentations=[], strategy=None, reaction_strategy=None, confidence=0.0,
+                actives={}, reactions={},
                 model=demo.model, namespaces=[''], spins=0, arrivals=[], enabled={})
     return LateMonitor(**dict(base, **heard))
 
@@ -79,3 +86,17 @@ def test_phase_2_says_what_the_executor_runs_if_it_never_takes_the_strategy(
     demo = markov_demo(tmp_path)
     mon = monitor(demo, strategy=(0, 1), actives={'': (0, 0)})
     assert demo.handover(mon).startswith('(1,1)')
+
+
+def test_discovering_phase_2_opens_with_the_turns_the_executor_took_from_the_learner(
+        tmp_path):
+    demo = discovering_demo(tmp_path)
+    mon = monitor(demo, presentations=[{'t_end': 10.0}])
+    done = demo.taught_enough(mon)
+    assert not done((1.0, '(turn_+90, turn_-90)'))  # confident, but no reactions yet
+    mon.reaction_strategy = (2.618, -1.571)
+    assert done((1.0, '(turn_+150, turn_-90)'))
+    mon.reactions[''] = (1.571, -1.571)  # what the executor ran before
+    mon.arrivals = [(3, 'active_reactions', (2.618, -1.571))]
+    shown = demo.handover(mon)
+    assert shown.startswith('(') and '+150' in shown and mon.spins >= 3, shown

@@ -83,6 +83,27 @@ def rerun_starts_afresh(out):
     assert len(recorded) == 1 and runs <= recorded
 
 
+def test_demo_discover_hands_the_executor_turns_it_was_never_shown(tmp_path):
+    summary = tmp_path / 'summary.json'
+    proc = subprocess.run(
+        [node_executable('bumper-mdp'), 'demo', '--discover', '--teach', '4', '--run', '3',
+         '--bumps', '6', '--out', str(tmp_path / 'out'), '--summary', str(summary),
+         '--timeout', '120'],
+        cwd=ROOT, env=os.environ.copy(), capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    s = json.loads(summary.read_text())
+    assert s['discover'] and s['world'] == 'room' and 1 <= s['presentations'] <= 4
+    # phase 2 opens with the turns the executor runs, as it says on active_reactions
+    phase2 = [line for line in proc.stdout.splitlines()
+              if line.startswith('phase 2: policy_executor drives with (')]
+    assert len(phase2) == 1 and 'left_bumper -> turn_' in phase2[0] and \
+        'right_bumper -> turn_' in phase2[0], proc.stdout
+    assert len(s['executor_reactions']) == 2 and \
+        all(name.startswith('turn_') for name in s['executor_reactions'])
+    assert s['decided_by']['executor'] >= 3 * 6 and s['policy_mean_payoff'] is not None
+    assert (tmp_path / 'out' / 'report.png').stat().st_size > 10_000
+
+
 def test_demo_drift_option_changes_the_world_mid_run(tmp_path):
     summary = tmp_path / 'summary.json'
     proc = subprocess.run(

@@ -257,7 +257,8 @@ class Demo:
         Return phase 1's end: given the last line's ``(confidence, strategy)``, is it over.
 
         It is over at the maximum, or once the learner is confident after the last
-        presentation shown and has a strategy (with ``--discover``: reactions) to run.
+        presentation shown and has proposed a strategy (with ``--discover``: reactions)
+        to run.
         The confidence is the one the learner said after that presentation, not the
         latest on ``confidence``: that topic can overtake ``presentations`` and show a
         belief from a presentation this monitor has not heard of yet.
@@ -265,8 +266,19 @@ class Demo:
         def done(last):
             return len(mon.presentations) >= self.teach or (
                 last is not None and last[0] >= self.threshold and
-                (mon.strategy is not None or self.discover))
+                self.proposed(mon) is not None)
         return done
+
+    def proposed(self, mon):
+        """Return what the learner has the executor run: its reactions discovering."""
+        return mon.reaction_strategy if self.discover else mon.strategy
+
+    def all_running(self, mon):
+        """Whether every executor runs what the learner proposed last (or it proposed none)."""
+        wanted = self.proposed(mon)
+        running = mon.reactions if self.discover else mon.actives
+        return wanted is None or all(running.get(ns) == tuple(wanted)
+                                     for ns in self.namespaces)
 
     def handover(self, mon):
         """
@@ -292,14 +304,13 @@ class Demo:
 
     def settle(self, mon, timeout=2.0):
         """
-        Wait (``timeout`` s at most) until every executor runs the learner's last strategy.
+        Wait (``timeout`` s at most) until every executor runs the learner's last proposal.
 
         One in the middle of a manoeuvre takes a new strategy when the manoeuvre ends,
         so the summary would catch the robots of a fleet running different ones.
         """
         deadline = time.monotonic() + timeout
-        while mon.strategy is not None and time.monotonic() < deadline and any(
-                mon.actives.get(ns) != tuple(mon.strategy) for ns in self.namespaces):
+        while time.monotonic() < deadline and not self.all_running(mon):
             mon.spin_once()
             self.check_alive()
 

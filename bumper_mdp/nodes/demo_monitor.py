@@ -34,6 +34,10 @@ class Monitor(Node):
         self.create_subscription(String, 'presentations', self.on_presentation,
                                  PRESENTATIONS_QOS)
         self.create_subscription(Int32MultiArray, 'strategy', self.on_strategy, LATCHED_QOS)
+        self.reaction_strategy = None  # discovering: the learner's turn (rad) per state
+        self.create_subscription(
+            Float64MultiArray, 'reaction_strategy',
+            lambda m: setattr(self, 'reaction_strategy', tuple(m.data)), LATCHED_QOS)
         self.namespaces = list(namespaces)
         self.actives = {}   # namespace -> the strategy its executor runs
         self.reactions = {}  # namespace -> the turn (rad) per state its executor runs
