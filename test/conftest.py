@@ -7,10 +7,27 @@ import warnings
 
 import pytest
 
+from bumper_mdp.robot.reactions import DEFAULT_DECISIONS, DEFAULT_STATES
+
 ROOT = Path(__file__).resolve().parent.parent
+#: The shipped state and decision names, as ``(states, decisions)``.
+NAMES = (DEFAULT_STATES, DEFAULT_DECISIONS)
 TABLE1 = ROOT / 'config' / 'paper_table1.yaml'
 #: Table 1 with its decisions' rows swapped (the optimum flips to (2,1)): a changed world.
 TABLE1_SWAPPED = ROOT / 'config' / 'paper_table1_swapped.yaml'
+
+
+class Said:
+    """A log for the ROS-free learner that keeps what it was told."""
+
+    def __init__(self):
+        self.lines = []
+
+    def info(self, message):
+        self.lines.append(('info', message))
+
+    def warn(self, message):
+        self.lines.append(('warn', message))
 
 
 def worker_domain(inherited, worker):

@@ -10,8 +10,7 @@ from bumper_mdp.io.bag import (
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.presentations import dumps, write_jsonl
 from bumper_mdp.mdp.operator import simulate
-
-NAMES = (('left_bumper', 'right_bumper'), ('back_turn_left', 'back_turn_right'))
+from conftest import NAMES
 
 
 def string_cdr(text):

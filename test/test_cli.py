@@ -10,9 +10,7 @@ import pytest
 from bumper_mdp.app.cli import main
 from bumper_mdp.io.presentations import dumps, Presentation
 from bumper_mdp.mdp.operator import simulate
-from conftest import TABLE1
-
-NAMES = (('left_bumper', 'right_bumper'), ('back_turn_left', 'back_turn_right'))
+from conftest import NAMES, TABLE1
 
 
 def run_json(capsys, *argv):

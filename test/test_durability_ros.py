@@ -18,11 +18,10 @@ from bumper_mdp.app.cli import main as cli
 from bumper_mdp.io.presentations import dumps
 from bumper_mdp.mdp.operator import simulate
 from bumper_mdp.nodes.common import PRESENTATIONS_QOS
-from conftest import TABLE1
+from conftest import NAMES, TABLE1
 from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros
-NAMES = (('left_bumper', 'right_bumper'), ('back_turn_left', 'back_turn_right'))
 
 
 def test_random_kills_lose_nothing_and_replay_identically(ros_node, nodes, tmp_path,

@@ -18,9 +18,7 @@ from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.presentations import dumps, presentation_from_obj
 from bumper_mdp.mdp.operator import simulate
 from bumper_mdp.nodes.learner import Learner
-from conftest import TABLE1
-
-NAMES = (('left_bumper', 'right_bumper'), ('back_turn_left', 'back_turn_right'))
+from conftest import NAMES, TABLE1
 
 
 def take(learner, p, session, index, run=None):

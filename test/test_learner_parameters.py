@@ -6,15 +6,7 @@ from bumper_mdp.io.errors import InputError
 from bumper_mdp.nodes.learner_parameters import (
     CHOICE_ATTRIBUTES, CHOICES, LEARNING, learner_settings, NODE)
 from bumper_mdp.robot.learning import LearnerSettings, OnlineLearner
-
-NAMES = (('left_bumper', 'right_bumper'), ('back_turn_left', 'back_turn_right'))
-
-
-class Quiet:
-    def info(self, message):
-        pass
-
-    warn = info
+from conftest import NAMES, Said
 
 
 def defaults():
@@ -31,7 +23,7 @@ def test_the_default_settings_are_the_ros_free_learners():
 
 
 def test_every_writable_choice_sets_an_attribute_the_online_learner_has():
-    learner = OnlineLearner(LearnerSettings(*NAMES), Quiet())
+    learner = OnlineLearner(LearnerSettings(*NAMES), Said())
     for p in CHOICES:
         assert p.writable
         assert getattr(learner, CHOICE_ATTRIBUTES.get(p.name, p.name)) == p.default, p.name

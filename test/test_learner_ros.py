@@ -10,7 +10,7 @@ from std_srvs.srv import Trigger
 from bumper_mdp.app.cli import main as cli
 from bumper_mdp.io.presentations import dumps
 from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS
-from conftest import TABLE1
+from conftest import NAMES, TABLE1
 from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros
@@ -90,7 +90,6 @@ def test_on_sim_time_with_no_clock_yet_it_publishes_and_reports(ros_node, nodes,
         '/simt/learner' in s.name for d in diags for s in d.status), 5)
 
 
-NAMES = (('left_bumper', 'right_bumper'), ('back_turn_left', 'back_turn_right'))
 #: Messages that once killed or hung a learner.
 KILLERS = ['[' * 100000 + ']' * 100000,
            '{"states":["left_bumper","right_bumper"],"decisions":["back_turn_left"],'

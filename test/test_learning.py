@@ -10,19 +10,7 @@ from bumper_mdp.io.presentations import dumps, Presentation
 from bumper_mdp.mdp.operator import simulate
 from bumper_mdp.robot.discovery import ReactionSpace
 from bumper_mdp.robot.learning import LearnerSettings, OnlineLearner
-
-
-class Said:
-    """A log that keeps what it was told."""
-
-    def __init__(self):
-        self.lines = []
-
-    def info(self, message):
-        self.lines.append(('info', message))
-
-    def warn(self, message):
-        self.lines.append(('warn', message))
+from conftest import Said
 
 
 def learner(table1, **settings):

@@ -83,18 +83,23 @@ class Probe:
         return cmds[0], turn, cmds
 
 
-def executor_ready(probe, ex):
-    """Wait until the executor drives and said its strategy; fail with its output."""
-    assert spin_until(probe.node, lambda: len(probe.cmds) > 3 and probe.active, 30), \
+def driving_executor(ros_node, nodes, ns, *initial):
+    """
+    Start an executor in ``/ns`` (``initial``: its initial_strategy) beside a probe.
+
+    Returns the probe once the executor drives and said its strategy; fails with its
+    output if it does not within 30 s.
+    """
+    probe = Probe(ros_node, ns)
+    params = dict(FAST, initial_strategy=list(initial)) if initial else FAST
+    ex = nodes('policy_executor', params, remaps={'__ns': f'/{ns}'})
+    assert spin_until(ros_node, lambda: len(probe.cmds) > 3 and probe.active, 30), \
         ex.output()
+    return probe
 
 
 def test_reacts_with_the_strategy_decision(ros_node, nodes):
-    probe = Probe(ros_node, 'react')
-    ex = nodes('policy_executor', dict(FAST, initial_strategy=['back_turn_left',
-                                                               'back_turn_right']),
-               remaps={'__ns': '/react'})
-    executor_ready(probe, ex)
+    probe = driving_executor(ros_node, nodes, 'react', 'back_turn_left', 'back_turn_right')
     assert probe.cmds[-1][1] == pytest.approx(0.25)  # cruising forward
     first, turn, cmds = probe.reaction(probe.bump('left_bumper'))
     assert first[1] < 0.0                      # backs up first
@@ -105,11 +110,7 @@ def test_reacts_with_the_strategy_decision(ros_node, nodes):
 
 
 def test_hot_swap_waits_for_the_manoeuvre_to_end(ros_node, nodes):
-    probe = Probe(ros_node, 'swap')
-    ex = nodes('policy_executor', dict(FAST, initial_strategy=['back_turn_left',
-                                                               'back_turn_left']),
-               remaps={'__ns': '/swap'})
-    executor_ready(probe, ex)
+    probe = driving_executor(ros_node, nodes, 'swap', 'back_turn_left', 'back_turn_left')
     assert probe.active[-1][1] == [0, 0]
     t0 = probe.bump('left_bumper')
     spin_for(ros_node, 0.1)  # mid back-up
@@ -149,9 +150,7 @@ def test_late_executor_gets_the_latched_strategy_and_rejects_bad_ones(ros_node, 
 def test_runtime_parameters_apply_to_the_next_manoeuvre(ros_node, nodes):
     from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
     from rcl_interfaces.srv import SetParameters
-    probe = Probe(ros_node, 'param')
-    ex = nodes('policy_executor', FAST, remaps={'__ns': '/param'})
-    executor_ready(probe, ex)
+    probe = driving_executor(ros_node, nodes, 'param')
     client = ros_node.create_client(SetParameters, '/param/policy_executor/set_parameters')
     assert client.wait_for_service(timeout_sec=10)
 
@@ -171,11 +170,8 @@ def test_runtime_parameters_apply_to_the_next_manoeuvre(ros_node, nodes):
 
 def test_a_pending_strategy_survives_a_hand_over(ros_node, nodes):
     from ros_harness import set_parameter
-    probe = Probe(ros_node, 'handover')
-    ex = nodes('policy_executor', dict(FAST, initial_strategy=['back_turn_left',
-                                                               'back_turn_left']),
-               remaps={'__ns': '/handover'})
-    executor_ready(probe, ex)
+    probe = driving_executor(ros_node, nodes, 'handover', 'back_turn_left',
+                             'back_turn_left')
     fqn = '/handover/policy_executor'
     # received mid-manoeuvre, then the manoeuvre is cut by a hand-over and back
     probe.bump('left_bumper')

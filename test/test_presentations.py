@@ -4,8 +4,8 @@ import pytest
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.presentations import load_obj, parse_line, presentation_id
+from conftest import NAMES
 
-NAMES = (('left_bumper', 'right_bumper'), ('back_turn_left', 'back_turn_right'))
 GOOD = '{"states":["left_bumper","right_bumper"],"decisions":["back_turn_left"],'
 
 

@@ -15,9 +15,7 @@ from bumper_mdp.mdp.operator import simulate
 from bumper_mdp.nodes.common import rejected
 from bumper_mdp.nodes.learner import Learner
 from bumper_mdp.nodes.teleop_recorder import TeleopRecorder
-from conftest import TABLE1
-
-NAMES = (('left_bumper', 'right_bumper'), ('back_turn_left', 'back_turn_right'))
+from conftest import NAMES, TABLE1
 
 
 def test_recorder_restarted_on_its_session_goes_on(make_node, tmp_path):

@@ -13,7 +13,8 @@ from bumper_mdp.sim.room import RoomWorld
 from bumper_mdp.sim.worlds import WorldOptions, WORLDS
 from conftest import ROOT
 
-OPTIONS = WorldOptions(radius=0.17, turn_angles=(math.pi / 2, -math.pi / 2))
+OPTIONS = WorldOptions(radius=0.17, turn_angles=(math.pi / 2, -math.pi / 2),
+                       metres_per_payoff=1.0)
 
 
 @pytest.mark.parametrize('name, world_type, has_walls', [

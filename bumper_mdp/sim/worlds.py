@@ -20,9 +20,9 @@ from bumper_mdp.sim.room import check_start, load_room, Room, RoomWorld
 class WorldOptions:
     """What ``base_sim``'s parameters say of any world; a kind takes what it uses."""
 
-    radius: float = 0.17                 # the robot disc's (m)
-    turn_angles: Sequence[float] = ()    # the heading change of each decision (rad)
-    metres_per_payoff: float = 1.0       # a Markov world's forward travel per payoff unit
+    radius: float                    # the robot disc's (m)
+    turn_angles: Sequence[float]     # the heading change of each decision (rad)
+    metres_per_payoff: float         # a Markov world's forward travel per payoff unit
 
 
 @dataclass(frozen=True)
@@ -59,14 +59,11 @@ def _model_drift(path: str, model: ControlledMarkovChain, drift: ControlledMarko
 
 
 #: Every kind, by the name ``base_sim``'s ``world`` parameter takes.
-WORLDS: Dict[str, WorldKind] = {
-    'room': WorldKind(
-        'room', 'room_file', 'rooms/square.yaml', load_room, _room_drift,
-        lambda room, rng, o: RoomWorld(room, rng, o.radius),
-        lambda room: None, scans=True),
-    'markov': WorldKind(
-        'markov', 'model_file', 'paper_table1.yaml', load_model, _model_drift,
-        lambda model, rng, o: MarkovWorld(model, o.turn_angles, rng, o.metres_per_payoff,
-                                          width=2 * o.radius),
-        lambda model: tuple(model.decisions), scans=False),
-}
+WORLDS: Dict[str, WorldKind] = {kind.name: kind for kind in (
+    WorldKind('room', 'room_file', 'rooms/square.yaml', load_room, _room_drift,
+              lambda room, rng, o: RoomWorld(room, rng, o.radius),
+              lambda room: None, scans=True),
+    WorldKind('markov', 'model_file', 'paper_table1.yaml', load_model, _model_drift,
+              lambda model, rng, o: MarkovWorld(model, o.turn_angles, rng,
+                                                o.metres_per_payoff, width=2 * o.radius),
+              lambda model: tuple(model.decisions), scans=False))}
