@@ -166,22 +166,32 @@ def test_a_fleet_of_two_robots_feeds_one_learner(tmp_path):
 
 
 def test_a_demo_stopped_by_sigterm_stops_its_nodes_and_says_so(tmp_path):
+    import select
     import signal
     import time
     proc = subprocess.Popen(
         [node_executable('bumper-mdp'), 'demo', '--world', 'markov', '--model', str(TABLE1),
          '--out', str(tmp_path / 'out'), '--timeout', '120'],
         cwd=ROOT, env=os.environ.copy(), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-        text=True, start_new_session=True)
-    deadline = time.monotonic() + 60
-    seen = ''
-    while 'phase 1:' not in seen and time.monotonic() < deadline:
-        seen += proc.stdout.readline()
-    assert 'phase 1:' in seen
-    proc.send_signal(signal.SIGTERM)  # as `timeout` sends it, to the demo alone
-    out, err = proc.communicate(timeout=60)
+        start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60
+        seen = b''  # read as it comes, never waiting past the deadline for a line
+        while b'phase 1:' not in seen and time.monotonic() < deadline:
+            if select.select([proc.stdout], [], [], 0.5)[0]:
+                chunk = os.read(proc.stdout.fileno(), 65536)
+                if not chunk:
+                    break  # the demo ended
+                seen += chunk
+        assert b'phase 1:' in seen, seen.decode(errors='replace')
+        proc.send_signal(signal.SIGTERM)  # as `timeout` sends it, to the demo alone
+        out, err = (b.decode() for b in proc.communicate(timeout=60))
+    finally:
+        if proc.poll() is None:  # a failure above: the demo must not outlive the test
+            os.killpg(proc.pid, signal.SIGINT)
+            proc.communicate(timeout=30)
     assert proc.returncode == 130, err
     assert 'Traceback' not in err and 'stopped; its nodes are stopped too' in err
     left = subprocess.run(['pgrep', '-f', str(tmp_path / 'out')], capture_output=True,
-                          text=True).stdout.split()
+                          text=True, timeout=10).stdout.split()
     assert not left, f'nodes left running: {left}'

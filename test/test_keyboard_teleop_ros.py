@@ -43,7 +43,9 @@ class Terminal:
         self.raw = b''
 
     def read(self):
-        while select.select([self.master], [], [], 0)[0]:
+        """Return all it printed so far; reads what has come, for 0.5 s at most."""
+        end = time.monotonic() + 0.5  # a program that never stops writing cannot hang it
+        while time.monotonic() < end and select.select([self.master], [], [], 0)[0]:
             self.raw += os.read(self.master, 65536)
         return self.raw.decode(errors='replace')
 
@@ -320,10 +322,13 @@ def busy_loops():
     Burn a core each in two processes for the test's length (a busy, shared machine).
 
     A fixture, so they end however the test does: stopped in the test's own cleanup,
-    a failure before it left them running through every later test.
+    a failure before it left them running through every later test. Each also ends by
+    itself after 300 s (the test timeout of pytest.ini), should the worker die.
     """
     import sys
-    loops = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(2)]
+    burn = 'import time\nend = time.monotonic() + 300\nwhile time.monotonic() < end: pass'
+    loops = [subprocess.Popen([sys.executable, '-c', burn], stdin=subprocess.DEVNULL,
+                              stdout=subprocess.DEVNULL) for _ in range(2)]
     yield loops
     for loop in loops:
         loop.kill()
@@ -429,5 +434,6 @@ def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
     first = json.loads((tmp_path / 'sessions' / 'mine.jsonl').read_text().splitlines()[0])
     assert first['decisions'] == ['back_turn_right', 'back_turn_right']
     assert (tmp_path / 'sessions' / 'mine.learner.journal.jsonl').exists()
-    left = subprocess.run(['pgrep', '-f', 'session_name:=mine'], capture_output=True)
+    left = subprocess.run(['pgrep', '-f', 'session_name:=mine'], capture_output=True,
+                          timeout=10)
     assert left.stdout == b''  # no node outlives the session
