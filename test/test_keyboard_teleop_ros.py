@@ -42,16 +42,21 @@ class Terminal:
                                      stderr=self.slave, cwd=cwd, start_new_session=True)
         self.raw = b''
 
-    def read(self):
-        """Return all it printed so far; reads what has come, for 0.5 s at most."""
-        end = time.monotonic() + 0.5  # a program that never stops writing cannot hang it
+    def pull(self):
+        """Take what it printed since (0.5 s at most: one that never stops cannot hang us)."""
+        end = time.monotonic() + 0.5
         while time.monotonic() < end and select.select([self.master], [], [], 0)[0]:
             self.raw += os.read(self.master, 65536)
+
+    def read(self):
+        """Return all it printed so far."""
+        self.pull()
         return self.raw.decode(errors='replace')
 
     def screen(self):
-        """Return the screen as last drawn."""
-        return self.read().rsplit(CLEAR, 1)[-1]
+        """Return the screen as last drawn (only that decoded: tests ask often)."""
+        self.pull()
+        return self.raw.rpartition(CLEAR.encode())[2].decode(errors='replace')
 
     def lines(self):
         """Return the screen's lines as last drawn (without the carriage returns)."""
