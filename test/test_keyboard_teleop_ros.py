@@ -332,8 +332,9 @@ def busy_loops():
     """
     import sys
     burn = 'import time\nend = time.monotonic() + 300\nwhile time.monotonic() < end: pass'
-    loops = [subprocess.Popen([sys.executable, '-c', burn], stdin=subprocess.DEVNULL,
-                              stdout=subprocess.DEVNULL) for _ in range(2)]
+    quiet = {'stdin': subprocess.DEVNULL, 'stdout': subprocess.DEVNULL,
+             'stderr': subprocess.DEVNULL}  # holds none of the run's pipes open
+    loops = [subprocess.Popen([sys.executable, '-c', burn], **quiet) for _ in range(2)]
     yield loops
     for loop in loops:
         loop.kill()
