@@ -3,6 +3,7 @@
 # --fast: the DDS-free lane only (no node processes, no ROS traffic), under 90 s.
 # Two workers (pytest-xdist), a test file each at a time: most DDS tests wait on the
 # middleware and on simulated time, not on a core. Pass -n 0 to run in one process.
+# A test that hangs is failed by name and the run goes on (pytest.ini's timeouts).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 source "$ROOT/scripts/setup-venv.sh"
