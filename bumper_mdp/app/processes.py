@@ -104,15 +104,16 @@ def world_id(kind, room_file='', model_file=''):
     """
     import hashlib
     from bumper_mdp.io.resources import config_path
-    if kind not in ('room', 'markov'):
-        raise InputError('world', kind, 'must be room or markov')
-    given = model_file if kind == 'markov' else room_file
-    path = Path(given) if given else config_path(
-        'paper_table1.yaml' if kind == 'markov' else 'rooms/square.yaml')
+    from bumper_mdp.sim.worlds import WORLDS
+    if kind not in WORLDS:
+        raise InputError('world', kind, f"must be {' or '.join(WORLDS)}")
+    world = WORLDS[kind]
+    given = {'room_file': room_file, 'model_file': model_file}[world.file_parameter]
+    path = Path(given) if given else config_path(world.default_file)
     try:
         digest = hashlib.sha256(path.read_bytes()).hexdigest()[:8]
     except OSError as e:
-        raise InputError('room_file' if kind == 'room' else 'model_file', str(path),
+        raise InputError(world.file_parameter, str(path),
                          f'cannot be read: {e.strerror}') from None
     return f'{kind}:{path.stem}@{digest}'
 
