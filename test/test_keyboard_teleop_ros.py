@@ -322,16 +322,17 @@ def test_the_screen_fits_80x24_and_follows_a_resize(ros_node):
 
 
 @pytest.fixture
-def busy_loops():
+def busy_loops(request):
     """
     Burn a core each in two processes for the test's length (a busy, shared machine).
 
     A fixture, so they end however the test does: stopped in the test's own cleanup,
     a failure before it left them running through every later test. Each also ends by
-    itself after 300 s (the test timeout of pytest.ini), should the worker die.
+    itself after pytest.ini's test timeout, should the worker be ended by it.
     """
     import sys
-    burn = 'import time\nend = time.monotonic() + 300\nwhile time.monotonic() < end: pass'
+    timeout = float(request.config.getini('timeout'))
+    burn = f'import time\nend = time.monotonic() + {timeout}\nwhile time.monotonic() < end: pass'
     quiet = {'stdin': subprocess.DEVNULL, 'stdout': subprocess.DEVNULL,
              'stderr': subprocess.DEVNULL}  # holds none of the run's pipes open
     loops = [subprocess.Popen([sys.executable, '-c', burn], **quiet) for _ in range(2)]
