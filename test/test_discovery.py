@@ -133,7 +133,7 @@ def test_the_recorder_records_a_turn_around_only_when_discovering(discover):
 
 
 def test_the_executor_runs_reactions_within_its_limits_and_keeps_the_last_good(make_node):
-    ex = make_node(PolicyExecutor, turn_limits=[-2.5, 2.5])
+    ex = make_node(PolicyExecutor, turn_limits=[-2.5, 2.5], reaction_control='timed')
     handler = next(s.callback.handler for s in ex.subscriptions
                    if s.topic_name.endswith('/reaction_strategy'))
     published = []

@@ -3,6 +3,7 @@
 import math
 from types import SimpleNamespace
 
+import pytest
 from rclpy.duration import Duration
 
 from bumper_mdp.nodes.policy_executor import PolicyExecutor
@@ -11,7 +12,7 @@ from conftest import held_turn
 
 def executor(make_node, clock):
     ex = make_node(PolicyExecutor, initial_strategy=['back_turn_left', 'back_turn_left'],
-                   backup_duration=0.3, turn_rate=4.0)
+                   backup_duration=0.3, turn_rate=4.0, reaction_control='timed')
     ex.now = lambda: clock[0]
     sent = []  # (clock s, linear, angular)
     ex.cmd_pub.publish = lambda m: sent.append((clock[0], m.linear.x, m.angular.z))
@@ -43,7 +44,8 @@ def test_a_late_control_tick_leaves_the_turn_whole(make_node):
 
 
 def test_a_driver_whose_clock_jumps_back_cancels_its_manoeuvre_and_stops(make_node):
-    ex = make_node(PolicyExecutor, initial_strategy=['back_turn_left', 'back_turn_left'])
+    ex = make_node(PolicyExecutor, initial_strategy=['back_turn_left', 'back_turn_left'],
+                   reaction_control='timed')
     sent = []
     ex.cmd_pub.publish = sent.append
     ex.start_manoeuvre(0, 0)
@@ -52,3 +54,85 @@ def test_a_driver_whose_clock_jumps_back_cancels_its_manoeuvre_and_stops(make_no
     assert ex.active is not None and len(sent) == 1
     ex.on_clock_jump(SimpleNamespace(delta=Duration(seconds=-97.0)))
     assert ex.active is None and (sent[-1].linear.x, sent[-1].angular.z) == (0.0, 0.0)
+
+
+def odometry(t, theta=0.0, x=0.0, w=0.0):
+    """An odometry message stamped ``t`` s on the made-up clock."""
+    from nav_msgs.msg import Odometry
+    from bumper_mdp.nodes.messages import set_yaw
+    msg = Odometry()
+    msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int(round((t % 1) * 1e9))
+    msg.pose.pose.position.x = x
+    set_yaw(msg.pose.pose.orientation, theta)
+    msg.twist.twist.angular.z = w
+    return msg
+
+
+def closed_executor(make_node, clock):
+    ex = make_node(PolicyExecutor, initial_strategy=['back_turn_left', 'back_turn_left'],
+                   backup_duration=0.0, turn_rate=2.0)
+    ex.now = lambda: clock[0]
+    sent, results = [], []
+    ex.cmd_pub.publish = lambda m: sent.append((clock[0], m.linear.x, m.angular.z))
+    ex.result_pub.publish = lambda m: results.append(list(m.data))
+    return ex, sent, results
+
+
+def test_a_closed_loop_executor_turns_until_its_odometry_says_so_and_reports_it(make_node):
+    """Its base turns at half the rate commanded: the turn still ends at the angle."""
+    clock = [0.0]
+    ex, sent, results = closed_executor(make_node, clock)
+    theta = 0.0
+    ex.on_odom(odometry(0.0))
+    ex.start_manoeuvre(0, 0)
+    for n in range(1, 200):
+        clock[0] = 0.05 * n
+        w = sent[-1][2]
+        theta += 0.5 * w * 0.05  # the slow base
+        ex.on_odom(odometry(clock[0], theta, w=0.5 * w))
+        ex.on_timer()
+        if results:
+            break
+    assert abs(theta - math.pi / 2) <= math.radians(2)
+    (state, decision, commanded, measured, backed, duration, ending) = results[0]
+    assert (state, decision, ending) == (0, 0, 0)
+    assert commanded == pytest.approx(math.pi / 2) and measured == pytest.approx(theta)
+    assert duration > 1.4  # twice the nominal 0.79 s: it waited for the slow base
+    assert sent[-1][1:] == (0.25, 0.0)  # then cruises
+
+
+def test_without_odometry_a_closed_loop_executor_stands_still_and_says_so(make_node):
+    clock = [0.0]
+    ex, sent, results = closed_executor(make_node, clock)
+    said = []
+    ex.get_logger().warn = said.append
+    for n in range(1, 5):
+        clock[0] = 0.05 * n
+        ex.on_timer()
+    assert all(cmd[1:] == (0.0, 0.0) for cmd in sent) and len(sent) == 4
+    assert len(said) == 1 and 'no odometry' in said[0]
+    ex.start_manoeuvre(0, 0)  # a bump: no manoeuvre without odometry
+    assert ex.active is None and sent[-1][1:] == (0.0, 0.0)
+    ex.on_odom(odometry(clock[0]))
+    ex.on_timer()
+    assert sent[-1][1:] == (0.25, 0.0)  # odometry is back: it cruises
+    ex.start_manoeuvre(0, 0)
+    for n in range(5, 20):  # the odometry stops mid-turn
+        clock[0] = 0.05 * n
+        ex.on_timer()
+    assert ex.active is None and sent[-1][1:] == (0.0, 0.0)
+    assert results and results[-1][6] == 2  # ended: odometry lost
+
+
+def test_a_new_bump_ends_the_running_manoeuvre_and_is_reacted_to(make_node):
+    from std_msgs.msg import Header
+    clock = [0.0]
+    ex, sent, results = closed_executor(make_node, clock)
+    ex.on_odom(odometry(0.0))
+    ex.on_bump(Header(frame_id='left_bumper'))
+    first = ex.active
+    clock[0] = 0.1
+    ex.on_odom(odometry(0.1, 0.2))
+    ex.on_bump(Header(frame_id='right_bumper'))
+    assert ex.active is not first and ex.active.state == 1
+    assert first.run.ended == 'cut' and first in ex.settling

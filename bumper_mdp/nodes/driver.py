@@ -5,6 +5,20 @@ A subclass says which decision to take on a bump (``choose``); this class runs i
 manoeuvre on ``cmd_vel`` and drives forward otherwise. ``enabled`` hands the robot
 to someone else: while false nothing is published.
 
+With ``reaction_control`` ``odometry`` (the default) a manoeuvre is closed on
+``odom`` (nav_msgs/Odometry, any QoS): the back-up ends once the robot moved its
+distance, the turn once the heading changed by the angle since the bump, each phase
+with a timeout (robot.reactions.ClosedLoopRun). A new bump ends a running manoeuvre
+and is reacted to. While odometry is lost (none for ``odom_timeout`` s) the driver
+stands still: zero twists, no cruise, no manoeuvre. ``timed`` runs each phase for its
+nominal time instead, which only a lock-stepped base turns into the angle asked for.
+After each manoeuvre it publishes what it did on ``reaction_result``
+(std_msgs/Float64MultiArray, dim ``field``, data ``[state, decision, commanded turn
+(rad), measured turn (rad), backed up (m), duration (s), ending]``: state and decision
+0-based, the turn measured on the odometry from the bump to ``settle`` s after the
+end, the ending 0-based in robot.reactions.ENDINGS: done, timeout, odometry lost,
+cut).
+
 With each command it also publishes how long that command holds, on
 ``cmd_vel_horizon`` (geometry_msgs/TwistStamped: the same twist, ``header.stamp`` =
 until when): the end of the manoeuvre's segment, or ``command_horizon`` s of cruising
@@ -13,21 +27,33 @@ real base ignores the topic. The promise is published first, then the command.
 """
 
 from dataclasses import dataclass
+import math
+from typing import List, Optional, Union
 
 from geometry_msgs.msg import Twist, TwistStamped
+from nav_msgs.msg import Odometry
 from rclpy.clock import JumpThreshold
 from rclpy.duration import Duration
 from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
-from std_msgs.msg import Header
+from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.common import (
     declare_manoeuvre, declare_names, declare_params, EVENTS_QOS, Param, STREAM_QOS,
     subscribe)
+from bumper_mdp.nodes.messages import stamp_s, yaw_of
 from bumper_mdp.robot.reactions import (
-    DEFAULT_MANOEUVRE, Manoeuvre, manoeuvre, ManoeuvreRun)
+    ClosedLoop, ClosedLoopRun, DEFAULT_MANOEUVRE, ENDINGS, Manoeuvre, manoeuvre,
+    ManoeuvreRun, OdomSample, ReactionResult)
+
+#: How reactions are run: closed on odometry, or timed (a lock-stepped base only).
+REACTION_CONTROLS = ('odometry', 'timed')
+#: An odometry stamp this far from the driver's clock is on another clock (s): the
+#: sample is taken as of its arrival.
+CLOCK_MISMATCH = 1.0
 
 #: A driver's parameters (and ``model_file``, ``states``, ``decisions``, ``turn_angles``:
 #: ``declare_names``, ``declare_manoeuvre``). The manoeuvre's numbers default to
@@ -43,6 +69,13 @@ PARAMETERS = tuple(
           'nothing is published)', writable=True, attr='enabled'),
     Param('control_rate', 20.0, 'command rate (Hz)', float_range=(1.0, 1000.0)),
     Param('enable_stamped_cmd_vel', False, 'publish cmd_vel as TwistStamped', attr='stamped'),
+    Param('reaction_control', REACTION_CONTROLS[0], 'end each phase of a reaction on the '
+          "odometry ('odometry') or on the clock ('timed': only for a lock-stepped base); "
+          'from the next reaction', choices=REACTION_CONTROLS, writable=True,
+          attr='reaction_control'),
+    Param('odom_timeout', ClosedLoop.odom_timeout, 'odometry older than this is lost: the '
+          'robot stands still (s)', writable=True, float_range=(0.01, 10.0),
+          attr='odom_timeout'),
 )
 #: A driver that plans its commands ahead (``PROMISES``) also has this one.
 HORIZON = Param('command_horizon', 1.0, "promise each cruise command for this long on "
@@ -54,7 +87,7 @@ HORIZON = Param('command_horizon', 1.0, "promise each cruise command for this lo
 class RunningManoeuvre:
     """The manoeuvre running for one bump."""
 
-    run: ManoeuvreRun  # the manoeuvre, its segments on the node clock
+    run: Union[ManoeuvreRun, ClosedLoopRun]  # the manoeuvre, on the node clock
     state: int      # 0-based state that was bumped
     decision: int   # 0-based decision being run
 
@@ -77,6 +110,10 @@ class ReactiveDriver(Node):
         self.turn_angles = declare_manoeuvre(self, self.decisions,
                                              apply=lambda v: setattr(self, 'turn_angles', v))
         self.active = None  # the RunningManoeuvre, if any
+        self.odom: Optional[OdomSample] = None  # the latest odometry
+        self.settling: List[RunningManoeuvre] = []  # ended, their turn still measured
+        self._stale_ticks = 0   # control ticks since the last odometry message
+        self._lost_said = False
         self.horizon, self.horizon_pub = 0.0, None
         spec = PARAMETERS + ((HORIZON,) if self.PROMISES else ())
         rate = declare_params(self, spec, apply={'enabled': self.set_enabled}.get)['control_rate']
@@ -85,7 +122,11 @@ class ReactiveDriver(Node):
         if self.PROMISES:
             self.horizon_pub = self.create_publisher(TwistStamped, 'cmd_vel_horizon',
                                                      STREAM_QOS)
+        self.result_pub = self.create_publisher(Float64MultiArray, 'reaction_result',
+                                                EVENTS_QOS)
         subscribe(self, Header, 'bumper', self.on_bump, EVENTS_QOS)
+        # best effort takes a reliable publisher too: any base's odometry
+        subscribe(self, Odometry, 'odom', self.on_odom, qos_profile_sensor_data)
         self.create_timer(1.0 / rate, self.on_timer)
         # a clock that jumps back (a simulator reset) would stretch a manoeuvre timed on
         # it for as long as the jump: cancel it and stop
@@ -140,8 +181,64 @@ class ReactiveDriver(Node):
     def cut_manoeuvre(self):
         """End the running manoeuvre, if any, as if it had finished."""
         if self.active is not None:
-            self.active = None
+            active, self.active = self.active, None
+            if self.closed_loop(active):
+                active.run.cut(self.now())
+                self.settling.append(active)
             self.manoeuvre_done()
+
+    @staticmethod
+    def closed_loop(running):
+        """Whether a RunningManoeuvre is closed on odometry."""
+        return isinstance(running.run, ClosedLoopRun)
+
+    # -- odometry ------------------------------------------------------------------------
+    def on_odom(self, msg):
+        """Keep the latest pose for the closed-loop manoeuvres, on this node's clock."""
+        p, tw = msg.pose.pose, msg.twist.twist
+        values = (p.position.x, p.position.y, yaw_of(p.orientation), tw.linear.x,
+                  tw.angular.z)
+        for field, value in zip(('pose.position.x', 'pose.position.y', 'pose.orientation',
+                                 'twist.linear.x', 'twist.angular.z'), values):
+            if not math.isfinite(value):
+                raise InputError(f'odom.{field}', value, 'must be finite')
+        now = self.now()
+        t = stamp_s(msg.header.stamp)
+        if abs(t - now) > CLOCK_MISMATCH:
+            t = now  # the base stamps on a clock of its own: as of its arrival
+        if self.odom is not None and t < self.odom.t:
+            return  # older than what we have (a reordered message)
+        self.odom = OdomSample(t, *values)
+        self._stale_ticks = 0
+        if self._lost_said:
+            self._lost_said = False
+            self.get_logger().info('odometry is back')
+        for running in ([self.active] if self.active else []) + self.settling:
+            if self.closed_loop(running):
+                running.run.observe(self.odom)
+
+    def odometry_lost(self, now):
+        """Whether odometry has been silent for ``odom_timeout`` s (and 3 control ticks)."""
+        return self.odom is None or (now - self.odom.t > self.odom_timeout and
+                                     self._stale_ticks >= 3)
+
+    def publish_results(self, now):
+        """Publish ``reaction_result`` for each ended manoeuvre whose turn has settled."""
+        keep = []
+        for running in self.settling:
+            if not running.run.settled(now) and not self.odometry_lost(now):
+                keep.append(running)
+                continue
+            r: ReactionResult = running.run.result(now)
+            msg = Float64MultiArray(data=[float(running.state), float(running.decision),
+                                          r.commanded_turn, r.measured_turn, r.backed_up,
+                                          r.duration, float(ENDINGS.index(r.ended))])
+            msg.layout.dim = [MultiArrayDimension(label='field', size=7, stride=7)]
+            self.result_pub.publish(msg)
+            self.get_logger().debug(f'reaction {self.decisions[running.decision]}: turned '
+                                    f'{math.degrees(r.measured_turn):.1f} deg of '
+                                    f'{math.degrees(r.commanded_turn):.1f} ({r.ended})')
+        self.settling = keep
 
     def promise(self, twist, until):
         """Publish on ``cmd_vel_horizon`` that ``twist`` holds until ``until`` (a Time)."""
@@ -157,8 +254,10 @@ class ReactiveDriver(Node):
         if state not in self.states:
             raise InputError('bumper.frame_id', state, f'unknown bumper, expected one of '
                              f'{list(self.states)}')
-        if not self.enabled or self.active is not None:
-            return  # mid-manoeuvre contacts are part of the manoeuvre
+        if not self.enabled:
+            return
+        if self.active is not None:  # a new contact ends the manoeuvre: react to it
+            self.cut_manoeuvre()
         i = self.states.index(state)
         k = self.choose(i)
         if k is not None:
@@ -169,7 +268,15 @@ class ReactiveDriver(Node):
         m = manoeuvre(self.turn_of(i, k), self.backup_speed, self.backup_duration,
                       self.turn_rate)
         now = self.now()
-        self.active = RunningManoeuvre(ManoeuvreRun(m, now), i, k)
+        if self.reaction_control == 'timed':
+            run = ManoeuvreRun(m, now)
+        elif self.odometry_lost(now):
+            self.say_lost()
+            self.publish(0.0, 0.0)
+            return
+        else:
+            run = ClosedLoopRun(m, now, self.odom, ClosedLoop(odom_timeout=self.odom_timeout))
+        self.active = RunningManoeuvre(run, i, k)
         self.get_logger().debug(f'bump {self.states[i]}: {self.decisions[k]}')
         first = self.active.run.command(now)
         if first is None:
@@ -177,18 +284,34 @@ class ReactiveDriver(Node):
         else:
             self.publish(first[0], first[1], until=first[2])
 
+    def say_lost(self):
+        """Say once that odometry is lost and the robot stands still."""
+        if not self._lost_said:
+            self._lost_said = True
+            self.get_logger().warn(f'no odometry on {self.resolve_topic_name("odom")} for '
+                                   f'{self.odom_timeout:g} s: standing still until it comes')
+
     def on_timer(self):
-        """Publish the manoeuvre's command, or cruise."""
+        """Publish the manoeuvre's command, or cruise; stand still while odometry is lost."""
+        now = self.now()
+        self._stale_ticks += 1
+        if self.settling:
+            self.publish_results(now)
         if not self.enabled:
             return
-        now = self.now()
         if self.active is not None:
             cmd = self.active.run.command(now)
             if cmd is not None:
                 self.publish(cmd[0], cmd[1], until=cmd[2])
                 return
-            self.active = None
+            ended, self.active = self.active, None
+            if self.closed_loop(ended):
+                self.settling.append(ended)
             self.manoeuvre_done()
+        if self.reaction_control != 'timed' and self.odometry_lost(now):
+            self.say_lost()
+            self.publish(0.0, 0.0)
+            return
         cmd = self.idle_command()
         if cmd is not None:
             self.publish(*cmd, until=now + self.horizon if self.cruising(cmd) else None)

@@ -5,10 +5,19 @@ A decision is "back up, then turn by ``turn_angles[k]`` radians" (positive = lef
 counter-clockwise, as in REP 103). The executor runs it; the recorder and the
 Markov world classify an observed reaction by its net heading change between the
 bump and the moment the robot drives forward again, to the nearest turn angle.
+
+A manoeuvre is run in one of two ways. :class:`ClosedLoopRun` (the default, as a
+real base's own actions such as the Create 3's ``drive_distance`` and
+``rotate_angle``) ends each phase on what the odometry says the robot did: the
+back-up once it has moved ``backup_speed * backup_duration`` metres, the turn once
+the heading has changed by the angle since the bump. :class:`ManoeuvreRun` times
+each phase on the clock, which is exact only where the base does exactly what it is
+told when it is told (a lock-stepped simulator).
 """
 
 from dataclasses import dataclass
 import math
+from typing import Optional, Tuple
 
 from bumper_mdp.mdp.angles import wrap_angle
 
@@ -97,6 +106,179 @@ class ManoeuvreRun:
             self.segment += 1
             self.segment_start = now
         return None
+
+
+#: How a run ends: what ``ReactionResult.ended`` says.
+DONE, TIMEOUT, ODOMETRY_LOST, CUT = 'done', 'timeout', 'odometry lost', 'cut'
+#: ``ReactionResult.ended`` as the number ``reaction_result`` carries (0-based).
+ENDINGS = (DONE, TIMEOUT, ODOMETRY_LOST, CUT)
+
+
+@dataclass(frozen=True)
+class OdomSample:
+    """One odometry message: its stamp on the driver's clock (s), pose and twist."""
+
+    t: float
+    x: float
+    y: float
+    theta: float     # rad
+    v: float = 0.0   # m/s, forward
+    w: float = 0.0   # rad/s, + = left
+
+
+@dataclass(frozen=True)
+class ClosedLoop:
+    """How a manoeuvre closed on odometry ends its phases: the one home of the defaults."""
+
+    turn_tolerance: float = math.radians(1.0)  # rad: a turn this near its goal is done
+    distance_tolerance: float = 0.005         # m: likewise the back-up
+    slow_gain: float = 4.0         # 1/s: near the goal turn at slow_gain * what is left
+    min_turn_rate: float = 0.2     # rad/s: but never slower
+    timeout_factor: float = 3.0    # a phase ends after this many times its nominal time
+    timeout_margin: float = 1.0    # s, plus this
+    odom_timeout: float = 0.5      # s: odometry older than this is lost
+    settle: float = 0.25           # s after the end that the measured turn keeps counting
+
+
+@dataclass(frozen=True)
+class ReactionResult:
+    """What one manoeuvre did, measured on the odometry: for ``reaction_result``."""
+
+    commanded_turn: float   # rad
+    measured_turn: float    # rad: the heading change from the bump to ``settle`` after the end
+    backed_up: float        # m: the distance moved in the back-up
+    duration: float         # s, from the bump to the end
+    ended: str              # one of ENDINGS
+
+    @property
+    def turn_error(self) -> float:
+        """Return measured minus commanded turn (rad)."""
+        return self.measured_turn - self.commanded_turn
+
+
+class ClosedLoopRun:
+    """
+    A manoeuvre run on odometry: each phase ends on what the robot did.
+
+    The back-up (a segment with v < 0) ends once the robot moved ``|v| * d`` m from
+    where the phase began; each turn once the heading, accumulated from the bump
+    (so a 180 degree turn is not wrapped), is within ``turn_tolerance`` of the sum
+    of the turns so far (one that went past it turns back). Near the goal the turn
+    slows down, so that a late odometry message or command costs little overshoot. Between odometry messages the
+    pose is extrapolated along the last message's twist, for at most
+    ``odom_timeout``. A phase that runs ``timeout_factor`` times its nominal time
+    (plus ``timeout_margin``) ends; odometry older than ``odom_timeout`` for three
+    calls in a row ends the manoeuvre (the caller stops the robot). Each command
+    comes with ``until``: when the goal is reached if the robot does as commanded
+    (a lock-stepped simulator integrates that far in one step), at most
+    ``odom_timeout`` ahead.
+    """
+
+    def __init__(self, manoeuvre, start: float, odom: OdomSample,
+                 settings: ClosedLoop = ClosedLoop()):
+        self.manoeuvre, self.settings = manoeuvre, settings
+        self.start = start
+        self.segment = 0
+        self.segment_start = start
+        self.last = odom
+        self.stale_calls = 0
+        self.turned = 0.0                  # rad, accumulated since the bump
+        self.origin = (odom.x, odom.y)     # where the running segment began
+        self.backed_up = 0.0
+        self.goal_turn = 0.0               # rad: the turns of the segments up to this one
+        self.ended: Optional[str] = None
+        self.end_time: Optional[float] = None
+        self.timed_out = False             # a phase ended on its timeout
+        self._enter(0)
+
+    @property
+    def commanded_turn(self) -> float:
+        """Return the manoeuvre's whole turn (rad)."""
+        return sum(w * d for _, w, d in self.manoeuvre.segments)
+
+    def observe(self, odom: OdomSample) -> None:
+        """Take an odometry sample (one older than the last is ignored)."""
+        if odom.t < self.last.t:
+            return
+        self.turned += wrap_angle(odom.theta - self.last.theta)
+        self.last = odom
+        self.stale_calls = 0
+
+    def _enter(self, n: int) -> None:
+        self.segment = n
+        self.origin = (self.last.x, self.last.y)
+        if n < len(self.manoeuvre.segments):
+            _, w, d = self.manoeuvre.segments[n]
+            self.goal_turn += w * d
+
+    def _estimate(self, now: float) -> Tuple[float, float]:
+        """Return (turned rad, moved m in this segment) at ``now``, extrapolated."""
+        age = min(max(now - self.last.t, 0.0), self.settings.odom_timeout)
+        turned = self.turned + self.last.w * age
+        x = self.last.x + self.last.v * age * math.cos(self.last.theta)
+        y = self.last.y + self.last.v * age * math.sin(self.last.theta)
+        return turned, math.hypot(x - self.origin[0], y - self.origin[1])
+
+    def _finish(self, now: float, how: str) -> None:
+        self.ended, self.end_time = how, now
+        self.segment = len(self.manoeuvre.segments)
+
+    def command(self, now: float) -> Optional[Tuple[float, float, float]]:
+        """Return ``(linear, angular, until)`` at ``now``, or None once it ended."""
+        s = self.settings
+        segments = self.manoeuvre.segments
+        if self.ended is not None:
+            return None
+        if now - self.last.t > s.odom_timeout:
+            self.stale_calls += 1
+            if self.stale_calls >= 3:
+                self._finish(now, ODOMETRY_LOST)
+                return None
+            return 0.0, 0.0, now  # wait for the odometry a clock jump outran
+        while self.segment < len(segments):
+            v, w, d = segments[self.segment]
+            turned, moved = self._estimate(now)
+            cmd = self._phase_command(now, v, w, d, turned, moved)
+            if cmd is not None:
+                if now - self.segment_start <= s.timeout_factor * d + s.timeout_margin:
+                    return cmd
+                self.timed_out = True
+            if w == 0.0:
+                self.backed_up = moved
+            self.segment_start = now
+            self._enter(self.segment + 1)
+        self._finish(now, TIMEOUT if self.timed_out else DONE)
+        return None
+
+    def _phase_command(self, now, v, w, d, turned, moved):
+        """Return the segment's command, or None when its goal is reached."""
+        s = self.settings
+        if w == 0.0:
+            goal = abs(v) * d
+            if moved >= goal - s.distance_tolerance:
+                return None
+            return v, 0.0, min(now + (goal - moved) / abs(v), now + s.odom_timeout)
+        left = self.goal_turn - turned  # past the goal: turn back
+        if abs(left) <= s.turn_tolerance:
+            return None
+        rate = min(abs(w), max(s.min_turn_rate, s.slow_gain * abs(left)))
+        return 0.0, math.copysign(rate, left), min(now + abs(left) / rate,
+                                                   now + s.odom_timeout)
+
+    def cut(self, now: float) -> None:
+        """End it now (a new bump, a hand-over), as ``cut``."""
+        if self.ended is None:
+            self._finish(now, CUT)
+
+    def settled(self, now: float) -> bool:
+        """Whether ``settle`` s have passed since the end (the measured turn is final)."""
+        return self.end_time is not None and now - self.end_time >= self.settings.settle
+
+    def result(self, now: float) -> ReactionResult:
+        """Return what the manoeuvre did, measured on the odometry."""
+        end = self.end_time if self.end_time is not None else now
+        return ReactionResult(self.commanded_turn, self.turned, self.backed_up,
+                              end - self.start, self.ended or CUT)
 
 
 #: The default names: the bumper zones (states) and the reactions (decisions).

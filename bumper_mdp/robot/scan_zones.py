@@ -10,8 +10,9 @@ scan). While it stays pressed it fires again every ``repeat`` s (0: never), as
 base_sim's bumpers do when the robot keeps pushing. When several zones fire in one
 scan the nearest one wins: one bump per scan, like one bumper contact.
 
-Returns follow REP 117: a range outside ``[range_min, range_max]``, +inf (no return)
-or NaN is no obstacle.
+Returns follow REP 117: -inf is an obstacle nearer than the sensor can measure (read
+as range 0); a range outside ``[range_min, range_max]``, +inf (no return) or NaN is
+no obstacle.
 """
 
 from dataclasses import dataclass
@@ -84,8 +85,10 @@ class ZoneDetector:
             raise InputError('scan.angle_increment', angle_increment, 'must not be 0')
         r = np.asarray(ranges, dtype=float)
         bearing = wrap(angle_min + angle_increment * np.arange(r.size))
+        too_close = np.isneginf(r)  # REP 117: something nearer than range_min
+        r = np.where(too_close, 0.0, r)
         with np.errstate(invalid='ignore'):
-            valid = np.isfinite(r) & (r >= range_min) & (r <= range_max)
+            valid = too_close | (np.isfinite(r) & (r >= range_min) & (r <= range_max))
         out = []
         for z in self.zones:
             inside = valid & (bearing >= z.min_angle) & (bearing <= z.max_angle)

@@ -134,6 +134,30 @@ def check_start(room, radius):
         raise InputError('start', room.start, 'robot does not fit there')
 
 
+def cast_scan(segments, x, y, theta, rays=360, range_min=0.12, range_max=3.5):
+    """
+    Cast a laser scan from ``(x, y)``, heading ``theta``, against wall ``segments``.
+
+    Returns the ranges (m) of ``rays`` beams from bearing 0 (straight ahead)
+    counter-clockwise in steps of 2 pi / rays (REP 103, as a TurtleBot 3's LDS); a
+    beam that hits nothing within ``range_max`` reads +inf, one whose hit is nearer
+    than ``range_min`` -inf (REP 117).
+    """
+    bearing = theta + 2 * math.pi * np.arange(rays) / rays
+    d = np.stack([np.cos(bearing), np.sin(bearing)], axis=1)          # (n, 2)
+    a, b = segments[:, 0], segments[:, 1]                              # (s, 2)
+    e = b - a
+    p = np.array([x, y])
+    cross = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]  # (n, s)
+    ap = a - p
+    with np.errstate(divide='ignore', invalid='ignore'):
+        t = (ap[None, :, 0] * e[None, :, 1] - ap[None, :, 1] * e[None, :, 0]) / cross
+        u = (ap[None, :, 0] * d[:, None, 1] - ap[None, :, 1] * d[:, None, 0]) / cross
+    hit = (np.abs(cross) > 1e-12) & (t >= 0) & (u >= 0) & (u <= 1)
+    r = np.where(hit, t, np.inf).min(axis=1)
+    return np.where(r > range_max, np.inf, np.where(r < range_min, -np.inf, r))
+
+
 class RoomWorld:
     """A :class:`bumper_mdp.sim.World`: a diff-drive disc robot in a polygon room."""
 
@@ -167,26 +191,9 @@ class RoomWorld:
         return self.room.segments
 
     def scan(self, rays=360, range_min=0.12, range_max=3.5):
-        """
-        Cast a laser scan from the robot's centre against the walls and obstacles.
-
-        Returns the ranges (m) of ``rays`` beams from bearing 0 (straight ahead)
-        counter-clockwise in steps of 2 pi / rays (REP 103, as a TurtleBot 3's LDS);
-        a beam that hits nothing within ``range_max`` reads +inf (REP 117).
-        """
-        bearing = self.theta + 2 * math.pi * np.arange(rays) / rays
-        d = np.stack([np.cos(bearing), np.sin(bearing)], axis=1)          # (n, 2)
-        a, b = self.room.segments[:, 0], self.room.segments[:, 1]          # (s, 2)
-        e = b - a
-        p = np.array([self.x, self.y])
-        cross = d[:, None, 0] * e[None, :, 1] - d[:, None, 1] * e[None, :, 0]  # (n, s)
-        ap = a - p
-        with np.errstate(divide='ignore', invalid='ignore'):
-            t = (ap[None, :, 0] * e[None, :, 1] - ap[None, :, 1] * e[None, :, 0]) / cross
-            u = (ap[None, :, 0] * d[:, None, 1] - ap[None, :, 1] * d[:, None, 0]) / cross
-        hit = (np.abs(cross) > 1e-12) & (t >= 0) & (u >= 0) & (u <= 1)
-        r = np.where(hit, t, np.inf).min(axis=1)
-        return np.where((r >= range_min) & (r <= range_max), r, np.inf)
+        """Cast a laser scan from the robot's centre (see :func:`cast_scan`)."""
+        return cast_scan(self.room.segments, self.x, self.y, self.theta, rays, range_min,
+                         range_max)
 
     def switch(self, room):
         """
