@@ -12,7 +12,11 @@ Publishes:
   same contact (a command still in flight when the robot stopped pushes it against
   the wall again), no new event. The odometry stamped at the contact is published
   before the bump, so a subscriber that hears the bump already has the pose there.
-  ``odom`` (nav_msgs/Odometry): pose and twist in ``odom`` -> ``base_link``.
+  ``odom`` (nav_msgs/Odometry): pose and twist in ``odom`` -> ``base_link``; in the
+  ``mujoco`` world integrated from the wheel encoders, so wheel slip shows.
+  ``ground_truth`` (nav_msgs/Odometry, ``mujoco`` world only): the chassis' true pose
+  in the room, in ``world``, with each odometry message (for benchmarks; a robot has
+  none).
   ``coverage`` (std_msgs/Float64): area swept so far, m^2.
   ``markers`` (visualization_msgs/MarkerArray, latched): room walls and the path, once
   per wall-clock second (a display: once per simulated second would cost a fast
@@ -45,7 +49,11 @@ promise (a person, any third-party teleop) step once each, as above, and so does
 forward command while the robot is against what it bumped (one sent before the bump
 was heard); while someone subscribes to ``scan`` no promise is used (a bump from the
 scan may come at any tick).
-Worlds: ``room`` (polygon room from ``room_file``) or ``markov`` (a model file).
+Worlds: ``room`` (polygon room from ``room_file``), ``markov`` (a model file) or
+``mujoco`` (the room of ``room_file`` in the MuJoCo physics engine: a base with two
+velocity-controlled wheels, sim.mujoco_world). Without ``lockstep`` the world runs
+free on the wall clock (times ``real_time_factor`` on sim time): a late timer is made
+up for, and nothing waits for a command, as a robot does not.
 A changing world: with ``drift_file`` (a room file in the room world, a model file
 with the same names in the markov world) the world switches to it after
 ``drift_at_presentation`` presentations (that many times ``bumps_per_presentation``
@@ -84,6 +92,8 @@ from bumper_mdp.sim.worlds import WORLDS, WorldOptions
 
 #: The longest stretch of simulated time one promised command is integrated (s).
 MAX_HORIZON = 10.0
+#: Free-running: the most world time one timer call makes up for (s); beyond, skipped.
+MAX_CATCH_UP = 1.0
 
 
 #: Its parameters (``turn_angles`` too in the markov world: ``declare_manoeuvre``).
@@ -192,6 +202,8 @@ class BaseSim(Node):
         self.create_service(Trigger, '~/reset', self.on_reset)
 
         self.reset_world()
+        self.truth_pub = self.create_publisher(Odometry, 'ground_truth', STREAM_QOS) \
+            if hasattr(self.world, 'truth') else None
         self.sim_time = 0.0 if self.publish_clock else None
         self._last_odom = -math.inf
         self._last_coverage = (None, -math.inf)  # (area, time) last published
@@ -199,6 +211,7 @@ class BaseSim(Node):
         self._last_scan = -math.inf
         self._wall_start = self._last_step = self._pace_until = time.monotonic()
         self._commanded = False  # lockstep: a command came since the last step
+        self._steps = self._skipped = 0  # free-running: time steps run, and skipped
         self._raw_cmd = (0.0, 0.0)  # the last command as it came, to match a promise
         self.period = self.dt / self.rtf if self.publish_clock else self.dt
         # Stepping runs on the wall clock, whatever use_sim_time says: we *are* the clock.
@@ -277,10 +290,14 @@ class BaseSim(Node):
 
     def destroy_node(self):
         """Report the achieved speed-up over real time, then shut down."""
-        if self.sim_time is not None:
-            wall = time.monotonic() - self._wall_start
-            text = (f'simulated {self.sim_time:.1f} s in {wall:.1f} s wall: '
-                    f'{self.sim_time / max(wall, 1e-9):.1f}x real time, {self.bumps} bumps')
+        wall = time.monotonic() - self._wall_start
+        if self.sim_time is not None or self._skipped:
+            world_time = (self._steps - self._skipped) * self.dt if self.sim_time is None \
+                else self.sim_time
+            text = (f'simulated {world_time:.1f} s in {wall:.1f} s wall: '
+                    f'{world_time / max(wall, 1e-9):.2f}x real time, {self.bumps} bumps'
+                    + (f', {self._skipped * self.dt:.1f} s skipped behind' if self._skipped
+                       else ''))
             if self.context.ok():
                 self.get_logger().info(text)
             else:  # after Ctrl-C the context is gone, and with it /rosout
@@ -304,16 +321,44 @@ class BaseSim(Node):
         return response
 
     def step(self):
+        """Advance the world: lock-stepped, or free-running on the wall clock."""
+        if not (self.lockstep and self.sim_time is not None):
+            self.free_run()
+            return
+        self.lockstep_step()
+
+    def free_run(self):
         """
-        Advance the world by one time step, and the clock on sim time.
+        Advance the world by every time step the wall clock says is due.
+
+        As a robot does not wait, a late timer (a busy machine) is made up for: the
+        world runs ``real_time_factor`` times the wall clock (1 on the system clock),
+        whatever its controllers do. Behind by more than ``MAX_CATCH_UP`` s of the
+        world's time, it skips the rest and counts it (said at exit): the factor it
+        does reach.
+        """
+        factor = self.rtf if self.sim_time is not None else 1.0
+        due = int((time.monotonic() - self._wall_start) * factor / self.dt) - self._steps
+        most = max(1, int(MAX_CATCH_UP / self.dt))
+        if due > most:
+            self._skipped += due - most
+            self._steps += due - most
+            due = most
+        for _ in range(due):
+            self._steps += 1
+            if self.sim_time is not None:
+                self.sim_time += self.dt
+                self.clock_pub.publish(ClockMsg(clock=self.now().to_msg()))
+            self.tick()
+
+    def lockstep_step(self):
+        """
+        Advance the world by one time step (or a promise's), and the clock on sim time.
 
         No catching up when behind: a simulation that outran its controllers would
         drop their short commands between steps, so a starved machine runs slower
         than ``real_time_factor`` instead.
         """
-        if self.sim_time is None:
-            self.tick()
-            return
         wall = time.monotonic()
         if wall < self._pace_until:
             return  # after a long step: at most real_time_factor times the wall clock
@@ -416,6 +461,12 @@ class BaseSim(Node):
         set_yaw(msg.pose.pose.orientation, w.theta)
         msg.twist.twist.linear.x, msg.twist.twist.angular.z = w.v, w.w
         self.odom_pub.publish(msg)
+        if self.truth_pub is not None:
+            truth = Odometry(header=msg.header, child_frame_id=self.frame_base)
+            truth.header.frame_id = 'world'
+            truth.pose.pose.position.x, truth.pose.pose.position.y, yaw = w.truth
+            set_yaw(truth.pose.pose.orientation, yaw)
+            self.truth_pub.publish(truth)
         self.path.append((w.x, w.y))
         # with odometry, but only when it grew (or once per simulated second): it stands
         # still through every reaction, and each message is work for its subscribers

@@ -28,7 +28,7 @@ real base ignores the topic. The promise is published first, then the command.
 
 from dataclasses import dataclass
 import math
-from typing import List, Optional, Union
+from typing import List, Optional
 
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
@@ -47,7 +47,7 @@ from bumper_mdp.nodes.common import (
 from bumper_mdp.nodes.messages import stamp_s, yaw_of
 from bumper_mdp.robot.reactions import (
     ClosedLoop, ClosedLoopRun, DEFAULT_MANOEUVRE, ENDINGS, Manoeuvre, manoeuvre,
-    ManoeuvreRun, OdomSample, ReactionResult)
+    ManoeuvreRun, MeasuredRun, OdomSample, ReactionResult)
 
 #: How reactions are run: closed on odometry, or timed (a lock-stepped base only).
 REACTION_CONTROLS = ('odometry', 'timed')
@@ -87,7 +87,7 @@ HORIZON = Param('command_horizon', 1.0, "promise each cruise command for this lo
 class RunningManoeuvre:
     """The manoeuvre running for one bump."""
 
-    run: Union[ManoeuvreRun, ClosedLoopRun]  # the manoeuvre, on the node clock
+    run: MeasuredRun  # the manoeuvre, timed or closed on odometry, on the node clock
     state: int      # 0-based state that was bumped
     decision: int   # 0-based decision being run
 
@@ -182,15 +182,14 @@ class ReactiveDriver(Node):
         """End the running manoeuvre, if any, as if it had finished."""
         if self.active is not None:
             active, self.active = self.active, None
-            if self.closed_loop(active):
-                active.run.cut(self.now())
-                self.settling.append(active)
+            active.run.cut(self.now())
+            self.ended(active)
             self.manoeuvre_done()
 
-    @staticmethod
-    def closed_loop(running):
-        """Whether a RunningManoeuvre is closed on odometry."""
-        return isinstance(running.run, ClosedLoopRun)
+    def ended(self, running):
+        """Keep an ended manoeuvre measured until its turn settles (if odometry comes)."""
+        if running.run.measured:
+            self.settling.append(running)
 
     # -- odometry ------------------------------------------------------------------------
     def on_odom(self, msg):
@@ -214,8 +213,7 @@ class ReactiveDriver(Node):
             self._lost_said = False
             self.get_logger().info('odometry is back')
         for running in ([self.active] if self.active else []) + self.settling:
-            if self.closed_loop(running):
-                running.run.observe(self.odom)
+            running.run.observe(self.odom)
 
     def odometry_lost(self, now):
         """Whether odometry has been silent for ``odom_timeout`` s (and 3 control ticks)."""
@@ -269,7 +267,7 @@ class ReactiveDriver(Node):
                       self.turn_rate)
         now = self.now()
         if self.reaction_control == 'timed':
-            run = ManoeuvreRun(m, now)
+            run = ManoeuvreRun(m, now, self.odom)
         elif self.odometry_lost(now):
             self.say_lost()
             self.publish(0.0, 0.0)
@@ -305,8 +303,7 @@ class ReactiveDriver(Node):
                 self.publish(cmd[0], cmd[1], until=cmd[2])
                 return
             ended, self.active = self.active, None
-            if self.closed_loop(ended):
-                self.settling.append(ended)
+            self.ended(ended)
             self.manoeuvre_done()
         if self.reaction_control != 'timed' and self.odometry_lost(now):
             self.say_lost()

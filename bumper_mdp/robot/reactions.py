@@ -80,34 +80,6 @@ class Manoeuvre:
         return None
 
 
-class ManoeuvreRun:
-    """
-    A manoeuvre being run on a clock: what to command now, and until when.
-
-    Each segment lasts its whole duration from the moment its first command is
-    given, not from where a fixed schedule put it. A control tick that comes late
-    (a busy machine) lengthens the segment it falls in, as the base keeps doing the
-    last command it got, but never shortens the next one: a late tick at the end of
-    the back-up leaves the turn its full angle.
-    """
-
-    def __init__(self, manoeuvre, start):
-        self.manoeuvre = manoeuvre
-        self.segment = 0             # 0-based index of the running segment
-        self.segment_start = start   # clock s its first command was given
-
-    def command(self, now):
-        """Return ``(linear, angular, until)`` at clock time ``now``, or None after it."""
-        segments = self.manoeuvre.segments
-        while self.segment < len(segments):
-            v, w, d = segments[self.segment]
-            if now - self.segment_start < d:
-                return v, w, self.segment_start + d
-            self.segment += 1
-            self.segment_start = now
-        return None
-
-
 #: How a run ends: what ``ReactionResult.ended`` says.
 DONE, TIMEOUT, ODOMETRY_LOST, CUT = 'done', 'timeout', 'odometry lost', 'cut'
 #: ``ReactionResult.ended`` as the number ``reaction_result`` carries (0-based).
@@ -130,7 +102,7 @@ class OdomSample:
 class ClosedLoop:
     """How a manoeuvre closed on odometry ends its phases: the one home of the defaults."""
 
-    turn_tolerance: float = math.radians(1.0)  # rad: a turn this near its goal is done
+    turn_tolerance: float = math.radians(0.5)  # rad: a turn this near its goal is done
     distance_tolerance: float = 0.005         # m: likewise the back-up
     slow_gain: float = 4.0         # 1/s: near the goal turn at slow_gain * what is left
     min_turn_rate: float = 0.2     # rad/s: but never slower
@@ -156,7 +128,103 @@ class ReactionResult:
         return self.measured_turn - self.commanded_turn
 
 
-class ClosedLoopRun:
+class MeasuredRun:
+    """
+    A manoeuvre being run, and what the odometry says it did (``observe``).
+
+    The turn is accumulated from the bump on (a 180 degree turn is not wrapped) and
+    keeps counting for ``settle`` s after the end, as the robot comes to rest.
+    """
+
+    def __init__(self, manoeuvre, start: float, odom: Optional[OdomSample], settle: float):
+        self.manoeuvre, self.start, self.settle = manoeuvre, start, settle
+        self.last = odom                  # the latest odometry (None: none yet)
+        self.turned = 0.0                 # rad, accumulated since the bump
+        self.origin = None if odom is None else (odom.x, odom.y)
+        self.backed_up = 0.0              # m, moved in the back-up
+        self.ended: Optional[str] = None
+        self.end_time: Optional[float] = None
+
+    @property
+    def commanded_turn(self) -> float:
+        """Return the manoeuvre's whole turn (rad)."""
+        return sum(w * d for _, w, d in self.manoeuvre.segments)
+
+    @property
+    def measured(self) -> bool:
+        """Whether it has odometry to measure with."""
+        return self.last is not None
+
+    def observe(self, odom: OdomSample) -> None:
+        """Take an odometry sample (one older than the last is ignored)."""
+        if self.last is None:
+            self.last, self.origin = odom, (odom.x, odom.y)
+            return
+        if odom.t < self.last.t:
+            return
+        self.turned += wrap_angle(odom.theta - self.last.theta)
+        if self.ended is None and self.backing_up():
+            self.backed_up = math.hypot(odom.x - self.origin[0], odom.y - self.origin[1])
+        self.last = odom
+
+    def backing_up(self) -> bool:
+        """Whether the running segment is the back-up."""
+        n = getattr(self, 'segment', 0)
+        segments = self.manoeuvre.segments
+        return n < len(segments) and segments[n][1] == 0.0
+
+    def _finish(self, now: float, how: str) -> None:
+        self.ended, self.end_time = how, now
+
+    def cut(self, now: float) -> None:
+        """End it now (a new bump, a hand-over), as ``cut``."""
+        if self.ended is None:
+            self._finish(now, CUT)
+
+    def settled(self, now: float) -> bool:
+        """Whether ``settle`` s have passed since the end (the measured turn is final)."""
+        return self.end_time is not None and now - self.end_time >= self.settle
+
+    def result(self, now: float) -> ReactionResult:
+        """Return what the manoeuvre did, measured on the odometry."""
+        end = self.end_time if self.end_time is not None else now
+        return ReactionResult(self.commanded_turn, self.turned, self.backed_up,
+                              end - self.start, self.ended or CUT)
+
+
+class ManoeuvreRun(MeasuredRun):
+    """
+    A manoeuvre timed on a clock: what to command now, and until when.
+
+    Each segment lasts its whole duration from the moment its first command is
+    given, not from where a fixed schedule put it. A control tick that comes late
+    (a busy machine) lengthens the segment it falls in, as the base keeps doing the
+    last command it got, but never shortens the next one: a late tick at the end of
+    the back-up leaves the turn its full angle. With odometry it measures what the
+    robot did, as :class:`ClosedLoopRun` does, but does not act on it.
+    """
+
+    def __init__(self, manoeuvre, start, odom: Optional['OdomSample'] = None,
+                 settle: float = 0.25):
+        super().__init__(manoeuvre, start, odom, settle)
+        self.segment = 0             # 0-based index of the running segment
+        self.segment_start = start   # clock s its first command was given
+
+    def command(self, now):
+        """Return ``(linear, angular, until)`` at clock time ``now``, or None after it."""
+        segments = self.manoeuvre.segments
+        while self.segment < len(segments):
+            v, w, d = segments[self.segment]
+            if now - self.segment_start < d:
+                return v, w, self.segment_start + d
+            self.segment += 1
+            self.segment_start = now
+        if self.ended is None:
+            self._finish(now, DONE)
+        return None
+
+
+class ClosedLoopRun(MeasuredRun):
     """
     A manoeuvre run on odometry: each phase ends on what the robot did.
 
@@ -176,32 +244,18 @@ class ClosedLoopRun:
 
     def __init__(self, manoeuvre, start: float, odom: OdomSample,
                  settings: ClosedLoop = ClosedLoop()):
-        self.manoeuvre, self.settings = manoeuvre, settings
-        self.start = start
+        super().__init__(manoeuvre, start, odom, settings.settle)
+        self.settings = settings
         self.segment = 0
         self.segment_start = start
-        self.last = odom
         self.stale_calls = 0
-        self.turned = 0.0                  # rad, accumulated since the bump
-        self.origin = (odom.x, odom.y)     # where the running segment began
-        self.backed_up = 0.0
         self.goal_turn = 0.0               # rad: the turns of the segments up to this one
-        self.ended: Optional[str] = None
-        self.end_time: Optional[float] = None
         self.timed_out = False             # a phase ended on its timeout
         self._enter(0)
 
-    @property
-    def commanded_turn(self) -> float:
-        """Return the manoeuvre's whole turn (rad)."""
-        return sum(w * d for _, w, d in self.manoeuvre.segments)
-
     def observe(self, odom: OdomSample) -> None:
-        """Take an odometry sample (one older than the last is ignored)."""
-        if odom.t < self.last.t:
-            return
-        self.turned += wrap_angle(odom.theta - self.last.theta)
-        self.last = odom
+        """Take an odometry sample: what the robot did so far."""
+        super().observe(odom)
         self.stale_calls = 0
 
     def _enter(self, n: int) -> None:
@@ -220,7 +274,7 @@ class ClosedLoopRun:
         return turned, math.hypot(x - self.origin[0], y - self.origin[1])
 
     def _finish(self, now: float, how: str) -> None:
-        self.ended, self.end_time = how, now
+        super()._finish(now, how)
         self.segment = len(self.manoeuvre.segments)
 
     def command(self, now: float) -> Optional[Tuple[float, float, float]]:
@@ -264,21 +318,6 @@ class ClosedLoopRun:
         rate = min(abs(w), max(s.min_turn_rate, s.slow_gain * abs(left)))
         return 0.0, math.copysign(rate, left), min(now + abs(left) / rate,
                                                    now + s.odom_timeout)
-
-    def cut(self, now: float) -> None:
-        """End it now (a new bump, a hand-over), as ``cut``."""
-        if self.ended is None:
-            self._finish(now, CUT)
-
-    def settled(self, now: float) -> bool:
-        """Whether ``settle`` s have passed since the end (the measured turn is final)."""
-        return self.end_time is not None and now - self.end_time >= self.settings.settle
-
-    def result(self, now: float) -> ReactionResult:
-        """Return what the manoeuvre did, measured on the odometry."""
-        end = self.end_time if self.end_time is not None else now
-        return ReactionResult(self.commanded_turn, self.turned, self.backed_up,
-                              end - self.start, self.ended or CUT)
 
 
 #: The default names: the bumper zones (states) and the reactions (decisions).

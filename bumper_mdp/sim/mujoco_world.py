@@ -39,7 +39,9 @@ class BaseModel:
     wheel_mass: float = 0.1
     wheel_friction: float = 1.0       # sliding friction of the tyres on the floor
     wheel_gain: float = 1.0           # velocity servo gain (N m per rad/s)
-    max_wheel_torque: float = 1.0     # N m
+    max_wheel_torque: float = 0.2     # N m: below what the tyres' grip takes
+    max_acceleration: float = 1.0     # m/s^2 at each wheel: the motor controller's ramp
+    caster_clearance: float = 0.002   # m: the casters steady the shell; the wheels carry it
     timestep: float = 0.002           # the physics step (s)
 
 
@@ -71,7 +73,7 @@ def mjcf(room: Room, start: Tuple[float, float, float], base: BaseModel) -> str:
     half = base.wheel_separation / 2
     chassis_z = wr  # the wheel axles' height: the shell's centre rides on them
     caster_r = 0.015
-    caster_z = -(chassis_z - caster_r)
+    caster_z = -(chassis_z - caster_r) + base.caster_clearance
     x, y, th = start
     return f"""
 <mujoco model="bumper_mdp_base">
@@ -191,11 +193,14 @@ class MujocoWorld:
         """Run the physics for ``dt`` s with the wheels at ``(v, w)``; return a new bump."""
         mj, base = self.mj, self.base
         half = base.wheel_separation / 2
-        self.data.ctrl[0] = (v - w * half) / base.wheel_radius
-        self.data.ctrl[1] = (v + w * half) / base.wheel_radius
+        target = ((v - w * half) / base.wheel_radius, (v + w * half) / base.wheel_radius)
         fired = None
         n = max(1, int(round(dt / self.model.opt.timestep)))
+        ramp = base.max_acceleration / base.wheel_radius * dt / n  # rad/s per physics step
         for _ in range(n):
+            for side in (0, 1):  # the motor controller ramps each wheel to its target
+                now = self.data.ctrl[side]
+                self.data.ctrl[side] = now + min(max(target[side] - now, -ramp), ramp)
             mj.mj_step(self.model, self.data)
             zone = self._contact_zone()
             if zone is not None and not self.in_contact:

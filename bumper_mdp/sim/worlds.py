@@ -58,6 +58,11 @@ def _model_drift(path: str, model: ControlledMarkovChain, drift: ControlledMarko
     check_same_names('drift_file', path, model, drift)
 
 
+def _mujoco_world(room: Room, rng: np.random.Generator, options: WorldOptions) -> World:
+    from bumper_mdp.sim.mujoco_world import MujocoWorld  # needs mujoco: only when used
+    return MujocoWorld(room, rng, options.radius)
+
+
 #: Every kind, by the name ``base_sim``'s ``world`` parameter takes.
 WORLDS: Dict[str, WorldKind] = {kind.name: kind for kind in (
     WorldKind('room', 'room_file', 'rooms/square.yaml', load_room, _room_drift,
@@ -66,4 +71,7 @@ WORLDS: Dict[str, WorldKind] = {kind.name: kind for kind in (
     WorldKind('markov', 'model_file', 'paper_table1.yaml', load_model, _model_drift,
               lambda model, rng, o: MarkovWorld(model, o.turn_angles, rng,
                                                 o.metres_per_payoff, width=2 * o.radius),
-              lambda model: tuple(model.decisions), scans=False))}
+              lambda model: tuple(model.decisions), scans=False),
+    WorldKind('mujoco', 'room_file', 'rooms/square.yaml', load_room, _room_drift,
+              lambda room, rng, o: _mujoco_world(room, rng, o),
+              lambda room: None, scans=True))}
