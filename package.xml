@@ -29,8 +29,8 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- rosbags (and mcap for the tests) have no rosdep key: pip install rosbags mcap -->
-  <!-- rosbags and mcap are pip-only (no rosdep key): see README, set-up -->
+  <!-- pip only, no rosdep key used: rosbags, mujoco (the physics world) and, for the
+       tests, mcap: pip install rosbags mujoco mcap (README, set-up) -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>

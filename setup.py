@@ -31,7 +31,7 @@ setup(
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib', 'rosbags'],
     # as ament_python packages declare it: colcon test then runs pytest, not unittest
-    extras_require={'test': ['pytest']},
+    extras_require={'test': ['pytest'], 'mujoco': ['mujoco']},
     zip_safe=True,
     maintainer='bumper_mdp maintainers',
     maintainer_email='maintainers@bumper-mdp.invalid',

@@ -24,11 +24,23 @@ FAST = {'backup_duration': 0.3, 'backup_speed': 0.2, 'turn_rate': 4.0,
 
 
 class Probe:
-    """Publishes bumps and strategies, records cmd_vel and active_strategy (system clock)."""
+    """
+    Publishes bumps and strategies, records cmd_vel and active_strategy (system clock).
+
+    It is the executor's base too: it integrates the commands it hears into the
+    odometry it publishes at 50 Hz, as a robot's base does, so that the executor's
+    reactions, closed on that odometry, turn what the commands say.
+    """
 
     def __init__(self, node, ns):
+        from nav_msgs.msg import Odometry
+        from bumper_mdp.nodes.common import STREAM_QOS
         self.node = node
         self.cmds, self.active = [], []
+        self.pose = [0.0, 0.0, 0.0]   # x, y, heading
+        self.twist, self.twist_since = (0.0, 0.0), time.time()
+        self.odom_pub = node.create_publisher(Odometry, f'/{ns}/odom', STREAM_QOS)
+        self.odom_timer = node.create_timer(0.02, self.publish_odom)
         self.bump_pub = node.create_publisher(Header, f'/{ns}/bumper', EVENTS_QOS)
         self.strategy_pub = node.create_publisher(Int32MultiArray, f'/{ns}/strategy', LATCHED_QOS)
         node.create_subscription(TwistStamped, f'/{ns}/cmd_vel', self.on_cmd, 50)
@@ -39,7 +51,30 @@ class Probe:
                                                                list(m.data))), LATCHED_QOS)
 
     def on_cmd(self, msg):
+        self.integrate()
+        self.twist = (msg.twist.linear.x, msg.twist.angular.z)
         self.cmds.append((stamp_s(msg.header.stamp), msg.twist.linear.x, msg.twist.angular.z))
+
+    def integrate(self):
+        """Move the pose along the last command up to now."""
+        now = time.time()
+        dt, self.twist_since = now - self.twist_since, now
+        v, w = self.twist
+        self.pose[2] += w * dt
+        self.pose[0] += v * dt * math.cos(self.pose[2])
+        self.pose[1] += v * dt * math.sin(self.pose[2])
+
+    def publish_odom(self):
+        from nav_msgs.msg import Odometry
+        from bumper_mdp.nodes.messages import set_yaw
+        self.integrate()
+        msg = Odometry()
+        t = time.time()
+        msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int((t % 1) * 1e9)
+        msg.pose.pose.position.x, msg.pose.pose.position.y = self.pose[:2]
+        set_yaw(msg.pose.pose.orientation, self.pose[2])
+        msg.twist.twist.linear.x, msg.twist.twist.angular.z = self.twist
+        self.odom_pub.publish(msg)
 
     def on_promise(self, msg):
         key = (msg.twist.linear.x, msg.twist.angular.z)
@@ -59,7 +94,12 @@ class Probe:
     def bump(self, state):
         t = time.time()
         self.bump_pub.publish(Header(frame_id=state))
+        self.heading_at_bump = self.pose[2]
         return t
+
+    def turned(self):
+        """Return the heading change of the base since the last bump (rad)."""
+        return self.pose[2] - self.heading_at_bump
 
     def reaction(self, since, timeout=5.0):
         """
@@ -105,6 +145,8 @@ def test_reacts_with_the_strategy_decision(ros_node, nodes):
     assert first[1] < 0.0                      # backs up first
     assert turn == pytest.approx(math.pi / 2, abs=0.35)  # then turns left
     assert cmds[-1][1] > 0.0 and cmds[-1][2] == 0.0      # and drives on
+    # closed on the odometry: the base turned the angle, whenever the commands came
+    assert probe.turned() == pytest.approx(math.pi / 2, abs=math.radians(4))
     first, turn, _ = probe.reaction(probe.bump('right_bumper'))
     assert first[1] < 0.0 and turn == pytest.approx(-math.pi / 2, abs=0.35)
 

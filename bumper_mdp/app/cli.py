@@ -23,6 +23,8 @@ from bumper_mdp.mdp.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.mdp.operator import parse_strategies
 from bumper_mdp.mdp.posterior import belief, belief_rng, LEVEL
 from bumper_mdp.mdp.session import LearningSession, STEP_PAYOFFS
+from bumper_mdp.robot.reactions import REACTION_CONTROLS
+from bumper_mdp.sim.worlds import WORLDS
 from bumper_mdp.mdp.teaching import teach, TEACHING
 
 
@@ -244,7 +246,8 @@ def cmd_reproduce(args):
 
 def cmd_teach(args):
     from bumper_mdp.app.teach import run_teach, TeachSettings
-    return run_teach(TeachSettings(args.room, args.bumps, args.payoff, args.session_dir,
+    return run_teach(TeachSettings(args.world, args.room, args.bumps, args.payoff,
+                                   args.session_dir,
                                    args.session, args.speed, args.seed))
 
 
@@ -374,9 +377,15 @@ def build_parser():
     p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser('demo', help='the closed loop: teach, learn, hot-swap, run')
-    p.add_argument('--world', choices=['room', 'markov'], default='room')
+    p.add_argument('--world', choices=list(WORLDS), default='room',
+                   help='room: kinematic, lock-stepped (fast); markov: the paper\'s chain; '
+                   'mujoco: physics, free-running at --rtf (default real time)')
     p.add_argument('--model', help='model file (markov world; names for all nodes)')
-    p.add_argument('--room', help='room YAML (room world), e.g. config/rooms/corridor.yaml')
+    p.add_argument('--room', help='room YAML (room and mujoco worlds), e.g. '
+                   'config/rooms/corridor.yaml')
+    p.add_argument('--reaction-control', choices=REACTION_CONTROLS,
+                   default=REACTION_CONTROLS[0], help="the drivers' reactions: closed on "
+                   'odometry (default) or timed')
     p.add_argument('--teach', type=int, help='at most this many presentations taught by '
                    'the operator (phase 1 ends earlier once the learner is confident)')
     p.add_argument('--confidence', type=float, default=0.95,
@@ -415,11 +424,14 @@ def build_parser():
     p.add_argument('--drift-at', type=int, help='... after this many presentations')
     p.add_argument('--out', default='out/demo', help='session files and logs')
     p.add_argument('--summary', help='also write the summary as JSON here')
-    p.add_argument('--timeout', type=float, default=300.0, help='wall seconds per phase')
+    p.add_argument('--timeout', type=float, help='wall seconds per phase (default 300; '
+                   '3600 in the mujoco world)')
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser('teach', help='teach by hand: the simulated robot, recorder and '
                        'learner, and you at the keyboard teleop, in this terminal')
+    p.add_argument('--world', choices=[k for k, w in WORLDS.items() if w.scans],
+                   default='room', help='room: kinematic (default); mujoco: physics')
     p.add_argument('--room', default='', help='room YAML (default: the square room)')
     p.add_argument('--bumps', type=int, default=FIRST_SESSION_BUMPS,
                    help='bumps per presentation (default %(default)s: a first session of '
@@ -439,7 +451,7 @@ def build_parser():
     p = sub.add_parser('bench', help='benchmarks that print figures')
     p.add_argument('name', choices=['learning', 'teaching', 'steps', 'discovery', 'adaptive',
                                     'fleet', 'solvers', 'rooms', 'ros', 'durability',
-                                    'horizon', 'all'])
+                                    'horizon', 'reactions', 'all'])
     p.add_argument('--quick', action='store_true', help='smaller sizes, for a smoke run')
     p.set_defaults(func=cmd_bench)
     return parser

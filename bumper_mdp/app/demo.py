@@ -24,6 +24,7 @@ included (``DISCOVER_RUN`` presentations unless ``--run`` says otherwise).
 """
 
 import json
+import math
 import os
 from pathlib import Path
 import threading
@@ -37,6 +38,7 @@ from bumper_mdp.io.journal import journal_path
 from bumper_mdp.io.resources import config_path
 from bumper_mdp.mdp.direct import brute_force
 from bumper_mdp.mdp.model import describe_strategy, format_strategy, load_model
+from bumper_mdp.robot.reactions import DONE, ENDINGS, TIMEOUT
 
 #: Set by ``bumper-mdp demo``'s SIGTERM handler: the demo's loops stop as on Ctrl-C.
 TERMINATED = threading.Event()
@@ -47,7 +49,12 @@ TERMINATED = threading.Event()
 #: sees the difference; in the empty square the good ones are close (docs/benchmarks.md).
 DEFAULTS = {'room': {'teach': 20, 'run': 10, 'bumps': 8, 'rtf': 60.0,
                      'room': 'rooms/l_shaped.yaml'},
-            'markov': {'teach': 12, 'run': 4, 'bumps': 30, 'rtf': 60.0, 'room': None}}
+            'markov': {'teach': 12, 'run': 4, 'bumps': 30, 'rtf': 60.0, 'room': None},
+            # physics, free-running on its own clock as a robot: at real time by default
+            'mujoco': {'teach': 20, 'run': 10, 'bumps': 8, 'rtf': 1.0,
+                       'room': 'rooms/l_shaped.yaml'}}
+#: Per world: what it is on, when a phase may last longer than ``--timeout`` says.
+PHASE_TIMEOUT = {'mujoco': 3600.0}
 
 
 #: Phase 2's presentations with ``--discover``: trials take time to pay off.
@@ -59,6 +66,21 @@ HANDOVER_TIMEOUT = 10.0
 
 #: How far ahead the demo's drivers promise a cruise command (s; see ``command_horizon``).
 DRIVER_HORIZON = 1.0
+
+
+def turn_error_summary(results):
+    """
+    Return ``{median, p95, max, n}`` of |measured - commanded| turn (degrees).
+
+    Over the ``reaction_result`` of every reaction that ended as planned or timed out
+    (not those a new bump or a hand-over cut short); None when there were none.
+    """
+    errors = [abs(math.degrees(r[3] - r[2])) for r in results
+              if ENDINGS[int(r[6])] in (DONE, TIMEOUT)]
+    if not errors:
+        return None
+    return {'median': float(np.median(errors)), 'p95': float(np.percentile(errors, 95)),
+            'max': float(max(errors)), 'n': len(errors)}
 
 
 class DemoError(RuntimeError):
@@ -74,7 +96,7 @@ class Demo:
         d = DEFAULTS[self.world]
         self.teach = args.teach or d['teach']
         self.discover = args.discover
-        if self.discover and args.world != 'room':
+        if self.discover and args.world == 'markov':
             raise DemoError('--discover needs the room world (the markov world has no '
                             'turns to discover)')
         if self.discover and args.robots > 1:
@@ -82,11 +104,14 @@ class Demo:
         self.run_n = args.run or (DISCOVER_RUN if self.discover else d['run'])
         self.bumps = args.bumps or d['bumps']
         self.rtf = args.rtf or d['rtf']
-        # lock-stepped, what the nodes command is what the world does at any speed-up
-        self.lockstep = args.lockstep
+        # lock-stepped, what the nodes command is what the world does at any speed-up;
+        # the physics world never waits for a command, as a robot does not
+        self.lockstep = args.lockstep and self.world != 'mujoco'
+        self.reaction_control = args.reaction_control
+        self.phase_timeout = args.timeout or PHASE_TIMEOUT.get(self.world, 300.0)
         self.lockstep_timeout = args.lockstep_timeout  # None: base_sim's
         # the drivers' promises let a lock-stepped base_sim take a whole segment at once
-        self.horizon = DRIVER_HORIZON if args.horizon else 0.0
+        self.horizon = DRIVER_HORIZON if args.horizon and self.lockstep else 0.0
         self.out = Path(args.out)
         self.out.mkdir(parents=True, exist_ok=True)
         self.model_path = args.model or str(config_path('paper_table1.yaml'))
@@ -99,7 +124,7 @@ class Demo:
         if self.drift and not self.drift_at:
             raise DemoError('--drift needs --drift-at Q (presentations from the start)')
         self.sensor = args.sensor
-        if self.sensor == 'scan' and self.world != 'room':
+        if self.sensor == 'scan' and self.world == 'markov':
             raise DemoError('--sensor scan needs the room world (the markov world has '
                             'no geometry to scan)')
         self.robots = args.robots
@@ -126,6 +151,7 @@ class Demo:
                          'drift_at_presentation': self.drift_at,
                          'bumps_per_presentation': self.bumps},
             'scripted_operator': dict(common, seed=self.args.seed,
+                                      reaction_control=self.reaction_control,
                                       command_horizon=self.horizon,
                                       bumps_per_presentation=self.bumps,
                                       strategies=self.args.strategies or '',
@@ -146,7 +172,8 @@ class Demo:
                             world=world_id(self.world, self.room_path, self.model_path)),
             'cmd_vel_mux': dict(common),
             'scan_bumper': dict(common),
-            'policy_executor': dict(common, enabled=False, command_horizon=self.horizon),
+            'policy_executor': dict(common, enabled=False, command_horizon=self.horizon,
+                                    reaction_control=self.reaction_control),
         }[name]
         if name == 'base_sim' and self.lockstep_timeout is not None:
             p['lockstep_timeout'] = self.lockstep_timeout
@@ -339,13 +366,13 @@ class Demo:
                                 f'(>= {self.threshold}), at most' if n == 1 else
                                 'learned policy runs for') + f' {total} presentations of '
               f'{self.bumps} bumps', flush=True)
-        deadline = time.monotonic() + self.args.timeout
+        deadline = time.monotonic() + self.phase_timeout
         shown, last = 0, None
         while not done(last):
             mon.spin_once()
             self.check_alive()
             if time.monotonic() > deadline:
-                raise DemoError(f'phase {n} timed out after {self.args.timeout:.0f} s')
+                raise DemoError(f'phase {n} timed out after {self.phase_timeout:.0f} s')
             ps = mon.presentations if n == 1 else mon.policy_presentations()
             while len(ps) > shown:
                 belief = mon.learned_at(ps[shown])
@@ -422,6 +449,8 @@ class Demo:
                                               if mon.actives.get(ns) else None)}
                           for ns, session in zip(self.namespaces, self.sessions)],
                'drift_at': self.drift_at or None, 'discover': self.discover,
+               'reaction_control': self.reaction_control,
+               'reaction_turn_error_deg': turn_error_summary(mon.reaction_results),
                'executor_reactions': self.reaction_names(mon),
                'decided_by': self.decided_by(mon.presentations),
                'wall_seconds': wall, 'sim_seconds': mon.sim_now(),

@@ -33,6 +33,7 @@ FIRST_SESSION_BUMPS = 8
 class TeachSettings:
     """What ``bumper-mdp teach`` was asked for."""
 
+    world: str = 'room'             # room (kinematic) or mujoco (physics, free-running)
     room: str = ''                  # room YAML; empty: the shipped square room
     bumps: int = FIRST_SESSION_BUMPS
     payoff: str = 'useful_path'
@@ -43,6 +44,11 @@ class TeachSettings:
 
     def check(self):
         """Refuse settings that cannot work, naming the option."""
+        if self.world not in ('room', 'mujoco'):
+            raise InputError('--world', self.world, 'must be room or mujoco')
+        if self.world == 'mujoco' and self.speed != 1.0:
+            raise InputError('--speed', self.speed, 'the mujoco world runs at real time, '
+                             'free-running as a robot: only --speed 1')
         if self.bumps < 1:
             raise InputError('--bumps', self.bumps, 'must be >= 1')
         if self.payoff not in PAYOFFS:
@@ -55,20 +61,28 @@ class TeachSettings:
 
 
 def node_parameters(settings, session):
-    """Return each node's parameters (``-p`` overrides) for a teaching session."""
+    """
+    Return each node's parameters (``-p`` overrides) for a teaching session.
+
+    At ``--speed 1`` the world runs free on the wall clock, as a robot; at any other
+    speed the kinematic world is lock-stepped on simulated time, so what the keys
+    command is what the robot does however busy the machine is. Either way the
+    reactions close on odometry.
+    """
     sim = settings.speed != 1.0
     common = {'use_sim_time': sim, 'bumps_per_presentation': settings.bumps,
               'payoff': settings.payoff}
     return {
-        'base_sim': {'world': 'room', 'room_file': settings.room, 'seed': settings.seed,
-                     'publish_clock': sim, 'real_time_factor': settings.speed,
+        'base_sim': {'world': settings.world, 'room_file': settings.room,
+                     'seed': settings.seed, 'publish_clock': sim, 'lockstep': sim,
+                     'real_time_factor': settings.speed,
                      'bumps_per_presentation': settings.bumps},
         'cmd_vel_mux': {'use_sim_time': sim},
         'teleop_recorder': dict(common, session_dir=settings.session_dir,
                                 session_name=session),
         'learner': {'checkpoint': os.path.join(settings.session_dir,
                                                session + '.learner.json'),
-                    'world': world_id('room', settings.room)},
+                    'world': world_id(settings.world, settings.room)},
         'keyboard_teleop': dict(common, release_after=0.0),
     }
 

@@ -2,12 +2,13 @@
 Benchmarks that print figures; each compares against a baseline in the same run.
 
 ``bumper-mdp bench learning|teaching|steps|discovery|adaptive|solvers|rooms|ros|durability|fleet|
-horizon|all``; ``steps`` learns from each step's payoff against the totals only;
+horizon|reactions|all``; ``steps`` learns from each step's payoff against the totals only;
 ``discovery`` lets the robot find reactions it was never shown, in the rooms;
 ``ros`` runs the nodes over DDS (latency, simulator speed-up, learner update, the
 node pipeline's levers, and ``durability``: the learner's sustained rate with its
 journal on); ``fleet`` runs 1, 2 and 3 robots feeding one learner; ``horizon`` the
-closed-loop demo with command horizons against the fixed tick.
+closed-loop demo with command horizons against the fixed tick; ``reactions`` the turns
+of reactions closed on odometry against timed ones, on free-running worlds.
 """
 
 
@@ -43,6 +44,9 @@ def run_bench(name, quick=False):
     if name in ('horizon', 'all'):
         from bumper_mdp.bench.horizon import main as horizon
         horizon(quick)
+    if name in ('reactions', 'all'):
+        from bumper_mdp.bench.reactions import main as reactions
+        reactions(quick)
     if name in ('durability', 'ros', 'all'):
         from bumper_mdp.bench.durability import main as durability
         durability(quick)

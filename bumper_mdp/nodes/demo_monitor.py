@@ -13,7 +13,7 @@ from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
-from bumper_mdp.nodes.common import LATCHED_QOS, PRESENTATIONS_QOS, STREAM_QOS
+from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, STREAM_QOS
 from bumper_mdp.nodes.messages import array_from_msg
 
 #: The learner's diagnostics counters that together count the presentations it took.
@@ -39,11 +39,17 @@ class Monitor(Node):
             Float64MultiArray, 'reaction_strategy',
             lambda m: setattr(self, 'reaction_strategy', tuple(m.data)), LATCHED_QOS)
         self.namespaces = list(namespaces)
+        #: every reaction_result of the executors and operators: [state, decision,
+        #: commanded turn, measured turn, backed up, duration, ending] (driver.py)
+        self.reaction_results = []
         self.actives = {}   # namespace -> the strategy its executor runs
         self.reactions = {}  # namespace -> the turn (rad) per state its executor runs
         for ns in self.namespaces:
             self.create_subscription(Int32MultiArray, f'{ns}/active_strategy'.lstrip('/'),
                                      lambda m, ns=ns: self.on_active(ns, m), LATCHED_QOS)
+            self.create_subscription(
+                Float64MultiArray, f'{ns}/reaction_result'.lstrip('/'),
+                lambda m: self.reaction_results.append(tuple(m.data)), EVENTS_QOS)
             self.create_subscription(
                 Float64MultiArray, f'{ns}/active_reactions'.lstrip('/'),
                 lambda m, ns=ns: self.reactions.__setitem__(ns, tuple(m.data)), LATCHED_QOS)

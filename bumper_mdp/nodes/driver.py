@@ -47,10 +47,8 @@ from bumper_mdp.nodes.common import (
 from bumper_mdp.nodes.messages import stamp_s, yaw_of
 from bumper_mdp.robot.reactions import (
     ClosedLoop, ClosedLoopRun, DEFAULT_MANOEUVRE, ENDINGS, Manoeuvre, manoeuvre,
-    ManoeuvreRun, MeasuredRun, OdomSample, ReactionResult)
+    ManoeuvreRun, MeasuredRun, OdomSample, REACTION_CONTROLS, ReactionResult)
 
-#: How reactions are run: closed on odometry, or timed (a lock-stepped base only).
-REACTION_CONTROLS = ('odometry', 'timed')
 #: An odometry stamp this far from the driver's clock is on another clock (s): the
 #: sample is taken as of its arrival.
 CLOCK_MISMATCH = 1.0

@@ -247,7 +247,7 @@ class KeyboardTeleop(ReactiveDriver):
     def start_manoeuvre(self, i, k):
         """Run a reaction, and show that the robot is reacting."""
         super().start_manoeuvre(i, k)
-        self.view.reacting = True
+        self.view.reacting = self.active is not None
 
     def manoeuvre_done(self):
         """Show on the screen that the reaction ended."""
@@ -325,9 +325,15 @@ class KeyboardTeleop(ReactiveDriver):
                                 'press your reaction again')
                 return
             state, view.waiting = view.waiting, None
+            self.start_manoeuvre(state, k)
+            if self.active is None:  # no odometry to close the reaction on
+                view.waiting = state
+                view.message = (f'no odometry: {self.decisions[k]} cannot run; the bump '
+                                'waits')
+                return
             view.last_reaction = f'{self.states[state]} -> {self.decisions[k]}'
             view.message = f'reacting: {view.last_reaction}'
-            self.start_manoeuvre(state, k)
+
         elif key in MOVES or key == 'c':
             if view.waiting is not None:
                 view.message = ('a bump waits: react first with 1..'

@@ -80,6 +80,8 @@ class Manoeuvre:
         return None
 
 
+#: How reactions are run: closed on odometry, or timed (a lock-stepped base only).
+REACTION_CONTROLS = ('odometry', 'timed')
 #: How a run ends: what ``ReactionResult.ended`` says.
 DONE, TIMEOUT, ODOMETRY_LOST, CUT = 'done', 'timeout', 'odometry lost', 'cut'
 #: ``ReactionResult.ended`` as the number ``reaction_result`` carries (0-based).
