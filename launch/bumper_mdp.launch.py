@@ -28,7 +28,6 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from bumper_mdp.app.processes import node_graph, world_id
-from bumper_mdp.sim.worlds import WORLDS
 
 #: name, default, description, choices (None: any value). '' as a default: not given,
 #: the parameter file's value (or the node's default) holds.
@@ -36,7 +35,7 @@ ARGUMENTS = (
     ('params_file', None, 'parameter file every node loads', None),
     ('world', '', "base_sim's world: room (kinematic), markov (the paper's chain) or mujoco "
      "(physics, free-running: a robot's stand-in) (default: the parameter file's; the "
-     'shipped one: room)', ('',) + tuple(WORLDS)),
+     'shipped one: room)', ('', 'room', 'markov', 'mujoco')),
     ('use_sim_time', '', 'true: base_sim publishes /clock and every node runs on it '
      "(default: the parameter file's; the shipped one: false)", ('', 'true', 'false')),
     ('real_time_factor', '', 'simulated seconds per wall second, with use_sim_time:=true '

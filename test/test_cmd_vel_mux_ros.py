@@ -29,9 +29,11 @@ def test_the_operator_takes_over_and_hands_back_never_two_at_once(ros_node, node
                                  lambda m: sources.append(m.data), LATCHED_QOS)
     pause = ros_node.create_publisher(Bool, f'/{NS}/pause_executor', 10)
     nodes('cmd_vel_mux', remaps={'__ns': f'/{NS}', 'cmd_vel_out': 'cmd_vel'})
-    nodes('policy_executor', {'forward_speed': 0.1},
+    # no base here, so no odometry: timed drivers (closed ones would stand still)
+    nodes('policy_executor', {'forward_speed': 0.1, 'reaction_control': 'timed'},
           remaps={'__ns': f'/{NS}', 'cmd_vel': 'executor_cmd_vel'})
-    nodes('scripted_operator', {'forward_speed': 0.3, 'enabled': False},
+    nodes('scripted_operator', {'forward_speed': 0.3, 'enabled': False,
+                                'reaction_control': 'timed'},
           remaps={'__ns': f'/{NS}', 'cmd_vel': 'teleop_cmd_vel'})
 
     def drives(speed, timeout=15.0):

@@ -57,7 +57,7 @@ def test_a_driver_whose_clock_jumps_back_cancels_its_manoeuvre_and_stops(make_no
 
 
 def odometry(t, theta=0.0, x=0.0, w=0.0):
-    """An odometry message stamped ``t`` s on the made-up clock."""
+    """Return an odometry message stamped ``t`` s on the made-up clock."""
     from nav_msgs.msg import Odometry
     from bumper_mdp.nodes.messages import set_yaw
     msg = Odometry()

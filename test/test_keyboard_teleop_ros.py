@@ -90,8 +90,10 @@ def test_drive_react_score_and_quit_with_q(ros_node):
     ros_node.create_subscription(Float64, '/kb/operator_score',
                                  lambda m: scores.append(m.data), 10)
     bump = ros_node.create_publisher(Header, '/kb/bumper', EVENTS_QOS)
+    # no odometry here: timed reactions, so that the keys and the screen are tested
     term = Terminal('-r', '__ns:=/kb', '-p', 'backup_duration:=0.3', '-p', 'turn_rate:=4.0',
-                    '-p', 'payoff:=operator_score', '-p', 'enable_stamped_cmd_vel:=true')
+                    '-p', 'payoff:=operator_score', '-p', 'enable_stamped_cmd_vel:=true',
+                    '-p', 'reaction_control:=timed')
     try:
         assert spin_until(ros_node, lambda: '1: back_turn_left' in term.screen(), 20)
         screen = term.screen()
@@ -261,7 +263,7 @@ def test_a_digit_typed_as_the_bump_arrives_reacts_to_nothing(ros_node):
     ros_node.create_subscription(Twist, '/kbe/cmd_vel', lambda m: cmds.append(
         (m.linear.x, m.angular.z)), 50)
     bump = ros_node.create_publisher(Header, '/kbe/bumper', EVENTS_QOS)
-    term = Terminal('-r', '__ns:=/kbe')
+    term = Terminal('-r', '__ns:=/kbe', '-p', 'reaction_control:=timed')  # no odometry here
     try:
         assert spin_until(ros_node, lambda: 'keys:' in term.screen(), 20)
         assert wait_subscribed(ros_node, {'/kbe/bumper': ['keyboard_teleop']})

@@ -13,6 +13,8 @@ import types
 
 import pytest
 
+from bumper_mdp.sim.worlds import WORLDS
+
 from conftest import ROOT
 
 
@@ -163,7 +165,7 @@ def test_a_bad_argument_is_refused_naming_it(launch_module, args, named):
 def test_arguments_with_choices_declare_them(launch_module):
     declared = {r.args[0]: r.kwargs
                 for r in launch_module.module.generate_launch_description().args[0] if r.args}
-    assert declared['world']['choices'] == ['', 'room', 'markov']
+    assert declared['world']['choices'] == ['', *WORLDS]  # every kind base_sim has
     assert declared['operator']['choices'] == ['scripted', 'keyboard']
     for kwargs in declared.values():  # the default is one of them, as launch requires
         assert 'choices' not in kwargs or kwargs['default_value'] in kwargs['choices']

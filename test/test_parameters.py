@@ -242,8 +242,8 @@ def test_keyboard_teleop_lets_go_after_release_after_and_shows_who_drives(make_n
     from bumper_mdp.nodes.keyboard_teleop import KeyboardTeleop
     from bumper_mdp.robot.teleop_screen import render
     teleop = make_node(lambda **kw: KeyboardTeleop(stream=io.StringIO(), out=io.StringIO(),
-                                                   **kw), release_after=0.3,
-                         reaction_control='timed')
+                                                   **kw),
+                       release_after=0.3, reaction_control='timed')
     teleop.on_source(String(data='executor'))
     assert teleop.idle_command() is None and teleop.choose(0) is None  # not driving
     assert teleop.view.waiting is None       # the executor's bump

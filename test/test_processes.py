@@ -24,7 +24,8 @@ def test_a_world_is_named_by_its_kind_its_file_and_the_files_content(tmp_path):
     first = world_id('room', room_file=str(room), model_file='ignored.yaml')
     room.write_text('b')  # an edited copy is another world
     assert first.startswith('room:mine@') and world_id('room', str(room)) != first
-    with pytest.raises(InputError, match=r"world: must be room or markov \(got 'lawn'\)"):
+    with pytest.raises(InputError,
+                       match=r"world: must be room or markov or mujoco \(got 'lawn'\)"):
         world_id('lawn')
     with pytest.raises(InputError, match=r'model_file: cannot be read: .*gone.yaml'):
         world_id('markov', room_file=str(room), model_file=str(tmp_path / 'gone.yaml'))

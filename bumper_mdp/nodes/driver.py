@@ -10,7 +10,8 @@ With ``reaction_control`` ``odometry`` (the default) a manoeuvre is closed on
 distance, the turn once the heading changed by the angle since the bump, each phase
 with a timeout (robot.reactions.ClosedLoopRun). A new bump ends a running manoeuvre
 and is reacted to. While odometry is lost (none for ``odom_timeout`` s) the driver
-stands still: zero twists, no cruise, no manoeuvre. ``timed`` runs each phase for its
+stands still: zero twists, no cruise, no manoeuvre (a person's driving keys still
+drive). ``timed`` runs each phase for its
 nominal time instead, which only a lock-stepped base turns into the angle asked for.
 After each manoeuvre it publishes what it did on ``reaction_result``
 (std_msgs/Float64MultiArray, dim ``field``, data ``[state, decision, commanded turn
@@ -101,6 +102,9 @@ class ReactiveDriver(Node):
     #: Whether its commands are planned ahead, so it can say how long each holds
     #: (not for a person at the keyboard, who may change it at any moment).
     PROMISES = True
+    #: Whether it stands still while odometry is lost (a person's driving keys need
+    #: none, only the reactions do).
+    STILL_WITHOUT_ODOMETRY = True
 
     def __init__(self, name, **kwargs):
         super().__init__(name, **kwargs)
@@ -303,7 +307,8 @@ class ReactiveDriver(Node):
             ended, self.active = self.active, None
             self.ended(ended)
             self.manoeuvre_done()
-        if self.reaction_control != 'timed' and self.odometry_lost(now):
+        if self.reaction_control != 'timed' and self.STILL_WITHOUT_ODOMETRY and \
+                self.odometry_lost(now):
             self.say_lost()
             self.publish(0.0, 0.0)
             return

@@ -43,7 +43,6 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
-from nav_msgs.msg import Odometry
 from rclpy.clock import Clock, ClockType
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 
@@ -82,6 +81,7 @@ class KeyboardTeleop(ReactiveDriver):
     """Reads keys from the terminal (already in cbreak mode); shows one fixed screen."""
 
     PROMISES = False  # a person may change the command at any key
+    STILL_WITHOUT_ODOMETRY = False  # the person's keys drive; only reactions need it
 
     def __init__(self, stream=None, out=None, **kwargs):
         super().__init__('keyboard_teleop', **kwargs)
@@ -102,7 +102,6 @@ class KeyboardTeleop(ReactiveDriver):
         self.bump_shown_at = None  # steady s when the waiting bump was first drawn
         self.pending_keys = ''     # the start of an escape sequence, read in two parts
         self.size = None           # the terminal's (columns, rows) last drawn for
-        subscribe(self, Odometry, 'odom', self.on_odom, STREAM_QOS)
         subscribe(self, String, 'presentations', self.on_presentation, PRESENTATIONS_QOS)
         subscribe(self, String, 'recording', self.on_recording, LATCHED_QOS)
         subscribe(self, Int32MultiArray, 'best_strategy', self.on_belief, LATCHED_QOS)
@@ -125,7 +124,9 @@ class KeyboardTeleop(ReactiveDriver):
         self.update_progress()
 
     def on_odom(self, msg):
+        """Note that odometry arrives (shown), and keep it for the reactions."""
         self.last_odom = time.monotonic()
+        super().on_odom(msg)
 
     def on_presentation(self, msg):
         """Show what the recorder recorded, as it classified it."""

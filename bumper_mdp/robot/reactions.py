@@ -142,7 +142,7 @@ class MeasuredRun:
         self.manoeuvre, self.start, self.settle = manoeuvre, start, settle
         self.last = odom                  # the latest odometry (None: none yet)
         self.turned = 0.0                 # rad, accumulated since the bump
-        self.origin = None if odom is None else (odom.x, odom.y)
+        self.origin: Tuple[float, float] = (0.0, 0.0) if odom is None else (odom.x, odom.y)
         self.backed_up = 0.0              # m, moved in the back-up
         self.ended: Optional[str] = None
         self.end_time: Optional[float] = None
@@ -234,10 +234,10 @@ class ClosedLoopRun(MeasuredRun):
     where the phase began; each turn once the heading, accumulated from the bump
     (so a 180 degree turn is not wrapped), is within ``turn_tolerance`` of the sum
     of the turns so far (one that went past it turns back). Near the goal the turn
-    slows down, so that a late odometry message or command costs little overshoot. Between odometry messages the
-    pose is extrapolated along the last message's twist, for at most
-    ``odom_timeout``. A phase that runs ``timeout_factor`` times its nominal time
-    (plus ``timeout_margin``) ends; odometry older than ``odom_timeout`` for three
+    slows down, so that a late odometry message or command costs little overshoot.
+    Between odometry messages the pose is extrapolated along the last message's
+    twist, for at most ``odom_timeout``. A phase that runs ``timeout_factor`` times
+    its nominal time (plus ``timeout_margin``) ends; odometry older than ``odom_timeout`` for three
     calls in a row ends the manoeuvre (the caller stops the robot). Each command
     comes with ``until``: when the goal is reached if the robot does as commanded
     (a lock-stepped simulator integrates that far in one step), at most
@@ -247,6 +247,7 @@ class ClosedLoopRun(MeasuredRun):
     def __init__(self, manoeuvre, start: float, odom: OdomSample,
                  settings: ClosedLoop = ClosedLoop()):
         super().__init__(manoeuvre, start, odom, settings.settle)
+        self.odom: OdomSample = odom       # the latest, never None here
         self.settings = settings
         self.segment = 0
         self.segment_start = start
@@ -258,21 +259,23 @@ class ClosedLoopRun(MeasuredRun):
     def observe(self, odom: OdomSample) -> None:
         """Take an odometry sample: what the robot did so far."""
         super().observe(odom)
-        self.stale_calls = 0
+        if odom.t >= self.odom.t:
+            self.odom = odom
+            self.stale_calls = 0
 
     def _enter(self, n: int) -> None:
         self.segment = n
-        self.origin = (self.last.x, self.last.y)
+        self.origin = (self.odom.x, self.odom.y)
         if n < len(self.manoeuvre.segments):
             _, w, d = self.manoeuvre.segments[n]
             self.goal_turn += w * d
 
     def _estimate(self, now: float) -> Tuple[float, float]:
         """Return (turned rad, moved m in this segment) at ``now``, extrapolated."""
-        age = min(max(now - self.last.t, 0.0), self.settings.odom_timeout)
-        turned = self.turned + self.last.w * age
-        x = self.last.x + self.last.v * age * math.cos(self.last.theta)
-        y = self.last.y + self.last.v * age * math.sin(self.last.theta)
+        age = min(max(now - self.odom.t, 0.0), self.settings.odom_timeout)
+        turned = self.turned + self.odom.w * age
+        x = self.odom.x + self.odom.v * age * math.cos(self.odom.theta)
+        y = self.odom.y + self.odom.v * age * math.sin(self.odom.theta)
         return turned, math.hypot(x - self.origin[0], y - self.origin[1])
 
     def _finish(self, now: float, how: str) -> None:
@@ -285,7 +288,7 @@ class ClosedLoopRun(MeasuredRun):
         segments = self.manoeuvre.segments
         if self.ended is not None:
             return None
-        if now - self.last.t > s.odom_timeout:
+        if now - self.odom.t > s.odom_timeout:
             self.stale_calls += 1
             if self.stale_calls >= 3:
                 self._finish(now, ODOMETRY_LOST)

@@ -64,7 +64,7 @@ def _wall_boxes(room: Room, thickness: float = 0.02, height: float = 0.3) -> str
 
 def mjcf(room: Room, start: Tuple[float, float, float], base: BaseModel) -> str:
     """
-    The MuJoCo model (MJCF text) of ``room`` with the base at ``start``.
+    Return the MuJoCo model (MJCF text) of ``room`` with the base at ``start``.
 
     Contact bits: the floor with the wheels and casters (1), the walls with the shell
     (2), so the shell never drags on the floor and the wheels never touch a wall.
@@ -78,7 +78,8 @@ def mjcf(room: Room, start: Tuple[float, float, float], base: BaseModel) -> str:
     return f"""
 <mujoco model="bumper_mdp_base">
   <compiler angle="radian"/>
-  <option timestep="{base.timestep}" integrator="implicitfast" cone="elliptic" noslip_iterations="4"/>
+  <option timestep="{base.timestep}" integrator="implicitfast" cone="elliptic"
+          noslip_iterations="4"/>
   <worldbody>
     <geom name="floor" type="plane" size="0 0 0.05" contype="1" conaffinity="1"
           friction="{base.wheel_friction} 0.005 0.0001"/>
@@ -185,7 +186,7 @@ class MujocoWorld:
         """Note a command as it arrives (the wheels take it at the next step)."""
 
     def scan(self, rays: int = 360, range_min: float = 0.12, range_max: float = 3.5):
-        """A laser scan from the shell's true centre (see ``room.cast_scan``)."""
+        """Cast a laser scan from the shell's true centre (see ``room.cast_scan``)."""
         x, y, th = self.truth
         return cast_scan(self.room.segments, x, y, th, rays, range_min, range_max)
 
@@ -224,7 +225,7 @@ class MujocoWorld:
 
     # -- inside ---------------------------------------------------------------------------
     def _contact_zone(self) -> Optional[str]:
-        """The bumper zone of the shell's contact with a wall, if any (front half only)."""
+        """Return the bumper zone of the shell's contact with a wall (front half only)."""
         data = self.data
         x, y, th = self.truth
         for c in data.contact[:data.ncon]:
