@@ -66,3 +66,17 @@ def test_a_fleets_switch_is_each_robots_own_time(make_node, table1):
     late_b = hear(mon, session='b', t_start=8.0, t_end=15.0)
     early_a = hear(mon, session='a', t_start=20.0, t_end=30.0)  # before a's own switch
     assert mon.policy_presentations() == [late_b] and early_a not in mon.policy_presentations()
+
+
+def test_the_monitor_keeps_reaction_results_and_skips_a_malformed_one(make_node):
+    from std_msgs.msg import Float64MultiArray
+    from bumper_mdp.nodes.demo_monitor import Monitor
+    from bumper_mdp.nodes.messages import reaction_result_msg
+    from bumper_mdp.robot.reactions import ReactionResult
+    from bumper_mdp.mdp.model import load_model
+    from bumper_mdp.io.resources import config_path
+    mon = make_node(lambda **kw: Monitor(load_model(config_path('paper_table1.yaml')), **kw))
+    good = ReactionResult(1.57, 1.56, 0.1, 1.6, 'done')
+    mon.on_reaction_result(reaction_result_msg(0, 1, good))
+    mon.on_reaction_result(Float64MultiArray(data=[1.0, 2.0]))  # no layout: skipped
+    assert mon.reaction_results == [good]

@@ -54,3 +54,17 @@ def test_a_heading_survives_the_quaternion():
         q = Quaternion()
         set_yaw(q, yaw)
         assert yaw_of(q) == pytest.approx(yaw, abs=1e-12)
+
+
+def test_a_reaction_result_goes_out_and_comes_back_and_a_bad_ending_is_refused():
+    from bumper_mdp.nodes.messages import reaction_result_from_msg, reaction_result_msg
+    from bumper_mdp.robot.reactions import ReactionResult, turn_errors_deg
+    result = ReactionResult(1.5708, 1.55, 0.1, 1.7, 'timeout')
+    msg = reaction_result_msg(1, 0, result)
+    assert [d.label for d in msg.layout.dim] == ['field'] and len(msg.data) == 7
+    assert reaction_result_from_msg(msg) == (1, 0, result)
+    msg.data[6] = 4.0  # no such ending
+    with pytest.raises(InputError, match=r'data\[6\]'):
+        reaction_result_from_msg(msg)
+    cut = ReactionResult(1.5708, 0.2, 0.1, 0.4, 'cut')
+    assert turn_errors_deg([result, cut]) == pytest.approx([math.degrees(0.0208)])

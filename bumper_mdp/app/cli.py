@@ -12,7 +12,7 @@ import sys
 import numpy as np
 
 from bumper_mdp.app.progress import Progress
-from bumper_mdp.app.teach import FIRST_SESSION_BUMPS
+from bumper_mdp.app.teach import FIRST_SESSION_BUMPS, TEACH_WORLDS
 from bumper_mdp.io.errors import InputError, MultichainError
 from bumper_mdp.io.presentations import PAYOFFS, write_jsonl
 from bumper_mdp.mdp.direct import METHODS, solve
@@ -430,8 +430,8 @@ def build_parser():
 
     p = sub.add_parser('teach', help='teach by hand: the simulated robot, recorder and '
                        'learner, and you at the keyboard teleop, in this terminal')
-    p.add_argument('--world', choices=[k for k, w in WORLDS.items() if w.scans],
-                   default='room', help='room: kinematic (default); mujoco: physics')
+    p.add_argument('--world', choices=TEACH_WORLDS, default='room',
+                   help='room: kinematic (default); mujoco: physics')
     p.add_argument('--room', default='', help='room YAML (default: the square room)')
     p.add_argument('--bumps', type=int, default=FIRST_SESSION_BUMPS,
                    help='bumps per presentation (default %(default)s: a first session of '

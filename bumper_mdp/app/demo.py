@@ -24,7 +24,6 @@ included (``DISCOVER_RUN`` presentations unless ``--run`` says otherwise).
 """
 
 import json
-import math
 import os
 from pathlib import Path
 import threading
@@ -38,7 +37,8 @@ from bumper_mdp.io.journal import journal_path
 from bumper_mdp.io.resources import config_path
 from bumper_mdp.mdp.direct import brute_force
 from bumper_mdp.mdp.model import describe_strategy, format_strategy, load_model
-from bumper_mdp.robot.reactions import DONE, ENDINGS, TIMEOUT
+from bumper_mdp.robot.reactions import turn_errors_deg
+from bumper_mdp.sim.worlds import WORLDS
 
 #: Set by ``bumper-mdp demo``'s SIGTERM handler: the demo's loops stop as on Ctrl-C.
 TERMINATED = threading.Event()
@@ -53,8 +53,9 @@ DEFAULTS = {'room': {'teach': 20, 'run': 10, 'bumps': 8, 'rtf': 60.0,
             # physics, free-running on its own clock as a robot: at real time by default
             'mujoco': {'teach': 20, 'run': 10, 'bumps': 8, 'rtf': 1.0,
                        'room': 'rooms/l_shaped.yaml'}}
-#: Per world: what it is on, when a phase may last longer than ``--timeout`` says.
-PHASE_TIMEOUT = {'mujoco': 3600.0}
+#: Wall seconds a phase may take unless ``--timeout`` says; a free-running world runs
+#: at real time by default, so its phases take as long as a robot's.
+PHASE_TIMEOUT, FREE_RUNNING_TIMEOUT = 300.0, 3600.0
 
 
 #: Phase 2's presentations with ``--discover``: trials take time to pay off.
@@ -72,11 +73,10 @@ def turn_error_summary(results):
     """
     Return ``{median, p95, max, n}`` of |measured - commanded| turn (degrees).
 
-    Over the ``reaction_result`` of every reaction that ended as planned or timed out
-    (not those a new bump or a hand-over cut short); None when there were none.
+    Over the ``ReactionResult`` of every reaction that was meant to finish its turn
+    (``turn_errors_deg``); None when there were none.
     """
-    errors = [abs(math.degrees(r[3] - r[2])) for r in results
-              if ENDINGS[int(r[6])] in (DONE, TIMEOUT)]
+    errors = turn_errors_deg(results)
     if not errors:
         return None
     return {'median': float(np.median(errors)), 'p95': float(np.percentile(errors, 95)),
@@ -96,7 +96,8 @@ class Demo:
         d = DEFAULTS[self.world]
         self.teach = args.teach or d['teach']
         self.discover = args.discover
-        if self.discover and args.world == 'markov':
+        kind = WORLDS[self.world]
+        if self.discover and not kind.scans:
             raise DemoError('--discover needs the room world (the markov world has no '
                             'turns to discover)')
         if self.discover and args.robots > 1:
@@ -106,9 +107,10 @@ class Demo:
         self.rtf = args.rtf or d['rtf']
         # lock-stepped, what the nodes command is what the world does at any speed-up;
         # the physics world never waits for a command, as a robot does not
-        self.lockstep = args.lockstep and self.world != 'mujoco'
+        self.lockstep = args.lockstep and not kind.free_running
         self.reaction_control = args.reaction_control
-        self.phase_timeout = args.timeout or PHASE_TIMEOUT.get(self.world, 300.0)
+        self.phase_timeout = args.timeout or (FREE_RUNNING_TIMEOUT if kind.free_running
+                                              else PHASE_TIMEOUT)
         self.lockstep_timeout = args.lockstep_timeout  # None: base_sim's
         # the drivers' promises let a lock-stepped base_sim take a whole segment at once
         self.horizon = DRIVER_HORIZON if args.horizon and self.lockstep else 0.0
@@ -124,7 +126,7 @@ class Demo:
         if self.drift and not self.drift_at:
             raise DemoError('--drift needs --drift-at Q (presentations from the start)')
         self.sensor = args.sensor
-        if self.sensor == 'scan' and self.world == 'markov':
+        if self.sensor == 'scan' and not kind.scans:
             raise DemoError('--sensor scan needs the room world (the markov world has '
                             'no geometry to scan)')
         self.robots = args.robots

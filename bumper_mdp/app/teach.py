@@ -24,16 +24,19 @@ from bumper_mdp.app.processes import (
     child_env, node_executable, NodeProcess, REMAPS, ros_arguments, world_id)
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.presentations import PAYOFFS
+from bumper_mdp.sim.worlds import WORLDS
 
 #: A first session that is worth it in about ten minutes: presentations of 8 bumps.
 FIRST_SESSION_BUMPS = 8
+#: The worlds a person can teach in: those with walls to drive between.
+TEACH_WORLDS = tuple(name for name, kind in WORLDS.items() if kind.scans)
 
 
 @dataclass(frozen=True)
 class TeachSettings:
     """What ``bumper-mdp teach`` was asked for."""
 
-    world: str = 'room'             # room (kinematic) or mujoco (physics, free-running)
+    world: str = 'room'             # one of TEACH_WORLDS: room (kinematic), mujoco (physics)
     room: str = ''                  # room YAML; empty: the shipped square room
     bumps: int = FIRST_SESSION_BUMPS
     payoff: str = 'useful_path'
@@ -44,11 +47,11 @@ class TeachSettings:
 
     def check(self):
         """Refuse settings that cannot work, naming the option."""
-        if self.world not in ('room', 'mujoco'):
-            raise InputError('--world', self.world, 'must be room or mujoco')
-        if self.world == 'mujoco' and self.speed != 1.0:
-            raise InputError('--speed', self.speed, 'the mujoco world runs at real time, '
-                             'free-running as a robot: only --speed 1')
+        if self.world not in TEACH_WORLDS:
+            raise InputError('--world', self.world, f'must be one of {list(TEACH_WORLDS)}')
+        if WORLDS[self.world].free_running and self.speed != 1.0:
+            raise InputError('--speed', self.speed, f'the {self.world} world runs at real '
+                             'time, free-running as a robot: only --speed 1')
         if self.bumps < 1:
             raise InputError('--bumps', self.bumps, 'must be >= 1')
         if self.payoff not in PAYOFFS:

@@ -21,12 +21,15 @@ import time
 import numpy as np
 
 from bumper_mdp.io.resources import config_path
-from bumper_mdp.robot.reactions import DONE, ENDINGS, TIMEOUT
+from bumper_mdp.robot.reactions import turn_errors_deg
 
 WORLDS = ('room', 'mujoco')
 CONTROLS = ('odometry', 'timed')
-DRIVERS = {'policy_executor': {'initial_strategy': ['back_turn_right', 'back_turn_left']},
-           'scripted_operator': {'strategies': '1,2 2,1', 'bumps_per_presentation': 4}}
+#: Each driver's parameters for a world seed.
+DRIVERS = {'policy_executor': lambda seed: {'initial_strategy': ['back_turn_right',
+                                                                 'back_turn_left']},
+           'scripted_operator': lambda seed: {'strategies': '1,2 2,1', 'seed': seed,
+                                              'bumps_per_presentation': 4}}
 
 
 def busy_loops(n=2):
@@ -42,18 +45,19 @@ def reaction_errors(world, control, driver, seed, seconds, room):
     from std_msgs.msg import Float64MultiArray
     from bumper_mdp.app.processes import child_env, NodeProcess
     from bumper_mdp.nodes.common import EVENTS_QOS
+    from bumper_mdp.nodes.messages import reaction_result_from_msg
     with tempfile.TemporaryDirectory() as logs:
         os.environ.update(child_env(logs))
         procs = [NodeProcess('base_sim', logs, {'world': world, 'room_file': room,
                                                 'seed': seed}),
-                 NodeProcess(driver, logs, dict(DRIVERS[driver], reaction_control=control,
-                                                seed=seed) if driver == 'scripted_operator'
-                             else dict(DRIVERS[driver], reaction_control=control))]
+                 NodeProcess(driver, logs, dict(DRIVERS[driver](seed),
+                                                reaction_control=control))]
         rclpy.init()
         node = rclpy.create_node('bench_reactions')
         results = []
         node.create_subscription(Float64MultiArray, 'reaction_result',
-                                 lambda m: results.append(tuple(m.data)), EVENTS_QOS)
+                                 lambda m: results.append(reaction_result_from_msg(m)[2]),
+                                 EVENTS_QOS)  # the drivers' own messages: well-formed
         try:
             end = time.monotonic() + seconds
             while time.monotonic() < end:
@@ -63,8 +67,7 @@ def reaction_errors(world, control, driver, seed, seconds, room):
             rclpy.try_shutdown()
             for p in procs:
                 p.close()
-    return [abs(math.degrees(r[3] - r[2])) for r in results
-            if ENDINGS[int(r[6])] in (DONE, TIMEOUT)]
+    return turn_errors_deg(results)
 
 
 def main(quick=False):

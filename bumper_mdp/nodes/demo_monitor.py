@@ -14,7 +14,7 @@ from bumper_mdp.io.errors import InputError
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
 from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS, STREAM_QOS
-from bumper_mdp.nodes.messages import array_from_msg
+from bumper_mdp.nodes.messages import array_from_msg, reaction_result_from_msg
 
 #: The learner's diagnostics counters that together count the presentations it took.
 TAKEN = ('presentations', 'held', 'refused', 'repeats', 'out_of_order')
@@ -39,8 +39,7 @@ class Monitor(Node):
             Float64MultiArray, 'reaction_strategy',
             lambda m: setattr(self, 'reaction_strategy', tuple(m.data)), LATCHED_QOS)
         self.namespaces = list(namespaces)
-        #: every reaction_result of the executors and operators: [state, decision,
-        #: commanded turn, measured turn, backed up, duration, ending] (driver.py)
+        #: the ReactionResult of every reaction_result of the executors and operators
         self.reaction_results = []
         self.actives = {}   # namespace -> the strategy its executor runs
         self.reactions = {}  # namespace -> the turn (rad) per state its executor runs
@@ -49,7 +48,7 @@ class Monitor(Node):
                                      lambda m, ns=ns: self.on_active(ns, m), LATCHED_QOS)
             self.create_subscription(
                 Float64MultiArray, f'{ns}/reaction_result'.lstrip('/'),
-                lambda m: self.reaction_results.append(tuple(m.data)), EVENTS_QOS)
+                self.on_reaction_result, EVENTS_QOS)
             self.create_subscription(
                 Float64MultiArray, f'{ns}/active_reactions'.lstrip('/'),
                 lambda m, ns=ns: self.reactions.__setitem__(ns, tuple(m.data)), LATCHED_QOS)
@@ -112,6 +111,13 @@ class Monitor(Node):
         """Keep the learner's payoff estimates, ``r_hat[k][i]`` (a malformed one: the last)."""
         try:
             self.payoffs = array_from_msg(msg, ('decision', 'state'))
+        except InputError:
+            pass
+
+    def on_reaction_result(self, msg):
+        """Keep what a reaction did (a malformed message: skipped)."""
+        try:
+            self.reaction_results.append(reaction_result_from_msg(msg)[2])
         except InputError:
             pass
 

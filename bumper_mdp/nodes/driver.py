@@ -11,14 +11,12 @@ distance, the turn once the heading changed by the angle since the bump, each ph
 with a timeout (robot.reactions.ClosedLoopRun). A new bump ends a running manoeuvre
 and is reacted to. While odometry is lost (none for ``odom_timeout`` s) the driver
 stands still: zero twists, no cruise, no manoeuvre (a person's driving keys still
-drive). ``timed`` runs each phase for its
-nominal time instead, which only a lock-stepped base turns into the angle asked for.
+drive). ``timed`` runs each phase for its nominal time instead, which only a
+lock-stepped base turns into the angle asked for.
 After each manoeuvre it publishes what it did on ``reaction_result``
-(std_msgs/Float64MultiArray, dim ``field``, data ``[state, decision, commanded turn
-(rad), measured turn (rad), backed up (m), duration (s), ending]``: state and decision
-0-based, the turn measured on the odometry from the bump to ``settle`` s after the
-end, the ending 0-based in robot.reactions.ENDINGS: done, timeout, odometry lost,
-cut).
+(std_msgs/Float64MultiArray, layout in nodes.messages): the turn commanded and the
+turn measured on the odometry from the bump to ``settle`` s after the end, how far
+it backed up, how long it took, and how it ended.
 
 With each command it also publishes how long that command holds, on
 ``cmd_vel_horizon`` (geometry_msgs/TwistStamped: the same twist, ``header.stamp`` =
@@ -38,17 +36,17 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
-from std_msgs.msg import Float64MultiArray, Header, MultiArrayDimension
+from std_msgs.msg import Float64MultiArray, Header
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.common import (
     declare_manoeuvre, declare_names, declare_params, EVENTS_QOS, Param, STREAM_QOS,
     subscribe)
-from bumper_mdp.nodes.messages import stamp_s, yaw_of
+from bumper_mdp.nodes.messages import reaction_result_msg, stamp_s, yaw_of
 from bumper_mdp.robot.reactions import (
-    ClosedLoop, ClosedLoopRun, DEFAULT_MANOEUVRE, ENDINGS, Manoeuvre, manoeuvre,
-    ManoeuvreRun, MeasuredRun, OdomSample, REACTION_CONTROLS, ReactionResult)
+    ClosedLoop, ClosedLoopRun, DEFAULT_MANOEUVRE, Manoeuvre, manoeuvre, ManoeuvreRun,
+    MeasuredRun, OdomSample, REACTION_CONTROLS)
 
 #: An odometry stamp this far from the driver's clock is on another clock (s): the
 #: sample is taken as of its arrival.
@@ -229,12 +227,8 @@ class ReactiveDriver(Node):
             if not running.run.settled(now) and not self.odometry_lost(now):
                 keep.append(running)
                 continue
-            r: ReactionResult = running.run.result(now)
-            msg = Float64MultiArray(data=[float(running.state), float(running.decision),
-                                          r.commanded_turn, r.measured_turn, r.backed_up,
-                                          r.duration, float(ENDINGS.index(r.ended))])
-            msg.layout.dim = [MultiArrayDimension(label='field', size=7, stride=7)]
-            self.result_pub.publish(msg)
+            r = running.run.result(now)
+            self.result_pub.publish(reaction_result_msg(running.state, running.decision, r))
             self.get_logger().debug(f'reaction {self.decisions[running.decision]}: turned '
                                     f'{math.degrees(r.measured_turn):.1f} deg of '
                                     f'{math.degrees(r.commanded_turn):.1f} ({r.ended})')

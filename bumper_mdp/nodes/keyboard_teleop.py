@@ -334,7 +334,6 @@ class KeyboardTeleop(ReactiveDriver):
                 return
             view.last_reaction = f'{self.states[state]} -> {self.decisions[k]}'
             view.message = f'reacting: {view.last_reaction}'
-
         elif key in MOVES or key == 'c':
             if view.waiting is not None:
                 view.message = ('a bump waits: react first with 1..'

@@ -19,6 +19,10 @@ Topic layouts (docs/interfaces.md has the whole topic contract):
   (:func:`bumper_mdp.io.presentations.presentation_from_obj` reads it).
 * ``/diagnostics``: ``diagnostic_msgs/DiagnosticArray``, one status, its values as
   strings.
+* ``reaction_result``: ``std_msgs/Float64MultiArray``, one dim ``field`` of size 7:
+  ``[state, decision, commanded turn (rad), measured turn (rad), backed up (m),
+  duration (s), ending]``, state and decision 0-based, the ending 0-based in
+  ``robot.reactions.ENDINGS``.
 
 A conversion from a message checks it and raises InputError naming the field.
 """
@@ -29,6 +33,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import Float64MultiArray, Int32MultiArray, MultiArrayDimension
 
 from bumper_mdp.io.errors import InputError
+from bumper_mdp.robot.reactions import ENDINGS, ReactionResult
 
 
 def labelled_array(msg_type, values, dims):
@@ -111,6 +116,25 @@ def reactions_from_msg(msg, states, limits=(-math.pi, math.pi)):
             raise InputError(f'data[{i}]', a, f'the turn for state {states[i]!r} must be '
                              f'within the executor\'s turn_limits [{lo:.4g}, {hi:.4g}] rad')
     return tuple(float(a) for a in data)
+
+
+def reaction_result_msg(state, decision, result):
+    """``Float64MultiArray`` of one reaction's ``ReactionResult`` (dim ``field``)."""
+    return labelled_array(Float64MultiArray, [
+        float(state), float(decision), result.commanded_turn, result.measured_turn,
+        result.backed_up, result.duration, float(ENDINGS.index(result.ended))],
+        [('field', 7)])
+
+
+def reaction_result_from_msg(msg):
+    """Return ``(state, decision, ReactionResult)`` of a ``reaction_result`` message."""
+    data = [v for row in array_from_msg(msg, ['field']) for v in row]
+    if len(data) != 7 or not all(math.isfinite(v) for v in data):
+        raise InputError('data', list(data), 'must be 7 finite numbers')
+    if not 0 <= data[6] < len(ENDINGS) or data[6] != int(data[6]):
+        raise InputError('data[6]', data[6], f'must be an ending 0..{len(ENDINGS) - 1}')
+    return int(data[0]), int(data[1]), ReactionResult(
+        data[2], data[3], data[4], data[5], ENDINGS[int(data[6])])
 
 
 def array_from_msg(msg, labels):

@@ -130,6 +130,16 @@ class ReactionResult:
         return self.measured_turn - self.commanded_turn
 
 
+def turn_errors_deg(results) -> list:
+    """
+    Return |measured - commanded| turn (degrees) of each ``ReactionResult``.
+
+    Only of the reactions that ended as planned or timed out: one that a new bump or
+    a hand-over cut short, or that lost its odometry, never meant to finish its turn.
+    """
+    return [abs(math.degrees(r.turn_error)) for r in results if r.ended in (DONE, TIMEOUT)]
+
+
 class MeasuredRun:
     """
     A manoeuvre being run, and what the odometry says it did (``observe``).
@@ -144,6 +154,8 @@ class MeasuredRun:
         self.turned = 0.0                 # rad, accumulated since the bump
         self.origin: Tuple[float, float] = (0.0, 0.0) if odom is None else (odom.x, odom.y)
         self.backed_up = 0.0              # m, moved in the back-up
+        self.segment = 0                  # 0-based index of the running segment
+        self.segment_start = start        # clock s it began
         self.ended: Optional[str] = None
         self.end_time: Optional[float] = None
 
@@ -171,9 +183,8 @@ class MeasuredRun:
 
     def backing_up(self) -> bool:
         """Whether the running segment is the back-up."""
-        n = getattr(self, 'segment', 0)
         segments = self.manoeuvre.segments
-        return n < len(segments) and segments[n][1] == 0.0
+        return self.segment < len(segments) and segments[self.segment][1] == 0.0
 
     def _finish(self, now: float, how: str) -> None:
         self.ended, self.end_time = how, now
@@ -206,11 +217,9 @@ class ManoeuvreRun(MeasuredRun):
     robot did, as :class:`ClosedLoopRun` does, but does not act on it.
     """
 
-    def __init__(self, manoeuvre, start, odom: Optional['OdomSample'] = None,
-                 settle: float = 0.25):
+    def __init__(self, manoeuvre, start, odom: Optional[OdomSample] = None,
+                 settle: float = ClosedLoop.settle):
         super().__init__(manoeuvre, start, odom, settle)
-        self.segment = 0             # 0-based index of the running segment
-        self.segment_start = start   # clock s its first command was given
 
     def command(self, now):
         """Return ``(linear, angular, until)`` at clock time ``now``, or None after it."""
@@ -247,21 +256,23 @@ class ClosedLoopRun(MeasuredRun):
     def __init__(self, manoeuvre, start: float, odom: OdomSample,
                  settings: ClosedLoop = ClosedLoop()):
         super().__init__(manoeuvre, start, odom, settings.settle)
-        self.odom: OdomSample = odom       # the latest, never None here
         self.settings = settings
-        self.segment = 0
-        self.segment_start = start
         self.stale_calls = 0
         self.goal_turn = 0.0               # rad: the turns of the segments up to this one
         self.timed_out = False             # a phase ended on its timeout
         self._enter(0)
 
+    @property
+    def odom(self) -> OdomSample:
+        """Return the latest odometry (a closed run always has some)."""
+        assert self.last is not None
+        return self.last
+
     def observe(self, odom: OdomSample) -> None:
         """Take an odometry sample: what the robot did so far."""
-        super().observe(odom)
         if odom.t >= self.odom.t:
-            self.odom = odom
             self.stale_calls = 0
+        super().observe(odom)
 
     def _enter(self, n: int) -> None:
         self.segment = n
@@ -302,8 +313,6 @@ class ClosedLoopRun(MeasuredRun):
                 if now - self.segment_start <= s.timeout_factor * d + s.timeout_margin:
                     return cmd
                 self.timed_out = True
-            if w == 0.0:
-                self.backed_up = moved
             self.segment_start = now
             self._enter(self.segment + 1)
         self._finish(now, TIMEOUT if self.timed_out else DONE)

@@ -24,7 +24,8 @@ import numpy as np
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.mdp.angles import wrap_angle
-from bumper_mdp.sim.room import BUMPERS, check_start, Coverage, cast_scan, Room
+from bumper_mdp.sim.room import (
+    BUMPERS, cast_scan, check_start, Coverage, jittered_start, Room)
 
 
 @dataclass(frozen=True)
@@ -62,6 +63,17 @@ def _wall_boxes(room: Room, thickness: float = 0.02, height: float = 0.3) -> str
     return '\n      '.join(out)
 
 
+def _wheels(base: BaseModel) -> str:
+    """MJCF bodies of the two wheels, on hinges along y, ``wheel_separation`` apart."""
+    return '\n      '.join(
+        f'<body name="wheel_{side}" pos="0 {sign * base.wheel_separation / 2} 0">'
+        f'<joint name="wheel_{side}" type="hinge" axis="0 1 0" damping="0.001"/>'
+        f'<geom type="sphere" size="{base.wheel_radius}" mass="{base.wheel_mass}" '
+        f'contype="1" conaffinity="1" condim="3" '
+        f'friction="{base.wheel_friction} 0.005 0.0001"/></body>'
+        for side, sign in (('left', 1), ('right', -1)))
+
+
 def mjcf(room: Room, start: Tuple[float, float, float], base: BaseModel) -> str:
     """
     Return the MuJoCo model (MJCF text) of ``room`` with the base at ``start``.
@@ -70,7 +82,6 @@ def mjcf(room: Room, start: Tuple[float, float, float], base: BaseModel) -> str:
     (2), so the shell never drags on the floor and the wheels never touch a wall.
     """
     r, h, wr = base.radius, base.height, base.wheel_radius
-    half = base.wheel_separation / 2
     chassis_z = wr  # the wheel axles' height: the shell's centre rides on them
     caster_r = 0.015
     caster_z = -(chassis_z - caster_r) + base.caster_clearance
@@ -92,18 +103,7 @@ def mjcf(room: Room, start: Tuple[float, float, float], base: BaseModel) -> str:
             mass="0.01" contype="1" conaffinity="1" condim="1" priority="1"/>
       <geom name="caster_back" type="sphere" size="{caster_r}" pos="{-0.7 * r} 0 {caster_z}"
             mass="0.01" contype="1" conaffinity="1" condim="1" priority="1"/>
-      <body name="wheel_left" pos="0 {half} 0">
-        <joint name="wheel_left" type="hinge" axis="0 1 0" damping="0.001"/>
-        <geom type="sphere" size="{wr}" mass="{base.wheel_mass}"
-              contype="1" conaffinity="1" condim="3"
-              friction="{base.wheel_friction} 0.005 0.0001"/>
-      </body>
-      <body name="wheel_right" pos="0 {-half} 0">
-        <joint name="wheel_right" type="hinge" axis="0 1 0" damping="0.001"/>
-        <geom type="sphere" size="{wr}" mass="{base.wheel_mass}"
-              contype="1" conaffinity="1" condim="3"
-              friction="{base.wheel_friction} 0.005 0.0001"/>
-      </body>
+      {_wheels(base)}
     </body>
   </worldbody>
   <actuator>
@@ -134,15 +134,7 @@ class MujocoWorld:
         self.mj = _mujoco()
         self.base = base or BaseModel(radius=radius)
         self.room, self.radius = room, float(self.base.radius)
-        check_start(room, self.radius)
-        x, y, th = room.start
-        for _ in range(100):  # the room world's seeded jitter of the start
-            px, py = x + rng.uniform(-start_jitter, start_jitter), \
-                y + rng.uniform(-start_jitter, start_jitter)
-            if room.contains(px, py) and room.nearest(px, py)[0] > self.radius:
-                x, y = px, py
-                break
-        th = th + rng.uniform(-heading_jitter, heading_jitter)
+        x, y, th = jittered_start(room, rng, self.radius, start_jitter, heading_jitter)
         self._build((x, y, th))
         self.coverage = Coverage(room.bounds, self.radius)
         self.coverage.sweep(x, y)

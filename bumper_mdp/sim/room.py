@@ -158,23 +158,33 @@ def cast_scan(segments, x, y, theta, rays=360, range_min=0.12, range_max=3.5):
     return np.where(r > range_max, np.inf, np.where(r < range_min, -np.inf, r))
 
 
+def jittered_start(room, rng, radius, start_jitter=0.1, heading_jitter=0.3):
+    """
+    Return a seeded start ``(x, y, heading)``: a little jitter around the room's start.
+
+    A position where a robot of ``radius`` does not fit is drawn again (100 times at
+    most, then the room's own start); InputError if the robot does not fit there.
+    """
+    x, y, th = room.start
+    for _ in range(100):
+        px, py = x + rng.uniform(-start_jitter, start_jitter), \
+            y + rng.uniform(-start_jitter, start_jitter)
+        if room.contains(px, py) and room.nearest(px, py)[0] > radius:
+            x, y = px, py
+            break
+    heading = th + rng.uniform(-heading_jitter, heading_jitter)
+    if room.nearest(x, y)[0] <= radius:
+        raise InputError('start', room.start, 'robot does not fit there')
+    return x, y, heading
+
+
 class RoomWorld:
     """A :class:`bumper_mdp.sim.World`: a diff-drive disc robot in a polygon room."""
 
     def __init__(self, room, rng, radius=0.17, start_jitter=0.1, heading_jitter=0.3):
         self.room, self.radius = room, float(radius)
-        x, y, th = room.start
-        # seeded start: a little jitter in position and heading around the room's start
-        for _ in range(100):
-            px, py = x + rng.uniform(-start_jitter, start_jitter), \
-                y + rng.uniform(-start_jitter, start_jitter)
-            if room.contains(px, py) and room.nearest(px, py)[0] > self.radius:
-                x, y = px, py
-                break
-        self.x, self.y = x, y
-        self.theta = th + rng.uniform(-heading_jitter, heading_jitter)
-        if room.nearest(self.x, self.y)[0] <= self.radius:
-            raise InputError('start', room.start, 'robot does not fit there')
+        self.x, self.y, self.theta = jittered_start(room, rng, self.radius, start_jitter,
+                                                    heading_jitter)
         self.coverage = Coverage(room.bounds, self.radius)
         self.coverage.sweep(self.x, self.y)
         self.in_contact = False

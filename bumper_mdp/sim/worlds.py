@@ -36,7 +36,8 @@ class WorldKind:
     definition it could not switch to (``(file, definition, drift, options)``);
     ``build`` makes the world; ``decisions`` names the decisions its reactions are
     classified into (None: it takes any turn); ``scans``: it has walls a simulated
-    lidar can see.
+    lidar can see; ``free_running``: it runs on its own clock and is never
+    lock-stepped, as a robot (a physics engine).
     """
 
     name: str
@@ -47,6 +48,7 @@ class WorldKind:
     build: Callable[[Any, np.random.Generator, WorldOptions], World]
     decisions: Callable[[Any], Optional[Tuple[str, ...]]]
     scans: bool
+    free_running: bool = False
 
 
 def _room_drift(path: str, room: Room, drift: Room, options: WorldOptions) -> None:
@@ -73,5 +75,4 @@ WORLDS: Dict[str, WorldKind] = {kind.name: kind for kind in (
                                                 o.metres_per_payoff, width=2 * o.radius),
               lambda model: tuple(model.decisions), scans=False),
     WorldKind('mujoco', 'room_file', 'rooms/square.yaml', load_room, _room_drift,
-              lambda room, rng, o: _mujoco_world(room, rng, o),
-              lambda room: None, scans=True))}
+              _mujoco_world, lambda room: None, scans=True, free_running=True))}
