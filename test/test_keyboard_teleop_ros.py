@@ -14,6 +14,7 @@ import pytest
 from std_msgs.msg import Float64, Header, Int32MultiArray, String
 
 from bumper_mdp.app.processes import node_executable as executable
+from bumper_mdp.app.teach import node_parameters, TeachSettings
 from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS
 from bumper_mdp.nodes.messages import stamp_s, strategy_msg
 from bumper_mdp.robot.teleop_screen import CLEAR
@@ -355,8 +356,11 @@ def test_teaching_by_hand_on_a_busy_machine_records_what_was_taught(ros_node, no
     """
     ns = '/kbh'
     names = {'model_file': '', 'bumps_per_presentation': 3}
-    nodes('base_sim', {'world': 'room', 'publish_clock': True, 'real_time_factor': 3.0,
-                       'seed': 1, 'bumps_per_presentation': 3}, remaps={'__ns': ns})
+    # as bumper-mdp teach --speed 3 runs it: lock-stepped on simulated time (free-running
+    # at 3x, a starved teleop's late cruise re-presses the bumper after its 83 ms of wall
+    # debounce, a bump nobody reacted to, as a robot's would)
+    nodes('base_sim', dict(node_parameters(TeachSettings(speed=3.0), 'hand')['base_sim'],
+                           seed=1, bumps_per_presentation=3), remaps={'__ns': ns})
     nodes('cmd_vel_mux', {'use_sim_time': True},
           remaps={'__ns': ns, 'cmd_vel_out': 'cmd_vel'})
     nodes('teleop_recorder', dict(names, use_sim_time=True, session_dir=str(tmp_path),

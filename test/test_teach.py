@@ -22,3 +22,18 @@ def test_teach_wires_the_nodes_as_the_launch_does_and_refuses_bad_options(tmp_pa
         with pytest.raises(InputError, match=field):
             TeachSettings(**bad).check()
     assert main(['teach', '--bumps', '0']) == 2
+
+
+def test_teach_lock_steps_off_real_time_and_runs_free_at_it():
+    """Lock-stepped, one step per control tick: a finer step waits out the timeout."""
+    from bumper_mdp.app.processes import LOCKSTEP_TIME_STEP
+    fast = node_parameters(TeachSettings(speed=3.0), 's')['base_sim']
+    assert fast['lockstep'] and fast['publish_clock']
+    assert fast['time_step'] == LOCKSTEP_TIME_STEP == 1 / 20.0  # the drivers' control_rate
+    real = node_parameters(TeachSettings(world='mujoco'), 's')['base_sim']
+    assert not real['lockstep'] and not real['publish_clock'] and 'time_step' not in real
+    assert real['world'] == 'mujoco'
+    with pytest.raises(InputError, match='--speed'):
+        TeachSettings(world='mujoco', speed=2.0).check()
+    with pytest.raises(InputError, match='--world'):
+        TeachSettings(world='markov').check()

@@ -31,7 +31,8 @@ import time
 
 import numpy as np
 
-from bumper_mdp.app.processes import child_env, node_graph, NodeProcess, world_id
+from bumper_mdp.app.processes import (
+    child_env, LOCKSTEP_TIME_STEP, node_graph, NodeProcess, world_id)
 from bumper_mdp.app.report import per_bump
 from bumper_mdp.io.journal import journal_path
 from bumper_mdp.io.resources import config_path
@@ -147,7 +148,7 @@ class Demo:
         p = {
             'base_sim': {'use_sim_time': False, 'world': self.world, 'publish_clock': True,
                          'real_time_factor': self.rtf, 'seed': self.args.seed,
-                         'time_step': 0.05, 'lockstep': self.lockstep,
+                         'time_step': LOCKSTEP_TIME_STEP, 'lockstep': self.lockstep,
                          'model_file': self.model_path,
                          'room_file': self.room_path, 'drift_file': self.drift or '',
                          'drift_at_presentation': self.drift_at,

@@ -28,6 +28,10 @@ REMAPS = {'policy_executor': {'cmd_vel': 'executor_cmd_vel',
           'keyboard_teleop': {'cmd_vel': 'teleop_cmd_vel'},
           'cmd_vel_mux': {'cmd_vel_out': 'cmd_vel', 'cmd_vel_out_horizon': 'cmd_vel_horizon'}}
 
+#: base_sim's time step when lock-stepped with the drivers: one step per tick of their
+#: 20 Hz ``control_rate``, so no step waits out ``lockstep_timeout`` for a command.
+LOCKSTEP_TIME_STEP = 0.05
+
 #: In a fleet sharing one learner, the learner's topics: every robot's recorder feeds
 #: ``/presentations``, every robot's executor and teleop reads the rest from the root.
 FLEET_SHARED = ('presentations', 'strategy', 'best_strategy', 'confidence',

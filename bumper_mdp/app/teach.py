@@ -21,7 +21,8 @@ import sys
 import time
 
 from bumper_mdp.app.processes import (
-    child_env, node_executable, NodeProcess, REMAPS, ros_arguments, world_id)
+    child_env, LOCKSTEP_TIME_STEP, node_executable, NodeProcess, REMAPS, ros_arguments,
+    world_id)
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.presentations import PAYOFFS
 from bumper_mdp.sim.worlds import WORLDS
@@ -76,10 +77,11 @@ def node_parameters(settings, session):
     common = {'use_sim_time': sim, 'bumps_per_presentation': settings.bumps,
               'payoff': settings.payoff}
     return {
-        'base_sim': {'world': settings.world, 'room_file': settings.room,
-                     'seed': settings.seed, 'publish_clock': sim, 'lockstep': sim,
-                     'real_time_factor': settings.speed,
-                     'bumps_per_presentation': settings.bumps},
+        'base_sim': dict({'world': settings.world, 'room_file': settings.room,
+                          'seed': settings.seed, 'publish_clock': sim, 'lockstep': sim,
+                          'real_time_factor': settings.speed,
+                          'bumps_per_presentation': settings.bumps},
+                         **({'time_step': LOCKSTEP_TIME_STEP} if sim else {})),
         'cmd_vel_mux': {'use_sim_time': sim},
         'teleop_recorder': dict(common, session_dir=settings.session_dir,
                                 session_name=session),
