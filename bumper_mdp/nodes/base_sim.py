@@ -51,9 +51,12 @@ was heard); while someone subscribes to ``scan`` no promise is used (a bump from
 scan may come at any tick).
 Worlds: ``room`` (polygon room from ``room_file``), ``markov`` (a model file) or
 ``mujoco`` (the room of ``room_file`` in the MuJoCo physics engine: a base with two
-velocity-controlled wheels, sim.mujoco_world). Without ``lockstep`` the world runs
-free on the wall clock (times ``real_time_factor`` on sim time): a late timer is made
-up for, and nothing waits for a command, as a robot does not.
+velocity-controlled wheels, sim.mujoco_world). On the system clock, and always in
+the ``mujoco`` world (free-running: ``lockstep`` does not apply), the world runs free
+on the wall clock (times ``real_time_factor`` on sim time): a late timer is made up
+for, and nothing waits for a command, as a robot does not. The kinematic worlds on
+sim time step once per timer call (or lock-stepped, per command) and run slower than
+``real_time_factor`` on a starved machine rather than outrun their controllers.
 A changing world: with ``drift_file`` (a room file in the room world, a model file
 with the same names in the markov world) the world switches to it after
 ``drift_at_presentation`` presentations (that many times ``bumps_per_presentation``
@@ -321,11 +324,11 @@ class BaseSim(Node):
         return response
 
     def step(self):
-        """Advance the world: lock-stepped, or free-running on the wall clock."""
-        if not (self.lockstep and self.sim_time is not None):
+        """Advance the world: free-running on the wall clock, or paced on sim time."""
+        if self.sim_time is None or self.kind.free_running:
             self.free_run()
             return
-        self.lockstep_step()
+        self.paced_step()
 
     def free_run(self):
         """
@@ -351,13 +354,14 @@ class BaseSim(Node):
                 self.clock_pub.publish(ClockMsg(clock=self.now().to_msg()))
             self.tick()
 
-    def lockstep_step(self):
+    def paced_step(self):
         """
         Advance the world by one time step (or a promise's), and the clock on sim time.
 
-        No catching up when behind: a simulation that outran its controllers would
-        drop their short commands between steps, so a starved machine runs slower
-        than ``real_time_factor`` instead.
+        One step per timer call, or lock-stepped per command. No catching up when
+        behind: a simulation that outran its controllers would drop their short
+        commands between steps, so a starved machine runs slower than
+        ``real_time_factor`` instead.
         """
         wall = time.monotonic()
         if wall < self._pace_until:
