@@ -73,7 +73,7 @@ def reaction_errors(world, control, driver, seed, seconds, room):
 def main(quick=False):
     """Print the turn errors per world and control, and the timed / closed ratios."""
     seeds = (1,) if quick else (1, 2, 3)
-    seconds = 20.0 if quick else 45.0
+    seconds = 30.0 if quick else 45.0
     room = str(config_path('rooms/l_shaped.yaml'))
     print(f'reactions on a free-running world at real time, two busy loops beside it; '
           f'{seconds:.0f} s per driver, seeds {list(seeds)}, room {os.path.basename(room)}')
@@ -90,7 +90,8 @@ def main(quick=False):
                         e += reaction_errors(world, control, driver, seed, seconds, room)
                     errors[control] += e
                     p95[control] = float(np.percentile(e, 95)) if e else math.nan
-                ratios.append(p95['timed'] / p95['odometry'])
+                if all(math.isfinite(v) for v in p95.values()):  # both measured
+                    ratios.append(p95['timed'] / p95['odometry'])
             for control in CONTROLS:
                 e = errors[control]
                 if not e:
@@ -98,9 +99,11 @@ def main(quick=False):
                     continue
                 print(f'  {world:7s} {control:9s} turn error deg: median {np.median(e):5.2f}  '
                       f'p95 {np.percentile(e, 95):5.2f}  max {max(e):5.2f}  n {len(e)}')
-            r = np.array(ratios)
-            print(f'  {world:7s} p95 timed / closed per seed: {np.round(r, 2).tolist()} '
-                  f'(median {np.nanmedian(r):.2f})')
+            if ratios:
+                print(f'  {world:7s} p95 timed / closed per seed: '
+                      f'{np.round(ratios, 2).tolist()} (median {np.median(ratios):.2f})')
+            else:
+                print(f'  {world:7s} p95 timed / closed: no seed measured both')
     finally:
         for b in busy:
             b.kill()
