@@ -85,3 +85,21 @@ def test_the_model_has_a_box_per_wall_and_the_kind_is_registered():
     assert isinstance(built, MujocoWorld) and built.walls is ROOM.segments
     ranges = built.scan(360, 0.12, 3.5)
     assert ranges.shape == (360,) and np.isfinite(ranges).any()
+
+
+def test_a_shell_bouncing_off_a_wall_is_one_bump_and_every_reaction_runs_to_its_end():
+    # the shell is clear of a wall it hit for up to 0.04 s as it bounces; read as a new
+    # bump, that cut 10 of 67 reactions 0.1 s after they began (a turn of ~0: "unclear")
+    from bumper_mdp.bench.rooms import Drive
+    d = Drive(load_room(config_path('rooms/l_shaped.yaml')), 1, world='mujoco')
+    _, state = d.first_bump(60.0)
+    reactions = 0
+    while state is not None and d.t < 60.0:
+        before = d.t
+        # (1,2): into the corner, many short legs and many hits
+        turn, useful, state = d.react(math.pi / 2 if state == 0 else -math.pi / 2, 60.0)
+        reactions += 1
+        if d.t < 60.0:
+            assert useful > 0.0, f'a reaction {d.t - before:.2f} s after its bump was cut'
+            assert abs(abs(turn) - math.pi / 2) < math.radians(10)  # true heading: slip
+    assert reactions >= 3

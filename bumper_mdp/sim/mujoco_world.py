@@ -5,7 +5,9 @@ The base (:class:`BaseModel`) is a disc-shaped shell on two velocity-controlled 
 and two casters, with mass, inertia and floor friction. The walls and obstacles of a
 ``config/rooms/*.yaml`` file are boxes standing on their segments. A contact of the
 front half of the shell with a wall is a bump, its zone named as the room world names
-it (``left_bumper``: 0..90 degrees to the left of the heading).
+it (``left_bumper``: 0..90 degrees to the left of the heading). The shell bounces off
+a wall it hits, clear of it for a few milliseconds; as a real bumper's switch, the
+bumper reads released only after ``BUMPER_RELEASE`` s clear, so a bounce is no new bump.
 
 What the world reports as ``x``, ``y``, ``theta`` and ``v``, ``w`` is the odometry a
 real base has: integrated from the wheel encoders, so wheel slip shows as drift. The
@@ -26,6 +28,10 @@ from bumper_mdp.io.errors import InputError
 from bumper_mdp.mdp.angles import wrap_angle
 from bumper_mdp.sim.room import (
     BUMPERS, cast_scan, check_start, Coverage, jittered_start, Room)
+
+#: Seconds the shell must be clear of the walls before the bumper reads released (the
+#: bounces of a hit last up to 0.04 s).
+BUMPER_RELEASE = 0.1
 
 
 @dataclass(frozen=True)
@@ -153,6 +159,7 @@ class MujocoWorld:
         self.x, self.y, self.theta = (float(s) for s in start)  # odometry, from the encoders
         self.v = self.w = 0.0
         self.in_contact = False
+        self._clear = 0.0  # s the shell has been clear of the walls while pressed
         self.zone: Optional[str] = None
 
     # -- what the World protocol asks ------------------------------------------------------
@@ -196,9 +203,14 @@ class MujocoWorld:
                 self.data.ctrl[side] = now + min(max(target[side] - now, -ramp), ramp)
             mj.mj_step(self.model, self.data)
             zone = self._contact_zone()
-            if zone is not None and not self.in_contact:
+            if zone is None:
+                self._clear += self.model.opt.timestep
+                if self._clear >= BUMPER_RELEASE:
+                    self.in_contact, self.zone = False, None
+                continue
+            if not self.in_contact:
                 fired = zone
-            self.in_contact, self.zone = zone is not None, zone
+            self.in_contact, self.zone, self._clear = True, zone, 0.0
         self._odometry(dt)
         tx, ty, _ = self.truth
         self.coverage.sweep(tx, ty)
@@ -219,12 +231,17 @@ class MujocoWorld:
     def _contact_zone(self) -> Optional[str]:
         """Return the bumper zone of the shell's contact with a wall (front half only)."""
         data = self.data
+        if data.ncon == 0:
+            return None
+        geom = data.contact.geom  # (ncon, 2), read as arrays: a struct per contact is slow
+        shell = (geom == self._shell).any(axis=1)
+        if not shell.any():
+            return None
         x, y, th = self.truth
-        for c in data.contact[:data.ncon]:
-            pair = {int(c.geom1), int(c.geom2)}
-            if self._shell not in pair or not (pair & self._walls):
+        for (g1, g2), pos in zip(geom[shell], data.contact.pos[shell]):
+            if (int(g2) if int(g1) == self._shell else int(g1)) not in self._walls:
                 continue
-            a = wrap_angle(math.atan2(c.pos[1] - y, c.pos[0] - x) - th)
+            a = wrap_angle(math.atan2(pos[1] - y, pos[0] - x) - th)
             if abs(a) <= math.pi / 2:
                 return BUMPERS[0] if a >= 0 else BUMPERS[1]
         return None
