@@ -426,6 +426,11 @@ def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
         # behind the mux: said once the mux's latched cmd_vel_source has come too
         assert spin_until(ros_node, lambda: 'driving the robot: teleop' in term.screen(), 10), \
             term.screen()
+        # lock-stepped at --speed 3: the screen says how fast the simulated time does run
+        assert spin_until(ros_node, lambda: 'simulated time at' in term.screen(), 10), \
+            term.screen()
+        factor = float(term.screen().split('simulated time at ')[1].split('x')[0])
+        assert 0.3 < factor < 3.3, term.screen()
         term.type(b'c')
         deadline = time.monotonic() + 90
         while pressed < 3 and time.monotonic() < deadline:
@@ -450,3 +455,54 @@ def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
     left = subprocess.run(['pgrep', '-f', 'session_name:=mine'], capture_output=True,
                           timeout=10)
     assert left.stdout == b''  # no node outlives the session
+
+
+def test_teaching_in_physics_at_real_time_on_a_busy_machine_does_what_the_keys_say(
+        ros_node, tmp_path, busy_loops):
+    """
+    ``teach --world mujoco``: a robot's stand-in that never waits, two busy loops beside.
+
+    Every recorded decision is the key pressed, and every turn, closed on the wheel
+    odometry, is within 10 degrees of its angle (timed turns came out 50-92 degrees).
+    """
+    import shutil
+    from std_msgs.msg import Float64MultiArray
+    from bumper_mdp.nodes.messages import reaction_result_from_msg
+    results = []
+    ros_node.create_subscription(Float64MultiArray, '/reaction_result',
+                                 lambda m: results.append(reaction_result_from_msg(m)),
+                                 EVENTS_QOS)
+    cmd = [shutil.which('bumper-mdp'), 'teach', '--world', 'mujoco', '--bumps', '2',
+           '--session', 'phys']
+    term = Terminal(cmd=cmd, cwd=tmp_path)
+    pressed = []
+    try:
+        assert spin_until(ros_node, lambda: 'robot connected' in term.screen(), 60), \
+            term.screen()
+        assert 'simulated time' not in term.screen()  # the wall clock: nothing to say
+        term.type(b'c')
+        deadline = time.monotonic() + 120
+        while len(pressed) < 4 and time.monotonic() < deadline:
+            if spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 5):
+                spin_for(ros_node, 0.4)
+                key = b'12'[len(pressed) % 2]
+                term.type(bytes([key]))
+                pressed.append(key)
+                assert spin_until(ros_node, lambda: '>>> BUMP' not in term.screen(), 10)
+        assert len(pressed) == 4, term.screen()
+        assert spin_until(ros_node, lambda: 'presentation 2: 2 bumps' in term.screen(), 60), \
+            term.screen()
+        assert spin_until(ros_node, lambda: len(results) >= 4, 10), results
+        term.type(b'q')
+        assert spin_until(ros_node, lambda: term.proc.poll() is not None, 60)
+    finally:
+        term.stop()
+    taught = ['back_turn_left' if k == ord('1') else 'back_turn_right' for k in pressed]
+    lines = [json.loads(x) for x in
+             (tmp_path / 'sessions' / 'phys.jsonl').read_text().splitlines()]
+    assert [d for p in lines for d in p['decisions']] == taught
+    assert [k for _, k, _ in results[:4]] == [0 if k == ord('1') else 1 for k in pressed]
+    for _, k, r in results[:4]:
+        assert r.ended == 'done', r
+        assert abs(math.degrees(r.commanded_turn)) == pytest.approx(90.0)
+        assert abs(math.degrees(r.turn_error)) < 10.0, r

@@ -1,6 +1,6 @@
 """What keyboard_teleop shows, as text (no ROS)."""
 
-from bumper_mdp.robot.teleop_screen import render, TeleopView
+from bumper_mdp.robot.teleop_screen import ClockRate, render, TeleopView
 
 STATES = ('left_bumper', 'right_bumper')
 DECISIONS = ('back_turn_left', 'back_turn_right')
@@ -68,3 +68,18 @@ def test_the_screen_says_when_the_learner_lags_behind_the_recorder():
     assert 'has not taken' not in '\n'.join(render(view(recording=dict(rec, learner_behind=1))))
     text = '\n'.join(render(view(recording=dict(rec, learner_behind=7)), (100, 24)))
     assert 'the learner has not taken the last 7 presentations yet' in text
+
+
+def test_a_simulated_clock_is_shown_at_the_rate_it_runs_not_the_rate_asked():
+    rate = ClockRate(window=3.0, least=1.0)
+    rate.add(0.0, 100.0)
+    rate.add(0.5, 101.0)
+    assert rate.factor() is None  # half a second is too little to tell
+    for n in range(1, 21):  # 10 wall s of a simulator asked for 3x that reaches 2.1x
+        rate.add(0.5 + n * 0.5, 101.0 + n * 0.5 * 2.1)
+    assert abs(rate.factor() - 2.1) < 1e-9
+    rate.add(11.0, 5.0)  # reset: the clock jumped back
+    assert rate.factor() is None
+    top = render(view(connected=True, time_factor=2.1))[0]
+    assert top.endswith('(robot connected; simulated time at 2.1x real time)')
+    assert 'simulated time' not in render(view(connected=True))[0]  # the wall clock

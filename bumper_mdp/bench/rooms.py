@@ -60,7 +60,7 @@ class Drive:
         return self.ticks * DT
 
     def pose(self) -> Tuple[float, float, float]:
-        """Return the true pose (the physics world keeps it apart from the odometry)."""
+        """Return the true ``(x, y, theta)``: physics keeps it apart from the odometry."""
         truth = getattr(self.w, 'truth', None)
         return truth if truth is not None else (self.w.x, self.w.y, self.w.theta)
 
@@ -176,8 +176,8 @@ def main(quick=False):
         print(f'  {w:<7} {seconds:.0f} s simulated x {len(seeds)} starts per room, '
               f'reactions {CONTROL[w]}')
     print('  mean +- standard error over the starts, (covered area)')
-    print(f'  {"room":<10} {"world":<7}' + ''.join(f'{format_strategy(f):>22}'
-                                                 for f in strategies) + '   best')
+    names = ''.join(f'{format_strategy(f):>22}' for f in strategies)
+    print(f'  {"room":<10} {"world":<7}{names}   best')
     for p in rooms:
         best = {}
         for w in runs:
@@ -188,9 +188,10 @@ def main(quick=False):
                   + f'   {format_strategy(strategies[best[w]])}')
         phys = tables['mujoco'][p]
         k, m = best['room'], best['mujoco']
+        near = phys[m].mean - phys[k].mean <= 2 * math.hypot(phys[m].se, phys[k].se)
         same = 'yes' if k == m else (
             f'no, {phys[k].mean:.2f} against {phys[m].mean:.2f} '
             f'({phys[k].mean / phys[m].mean:.2f}x; within 2 standard errors: '
-            f'{"yes" if phys[m].mean - phys[k].mean <= 2 * math.hypot(phys[m].se, phys[k].se) else "no"})')
+            f'{"yes" if near else "no"})')
         print(f'  {"":<10} transfer: the kinematic best {format_strategy(strategies[k])} '
               f'is the best in physics: {same}')

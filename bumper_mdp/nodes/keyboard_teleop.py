@@ -57,7 +57,8 @@ from bumper_mdp.nodes.driver import ReactiveDriver
 from bumper_mdp.nodes.messages import reactions_from_msg, stamp_s, strategy_from_msg
 from bumper_mdp.robot.reactions import describe_reactions
 from bumper_mdp.robot.teleop_screen import (
-    ARROWS, DEFAULT_SIZE, LINK_TIMEOUT, MOVES, REACTION_SCORES, screen, SHOWN, TeleopView)
+    ARROWS, ClockRate, DEFAULT_SIZE, LINK_TIMEOUT, MOVES, REACTION_SCORES, screen, SHOWN,
+    TeleopView)
 
 #: A reaction key read sooner than this after the bump was drawn was typed before it
 #: (faster than anyone reacts to what they see, s).
@@ -102,6 +103,9 @@ class KeyboardTeleop(ReactiveDriver):
         self.bump_shown_at = None  # steady s when the waiting bump was first drawn
         self.pending_keys = ''     # the start of an escape sequence, read in two parts
         self.size = None           # the terminal's (columns, rows) last drawn for
+        # on simulated time, the screen shows how fast it runs: a speed asked of a
+        # simulator that it cannot reach is seen as the factor it does reach
+        self.clock_rate = ClockRate()
         subscribe(self, String, 'presentations', self.on_presentation, PRESENTATIONS_QOS)
         subscribe(self, String, 'recording', self.on_recording, LATCHED_QOS)
         subscribe(self, Int32MultiArray, 'best_strategy', self.on_belief, LATCHED_QOS)
@@ -410,6 +414,14 @@ class KeyboardTeleop(ReactiveDriver):
         view.forward_speed, view.turn_rate = self.forward_speed, self.turn_rate
         if connected != view.connected:
             view.connected, self.dirty = connected, True
+        factor = None
+        if self.get_parameter('use_sim_time').value:
+            self.clock_rate.add(time.monotonic(), self.now())
+            factor = self.clock_rate.factor()
+        old = view.time_factor
+        if (factor is None) != (old is None) or (
+                factor is not None and abs(factor - old) >= 0.15):  # no flicker
+            view.time_factor, self.dirty = factor, True
         size = self.terminal_size()
         if size != self.size:
             self.size, self.dirty = size, True

@@ -14,6 +14,7 @@ keeps the newest that fit in its height. Keeping it ROS-free makes it testable a
 text.
 """
 
+from collections import deque
 from dataclasses import dataclass, field
 import textwrap
 from typing import Optional
@@ -39,6 +40,34 @@ LAGGING = 3
 CONFIDENT = 0.95
 #: The screen's size when the terminal does not tell (columns, rows).
 DEFAULT_SIZE = (80, 24)
+
+
+class ClockRate:
+    """
+    How fast a simulated clock runs against the wall: simulated s per wall s.
+
+    Over the last ``window`` wall seconds, from ``add(wall, sim)`` samples; None until
+    they span ``least`` wall seconds (or the simulated clock jumped back: a reset).
+    """
+
+    def __init__(self, window: float = 3.0, least: float = 1.0) -> None:
+        self.window, self.least = window, least
+        self.samples: deque = deque()
+
+    def add(self, wall: float, sim: float) -> None:
+        """Take the two clocks' readings at one moment (seconds)."""
+        if self.samples and sim < self.samples[-1][1]:
+            self.samples.clear()
+        self.samples.append((wall, sim))
+        while wall - self.samples[0][0] > self.window:
+            self.samples.popleft()
+
+    def factor(self) -> Optional[float]:
+        """Return the simulated seconds per wall second, or None while unknown."""
+        if len(self.samples) < 2:
+            return None
+        (w0, s0), (w1, s1) = self.samples[0], self.samples[-1]
+        return (s1 - s0) / (w1 - w0) if w1 - w0 >= self.least else None
 
 
 @dataclass
@@ -72,6 +101,7 @@ class TeleopView:
     message: str = ''                    # one line: what the last key did
     help: bool = False
     driver: Optional[str] = None         # the mux's source driving ('' : nobody)
+    time_factor: Optional[float] = None  # simulated s per wall s (None: the wall clock)
 
     @property
     def scores(self):
@@ -159,8 +189,10 @@ def presentation_lines(view, p, width):
 def render(view, size=DEFAULT_SIZE):
     """Return the screen's lines for a terminal of ``size`` (columns, rows)."""
     width, height = max(size[0], 20), max(size[1], 8)
-    top = ['bumper_mdp keyboard teleop ' + ('(robot connected)' if view.connected else
-                                            '(NO ODOMETRY: robot not connected)')]
+    clock = '' if view.time_factor is None else \
+        f'; simulated time at {view.time_factor:.1f}x real time'
+    top = ['bumper_mdp keyboard teleop ' + (f'(robot connected{clock})' if view.connected
+                                            else '(NO ODOMETRY: robot not connected)')]
     top += key_map(view)
     v, w = view.command
     top.append(f'speed {view.forward_speed:.2f} m/s, turn {view.turn_rate:.2f} rad/s, '
