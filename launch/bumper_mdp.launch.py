@@ -28,6 +28,7 @@ from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
 from bumper_mdp.app.processes import node_graph, world_id
+from bumper_mdp.sim.worlds import WORLDS
 
 #: name, default, description, choices (None: any value). '' as a default: not given,
 #: the parameter file's value (or the node's default) holds.
@@ -128,6 +129,12 @@ def nodes(context):
     # what the learner learns about: its checkpoint is that world's, never another's
     sim_file = file_parameters(params, 'base_sim')
     world = arg['world'] or sim_file.get('world', 'room')
+    # the mux lets promises keep a source alive only for a base_sim that is lock-stepped
+    # (on the clock it publishes); on a robot a dead driver's promise holds nothing
+    lockstepped = base.get('lockstep', sim_file.get('lockstep', False)) is True and \
+        base.get('publish_clock', sim_file.get('publish_clock', False)) is True and \
+        world in WORLDS and not WORLDS[world].free_running
+    mux = {'lockstepped_base': True} if lockstepped else {}
     learner = {'world': world_id(world, sim_file.get('room_file', ''),
                                  sim_file.get('model_file', ''))}
     if arg['exploration']:
@@ -157,6 +164,7 @@ def nodes(context):
             continue
         overrides = {'base_sim': dict(base, **seed), 'scripted_operator': seed,
                      'teleop_recorder': recorder, 'policy_executor': executor,
+                     'cmd_vel_mux': mux,
                      'learner': learner if spec.robot is not None else
                      dict(learner, use_sim_time=False)}.get(spec.executable)
         out.append(node(spec.executable, spec.namespace, overrides, spec.remaps))

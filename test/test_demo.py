@@ -100,3 +100,10 @@ def test_discovering_phase_2_opens_with_the_turns_the_executor_took_from_the_lea
     mon.arrivals = [(3, 'active_reactions', (2.618, -1.571))]
     shown = demo.handover(mon)
     assert shown.startswith('(') and '+150' in shown and mon.spins >= 3, shown
+
+
+def test_the_mux_trusts_promises_only_when_the_demo_lock_steps(tmp_path):
+    def mux(*args):
+        demo = Demo(build_parser().parse_args(['demo', '--out', str(tmp_path)] + list(args)))
+        return demo.params('cmd_vel_mux')['lockstepped_base']
+    assert mux() and not mux('--no-lockstep') and not mux('--world', 'mujoco')

@@ -231,3 +231,15 @@ def test_the_launch_and_the_demo_start_one_node_graph(launch_module, tmp_path, r
         sims = [s for s in demo.graph if s.executable == 'base_sim']
         assert all(s.remaps['bumper'] == 'contact_bumper' for s in sims)
         assert all(s.remaps['/clock'] == f'/robot{s.robot + 1}/clock' for s in sims)
+
+
+def test_the_mux_trusts_promises_only_of_a_lock_stepped_base_sim(launch_module):
+    def mux(**args):
+        return next(n for n in launch_module(**args)
+                    if n['executable'] == 'cmd_vel_mux')['parameters'][1:]
+    assert mux() == []  # a robot, or a free-running base_sim: promises hold nothing
+    assert mux(use_sim_time='true', lockstep='true') == [{'use_sim_time': True,
+                                                          'lockstepped_base': True}]
+    assert mux(use_sim_time='true', lockstep='true', world='mujoco') == [
+        {'use_sim_time': True}]  # physics never waits
+    assert mux(lockstep='true') == []  # without its clock base_sim does not lock-step

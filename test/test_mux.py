@@ -8,10 +8,29 @@ from bumper_mdp.io.errors import InputError
 from bumper_mdp.robot.mux import Arbiter, Input
 
 
-def arbiter(lock_timeout=0.0):
+def arbiter(lock_timeout=0.0, lockstepped=False):
     return Arbiter([Input('executor', 'executor_cmd_vel', 0.5, 10),
                     Input('teleop', 'teleop_cmd_vel', 0.5, 100)],
-                   [Input('pause', 'pause_executor', lock_timeout, 50)])
+                   [Input('pause', 'pause_executor', lock_timeout, 50)], lockstepped)
+
+
+def test_on_a_robot_a_dead_driver_s_promise_never_keeps_it_driving():
+    a = arbiter()
+    assert a.command('executor', 0.0)
+    assert a.promise('executor', 10.0, 0.0)     # goes out while it drives, but holds nothing
+    assert a.selected(0.45).name == 'executor'
+    assert a.selected(0.55) is None             # its timeout, not its promise: it died
+    assert not a.promise('executor', 20.0, 1.0)  # a late promise revives nothing
+
+
+def test_a_source_that_only_promises_never_takes_over():
+    for lockstepped in (False, True):
+        a = arbiter(lockstepped=lockstepped)
+        a.command('teleop', 0.0)                 # the operator drove, then let go
+        for t in range(15):
+            a.command('executor', 1.5 + t * 0.05)
+            assert not a.promise('teleop', 5.0, 1.5 + t * 0.05)  # promises, no commands
+            assert a.selected(1.5 + t * 0.05).name == 'executor'
 
 
 def test_the_higher_priority_takes_over_and_hands_back_after_its_timeout():
@@ -26,7 +45,7 @@ def test_the_higher_priority_takes_over_and_hands_back_after_its_timeout():
 
 
 def test_a_promise_keeps_its_source_until_it_ends_then_the_timeout_counts():
-    a = arbiter()
+    a = arbiter(lockstepped=True)
     assert not a.promise('executor', 2.0, 0.0)  # no command yet: a promise alone never drives
     assert a.command('executor', 0.0)
     assert a.promise('executor', 2.0, 0.0)      # it drives: the promise goes out
@@ -34,7 +53,7 @@ def test_a_promise_keeps_its_source_until_it_ends_then_the_timeout_counts():
     assert a.selected(2.45).name == 'executor'  # then its timeout, 0.5 s
     assert a.selected(2.55) is None
     assert a.command('teleop', 2.6) and not a.promise('executor', 9.0, 2.6)  # masked
-    b = arbiter()
+    b = arbiter(lockstepped=True)
     b.command('executor', 0.0)
     b.promise('executor', 5.0, 0.0)
     b.promise('executor', 0.1, 0.1)  # withdrawn (a driver handing over): timeout as usual

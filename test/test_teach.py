@@ -33,6 +33,9 @@ def test_teach_lock_steps_off_real_time_and_runs_free_at_it():
     real = node_parameters(TeachSettings(world='mujoco'), 's')['base_sim']
     assert not real['lockstep'] and not real['publish_clock'] and 'time_step' not in real
     assert real['world'] == 'mujoco'
+    # the mux trusts the drivers' promises only while base_sim is lock-stepped
+    assert node_parameters(TeachSettings(speed=3.0), 's')['cmd_vel_mux']['lockstepped_base']
+    assert not node_parameters(TeachSettings(), 's')['cmd_vel_mux']['lockstepped_base']
     with pytest.raises(InputError, match='--speed'):
         TeachSettings(world='mujoco', speed=2.0).check()
     with pytest.raises(InputError, match='--world'):

@@ -173,7 +173,7 @@ class Demo:
                             **({'max_trial_share': self.args.max_trial_share}
                                if self.args.max_trial_share is not None else {}),
                             world=world_id(self.world, self.room_path, self.model_path)),
-            'cmd_vel_mux': dict(common),
+            'cmd_vel_mux': dict(common, lockstepped_base=self.lockstep),
             'scan_bumper': dict(common),
             'policy_executor': dict(common, enabled=False, command_horizon=self.horizon,
                                     reaction_control=self.reaction_control),

@@ -82,7 +82,7 @@ def node_parameters(settings, session):
                           'real_time_factor': settings.speed,
                           'bumps_per_presentation': settings.bumps},
                          **({'time_step': LOCKSTEP_TIME_STEP} if sim else {})),
-        'cmd_vel_mux': {'use_sim_time': sim},
+        'cmd_vel_mux': {'use_sim_time': sim, 'lockstepped_base': sim},
         'teleop_recorder': dict(common, session_dir=settings.session_dir,
                                 session_name=session),
         'learner': {'checkpoint': os.path.join(settings.session_dir,

@@ -16,9 +16,12 @@ Publishes: ``cmd_vel_out`` (the same type; remap it to the base's ``cmd_vel``) a
 ``cmd_vel_source`` (std_msgs/String, latched: the name of the source now driving,
 empty when none is), which the recorder uses to mark who decided each reaction.
 Command horizons: each source's ``<topic>_horizon`` (geometry_msgs/TwistStamped,
-the promise that its command holds until ``header.stamp``) keeps that source from
-expiring before then (at most ``MAX_PROMISE`` s ahead), and goes out on
-``cmd_vel_out_horizon`` while the source drives.
+the promise that its command holds until ``header.stamp``) goes out on
+``cmd_vel_out_horizon`` while the source drives. Only with ``lockstepped_base`` (a
+lock-stepped simulator, whose clock jumps over a promised stretch) does it keep that
+source from expiring before then (at most ``MAX_PROMISE`` s ahead); on a robot, the
+default, a source that stops sending commands expires after its timeout whatever it
+promised, and a zero twist goes out. A promise never selects a source.
 Arbitration: :mod:`bumper_mdp.robot.mux`.
 """
 
@@ -41,7 +44,7 @@ DEFAULT_TOPICS = ((EXECUTOR_SOURCE, 'executor_cmd_vel', 0.5, 10),
                   (TELEOP_SOURCE, 'teleop_cmd_vel', 0.5, 100))
 DEFAULT_LOCKS = (('pause_executor', 'pause_executor', 0.0, 50),)
 #: How often the selection is checked for a source that timed out (Hz).
-CHECK_RATE = 20.0
+CHECK_RATE = 50.0
 #: The furthest ahead a source's promise keeps it from expiring (s).
 MAX_PROMISE = 10.0
 
@@ -49,6 +52,9 @@ MAX_PROMISE = 10.0
 #: Its fixed parameters; each source and lock has three more (``input_spec``).
 PARAMETERS = (
     Param('enable_stamped_cmd_vel', False, 'sources and output are TwistStamped'),
+    Param('lockstepped_base', False, 'the base is a simulator lock-stepped on simulated '
+          'time: a promise (<topic>_horizon) keeps its source from expiring until it ends '
+          '(false: a robot, a source expires after its timeout whatever it promised)'),
     Param('max_linear_speed', MAX_LINEAR_SPEED, 'commands going out are clipped to this '
           'speed (m/s)', float_range=(0.01, 10.0)),
     Param('max_angular_speed', MAX_ANGULAR_SPEED, 'commands going out are clipped to this '
@@ -79,7 +85,7 @@ class CmdVelMux(Node):
                    for d in self.configured('topics', DEFAULT_TOPICS)]
         locks = [self.declare_input('locks', *d)
                  for d in self.configured('locks', DEFAULT_LOCKS)]
-        self.arbiter = Arbiter(sources, locks)
+        self.arbiter = Arbiter(sources, locks, values['lockstepped_base'])
         self.out = self.create_publisher(self.msg_type, 'cmd_vel_out', STREAM_QOS)
         self.source_pub = self.create_publisher(String, 'cmd_vel_source', LATCHED_QOS)
         self.horizon_out = self.create_publisher(TwistStamped, 'cmd_vel_out_horizon',

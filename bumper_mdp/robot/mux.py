@@ -13,8 +13,12 @@ only its commands go out.
 One difference from twist_mux, on purpose: when the selection falls to nobody (every
 source expired or masked) one zero command goes out, so a base whose own command
 timeout is long stops at once. And a source may promise that its command holds
-until a time (a command horizon): it does not expire before that time, so a
-lock-stepped simulator whose clock jumps over the stretch finds it still selected.
+until a time (a command horizon). On a robot (the default) a promise changes
+nothing: a source that stops sending commands expires after its timeout, whatever it
+promised, so a dead driver never keeps the robot moving. Only with a lock-stepped
+simulator (``lockstepped``), whose clock jumps over the stretch in one step, does a
+promise keep its source from expiring until it ends. Either way a promise never
+selects a source: one from a source that has expired is ignored.
 """
 
 from dataclasses import dataclass
@@ -80,8 +84,9 @@ def check_input(name, topic, timeout, priority):
 class Arbiter:
     """Chooses which source drives; feed it messages, ask it what goes out."""
 
-    def __init__(self, sources, locks=()):
+    def __init__(self, sources, locks=(), lockstepped=False):
         self.sources, self.locks = list(sources), list(locks)
+        self.lockstepped = lockstepped  # promises keep sources alive (see the module)
         names = [s.name for s in self.sources] + [lk.name for lk in self.locks]
         if len(set(names)) != len(names):
             raise InputError('topics', names, 'names must be unique')
@@ -115,10 +120,14 @@ class Arbiter:
         Take source ``name``'s promise that its command holds until ``until``.
 
         Returns whether the promise goes out (its source drives now). A promise is
-        bounded by the caller; it never makes a source that sent no command drive.
+        bounded by the caller. It keeps its source from expiring only when the base is
+        ``lockstepped``, and never revives one that expired or sent no command.
         """
         source = self._find(self.sources, name)
-        source.hold = until
+        if source.stamp == -math.inf or source.expired(now):
+            return False
+        if self.lockstepped:
+            source.hold = until
         return self.selected(now) is source
 
     def lock(self, name, value, now):
