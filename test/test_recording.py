@@ -121,6 +121,32 @@ def test_service_mode_and_operator_score():
         c.score(1.0)
 
 
+def test_ending_by_service_while_the_robot_drives_on_ends_at_the_next_bump():
+    # the documented service mode: end_presentation after a decided reaction, while the
+    # robot cruises, once raised IndexError and killed the recorder
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=0)
+    d = Drive(c)
+    c.start()
+    d.forward(1.0)
+    d.bump('left_bumper')
+    d.react(1.5)
+    d.forward(1.0)                 # decided: back_turn_left; its outcome is not known yet
+    assert c.end() is False        # it ends at the next bump
+    assert c.finished == []
+    d.forward(1.0)
+    d.bump('right_bumper')
+    d.sample(0.0, 0.0)
+    (f,) = c.finished
+    assert f.presentation.states == (0, 1) and f.presentation.decisions == (0,)
+    assert f.ended_by == 'service' and f.presentation.payoff == pytest.approx(2.0)
+    d.react(1.5)
+    d.forward(1.0)
+    d.bump('left_bumper')
+    assert c.current is None and len(c.finished) == 1  # not recording until started
+    with pytest.raises(InputError, match='end_presentation'):
+        c.end()
+
+
 def test_coverage_payoff_and_bad_input():
     c = PresentationCutter(STATES, DECISIONS, ANGLES, 1, payoff='coverage')
     d = Drive(c)

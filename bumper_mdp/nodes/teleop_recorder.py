@@ -314,13 +314,19 @@ class TeleopRecorder(Node):
                             response)
 
     def on_end(self, request, response):
-        return self.trigger(self.cutter.end, 'presentation ended', response)
+        return self.trigger(self.cutter.end, 'presentation ended', response,
+                            later='presentation ends at the next bump (the outcome of '
+                            'its last decision)')
 
-    def trigger(self, action, done, response):
-        """Run a service's action; a refusal becomes ``success: false`` with the reason."""
+    def trigger(self, action, done, response, later=None):
+        """
+        Run a service's action; a refusal becomes ``success: false`` with the reason.
+
+        An action that returns False was taken to be done later (``later`` says when).
+        """
         try:
-            action()
-            response.success, response.message = True, done
+            now = action() is not False
+            response.success, response.message = True, done if now else later
         except InputError as e:
             response.success, response.message = False, str(e)
         self.flush()

@@ -82,6 +82,7 @@ class OpenPresentation:
     ended_by: str = 'bumps'  # or 'service', 'bump without reaction', 'odometry lost',
     #                          'unclear reaction'
     unclear_turn: Optional[float] = None  # rad, the turn that was no decision
+    end_pending: bool = False  # ended by service before its last decision's outcome
 
 
 @dataclass(frozen=True)
@@ -254,7 +255,10 @@ class PresentationCutter:
             self._current.states.append(i)
             self._current.times.append(t)
             self._current.covered.append(self._coverage)
-            if self.per_presentation and \
+            if self._current.end_pending:
+                self._current.ended_by = 'service'
+                self._close(t)
+            elif self.per_presentation and \
                     len(self._current.decisions) >= self.per_presentation:
                 self._close(t)
         if self._current is None and self.recording:
@@ -289,18 +293,29 @@ class PresentationCutter:
         self.recording = True
 
     def end(self):
-        """End the running presentation at its last decided bump (service mode)."""
+        """
+        End the running presentation at its last decided bump (service mode).
+
+        Returns whether it ended now. Called while the robot drives on from its last
+        decision, whose outcome (the state of the next bump) is not known yet, it ends
+        at that next bump instead, which is its last state; a reaction still running is
+        no decision.
+        """
         cur = self._current
         if cur is None or not cur.decisions:
             raise InputError('end_presentation', None if cur is None else 0,
                              'no presentation with at least one decision is running')
-        self._waiting.clear()  # bumps after its end belong to no presentation
+        self.recording = self.per_presentation > 0
         n = len(cur.decisions)
+        if len(cur.times) <= n:  # its last decision's next bump has not come yet
+            cur.end_pending = True
+            return False
+        self._waiting.clear()  # bumps after its end belong to no presentation
         del cur.states[n + 1:]
         self._reaction = None
         cur.ended_by = 'service'
         self._close(cur.times[n])
-        self.recording = self.per_presentation > 0
+        return True
 
     # -- internals -----------------------------------------------------------------------
     def _sample_at(self, t):
