@@ -77,11 +77,13 @@
 
 /**/scan_bumper:
   ros__parameters: {}
-  # Virtual bumpers from sensor_msgs/LaserScan: the zone names are the states.
-  # Per zone (defaults fit a 0.17 m robot with its lidar at the centre):
-  # zones.left_bumper.{min_angle: 0.0, max_angle: 1.5708, distance: 0.25,
-  #                    release_distance: 0.30}, right_bumper: -1.5708 .. 0.0.
-  # zones: [left_bumper, right_bumper]
+  # Virtual bumpers from sensor_msgs/LaserScan: the zone names are the states, those
+  # configured here (defaults fit a 0.17 m robot with its lidar at the centre):
+  # zones:
+  #   left_bumper: {min_angle: 0.0, max_angle: 1.5708, distance: 0.25,
+  #                 release_distance: 0.30}
+  #   right_bumper: {min_angle: -1.5708, max_angle: 0.0, distance: 0.25,
+  #                  release_distance: 0.30}
   # bump_repeat: 2.0
 
 /**/policy_executor:

@@ -14,7 +14,7 @@ from bumper_mdp.mdp.direct import METHODS
 from bumper_mdp.mdp.exploration import EXPLORATION
 from bumper_mdp.mdp.inverse import REGRESSORS
 from bumper_mdp.mdp.session import STEP_PAYOFFS
-from bumper_mdp.nodes.common import declare, declare_names, declare_params, Param
+from bumper_mdp.nodes.common import declare_names, declare_params, Param
 from bumper_mdp.robot.discovery import (
     DEFAULT_RANGE, DEFAULT_RESOLUTION, DEFAULT_TRIAL_SHARE, ReactionSpace)
 from bumper_mdp.robot.learning import LearnerSettings, OnlineLearner, PUBLISH_WHEN
@@ -87,9 +87,12 @@ NODE = (
           'when there is no checkpoint'),
 )
 
-#: Unset unless given: the reaction space as a list (a double array has no default).
-REACTION_ANGLES = ('reaction_angles', 'reaction space as a list of turns (rad, + = '
-                   'left); unset: reaction_range and reaction_resolution')
+#: The reaction space as a list. Its default, [0.0] (a turn of 0 is no reaction), means
+#: unset: rcl has no empty double array, and a parameter with no value is left out of
+#: ``ros2 param dump`` (and empties any request that names it).
+REACTION_ANGLES = Param('reaction_angles', [0.0], 'reaction space as a list of turns (rad, '
+                        '+ = left); [0.0]: unset, reaction_range and reaction_resolution')
+UNSET_ANGLES = [0.0]
 
 
 def learner_settings(states, decisions, values, listed=None):
@@ -110,12 +113,11 @@ def learner_settings(states, decisions, values, listed=None):
 
 def declare_learning(node) -> LearnerSettings:
     """Declare the names and the read-only :data:`LEARNING` parameters; return the settings."""
-    from rclpy.parameter import Parameter
     states, decisions = declare_names(node)
-    values = declare_params(node, LEARNING)
-    listed = declare(node, REACTION_ANGLES[0], Parameter.Type.DOUBLE_ARRAY,
-                     REACTION_ANGLES[1], read_only=True)
-    return learner_settings(states, decisions, values, listed)
+    values = declare_params(node, LEARNING + (REACTION_ANGLES,))
+    listed = list(values.pop(REACTION_ANGLES.name))
+    return learner_settings(states, decisions, values,
+                            None if listed == UNSET_ANGLES else listed)
 
 
 def declare_choices(node, core: OnlineLearner, changed) -> None:

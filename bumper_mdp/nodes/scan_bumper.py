@@ -6,13 +6,15 @@ takes a lidar driver's scan and base_sim's alike). Publishes ``bumper``
 (std_msgs/Header, the same contract as a real bumper: one message per new contact,
 ``frame_id`` the zone's name = the state, ``stamp`` the scan's stamp).
 
-Zones (:mod:`bumper_mdp.robot.scan_zones`): ``zones`` lists their names (default
-``left_bumper``, ``right_bumper``); per zone ``zones.<name>.min_angle`` and
+Zones (:mod:`bumper_mdp.robot.scan_zones`): per zone ``zones.<name>.min_angle`` and
 ``.max_angle`` (rad in the scan's frame, REP 103: 0 ahead, + to the left),
 ``.distance`` (fires below it, m) and ``.release_distance`` (re-arms above it:
-hysteresis). The defaults fire 8 cm before a 0.17 m robot with its lidar at the
-centre touches. ``bump_repeat`` (runtime): seconds after which a zone still pressed
-fires again (0: never).
+hysteresis), flat or nested in a YAML file as twist_mux's ``topics``. The zones are
+the names so configured (sorted), or those ``zone_names`` lists, or by default
+``left_bumper`` and ``right_bumper``; a zone configured but not listed is refused.
+The defaults fire 8 cm before a 0.17 m robot with its lidar at the centre touches.
+``bump_repeat`` (runtime): seconds after which a zone still pressed fires again (0:
+never).
 """
 
 from rclpy.node import Node
@@ -29,9 +31,11 @@ from bumper_mdp.robot.scan_zones import DEFAULT_ZONES, Zone, ZoneDetector
 MAX_BEAMS = 100_000
 
 
-#: Its parameters: the zones' names, then four per zone (``zone_spec``), then this.
-ZONES = Param('zones', [d[0] for d in DEFAULT_ZONES], 'zone names (= the states, bumper '
-              'frame ids)')
+#: Its parameters: the zones' names, then four per zone (``zone_spec``), then this. Not
+#: ``zones``: a list by that name and the ``zones.<name>.*`` could not share a YAML file
+#: (``ros2 param dump``).
+ZONES = Param('zone_names', [''], "zone names (= the states, bumper frame ids); [''] : "
+              'those configured as zones.<name>.*, or left_bumper and right_bumper')
 REPEAT = Param('bump_repeat', 2.0, 'a zone still pressed fires again after this long (s, 0: '
                'never)', writable=True, float_range=(0.0, 600.0))
 
@@ -50,7 +54,7 @@ class ScanBumper(Node):
 
     def __init__(self, **kwargs):
         super().__init__('scan_bumper', **kwargs)
-        names = declare_params(self, (ZONES,))['zones']
+        names = self.zone_names(declare_params(self, (ZONES,))[ZONES.name])
         defaults = {d[0]: d for d in DEFAULT_ZONES}
         zones = []
         for name in names:
@@ -65,6 +69,19 @@ class ScanBumper(Node):
         self.get_logger().info('zones: ' + ', '.join(
             f'{z.name} [{z.min_angle:.2f}, {z.max_angle:.2f}] rad below {z.distance} m'
             for z in zones))
+
+    def zone_names(self, listed):
+        """Return the zones' names: listed, else configured, else the defaults."""
+        configured = sorted({key.split('.')[1] for key in self._parameter_overrides
+                             if key.startswith('zones.') and key.count('.') == 2})
+        listed = [n for n in listed if n]
+        if not listed:
+            return configured or [d[0] for d in DEFAULT_ZONES]
+        unlisted = sorted(set(configured) - set(listed))
+        if unlisted:
+            raise InputError(ZONES.name, listed, f'zones configured but not listed: '
+                             f'{unlisted} (list them too, or leave {ZONES.name} out)')
+        return listed
 
     def on_scan(self, msg):
         """Fire the zone an obstacle entered, if any."""
