@@ -47,8 +47,8 @@ def test_a_dump_loads_back_into_the_same_parameters(ros_node, nodes, tmp_path, n
     from ros_harness import spin_until
     ns = f'/dump_{name}_{len(params)}'
     given = tmp_path / 'given.yaml'  # as a user writes it: nested
-    given.write_text(yaml.safe_dump({'/**': {'ros__parameters': dict(params,
-                                                                      use_sim_time=False)}}))
+    values = dict(params, use_sim_time=False)
+    given.write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}))
     first = nodes(name, params_file=str(given), remaps={'__ns': ns})
     fqn = f'{ns}/{name}'
     assert spin_until(ros_node, lambda: (name, ns) in ros_node.get_node_names_and_namespaces(),
