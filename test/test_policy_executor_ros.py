@@ -32,7 +32,7 @@ class Probe:
     reactions, closed on that odometry, turn what the commands say.
     """
 
-    def __init__(self, node, ns):
+    def __init__(self, node, ns, bump_qos=EVENTS_QOS):
         from nav_msgs.msg import Odometry
         from bumper_mdp.nodes.common import STREAM_QOS
         self.node = node
@@ -41,7 +41,7 @@ class Probe:
         self.twist, self.twist_since = (0.0, 0.0), time.time()
         self.odom_pub = node.create_publisher(Odometry, f'/{ns}/odom', STREAM_QOS)
         self.odom_timer = node.create_timer(0.02, self.publish_odom)
-        self.bump_pub = node.create_publisher(Header, f'/{ns}/bumper', EVENTS_QOS)
+        self.bump_pub = node.create_publisher(Header, f'/{ns}/bumper', bump_qos)
         self.strategy_pub = node.create_publisher(Int32MultiArray, f'/{ns}/strategy', LATCHED_QOS)
         node.create_subscription(TwistStamped, f'/{ns}/cmd_vel', self.on_cmd, 50)
         self.promises = {}  # (v, w) -> the times promised for it (s)
@@ -123,14 +123,14 @@ class Probe:
         return cmds[0], turn, cmds
 
 
-def driving_executor(ros_node, nodes, ns, *initial):
+def driving_executor(ros_node, nodes, ns, *initial, bump_qos=EVENTS_QOS):
     """
     Start an executor in ``/ns`` (``initial``: its initial_strategy) beside a probe.
 
     Returns the probe once the executor drives and said its strategy; fails with its
     output if it does not within 30 s.
     """
-    probe = Probe(ros_node, ns)
+    probe = Probe(ros_node, ns, bump_qos)
     params = dict(FAST, initial_strategy=list(initial)) if initial else FAST
     ex = nodes('policy_executor', params, remaps={'__ns': f'/{ns}'})
     assert spin_until(ros_node, lambda: len(probe.cmds) > 3 and probe.active, 30), \
@@ -147,6 +147,16 @@ def test_reacts_with_the_strategy_decision(ros_node, nodes):
     assert cmds[-1][1] > 0.0 and cmds[-1][2] == 0.0      # and drives on
     # closed on the odometry: the base turned the angle, whenever the commands came
     assert probe.turned() == pytest.approx(math.pi / 2, abs=math.radians(4))
+    first, turn, _ = probe.reaction(probe.bump('right_bumper'))
+    assert first[1] < 0.0 and turn == pytest.approx(-math.pi / 2, abs=0.35)
+
+
+def test_a_best_effort_bumper_publisher_is_heard(ros_node, nodes):
+    # a robot bridge publishes its bumps best effort: a reliable subscription never
+    # matched it, and the executor never reacted
+    from rclpy.qos import qos_profile_sensor_data
+    probe = driving_executor(ros_node, nodes, 'besteffort', 'back_turn_left',
+                             'back_turn_right', bump_qos=qos_profile_sensor_data)
     first, turn, _ = probe.reaction(probe.bump('right_bumper'))
     assert first[1] < 0.0 and turn == pytest.approx(-math.pi / 2, abs=0.35)
 

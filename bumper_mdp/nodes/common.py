@@ -33,6 +33,11 @@ LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 #: Bumper events: never dropped, never replayed to a late joiner (stale contacts).
 EVENTS_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
+#: Subscriptions to ``bumper``: best effort, so they take a robot bridge's best-effort
+#: publisher as well as a reliable one (base_sim, scan_bumper, the relays publish
+#: EVENTS_QOS), which then delivers best effort; loss-free on one machine at bump rates.
+BUMPER_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT,
+                        durability=DurabilityPolicy.VOLATILE)
 #: Finished presentations: kept for a learner that (re)starts late; it drops repeats.
 PRESENTATIONS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
                                durability=DurabilityPolicy.TRANSIENT_LOCAL)

@@ -41,7 +41,7 @@ from std_msgs.msg import Float64MultiArray, Header
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.common import (
-    declare_manoeuvre, declare_names, declare_params, EVENTS_QOS, Param, STREAM_QOS,
+    BUMPER_QOS, declare_manoeuvre, declare_names, declare_params, EVENTS_QOS, Param, STREAM_QOS,
     subscribe)
 from bumper_mdp.nodes.messages import reaction_result_msg, stamp_s, yaw_of
 from bumper_mdp.robot.reactions import (
@@ -124,7 +124,7 @@ class ReactiveDriver(Node):
                                                      STREAM_QOS)
         self.result_pub = self.create_publisher(Float64MultiArray, 'reaction_result',
                                                 EVENTS_QOS)
-        subscribe(self, Header, 'bumper', self.on_bump, EVENTS_QOS)
+        subscribe(self, Header, 'bumper', self.on_bump, BUMPER_QOS)
         # best effort takes a reliable publisher too: any base's odometry
         subscribe(self, Odometry, 'odom', self.on_odom, qos_profile_sensor_data)
         self.create_timer(1.0 / rate, self.on_timer)

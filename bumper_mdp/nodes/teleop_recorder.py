@@ -61,7 +61,7 @@ from bumper_mdp.io.journal import Journal
 from bumper_mdp.io.presentations import (
     load_obj, presentation_to_obj, session_lines)
 from bumper_mdp.nodes.common import (
-    BUMPS, declare_manoeuvre, declare_names, declare_params, EVENTS_QOS, LATCHED_QOS, Param,
+    BUMPER_QOS, BUMPS, declare_manoeuvre, declare_names, declare_params, LATCHED_QOS, Param,
     PAYOFF, PRESENTATIONS_QOS, run, STREAM_QOS, subscribe, WHOLE_STREAM_QOS)
 from bumper_mdp.nodes.messages import stamp_s, yaw_of
 from bumper_mdp.robot.recording import DEFAULT_DEBOUNCE, PresentationCutter
@@ -124,7 +124,7 @@ class TeleopRecorder(Node):
             self.open_files(session_dir)
         self.status_pub = self.create_publisher(String, 'recording', LATCHED_QOS)
         cmd_type = TwistStamped if stamped else Twist
-        subscribe(self, Header, 'bumper', self.on_bump, EVENTS_QOS)
+        subscribe(self, Header, 'bumper', self.on_bump, BUMPER_QOS)
         subscribe(self, Odometry, 'odom', self.on_odom, WHOLE_STREAM_QOS)
         subscribe(self, cmd_type, 'cmd_vel', self.on_cmd_vel, WHOLE_STREAM_QOS)
         subscribe(self, Float64, 'coverage', self.on_coverage, STREAM_QOS)
