@@ -16,6 +16,8 @@ NODES = {
     'keyboard_teleop': 'bumper_mdp.nodes.keyboard_teleop:main',
     'cmd_vel_mux': 'bumper_mdp.nodes.cmd_vel_mux:main',
     'scan_bumper': 'bumper_mdp.nodes.scan_bumper:main',
+    'hazard_relay': 'bumper_mdp.nodes.hazard_relay:main',
+    'kobuki_relay': 'bumper_mdp.nodes.kobuki_relay:main',
 }
 
 setup(

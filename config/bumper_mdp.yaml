@@ -86,6 +86,19 @@
   #                  release_distance: 0.30}
   # bump_repeat: 2.0
 
+/**/hazard_relay:
+  ros__parameters: {}
+  # A Create 3's (TurtleBot 4's) hazard_detection to bumper: its BUMP frames, and the
+  # state each is (a head-on hit counts as left, as in the room world).
+  # frames: [bump_left, bump_front_left, bump_front_center, bump_front_right, bump_right]
+  # states: [left_bumper, left_bumper, left_bumper, right_bumper, right_bumper]
+  # release_timeout: 0.5   # s without a report of a frame: released
+
+/**/kobuki_relay:
+  ros__parameters: {}
+  # A Kobuki's events/bumper to bumper: the state of the left, center, right bumper.
+  # states: [left_bumper, left_bumper, right_bumper]
+
 /**/policy_executor:
   ros__parameters: {}
   # initial_strategy: ['']        # decision names, one per state; [''] waits for one

@@ -1,0 +1,15 @@
+# The PyPI wheels' CMake files name include folders of the machine they were built on
+# (/opt/python/...): drop those that do not exist here from every imported target.
+get_directory_property(_imported IMPORTED_TARGETS)
+foreach(_target IN LISTS _imported)
+  get_target_property(_dirs ${_target} INTERFACE_INCLUDE_DIRECTORIES)
+  if(_dirs)
+    set(_kept "")
+    foreach(_dir IN LISTS _dirs)
+      if(EXISTS "${_dir}" OR _dir MATCHES "^\\$<")
+        list(APPEND _kept "${_dir}")
+      endif()
+    endforeach()
+    set_target_properties(${_target} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_kept}")
+  endif()
+endforeach()
