@@ -19,6 +19,7 @@ robots also get their own ``seed`` (robot I: I - 1). If any node exits, the laun
 saying which: the loop cannot run without it.
 """
 
+import math
 import os
 
 from ament_index_python.packages import get_package_share_directory
@@ -44,12 +45,17 @@ ARGUMENTS = (
     ('lockstep', '', 'with use_sim_time:=true: base_sim steps once per command, so at a '
      'high real_time_factor the robot still does what its nodes command (default: the '
      "parameter file's; base_sim's own: false)", ('', 'true', 'false')),
-    ('operator', 'scripted', 'scripted (teaches by itself) or keyboard (you teach: the '
-     'launch prints the keyboard_teleop command to run in a terminal)',
-     ('scripted', 'keyboard')),
+    ('robot', 'sim', 'sim (base_sim) or a real robot, whose own driver runs: create3 '
+     '(hazard_relay on hazard_detection), kobuki (kobuki_relay on events/bumper) or '
+     'turtlebot3 (scan_bumper on its lidar); no base_sim then (docs/robots.md)',
+     ('sim', 'create3', 'kobuki', 'turtlebot3')),
+    ('operator', '', 'scripted (teaches by itself) or keyboard (you teach: the launch '
+     'prints the keyboard_teleop command to run in a terminal) (default: scripted in '
+     'simulation, keyboard on a real robot)', ('', 'scripted', 'keyboard')),
     ('executor_enabled', '', 'let policy_executor drive from the start (default: the '
-     "parameter file's; the executor's own: false, it runs, takes every new strategy "
-     'and waits)', ('', 'true', 'false')),
+     "parameter file's, else true with the scripted operator, which overrides it while it "
+     'teaches; false with the keyboard: it takes every new strategy and waits until you '
+     'set its enabled)', ('', 'true', 'false')),
     ('sensor', 'bumper', "bumper (the base reports contacts) or scan (scan_bumper makes "
      "bumps of the lidar's scan; base_sim's contacts go to contact_bumper)",
      ('bumper', 'scan')),
@@ -81,10 +87,21 @@ def check(arg):
                          'number of robots, 1 or more')
     if arg['real_time_factor']:
         try:
-            float(arg['real_time_factor'])
+            rtf = float(arg['real_time_factor'])
         except ValueError:
+            rtf = math.nan
+        if not (math.isfinite(rtf) and rtf > 0.0):
             raise ValueError("launch argument real_time_factor:="
-                             f"'{arg['real_time_factor']}': must be a number") from None
+                             f"'{arg['real_time_factor']}': must be a number > 0 "
+                             '(simulated seconds per wall second)')
+    if arg['robot'] != 'sim':
+        for name in ('world', 'use_sim_time', 'real_time_factor', 'lockstep'):
+            if arg[name]:
+                raise ValueError(f"launch argument {name}:='{arg[name]}': only with "
+                                 f"robot:=sim (robot:={arg['robot']} runs on its own clock)")
+        if arg['sensor'] != 'bumper':
+            raise ValueError(f"launch argument sensor:='{arg['sensor']}': only with "
+                             'robot:=sim (robot:=turtlebot3 uses its lidar)')
     return robots
 
 
@@ -111,6 +128,12 @@ def nodes(context):
     """Build the nodes for the arguments given."""
     arg = {name: LaunchConfiguration(name).perform(context) for name, _, _, _ in ARGUMENTS}
     robots = check(arg)
+    robot = arg['robot']
+    operator = arg['operator'] or ('scripted' if robot == 'sim' else 'keyboard')
+    # a PushRosNamespace around this file: the nodes get it from launch_ros, the printed
+    # keyboard command must say it
+    pushed = (context.launch_configurations.get('ros_namespace', '') or '').rstrip('/') \
+        if context is not None else ''
     params = arg['params_file']
     shared = robots > 1 and arg['learner_per_robot'].lower() != 'true'
     given = {k: v.lower() == 'true' for k, v in arg.items()
@@ -125,7 +148,8 @@ def nodes(context):
         base['real_time_factor'] = float(arg['real_time_factor'])
     if 'lockstep' in given:
         base['lockstep'] = given['lockstep']
-    executor = {'enabled': given['executor_enabled']} if 'executor_enabled' in given else {}
+    executor = {'enabled': given['executor_enabled']} if 'executor_enabled' in given else (
+        {'enabled': False} if operator == 'keyboard' else {})  # it waits for you
     # what the learner learns about: its checkpoint is that world's, never another's
     sim_file = file_parameters(params, 'base_sim')
     world = arg['world'] or sim_file.get('world', 'room')
@@ -136,7 +160,8 @@ def nodes(context):
         world in WORLDS and not WORLDS[world].free_running
     mux = {'lockstepped_base': True} if lockstepped else {}
     learner = {'world': world_id(world, sim_file.get('room_file', ''),
-                                 sim_file.get('model_file', ''))}
+                                 sim_file.get('model_file', '')) if robot == 'sim'
+               else f'robot:{robot}'}  # a robot's room is what it learns in
     if arg['exploration']:
         learner['exploration'] = arg['exploration']
     recorder = {}
@@ -155,15 +180,22 @@ def nodes(context):
                     on_exit=Shutdown(reason=f'{executable} exited: the loop cannot run '
                                      'without it'))
     out = []
-    for spec in node_graph(robots, arg['sensor'], arg['operator'], not shared):
+    for spec in node_graph(robots, arg['sensor'], operator, not shared, robot):
         seed = {'seed': spec.robot} if robots > 1 else {}
         if spec.executable == 'keyboard_teleop':
-            robot = f' robot {spec.namespace}' if spec.namespace else ''
-            out.append(LogInfo(msg=f'you teach{robot}: in a terminal run  ' +
-                               keyboard_command(params, sim, spec.remaps, spec.namespace)))
+            which = f' robot {spec.namespace}' if spec.namespace else ''
+            ns = pushed + spec.namespace
+            waits = '' if executor.get('enabled', True) else (
+                f'; policy_executor waits until  ros2 param set {ns}/policy_executor '
+                'enabled true')
+            out.append(LogInfo(msg=f'you teach{which}: in a terminal run  ' +
+                               keyboard_command(params, sim, spec.remaps, ns) + waits))
             continue
+        odom = {} if robot == 'sim' else {  # a robot's odometry comes best effort
+            f'qos_overrides.{pushed}{spec.namespace}/odom.subscription.reliability':
+            'best_effort'}
         overrides = {'base_sim': dict(base, **seed), 'scripted_operator': seed,
-                     'teleop_recorder': recorder, 'policy_executor': executor,
+                     'teleop_recorder': dict(recorder, **odom), 'policy_executor': executor,
                      'cmd_vel_mux': mux,
                      'learner': learner if spec.robot is not None else
                      dict(learner, use_sim_time=False)}.get(spec.executable)

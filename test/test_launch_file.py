@@ -156,6 +156,12 @@ def test_only_the_arguments_given_reach_the_nodes_so_the_file_wins_over_defaults
     ({'robots': 'abc'}, "robots:='abc'"), ({'robots': '0'}, "robots:='0'"),
     ({'world': 'bogus'}, "world:='bogus'"), ({'sensor': 'sonar'}, "sensor:='sonar'"),
     ({'real_time_factor': 'fast'}, "real_time_factor:='fast'"),
+    ({'real_time_factor': '0'}, "real_time_factor:='0'"),
+    ({'real_time_factor': '-2'}, "real_time_factor:='-2'"),
+    ({'robot': 'roomba'}, "robot:='roomba'"),
+    ({'robot': 'create3', 'world': 'room'}, "world:='room'"),
+    ({'robot': 'kobuki', 'use_sim_time': 'true'}, "use_sim_time:='true'"),
+    ({'robot': 'turtlebot3', 'sensor': 'scan'}, "sensor:='scan'"),
     ({'use_sim_time': 'yes'}, "use_sim_time:='yes'")])
 def test_a_bad_argument_is_refused_naming_it(launch_module, args, named):
     with pytest.raises(ValueError, match=re.escape(named)):
@@ -166,7 +172,7 @@ def test_arguments_with_choices_declare_them(launch_module):
     declared = {r.args[0]: r.kwargs
                 for r in launch_module.module.generate_launch_description().args[0] if r.args}
     assert declared['world']['choices'] == ['', *WORLDS]  # every kind base_sim has
-    assert declared['operator']['choices'] == ['scripted', 'keyboard']
+    assert declared['operator']['choices'] == ['', 'scripted', 'keyboard']
     for kwargs in declared.values():  # the default is one of them, as launch requires
         assert 'choices' not in kwargs or kwargs['default_value'] in kwargs['choices']
 
@@ -243,3 +249,38 @@ def test_the_mux_trusts_promises_only_of_a_lock_stepped_base_sim(launch_module):
     assert mux(use_sim_time='true', lockstep='true', world='mujoco') == [
         {'use_sim_time': True}]  # physics never waits
     assert mux(lockstep='true') == []  # without its clock base_sim does not lock-step
+
+
+@pytest.mark.parametrize('robot, sensing', [('create3', 'hazard_relay'),
+                                            ('kobuki', 'kobuki_relay'),
+                                            ('turtlebot3', 'scan_bumper')])
+def test_a_real_robot_gets_its_relay_no_base_sim_and_waits_for_you(launch_module, robot,
+                                                                   sensing):
+    module = launch_module.module
+    nodes = {n['executable']: n for n in launch_module(robot=robot)}
+    assert set(nodes) == {sensing, 'teleop_recorder', 'policy_executor', 'cmd_vel_mux',
+                          'learner'}  # the robot's own driver is its base; you teach
+    assert nodes['policy_executor']['parameters'][1] == {'enabled': False}
+    assert nodes['learner']['parameters'][1] == {'world': f'robot:{robot}'}
+    assert nodes['teleop_recorder']['parameters'][1] == {
+        'qos_overrides./odom.subscription.reliability': 'best_effort'}
+    assert ('cmd_vel_out', 'cmd_vel') in nodes['cmd_vel_mux']['remappings']
+    logs = [r.kwargs['msg'] for r in module.nodes(None) if 'msg' in r.kwargs]
+    assert len(logs) == 1 and 'keyboard_teleop' in logs[0] and 'enabled true' in logs[0]
+    scripted = {n['executable'] for n in launch_module(robot=robot, operator='scripted')}
+    assert 'scripted_operator' in scripted and 'base_sim' not in scripted
+
+
+def test_sim_is_the_default_robot_and_the_keyboard_command_says_a_pushed_namespace(
+        launch_module):
+    assert 'base_sim' in {n['executable'] for n in launch_module()}
+    module = launch_module.module
+    launch_module(operator='keyboard')
+
+    class Context:  # as launch gives it under PushRosNamespace('/lab')
+        launch_configurations = {'ros_namespace': '/lab'}
+    logs = [r.kwargs['msg'] for r in module.nodes(Context()) if 'msg' in r.kwargs]
+    assert '-r __ns:=/lab' in logs[0] and 'ros2 param set /lab/policy_executor' in logs[0]
+    executor = next(n.kwargs for n in module.nodes(Context())
+                    if n.kwargs.get('executable') == 'policy_executor')
+    assert executor['parameters'][1] == {'enabled': False}  # it waits for you

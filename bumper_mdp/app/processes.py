@@ -69,22 +69,35 @@ class NodeSpec:
         return f'{self.namespace}/{self.executable}'.lstrip('/')
 
 
+#: What stands for the robot in each kind of run: the simulated base, or the relay (or
+#: scan_bumper) that makes a real robot's contacts the ``bumper`` events.
+ROBOT_SENSORS = {'sim': (), 'create3': ('hazard_relay',), 'kobuki': ('kobuki_relay',),
+                 'turtlebot3': ('scan_bumper',)}
+ROBOTS = tuple(ROBOT_SENSORS)
+
+
 def node_graph(robots: int = 1, sensor: str = 'bumper', operator: str = 'scripted',
-               learner_per_robot: bool = False) -> List[NodeSpec]:
+               learner_per_robot: bool = False, robot: str = 'sim') -> List[NodeSpec]:
     """
     Return the nodes of the closed loop, as the launch file and the demo start them.
 
-    Per robot (``/robot1``, ... when more than one): base_sim (its contacts on
-    ``contact_bumper`` with ``sensor: scan``, where scan_bumper makes the bumps), the
+    Per robot (``/robot1``, ... when more than one): with ``robot`` ``sim``, base_sim
+    (its contacts on ``contact_bumper`` with ``sensor: scan``, where scan_bumper makes
+    the bumps); on a real robot (:data:`ROBOT_SENSORS`) no base_sim, but what makes its
+    contacts the bumps (a relay, or scan_bumper on a TurtleBot 3's lidar). Then the
     operator (``scripted_operator``, or ``keyboard_teleop``, which a person runs in a
     terminal), teleop_recorder, policy_executor and cmd_vel_mux; the learner per robot,
     or one at the root for the fleet (``learner_per_robot`` false, more than one robot).
     """
+    if robot not in ROBOT_SENSORS:
+        raise InputError('robot', robot, f'must be one of {list(ROBOTS)}')
     shared = robots > 1 and not learner_per_robot
     out = []
     for i in range(robots):
         ns = f'/robot{i + 1}' if robots > 1 else ''
-        names = ['base_sim'] + (['scan_bumper'] if sensor == 'scan' else []) + [
+        base = (['base_sim'] + (['scan_bumper'] if sensor == 'scan' else [])
+                if robot == 'sim' else list(ROBOT_SENSORS[robot]))
+        names = base + [
             'scripted_operator' if operator == 'scripted' else 'keyboard_teleop',
             'teleop_recorder', 'policy_executor', 'cmd_vel_mux'] + \
             ([] if shared else ['learner'])

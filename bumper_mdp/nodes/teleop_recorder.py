@@ -52,6 +52,7 @@ import uuid
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
+from rclpy.qos_overriding_options import QoSOverridingOptions
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64, Header, String
 from std_srvs.srv import Trigger
@@ -125,7 +126,10 @@ class TeleopRecorder(Node):
         self.status_pub = self.create_publisher(String, 'recording', LATCHED_QOS)
         cmd_type = TwistStamped if stamped else Twist
         subscribe(self, Header, 'bumper', self.on_bump, BUMPER_QOS)
-        subscribe(self, Odometry, 'odom', self.on_odom, WHOLE_STREAM_QOS)
+        # reliable, every sample; a robot's best-effort odometry needs the standard
+        # override, qos_overrides./odom.subscription.reliability: best_effort
+        subscribe(self, Odometry, 'odom', self.on_odom, WHOLE_STREAM_QOS,
+                  qos_overriding_options=QoSOverridingOptions.with_default_policies())
         subscribe(self, cmd_type, 'cmd_vel', self.on_cmd_vel, WHOLE_STREAM_QOS)
         subscribe(self, Float64, 'coverage', self.on_coverage, STREAM_QOS)
         subscribe(self, Float64, 'operator_score', self.on_score, STREAM_QOS)
