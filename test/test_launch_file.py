@@ -264,7 +264,10 @@ def test_a_real_robot_gets_its_relay_no_base_sim_and_waits_for_you(launch_module
     assert nodes['learner']['parameters'][1] == {'world': f'robot:{robot}'}
     assert nodes['teleop_recorder']['parameters'][1] == {
         'qos_overrides./odom.subscription.reliability': 'best_effort'}
-    assert ('cmd_vel_out', 'cmd_vel') in nodes['cmd_vel_mux']['remappings']
+    cmd_vel = 'commands/velocity' if robot == 'kobuki' else 'cmd_vel'  # its driver's
+    assert ('cmd_vel_out', cmd_vel) in nodes['cmd_vel_mux']['remappings']
+    assert (robot == 'kobuki') == (('cmd_vel', cmd_vel) in nodes['teleop_recorder'][
+        'remappings'])
     logs = [r.kwargs['msg'] for r in module.nodes(None) if 'msg' in r.kwargs]
     assert len(logs) == 1 and 'keyboard_teleop' in logs[0] and 'enabled true' in logs[0]
     scripted = {n['executable'] for n in launch_module(robot=robot, operator='scripted')}

@@ -74,6 +74,9 @@ class NodeSpec:
 ROBOT_SENSORS = {'sim': (), 'create3': ('hazard_relay',), 'kobuki': ('kobuki_relay',),
                  'turtlebot3': ('scan_bumper',)}
 ROBOTS = tuple(ROBOT_SENSORS)
+#: Where a robot's driver takes its velocity command, where it is not ``cmd_vel``: the
+#: mux publishes there and the recorder listens there.
+ROBOT_CMD_VEL = {'kobuki': 'commands/velocity'}
 
 
 def node_graph(robots: int = 1, sensor: str = 'bumper', operator: str = 'scripted',
@@ -105,6 +108,9 @@ def node_graph(robots: int = 1, sensor: str = 'bumper', operator: str = 'scripte
             remaps = robot_remaps(name, ns, shared)
             if name == 'base_sim' and sensor == 'scan':
                 remaps['bumper'] = 'contact_bumper'
+            if robot in ROBOT_CMD_VEL and name in ('cmd_vel_mux', 'teleop_recorder'):
+                remaps['cmd_vel_out' if name == 'cmd_vel_mux' else 'cmd_vel'] = \
+                    ROBOT_CMD_VEL[robot]
             out.append(NodeSpec(name, ns, remaps, i))
     if shared:
         out.append(NodeSpec('learner', '', {}, None))
