@@ -29,12 +29,15 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- pip only, no rosdep key used: rosbags, mujoco (the physics world) and, for the
-       tests, mcap: pip install rosbags mujoco mcap (README, set-up) -->
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <!-- no rosdep key: mujoco (the physics world, world:=mujoco) and, for the tests, mcap:
+       pip install mujoco mcap (README). Only for robot:=create3 / kobuki, not needed
+       otherwise: irobot_create_msgs, kobuki_ros_interfaces (docs/robots.md) -->
 
   <test_depend>ament_flake8</test_depend>
   <test_depend>ament_pep257</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-pytest-timeout</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-mypy</test_depend>
 

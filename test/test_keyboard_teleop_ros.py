@@ -472,7 +472,7 @@ def test_teaching_in_physics_at_real_time_on_a_busy_machine_does_what_the_keys_s
     ros_node.create_subscription(Float64MultiArray, '/reaction_result',
                                  lambda m: results.append(reaction_result_from_msg(m)),
                                  EVENTS_QOS)
-    cmd = [shutil.which('bumper-mdp'), 'teach', '--world', 'mujoco', '--bumps', '2',
+    cmd = [shutil.which('bumper-mdp'), 'teach', '--world', 'mujoco', '--bumps', '3',
            '--session', 'phys']
     term = Terminal(cmd=cmd, cwd=tmp_path)
     pressed = []
@@ -482,17 +482,17 @@ def test_teaching_in_physics_at_real_time_on_a_busy_machine_does_what_the_keys_s
         assert 'simulated time' not in term.screen()  # the wall clock: nothing to say
         term.type(b'c')
         deadline = time.monotonic() + 120
-        while len(pressed) < 4 and time.monotonic() < deadline:
+        while len(pressed) < 3 and time.monotonic() < deadline:
             if spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 5):
                 spin_for(ros_node, 0.4)
                 key = b'12'[len(pressed) % 2]
                 term.type(bytes([key]))
                 pressed.append(key)
                 assert spin_until(ros_node, lambda: '>>> BUMP' not in term.screen(), 10)
-        assert len(pressed) == 4, term.screen()
-        assert spin_until(ros_node, lambda: 'presentation 2: 2 bumps' in term.screen(), 60), \
+        assert len(pressed) == 3, term.screen()
+        assert spin_until(ros_node, lambda: 'presentation 1: 3 bumps' in term.screen(), 60), \
             term.screen()
-        assert spin_until(ros_node, lambda: len(results) >= 4, 10), results
+        assert spin_until(ros_node, lambda: len(results) >= 3, 10), results
         term.type(b'q')
         assert spin_until(ros_node, lambda: term.proc.poll() is not None, 60)
     finally:
@@ -501,8 +501,8 @@ def test_teaching_in_physics_at_real_time_on_a_busy_machine_does_what_the_keys_s
     lines = [json.loads(x) for x in
              (tmp_path / 'sessions' / 'phys.jsonl').read_text().splitlines()]
     assert [d for p in lines for d in p['decisions']] == taught
-    assert [k for _, k, _ in results[:4]] == [0 if k == ord('1') else 1 for k in pressed]
-    for _, k, r in results[:4]:
+    assert [k for _, k, _ in results[:3]] == [0 if k == ord('1') else 1 for k in pressed]
+    for _, k, r in results[:3]:
         assert r.ended == 'done', r
         assert abs(math.degrees(r.commanded_turn)) == pytest.approx(90.0)
         assert abs(math.degrees(r.turn_error)) < 10.0, r

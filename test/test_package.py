@@ -56,14 +56,16 @@ def imported_modules(path):
 #: (None: no rosdep key, pip only: the README's ROS install says so).
 ROSDEP_KEYS = {'numpy': 'python3-numpy', 'scipy': 'python3-scipy', 'yaml': 'python3-yaml',
                'matplotlib': 'python3-matplotlib', 'hypothesis': 'python3-hypothesis',
-               'pytest': 'python3-pytest', 'mypy': 'python3-mypy', 'rosbags': None,
-               'mcap': None}
+               'pytest': 'python3-pytest', 'mypy': 'python3-mypy',
+               'rosbags': 'python3-rosbags-pip', 'mcap': None, 'mujoco': None}
 
 
 def test_package_xml_declares_every_python_module_imported():
     root = ET.parse(ROOT / 'package.xml').getroot()
     exec_deps = {e.text for e in root.findall('exec_depend')}
     test_deps = {e.text for e in root.findall('test_depend')}
+    # pytest.ini's timeout is pytest-timeout's: colcon test needs the plugin too
+    assert 'python3-pytest-timeout' in test_deps
     pip_line = next(line for line in (ROOT / 'README.md').read_text().splitlines()
                     if line.startswith('pip install '))
     for folder, declared in (('bumper_mdp', exec_deps), ('test', exec_deps | test_deps)):

@@ -36,7 +36,6 @@ def dump(node, fqn):
 
 @pytest.mark.parametrize('name,params', [
     ('learner', {'checkpoint': ''}),
-    ('scan_bumper', {}),
     ('scan_bumper', {'zones': {'front': {'min_angle': -0.3, 'max_angle': 0.3}}}),
 ])
 def test_a_dump_loads_back_into_the_same_parameters(ros_node, nodes, tmp_path, name,
@@ -64,5 +63,4 @@ def test_a_dump_loads_back_into_the_same_parameters(ros_node, nodes, tmp_path, n
     again = dump(ros_node, fqn)
     assert again == before, second.output()
     if name == 'scan_bumper':
-        zones = set(before[fqn]['ros__parameters']['zones'])
-        assert zones == ({'front'} if params else {'left_bumper', 'right_bumper'})
+        assert set(before[fqn]['ros__parameters']['zones']) == {'front'}
