@@ -40,3 +40,17 @@ def test_far_behind_it_skips_and_counts_what_it_skipped(make_node):
     sim, _, _ = stepped(make_node, MAX_CATCH_UP + 2.0)
     assert sim._steps - sim._skipped == int(MAX_CATCH_UP / sim.dt)
     assert sim._skipped * sim.dt == pytest.approx(2.0, abs=2 * sim.dt)
+
+
+def test_a_command_from_before_the_clock_jumped_back_has_expired(make_node):
+    # on an external /clock that jumped back 20 s, base_sim drove on for 25 s (1.19 m)
+    sim = make_node(BaseSim)
+    sim.odom_pub.publish = lambda msg: None
+    now = sim.now().nanoseconds * 1e-9
+    sim.cmd, sim.cmd_time = (0.25, 0.0), now + 20.0  # taken 20 s "later" than now
+    x0 = sim.world.x
+    sim.advance(now)
+    assert sim.world.x == x0  # expired: it stands
+    sim.cmd_time = now
+    sim.advance(now + sim.dt)
+    assert sim.world.x > x0   # a fresh one drives

@@ -400,8 +400,10 @@ class BaseSim(Node):
     def advance(self, t):
         """Move the world by one time step ending at ``t`` s; return the new bump or None."""
         v, w = self.cmd
-        if self.timeout > 0.0 and t - self.cmd_time > self.timeout:
-            v = w = 0.0  # a dead teleop never leaves the base driving
+        if self.timeout > 0.0 and (t - self.cmd_time > self.timeout or t < self.cmd_time):
+            # a dead teleop never leaves the base driving; nor does a command taken
+            # before an external clock jumped back (it is stamped in the future)
+            v = w = 0.0
         fired = self.world.step(v, w, self.dt)
         if fired is not None:
             self.cmd = (0.0, 0.0)  # stop on contact until the next command
