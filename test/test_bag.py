@@ -58,3 +58,32 @@ def test_what_is_no_bag_is_refused_naming_it(tmp_path):
     (tmp_path / 'empty').mkdir()
     with pytest.raises(InputError, match='not a readable rosbag2'):
         read_bag_presentations(tmp_path / 'empty', *NAMES)
+
+
+def test_a_topic_is_offered_on_replay_with_the_qos_it_was_recorded_for(tmp_path):
+    # ros2 bag play offered the bag's presentations volatile, and the learner's
+    # transient-local subscription never matched: nothing reached it
+    from rosbags.interfaces import QosDurability, QosReliability
+    from rosbags.rosbag2 import Reader
+    from bumper_mdp.io.bag import TopicQos
+    bag = BagWriter(tmp_path / 'b')
+    bag.write('/presentations', 'std_msgs/msg/String', string_cdr('{}'), 1,
+              TopicQos(reliable=True, transient_local=True, depth=1000))
+    bag.write('/odom_like', 'std_msgs/msg/String', string_cdr('x'), 2)
+    bag.close()
+    assert 'offered_qos_profiles' in (tmp_path / 'b' / 'metadata.yaml').read_text()
+    with Reader(tmp_path / 'b') as reader:
+        offered = {c.topic: c.ext.offered_qos_profiles for c in reader.connections}
+    (qos,) = offered['/presentations']
+    assert qos.durability == QosDurability.TRANSIENT_LOCAL and qos.depth == 1000
+    assert qos.reliability == QosReliability.RELIABLE
+    assert offered['/odom_like'] == []
+
+
+def test_the_recorder_offers_its_topics_as_its_nodes_publish_them():
+    from bumper_mdp.nodes.teleop_recorder import replay_qos
+    assert replay_qos('presentations').transient_local  # as the learner subscribes
+    assert replay_qos('cmd_vel_source').transient_local and \
+        replay_qos('cmd_vel_source').depth == 1
+    assert not replay_qos('bumper').transient_local and replay_qos('bumper').reliable
+    assert not replay_qos('odom').transient_local

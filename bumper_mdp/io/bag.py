@@ -8,6 +8,7 @@ presentation flushes a chunk to disk; the summary and ``metadata.yaml`` are writ
 when the recorder stops.
 """
 
+from dataclasses import dataclass
 import json
 import os
 
@@ -41,8 +42,34 @@ def chunk_storage(writer):
     return storage
 
 
+@dataclass(frozen=True)
+class TopicQos:
+    """The QoS a topic is offered with on replay (rosbag2's ``offered_qos_profiles``)."""
+
+    reliable: bool = True
+    transient_local: bool = False
+    depth: int = 10
+
+    def rosbags(self):
+        """Return it as a rosbags ``Qos`` (rmw's numbering; no deadline, no lifespan)."""
+        from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                        QosReliability, QosTime)
+        never = QosTime(0, 0)
+        return Qos(QosHistory.KEEP_LAST, self.depth,
+                   QosReliability.RELIABLE if self.reliable else QosReliability.BEST_EFFORT,
+                   QosDurability.TRANSIENT_LOCAL if self.transient_local
+                   else QosDurability.VOLATILE, never, never, QosLiveliness.AUTOMATIC, never,
+                   False)
+
+
 class BagWriter:
-    """Write raw CDR messages per topic; ``flush()`` puts what was written on disk."""
+    """
+    Write raw CDR messages per topic; ``flush()`` puts what was written on disk.
+
+    Each topic's first ``write`` may say the QoS it is to be played back with
+    (:class:`TopicQos`): ``ros2 bag play`` then offers it, so a transient-local
+    subscriber (the learner's ``presentations``) matches the player.
+    """
 
     def __init__(self, path):
         self.path = str(path)
@@ -51,11 +78,13 @@ class BagWriter:
         self._storage = chunk_storage(self._writer)
         self._connections = {}
 
-    def write(self, topic, msgtype, data, stamp_ns):
+    def write(self, topic, msgtype, data, stamp_ns, qos=None):
         """Write one serialized message (``msgtype`` like ``std_msgs/msg/Header``)."""
         conn = self._connections.get(topic)
         if conn is None:
-            conn = self._writer.add_connection(topic, msgtype, typestore=TYPESTORE)
+            conn = self._writer.add_connection(
+                topic, msgtype, typestore=TYPESTORE,
+                offered_qos_profiles=() if qos is None else (qos.rosbags(),))
             self._connections[topic] = conn
         self._writer.write(conn, int(stamp_ns), bytes(data))
 

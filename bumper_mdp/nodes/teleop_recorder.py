@@ -62,8 +62,9 @@ from bumper_mdp.io.journal import Journal
 from bumper_mdp.io.presentations import (
     load_obj, presentation_to_obj, session_lines)
 from bumper_mdp.nodes.common import (
-    BUMPER_QOS, BUMPS, declare_manoeuvre, declare_names, declare_params, LATCHED_QOS, Param,
-    PAYOFF, PRESENTATIONS_QOS, run, STREAM_QOS, subscribe, WHOLE_STREAM_QOS)
+    BUMPER_QOS, BUMPS, declare_manoeuvre, declare_names, declare_params, EVENTS_QOS,
+    LATCHED_QOS, Param, PAYOFF, PRESENTATIONS_QOS, run, STREAM_QOS, subscribe,
+    WHOLE_STREAM_QOS)
 from bumper_mdp.nodes.messages import stamp_s, yaw_of
 from bumper_mdp.robot.recording import DEFAULT_DEBOUNCE, PresentationCutter
 
@@ -91,6 +92,21 @@ PARAMETERS = (
     Param('discover', False, 'reaction discovery: record the turn of every reaction '
           '(turns), and take a turn between two decisions as the nearest one'),
 )
+
+
+#: The QoS each recorded topic is published with by the package's nodes: what the bag
+#: offers on replay (any other topic: a stream's).
+REPLAY_QOS = {'presentations': PRESENTATIONS_QOS, 'bumper': EVENTS_QOS,
+              'cmd_vel_source': LATCHED_QOS}
+
+
+def replay_qos(topic):
+    """Return the bag's record of the QoS ``topic`` is offered with on replay."""
+    from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+    from bumper_mdp.io.bag import TopicQos
+    profile = REPLAY_QOS.get(topic, STREAM_QOS)
+    return TopicQos(profile.reliability == ReliabilityPolicy.RELIABLE,
+                    profile.durability == DurabilityPolicy.TRANSIENT_LOCAL, profile.depth)
 
 
 class TeleopRecorder(Node):
@@ -196,13 +212,18 @@ class TeleopRecorder(Node):
         self.cutter.turn_angles = list(angles)
 
     def record(self, topic, msgtype, msg):
-        """Write a received message to the bag under its resolved topic name."""
+        """
+        Write a received message to the bag under its resolved topic name.
+
+        With the QoS its nodes publish it with (:data:`REPLAY_QOS`), so that ``ros2 bag
+        play`` offers the same: ``presentations`` transient local, as the learner wants.
+        """
         if self.bag is not None:
             name = self.topics.get(topic)
             if name is None:
                 name = self.topics[topic] = self.resolve_topic_name(topic)
             self.bag.write(name, msgtype, serialize_message(msg),
-                           self.get_clock().now().nanoseconds)
+                           self.get_clock().now().nanoseconds, replay_qos(topic))
 
     # -- inputs --------------------------------------------------------------------------
     # Each handler validates first and records only what it took: a refused message
