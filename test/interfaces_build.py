@@ -18,7 +18,7 @@ import sys
 from conftest import ROOT
 
 SOURCES = ROOT / 'test' / 'interfaces'
-PACKAGES = ('irobot_create_msgs', 'kobuki_ros_interfaces')
+PACKAGES = ('irobot_create_msgs', 'kobuki_ros_interfaces', 'tf2_msgs')
 
 
 def build():

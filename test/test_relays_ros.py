@@ -14,7 +14,7 @@ from rclpy.qos import qos_profile_sensor_data
 from std_msgs.msg import Header
 
 from bumper_mdp.nodes.common import EVENTS_QOS
-from interfaces_build import build, use
+from interfaces_build import build, PACKAGES, use
 from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros
@@ -23,7 +23,15 @@ pytestmark = pytest.mark.ros
 @pytest.fixture(scope='module')
 def robot_msgs():
     """Build the message packages; return the environment a relay needs for them."""
-    return use(build())
+    import sys
+    saved_env, saved_path = dict(os.environ), list(sys.path)
+    yield use(build())
+    # later tests in this worker see the venv as it is: no tf2_msgs, no robots' messages
+    os.environ.clear()
+    os.environ.update(saved_env)
+    sys.path[:] = saved_path
+    for name in [m for m in sys.modules if m.split('.')[0] in PACKAGES]:
+        del sys.modules[name]
 
 
 def relay(ros_node, nodes, robot_msgs, name, ns):
@@ -102,3 +110,19 @@ def test_a_relay_without_its_message_package_says_how_to_get_it(nodes):
     proc = nodes('hazard_relay')
     assert proc.proc.wait(60) == 2
     assert 'irobot_create_msgs' in proc.output() and 'apt install' in proc.output()
+
+
+def test_base_sim_publishes_tf_for_rviz(ros_node, nodes, robot_msgs):
+    # no TF was published: RViz could place neither base_link nor base_scan
+    from tf2_msgs.msg import TFMessage
+    from bumper_mdp.nodes.common import LATCHED_QOS
+    tf, static = [], []
+    ros_node.create_subscription(TFMessage, '/tf', tf.append, 100)
+    ros_node.create_subscription(TFMessage, '/tf_static', static.append, LATCHED_QOS)
+    sim = nodes('base_sim', {'world': 'room'}, env=dict(os.environ, **robot_msgs))
+    assert spin_until(ros_node, lambda: len(tf) >= 5 and static, 30), sim.output()
+    (scan,) = static[0].transforms
+    assert (scan.header.frame_id, scan.child_frame_id) == ('base_link', 'base_scan')
+    odom = tf[-1].transforms[0]
+    assert (odom.header.frame_id, odom.child_frame_id) == ('odom', 'base_link')
+    assert odom.header.stamp.sec > 0 and odom.transform.rotation.w != 0.0

@@ -43,12 +43,15 @@ def robot_remaps(node, namespace, shared_learner):
     Return ``node``'s remaps for a robot in ``namespace`` ('' : the only robot).
 
     The mux wiring (:data:`REMAPS`), the robot's own simulated clock
-    (``/clock`` -> ``<ns>/clock``) and, with a shared learner, its topics at the
+    (``/clock`` -> ``<ns>/clock``) and TF (base_sim's ``/tf`` -> ``<ns>/tf``, as
+    multi-robot setups keep one tree per robot) and, with a shared learner, its topics at the
     root (:data:`FLEET_SHARED`). The learner of a fleet itself is at the root.
     """
     out = dict(REMAPS.get(node, {}))
     if namespace:
         out['/clock'] = f'{namespace}/clock'
+        if node == 'base_sim':  # each robot's frames in its own TF tree
+            out.update({'/tf': f'{namespace}/tf', '/tf_static': f'{namespace}/tf_static'})
         if shared_learner:
             out.update({name: f'/{name}' for name in FLEET_SHARED})
     return out

@@ -27,6 +27,9 @@ Publishes:
   simulated lidar at the robot's centre in ``scan_frame``, like a TurtleBot 3's LDS
   by default (360 beams from 0 rad = ahead counter-clockwise, 0.12-3.5 m, 5 Hz);
   +inf where a beam hits nothing (REP 117). ``scan_bumper`` turns it into bumps.
+  ``/tf`` (tf2_msgs/TFMessage): ``odom`` -> ``base_link`` with each odometry message,
+  and ``/tf_static`` (latched): ``base_link`` -> ``base_scan`` (worlds with a lidar),
+  so RViz places both; none where tf2_msgs is not installed (the PyPI venv).
 Services:
   ``~/reset`` (std_srvs/Trigger): put the world back, with the current ``seed``.
 Lockstep (with ``publish_clock`` and ``lockstep``): the world advances one time step
@@ -208,6 +211,7 @@ class BaseSim(Node):
         self.truth_pub = self.create_publisher(Odometry, 'ground_truth', STREAM_QOS) \
             if hasattr(self.world, 'truth') else None
         self.sim_time = 0.0 if self.publish_clock else None
+        self.tf_pub = self.static_tf()
         self._last_odom = -math.inf
         self._last_coverage = (None, -math.inf)  # (area, time) last published
         self._last_markers = -math.inf
@@ -457,6 +461,31 @@ class BaseSim(Node):
                                    f'{self.bumps} bumps, {t - self.started:.1f} s')
 
     # -- output --------------------------------------------------------------------------
+    def static_tf(self):
+        """
+        Publish ``base_link -> base_scan`` on ``/tf_static``; return the ``/tf`` publisher.
+
+        TF (tf2_msgs/TFMessage) lets RViz place the robot and its scan: ``odom ->
+        base_link`` goes out with every odometry message. tf2_msgs comes with every ROS
+        install; where it is missing (the PyPI venv) the node says so once and
+        publishes no TF.
+        """
+        try:
+            from tf2_msgs.msg import TFMessage
+        except ImportError:
+            self.get_logger().info('tf2_msgs is not installed: no TF published (odom and '
+                                   'scan carry their frame ids)')
+            return None
+        from geometry_msgs.msg import TransformStamped
+        static = self.create_publisher(TFMessage, '/tf_static', LATCHED_QOS)
+        if self.kind.scans:
+            t = TransformStamped(child_frame_id=self.frame_scan)
+            t.header.stamp, t.header.frame_id = self.now().to_msg(), self.frame_base
+            t.transform.rotation.w = 1.0  # at the centre, axes as base_link
+            static.publish(TFMessage(transforms=[t]))
+        self._static_tf = static  # kept: transient local serves late joiners
+        return self.create_publisher(TFMessage, '/tf', 100)
+
     def publish_odom(self):
         w = self.world
         msg = Odometry()
@@ -467,6 +496,13 @@ class BaseSim(Node):
         set_yaw(msg.pose.pose.orientation, w.theta)
         msg.twist.twist.linear.x, msg.twist.twist.angular.z = w.v, w.w
         self.odom_pub.publish(msg)
+        if self.tf_pub is not None:
+            from geometry_msgs.msg import TransformStamped
+            from tf2_msgs.msg import TFMessage
+            t = TransformStamped(header=msg.header, child_frame_id=self.frame_base)
+            t.transform.translation.x, t.transform.translation.y = w.x, w.y
+            t.transform.rotation = msg.pose.pose.orientation
+            self.tf_pub.publish(TFMessage(transforms=[t]))
         if self.truth_pub is not None:
             truth = Odometry(header=msg.header, child_frame_id=self.frame_base)
             truth.header.frame_id = 'world'
