@@ -121,7 +121,7 @@ def test_lockstep_steps_once_per_command_and_steps_anyway_after_its_timeout(ros_
     for _ in range(40):  # a controller answering each tick
         pub.publish(cmd)
         spin_for(ros_node, 0.02)
-    spin_for(ros_node, 0.2)
+    spin_for(ros_node, 0.4)  # the last clock, late on a busy machine (< lockstep_timeout)
     stepped = len(w.clock) - idle
     assert 40 <= stepped <= 44, stepped  # one step per command (+ a timeout or two)
     t = [c.clock.sec + c.clock.nanosec * 1e-9 for c in w.clock]

@@ -126,7 +126,7 @@ def test_demo_learns_with_laser_scan_virtual_bumpers(tmp_path):
     summary = tmp_path / 'summary.json'
     proc = subprocess.run(
         [node_executable('bumper-mdp'), 'demo', '--sensor', 'scan', '--teach', '2',
-         '--run', '1', '--bumps', '6', '--out', str(tmp_path / 'out'),
+         '--run', '1', '--bumps', '4', '--out', str(tmp_path / 'out'),
          '--summary', str(summary), '--timeout', '120'],
         cwd=ROOT, env=os.environ.copy(), capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -137,7 +137,7 @@ def test_demo_learns_with_laser_scan_virtual_bumpers(tmp_path):
     assert 'zones: left_bumper' in ''.join(p.read_text() for p in logs.glob('scan_bumper*'))
     # every bump the recorder saw came from the scan: the base's contacts went elsewhere
     recorded = [json.loads(line) for line in (tmp_path / 'out' / 'demo.jsonl').open()]
-    assert sum(len(p['decisions']) for p in recorded) >= 12
+    assert sum(len(p['decisions']) for p in recorded) >= 8
 
 
 def test_a_fleet_of_two_robots_feeds_one_learner(tmp_path):

@@ -28,6 +28,7 @@ Arbitration: :mod:`bumper_mdp.robot.mux`.
 import math
 
 from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from std_msgs.msg import Bool, String
 
@@ -43,7 +44,7 @@ EXECUTOR_SOURCE, TELEOP_SOURCE = 'executor', 'teleop'
 DEFAULT_TOPICS = ((EXECUTOR_SOURCE, 'executor_cmd_vel', 0.5, 10),
                   (TELEOP_SOURCE, 'teleop_cmd_vel', 0.5, 100))
 DEFAULT_LOCKS = (('pause_executor', 'pause_executor', 0.0, 50),)
-#: How often the selection is checked for a source that timed out (Hz).
+#: How often the selection is checked for a source that timed out (Hz, wall clock).
 CHECK_RATE = 50.0
 #: The furthest ahead a source's promise keeps it from expiring (s).
 MAX_PROMISE = 10.0
@@ -99,7 +100,10 @@ class CmdVelMux(Node):
         self.current = None   # the source selected now (None: nobody)
         self.driver = None    # the last source that drove
         self.source_pub.publish(String(data=''))
-        self.create_timer(1.0 / CHECK_RATE, self.check)
+        # on the wall clock: a source's expiry is judged on the node's clock, but checked
+        # CHECK_RATE times a wall second, so a fast simulated clock costs no more
+        self.create_timer(1.0 / CHECK_RATE, self.check,
+                          clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info('sources: ' + ', '.join(
             f'{s.name} ({s.topic}, priority {s.priority}, timeout {s.timeout} s)'
             for s in sources) + '; locks: ' + (', '.join(
