@@ -53,8 +53,9 @@ def test_random_kills_lose_nothing_and_replay_identically(ros_node, nodes, tmp_p
     assert spin_until(ros_node, lambda: len(lines()) == len(ps), 60), learner.output()
     # the last learner may still be importing when the journal is complete: a SIGINT then
     # is Python's default (exit -2), not the node's clean stop this test is about
-    # (a killed learner's subscription lingers in the graph, so its log says when it is up)
-    assert spin_until(ros_node, lambda: 'resumed from' in learner.output(), 60), \
+    # (a killed learner's subscription lingers in the graph, so its own log says when it
+    # is up: it resumed, or learned what the topic kept)
+    assert spin_until(ros_node, lambda: '[dur.learner]' in learner.output(), 60), \
         learner.output()
     spin_for(ros_node, 0.5)
     assert learner.stop() == 0
