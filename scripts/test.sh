@@ -13,4 +13,8 @@ args=()
 for a in "$@"; do
   if [ "$a" = "--fast" ]; then args+=(-m "not ros"); else args+=("$a"); fi
 done
+if [[ " ${args[*]} " != *" not ros "* ]]; then
+  # the message packages the relay and TF tests need, built once (cached) while idle
+  python test/interfaces_build.py
+fi
 exec python -m pytest test -n 2 --dist worksteal --durations=15 "${args[@]}"

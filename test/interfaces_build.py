@@ -5,17 +5,19 @@ Into ``.test-interfaces/<hash of their files>/install`` (kept between runs; a fi
 lock keeps two pytest workers from building at once), with ament_cmake and rosidl's
 generators from the prefixes on AMENT_PREFIX_PATH (the venv, or a ROS install).
 :func:`use` makes the packages importable in this process and returns the
-environment a child process needs for them.
+environment a child process needs for them. ``scripts/test.sh`` builds them before
+the tests start (``python test/interfaces_build.py``), while the machine is idle.
 """
 
 import ctypes
 import fcntl
 import hashlib
 import os
+from pathlib import Path
 import subprocess
 import sys
 
-from conftest import ROOT
+ROOT = Path(__file__).resolve().parents[1]
 
 SOURCES = ROOT / 'test' / 'interfaces'
 PACKAGES = ('irobot_create_msgs', 'kobuki_ros_interfaces', 'tf2_msgs')
@@ -80,3 +82,7 @@ def use(install):
                 left.append(so)  # needs one not loaded yet
         pending = left
     return env
+
+
+if __name__ == '__main__':
+    print(f'test message packages: {build()}')

@@ -270,10 +270,13 @@ def test_a_digit_typed_as_the_bump_arrives_reacts_to_nothing(ros_node):
         assert wait_subscribed(ros_node, {'/kbe/bumper': ['keyboard_teleop']})
         bump.publish(Header(frame_id='left_bumper'))
         term.type(b'2')  # pressed at the same moment: the screen had not shown the bump
-        assert spin_until(ros_node, lambda: 'came with the bump' in term.screen(), 10), \
+        assert spin_until(ros_node, lambda: '>>> BUMP left_bumper' in term.screen(), 10), \
             term.screen()
         spin_for(ros_node, 0.5)
-        assert '>>> BUMP left_bumper' in term.screen()  # still waiting for a reaction
+        # the 2 ran nothing: read as the bump was drawn, it says it came with the bump;
+        # read before the bump arrived (DDS late on a busy machine), it found none
+        screen = term.screen()
+        assert '>>> BUMP left_bumper' in screen and 'reacting' not in screen, screen
         assert all(c == (0.0, 0.0) for c in cmds[-5:])  # and nothing was run
         term.type(b'1')  # now seen: it counts
         assert spin_until(ros_node, lambda: 'reacting: left_bumper -> back_turn_left' in
