@@ -30,6 +30,10 @@ setup(
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
         ('share/' + package_name + '/config', glob('config/*.yaml')),
         ('share/' + package_name + '/config/rooms', glob('config/rooms/*.yaml')),
+        # bumper-mdp on the PATH of a colcon install (colcon.pkg lists the hooks)
+        ('share/' + package_name + '/bin', ['bin/bumper-mdp']),
+        ('share/' + package_name + '/hook', ['resource/cli_path.dsv',
+                                             'resource/cli_path.sh']),
     ],
     install_requires=['setuptools', 'numpy', 'scipy', 'pyyaml', 'matplotlib', 'rosbags'],
     # as ament_python packages declare it: colcon test then runs pytest, not unittest

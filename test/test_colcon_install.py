@@ -131,3 +131,18 @@ def test_colcon_test_runs_the_pytest_suite(workspace):
     skipped = int(summary.split(',')[-1].split()[0])
     assert skipped == len([n for n in dir(sys.modules[__name__]) if n.startswith('test_')]) \
         + 2, summary  # this file's tests and the two venv-prefix tests, no more
+
+
+def test_a_sourced_install_has_bumper_mdp_on_the_path(workspace, tmp_path):
+    """The docs say ``bumper-mdp learn``: after sourcing the install it is found."""
+    env, prefix = installed_env(workspace)
+    env['PATH'] = '/usr/bin:/bin'
+    found = subprocess.run(['sh', '-c', f'. {workspace / "install" / "setup.sh"} && '
+                            'command -v bumper-mdp && bumper-mdp solve '
+                            f'{prefix / "share" / "bumper_mdp" / "config" / "paper_table1.yaml"}'
+                            ' --json'], env=env, capture_output=True, text=True, timeout=60,
+                           cwd=tmp_path)
+    assert found.returncode == 0, found.stdout + found.stderr
+    assert found.stdout.splitlines()[0] == str(prefix / 'share' / 'bumper_mdp' / 'bin' /
+                                               'bumper-mdp')
+    assert '"strategy_index"' in found.stdout  # the command itself ran
