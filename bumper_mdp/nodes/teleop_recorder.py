@@ -135,7 +135,7 @@ class TeleopRecorder(Node):
         self.published = 0       # presentations this run published
         self.acknowledged = None  # of those, how many the learner says it took
         self.behind_warned = False
-        self.topics = {}  # relative name -> resolved name, for the bag
+        self.topics = {}  # relative name -> (resolved name, replay QoS), for the bag
         self.pub = self.create_publisher(String, 'presentations', PRESENTATIONS_QOS)
         if session_dir:
             self.open_files(session_dir)
@@ -219,11 +219,13 @@ class TeleopRecorder(Node):
         play`` offers the same: ``presentations`` transient local, as the learner wants.
         """
         if self.bag is not None:
-            name = self.topics.get(topic)
-            if name is None:
-                name = self.topics[topic] = self.resolve_topic_name(topic)
+            known = self.topics.get(topic)
+            if known is None:  # once per topic, not per message
+                known = self.topics[topic] = (self.resolve_topic_name(topic),
+                                              replay_qos(topic))
+            name, qos = known
             self.bag.write(name, msgtype, serialize_message(msg),
-                           self.get_clock().now().nanoseconds, replay_qos(topic))
+                           self.get_clock().now().nanoseconds, qos)
 
     # -- inputs --------------------------------------------------------------------------
     # Each handler validates first and records only what it took: a refused message
