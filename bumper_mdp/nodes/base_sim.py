@@ -477,6 +477,7 @@ class BaseSim(Node):
                                    'scan carry their frame ids)')
             return None
         from geometry_msgs.msg import TransformStamped
+        self._tf_types = TFMessage, TransformStamped  # for each odometry message
         static = self.create_publisher(TFMessage, '/tf_static', LATCHED_QOS)
         if self.kind.scans:
             t = TransformStamped(child_frame_id=self.frame_scan)
@@ -497,8 +498,7 @@ class BaseSim(Node):
         msg.twist.twist.linear.x, msg.twist.twist.angular.z = w.v, w.w
         self.odom_pub.publish(msg)
         if self.tf_pub is not None:
-            from geometry_msgs.msg import TransformStamped
-            from tf2_msgs.msg import TFMessage
+            TFMessage, TransformStamped = self._tf_types
             t = TransformStamped(header=msg.header, child_frame_id=self.frame_base)
             t.transform.translation.x, t.transform.translation.y = w.x, w.y
             t.transform.rotation = msg.pose.pose.orientation
