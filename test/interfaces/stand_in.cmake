@@ -1,0 +1,35 @@
+# What every stand-in message package here does, in one place:
+#   stand_in_interfaces(<interface files> [DEPENDENCIES <message packages>])
+# finds ament_cmake, rosidl's generators, Python and the dependencies, mends the PyPI
+# wheels' CMake files, generates the interfaces and declares the package.
+macro(stand_in_interfaces)
+  cmake_parse_arguments(_stand_in "" "" "DEPENDENCIES" ${ARGN})
+  find_package(ament_cmake REQUIRED)
+  find_package(rosidl_default_generators REQUIRED)
+  foreach(_dep IN LISTS _stand_in_DEPENDENCIES)
+    find_package(${_dep} REQUIRED)
+  endforeach()
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
+  # The wheels' CMake files name include folders of the machine they were built on
+  # (/opt/python/...): drop those that do not exist here from every imported target.
+  get_directory_property(_imported IMPORTED_TARGETS)
+  foreach(_target IN LISTS _imported)
+    get_target_property(_dirs ${_target} INTERFACE_INCLUDE_DIRECTORIES)
+    if(_dirs)
+      set(_kept "")
+      foreach(_dir IN LISTS _dirs)
+        if(EXISTS "${_dir}" OR _dir MATCHES "^\\$<")
+          list(APPEND _kept "${_dir}")
+        endif()
+      endforeach()
+      set_target_properties(${_target} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_kept}")
+    endif()
+  endforeach()
+  if(_stand_in_DEPENDENCIES)
+    rosidl_generate_interfaces(${PROJECT_NAME} ${_stand_in_UNPARSED_ARGUMENTS}
+                               DEPENDENCIES ${_stand_in_DEPENDENCIES})
+  else()
+    rosidl_generate_interfaces(${PROJECT_NAME} ${_stand_in_UNPARSED_ARGUMENTS})
+  endif()
+  ament_package()
+endmacro()
