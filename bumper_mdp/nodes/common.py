@@ -33,9 +33,11 @@ LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
 #: Bumper events: never dropped, never replayed to a late joiner (stale contacts).
 EVENTS_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
                         durability=DurabilityPolicy.VOLATILE)
-#: Subscriptions to ``bumper``: best effort, so they take a robot bridge's best-effort
-#: publisher as well as a reliable one (base_sim, scan_bumper, the relays publish
-#: EVENTS_QOS), which then delivers best effort; loss-free on one machine at bump rates.
+#: Subscriptions to contacts, ``bumper`` and a robot's own (the relays'
+#: ``hazard_detection``, ``events/bumper``): best effort and volatile, so they take any
+#: publisher, a robot bridge's best-effort one as well as a reliable one (base_sim,
+#: scan_bumper, the relays publish EVENTS_QOS), which then delivers best effort;
+#: loss-free on one machine at bump rates.
 BUMPER_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT,
                         durability=DurabilityPolicy.VOLATILE)
 #: Finished presentations: kept for a learner that (re)starts late; it drops repeats.
@@ -164,6 +166,22 @@ def subscribe(node, msg_type, topic, callback, qos, **kwargs):
                                                 f' so far): {kind}{str(e)[:300]}', 400))
     guarded.handler = callback
     return node.create_subscription(msg_type, topic, guarded, qos, **kwargs)
+
+
+def robot_messages(package, install):
+    """
+    Import a robot's message package ``<package>.msg``, only when a node needs it.
+
+    InputError if it is missing, saying how to get it (``install``): the node then
+    says so in one line and exits 2.
+    """
+    import importlib
+    try:
+        return importlib.import_module(f'{package}.msg')
+    except ImportError as e:
+        raise InputError(package, str(e), f'the ROS 2 message package is missing: install '
+                         f'it ({install}) or build it in your workspace, then source '
+                         'its setup') from None
 
 
 #: Per node: messages refused per topic (``subscribe``), and the runtime parameters'

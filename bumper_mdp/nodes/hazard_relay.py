@@ -16,20 +16,15 @@ it and exits 2.
 import sys
 
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Header
 
-from bumper_mdp.io.errors import InputError
-from bumper_mdp.nodes.common import declare_params, EVENTS_QOS, Param, run, subscribe
+from bumper_mdp.nodes.common import (
+    BUMPER_QOS, declare_params, EVENTS_QOS, Param, robot_messages, run, subscribe)
 from bumper_mdp.nodes.messages import stamp_s
 from bumper_mdp.robot.contacts import ContactEdges, CREATE3_FRAMES, CREATE3_STATES, state_map
 
 #: Where the message package comes from.
 PACKAGE, INSTALL = 'irobot_create_msgs', 'sudo apt install ros-jazzy-irobot-create-msgs'
-#: What a robot's sensor topic is subscribed with: best effort and volatile take any
-#: publisher (the Create 3's best effort, a reliable bridge, a bag played back).
-ROBOT_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT,
-                       durability=DurabilityPolicy.VOLATILE)
 
 PARAMETERS = (
     Param('frames', list(CREATE3_FRAMES), 'the bump frame ids relayed (others are ignored)'),
@@ -40,34 +35,18 @@ PARAMETERS = (
 )
 
 
-def message_module(package=PACKAGE, install=INSTALL):
-    """
-    Import ``<package>.msg``, only when a relay runs.
-
-    InputError if it is missing, saying how to get it: the node then says so in one
-    line and exits 2.
-    """
-    import importlib
-    try:
-        return importlib.import_module(f'{package}.msg')
-    except ImportError as e:
-        raise InputError(package, str(e), f'the ROS 2 message package is missing: install '
-                         f'it ({install}) or build it in your workspace, then source '
-                         'its setup') from None
-
-
 class HazardRelay(Node):
     """Relays a Create 3's bumps to ``bumper``; see the module docstring."""
 
     def __init__(self, **kwargs):
         super().__init__('hazard_relay', **kwargs)
-        msgs = message_module()
+        msgs = robot_messages(PACKAGE, INSTALL)
         self.BUMP = msgs.HazardDetection.BUMP
         v = declare_params(self, PARAMETERS)
         self.edges = ContactEdges(state_map(v['frames'], v['states']), v['release_timeout'])
         self.pub = self.create_publisher(Header, 'bumper', EVENTS_QOS)
         subscribe(self, msgs.HazardDetectionVector, 'hazard_detection', self.on_hazards,
-                  ROBOT_QOS)
+                  BUMPER_QOS)  # the Create 3 publishes best effort
         self.said_unknown = set()
         self.get_logger().info('relaying ' + ', '.join(
             f'{f} -> {s}' for f, s in self.edges.state_of.items()))

@@ -16,8 +16,8 @@ from rclpy.node import Node
 from std_msgs.msg import Header
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.nodes.common import declare_params, EVENTS_QOS, Param, run, subscribe
-from bumper_mdp.nodes.hazard_relay import message_module, ROBOT_QOS
+from bumper_mdp.nodes.common import (
+    BUMPER_QOS, declare_params, EVENTS_QOS, Param, robot_messages, run, subscribe)
 from bumper_mdp.robot.contacts import ContactEdges, KOBUKI_BUMPERS, KOBUKI_STATES, state_map
 
 PACKAGE, INSTALL = 'kobuki_ros_interfaces', 'sudo apt install ros-jazzy-kobuki-ros-interfaces'
@@ -32,12 +32,12 @@ class KobukiRelay(Node):
 
     def __init__(self, **kwargs):
         super().__init__('kobuki_relay', **kwargs)
-        msgs = message_module(PACKAGE, INSTALL)
+        msgs = robot_messages(PACKAGE, INSTALL)
         self.PRESSED, self.RELEASED = msgs.BumperEvent.PRESSED, msgs.BumperEvent.RELEASED
         states = declare_params(self, PARAMETERS)['states']
         self.edges = ContactEdges(state_map(KOBUKI_BUMPERS, states), release_timeout=0.0)
         self.pub = self.create_publisher(Header, 'bumper', EVENTS_QOS)
-        subscribe(self, msgs.BumperEvent, 'events/bumper', self.on_event, ROBOT_QOS)
+        subscribe(self, msgs.BumperEvent, 'events/bumper', self.on_event, BUMPER_QOS)
         self.get_logger().info('relaying ' + ', '.join(
             f'{b} -> {s}' for b, s in self.edges.state_of.items()))
 
