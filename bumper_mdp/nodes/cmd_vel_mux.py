@@ -34,7 +34,7 @@ from std_msgs.msg import Bool, String
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.nodes.common import (
-    declare_params, LATCHED_QOS, Param, run, STREAM_QOS, subscribe)
+    configured_names, declare_params, LATCHED_QOS, Param, run, STREAM_QOS, subscribe)
 from bumper_mdp.nodes.messages import stamp_s
 from bumper_mdp.robot.mux import (
     Arbiter, check_input, clipped, Input, MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED, PRIORITY_RANGE)
@@ -118,16 +118,11 @@ class CmdVelMux(Node):
         them. A group with none configured keeps the defaults, except that sources
         of your own come without the default lock.
         """
-        given = self.names(group)
+        given = configured_names(self, group)
         if not given:
-            return defaults if group == 'topics' or not self.names('topics') else []
+            return defaults if group == 'topics' or not configured_names(self, 'topics') else []
         known = {d[0]: d for d in defaults}
         return [known.get(name, (name, '', 0.5, 0)) for name in given]
-
-    def names(self, group):
-        """Return the names configured under ``group`` in the parameter overrides."""
-        return sorted({key.split('.')[1] for key in self._parameter_overrides
-                       if key.startswith(group + '.') and key.count('.') == 2})
 
     def declare_input(self, group, name, topic, timeout, priority):
         """Declare one source's or lock's parameters; returns its :class:`Input`."""

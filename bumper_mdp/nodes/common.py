@@ -168,6 +168,17 @@ def subscribe(node, msg_type, topic, callback, qos, **kwargs):
     return node.create_subscription(msg_type, topic, guarded, qos, **kwargs)
 
 
+def configured_names(node, group):
+    """
+    Return the names configured under ``group`` in ``node``'s parameter overrides.
+
+    As twist_mux lists its sources: ``<group>.<name>.<field>`` from a YAML file (flat
+    or nested) or ``-p``, sorted.
+    """
+    return sorted({key.split('.')[1] for key in node._parameter_overrides
+                   if key.startswith(group + '.') and key.count('.') == 2})
+
+
 def robot_messages(package, install):
     """
     Import a robot's message package ``<package>.msg``, only when a node needs it.

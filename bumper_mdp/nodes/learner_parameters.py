@@ -92,7 +92,6 @@ NODE = (
 #: ``ros2 param dump`` (and empties any request that names it).
 REACTION_ANGLES = Param('reaction_angles', [0.0], 'reaction space as a list of turns (rad, '
                         '+ = left); [0.0]: unset, reaction_range and reaction_resolution')
-UNSET_ANGLES = [0.0]
 
 
 def learner_settings(states, decisions, values, listed=None):
@@ -117,7 +116,7 @@ def declare_learning(node) -> LearnerSettings:
     values = declare_params(node, LEARNING + (REACTION_ANGLES,))
     listed = list(values.pop(REACTION_ANGLES.name))
     return learner_settings(states, decisions, values,
-                            None if listed == UNSET_ANGLES else listed)
+                            None if listed == REACTION_ANGLES.default else listed)
 
 
 def declare_choices(node, core: OnlineLearner, changed) -> None:

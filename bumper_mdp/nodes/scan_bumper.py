@@ -23,7 +23,8 @@ from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Header
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.nodes.common import declare_params, EVENTS_QOS, Param, run, subscribe
+from bumper_mdp.nodes.common import (
+    configured_names, declare_params, EVENTS_QOS, Param, run, subscribe)
 from bumper_mdp.nodes.messages import stamp_s
 from bumper_mdp.robot.scan_zones import DEFAULT_ZONES, Zone, ZoneDetector
 
@@ -72,8 +73,7 @@ class ScanBumper(Node):
 
     def zone_names(self, listed):
         """Return the zones' names: listed, else configured, else the defaults."""
-        configured = sorted({key.split('.')[1] for key in self._parameter_overrides
-                             if key.startswith('zones.') and key.count('.') == 2})
+        configured = configured_names(self, 'zones')
         listed = [n for n in listed if n]
         if not listed:
             return configured or [d[0] for d in DEFAULT_ZONES]
