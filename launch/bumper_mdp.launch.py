@@ -28,7 +28,7 @@ from launch.actions import DeclareLaunchArgument, LogInfo, OpaqueFunction, Shutd
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from bumper_mdp.app.processes import node_graph, ROBOTS, world_id
+from bumper_mdp.app.processes import node_graph, world_id
 from bumper_mdp.sim.worlds import WORLDS
 
 #: name, default, description, choices (None: any value). '' as a default: not given,
@@ -48,7 +48,7 @@ ARGUMENTS = (
     ('robot', 'sim', 'sim (base_sim) or a real robot, whose own driver runs: create3 '
      '(hazard_relay on hazard_detection), kobuki (kobuki_relay on events/bumper) or '
      'turtlebot3 (scan_bumper on its lidar); no base_sim then (docs/robots.md)',
-     ROBOTS),
+     ('sim', 'create3', 'kobuki', 'turtlebot3')),
     ('operator', '', 'scripted (teaches by itself) or keyboard (you teach: the launch '
      'prints the keyboard_teleop command to run in a terminal) (default: scripted in '
      'simulation, keyboard on a real robot)', ('', 'scripted', 'keyboard')),
