@@ -173,6 +173,8 @@ def test_arguments_with_choices_declare_them(launch_module):
                 for r in launch_module.module.generate_launch_description().args[0] if r.args}
     assert declared['world']['choices'] == ['', *WORLDS]  # every kind base_sim has
     assert declared['operator']['choices'] == ['', 'scripted', 'keyboard']
+    from bumper_mdp.app.processes import ROBOTS
+    assert declared['robot']['choices'] == list(ROBOTS)  # every kind node_graph knows
     for kwargs in declared.values():  # the default is one of them, as launch requires
         assert 'choices' not in kwargs or kwargs['default_value'] in kwargs['choices']
 
