@@ -226,8 +226,11 @@ def test_a_pending_strategy_survives_a_hand_over(ros_node, nodes):
                              'back_turn_left')
     fqn = '/handover/policy_executor'
     # received mid-manoeuvre, then the manoeuvre is cut by a hand-over and back
-    probe.bump('left_bumper')
-    spin_for(ros_node, 0.1)
+    since = probe.bump('left_bumper')
+    # the manoeuvre has begun (on a busy machine the bump can come after a strategy
+    # published 0.1 s later: two topics keep no order between them)
+    assert spin_until(ros_node, lambda: any(t >= since - 0.05 and (v < 0.0 or w != 0.0)
+                                            for t, v, w in probe.cmds), 5)
     probe.strategy_pub.publish(strategy_msg((1, 1)))
     spin_for(ros_node, 0.1)
     assert probe.active[-1][1] == [0, 0]  # pending: the manoeuvre still runs
