@@ -9,16 +9,14 @@ from std_msgs.msg import Header, Int32MultiArray
 
 from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS
 from bumper_mdp.nodes.messages import stamp_s, strategy_msg
-from conftest import held_turn
 from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros
 
-# stamped commands: a turn is measured by when the executor sent them, which a busy
-# machine does not bunch up as it does their arrival; each held at most until its
-# promise on cmd_vel_horizon (as lock-stepped base_sim holds it), so that a tick that
-# came late at the turn's end (a process starved 0.3 s beside another test worker)
-# does not count as the executor's own overturn
+# stamped commands, so that the probe knows when the executor sent each one; the
+# reactions close on the probe's odometry, so what a reaction turned is read off the
+# probe's pose (what the base did), not off the commands' times, which a busy machine
+# bunches up while the executor makes up for it on the odometry
 FAST = {'backup_duration': 0.3, 'backup_speed': 0.2, 'turn_rate': 4.0,
         'control_rate': 50.0, 'enable_stamped_cmd_vel': True}
 
@@ -44,8 +42,6 @@ class Probe:
         self.bump_pub = node.create_publisher(Header, f'/{ns}/bumper', bump_qos)
         self.strategy_pub = node.create_publisher(Int32MultiArray, f'/{ns}/strategy', LATCHED_QOS)
         node.create_subscription(TwistStamped, f'/{ns}/cmd_vel', self.on_cmd, 50)
-        self.promises = {}  # (v, w) -> the times promised for it (s)
-        node.create_subscription(TwistStamped, f'/{ns}/cmd_vel_horizon', self.on_promise, 50)
         node.create_subscription(Int32MultiArray, f'/{ns}/active_strategy',
                                  lambda m: self.active.append((time.time(),
                                                                list(m.data))), LATCHED_QOS)
@@ -76,21 +72,6 @@ class Probe:
         msg.twist.twist.linear.x, msg.twist.twist.angular.z = self.twist
         self.odom_pub.publish(msg)
 
-    def on_promise(self, msg):
-        key = (msg.twist.linear.x, msg.twist.angular.z)
-        self.promises.setdefault(key, []).append(stamp_s(msg.header.stamp))
-
-    def held(self, cmds):
-        """Return ``cmds`` with a command that ends each one's hold at its promise."""
-        out = []
-        for (t, v, w), nxt in zip(cmds, cmds[1:] + [None]):
-            out.append((t, v, w))
-            until = min((u for u in self.promises.get((v, w), ()) if u >= t - 1e-6),
-                        default=None)
-            if nxt is not None and until is not None and until < nxt[0]:
-                out.append((until, 0.0, 0.0))
-        return out
-
     def bump(self, state):
         t = time.time()
         self.bump_pub.publish(Header(frame_id=state))
@@ -103,7 +84,7 @@ class Probe:
 
     def reaction(self, since, timeout=5.0):
         """
-        Return (first command, net turn angle, commands) of the reaction after ``since``.
+        Return (first command, turn the base made, commands) of the reaction after ``since``.
 
         Spins until the robot turned and drove on (``timeout`` s at most): on a busy
         machine the bump and the commands arrive late, and a fixed wait cut the turn.
@@ -119,8 +100,7 @@ class Probe:
         # a cruise command or two may have left before the bump arrived: skip them
         while cmds and cmds[0][1] > 0.0 and cmds[0][2] == 0.0:
             cmds.pop(0)
-        turn = held_turn(self.held(cmds))
-        return cmds[0], turn, cmds
+        return cmds[0], self.turned(), cmds
 
 
 def driving_executor(ros_node, nodes, ns, *initial, bump_qos=EVENTS_QOS):
@@ -143,10 +123,10 @@ def test_reacts_with_the_strategy_decision(ros_node, nodes):
     assert probe.cmds[-1][1] == pytest.approx(0.25)  # cruising forward
     first, turn, cmds = probe.reaction(probe.bump('left_bumper'))
     assert first[1] < 0.0                      # backs up first
-    assert turn == pytest.approx(math.pi / 2, abs=0.35)  # then turns left
+    # then turns left, closed on the odometry: the base turned the angle, whenever
+    # the commands came
+    assert turn == pytest.approx(math.pi / 2, abs=math.radians(4))
     assert cmds[-1][1] > 0.0 and cmds[-1][2] == 0.0      # and drives on
-    # closed on the odometry: the base turned the angle, whenever the commands came
-    assert probe.turned() == pytest.approx(math.pi / 2, abs=math.radians(4))
     first, turn, _ = probe.reaction(probe.bump('right_bumper'))
     assert first[1] < 0.0 and turn == pytest.approx(-math.pi / 2, abs=0.35)
 
