@@ -51,7 +51,7 @@ def run(ros_node, out, exploration):
     logs = out / 'logs'
     procs = [
         NodeProcess('base_sim', logs, {'world': 'markov', 'publish_clock': True, 'seed': 3,
-                                       'real_time_factor': 40.0, 'time_step': TIME_STEP,
+                                       'real_time_factor': 100.0, 'time_step': TIME_STEP,
                                        'lockstep': True,  # as the demo: see base_sim
                                        'model_file': str(TABLE1),
                                        'drift_file': str(TABLE1_SWAPPED),
