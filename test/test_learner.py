@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.io.presentations import dumps, presentation_from_obj
+from bumper_mdp.io.presentations import dumps
 from bumper_mdp.mdp.operator import simulate
 from bumper_mdp.nodes.learner import Learner
 from conftest import NAMES, TABLE1
@@ -93,19 +93,38 @@ def test_the_default_checkpoint_is_per_world_under_ros_home(make_node, tmp_path,
         assert path.startswith(str(tmp_path / 'home' / 'bumper_mdp') + os.sep)
 
 
-def test_one_learner_learns_one_payoff_kind(make_node, table1):
+def test_one_learner_learns_one_payoff_kind_its_own(make_node, table1, tmp_path):
+    """One message of another kind locked a learner; a kind-less negative path was learned."""
     from bumper_mdp.io.errors import InputError
-    ps = simulate(table1, 2, 5, np.random.default_rng(5))
-    learner = make_node(Learner, model_file=str(TABLE1))
-    obj = json.loads(dumps(ps[0], *NAMES,
-                           {'session': 's', 'index': 0, 'payoff_kind': 'useful_path'}))
-    learner.take(obj)
-    score = json.loads(dumps(ps[1], *NAMES,
-                             {'session': 's', 'index': 1, 'payoff_kind': 'operator_score'}))
-    learner.take(score)
-    assert learner.est.presentations == 1 and learner.session.counts['refused'] == 1
+    ps = simulate(table1, 4, 5, np.random.default_rng(5))
+
+    def obj(p, q, **extra):
+        return json.loads(dumps(p, *NAMES, dict({'session': 's', 'index': q}, **extra)))
+    path = tmp_path / 'ckpt.json'
+    learner = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
+    # a plausible score first: refused, and it decides nothing
+    with pytest.raises(InputError, match="payoff_kind: this learner learns useful_path"):
+        learner.take(obj(ps[0], 0, payoff_kind='operator_score'))
+    learner.take(obj(ps[1], 1, payoff_kind='useful_path'))
+    learner.take(obj(ps[2], 2))  # says no kind: taken as the learner's
+    assert learner.est.presentations == 2 and learner.est.payoff_kind == 'useful_path'
+    # a kind-less presentation is checked as the learner's kind: a path is never < 0
+    negative = obj(ps[3], 3)
+    negative['payoff'] = -abs(negative['payoff'])
+    negative.pop('step_payoffs', None)
+    with pytest.raises(InputError, match='cannot be negative'):
+        learner.take(negative)
+    assert learner.est.presentations == 2
+    learner.destroy_node()
+    # a learner of scores refuses that checkpoint, and learns scores
+    with pytest.raises(InputError, match="learned 'useful_path' payoffs"):
+        make_node(Learner, model_file=str(TABLE1), checkpoint=str(path),
+                  payoff='operator_score')
+    scores = make_node(Learner, model_file=str(TABLE1), payoff='operator_score')
+    scores.take(obj(ps[0], 0, payoff_kind='operator_score'))
     with pytest.raises(InputError, match='payoff_kind'):
-        learner.est.update(presentation_from_obj(score, *NAMES))
+        scores.take(obj(ps[1], 1, payoff_kind='useful_path'))
+    assert scores.est.presentations == 1
 
 
 def test_two_learners_never_share_a_checkpoint(make_node, tmp_path, table1):

@@ -169,8 +169,8 @@ def ros_value(value):
         return 'true' if value else 'false'
     if isinstance(value, (list, tuple)):
         return '[' + ','.join(ros_value(v) for v in value) + ']'
-    if isinstance(value, str):
-        return f"'{value}'" if value == '' or value.strip() != value else value
+    if isinstance(value, str):  # always quoted: ``true``, ``123`` or ``[a, b]`` stay text
+        return "'" + value.replace("'", "''") + "'"
     return repr(value)
 
 

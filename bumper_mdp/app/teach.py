@@ -23,7 +23,7 @@ import time
 from bumper_mdp.app.processes import (
     child_env, LOCKSTEP_TIME_STEP, node_executable, NodeProcess, REMAPS, ros_arguments,
     world_id)
-from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.errors import InputError, printable
 from bumper_mdp.io.presentations import PAYOFFS
 from bumper_mdp.sim.worlds import WORLDS
 
@@ -87,6 +87,7 @@ def node_parameters(settings, session):
                                 session_name=session),
         'learner': {'checkpoint': os.path.join(settings.session_dir,
                                                session + '.learner.json'),
+                    'payoff': settings.payoff,
                     'world': world_id(settings.world, settings.room)},
         'keyboard_teleop': dict(common, release_after=0.0),
     }
@@ -108,23 +109,29 @@ def run_teach(settings, out=sys.stdout):
     os.makedirs(settings.session_dir, exist_ok=True)
     logs = os.path.join(settings.session_dir, session + '.logs')
     params = node_parameters(settings, session)
-    procs = []
+    procs, code = [], None
 
     def hang_up(signum, frame):  # the terminal closed: stop the nodes all the same
         raise SystemExit(128 + signum)
     for sig in (signal.SIGHUP, signal.SIGTERM):
         signal.signal(sig, hang_up)
+    failed = None
     try:
         for name in ('base_sim', 'cmd_vel_mux', 'teleop_recorder', 'learner'):
             procs.append(NodeProcess(name, logs, params[name], remaps=REMAPS.get(name)))
-        time.sleep(1.0)  # let them come up before the screen asks for keys
-        for p in procs:
-            if not p.alive():
-                raise InputError(p.name, p.output()[-500:], 'exited at start')
-        code = subprocess.call(teleop_command(params), env=child_env(logs))
+        failed = wait_started(procs)
+        if failed is None:
+            teleop = subprocess.Popen(teleop_command(params), env=child_env(logs))
+            failed = watch(teleop, procs)
+            code = teleop.returncode
     finally:
         for p in reversed(procs):
             p.close()
+    if failed is not None:
+        print(f'bumper-mdp teach: error: {failed.name} exited with code '
+              f'{failed.proc.returncode}: {last_error(failed.output())} (its log: '
+              f'{failed.log_path})', file=sys.stderr)
+        return 2 if code is None else 1
     jsonl = os.path.join(settings.session_dir, session + '.jsonl')
     print(f'teaching ended (keyboard_teleop exit {code}); the recording: {jsonl} and the '
           f'rosbag2 {os.path.join(settings.session_dir, session)}/; node logs in {logs}/',
@@ -134,6 +141,54 @@ def run_teach(settings, out=sys.stdout):
     else:
         print('no presentation was finished', file=out)
     return 0 if code == 0 else 1
+
+
+#: How long the nodes have to come up before the screen asks for keys (s), and how
+#: often the session checks that they still run.
+START_WAIT, WATCH_PERIOD = 2.0, 0.2
+
+
+def wait_started(procs, seconds=START_WAIT):
+    """Wait ``seconds`` for the nodes to start; return the first that exited, or None."""
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        for p in procs:
+            if not p.alive():
+                return p
+        time.sleep(WATCH_PERIOD)
+    return next((p for p in procs if not p.alive()), None)
+
+
+def watch(teleop, procs):
+    """
+    Wait for the teleop to end; return the node that exited meanwhile, if one did.
+
+    A node that dies mid-session ends it: the teleop gets SIGINT (it restores the
+    terminal), rather than asking for keys that nothing records. Ctrl-C reaches the
+    teleop too (one process group): the session then ends as with ``q``.
+    """
+    while teleop.poll() is None:
+        try:
+            dead = next((p for p in procs if not p.alive()), None)
+            if dead is not None:
+                teleop.send_signal(signal.SIGINT)
+                try:
+                    teleop.wait(10.0)
+                except subprocess.TimeoutExpired:
+                    teleop.kill()
+                    teleop.wait()
+                return dead
+            time.sleep(WATCH_PERIOD)
+        except KeyboardInterrupt:
+            continue  # the teleop got it as well, and ends
+    return None
+
+
+def last_error(output):
+    """Return a node's error line from its output (its last line mentioning one)."""
+    lines = [line.strip() for line in output.splitlines() if line.strip()]
+    errors = [line for line in lines if 'error' in line.lower()]
+    return printable((errors or lines or ['(no output)'])[-1])[:300]
 
 
 def summary(jsonl, out):

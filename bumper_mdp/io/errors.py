@@ -22,16 +22,33 @@ def shown(value: Any, limit: int = 120) -> str:
     return text if len(text) <= limit else f'{text[:limit]}... ({len(text)} chars)'
 
 
+def printable(text: Any) -> str:
+    r"""
+    ``text`` with every control or format character escaped (``\x1b``, ``\u200b``).
+
+    What a terminal shows must never be able to drive it: an escape sequence in a
+    name heard on the network could move the cursor, clear the screen and write a
+    line of its own. A NUL, a newline or a lone surrogate is escaped alike.
+    """
+    line = str(text)
+    if line.isprintable():
+        return line
+    return ''.join(c if c.isprintable() else
+                   f'\\x{ord(c):02x}' if ord(c) < 0x100 else f'\\u{ord(c):04x}'
+                   if ord(c) < 0x10000 else f'\\U{ord(c):08x}' for c in line)
+
+
 def loggable(text: Any, limit: int = 300) -> str:
     """
-    ``text`` as a log line can always take it: cut, and escaped where not UTF-8.
+    ``text`` as a log line can always take it: cut, and control characters escaped.
 
     A lone surrogate (U+D800 alone, as JSON may hold) is a valid Python string but
-    no valid UTF-8, and rclpy's logging raises on it; it is written escaped instead.
+    no valid UTF-8, and rclpy's logging raises on it; like an escape sequence or a
+    NUL (which would cut the line), it is written escaped (:func:`printable`).
     """
     line = str(text)
     line = line if len(line) <= limit else f'{line[:limit]}... ({len(line)} chars)'
-    return line.encode('utf-8', 'backslashreplace').decode('utf-8')
+    return printable(line)
 
 
 def bytes_over(text: str, limit: int) -> Optional[int]:

@@ -16,7 +16,7 @@ import json
 import os
 from typing import Any, Iterable, List, Sequence
 
-from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.errors import InputError, printable
 from bumper_mdp.io.presentations import MAX_INDEX
 
 
@@ -84,25 +84,64 @@ class SeenIndices:
 
 
 class Journal:
-    """Append-only JSON lines, each fsynced; ``offset`` is the byte length so far."""
+    """
+    Append-only JSON lines, each fsynced; ``offset`` is the byte length on disk.
+
+    A disk that refuses a write (full, read-only, gone) changes nothing on disk:
+    :meth:`append` cuts a part-written line off again and raises. :meth:`write`
+    keeps what the disk refused (``pending``) and writes it, in order, before the
+    next line, as a database keeps its log buffer until the disk takes it again.
+    """
 
     def __init__(self, path):
         self.path = str(path)
         os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
-        self._f = open(self.path, 'ab')
-        self.offset = self._f.tell()
+        self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        self.offset = os.lseek(self._fd, 0, os.SEEK_END)
+        self.pending: List[bytes] = []  # lines the disk refused, oldest first
 
     def append(self, line):
-        """Append one line and make it durable before returning."""
-        data = line.encode('utf-8') + b'\n'
-        self._f.write(data)
-        self._f.flush()
-        os.fsync(self._f.fileno())
+        """Append one line and make it durable before returning; OSError leaves none."""
+        self._append(line.encode('utf-8') + b'\n')
+
+    def _append(self, data):
+        try:
+            view = memoryview(data)
+            while view:
+                view = view[os.write(self._fd, view):]
+            os.fsync(self._fd)
+        except OSError:
+            try:
+                os.ftruncate(self._fd, self.offset)  # all or nothing
+            except OSError:
+                pass  # a replay cuts a last line without its newline
+            raise
         self.offset += len(data)
 
+    def write(self, line):
+        """
+        Append ``line`` after the lines still pending; keep it if the disk refuses.
+
+        Returns None once everything is on disk, else the OSError that stopped it.
+        """
+        self.pending.append(line.encode('utf-8') + b'\n')
+        return self.write_pending()
+
+    def write_pending(self):
+        """Write the pending lines in order; None once all are on disk, else the OSError."""
+        while self.pending:
+            try:
+                self._append(self.pending[0])
+            except OSError as e:
+                return e
+            self.pending.pop(0)
+        return None
+
     def close(self):
-        """Close the file."""
-        self._f.close()
+        """Close the file (pending lines are not written)."""
+        if self._fd is not None:
+            os.close(self._fd)
+            self._fd = None
 
 
 def replay(path, offset=0):
@@ -148,13 +187,19 @@ class CheckpointLock:
         import socket
         self.path = checkpoint + '.lock'
         os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
-        self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        try:  # never through a symlink: it would write the holder's name elsewhere
+            self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+        except OSError as e:
+            raise InputError('checkpoint', checkpoint, f'cannot open its lock file '
+                             f'{self.path}: {os.strerror(e.errno) if e.errno else e}'
+                             + (' (a symbolic link: not followed)'
+                                if os.path.islink(self.path) else '')) from None
         try:
             fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
             holder = os.pread(self.fd, 200, 0).decode('utf-8', 'replace').strip()
             os.close(self.fd)
-            holder = holder or 'another process'
+            holder = printable(holder[:200]) or 'another process'
             raise InputError('checkpoint', checkpoint, f'is in use by {holder}: one learner '
                              'per checkpoint') from None
         os.ftruncate(self.fd, 0)
@@ -188,13 +233,31 @@ def checkpoint_path(value, world=''):
 
 
 def write_snapshot(path, data):
-    """Write ``data`` as JSON atomically: a crash leaves the old file or the new one."""
+    """
+    Write ``data`` as JSON atomically: a crash leaves the old file or the new one.
+
+    The temporary file is created afresh (``O_EXCL | O_NOFOLLOW``), so that a symlink
+    left at its name is replaced, never written through. OSError if the disk refuses;
+    the old snapshot then stays.
+    """
     tmp = path + '.tmp'
     os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-    with open(tmp, 'w', encoding='utf-8') as f:
-        json.dump(data, f, allow_nan=False)
-        f.flush()
-        os.fsync(f.fileno())
+    text = json.dumps(data, allow_nan=False).encode('utf-8')
+    try:
+        os.unlink(tmp)  # a crash's leftover, or a link planted there
+    except FileNotFoundError:
+        pass
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o644)
+    try:
+        view = memoryview(text)
+        while view:
+            view = view[os.write(fd, view):]
+        os.fsync(fd)
+    except OSError:
+        os.close(fd)
+        os.unlink(tmp)
+        raise
+    os.close(fd)
     os.replace(tmp, path)
 
 

@@ -70,8 +70,9 @@ def run(node_class, args=None):
     the spin at a safe point; the Python-level handler behind it does nothing, so no
     KeyboardInterrupt is raised in the middle of rclpy's or our code, and once the
     spin has ended further signals are ignored so the cleanup (closing a bag, a last
-    snapshot) runs to its end. A node that cannot start with its parameters says
-    why in one line and exits 2.
+    snapshot) runs to its end. A node that cannot start with its parameters, or with
+    the files they name (missing, read-only, a full disk), says why in one line and
+    exits 2.
     """
     import rclpy
     from rclpy.exceptions import ParameterException
@@ -83,7 +84,11 @@ def run(node_class, args=None):
     try:
         rclpy.init(args=args)
         try:
-            stopper.node = node_class()
+            try:
+                stopper.node = node_class()
+            except OSError as e:  # a file it was given: one line, as for a bad value
+                raise InputError('file', e.filename or '', os.strerror(e.errno)
+                                 if e.errno else str(e)) from None
             executor = stopper.executor = SingleThreadedExecutor()
             executor.add_node(stopper.node)
             while rclpy.ok():  # not rclpy.spin: see STOP_POLL

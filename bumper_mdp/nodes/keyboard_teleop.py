@@ -446,10 +446,9 @@ def main(args=None):
     saved = termios.tcgetattr(fd)
     try:
         tty.setcbreak(fd)
-        run(KeyboardTeleop, args)
+        return run(KeyboardTeleop, args)  # 2: it could not start (it said why)
     finally:
         termios.tcsetattr(fd, termios.TCSADRAIN, saved)
-    return 0
 
 
 if __name__ == '__main__':

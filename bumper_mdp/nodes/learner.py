@@ -177,20 +177,17 @@ class Learner(Node):
     # -- services ------------------------------------------------------------------------
     def on_reset(self, request, response):
         """Forget everything; the old journal is kept beside the new one."""
-        response.message = self.core.forget()
-        self.dirty, self.last_publish, self.last_diagnostics = False, -1e9, None
-        response.success = True
-        self.publish_diagnostics()
+        response.success, response.message = self.core.forget()
+        if response.success:
+            self.dirty, self.last_publish, self.last_diagnostics = False, -1e9, None
+            self.publish_diagnostics()
         return response
 
     def on_save(self, request, response):
         """Write a snapshot now."""
-        if not self.core.settings.checkpoint:
-            response.success, response.message = False, 'no checkpoint parameter set'
-            return response
-        self.core.save()
-        response.success = True
-        response.message = f'saved to {self.core.settings.checkpoint}'
+        why = self.core.save()
+        response.success = why is None
+        response.message = why or f'saved to {self.core.settings.checkpoint}'
         return response
 
     def on_publish_strategy(self, request, response):

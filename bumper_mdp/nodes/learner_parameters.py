@@ -14,7 +14,7 @@ from bumper_mdp.mdp.direct import METHODS
 from bumper_mdp.mdp.exploration import EXPLORATION
 from bumper_mdp.mdp.inverse import REGRESSORS
 from bumper_mdp.mdp.session import STEP_PAYOFFS
-from bumper_mdp.nodes.common import declare_names, declare_params, Param
+from bumper_mdp.nodes.common import declare_names, declare_params, Param, PAYOFF
 from bumper_mdp.robot.discovery import (
     DEFAULT_RANGE, DEFAULT_RESOLUTION, DEFAULT_TRIAL_SHARE, ReactionSpace)
 from bumper_mdp.robot.learning import LearnerSettings, OnlineLearner, PUBLISH_WHEN
@@ -33,6 +33,7 @@ LEARNING = (
     Param('step_payoffs', S.step_payoffs, "'use': learn each step's payoff where a "
           "presentation has one; 'ignore': the totals only, as the paper",
           choices=STEP_PAYOFFS),
+    PAYOFF,  # the kind it learns: another is refused, a presentation that says none is it
     Param('world', S.world, 'what it learns about, e.g. room:l_shaped@<hash> (the launch '
           'and the demo set it); a checkpoint saved for another world is refused (empty: '
           'not checked)'),
@@ -107,7 +108,7 @@ def learner_settings(states, decisions, values, listed=None):
         v['forgetting'], v['prior'], v['outlier_gate'], v['solver'],
         v['posterior_samples'], v['seed'], v['world'],
         checkpoint_path(v['checkpoint'], v['world']), v['snapshot_every'],
-        space if v['discover'] else None)
+        space if v['discover'] else None, v['payoff'])
 
 
 def declare_learning(node) -> LearnerSettings:

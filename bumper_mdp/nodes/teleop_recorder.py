@@ -27,8 +27,9 @@ Publishes:
   ``score``: the presentation ended and waits for ``operator_score``), ``seen``
   (the states bumped in this session so far), ``learner_behind`` (presentations this
   run published that the learner's ``learned_presentations`` does not count yet; null
-  until it was heard). A teleop shows its progress from it, also after the teleop
-  restarted.
+  until it was heard), ``not_written`` (presentations published that a full or
+  read-only disk has not yet taken; written, in order, when it does). A teleop shows
+  its progress from it, also after the teleop restarted.
 Subscribes also ``learned_presentations`` (std_msgs/String, latched): the learner's
 acknowledgement; half the topic's depth behind, it warns.
 Services:
@@ -51,13 +52,14 @@ import uuid
 
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos_overriding_options import QoSOverridingOptions
 from rclpy.serialization import serialize_message
 from std_msgs.msg import Float64, Header, String
 from std_srvs.srv import Trigger
 
-from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.errors import InputError, loggable
 from bumper_mdp.io.journal import Journal
 from bumper_mdp.io.presentations import (
     load_obj, presentation_to_obj, session_lines)
@@ -132,6 +134,9 @@ class TeleopRecorder(Node):
         self.status = None  # the last ``recording`` published
         self.repeated_logged = 0
         self.jsonl = self.bag = None
+        self.session_dir = ''
+        self.disk_error = ''  # why the disk refuses the JSONL ('' while it takes it)
+        self.bag_lost = ''    # the bag part the disk refused, until a new one opens
         self.published = 0       # presentations this run published
         self.acknowledged = None  # of those, how many the learner says it took
         self.behind_warned = False
@@ -139,6 +144,9 @@ class TeleopRecorder(Node):
         self.pub = self.create_publisher(String, 'presentations', PRESENTATIONS_QOS)
         if session_dir:
             self.open_files(session_dir)
+            # what a full disk refused is written as soon as it takes it again
+            self.create_timer(1.0, self.retry_disk,
+                              clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.status_pub = self.create_publisher(String, 'recording', LATCHED_QOS)
         cmd_type = TwistStamped if stamped else Twist
         subscribe(self, Header, 'bumper', self.on_bump, BUMPER_QOS)
@@ -171,21 +179,80 @@ class TeleopRecorder(Node):
         go into the next bag part (``<session>``, then ``<session>_2``, ...), since a
         closed bag cannot be reopened.
         """
-        from bumper_mdp.io.bag import BagWriter
         os.makedirs(session_dir, exist_ok=True)
         path = os.path.join(session_dir, self.session + '.jsonl')
         lines = session_lines(path, self.session)  # read once, for both
         self.cutter.count = max((index for index, _ in lines), default=-1) + 1
         self.publish_again([line for _, line in lines], path)
         self.jsonl = Journal(path)  # appended and fsynced line by line
-        bag, part = os.path.join(session_dir, self.session), 1
-        while os.path.exists(bag):
-            part += 1
-            bag = os.path.join(session_dir, f'{self.session}_{part}')
-        self.bag = BagWriter(bag)
+        self.session_dir = session_dir
+        bag, part = self.open_bag()
         if self.cutter.count or part > 1:
             self.get_logger().info(f'session {self.session!r} goes on at presentation '
                                    f'{self.cutter.count + 1}, bag part {bag}')
+
+    def open_bag(self):
+        """Open the session's next bag part (``<session>``, ``<session>_2``, ...)."""
+        from bumper_mdp.io.bag import BagWriter
+        bag, part = os.path.join(self.session_dir, self.session), 1
+        while os.path.exists(bag):
+            part += 1
+            bag = os.path.join(self.session_dir, f'{self.session}_{part}')
+        self.bag = BagWriter(bag)
+        self.topics = {}  # a new part declares its topics again
+        return bag, part
+
+    def bag_refused(self, error):
+        """
+        End the bag part the disk refused; record nothing until it takes writes.
+
+        A part-written MCAP chunk cannot be taken back, so the part ends here (what
+        its flushed chunks hold stays readable); the next presentation written to the
+        JSONL opens a new part.
+        """
+        path = self.bag.path
+        try:
+            self.bag.close()
+        except (OSError, ValueError):
+            pass  # its summary cannot be written either: readers recover the chunks
+        self.bag, self.bag_lost = None, path
+        self.get_logger().error(loggable(
+            f'cannot write the bag {path}: {error.strerror or error}; it ends here, and '
+            'the messages until the disk takes writes again are not recorded (the '
+            'presentations are kept, and written to the JSONL when it can)'))
+
+    def write_line(self, line):
+        """
+        Write a presentation's line to the JSONL, after any the disk refused before.
+
+        A full or read-only disk loses nothing: the lines wait in memory, in order,
+        and are written with the next one or by the retry timer; it is said once when
+        it starts and once when they are all on disk.
+        """
+        error = self.jsonl.write(line) if line is not None else self.jsonl.write_pending()
+        waiting = len(self.jsonl.pending)
+        if error is not None and not self.disk_error:
+            self.get_logger().error(loggable(
+                f'cannot write {self.jsonl.path}: {error.strerror or error}; presentations '
+                'are still published, and kept in memory until the disk takes them'))
+        elif error is None and self.disk_error:
+            self.get_logger().warn(f'{self.jsonl.path} is written again: the presentations '
+                                   'kept meanwhile are on disk, in order')
+        self.disk_error = (error.strerror or str(error)) if error is not None else ''
+        if error is None and self.bag is None and self.bag_lost:
+            try:
+                bag, _ = self.open_bag()
+                self.get_logger().warn(f'recording again, in a new bag part {bag}')
+                self.bag_lost = ''
+            except OSError:
+                self.bag = None
+        return waiting
+
+    def retry_disk(self):
+        """Write what the disk refused before (a timer: no presentation may come soon)."""
+        if self.jsonl is not None and (self.jsonl.pending or self.bag_lost):
+            self.write_line(None)
+            self.publish_status()
 
     def publish_again(self, lines, path):
         """
@@ -224,8 +291,11 @@ class TeleopRecorder(Node):
                 known = self.topics[topic] = (self.resolve_topic_name(topic),
                                               replay_qos(topic))
             name, qos = known
-            self.bag.write(name, msgtype, serialize_message(msg),
-                           self.get_clock().now().nanoseconds, qos)
+            try:
+                self.bag.write(name, msgtype, serialize_message(msg),
+                               self.get_clock().now().nanoseconds, qos)
+            except OSError as e:
+                self.bag_refused(e)
 
     # -- inputs --------------------------------------------------------------------------
     # Each handler validates first and records only what it took: a refused message
@@ -372,7 +442,8 @@ class TeleopRecorder(Node):
                   'bumps_per_presentation': c.per_presentation,
                   'payoff_kind': c.payoff_kind, 'waiting_for': waiting,
                   'seen': sorted(self.seen_states, key=self.states.index),
-                  'learner_behind': self.learner_behind}
+                  'learner_behind': self.learner_behind,
+                  'not_written': len(self.jsonl.pending) if self.jsonl is not None else 0}
         if status != self.status:
             self.status = status
             self.status_pub.publish(String(data=json.dumps(status, separators=(',', ':'))))
@@ -402,13 +473,16 @@ class TeleopRecorder(Node):
             line = json.dumps(obj, separators=(',', ':'))
             msg = String(data=line)
             if self.jsonl is not None:
-                self.jsonl.append(line)
+                self.write_line(line)
             self.pub.publish(msg)
             self.published += 1
             self.check_backlog()
             self.record('presentations', 'std_msgs/msg/String', msg)
             if self.bag is not None:
-                self.bag.flush()
+                try:
+                    self.bag.flush()
+                except OSError as e:
+                    self.bag_refused(e)
             self.get_logger().info(
                 f'presentation {done.index + 1}: {len(p.decisions)} decisions, payoff '
                 f'{p.payoff:.2f} ({p.payoff / len(p.decisions):.2f} per bump)')
@@ -416,9 +490,17 @@ class TeleopRecorder(Node):
     def destroy_node(self):
         """Close the files: the bag gets its summary and metadata.yaml."""
         if self.bag is not None:
-            self.bag.close()
+            try:
+                self.bag.close()
+            except OSError as e:
+                self.get_logger().error(f'bag {self.bag.path} not closed: {e.strerror or e}')
             self.bag = None
         if self.jsonl is not None:
+            if self.jsonl.pending and self.write_line(None):
+                self.get_logger().error(
+                    f'{len(self.jsonl.pending)} presentations were published but never '
+                    f'written to {self.jsonl.path} ({self.disk_error}): they are lost '
+                    'from the file (the learner has them if it heard them)')
             self.jsonl.close()
             self.jsonl = None
         return super().destroy_node()

@@ -48,6 +48,9 @@ LENGTH_SCALES = (0.13, 0.26, 0.52, 1.05)
 #: The default reaction space: turns of 45 to 180 degrees either way, every 15.
 DEFAULT_RANGE = (math.radians(45.0), math.pi)
 DEFAULT_RESOLUTION = math.radians(15.0)
+#: The bounds of a space's ``tolerance`` (rad): how far a driven turn may be from its
+#: candidate (closed on odometry, turns land within 3 degrees; docs/benchmarks.md).
+TURN_TOLERANCE = (math.radians(5.0), math.radians(15.0))
 
 
 def _same(a, b):
@@ -99,6 +102,25 @@ class ReactionSpace:
         """Return the 0-based candidate nearest to a turn (rad)."""
         return int(np.argmin([abs(wrap_angle(angle - a)) for a in self.angles]))
 
+    @property
+    def tolerance(self):
+        """
+        How far (rad) a turn may be from its candidate and still be that candidate.
+
+        Half the smallest spacing of the candidates, within ``TURN_TOLERANCE``: a turn
+        of 3 degrees is no turn of 45 degrees, and is not learned as one.
+        """
+        a = sorted(self.angles)
+        gaps = [abs(wrap_angle(y - x)) for x, y in zip(a, a[1:] + a[:1])] if len(a) > 1 \
+            else [2 * math.pi]
+        lo, hi = TURN_TOLERANCE
+        return min(max(min(gaps) / 2.0, lo), hi)
+
+    def candidate(self, angle):
+        """Return the candidate of a turn (rad), or None if it is outside the space."""
+        c = self.nearest(angle)
+        return c if abs(wrap_angle(angle - self.angles[c])) <= self.tolerance else None
+
 
 def _kernel(a, b, length):
     """Periodic squared-exponential correlation of angles ``a`` (n,) and ``b`` (k,)."""
@@ -135,6 +157,7 @@ class Discovery:
         self.counts = np.zeros((C, m, m))   # next bump's state
         self.bumps = 0                      # steps learned
         self.trial_bumps = 0                # of those, trials
+        self.outside = 0                    # turns outside the space, not learned
         self._beliefs = {}                  # posteriors and incumbent, until the next step
 
     # -- learning -----------------------------------------------------------------------
@@ -152,10 +175,11 @@ class Discovery:
 
     def learn(self, states, turns, step_payoffs, trial=None):
         """
-        Learn a presentation's steps.
+        Learn a presentation's steps; return how many turns were outside the space.
 
         ``turns[n]`` rad in ``states[n]``, payoff ``step_payoffs[n]`` (a None step is
-        skipped). ``trial``: ``(state,
+        skipped, and so is a turn farther than the space's ``tolerance`` from every
+        candidate). ``trial``: ``(state,
         candidate)`` of the trial that was asked for; a step that ran it counts
         against the budget. Checked first, so it is all or nothing.
         """
@@ -170,10 +194,15 @@ class Discovery:
                 raise InputError(f'turns[{n}]', a, 'must be a finite angle')
             if y is not None and not math.isfinite(y):
                 raise InputError(f'step_payoffs[{n}]', y, 'must be finite')
+        outside = 0
         for n, (i, a, y) in enumerate(steps):
-            if y is not None:
-                ran = (i, self.space.nearest(a))
-                self.learn_step(i, a, y, states[n + 1], trial=ran == trial)
+            c = self.space.candidate(a)
+            if c is None:
+                outside += 1  # no turn of the space: nothing to learn of one
+            elif y is not None:
+                self.learn_step(i, a, y, states[n + 1], trial=(i, c) == trial)
+        self.outside += outside
+        return outside
 
     # -- beliefs ------------------------------------------------------------------------
     def noise(self):
@@ -319,7 +348,7 @@ class Discovery:
         return {'angles': list(self.space.angles), 'n': self.n.tolist(),
                 'total': self.total.tolist(), 'squares': self.squares.tolist(),
                 'counts': self.counts.tolist(), 'bumps': self.bumps,
-                'trial_bumps': self.trial_bumps}
+                'trial_bumps': self.trial_bumps, 'outside': self.outside}
 
     def load(self, data):
         """Take what :meth:`to_dict` saved, for this same space; InputError if it does not fit."""
@@ -338,11 +367,19 @@ class Discovery:
             if a.shape != shape or not np.isfinite(a).all():
                 raise InputError(f'discovery.{name}', f'shape {a.shape}',
                                  f'must be finite, of shape {shape}')
+            if name != 'total' and (a < 0).any():
+                raise InputError(f'discovery.{name}', float(a.min()), 'must be >= 0')
             arrays[name] = a
+        counters = {}
+        for name in ('bumps', 'trial_bumps', 'outside'):
+            v = data.get(name, 0)
+            if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 2 ** 53:
+                raise InputError(f'discovery.{name}', v, 'must be a count (0..2**53)')
+            counters[name] = v
         for name, a in arrays.items():
             setattr(self, name, a)
-        self.bumps = int(data.get('bumps', 0))
-        self.trial_bumps = int(data.get('trial_bumps', 0))
+        for name, v in counters.items():
+            setattr(self, name, v)
         self._beliefs = {}
         return self
 

@@ -13,6 +13,7 @@ Random draws are seeded by ``seed`` and the count learned, so the same presentat
 give the same beliefs and choices wherever they are learned.
 """
 
+import dataclasses
 from dataclasses import dataclass
 import json
 import os
@@ -26,7 +27,8 @@ from bumper_mdp.io.errors import InputError, loggable, MultichainError, shown
 from bumper_mdp.io.journal import (
     CheckpointLock, Journal, journal_path, read_snapshot, replay, write_snapshot)
 from bumper_mdp.io.presentations import (
-    load_obj, presentation_from_obj, presentation_id, presentation_to_obj)
+    load_obj, NONNEGATIVE_PAYOFFS, Presentation, presentation_from_obj, presentation_id,
+    presentation_to_obj)
 from bumper_mdp.mdp.direct import Solution
 from bumper_mdp.mdp.exploration import DEFAULT_EXPLORATION, explore, THOMPSON_SCALE
 from bumper_mdp.mdp.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator
@@ -70,6 +72,9 @@ class LearnerSettings:
     checkpoint: str = ''     # expanded already; empty: nothing is saved
     snapshot_every: int = 500
     space: Optional[ReactionSpace] = None  # reaction discovery's candidates, or None
+    #: What the payoffs it learns measure: a presentation of another kind is refused,
+    #: one that says none (a file's) is taken as this kind, and checked as one.
+    payoff_kind: str = 'useful_path'
 
 
 @dataclass
@@ -87,6 +92,25 @@ class Publication:
     best: Optional[Tuple[int, ...]] = None
     strategy: Optional[Tuple[int, ...]] = None
     reactions: Optional[Tuple[float, ...]] = None
+
+
+def own_kind(p: Presentation, s: LearnerSettings) -> Presentation:
+    """
+    Return ``p`` as a presentation of the learner's payoff kind; InputError if another.
+
+    One message of another kind never decides what a learner learns: the kind is the
+    learner's setting. A presentation that does not say (a file's line, a priming
+    bag) is taken as that kind, and so checked (a negative path is refused).
+    """
+    if p.kind is None:
+        return dataclasses.replace(p, kind=s.payoff_kind,
+                                   nonnegative=s.payoff_kind in NONNEGATIVE_PAYOFFS).check(
+            len(s.states), len(s.decisions))
+    if p.kind != s.payoff_kind:
+        raise InputError('payoff_kind', p.kind, f'this learner learns {s.payoff_kind} '
+                         'payoffs (its payoff parameter); another kind needs a learner of '
+                         'its own')
+    return p
 
 
 class OnlineLearner:
@@ -112,6 +136,9 @@ class OnlineLearner:
         self._trial_share = DEFAULT_TRIAL_SHARE
         self.journal: Optional[Journal] = None
         self.lock: Optional[CheckpointLock] = None
+        self.disk_error = ''  # why the disk refuses the journal ('' while it takes it)
+        self.save_error = ''  # why the last snapshot could not be written
+        self.unsaved = 0      # presentations learned, not yet in the journal
         self.reset()
 
     def reset(self) -> None:
@@ -159,21 +186,27 @@ class OnlineLearner:
         journal does neither, and logs nothing. InputError if it is malformed.
         """
         s = self.settings
-        p = presentation_from_obj(obj, s.states, s.decisions)
+        p = own_kind(presentation_from_obj(obj, s.states, s.decisions), s)
         source, index = presentation_id(obj)  # on the topic a presentation is named
 
         def write() -> None:
             if journal and self.journal is not None:
-                self.journal.append(line if line is not None else
-                                    json.dumps(obj, separators=(',', ':')))
+                self.disk(self.journal.write(line if line is not None else
+                                             json.dumps(obj, separators=(',', ':'))))
 
         out = self.session.offer(p, write)
         if journal:
             self._say(out, source, index, p.payoff)
         if out.kind in ('repeat', 'refused'):
             return out
-        if self.discovery is not None and p.turns is not None and p.step_payoffs is not None:
-            self.discovery.learn(p.states, p.turns, p.step_payoffs, self.trial)
+        # discovery learns what the estimator learned: nothing the gate held back
+        if self.discovery is not None and p.turns is not None and \
+                p.step_payoffs is not None and out.kind in ('learned', 'change'):
+            outside = self.discovery.learn(p.states, p.turns, p.step_payoffs, self.trial)
+            if outside and journal:
+                self.log.warn(loggable(f'presentation {source} {index}: {outside} turns '
+                                       'outside the reaction space, not learned by '
+                                       'discovery'))
         self.since_snapshot += 1
         if journal and self.since_snapshot >= s.snapshot_every:
             self.save()
@@ -351,6 +384,9 @@ class OnlineLearner:
             'missing': self.session.missing, 'step_payoffs': s.step_payoffs,
             'learned_steps': est.step_observations, 'learned_totals': est.total_observations,
             'step_correlation': f'{est.step_correlation:.3g}', **self.session.counts}
+        if self.journal is not None:
+            values['not_on_disk'] = len(self.journal.pending)
+            values['disk'] = self.disk_error or self.save_error or 'ok'
         if b is not None:
             values['confidence'] = f'{b.confidence:.4g}'
             values['mean_payoff_interval'] = f'{b.interval[0]:.6g} .. {b.interval[1]:.6g}'
@@ -370,7 +406,8 @@ class OnlineLearner:
         """Return what reaction discovery believes and tries, for people."""
         d, trial, states = self.discovery, self.trial, self.settings.states
         assert d is not None
-        out: Dict[str, Any] = {'reaction_steps': d.bumps, 'reaction_trial_steps': d.trial_bumps}
+        out: Dict[str, Any] = {'reaction_steps': d.bumps, 'reaction_trial_steps': d.trial_bumps,
+                               'reaction_turns_outside': d.outside}
         if reactions is not None:
             out['reactions_running'] = describe_reactions(reactions, states)
             out['reaction_trial'] = 'none' if trial is None else \
@@ -447,23 +484,68 @@ class OnlineLearner:
             raise InputError('checkpoint: journal_offset', offset, 'must be >= 0')
         session = LearningSession.from_dict(data, len(s.states), len(s.decisions),
                                             s.step_payoffs)
+        if session.est.payoff_kind not in (None, s.payoff_kind):
+            raise InputError('checkpoint', s.checkpoint, f'learned '
+                             f'{shown(session.est.payoff_kind)} payoffs, not this learner\'s '
+                             f'{s.payoff_kind} (its payoff parameter)')
         if self.discovery is not None and data.get('discovery') is not None:
             self.discovery.load(data['discovery'])
         self.session = session
         return offset
 
-    def save(self) -> None:
-        """Write a snapshot (atomic) covering the journal so far."""
+    def disk(self, error: Optional[OSError]) -> None:
+        """
+        Say when the disk starts refusing the journal, and when it takes it again.
+
+        Meanwhile the learner keeps learning: the lines the disk refused wait in the
+        journal (``pending``), in order, and no snapshot is written past them.
+        """
+        pending = len(self.journal.pending) if self.journal is not None else 0
+        if error is not None and not self.disk_error:
+            self.log.warn(loggable(
+                f'cannot write the journal {self.journal.path if self.journal else ""}: '
+                f'{error.strerror or error}; learning goes on, and the presentations '
+                'learned meanwhile are written when the disk takes them (until then a '
+                'crash loses them here: their recorder still has them)'))
+        elif error is None and self.disk_error:
+            self.log.info('the journal is written again: every presentation learned is '
+                          'on disk')
+        self.disk_error = error.strerror or str(error) if error is not None else ''
+        self.unsaved = pending
+
+    def save(self) -> Optional[str]:
+        """
+        Write a snapshot (atomic) covering the journal so far; return why not, if not.
+
+        A disk that refuses it leaves the old snapshot in place; it is said once, and
+        learning goes on.
+        """
         s = self.settings
         if not s.checkpoint:
-            return
-        write_snapshot(s.checkpoint, {
-            'format': SNAPSHOT_FORMAT, 'states': list(s.states),
-            'decisions': list(s.decisions), 'world': s.world,
-            'journal_offset': self.journal.offset if self.journal else 0,
-            **self.session.to_dict(),
-            **({'discovery': self.discovery.to_dict()} if self.discovery else {})})
+            return 'no checkpoint parameter set'
+        if self.journal is not None and self.journal.pending:
+            self.disk(self.journal.write_pending())
+            if self.journal.pending:
+                return (f'not saved: {len(self.journal.pending)} presentations learned '
+                        f'are not in the journal yet ({self.disk_error})')
+        try:
+            write_snapshot(s.checkpoint, {
+                'format': SNAPSHOT_FORMAT, 'states': list(s.states),
+                'decisions': list(s.decisions), 'world': s.world,
+                'journal_offset': self.journal.offset if self.journal else 0,
+                **self.session.to_dict(),
+                **({'discovery': self.discovery.to_dict()} if self.discovery else {})})
+        except OSError as e:
+            why = f'cannot write the snapshot {s.checkpoint}: {e.strerror or e}'
+            if why != self.save_error:
+                self.log.warn(loggable(why + '; the last one stays, learning goes on'))
+            self.save_error = why
+            return why
+        if self.save_error:
+            self.log.info(f'snapshot written again to {s.checkpoint}')
+        self.save_error = ''
         self.since_snapshot = 0
+        return None
 
     def prime(self, files: List[str]) -> None:
         """Learn from presentation files (journalled like any other)."""
@@ -481,23 +563,55 @@ class OnlineLearner:
         if files:
             self.save()
 
-    def forget(self) -> str:
-        """Reset, keeping the old journal beside the new one; say where it is."""
-        self.reset()
+    def forget(self) -> Tuple[bool, str]:
+        """
+        Reset, keeping the old journal beside the new one; ``(done, what happened)``.
+
+        The old journal gets a name of its own (``<journal>.<time>.reset``, then
+        ``.2.reset``, ... within one second): a reset never overwrites another. If
+        the disk refuses, nothing is forgotten.
+        """
         message = 'estimator reset'
         if self.journal is not None:
-            self.journal.close()
-            old = f'{self.journal.path}.{time.strftime("%Y%m%d_%H%M%S")}.reset'
-            os.replace(self.journal.path, old)
-            self.journal = Journal(self.journal.path)
+            try:
+                old = self._set_journal_aside()
+            except OSError as e:
+                return False, (f'not reset: cannot set the journal aside '
+                               f'({e.strerror or e}); nothing was forgotten')
             message = f'estimator reset; old journal kept as {old}'
-        self.save()
-        return message
+        self.reset()
+        why = self.save()
+        return True, message + (f' ({why})' if why else '')
+
+    def _set_journal_aside(self) -> str:
+        """Move the journal to a new ``.reset`` name and start an empty one; the name."""
+        assert self.journal is not None
+        error = self.journal.write_pending()
+        if error is not None:
+            raise error
+        path = self.journal.path
+        stamp = time.strftime('%Y%m%d_%H%M%S')
+        for n in range(1, 10_000):
+            old = f'{path}.{stamp}{"" if n == 1 else f".{n}"}.reset'
+            try:
+                os.link(path, old)  # fails if ``old`` exists: never overwrites
+                break
+            except FileExistsError:
+                continue
+        else:
+            raise OSError(0, f'{path}: every reset name of {stamp} is taken')
+        self.journal.close()
+        os.unlink(path)
+        self.journal = Journal(path)
+        return old
 
     def close(self) -> None:
         """Write a last snapshot, so the next start replays nothing; free the checkpoint."""
         if self.journal is not None:
-            self.save()
+            why = self.save()
+            if why and self.journal.pending:
+                self.log.warn(f'stopping with {len(self.journal.pending)} presentations '
+                              f'learned but not on disk: {why}')
             self.journal.close()
             self.journal = None
         self.release()

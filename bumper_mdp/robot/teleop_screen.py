@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import textwrap
 from typing import Optional
 
+from bumper_mdp.io.errors import printable
 from bumper_mdp.robot.reactions import reaction_name
 
 #: Driving keys, as teleop_twist_keyboard lays them out: (forward, turn) factors.
@@ -242,7 +243,13 @@ def render(view, size=DEFAULT_SIZE):
 
 
 def fit(line, width):
-    """Cut a line to the terminal's width (the last character says it was cut)."""
+    """
+    Cut a line to the terminal's width (the last character says it was cut).
+
+    Its control characters are escaped first: names heard on the network (a mux's
+    source, a presentation's ``ended_by``) must never drive the terminal.
+    """
+    line = printable(line)
     return line if len(line) <= width else line[:width - 1] + '>'
 
 
