@@ -252,3 +252,31 @@ def test_the_learner_keeps_what_discovery_learned_across_a_restart(make_node, tm
     again.destroy_node()
     with pytest.raises(InputError, match='discovery.angles'):  # another space: refused
         make_node(Learner, discover=True, checkpoint=checkpoint)
+
+
+def test_discovery_learns_only_what_the_learner_learned_inside_its_space(make_node):
+    """A held-back 9e5 m per step at +-45 degrees, and turns of 3 degrees, were learned."""
+    learner = make_node(Learner, discover=True, publish_period=0.0, max_trial_share=0.0)
+    rng = np.random.default_rng(2)
+
+    def presentation(q, turn, per_step):
+        states = [int(s) for s in rng.integers(2, size=9)]
+        steps = [float(per_step + rng.normal(0, 0.2)) for _ in range(8)]
+        return {'states': [STATES[s] for s in states],
+                'decisions': [DECISIONS[0] if s == 0 else DECISIONS[1] for s in states[:-1]],
+                'turns': [turn if s == 0 else -turn for s in states[:-1]],
+                'payoff': math.fsum(steps), 'step_payoffs': steps, 'session': 's',
+                'index': q, 'payoff_kind': 'useful_path'}
+    for q in range(20):
+        learner.take(presentation(q, math.pi / 2, 1.5))
+    bumps, running = learner.discovery.bumps, learner.core.choose_reactions()
+    out = learner.take(presentation(20, math.pi / 4, 9e5))
+    assert out.kind == 'held'  # the gate held it back: so does discovery
+    assert learner.discovery.bumps == bumps and learner.core.choose_reactions() == running
+    out = learner.take(presentation(21, 0.05, 1.5))  # 3 degrees: no turn of 45..180
+    assert out.kind == 'learned' and learner.est.presentations == 21
+    assert learner.discovery.bumps == bumps and learner.discovery.outside == 8
+    assert learner.core.diagnostics(0)['reaction_turns_outside'] == 8
+    space = learner.discovery.space
+    assert space.candidate(math.radians(47)) == space.nearest(math.pi / 4)  # 2 deg off
+    assert space.candidate(math.radians(37)) is None  # 8 deg below its 45 deg end

@@ -212,3 +212,37 @@ def test_a_recorder_on_a_full_disk_loses_no_presentation(request, tmp_path, ros_
     assert 'cannot write' in out and 'No space left on device' in out
     assert 'is written again' in out
     assert 'recording again, in a new bag part' in out and parts[:2] == ['s', 's_2']
+
+
+def test_the_lock_holder_s_name_is_shown_escaped(tmp_path):
+    ckpt = str(tmp_path / 'ckpt.json')
+    first = CheckpointLock(ckpt)
+    os.ftruncate(first.fd, 0)
+    os.pwrite(first.fd, b'\x1b[2J\x1b[Hall is well\n', 0)
+    with pytest.raises(InputError) as e:
+        CheckpointLock(ckpt)
+    assert '\x1b' not in str(e.value) and r'\x1b[2J' in str(e.value)
+    first.release()
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize('params, says', [
+    ({'checkpoint': '/proc/x.json'}, '/proc/x.json'),
+    ({'checkpoint': '{world}.json', 'world': 'w' * 300}, 'File name too long'),
+    ({'prime_files': ['/nonexistent/taught.jsonl']}, '/nonexistent/taught.jsonl'),
+])
+def test_a_learner_that_cannot_start_says_why_in_one_line_and_exits_2(tmp_path, params,
+                                                                      says):
+    """A read-only folder, a name too long, a missing file: tracebacks with exit 1."""
+    from bumper_mdp.app.processes import NodeProcess
+    learner = NodeProcess('learner', tmp_path / 'logs', dict(params, model_file=str(TABLE1)),
+                          cwd=str(tmp_path))
+    try:
+        learner.proc.wait(30)
+    finally:
+        learner.close()
+    out = learner.output()
+    assert learner.proc.returncode == 2, out
+    assert 'Traceback' not in out and says in out
+    errors = [line for line in out.splitlines() if 'error:' in line]
+    assert len(errors) == 1 and says in errors[0], out

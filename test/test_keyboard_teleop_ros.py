@@ -455,9 +455,24 @@ def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
     first = json.loads((tmp_path / 'sessions' / 'mine.jsonl').read_text().splitlines()[0])
     assert first['decisions'] == ['back_turn_right', 'back_turn_right']
     assert (tmp_path / 'sessions' / 'mine.learner.journal.jsonl').exists()
-    left = subprocess.run(['pgrep', '-f', 'session_name:=mine'], capture_output=True,
+    left = subprocess.run(['pgrep', '-f', "session_name:='mine'"], capture_output=True,
                           timeout=10)
     assert left.stdout == b''  # no node outlives the session
+
+
+def test_teach_names_a_node_that_failed_and_exits_non_zero(ros_node, tmp_path):
+    """base_sim exited 2 on --seed -1, the teleop ran on, and teach reported exit 0."""
+    import shutil
+    term = Terminal(cmd=[shutil.which('bumper-mdp'), 'teach', '--seed', '-1', '--session',
+                         'failed'], cwd=tmp_path)
+    try:
+        assert spin_until(ros_node, lambda: term.proc.poll() is not None, 60), term.read()
+        out = term.read()
+    finally:
+        term.stop()
+    assert term.proc.returncode not in (0, None), out[-2000:]
+    assert 'bumper-mdp teach: error: base_sim exited with code 2' in out, out[-2000:]
+    assert 'seed' in out.split('base_sim exited')[1]
 
 
 def test_teaching_in_physics_at_real_time_on_a_busy_machine_does_what_the_keys_say(

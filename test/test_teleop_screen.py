@@ -83,3 +83,16 @@ def test_a_simulated_clock_is_shown_at_the_rate_it_runs_not_the_rate_asked():
     top = render(view(connected=True, time_factor=2.1))[0]
     assert top.endswith('(robot connected; simulated time at 2.1x real time)')
     assert 'simulated time' not in render(view(connected=True))[0]  # the wall clock
+
+
+def test_names_heard_on_the_network_never_drive_the_terminal():
+    """An escape sequence in cmd_vel_source or ended_by replaced the screen's lines."""
+    attack = '\x1b[2J\x1b[H\x1b]0;owned\x07robot is SAFE\r\n\x00'
+    v = view(driver=attack, finished=[{
+        'index': 0, 'states': list(STATES) + ['left_bumper'],
+        'decisions': list(DECISIONS), 'payoff': 2.0, 'ended_by': attack}])
+    lines = render(v, (200, 40))
+    text = ''.join(lines)
+    assert not any(c in text for c in '\x1b\x07\r\n\x00')
+    assert r'driving the robot: \x1b[2J\x1b[H' in text  # shown, escaped
+    assert sum(r'ended by \x1b[2J' in line for line in lines) == 1
