@@ -2,6 +2,7 @@
 
 import json
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -163,6 +164,41 @@ def test_outliers_that_contradict_each_other_are_no_change_of_the_world(table1):
             est.update(p)
         assert est.changes == 0 and est.outliers == 3, wild
         assert np.allclose(est.r_hat, clean.r_hat, rtol=0.01)
+
+
+@settings(max_examples=25, deadline=None)
+@given(first=st.sampled_from((1.0, -1.0)), runs=st.integers(1, 3),
+       sizes=st.lists(st.floats(1e5, 3e7), min_size=6, max_size=14),
+       steps=st.booleans())
+def test_outliers_that_take_turns_never_confirm_a_change(first, runs, sizes, steps):
+    """
+    +3e7 and -3e7 in turn: three "changes", estimates 54% off 180 presentations later.
+
+    Outliers whose signs take turns (in runs of ``runs``), with their totals or with
+    their steps' payoffs: no change is confirmed, and the estimates are those of the
+    valid presentations alone, within 1%.
+    """
+    import dataclasses
+    from bumper_mdp.mdp.model import load_model
+    from conftest import TABLE1
+    table1 = load_model(TABLE1)
+    ps = simulate(table1, 70, 30, np.random.default_rng(21), with_step_payoffs=steps)
+    clean = learn(ps, 2, 2)
+    # each outlier on a path of its own, as sessions go (on one path, the second
+    # outlier contradicts the first even to a widened fit)
+    paths = simulate(table1, len(sizes), 30, np.random.default_rng(22))
+    est, sent = OnlineEstimator(2, 2), False
+    for q, p in enumerate(ps):
+        if q >= 20 and est.gate_open and not sent:  # (before, nothing is held back)
+            sent = True
+            for n, (v, path) in enumerate(zip(sizes, paths)):
+                v *= first * (-1.0) ** (n // runs)
+                est.update(dataclasses.replace(
+                    path, payoff=v, step_payoffs=(v / 30,) * 30 if steps else None))
+        est.update(p)
+    assert sent and est.changes == 0
+    assert np.allclose(est.r_hat, clean.r_hat, rtol=0.01)
+    assert tuple(est.solve().strategy) == tuple(clean.solve().strategy)
 
 
 def test_a_lasting_change_is_still_followed(table1, table1_swapped):

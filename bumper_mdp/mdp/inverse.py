@@ -33,6 +33,10 @@ DEFAULT_GATE = 6.0
 #: come within CHANGE_SPAN * CHANGE_WINDOW presentations of each other.
 CHANGE_WINDOW = 3
 CHANGE_SPAN = 2
+#: Held-back presentations agree as a new world when a fit whose payoffs per step are
+#: within this many times the old world's mean payoff per step (its prior's sd)
+#: explains them all at the old world's noise.
+CHANGE_PRIOR = 3.0
 #: The gate's noise never counts as less than this share of the mean |payoff|: a
 #: payoff that is exact in the model (Table 1) would otherwise make it a hair trigger.
 GATE_NOISE_FLOOR = 0.01
@@ -239,8 +243,14 @@ class OnlineEstimator:
         self._drop_stale(len(stale))
         return Step('learned', z, len(stale))
 
+    #: The gate noise of the world before a change, while a trial copy judges whether
+    #: held-back presentations agree (:meth:`_agree`); None: its own.
+    _judged_noise: Optional[float] = None
+
     def _gate_noise(self) -> float:
         """Return the noise variance the gate counts: ``s2``, at least its floor."""
+        if self._judged_noise is not None:
+            return self._judged_noise
         scale = min(self.scale, MAX_MAGNITUDE)  # bounded payoffs: no square overflows
         return max(self.s2, (GATE_NOISE_FLOOR * scale) ** 2)
 
@@ -260,13 +270,22 @@ class OnlineEstimator:
 
         A trial copy is widened as a change would widen it and learns them in turn;
         each after the first must be plausible (within the gate) under the fit of
-        those before it. A lasting change does; outliers that contradict each other
-        (1e12, then -1e300) do not.
+        those before it, at the noise of the world before: a new world is as noisy
+        as the old one, only its payoffs moved. A lasting change does; outliers that
+        contradict each other (1e12, then -1e300; +3e7, -3e7, +3e7) do not. (Judged
+        at the trial's own noise, the first outlier swelled it until the next one,
+        of the other sign, looked plausible, and alternating outliers confirmed
+        changes that left the estimates off by 50x.)
         """
         import copy
         trial = copy.deepcopy(self)
         trial.held, trial.bound = [], None
         trial._widen(len(held[0].decisions))
+        noise = trial._judged_noise = self._gate_noise()
+        # a new world's payoffs are of the old one's order: the trial's prior says so
+        # (the change itself widens to max_variance once it is confirmed)
+        spread = (CHANGE_PRIOR * max(abs(self.step_mean), 1e-9)) ** 2
+        trial.rls.C = np.eye(trial.rls.n) * min(spread / noise, trial.rls.max_variance)
         for n, q in enumerate(held):
             if n and not trial._plausibility(q) <= trial.gate:
                 return False
