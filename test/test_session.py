@@ -47,6 +47,21 @@ def test_a_gap_is_counted_and_filled_out_of_order(stream):
     assert s.counts['out_of_order'] == 1 and s.missing == 1
 
 
+def test_a_restarted_recorder_s_run_going_on_with_the_session_is_no_gap(stream):
+    """After restarts, ``missing: 918`` and 5 gaps were said with every one learned."""
+    _, named = stream
+    s = LearningSession(2, 2)
+    for run, indices in (('s#a', range(0, 3)), ('s#b', range(3, 6)), ('s#c', range(6, 8))):
+        for n, index in enumerate(indices):
+            assert s.offer(named(n, index, run)).skipped == 0
+    assert s.missing == 0 and s.counts['gaps'] == 0
+    assert set(s.missing_per_source().values()) == {0}
+    # a run that does skip some of its session's indices still says so
+    assert s.offer(named(0, 10, 's#d')).skipped == 2
+    assert s.missing == 2 and s.missing_per_source()['s#d'] == 2
+    assert s.offer(named(1, 4, 't#x')).skipped == 4  # a session's first run from 0
+
+
 def test_a_refused_one_changes_nothing_but_the_count_and_names_the_field(stream):
     ps, named = stream
     s = LearningSession(2, 2)

@@ -16,7 +16,7 @@ wherever it is learned. Per presentation (:meth:`LearningSession.offer`):
 
 from dataclasses import dataclass
 import math
-from typing import Any, Callable, Dict, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.journal import SeenIndices
@@ -38,6 +38,22 @@ class Outcome:
     z: float = math.nan       # the innovation in predicted sds (held: how far off)
     skipped: int = 0          # presentations of its source skipped before it (a gap)
     out_of_order: bool = False  # it came after a later one of its source
+
+
+def session_of(source: str) -> str:
+    """Return the session of a source name (``session#run``: the part before the run)."""
+    return source.rpartition('#')[0] or source
+
+
+def merged(runs: List[List[int]]) -> SeenIndices:
+    """Return the indices of several sources' runs as one :class:`SeenIndices`."""
+    out = SeenIndices()
+    for a, b in sorted(runs):
+        if out.runs and a <= out.runs[-1][1] + 1:
+            out.runs[-1][1] = max(out.runs[-1][1], b)
+        else:
+            out.runs.append([a, b])
+    return out
 
 
 class LearningSession:
@@ -81,9 +97,17 @@ class LearningSession:
         skipped, late = 0, False
         if p.source is not None:
             source, index = p.source
-            seen = self.seen.setdefault(source, SeenIndices())
-            before = seen.last
-            skipped = seen.add(index)  # a new source's first index 0 skips nothing
+            seen = self.seen.get(source)
+            if seen is None:
+                # a recorder's new run goes on with its session's indices: it skips
+                # what the session's runs before it have not sent, not those they have
+                seen = self.seen[source] = SeenIndices()
+                before = self.session_last(source)
+                seen.add(index)
+                skipped = max(0, index - before - 1)
+            else:
+                before = seen.last
+                skipped = seen.add(index)
             if skipped:
                 self.counts['gaps'] += 1
             else:
@@ -99,10 +123,46 @@ class LearningSession:
         self.counts['held'] += update.outcome == 'held'
         return Outcome(update.outcome, z=update.z, skipped=skipped, out_of_order=late)
 
+    def session_last(self, source: str) -> int:
+        """Return the highest index taken from the session of ``source`` (-1: none)."""
+        name = session_of(source)
+        return max((s.last for k, s in self.seen.items()
+                    if k != source and session_of(k) == name), default=-1)
+
+    def missing_per_source(self) -> Dict[str, int]:
+        """
+        Return, per source, the indices it skipped and has not sent since.
+
+        Below its first index, only those its session's earlier runs did not send
+        either (a restarted recorder goes on with the session's indices).
+        """
+        runs_of: Dict[str, List[Tuple[str, SeenIndices]]] = {}
+        for source, seen in self.seen.items():
+            runs_of.setdefault(session_of(source), []).append((source, seen))
+        out = {}
+        for group in runs_of.values():
+            for source, seen in group:
+                if len(group) == 1 or not seen.runs:
+                    out[source] = seen.missing()
+                    continue
+                first = seen.runs[0][0]
+                before = max((r[1] for k, s in group if k != source for r in s.runs
+                              if r[1] < first), default=-1)
+                out[source] = seen.missing() - first + (first - before - 1)
+        return out
+
     @property
     def missing(self) -> int:
-        """Presentations skipped by their sources and not come since."""
-        return sum(s.missing() for s in self.seen.values())
+        """
+        Presentations skipped by their sessions and not come since.
+
+        Counted per session, over its recorder's runs: a restarted recorder goes on
+        with the session's indices, so its run's first index is no gap.
+        """
+        sessions: Dict[str, List[List[int]]] = {}
+        for source, seen in self.seen.items():
+            sessions.setdefault(session_of(source), []).extend(seen.runs)
+        return sum(merged(runs).missing() for runs in sessions.values())
 
     # -- persistence ---------------------------------------------------------------------
     def to_dict(self) -> Dict[str, Any]:

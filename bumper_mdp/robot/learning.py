@@ -361,7 +361,8 @@ class OnlineLearner:
 
     def acknowledgements(self) -> Dict[str, Dict[str, Any]]:
         """Per source, what was taken: the backlog a recorder measures."""
-        return {source: {'taken': s.count, 'last': s.last, 'missing': s.missing()}
+        missing = self.session.missing_per_source()
+        return {source: {'taken': s.count, 'last': s.last, 'missing': missing[source]}
                 for source, s in self.session.seen.items()}
 
     def diagnostics(self, rejected: int) -> Dict[str, Any]:
