@@ -13,7 +13,7 @@ from typing import Any, Dict, Iterable, List, Optional, Tuple
 import numpy as np
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.io.presentations import PAYOFFS, Presentation
+from bumper_mdp.io.presentations import MAX_STEP_PAYOFF, PAYOFFS, Presentation
 from bumper_mdp.mdp.direct import solve, Solution
 from bumper_mdp.mdp.rls import RecursiveLeastSquares
 
@@ -77,6 +77,9 @@ def transition_counts(p: Presentation, m: int, K: int) -> np.ndarray:
 #: A snapshot's sizes and magnitudes a learner takes (K*m*m count cells; |a number|).
 MAX_CELLS = 10**7
 MAX_MAGNITUDE = 1e100
+#: A snapshot's payoff fit is at most this many times the largest payoff per step
+#: taken: least squares of bounded payoffs stays of their order.
+MAX_FIT = 10.0
 
 
 @dataclass(frozen=True)
@@ -676,7 +679,9 @@ class OnlineEstimator:
                 est.frequencies = list(data['frequencies'])
                 est.payoffs = [float(v) for v in data['payoffs']]
                 est.steps = [int(n) for n in data['steps']]
-        except (KeyError, TypeError, ValueError, AttributeError) as e:
+        except InputError:
+            raise  # it names its field already
+        except (KeyError, TypeError, ValueError, AttributeError, OverflowError) as e:
             raise InputError('checkpoint', str(e), 'missing or malformed field') from None
         if est.rls.n != est.K * est.m * (est.m if est.regressor == 'transitions' else 1):
             raise InputError('rls.n', est.rls.n, 'does not match m, K and regressor')
@@ -696,7 +701,44 @@ class OnlineEstimator:
                 est.presentations < 0:
             raise InputError('estimator', 'theta, offered, presentations',
                              'out of range: not a snapshot this package wrote')
+        est.check_learned()
         return est
+
+    def check_learned(self) -> None:
+        """
+        Refuse numbers no learning of valid presentations can give (a crafted snapshot).
+
+        Counts are never negative; the payoff fit is of the order of the payoffs
+        taken (each at most ``MAX_STEP_PAYOFF`` per step); the covariance is
+        symmetric and positive semi-definite; noise figures are >= 0; the counters
+        fit each other. Each would otherwise pass quietly and break the learner
+        for good: negative counts published no strategy ever, a fit of 1e99 held
+        back every valid presentation.
+        """
+        if (self.counts < 0).any():
+            raise InputError('estimator.counts', float(self.counts.min()), 'must be >= 0')
+        bound = MAX_FIT * MAX_STEP_PAYOFF
+        for name, a in (('rls.theta', self.rls.theta), ('noise.step_mean',
+                                                        np.array(self.step_mean))):
+            worst = float(np.abs(a).max(initial=0.0))
+            if worst > bound:
+                raise InputError(f'estimator.{name}', worst, f'beyond any fit of payoffs of '
+                                 f'at most {MAX_STEP_PAYOFF:g} per step ({bound:g})')
+        C = self.rls.C
+        if not np.allclose(C, C.T, rtol=1e-9, atol=1e-12 * max(1.0, float(np.abs(C).max()))):
+            raise InputError('estimator.rls.C', 'not symmetric', 'must be a covariance')
+        low = float(np.linalg.eigvalsh(0.5 * (C + C.T)).min(initial=0.0)) if C.size else 0.0
+        if low < -1e-9 * max(1.0, float(np.abs(C).max())):
+            raise InputError('estimator.rls.C', f'eigenvalue {low:.3g}',
+                             'must be positive semi-definite')
+        for name, value in (('noise.s2', self.s2), ('noise.weight', self.s2_weight),
+                            ('noise.scale', self.scale), ('noise.count', self.s2_count),
+                            ('outliers', self.outliers), ('changes', self.changes)):
+            if value < 0:
+                raise InputError(f'estimator.{name}', value, 'must be >= 0')
+        if len(self.held) > self.change_window:
+            raise InputError('estimator.held', len(self.held), f'at most change_window '
+                             f'({self.change_window}) presentations are held back')
 
 
 def check_sizes(data: Dict[str, Any]) -> None:

@@ -20,7 +20,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.journal import SeenIndices
-from bumper_mdp.io.presentations import Presentation
+from bumper_mdp.io.presentations import MAX_INDEX, Presentation
 from bumper_mdp.mdp.inverse import OnlineEstimator
 
 #: Whether the learner uses the payoffs of single steps where a presentation has them.
@@ -189,8 +189,14 @@ class LearningSession:
             seen = {str(k): SeenIndices.from_runs(v, f'{where}: seen.{k}')
                     for k, v in data['seen'].items()}
             counts = {k: int(data['counts'].get(k, 0)) for k in COUNTS}
-        except (KeyError, TypeError, ValueError, AttributeError) as e:
+        except InputError:
+            raise  # it names its field already
+        except (KeyError, TypeError, ValueError, AttributeError, OverflowError) as e:
             raise InputError(where, 'session', f'malformed: {e}') from None
+        for name, value in counts.items():
+            if not 0 <= value <= MAX_INDEX:
+                raise InputError(f'{where}: counts.{name}', value, f'must be a count in '
+                                 f'0..{MAX_INDEX}')
         taken = sum(s.count for s in seen.values())
         if taken > est.offered + counts['refused']:
             # more seen than ever taken: journal lines would be dropped as repeats

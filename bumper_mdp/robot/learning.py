@@ -38,6 +38,10 @@ from bumper_mdp.mdp.session import LearningSession, Outcome
 from bumper_mdp.robot.discovery import DEFAULT_TRIAL_SHARE, Discovery, ReactionSpace
 from bumper_mdp.robot.reactions import describe_reactions, reaction_name
 
+#: Fewer bytes than any presentation's journal line has (two states, a decision, a
+#: payoff, a session and an index): a snapshot's seen indices are at most its
+#: journal offset over this.
+MIN_JOURNAL_LINE = 40
 #: When the strategy may first be published.
 PUBLISH_WHEN = ('identifiable', 'confident')
 #: The snapshot's format: a learner refuses a snapshot of another.
@@ -479,12 +483,20 @@ class OnlineLearner:
                                  f"not this learner's '{s.world}': give it a checkpoint "
                                  'of its own (the default has {world} in it)')
             offset = int(data['journal_offset'])
-        except (KeyError, TypeError, ValueError, AttributeError) as e:
+        except InputError:
+            raise  # it names its field already
+        except (KeyError, TypeError, ValueError, AttributeError, OverflowError) as e:
             raise InputError('checkpoint', s.checkpoint, f'malformed: {e}') from None
         if offset < 0:
             raise InputError('checkpoint: journal_offset', offset, 'must be >= 0')
         session = LearningSession.from_dict(data, len(s.states), len(s.decisions),
                                             s.step_payoffs)
+        taken = sum(seen.count for seen in session.seen.values())
+        if taken > offset // MIN_JOURNAL_LINE:
+            # every presentation named was journalled before the snapshot: no more
+            # can have been seen than its journal has lines
+            raise InputError('checkpoint: seen', f'{taken} indices', f'more than the '
+                             f'{offset} bytes of journal it covers can hold')
         if session.est.payoff_kind not in (None, s.payoff_kind):
             raise InputError('checkpoint', s.checkpoint, f'learned '
                              f'{shown(session.est.payoff_kind)} payoffs, not this learner\'s '
