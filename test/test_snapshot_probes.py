@@ -59,8 +59,8 @@ VALUES = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True),
     st.sampled_from([1e99, -1e99, 1e6, -1e6, 1e300, 5e-324]),
     st.none(), st.booleans(), st.text(max_size=5),
-    st.lists(st.integers(-3, 2**53), max_size=3), st.dictionaries(st.text(max_size=3),
-                                                                 st.integers(), max_size=2))
+    st.lists(st.integers(-3, 2**53), max_size=3),
+    st.dictionaries(st.text(max_size=3), st.integers(), max_size=2))
 
 
 @st.composite
