@@ -2,7 +2,9 @@
 
 from types import SimpleNamespace
 
-from bumper_mdp.app.cli import build_parser
+import pytest
+
+from bumper_mdp.app.cli import build_parser, main as cli
 from bumper_mdp.app.demo import Demo
 from bumper_mdp.nodes.demo_monitor import Monitor
 
@@ -107,3 +109,18 @@ def test_the_mux_trusts_promises_only_when_the_demo_lock_steps(tmp_path):
         demo = Demo(build_parser().parse_args(['demo', '--out', str(tmp_path)] + list(args)))
         return demo.params('cmd_vel_mux')['lockstepped_base']
     assert mux() and not mux('--no-lockstep') and not mux('--world', 'mujoco')
+
+
+@pytest.mark.parametrize('args, says', [
+    (['--bumps', '0'], '--bumps: must be in [1, 100000] (got 0)'),  # it ran 8
+    (['--confidence', '2'], '--confidence: must be in (0, 1]'),      # it was taken
+    (['--teach', '0'], '--teach: must be in [1'),
+    (['--rtf', 'nan'], '--rtf: must be a finite number'),
+    (['--robots', '0'], '--robots: must be in [1'),
+    (['--world', 'markov', '--discover'], '--discover: needs the room world'),
+])
+def test_a_bad_demo_option_is_one_line_naming_it_and_exit_2(tmp_path, capsys, args, says):
+    assert cli(['demo', '--out', str(tmp_path)] + args) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith('bumper-mdp demo: error: ') and says in err, err
+    assert len(err.splitlines()) == 1

@@ -34,6 +34,7 @@ import numpy as np
 from bumper_mdp.app.processes import (
     child_env, LOCKSTEP_TIME_STEP, node_graph, NodeProcess, world_id)
 from bumper_mdp.app.report import per_bump
+from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.journal import journal_path
 from bumper_mdp.io.resources import config_path
 from bumper_mdp.mdp.direct import brute_force
@@ -84,6 +85,41 @@ def turn_error_summary(results):
             'max': float(max(errors)), 'n': len(errors)}
 
 
+def given(value, default):
+    """Return an option's value, or its default when it was not given (None)."""
+    return default if value is None else value
+
+
+#: The demo's numeric options: (name, attribute, lowest, highest, lowest allowed).
+LIMITS = (('--teach', 'teach', 1, 10_000, True), ('--run', 'run', 1, 10_000, True),
+          ('--bumps', 'bumps', 1, 100_000, True), ('--rtf', 'rtf', 0.0, 1000.0, False),
+          ('--confidence', 'confidence', 0.0, 1.0, False),
+          ('--epsilon', 'epsilon', 0.0, 1.0, True), ('--robots', 'robots', 1, 64, True),
+          ('--seed', 'seed', 0, 2**31 - 1, True), ('--drift-at', 'drift_at', 1, 10_000, True),
+          ('--timeout', 'timeout', 0.0, 1e6, False),
+          ('--lockstep-timeout', 'lockstep_timeout', 0.0, 60.0, False),
+          ('--max-trial-share', 'max_trial_share', 0.0, 1.0, True))
+
+
+def check_args(args):
+    """
+    Refuse an option out of its range, naming it: InputError (exit 2).
+
+    A value of 0 for a count was once taken as "not given" (``--bumps 0`` ran 8),
+    and ``--confidence 2`` was accepted.
+    """
+    import math
+    for option, attr, lo, hi, closed in LIMITS:
+        value = getattr(args, attr, None)
+        if value is None:
+            continue
+        if isinstance(value, float) and not math.isfinite(value):
+            raise InputError(option, value, 'must be a finite number')
+        if not (lo <= value if closed else lo < value) or value > hi:
+            raise InputError(option, value, f'must be in {"[" if closed else "("}{lo:g}, '
+                             f'{hi:g}]')
+
+
 class DemoError(RuntimeError):
     """The demo could not finish: a node died or a phase timed out."""
 
@@ -95,17 +131,19 @@ class Demo:
         self.args = args
         self.world = args.world
         d = DEFAULTS[self.world]
-        self.teach = args.teach or d['teach']
+        self.teach = given(args.teach, d['teach'])
         self.discover = args.discover
         kind = WORLDS[self.world]
+        check_args(args)
         if self.discover and not kind.scans:
-            raise DemoError('--discover needs the room world (the markov world has no '
-                            'turns to discover)')
+            raise InputError('--discover', self.world, 'needs the room world (the markov '
+                             'world has no turns to discover)')
         if self.discover and args.robots > 1:
-            raise DemoError('--discover runs one robot (a fleet shares no reaction_strategy)')
-        self.run_n = args.run or (DISCOVER_RUN if self.discover else d['run'])
-        self.bumps = args.bumps or d['bumps']
-        self.rtf = args.rtf or d['rtf']
+            raise InputError('--discover', f'--robots {args.robots}', 'runs one robot (a '
+                             'fleet shares no reaction_strategy)')
+        self.run_n = given(args.run, DISCOVER_RUN if self.discover else d['run'])
+        self.bumps = given(args.bumps, d['bumps'])
+        self.rtf = given(args.rtf, d['rtf'])
         # lock-stepped, what the nodes command is what the world does at any speed-up;
         # the physics world never waits for a command, as a robot does not
         self.lockstep = args.lockstep and not kind.free_running
@@ -125,14 +163,13 @@ class Demo:
         self.drift = args.drift
         self.drift_at = args.drift_at or 0
         if self.drift and not self.drift_at:
-            raise DemoError('--drift needs --drift-at Q (presentations from the start)')
+            raise InputError('--drift-at', None, 'is needed with --drift: Q presentations '
+                             'from the start')
         self.sensor = args.sensor
         if self.sensor == 'scan' and not kind.scans:
-            raise DemoError('--sensor scan needs the room world (the markov world has '
-                            'no geometry to scan)')
+            raise InputError('--sensor', 'scan', 'needs the room world (the markov world '
+                             'has no geometry to scan)')
         self.robots = args.robots
-        if self.robots < 1:
-            raise DemoError(f'--robots must be >= 1 (got {self.robots})')
         #: The node graph the launch file starts too: one learner for a fleet.
         self.graph = node_graph(self.robots, self.sensor)
         self.nodes = tuple(dict.fromkeys(spec.executable for spec in self.graph))
