@@ -229,3 +229,17 @@ def test_poison_neither_sticks_nor_kills_the_learner_or_its_restart(make_node, t
     again = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
     assert again.est.presentations == 80
     assert np.allclose(again.est.r_hat, clean.est.r_hat, rtol=0.01)
+
+
+def test_the_acknowledgement_names_the_recent_sources_not_every_one(make_node, table1):
+    """At 5,000 sources every publication of learned_presentations was 204 kB."""
+    from bumper_mdp.robot.learning import ACK_SOURCES
+    learner = make_node(Learner, model_file=str(TABLE1))
+    p = simulate(table1, 1, 5, np.random.default_rng(2))[0]
+    for n in range(ACK_SOURCES + 50):
+        learner.take(json.loads(dumps(p, *NAMES, {'session': f's{n}', 'index': 0})))
+    acks = learner.core.acknowledgements()
+    assert len(acks) == ACK_SOURCES and f's{ACK_SOURCES + 49}' in acks and 's0' not in acks
+    assert len(json.dumps(acks)) < 30_000
+    learner.take(json.loads(dumps(p, *NAMES, {'session': 's0', 'index': 1})))
+    assert learner.core.acknowledgements()['s0'] == {'taken': 2, 'last': 1, 'missing': 0}

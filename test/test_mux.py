@@ -111,3 +111,12 @@ def test_bad_inputs_name_the_parameter(field, args):
 def test_names_must_be_unique():
     with pytest.raises(InputError, match='unique'):
         Arbiter([Input('a', 'a', 0.5, 1)], [Input('a', 'b', 0.0, 2)])
+
+
+def test_a_mux_of_ten_thousand_sources_is_refused_at_once(make_node):
+    """10,000 sources took 1.9 GB and 41 s to start."""
+    from bumper_mdp.nodes.cmd_vel_mux import CmdVelMux, MAX_INPUTS
+    params = {f'topics.s{n}.topic': f'in{n}' for n in range(10_000)}
+    with pytest.raises(InputError, match=f'topics: more than {MAX_INPUTS}'):
+        make_node(CmdVelMux, **params)  # before a parameter is declared
+    make_node(CmdVelMux, **{f'topics.s{n}.topic': f'in{n}' for n in range(MAX_INPUTS)})

@@ -39,6 +39,8 @@ from bumper_mdp.nodes.messages import stamp_s
 from bumper_mdp.robot.mux import (
     Arbiter, check_input, clipped, Input, MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED, PRIORITY_RANGE)
 
+#: Most sources, and most locks, a mux takes.
+MAX_INPUTS = 64
 #: The sources' names (``cmd_vel_source``, the recorder's ``decided_by``).
 EXECUTOR_SOURCE, TELEOP_SOURCE = 'executor', 'teleop'
 DEFAULT_TOPICS = ((EXECUTOR_SOURCE, 'executor_cmd_vel', 0.5, 10),
@@ -119,6 +121,10 @@ class CmdVelMux(Node):
         of your own come without the default lock.
         """
         given = configured_names(self, group)
+        if len(given) > MAX_INPUTS:
+            # each is three parameters and a subscription: 10,000 took 1.9 GB and 41 s
+            raise InputError(group, f'{len(given)} names', f'more than {MAX_INPUTS}: a mux '
+                             'arbitrates a few drivers (twist_mux configurations list 2-6)')
         if not given:
             return defaults if group == 'topics' or not configured_names(self, 'topics') else []
         known = {d[0]: d for d in defaults}

@@ -13,6 +13,7 @@ Random draws are seeded by ``seed`` and the count learned, so the same presentat
 give the same beliefs and choices wherever they are learned.
 """
 
+from collections import OrderedDict
 import dataclasses
 from dataclasses import dataclass
 import json
@@ -42,6 +43,8 @@ from bumper_mdp.robot.reactions import describe_reactions, reaction_name
 #: payoff, a session and an index): a snapshot's seen indices are at most its
 #: journal offset over this.
 MIN_JOURNAL_LINE = 40
+#: Sources acknowledged on ``learned_presentations``: those taken from most recently.
+ACK_SOURCES = 256
 #: When the strategy may first be published.
 PUBLISH_WHEN = ('identifiable', 'confident')
 #: The snapshot's format: a learner refuses a snapshot of another.
@@ -157,6 +160,7 @@ class OnlineLearner:
         self.solution: Optional[Solution] = None
         self.belief: Optional[Belief] = None
         self.since_snapshot = 0
+        self.recent: 'OrderedDict[str, None]' = OrderedDict()  # sources, latest last
         # what was published last: what the node says it runs, and what is new
         self.published_best: Optional[Tuple[int, ...]] = None
         self.running: Optional[Tuple[int, ...]] = None
@@ -192,6 +196,10 @@ class OnlineLearner:
         s = self.settings
         p = own_kind(presentation_from_obj(obj, s.states, s.decisions), s)
         source, index = presentation_id(obj)  # on the topic a presentation is named
+        self.recent[source] = None
+        self.recent.move_to_end(source)
+        while len(self.recent) > ACK_SOURCES:
+            self.recent.popitem(last=False)
 
         def write() -> None:
             if journal and self.journal is not None:
@@ -364,10 +372,17 @@ class OnlineLearner:
         return None if f is None else tuple(d.angles(f))
 
     def acknowledgements(self) -> Dict[str, Dict[str, Any]]:
-        """Per source, what was taken: the backlog a recorder measures."""
+        """
+        Per source, what was taken: the backlog a recorder measures.
+
+        The ``ACK_SOURCES`` sources taken from most recently: a recorder that sends
+        looks for its own, and 5,000 sources made every publication 204 kB.
+        """
         missing = self.session.missing_per_source()
-        return {source: {'taken': s.count, 'last': s.last, 'missing': missing[source]}
-                for source, s in self.session.seen.items()}
+        seen = self.session.seen
+        recent = [k for k in self.recent if k in seen] or list(seen)[-ACK_SOURCES:]
+        return {source: {'taken': seen[source].count, 'last': seen[source].last,
+                         'missing': missing[source]} for source in recent}
 
     def diagnostics(self, rejected: int) -> Dict[str, Any]:
         """
