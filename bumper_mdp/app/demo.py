@@ -86,7 +86,7 @@ def turn_error_summary(results):
 
 
 def given(value, default):
-    """Return an option's value, or its default when it was not given (None)."""
+    """Return an option's value, or the default when the option was not on the line."""
     return default if value is None else value
 
 
