@@ -460,6 +460,18 @@ def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
     assert left.stdout == b''  # no node outlives the session
 
 
+def test_a_teleop_that_cannot_start_says_why_and_exits_2(ros_node):
+    """It said why, and exited 0: a script took it for a session that ran."""
+    term = Terminal('-p', 'release_after:=-1.0')
+    try:
+        assert spin_until(ros_node, lambda: term.proc.poll() is not None, 30), term.read()
+        out = term.read()
+    finally:
+        term.stop()
+    assert term.proc.returncode == 2, out
+    assert 'release_after' in out and 'Traceback' not in out
+
+
 def test_teach_names_a_node_that_failed_and_exits_non_zero(ros_node, tmp_path):
     """base_sim exited 2 on --seed -1, the teleop ran on, and teach reported exit 0."""
     import shutil
