@@ -159,9 +159,9 @@ def test_a_recorder_on_a_full_disk_loses_no_presentation(request, tmp_path, ros_
     With the disk full, presentations were never published nor written, silently.
 
     A scripted session on Table 1 through base_sim, scripted_operator and the
-    recorder, whose session folder is a small file system filled up for 3 s after
-    the 3rd presentation: every presentation is published in order, and the JSONL
-    holds each once, in order, the same lines.
+    recorder, whose session folder is a small file system filled up after the 3rd
+    presentation until the JSONL is refused too: every presentation is published in
+    order, and the JSONL holds each once, in order, the same lines.
     """
     from std_msgs.msg import String
     from bumper_mdp.app.processes import NodeProcess
@@ -191,8 +191,12 @@ def test_a_recorder_on_a_full_disk_loses_no_presentation(request, tmp_path, ros_
         assert spin_until(ros_node, lambda: len(seen) >= 3, 60), recorder.output()
         ballast = fill(mount)
         full_at = len(seen)
-        assert spin_until(ros_node, lambda: len(seen) >= full_at + 3, 30), recorder.output()
-        spin_for(ros_node, 1.0)
+        # until the JSONL's last page is full too, and a presentation after that
+        assert spin_until(ros_node, lambda: f'cannot write {mount}/s.jsonl' in
+                          recorder.output(), 90), recorder.output()
+        refused_at = len(seen)
+        assert spin_until(ros_node, lambda: len(seen) >= max(full_at + 3, refused_at + 1),
+                          30), recorder.output()
         os.unlink(ballast)
         freed_at = len(seen)
         assert spin_until(ros_node, lambda: len(seen) >= freed_at + 3, 30)

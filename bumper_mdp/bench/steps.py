@@ -30,7 +30,7 @@ from multiprocessing import Pool
 import numpy as np
 
 from bumper_mdp.bench.adaptive import DRIFT_AT, PRESENTATIONS, random_pairs, STEPS, TEACH
-from bumper_mdp.bench.teaching import effort, models, summary, THRESHOLD
+from bumper_mdp.bench.teaching import bootstrap_ratio, effort, models, summary, THRESHOLD
 from bumper_mdp.mdp.direct import brute_force
 from bumper_mdp.mdp.teaching import teach
 from bumper_mdp.sim.closed_loop import closed_loop, score
@@ -39,13 +39,20 @@ from bumper_mdp.sim.closed_loop import closed_loop, score
 NOISE = 20.0
 
 
+#: The noise's generator is ``default_rng([seed, NOISE_STREAM])``, apart from the
+#: trajectory's ``default_rng(seed)``: totals, steps and the learner that knows every
+#: payoff learn the same sessions, seed for seed.
+NOISE_STREAM = 1
+
+
 def _teach(job):
     """Effort and claims of one taught run: ``(effort, [(confidence, right)])``."""
     model, seed, horizon, noise, use, rule = job
     true = tuple(int(k) for k in brute_force(model.P, model.r).strategy)
     _, learner = teach(model, horizon, 30, np.random.default_rng(seed), rule, seed,
                        'use' if use else 'ignore', step_noise=noise,
-                       with_step_payoffs=use)
+                       with_step_payoffs=use,
+                       noise_rng=np.random.default_rng([seed, NOISE_STREAM]))
     return effort(learner.beliefs, true), [(b.confidence, b.strategy == true)
                                            for b in learner.beliefs]
 
@@ -104,7 +111,7 @@ def room(quick=False):
 
 def main(quick=False):
     """Print effort, calibration, hints and drift regret, steps against totals."""
-    seeds = 6 if quick else 10
+    seeds = 6 if quick else 30
     #: Hints against random teaching take more seeds: a run that never gets there
     #: counts as the horizon, and 10 seeds' medians move by half with one such run.
     hint_seeds = 6 if quick else 20
@@ -113,41 +120,53 @@ def main(quick=False):
     print(f'== step payoffs: {seeds} seeds per model, random teaching, presentations of '
           f'30 steps; effort = presentations until the optimum with confidence >= '
           f'{THRESHOLD} and stays so; noise sd {NOISE:g} per step (20% of the payoff '
-          'scale) or none')
+          'scale) or none; every learner of a seed learns the same sessions (the noise '
+          'has a generator of its own); ratios of medians with 90% bootstrap intervals '
+          'over the seeds')
     with Pool(2) as pool:
         for (m, K), H in horizon.items():
-            ms, _ = models(m, K, seeds)
+            ms, _ = models(m, K, max(seeds, hint_seeds))
             row, efforts = {}, {}
             for noise in (NOISE, 0.0):
                 for use in (False, True):
                     out = pool.map(_teach, [(model, s, H, noise, use, 'random')
-                                            for s, model in enumerate(ms)])
+                                            for s, model in enumerate(ms[:seeds])])
                     efforts[noise, use] = [e for e, _ in out]
                     row[noise, use] = summary(efforts[noise, use], H)
                     if use and noise:
                         claims += [c for _, cs in out for c in cs]
-            more, _ = models(m, K, hint_seeds)  # the first ``seeds`` are ``ms``
-            taught = efforts[NOISE, True] + [e for e, _ in pool.map(_teach, [
-                (more[s], s, H, NOISE, True, 'random') for s in range(seeds, hint_seeds)])]
-            hint = pool.map(_teach, [(model, s, H, NOISE, True, 'hints')
-                                     for s, model in enumerate(more)])
-            hm, rh = summary([e for e, _ in hint], H), summary(taught, H)
-            wins = sum((h or H + 1) < (r or H + 1) for (h, _), r in zip(hint, taught))
-            claims += [c for _, cs in hint for c in cs]
             print(f'  random m={m} K={K}, horizon {H}:')
             for noise in (NOISE, 0.0):
                 (tm, tp, tn), (sm, sp, sn) = row[noise, False], row[noise, True]
                 print(f'    noise {noise:4g}: totals median {tm:5.1f} p90 {tp:5.1f} never '
-                      f'{tn:2d} | steps median {sm:5.1f} p90 {sp:5.1f} never {sn:2d} | '
-                      f'steps / totals {sm / tm:.2f}')
+                      f'{tn:2d} | steps median {sm:5.1f} p90 {sp:5.1f} never {sn:2d}')
+            totals, steps, exact = (efforts[NOISE, False], efforts[NOISE, True],
+                                    efforts[0.0, True])
+            for label, num, den, target in (
+                    ('steps / totals', steps, totals, '<= 0.4'),
+                    ('knows every payoff / totals (the bound)', exact, totals, ''),
+                    ('steps / knows every payoff', steps, exact, '<= 1.25')):
+                r, lo, hi = bootstrap_ratio(num, den, H)
+                print(f'    {label:40s} {r:5.2f} ({lo:.2f}-{hi:.2f})'
+                      + (f'  target {target}' if target else ''))
+            later = [(s, e, n) for s, (e, n) in enumerate(zip(exact, steps))
+                     if (e or H + 1) > 1.1 * (n or H + 1)]
+            print(f'    knowing every payoff later than the noisy steps by more than 10%: '
+                  f'{len(later)} of {seeds} seeds'
+                  + (' (' + ', '.join(f'seed {s}: {e} against {n}' for s, e, n in later)
+                     + ')' if later else ''))
+            taught = steps + [e for e, _ in pool.map(_teach, [
+                (ms[s], s, H, NOISE, True, 'random') for s in range(seeds, hint_seeds)])]
+            taught = taught[:hint_seeds]
+            hint = pool.map(_teach, [(model, s, H, NOISE, True, 'hints')
+                                     for s, model in enumerate(ms[:hint_seeds])])
+            hm, rh = summary([e for e, _ in hint], H), summary(taught, H)
+            wins = sum((h or H + 1) < (r or H + 1) for (h, _), r in zip(hint, taught))
+            claims += [c for _, cs in hint for c in cs]
             print(f'    {hint_seeds} seeds, with steps (noise {NOISE:g}): random median '
                   f'{rh[0]:5.1f} p90 {rh[1]:5.1f} never {rh[2]}; hints median {hm[0]:5.1f} '
                   f'p90 {hm[1]:5.1f} never {hm[2]}; hints / random {hm[0] / rh[0]:.2f}, '
                   f'hints sooner in {wins} of {hint_seeds} seeds')
-            print(f'    a learner that knew every payoff (noise-free steps) needs '
-                  f'{row[0.0, True][0]:.1f}: the transitions alone; best possible '
-                  f'steps / totals at noise {NOISE:g}: '
-                  f'{row[0.0, True][0] / row[NOISE, False][0]:.2f}')
         sel = [right for c, right in claims if c >= THRESHOLD]
         print(f'  calibration with steps (noise {NOISE:g}, random and hints): claimed >= '
               f'{THRESHOLD} {len(sel)} times, right {np.mean(sel):.1%} (target >= 95%)')

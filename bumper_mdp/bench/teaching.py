@@ -57,6 +57,23 @@ def summary(values, horizon):
     return np.median(v), np.percentile(v, 90), sum(e is None for e in values)
 
 
+def bootstrap_ratio(num, den, horizon, draws=2000, level=0.90, seed=0):
+    """
+    Return the ratio of the medians of paired efforts, and its bootstrap interval.
+
+    ``num[s]`` and ``den[s]`` are two learners' efforts on the same session ``s``
+    (None: never, counted as ``horizon + 1``); the seeds are resampled together, so
+    the interval holds the spread over sessions, not a second draw of them.
+    """
+    a = np.array([horizon + 1 if e is None else e for e in num], float)
+    b = np.array([horizon + 1 if e is None else e for e in den], float)
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(len(a), size=(draws, len(a)))
+    ratios = np.median(a[idx], axis=1) / np.median(b[idx], axis=1)
+    lo, hi = np.quantile(ratios, [(1 - level) / 2, (1 + level) / 2])
+    return float(np.median(a) / np.median(b)), float(lo), float(hi)
+
+
 def main(quick=False):
     """Print calibration, teaching effort and cost."""
     seeds = 10 if quick else 50

@@ -84,7 +84,8 @@ def simulate(model: 'ControlledMarkovChain', presentations: int, steps: int,
              epsilon: float = 0.0, drift_model: Optional['ControlledMarkovChain'] = None,
              drift_at: Optional[int] = None,
              teacher: Optional[Callable[[List[Presentation]], Optional[Strategy]]] = None,
-             step_noise: float = 0.0, with_step_payoffs: bool = False) -> List[Presentation]:
+             step_noise: float = 0.0, with_step_payoffs: bool = False,
+             noise_rng: Optional[np.random.Generator] = None) -> List[Presentation]:
     """
     Simulate ``presentations`` sessions of ``steps`` decisions by a scripted operator.
 
@@ -94,7 +95,10 @@ def simulate(model: 'ControlledMarkovChain', presentations: int, steps: int,
     demonstrate in the next one (None: the operator draws one as usual).
     ``step_noise``: the sd of a normal noise on each step's payoff ``R[k, i, j]``
     (0: none, and no draw for it); ``with_step_payoffs``: each presentation carries its
-    steps' payoffs, whose sum is its total.
+    steps' payoffs, whose sum is its total. ``noise_rng``: the generator of that noise
+    (default ``rng``); apart from ``rng``, the trajectory is the same whatever the
+    noise, so learners given the same sessions with and without noise compare seed
+    for seed.
     """
     if not (math.isfinite(step_noise) and step_noise >= 0.0):
         raise InputError('step_noise', step_noise, 'must be a finite number >= 0')
@@ -122,7 +126,7 @@ def simulate(model: 'ControlledMarkovChain', presentations: int, steps: int,
             nxt = int(rng.choice(model.m, p=truth.P[k, state]))
             v = truth.R[k, state, nxt]
             if step_noise:
-                v = v + step_noise * rng.standard_normal()
+                v = v + step_noise * (noise_rng or rng).standard_normal()
             payoff += v
             paid.append(float(v))
             decisions.append(k)
