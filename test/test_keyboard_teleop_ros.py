@@ -388,6 +388,11 @@ def test_teaching_by_hand_on_a_busy_machine_records_what_was_taught(ros_node, no
                 key = b'12'[len(pressed) % 3 == 2]  # 1, 1, 2, 1, 1, 2, ...
                 term.type(bytes([key]))
                 pressed.append(key)
+                if len(pressed) % 2 == 0:
+                    # the person steers while the robot reacts: it once made the turn
+                    # another one than chosen (9 of 9 recorded wrong)
+                    spin_for(ros_node, 0.2)
+                    term.type(b'\x1b[C' if key == b'1' else b'\x1b[D')
                 assert spin_until(ros_node, lambda: '>>> BUMP' not in term.screen(), 10)
         assert len(pressed) == 8, term.screen()
         assert spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 60)

@@ -342,6 +342,10 @@ class KeyboardTeleop(ReactiveDriver):
             if view.waiting is not None:
                 view.message = ('a bump waits: react first with 1..'
                                 f'{len(self.decisions)} (key ignored)')
+            elif key in MOVES and self.active is not None:
+                # steering now would turn the reaction into another one than chosen
+                view.message = (f'reacting: {view.last_reaction}; driving keys are '
+                                'ignored until it ends')
             elif key == 'c':
                 view.cruising = not view.cruising
                 self.held = (0.0, 0.0)

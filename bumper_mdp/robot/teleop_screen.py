@@ -133,7 +133,8 @@ def help_lines(view):
     return ['Drive as in teleop_twist_keyboard. When a bumper fires the robot stops and',
             'waits: press the number of the reaction you choose; it backs up and turns as',
             'policy_executor would, and the recorder reads the decision off the odometry.',
-            'Driving keys wait while a bump does. ' + cut + ';',
+            'Driving keys are ignored while a bump waits and while the reaction runs,',
+            'so the reaction recorded is the one you chose. ' + cut + ';',
             'the learner learns it. "believes" is its best strategy and how sure it is;',
             '"teach next" is what it would most like to be shown.']
 
