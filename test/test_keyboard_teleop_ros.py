@@ -450,15 +450,22 @@ def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
         assert spin_until(ros_node, lambda: 'presentation 1: 2 bumps' in term.screen(), 60)
         assert spin_until(ros_node, lambda: 'learner believes (' in term.screen(), 30), \
             term.screen()
+        # the third reaction's bump has come: quit mid-presentation, the bump waiting
+        assert spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 60), term.screen()
         term.type(b'q')
         assert spin_until(ros_node, lambda: term.proc.poll() is not None, 60)
         out = term.read()
     finally:
         term.stop()
     assert term.proc.returncode == 0, out[-2000:]
-    assert 'teaching ended' in out and 'presentations: the learner believes' in out
-    first = json.loads((tmp_path / 'sessions' / 'mine.jsonl').read_text().splitlines()[0])
-    assert first['decisions'] == ['back_turn_right', 'back_turn_right']
+    assert 'teaching ended' in out and '2 presentations: the learner believes' in out
+    lines = [json.loads(x) for x in
+             (tmp_path / 'sessions' / 'mine.jsonl').read_text().splitlines()]
+    assert lines[0]['decisions'] == ['back_turn_right', 'back_turn_right']
+    # what was taught before the quit is kept as what it is (it was dropped unsaid)
+    # (written as the recorder stops; the summary learns it, and so does the session's
+    # learner when the session goes on: the recorder publishes its file again)
+    assert lines[1]['decisions'] == ['back_turn_right'] and lines[1]['ended_by'] == 'quit'
     assert (tmp_path / 'sessions' / 'mine.learner.journal.jsonl').exists()
     left = subprocess.run(['pgrep', '-f', "session_name:='mine'"], capture_output=True,
                           timeout=10)

@@ -125,8 +125,7 @@ def run_teach(settings, out=sys.stdout):
             failed = watch(teleop, procs)
             code = teleop.returncode
     finally:
-        for p in reversed(procs):
-            p.close()
+        stop_session(procs)
     if failed is not None:
         print(f'bumper-mdp teach: error: {failed.name} exited with code '
               f'{failed.proc.returncode}: {last_error(failed.output())} (its log: '
@@ -182,6 +181,20 @@ def watch(teleop, procs):
         except KeyboardInterrupt:
             continue  # the teleop got it as well, and ends
     return None
+
+
+def stop_session(procs):
+    """
+    Stop the recorder first, then the rest.
+
+    The recorder keeps the presentation in progress as it stops (``ended_by: quit``,
+    written to the session's JSONL): the summary learns it, and so does the
+    session's learner when the session goes on (the recorder publishes its file
+    again as it starts).
+    """
+    recorder = [p for p in procs if p.name == 'teleop_recorder']
+    for p in recorder + [p for p in reversed(procs) if p not in recorder]:
+        p.close()
 
 
 def last_error(output):

@@ -488,7 +488,21 @@ class TeleopRecorder(Node):
                 f'{p.payoff:.2f} ({p.payoff / len(p.decisions):.2f} per bump)')
 
     def destroy_node(self):
-        """Close the files: the bag gets its summary and metadata.yaml."""
+        """
+        Keep the presentation in progress (``ended_by: quit``), then close the files.
+
+        What was taught before a stop is kept as what it is: its decisions whose
+        outcome is known, written to the JSONL (published too while the middleware
+        still runs). The bag gets its summary and metadata.yaml.
+        """
+        try:
+            if self.cutter.stop('quit'):
+                self._flush()
+        except InputError as e:
+            self.get_logger().warn(loggable(f'the presentation in progress is lost: {e}'))
+        except Exception as e:  # noqa: B902 - rclpy refuses to publish once shut down
+            self.get_logger().info(f'the presentation in progress was written, not '
+                                   f'published ({type(e).__name__})')
         if self.bag is not None:
             try:
                 self.bag.close()

@@ -317,6 +317,31 @@ class PresentationCutter:
         self._close(cur.times[n])
         return True
 
+    def stop(self, reason='quit'):
+        """
+        End the running presentation as the recording stops; returns whether it kept one.
+
+        It ends at its last bump whose decision's outcome is known (``ended_by``:
+        ``reason``): a reaction still running, or the robot driving on from its last
+        decision, is no transition yet. With no decision it is dropped.
+        """
+        cur = self._current
+        if cur is None:
+            return False
+        n = min(len(cur.decisions), len(cur.states) - 1)
+        if n == 0:
+            self._current = None
+            return False
+        for values in (cur.decisions, cur.turns, cur.decided_by):
+            del values[n:]
+        cur.scores = {k: v for k, v in cur.scores.items() if k < n}
+        del cur.states[n + 1:]
+        self._reaction = None
+        self._waiting.clear()
+        cur.ended_by = reason
+        self._close(cur.times[n])
+        return True
+
     # -- internals -----------------------------------------------------------------------
     def _sample_at(self, t):
         """Return the last odometry sample stamped at or before ``t`` (None if none is)."""
