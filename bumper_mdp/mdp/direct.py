@@ -12,9 +12,6 @@ from typing import Any, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import connected_components
-from scipy.sparse.linalg import gmres
 
 from bumper_mdp.io.errors import InputError, MultichainError
 
@@ -27,9 +24,31 @@ BRUTE_FORCE_LIMIT = 1_000_000
 ITERATIVE_FROM = 200
 
 
+#: Up to this many states the classes come from a dense reachability matrix (numpy);
+#: above, from scipy's sparse graph search (imported then: it takes half a second,
+#: which every node start paid).
+DENSE_CLASSES_UP_TO = 256
+
+
 def closed_classes(P: Array, tol: float = 0.0) -> List[List[int]]:
     """Return the closed communicating classes of a stochastic matrix."""
     m = P.shape[0]
+    if m <= DENSE_CLASSES_UP_TO:
+        reach = (P > tol) | np.eye(m, dtype=bool)
+        for _ in range(max(1, int(np.ceil(np.log2(max(m, 2)))))):
+            reach = (reach.astype(np.int64) @ reach.astype(np.int64)) > 0
+        same = reach & reach.T
+        out, done = [], np.zeros(m, dtype=bool)
+        for i in range(m):
+            if done[i]:
+                continue
+            members = same[i]
+            done |= members
+            if not (reach[i] & ~members).any():  # nothing outside is reachable
+                out.append(np.flatnonzero(members).tolist())
+        return out
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
     graph = csr_matrix(P > tol)
     n, labels = connected_components(graph, directed=True, connection='strong')
     if n == 1:
@@ -157,6 +176,7 @@ def evaluate(Pf: Array, rf: Array, strategy: Optional[StrategyLike] = None,
     if m >= ITERATIVE_FROM:
         # GMRES needs a few matrix-vector products where LU needs m**3/3 flops; its
         # answer is kept only if the residual is at round-off level.
+        from scipy.sparse.linalg import gmres
         x, info = gmres(A, rf, rtol=1e-13, atol=0.0, restart=60, maxiter=10)
         scale = max(1.0, float(np.linalg.norm(rf)))
         if info != 0 or not np.isfinite(x).all() or \
