@@ -113,3 +113,21 @@ def test_the_batched_policy_iteration_is_the_same_rule():
     for start in ((0,) * 5, (1,) * 5):
         assert tuple(policy_iteration(Pt, rt, start=np.array(start)).strategy) == start
         assert tuple(policy_iteration_many(Pt[None], rt[None], start)[0]) == start
+
+
+def test_closed_classes_dense_and_sparse_agree():
+    """Up to DENSE_CLASSES_UP_TO states numpy finds them; scipy above: the same classes."""
+    from bumper_mdp.mdp import direct
+    rng = np.random.default_rng(4)
+    for _ in range(300):
+        m = int(rng.integers(1, 14))
+        P = (rng.random((m, m)) < rng.uniform(0.05, 0.5)) * rng.random((m, m))
+        P[np.arange(m), rng.integers(m, size=m)] += 0.1
+        P /= P.sum(axis=1, keepdims=True)
+        dense = sorted(direct.closed_classes(P))
+        limit, direct.DENSE_CLASSES_UP_TO = direct.DENSE_CLASSES_UP_TO, 0
+        try:
+            sparse = sorted(direct.closed_classes(P))
+        finally:
+            direct.DENSE_CLASSES_UP_TO = limit
+        assert dense == sparse, P
