@@ -330,3 +330,32 @@ def test_whitened_steps_give_the_totals_an_honest_posterior(monkeypatch):
     independent = np.mean([ar_session_error(monkeypatch, 0.0, s) for s in range(8)])
     assert 0.75 <= whitened <= 1.5            # calibrated: errors as wide as claimed
     assert independent < 0.8 * whitened       # taken as independent: far too wide
+
+
+def test_knowing_every_payoff_is_never_much_later_on_the_same_sessions():
+    """
+    Exact step payoffs against noisy ones (sd 20), on the same sessions seed for seed.
+
+    The noise has a generator of its own, so both learners see the same trajectory.
+    (Drawn from the trajectory's generator, the two learned different sessions, and
+    exact payoffs looked slower on some seeds.) On every seed the exact learner is
+    confident within 10% of the presentations of the noisy one, and sooner overall.
+    """
+    from bumper_mdp.bench.teaching import effort, models
+    from bumper_mdp.mdp.direct import brute_force
+    from bumper_mdp.mdp.teaching import teach
+    noisy_total = exact_total = 0
+    ms, _ = models(2, 2, 10)
+    for seed, model in enumerate(ms):
+        true = tuple(int(k) for k in brute_force(model.P, model.r).strategy)
+        got = {}
+        for noise in (20.0, 0.0):
+            ps, learner = teach(model, 60, 30, np.random.default_rng(seed), 'random', seed,
+                                'use', step_noise=noise, with_step_payoffs=True,
+                                noise_rng=np.random.default_rng([seed, 1]))
+            got[noise] = (effort(learner.beliefs, true) or 61, [p.states for p in ps])
+        (noisy, states), (exact, same) = got[20.0], got[0.0]
+        assert states == same  # one trajectory, whatever the noise
+        assert exact <= max(1.1 * noisy, noisy + 1), (seed, exact, noisy)
+        noisy_total, exact_total = noisy_total + noisy, exact_total + exact
+    assert exact_total < noisy_total

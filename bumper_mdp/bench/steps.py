@@ -57,6 +57,53 @@ def _teach(job):
                                            for b in learner.beliefs]
 
 
+def gap_information_ratio(model, counts, sigma=NOISE):
+    """
+    Return how many times more presentations noisy step payoffs need to pin the optimum.
+
+    The delta method on the gap ``G = V(best) - V(runner-up)`` of the true model,
+    with the transitions estimated from ``counts`` (K, m, m) and each step's payoff
+    ``R[k, i, j]`` known exactly or measured with noise sd ``sigma``:
+    ``Var(G) = A + sigma**2 B``, where ``A`` comes from the transitions (their
+    multinomial spread times ``dV/dP[k, i, j] = pi_i (R[k, i, j] + h_j)``, ``h`` the
+    bias of the strategy's chain) and ``B = sum (pi_i)**2 / n[k, i]`` over the
+    pairs the two strategies take. ``(A + sigma**2 B) / A`` is the ratio of the
+    presentations the two learners need for the same confidence, whatever they do
+    with what they see: the bound no learner of noisy steps can beat.
+    """
+    from bumper_mdp.mdp.direct import stationary_distribution
+    rows = sorted(((v, f) for f, v in brute_force(model.P, model.r).table
+                   if v is not None), reverse=True)
+    m, K = model.m, model.K
+    a, c = np.zeros((K, m, m)), np.zeros((K, m))
+    for (_, f), sign in zip(rows[:2], (1.0, -1.0)):
+        idx, f = np.arange(m), np.asarray(f)
+        Pf, rf = model.P[f, idx, :], model.r[f, idx]
+        pi = stationary_distribution(Pf)
+        A = np.eye(m) - Pf
+        A[:, 0] = 1.0  # h[0] = 0; that column carries the gain
+        h = np.linalg.solve(A, rf)
+        h[0] = 0.0
+        for i in range(m):
+            a[f[i], i] += sign * pi[i] * (model.R[f[i], i] + h)
+            c[f[i], i] += sign * pi[i]
+    n = np.maximum(counts.sum(axis=2), 1e-12)
+    spread = np.einsum('kij,kil,kijl->ki', a, a, np.einsum(
+        'kij,jl->kijl', model.P, np.eye(m)) - np.einsum('kij,kil->kijl', model.P, model.P))
+    A, B = float(np.sum(spread / n)), float(np.sum(c ** 2 / n))
+    return (A + sigma ** 2 * B) / A
+
+
+def _bound(job):
+    """The information ratio of one seed's model on its random-teaching sessions."""
+    from bumper_mdp.mdp.inverse import transition_counts
+    from bumper_mdp.mdp.operator import simulate
+    model, seed, horizon = job
+    ps = simulate(model, horizon, 30, np.random.default_rng(seed))
+    return gap_information_ratio(model, sum(transition_counts(p, model.m, model.K)
+                                            for p in ps))
+
+
 def _drift(job):
     """Regret from the drift on of one closed-loop run."""
     (model, other), seed, use, oracle = job
@@ -149,6 +196,12 @@ def main(quick=False):
                 r, lo, hi = bootstrap_ratio(num, den, H)
                 print(f'    {label:40s} {r:5.2f} ({lo:.2f}-{hi:.2f})'
                       + (f'  target {target}' if target else ''))
+            bound = pool.map(_bound, [(model, s, H) for s, model in enumerate(ms[:seeds])])
+            print(f'    the information bound on these sessions (delta method on the gap '
+                  f'between the best and the runner-up): noisy steps need '
+                  f'{np.median(bound):.2f}x (quartiles {np.percentile(bound, 25):.2f}-'
+                  f'{np.percentile(bound, 75):.2f}) the presentations of a learner that '
+                  'knows every payoff, whatever the learner')
             later = [(s, e, n) for s, (e, n) in enumerate(zip(exact, steps))
                      if (e or H + 1) > 1.1 * (n or H + 1)]
             print(f'    knowing every payoff later than the noisy steps by more than 10%: '
