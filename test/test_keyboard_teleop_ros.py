@@ -150,10 +150,13 @@ def test_drive_react_score_and_quit_with_q(ros_node):
         deadline = time.monotonic() + 10
         while term.proc.poll() is None and time.monotonic() < deadline:
             spin_for(ros_node, 0.1)
+        out = term.read()
     finally:
         code, after = term.stop()
     assert code == 0 and scores == [42.5]
     assert after == term.before  # the terminal is restored
+    # what comes after the screen starts on a line of its own (it was glued to the last)
+    assert '\n[keyboard_teleop] stopped cleanly' in out.replace('\r', ''), out[-300:]
 
 
 def test_the_screen_agrees_with_the_recording(ros_node, nodes, tmp_path):
@@ -206,15 +209,23 @@ def test_the_screen_agrees_with_the_recording(ros_node, nodes, tmp_path):
 
 
 def test_the_screen_shows_what_the_learner_believes_and_what_it_will_try(ros_node):
-    """The belief (best_strategy) with its confidence; the explored strategy apart."""
+    """
+    The belief (best_strategy) with its confidence; what the executor runs apart.
+
+    From the executor's active_strategy: the learner's strategy, shown once where no
+    executor runs (teach), said the robot would try what nothing drives.
+    """
     conf = ros_node.create_publisher(Float64, '/kbl/confidence', LATCHED_QOS)
     hint = ros_node.create_publisher(Int32MultiArray, '/kbl/next_demonstration', LATCHED_QOS)
     best = ros_node.create_publisher(Int32MultiArray, '/kbl/best_strategy', LATCHED_QOS)
-    strategy = ros_node.create_publisher(Int32MultiArray, '/kbl/strategy', LATCHED_QOS)
+    learner_strategy = ros_node.create_publisher(Int32MultiArray, '/kbl/strategy',
+                                                 LATCHED_QOS)
+    active = ros_node.create_publisher(Int32MultiArray, '/kbl/active_strategy', LATCHED_QOS)
     conf.publish(Float64(data=0.83))
     hint.publish(strategy_msg((1, 0)))
     best.publish(strategy_msg((0, 1)))
-    strategy.publish(strategy_msg((1, 1)))  # Thompson sampling explores (2,2)
+    learner_strategy.publish(strategy_msg((1, 0)))  # no executor runs it: not shown
+    active.publish(strategy_msg((1, 1)))  # Thompson sampling explores (2,2)
     term = Terminal('-r', '__ns:=/kbl')
     try:
         # four latched topics, each in its own time: wait for all of them
@@ -226,6 +237,7 @@ def test_the_screen_shows_what_the_learner_believes_and_what_it_will_try(ros_nod
         code, _ = term.stop()
     assert ok, screen
     assert 'learner believes (83% sure): (1,2): left_bumper -> back_turn_left' in screen
+    assert 'robot tries next: (2,1)' not in screen
     assert 's: score' not in screen  # the default payoff is no score
     assert code == 0
 

@@ -30,6 +30,8 @@ def test_recorder_restarted_on_its_session_goes_on(make_node, tmp_path):
     assert second.cutter.count == 2  # its next presentation is index 2
     assert (tmp_path / 's_2').is_dir() and second.bag.path == str(tmp_path / 's_2')
     assert second.run_id != first.run_id
+    # it has bumped both already: the screen said "not bumped yet" of them after a resume
+    assert second.status['seen'] == ['left_bumper', 'right_bumper']
 
 
 def test_a_restarted_recorder_hands_a_learner_what_it_missed(make_node, tmp_path):

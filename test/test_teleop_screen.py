@@ -96,3 +96,11 @@ def test_names_heard_on_the_network_never_drive_the_terminal():
     assert not any(c in text for c in '\x1b\x07\r\n\x00')
     assert r'driving the robot: \x1b[2J\x1b[H' in text  # shown, escaped
     assert sum(r'ended by \x1b[2J' in line for line in lines) == 1
+
+
+def test_a_waiting_bump_counts_in_the_progress():
+    """A bump waiting for the first reaction read ``0 of 8 bumps``."""
+    rec = {'session': 's', 'index': 0, 'bumps': 1, 'decisions': 0,
+           'bumps_per_presentation': 8, 'seen': ['left_bumper']}
+    assert '1 of 8 bumps' in '\n'.join(render(view(waiting=0, recording=rec)))
+    assert '0 of 8 bumps' in '\n'.join(render(view(recording=dict(rec, bumps=0))))

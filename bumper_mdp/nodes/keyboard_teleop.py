@@ -109,7 +109,8 @@ class KeyboardTeleop(ReactiveDriver):
         subscribe(self, String, 'presentations', self.on_presentation, PRESENTATIONS_QOS)
         subscribe(self, String, 'recording', self.on_recording, LATCHED_QOS)
         subscribe(self, Int32MultiArray, 'best_strategy', self.on_belief, LATCHED_QOS)
-        subscribe(self, Int32MultiArray, 'strategy', self.on_strategy, LATCHED_QOS)
+        # what an executor runs (none does in teach: nothing is said of one)
+        subscribe(self, Int32MultiArray, 'active_strategy', self.on_strategy, LATCHED_QOS)
         subscribe(self, Float64, 'confidence', self.on_confidence, LATCHED_QOS)
         subscribe(self, Int32MultiArray, 'next_demonstration', self.on_hint, LATCHED_QOS)
         subscribe(self, Float64MultiArray, 'reaction_strategy', self.on_reactions, LATCHED_QOS)
@@ -172,6 +173,15 @@ class KeyboardTeleop(ReactiveDriver):
     def on_belief(self, msg):
         self.view.belief = self.show(strategy_from_msg(msg, self.states, self.decisions))
         self.dirty = True
+
+    def destroy_node(self):
+        """End the screen's last line, so what is printed after it starts on its own."""
+        try:
+            self.out.write('\r\n')
+            self.out.flush()
+        except (OSError, ValueError):
+            pass  # the terminal is gone
+        return super().destroy_node()
 
     def on_strategy(self, msg):
         self.view.strategy = self.show(strategy_from_msg(msg, self.states, self.decisions))

@@ -183,6 +183,10 @@ class TeleopRecorder(Node):
         path = os.path.join(session_dir, self.session + '.jsonl')
         lines = session_lines(path, self.session)  # read once, for both
         self.cutter.count = max((index for index, _ in lines), default=-1) + 1
+        for _, line in lines:  # a session that goes on has bumped these already
+            states = load_obj(line).get('states')
+            if isinstance(states, list):
+                self.seen_states.update(s for s in states if s in self.states)
         self.publish_again([line for _, line in lines], path)
         self.jsonl = Journal(path)  # appended and fsynced line by line
         self.session_dir = session_dir

@@ -161,6 +161,8 @@ def progress(view):
     if rec is not None:
         n = rec.get('bumps_per_presentation', n)
         done = rec.get('decisions', 0)
+        if view.waiting is not None:  # the bump on screen counts: it waits for a reaction
+            done += 1
         text = (f'presentation {rec.get("index", 0) + 1} in progress: '
                 + (f'{min(done, n)} of {n} bumps' if n else f'{done} bumps (cut by service)')
                 + (f', {rec["scored"]} reactions scored' if rec.get('scored') else ''))
