@@ -95,7 +95,7 @@ def gap_information_ratio(model, counts, sigma=NOISE):
 
 
 def _bound(job):
-    """The information ratio of one seed's model on its random-teaching sessions."""
+    """Return the information ratio of one seed's model on its random-teaching sessions."""
     from bumper_mdp.mdp.inverse import transition_counts
     from bumper_mdp.mdp.operator import simulate
     model, seed, horizon = job
