@@ -136,11 +136,13 @@ def test_drive_react_score_and_quit_with_q(ros_node):
         assert spin_until(ros_node, lambda: scores == [42.5], 10), term.screen()
         term.type(b's9\x1b')  # Esc cancels
         assert spin_until(ros_node, lambda: 'score cancelled' in term.screen(), 5)
-        term.type(b's7')  # a bump while typing: the prompt gives way, the digit reacts
+        term.type(b's7')  # a bump while typing: the score is finished, then the reaction
         assert spin_until(ros_node, lambda: 'score: 7_' in term.screen(), 5)
         bump.publish(Header(frame_id='left_bumper'))
-        assert spin_until(ros_node, lambda: 'score cancelled: a bump waits' in
+        assert spin_until(ros_node, lambda: 'a bump waits: finish the score' in
                           term.screen(), 10)
+        term.type(b'5\r')  # a digit typed as the bump came is the score's, not a reaction
+        assert spin_until(ros_node, lambda: scores == [42.5, 75.0], 10), term.screen()
         spin_for(ros_node, 0.3)  # a person sees the bump, then reacts
         term.type(b'1')
         assert spin_until(ros_node, lambda: 'reacting: left_bumper -> back_turn_left' in
@@ -153,7 +155,7 @@ def test_drive_react_score_and_quit_with_q(ros_node):
         out = term.read()
     finally:
         code, after = term.stop()
-    assert code == 0 and scores == [42.5]
+    assert code == 0 and scores == [42.5, 75.0]
     assert after == term.before  # the terminal is restored
     # what comes after the screen starts on a line of its own (it was glued to the last)
     assert '\n[keyboard_teleop] stopped cleanly' in out.replace('\r', ''), out[-300:]

@@ -259,7 +259,7 @@ def test_g_and_b_score_the_last_reaction_where_the_payoff_is_a_score(make_node):
     assert 'scored +1' in teleop.view.message and 'back_turn_right' in teleop.view.message
     teleop.on_key('b')
     assert 'scored -1' in teleop.view.message
-    assert 'g/b: good/bad reaction' in '\n'.join(render(teleop.view))
+    assert 'g/b: good/bad' in '\n'.join(render(teleop.view))
     import time
     from rclpy.executors import SingleThreadedExecutor
     executor = SingleThreadedExecutor(context=teleop.context)

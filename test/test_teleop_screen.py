@@ -104,3 +104,16 @@ def test_a_waiting_bump_counts_in_the_progress():
            'bumps_per_presentation': 8, 'seen': ['left_bumper']}
     assert '1 of 8 bumps' in '\n'.join(render(view(waiting=0, recording=rec)))
     assert '0 of 8 bumps' in '\n'.join(render(view(recording=dict(rec, bumps=0))))
+
+
+def test_the_score_prompt_names_the_presentation_that_waits_and_keys_fit_80():
+    """``SCORE presentation 2`` was asked while presentation 1 waited; q: quit was cut."""
+    rec = {'session': 's', 'index': 1, 'bumps': 1, 'decisions': 1,
+           'bumps_per_presentation': 2, 'payoff_kind': 'operator_score',
+           'waiting_for': 'score', 'score_for': 0, 'seen': list(STATES)}
+    lines = render(view(bumps_per_presentation=2, payoff_kind='operator_score',
+                        recording=rec), (80, 24))
+    text = '\n'.join(lines)
+    assert '>>> SCORE presentation 1:' in text
+    assert 'the learner waits for the score of presentation 1' in ' '.join(text.split())
+    assert any(line.endswith('q: quit') for line in lines), lines[:4]

@@ -251,9 +251,9 @@ class KeyboardTeleop(ReactiveDriver):
         self.view.waiting = state
         self.held = (0.0, 0.0)
         self.view.message = ''  # what the last key did is old news under a new bump
-        if self.view.typing is not None:
-            self.view.typing = None
-            self.view.message = 'score cancelled: a bump waits for its reaction'
+        if self.view.typing is not None:  # a score is typed in a mode no bump ends
+            self.view.message = ('a bump waits: finish the score (Enter) or cancel it '
+                                 '(Esc), then react')
         self.bump_shown_at = None
         self.dirty = True
         self.redraw()  # at once: the person reacts to what the screen shows

@@ -24,7 +24,8 @@ Publishes:
   number once finished), ``bumps`` (bumps in it so far), ``decisions`` (decided so
   far), ``scored`` (reactions scored in it so far), ``bumps_per_presentation``,
   ``payoff_kind``, ``waiting_for`` (null,
-  ``score``: the presentation ended and waits for ``operator_score``), ``seen``
+  ``score``: the presentation ended and waits for ``operator_score``), ``score_for``
+  (the index of the presentation that waits for its score, or null), ``seen``
   (the states bumped in this session so far), ``learner_behind`` (presentations this
   run published that the learner's ``learned_presentations`` does not count yet; null
   until it was heard), ``not_written`` (presentations published that a full or
@@ -445,6 +446,7 @@ class TeleopRecorder(Node):
                   'scored': len(cur.scores) if cur is not None else 0,
                   'bumps_per_presentation': c.per_presentation,
                   'payoff_kind': c.payoff_kind, 'waiting_for': waiting,
+                  'score_for': c.count if waiting else None,
                   'seen': sorted(self.seen_states, key=self.states.index),
                   'learner_behind': self.learner_behind,
                   'not_written': len(self.jsonl.pending) if self.jsonl is not None else 0}

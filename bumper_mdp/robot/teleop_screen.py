@@ -119,7 +119,7 @@ def key_map(view):
     """Return the key map, always on screen."""
     return ['keys: i/Up forward  ,/Down back  j/Left l/Right turn  u/o forward-turn',
             '      k/space stop  c: cruise on/off  '
-            + ('s: score  g/b: good/bad reaction  ' if view.scores else '')
+            + ('s: score  g/b: good/bad  ' if view.scores else '')  # 80 columns hold it
             + 'h: help  q: quit',
             '      after a bump: ' + '  '.join(f'{k + 1}: {d}' for k, d in
                                                enumerate(view.decisions))]
@@ -166,14 +166,23 @@ def progress(view):
         text = (f'presentation {rec.get("index", 0) + 1} in progress: '
                 + (f'{min(done, n)} of {n} bumps' if n else f'{done} bumps (cut by service)')
                 + (f', {rec["scored"]} reactions scored' if rec.get('scored') else ''))
+        waits = [f'the learner waits for the score of presentation {score_for(view) + 1}'] \
+            if view.score_wanted else []
         unseen = [s for s in view.states if s not in rec.get('seen', [])]
         behind = rec.get('learner_behind')
         lag = [f'the learner has not taken the last {behind} presentations yet (behind)'] \
             if isinstance(behind, int) and behind >= LAGGING else []
-        return [text] + (['not bumped yet: ' + ', '.join(unseen)
+        return [text] + waits + (['not bumped yet: ' + ', '.join(unseen)
                           + ' (steer towards it to show it)'] if unseen else []) + lag
     return [f'presentation in progress: {view.bumps_now} bumps'
             + (f' of {n}' if n else ' (cut by service)')]
+
+
+def score_for(view):
+    """Return the 0-based index of the presentation that waits for its score."""
+    rec = view.recording or {}
+    index = rec.get('score_for')
+    return index if isinstance(index, int) else rec.get('index', 0)
 
 
 def presentation_lines(view, p, width):
@@ -207,7 +216,7 @@ def render(view, size=DEFAULT_SIZE):
         top.append(f'>>> BUMP {view.states[view.waiting]}: react with '
                    + ', '.join(f'{k + 1}={d}' for k, d in enumerate(view.decisions)))
     elif view.score_wanted:
-        top.append(f'>>> SCORE presentation {view.recording.get("index", 0) + 1}: '
+        top.append(f'>>> SCORE presentation {score_for(view) + 1}: '
                    'press s, type its score, Enter')
     else:
         top.append(f'last bump: {view.last_bump or "none"}; reaction: '
