@@ -172,8 +172,9 @@ def progress(view):
         behind = rec.get('learner_behind')
         lag = [f'the learner has not taken the last {behind} presentations yet (behind)'] \
             if isinstance(behind, int) and behind >= LAGGING else []
-        return [text] + waits + (['not bumped yet: ' + ', '.join(unseen)
-                          + ' (steer towards it to show it)'] if unseen else []) + lag
+        unseen_line = ['not bumped yet: ' + ', '.join(unseen)
+                       + ' (steer towards it to show it)'] if unseen else []
+        return [text] + waits + unseen_line + lag
     return [f'presentation in progress: {view.bumps_now} bumps'
             + (f' of {n}' if n else ' (cut by service)')]
 
