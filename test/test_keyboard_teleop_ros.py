@@ -196,8 +196,9 @@ def test_the_screen_agrees_with_the_recording(ros_node, nodes, tmp_path):
         assert spin_until(ros_node, lambda: 'presentation 1: 2 bumps' in term.screen(), 30), \
             term.screen()
         assert spin_until(ros_node, lambda: '% sure)' in term.screen(), 20), term.screen()
-        # the recorder's own count of the next one (its first bump is the closing one)
-        assert spin_until(ros_node, lambda: 'presentation 2 in progress: 0 of 2 bumps' in
+        # the recorder's own count of the next one (its first bump is the closing one,
+        # counted while it waits for its reaction)
+        assert spin_until(ros_node, lambda: 'presentation 2 in progress: 1 of 2 bumps' in
                           term.screen(), 20), term.screen()
         screen = term.screen()
     finally:
@@ -410,8 +411,8 @@ def test_teaching_by_hand_on_a_busy_machine_records_what_was_taught(ros_node, no
                 assert spin_until(ros_node, lambda: '>>> BUMP' not in term.screen(), 10)
         assert len(pressed) == 8, term.screen()
         assert spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 60)
-        # quit with this bump waiting: nobody reacts to it
-        assert spin_until(ros_node, lambda: 'presentation 3 in progress: 2 of 3' in
+        # quit with this bump waiting (it counts): nobody reacts to it
+        assert spin_until(ros_node, lambda: 'presentation 3 in progress: 3 of 3' in
                           term.screen(), 30), term.screen()
     finally:
         code, _ = term.stop()
@@ -464,9 +465,11 @@ def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
         assert spin_until(ros_node, lambda: 'presentation 1: 2 bumps' in term.screen(), 60)
         assert spin_until(ros_node, lambda: 'learner believes (' in term.screen(), 30), \
             term.screen()
-        # the third reaction's bump has come: quit mid-presentation, the bump waiting
+        # the third reaction's bump has come: Ctrl-C mid-presentation, the bump waiting
+        # (the terminal signals teach and its teleop, one process group: it exited 130
+        # without a summary, where the help says q quits as Ctrl-C does)
         assert spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 60), term.screen()
-        term.type(b'q')
+        os.killpg(term.proc.pid, signal.SIGINT)
         assert spin_until(ros_node, lambda: term.proc.poll() is not None, 60)
         out = term.read()
     finally:

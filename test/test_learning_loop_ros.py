@@ -116,7 +116,15 @@ def test_recorded_mcap_replayed_gives_the_live_estimates(session, capsys):
         topics = {c.topic for _, c, _ in make_reader(f).iter_messages()}
     assert {'/loop/bumper', '/loop/odom', '/loop/cmd_vel', '/loop/presentations'} <= topics
     live = OnlineEstimator.from_dict(json.load(open(session['checkpoint']))['estimator'])
-    for source in (bag, session['out'] / 's.jsonl'):
+    # the recorder keeps the presentation in progress as it stops (ended_by quit): it
+    # is written after the learner stopped hearing, so the file holds it last, and the
+    # learner's estimates are those of the lines before it
+    lines = (session['out'] / 's.jsonl').read_text().splitlines()
+    kept = [line for line in lines if json.loads(line)['ended_by'] != 'quit']
+    assert lines[:len(kept)] == kept and len(lines) - len(kept) <= 1
+    heard = session['out'] / 'heard.jsonl'
+    heard.write_text(''.join(line + '\n' for line in kept))
+    for source in (bag, heard):
         capsys.readouterr()
         assert cli(['learn', '--model', str(TABLE1), str(source), '--json']) == 0
         replay = json.loads(capsys.readouterr().out)

@@ -97,8 +97,9 @@ class Probe:
         spin_until(self.node, drove_on, timeout)
         spin_for(self.node, 0.1)
         cmds = [c for c in self.cmds if c[0] >= since]
-        # a cruise command or two may have left before the bump arrived: skip them
-        while cmds and cmds[0][1] > 0.0 and cmds[0][2] == 0.0:
+        # a cruise command or two may have left before the bump arrived, and a stop
+        # while the reaction waits for odometry after the bump: skip them
+        while cmds and cmds[0][2] == 0.0 and cmds[0][1] >= 0.0:
             cmds.pop(0)
         return cmds[0], self.turned(), cmds
 
