@@ -8,16 +8,16 @@ package_name = 'bumper_mdp'
 
 # The rclpy nodes: ``ros2 run bumper_mdp <name>`` finds them in lib/bumper_mdp.
 NODES = {
-    'base_sim': 'bumper_mdp.nodes.base_sim:main',
-    'policy_executor': 'bumper_mdp.nodes.policy_executor:main',
-    'teleop_recorder': 'bumper_mdp.nodes.teleop_recorder:main',
-    'learner': 'bumper_mdp.nodes.learner:main',
-    'scripted_operator': 'bumper_mdp.nodes.scripted_operator:main',
-    'keyboard_teleop': 'bumper_mdp.nodes.keyboard_teleop:main',
-    'cmd_vel_mux': 'bumper_mdp.nodes.cmd_vel_mux:main',
-    'scan_bumper': 'bumper_mdp.nodes.scan_bumper:main',
-    'hazard_relay': 'bumper_mdp.nodes.hazard_relay:main',
-    'kobuki_relay': 'bumper_mdp.nodes.kobuki_relay:main',
+    'base_sim': 'bumper_mdp.nodes.launcher:base_sim',
+    'policy_executor': 'bumper_mdp.nodes.launcher:policy_executor',
+    'teleop_recorder': 'bumper_mdp.nodes.launcher:teleop_recorder',
+    'learner': 'bumper_mdp.nodes.launcher:learner',
+    'scripted_operator': 'bumper_mdp.nodes.launcher:scripted_operator',
+    'keyboard_teleop': 'bumper_mdp.nodes.launcher:keyboard_teleop',
+    'cmd_vel_mux': 'bumper_mdp.nodes.launcher:cmd_vel_mux',
+    'scan_bumper': 'bumper_mdp.nodes.launcher:scan_bumper',
+    'hazard_relay': 'bumper_mdp.nodes.launcher:hazard_relay',
+    'kobuki_relay': 'bumper_mdp.nodes.launcher:kobuki_relay',
 }
 
 setup(

@@ -91,3 +91,17 @@ def test_sigusr1_prints_a_nodes_stacks_and_leaves_it_running(ros_node, nodes):
     assert mux.alive()
     code = mux.stop()
     assert code == 0 and 'stopped cleanly' in mux.output(), (code, mux.output())
+
+
+@pytest.mark.parametrize('delay', [0.05, 0.2])
+def test_a_stop_while_a_node_imports_is_quiet(tmp_path, delay):
+    """SIGINT in a node's first 0.2 s raised KeyboardInterrupt in an import (exit -2)."""
+    from bumper_mdp.app.processes import NodeProcess
+    learner = NodeProcess('learner', tmp_path / 'logs')
+    time.sleep(delay)
+    learner.signal(signal.SIGINT)
+    code = learner.stop(timeout=15)
+    out = learner.output()
+    assert code == 0, out
+    assert 'Traceback' not in out and 'KeyboardInterrupt' not in out, out
+    assert '[learner] stopped while starting' in out
