@@ -215,7 +215,8 @@ def test_a_recorder_on_a_full_disk_loses_no_presentation(request, tmp_path, ros_
     assert lines == seen  # each once, in order, as published
     assert 'cannot write' in out and 'No space left on device' in out
     assert 'is written again' in out
-    assert 'recording again, in a new bag part' in out and parts[:2] == ['s', 's_2']
+    # (a part that opened while the disk still refused ends too: more may follow)
+    assert 'recording again, in a new bag part' in out and {'s', 's_2'} <= set(parts)
 
 
 def test_the_lock_holder_s_name_is_shown_escaped(tmp_path):

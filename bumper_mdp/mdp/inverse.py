@@ -717,6 +717,12 @@ class OnlineEstimator:
         """
         if (self.counts < 0).any():
             raise InputError('estimator.counts', float(self.counts.min()), 'must be >= 0')
+        for name, value, lo, hi in (('gate', self.gate, 0.0, 1e6),
+                                    ('forgetting', self.forgetting, 1e-6, 1.0),
+                                    ('prior', self.prior, 1e-9, 1e9),
+                                    ('change_window', self.change_window, 1, 10_000)):
+            if not lo <= value <= hi:  # a learner's settings: their parameters' ranges
+                raise InputError(f'estimator.{name}', value, f'must be in [{lo:g}, {hi:g}]')
         bound = MAX_FIT * MAX_STEP_PAYOFF
         for name, a in (('rls.theta', self.rls.theta), ('noise.step_mean',
                                                         np.array(self.step_mean))):
