@@ -25,8 +25,20 @@ pytestmark = pytest.mark.ros
 BUMPS = 15
 
 
-@pytest.fixture(scope='module')
-def session(ros_node, tmp_path_factory):
+def test_a_scripted_session_over_dds(ros_node, tmp_path_factory, table1, capsys):
+    """
+    One session, three findings (one test: two test workers ran the session twice).
+
+    It learns the true optimum; the learner killed mid-session resumes from its
+    journal; the recorded MCAP and JSONL replayed give the live estimates.
+    """
+    session = scripted_session(ros_node, tmp_path_factory)
+    it_learns_the_true_optimum(session, table1)
+    the_killed_learner_resumes_from_its_journal(session)
+    the_recording_replayed_gives_the_live_estimates(session, capsys)
+
+
+def scripted_session(ros_node, tmp_path_factory):
     """Run a scripted session; kill -9 the learner after 3 presentations, restart it."""
     out = tmp_path_factory.mktemp('session')
     seen, strategies = [], []
@@ -82,21 +94,23 @@ def session(ros_node, tmp_path_factory):
             assert p.stop() == 0, p.output()
         result['learner_log'] = learner.output()
         result['journal'] = learned()
-        yield result
+        return result
     finally:
         for p in procs + [learner]:
             if p.alive():
                 p.stop()
 
 
-def test_scripted_session_learns_the_true_optimum(session, table1):
+def it_learns_the_true_optimum(session, table1):
+    """The strategy published last is Table 1's optimum, reached early."""
     best = tuple(brute_force(table1.P, table1.r).strategy)
     assert session['strategies'] and session['strategies'][-1] == best
     # and it did not take the whole session to get there
     assert best in session['strategies'][:3]
 
 
-def test_killed_learner_resumes_from_its_journal(session):
+def the_killed_learner_resumes_from_its_journal(session):
+    """Every presentation is counted once, also those sent while it was down."""
     assert session['at_kill'] >= 3
     assert f'{session["at_kill"]} journal lines after it: {session["at_kill"]} ' \
         'presentations' in session['learner_log']
@@ -108,7 +122,8 @@ def test_killed_learner_resumes_from_its_journal(session):
                                  for p in session['seen'])
 
 
-def test_recorded_mcap_replayed_gives_the_live_estimates(session, capsys):
+def the_recording_replayed_gives_the_live_estimates(session, capsys):
+    """``bumper-mdp learn`` on the MCAP and on the JSONL gives the live estimates."""
     from mcap.reader import make_reader
     bag = session['out'] / 's'
     assert (bag / 'metadata.yaml').exists()
