@@ -102,7 +102,7 @@ def scripted_session(ros_node, tmp_path_factory):
 
 
 def it_learns_the_true_optimum(session, table1):
-    """The strategy published last is Table 1's optimum, reached early."""
+    """Check that the strategy published last is Table 1's optimum, reached early."""
     best = tuple(brute_force(table1.P, table1.r).strategy)
     assert session['strategies'] and session['strategies'][-1] == best
     # and it did not take the whole session to get there
@@ -110,7 +110,7 @@ def it_learns_the_true_optimum(session, table1):
 
 
 def the_killed_learner_resumes_from_its_journal(session):
-    """Every presentation is counted once, also those sent while it was down."""
+    """Check that each presentation is counted once, also those sent while it was down."""
     assert session['at_kill'] >= 3
     assert f'{session["at_kill"]} journal lines after it: {session["at_kill"]} ' \
         'presentations' in session['learner_log']
@@ -123,7 +123,7 @@ def the_killed_learner_resumes_from_its_journal(session):
 
 
 def the_recording_replayed_gives_the_live_estimates(session, capsys):
-    """``bumper-mdp learn`` on the MCAP and on the JSONL gives the live estimates."""
+    """Check that ``bumper-mdp learn`` on the MCAP and the JSONL gives the live estimates."""
     from mcap.reader import make_reader
     bag = session['out'] / 's'
     assert (bag / 'metadata.yaml').exists()
