@@ -37,13 +37,12 @@ def robot_msgs():
 def relay(ros_node, nodes, robot_msgs, name, ns):
     """Start relay ``name`` in ``ns``; return (its process, the bumps it publishes)."""
     bumps = []
-    ros_node.create_subscription(Header, f'{ns}/bumper', bumps.append, EVENTS_QOS)
+    sub = ros_node.create_subscription(Header, f'{ns}/bumper', bumps.append, EVENTS_QOS)
     proc = nodes(name, remaps={'__ns': ns}, env=dict(os.environ, **robot_msgs))
-
-    def up():
-        return any(i.node_name == name
-                   for i in ros_node.get_publishers_info_by_topic(f'{ns}/bumper'))
-    assert spin_until(ros_node, up, 30), proc.output()
+    # matched, not only in the graph: a relay seen there had not always matched this
+    # subscription yet, and its first bumps went to nobody (a busy CI run)
+    assert spin_until(ros_node, lambda: sub.get_publisher_count() >= 1, 30), proc.output()
+    spin_for(ros_node, 0.3)  # the relay's side of the match
     return proc, bumps
 
 
