@@ -89,6 +89,9 @@ def test_a_kobuki_press_is_one_bump_and_a_release_none(ros_node, nodes, robot_ms
     deadline = time.monotonic() + 10
     while pub.get_subscription_count() < 1 and time.monotonic() < deadline:
         spin_for(ros_node, 0.05)
+    # best effort: a reader that has not matched this writer yet drops what it sends,
+    # though the writer already counts the reader (the first press went to nobody)
+    spin_for(ros_node, 1.0)
     L, C, R = BumperEvent.LEFT, BumperEvent.CENTER, BumperEvent.RIGHT
     for bumper, state in ((L, BumperEvent.PRESSED),    # 1: left_bumper
                           (C, BumperEvent.PRESSED),    # the same state, still held
