@@ -8,8 +8,8 @@ to all of them. Here the signal is only noted while the node's module is importe
 the node then says it stopped while starting and exits 0, as it does once running.
 """
 
+import _signal  # the C module: in place within a millisecond (``signal`` takes ten)
 import importlib
-import signal
 import sys
 
 
@@ -19,10 +19,10 @@ def start(module):
 
     def noted(signum, frame):
         stops.append(signum)
-    previous = {sig: signal.signal(sig, noted) for sig in (signal.SIGINT, signal.SIGTERM)}
+    previous = {sig: _signal.signal(sig, noted) for sig in (_signal.SIGINT, _signal.SIGTERM)}
     node = importlib.import_module(f'bumper_mdp.nodes.{module}')
     for sig, handler in previous.items():
-        signal.signal(sig, handler)
+        _signal.signal(sig, handler)
     if stops:
         print(f'[{module}] stopped while starting', flush=True)
         return 0
