@@ -83,6 +83,14 @@ class SeenIndices:
             (self.runs[0][0] if self.runs else 0)
 
 
+def write_all(fd, data):
+    """Write all of ``data`` to ``fd`` (``os.write`` may take part of it), then fsync."""
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
+    os.fsync(fd)
+
+
 class Journal:
     """
     Append-only JSON lines, each fsynced; ``offset`` is the byte length on disk.
@@ -106,10 +114,7 @@ class Journal:
 
     def _append(self, data):
         try:
-            view = memoryview(data)
-            while view:
-                view = view[os.write(self._fd, view):]
-            os.fsync(self._fd)
+            write_all(self._fd, data)
         except OSError:
             try:
                 os.ftruncate(self._fd, self.offset)  # all or nothing
@@ -249,10 +254,7 @@ def write_snapshot(path, data):
         pass
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o644)
     try:
-        view = memoryview(text)
-        while view:
-            view = view[os.write(fd, view):]
-        os.fsync(fd)
+        write_all(fd, text)
     except OSError:
         os.close(fd)
         os.unlink(tmp)

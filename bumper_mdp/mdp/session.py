@@ -142,13 +142,11 @@ class LearningSession:
         out = {}
         for group in runs_of.values():
             for source, seen in group:
-                if len(group) == 1 or not seen.runs:
-                    out[source] = seen.missing()
-                    continue
-                first = seen.runs[0][0]
+                first = seen.runs[0][0] if seen.runs else 0
                 before = max((r[1] for k, s in group if k != source for r in s.runs
                               if r[1] < first), default=-1)
-                out[source] = seen.missing() - first + (first - before - 1)
+                # seen.missing() counts all of 0..first-1; only before+1..first-1 are
+                out[source] = seen.missing() - before - 1 if seen.runs else 0
         return out
 
     @property

@@ -145,7 +145,6 @@ class OnlineLearner:
         self.lock: Optional[CheckpointLock] = None
         self.disk_error = ''  # why the disk refuses the journal ('' while it takes it)
         self.save_error = ''  # why the last snapshot could not be written
-        self.unsaved = 0      # presentations learned, not yet in the journal
         self.reset()
 
     def reset(self) -> None:
@@ -528,7 +527,6 @@ class OnlineLearner:
         Meanwhile the learner keeps learning: the lines the disk refused wait in the
         journal (``pending``), in order, and no snapshot is written past them.
         """
-        pending = len(self.journal.pending) if self.journal is not None else 0
         if error is not None and not self.disk_error:
             self.log.warn(loggable(
                 f'cannot write the journal {self.journal.path if self.journal else ""}: '
@@ -539,7 +537,6 @@ class OnlineLearner:
             self.log.info('the journal is written again: every presentation learned is '
                           'on disk')
         self.disk_error = error.strerror or str(error) if error is not None else ''
-        self.unsaved = pending
 
     def save(self) -> Optional[str]:
         """
