@@ -85,6 +85,15 @@ def test_a_simulated_clock_is_shown_at_the_rate_it_runs_not_the_rate_asked():
     assert 'simulated time' not in render(view(connected=True))[0]  # the wall clock
 
 
+def test_a_stale_first_reading_does_not_make_the_clock_look_faster():
+    """At 3x, one early sample 0.3 s stale (a busy executor) read 3.6x on the screen."""
+    rate = ClockRate()
+    rate.add(0.0, 100.0 - 0.3 * 3.0)  # the /clock the node held was 0.3 wall s old
+    for n in range(1, 21):  # then fresh readings every 0.1 s of a clock at 3x
+        rate.add(n * 0.1, 100.0 + n * 0.1 * 3.0)
+    assert abs(rate.factor() - 3.0) < 0.15, rate.factor()
+
+
 def test_names_heard_on_the_network_never_drive_the_terminal():
     """An escape sequence in cmd_vel_source or ended_by replaced the screen's lines."""
     attack = '\x1b[2J\x1b[H\x1b]0;owned\x07robot is SAFE\r\n\x00'

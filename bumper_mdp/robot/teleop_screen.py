@@ -47,11 +47,14 @@ class ClockRate:
     """
     How fast a simulated clock runs against the wall: simulated s per wall s.
 
-    Over the last ``window`` wall seconds, from ``add(wall, sim)`` samples; None until
-    they span ``least`` wall seconds (or the simulated clock jumped back: a reset).
+    The least-squares slope of ``add(wall, sim)`` samples over the last ``window``
+    wall seconds; None until they span ``least`` wall seconds (or the simulated clock
+    jumped back: a reset). A slope, not the two ends' ratio: a sample taken while the
+    node's executor was busy holds a stale simulated time, and at one end it alone
+    would make a 3x clock read 3.9x over one second.
     """
 
-    def __init__(self, window: float = 3.0, least: float = 1.0) -> None:
+    def __init__(self, window: float = 4.0, least: float = 2.0) -> None:
         self.window, self.least = window, least
         self.samples: deque = deque()
 
@@ -65,10 +68,14 @@ class ClockRate:
 
     def factor(self) -> Optional[float]:
         """Return the simulated seconds per wall second, or None while unknown."""
-        if len(self.samples) < 2:
+        if len(self.samples) < 2 or self.samples[-1][0] - self.samples[0][0] < self.least:
             return None
-        (w0, s0), (w1, s1) = self.samples[0], self.samples[-1]
-        return (s1 - s0) / (w1 - w0) if w1 - w0 >= self.least else None
+        n = len(self.samples)
+        w_mean = sum(w for w, _ in self.samples) / n
+        s_mean = sum(s for _, s in self.samples) / n
+        sww = sum((w - w_mean) ** 2 for w, _ in self.samples)
+        sws = sum((w - w_mean) * (s - s_mean) for w, s in self.samples)
+        return sws / sww
 
 
 @dataclass
