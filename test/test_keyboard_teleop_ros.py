@@ -9,6 +9,7 @@ import subprocess
 import termios
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
 import pytest
 from std_msgs.msg import Float64, Header, Int32MultiArray, String
@@ -16,7 +17,8 @@ from std_msgs.msg import Float64, Header, Int32MultiArray, String
 from bumper_mdp.app.processes import node_executable as executable
 from bumper_mdp.app.teach import node_parameters, TeachSettings
 from bumper_mdp.nodes.common import EVENTS_QOS, LATCHED_QOS, PRESENTATIONS_QOS
-from bumper_mdp.nodes.messages import stamp_s, strategy_msg
+from bumper_mdp.nodes.messages import (
+    diagnostic_array, stamp_s, strategies_msg, strategy_msg)
 from bumper_mdp.robot.teleop_screen import CLEAR
 from conftest import held_turn, ROOT, TABLE1
 from ros_harness import spin_for, spin_until, wait_subscribed
@@ -195,7 +197,8 @@ def test_the_screen_agrees_with_the_recording(ros_node, nodes, tmp_path):
             assert spin_until(ros_node, lambda: '>>> BUMP' not in term.screen(), 10)
         assert spin_until(ros_node, lambda: 'presentation 1: 2 bumps' in term.screen(), 30), \
             term.screen()
-        assert spin_until(ros_node, lambda: '% sure)' in term.screen(), 20), term.screen()
+        assert spin_until(ros_node, lambda: '% of the best' in term.screen(), 20), \
+            term.screen()
         # the recorder's own count of the next one (its first bump is the closing one,
         # counted while it waits for its reaction)
         assert spin_until(ros_node, lambda: 'presentation 2 in progress: 1 of 2 bumps' in
@@ -208,22 +211,27 @@ def test_the_screen_agrees_with_the_recording(ros_node, nodes, tmp_path):
     assert recorded['decisions'] == ['back_turn_left', 'back_turn_right']  # the keys
     for state, decision in zip(recorded['states'], recorded['decisions']):
         assert f'{state}->{decision}' in screen  # the screen shows what was recorded
-    assert 'learner believes (' in screen
+    assert '% of the best' in screen
 
 
 def test_the_screen_shows_what_the_learner_believes_and_what_it_will_try(ros_node):
     """
-    The belief (best_strategy) with its confidence; what the executor runs apart.
+    The belief (best_strategy) with its confidence, its ties; what the executor runs apart.
 
     From the executor's active_strategy: the learner's strategy, shown once where no
-    executor runs (teach), said the robot would try what nothing drives.
+    executor runs (teach), said the robot would try what nothing drives. How sure it
+    is: of being within the learner's tolerance (near_confidence, the tolerance from
+    /diagnostics), and the ties from near_optimal.
     """
     conf = ros_node.create_publisher(Float64, '/kbl/confidence', LATCHED_QOS)
+    near = ros_node.create_publisher(Float64, '/kbl/near_confidence', LATCHED_QOS)
+    ties = ros_node.create_publisher(Int32MultiArray, '/kbl/near_optimal', LATCHED_QOS)
     hint = ros_node.create_publisher(Int32MultiArray, '/kbl/next_demonstration', LATCHED_QOS)
     best = ros_node.create_publisher(Int32MultiArray, '/kbl/best_strategy', LATCHED_QOS)
     learner_strategy = ros_node.create_publisher(Int32MultiArray, '/kbl/strategy',
                                                  LATCHED_QOS)
     active = ros_node.create_publisher(Int32MultiArray, '/kbl/active_strategy', LATCHED_QOS)
+    diag = ros_node.create_publisher(DiagnosticArray, '/diagnostics', 10)
     conf.publish(Float64(data=0.83))
     hint.publish(strategy_msg((1, 0)))
     best.publish(strategy_msg((0, 1)))
@@ -232,14 +240,27 @@ def test_the_screen_shows_what_the_learner_believes_and_what_it_will_try(ros_nod
     term = Terminal('-r', '__ns:=/kbl')
     try:
         # four latched topics, each in its own time: wait for all of them
-        ok = spin_until(ros_node, lambda: '83% sure' in term.screen() and
+        ok = spin_until(ros_node, lambda: '83% sure it is the best' in term.screen() and
                         'teach next: (2,1): left_bumper -> back_turn_right' in term.screen()
                         and 'robot tries next: (2,2)' in term.screen(), 20)
+        screen = term.screen()
+        assert ok, screen
+        assert 'learner believes: (1,2): left_bumper -> back_turn_left' in screen
+        near.publish(Float64(data=0.96))
+        ties.publish(strategies_msg([(0, 1), (0, 0), (1, 1)], 2))
+
+        def learner_says_tolerance():
+            diag.publish(diagnostic_array('/kbl/learner: inverse problem', True, 'ok',
+                                          {'tolerance': 0.1}, ros_node.get_clock().now()
+                                          .to_msg()))
+            return 'within 10% of the best' in term.screen()
+        ok = spin_until(ros_node, learner_says_tolerance, 20)
         screen = term.screen()
     finally:
         code, _ = term.stop()
     assert ok, screen
-    assert 'learner believes (83% sure): (1,2): left_bumper -> back_turn_left' in screen
+    assert '  96% sure it is within 10% of the best (enough taught); tied with (1,1), (2,2)' \
+        in screen
     assert 'robot tries next: (2,1)' not in screen
     assert 's: score' not in screen  # the default payoff is no score
     assert code == 0
@@ -463,7 +484,7 @@ def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
                 pressed += 1
                 assert spin_until(ros_node, lambda: '>>> BUMP' not in term.screen(), 10)
         assert spin_until(ros_node, lambda: 'presentation 1: 2 bumps' in term.screen(), 60)
-        assert spin_until(ros_node, lambda: 'learner believes (' in term.screen(), 30), \
+        assert spin_until(ros_node, lambda: '% of the best' in term.screen(), 30), \
             term.screen()
         # the third reaction's bump has come: Ctrl-C mid-presentation, the bump waiting
         # (the terminal signals teach and its teleop, one process group: it exited 130

@@ -220,3 +220,46 @@ def test_a_negative_path_is_refused_by_name():
         presentation_from_obj(dict(obj, payoff_kind='joy'), ('a', 'b'), ('x',))
     p = presentation_from_obj(dict(obj, payoff_kind='operator_score'), ('a', 'b'), ('x',))
     assert p.payoff == -0.5 and not p.nonnegative
+
+
+def near_tie_model(table1):
+    """Table 1 with the second decision's payoffs 0.3% above the first's, the same P."""
+    from bumper_mdp.mdp.model import ControlledMarkovChain
+    P = np.stack([table1.P[0], table1.P[0]])
+    R = np.stack([table1.R[0], table1.R[0] * 1.003])
+    return ControlledMarkovChain(table1.states, table1.decisions, P, R)
+
+
+def test_near_ties_are_as_good_within_the_tolerance_and_named(table1):
+    """Strategies within 0.3% of each other: a coin toss to be the best, sure to be near."""
+    model = near_tie_model(table1)
+    est = learn(simulate(model, 20, 30, np.random.default_rng(7)), 2, 2)
+    b = belief(est, belief_rng(0, est))
+    assert b.confidence < 0.9  # which of them is the best is not settled
+    assert b.near_confidence >= 0.95 and b.near[b.strategy] == b.near_confidence
+    assert len(b.ties) == 3 and b.strategy not in b.ties  # every other strategy ties
+    strict = belief(est, belief_rng(0, est), tolerance=0.0)
+    assert strict.near_confidence == strict.prob_optimal.get(strict.strategy, 0.0)
+    # a clear optimum (Table 1, (1,2), 6% ahead of (2,2)) has no ties
+    clear = learn(simulate(table1, 20, 30, np.random.default_rng(7)), 2, 2)
+    c = belief(clear, belief_rng(0, clear))
+    assert c.strategy == (0, 1) and c.ties == () and c.near_confidence >= 0.95
+    assert c.prob_optimal == {(0, 1): 1.0}
+
+
+def test_a_hint_shown_and_ruled_out_gives_way_to_a_contender():
+    """The square room asked for (1,2) again after it was shown at 0.1 m per bump."""
+    from types import SimpleNamespace
+    from bumper_mdp.mdp.posterior import next_demonstration
+    est = SimpleNamespace(m=2, K=2, visits=np.array([[5.0, 5.0], [1.0, 9.0]]))
+    best = np.array([[0, 0]] * 60 + [[1, 1]] * 40)  # leader (1,1), challenger (2,2)
+    plain = next_demonstration(est, best, (0, 0))
+    assert plain == (1, 0)  # each state's less shown of its two contenders
+    near = {(0, 0): 0.9, (1, 1): 0.5, (1, 0): 0.0, (0, 1): 0.01}
+    assert next_demonstration(est, best, (0, 0), near) == (1, 1)
+    assert next_demonstration(est, best, (0, 0), {**near, (1, 0): 0.2}) == (1, 0)
+    # only the leader is left: teach the leader
+    assert next_demonstration(est, best, (0, 0), {**near, (1, 1): 0.0}) == (0, 0)
+    # never shown in full: asked for whatever the posterior says
+    est.visits = np.array([[5.0, 5.0], [0.0, 9.0]])
+    assert next_demonstration(est, best, (0, 0), near) == (1, 0)

@@ -35,10 +35,25 @@ def test_the_belief_comes_with_its_confidence_and_says_when_it_is_enough():
              confidence=0.97, strategy='(2,1): left_bumper -> back_turn_right, '
              'right_bumper -> back_turn_left')
     lines = render(v)
-    assert any(line.startswith('learner believes (97% sure, enough taught): (2,1)')
-               for line in lines)
+    assert any(line.startswith('learner believes: (2,1)') for line in lines)
+    assert '  97% sure it is the best (enough taught)' in lines
     assert not any('robot tries next' in line for line in lines)  # the same: not repeated
     assert all(len(line) <= 80 for line in lines)
+
+
+def test_near_ties_are_named_and_enough_is_said_of_being_within_the_tolerance():
+    """In the square room it said 96% of one of three ties, then 47% of another."""
+    belief = '(2,2): left_bumper -> back_turn_right, right_bumper -> back_turn_right'
+    v = view(belief=belief, confidence=0.41, near_confidence=0.97, ties=('(1,1)', '(2,1)'))
+    text = '\n'.join(render(v))
+    assert 'learner believes: (2,2)' in text
+    assert '  97% sure it is within 5% of the best (enough taught); tied with (1,1), (2,1)' \
+        in text.splitlines()
+    # the exact confidence no longer decides: sure of the best is not enough of itself
+    text = '\n'.join(render(view(belief=belief, confidence=0.99, near_confidence=0.9,
+                                 tolerance=0.02)))
+    assert '  90% sure it is within 2% of the best' in text.splitlines()
+    assert 'enough taught' not in text and 'tied with' not in text
 
 
 def test_help_names_the_number_of_bumps():

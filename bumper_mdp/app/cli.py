@@ -89,7 +89,9 @@ def cmd_simulate(args):
 
 def belief_json(b):
     """Return the posterior's part of ``learn``'s JSON, strategies 1-based."""
-    return {'confidence': b.confidence, 'mean_payoff_interval': list(b.interval),
+    return {'confidence': b.confidence, 'near_confidence': b.near_confidence,
+            'tolerance': b.tolerance, 'ties': [[k + 1 for k in f] for f in b.ties],
+            'mean_payoff_interval': list(b.interval),
             'next_demonstration': [k + 1 for k in b.next_demonstration]}
 
 
@@ -164,6 +166,9 @@ def cmd_learn(args):
     print(f'estimated mean payoff per step: {sol.mean_payoff:.4f}, '
           f'{LEVEL:.0%} credible interval {b.interval[0]:.4f} to {b.interval[1]:.4f}')
     print(f'confidence that it is the optimum: {b.confidence:.3f}')
+    print(f'confidence that it is within {b.tolerance:.0%} of the optimum: '
+          f'{b.near_confidence:.3f}'
+          + (f'; tied with {", ".join(format_strategy(f) for f in b.ties)}' if b.ties else ''))
     print('teach next: ' + describe_strategy(b.next_demonstration, model.states,
                                              model.decisions))
     for q, t in enumerate(trace, 1):
@@ -449,9 +454,9 @@ def build_parser():
     p.set_defaults(func=cmd_report)
 
     p = sub.add_parser('bench', help='benchmarks that print figures')
-    p.add_argument('name', choices=['learning', 'teaching', 'steps', 'discovery', 'adaptive',
-                                    'fleet', 'solvers', 'rooms', 'ros', 'durability',
-                                    'horizon', 'reactions', 'all'])
+    p.add_argument('name', choices=['learning', 'teaching', 'ties', 'steps', 'discovery',
+                                    'adaptive', 'fleet', 'solvers', 'rooms', 'ros',
+                                    'durability', 'horizon', 'reactions', 'all'])
     p.add_argument('--quick', action='store_true', help='smaller sizes, for a smoke run')
     p.set_defaults(func=cmd_bench)
     return parser

@@ -208,7 +208,7 @@ def summary(jsonl, out):
     """Print what the learner believes after the session's presentations."""
     from bumper_mdp.io.bag import read_presentations
     from bumper_mdp.mdp.inverse import learn
-    from bumper_mdp.mdp.model import describe_strategy
+    from bumper_mdp.mdp.model import describe_strategy, format_strategy
     from bumper_mdp.mdp.posterior import belief, belief_rng
     from bumper_mdp.robot.reactions import DEFAULT_DECISIONS as decisions
     from bumper_mdp.robot.reactions import DEFAULT_STATES as states
@@ -217,6 +217,8 @@ def summary(jsonl, out):
     if not est.presentations:
         return
     b = belief(est, belief_rng(0, est))
+    ties = ', '.join(format_strategy(f) for f in b.ties)
     print(f'{est.presentations} presentations: the learner believes '
           f'{describe_strategy(b.strategy, states, decisions)}, '
-          f'{b.confidence:.0%} sure', file=out)
+          f'{b.near_confidence:.0%} sure it is within {b.tolerance:.0%} of the best'
+          + (f' (tied with {ties})' if ties else ''), file=out)

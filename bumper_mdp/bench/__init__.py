@@ -2,7 +2,8 @@
 Benchmarks that print figures; each compares against a baseline in the same run.
 
 ``bumper-mdp bench learning|teaching|steps|discovery|adaptive|solvers|rooms|ros|durability|fleet|
-horizon|reactions|all``; ``steps`` learns from each step's payoff against the totals only;
+horizon|reactions|all``; ``steps`` learns from each step's payoff against the totals only; ``ties``
+the within-tolerance confidence and its hint in the rooms' near-ties;
 ``discovery`` lets the robot find reactions it was never shown, in the rooms;
 ``ros`` runs the nodes over DDS (latency, simulator speed-up, learner update, the
 node pipeline's levers, and ``durability``: the learner's sustained rate with its
@@ -23,6 +24,9 @@ def run_bench(name, quick=False):
     if name in ('teaching', 'all'):
         from bumper_mdp.bench.teaching import main as teaching
         teaching(quick)
+    if name in ('ties', 'all'):
+        from bumper_mdp.bench.ties import main as ties
+        ties(quick)
     if name in ('steps', 'all'):
         from bumper_mdp.bench.steps import main as steps
         steps(quick)

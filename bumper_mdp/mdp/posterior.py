@@ -11,15 +11,24 @@ of both give, per sample, every strategy's mean payoff ``V`` (by
 strategy is the optimum is the share of samples whose optimum it is, and a credible
 interval of its ``V`` the quantiles of its ``V`` over the samples.
 
+Good enough: where strategies are near-ties (three within 2% of each other in the
+square room), the probability of being *the* optimum is a coin toss that no amount of
+teaching settles. The belief also holds the probability that a strategy's ``V`` is
+within ``tolerance`` (a share of the optimum's ``|V|``) of the sample's optimum, for
+the point estimate (``near_confidence``) and for the most probable optima
+(``near``); those at least ``TIE`` likely to be within tolerance are its ties.
+
 What to teach next (:func:`next_demonstration`): while a (state, decision) pair was
 never seen, a strategy that shows the unseen ones; then, between the most probable
 optimum (the leader) and the next most probable (the challenger), the one whose
 decisions where they differ were shown less. It teaches exactly what could change the
-answer, and it is measured against random teaching in ``bench teaching``.
+answer, and it is measured against random teaching in ``bench teaching``. A strategy
+already shown and ruled out (less than ``RULED_OUT`` likely within tolerance) is never
+asked for again: the most probable optimum that is not ruled out is.
 """
 
-from dataclasses import dataclass
-from typing import Dict, Optional, Tuple, TYPE_CHECKING
+from dataclasses import dataclass, field
+from typing import Dict, List, Optional, Tuple, TYPE_CHECKING
 
 import numpy as np
 
@@ -47,6 +56,15 @@ NOISE_PRIOR = 0.2
 NOISE_PRIOR_WEIGHT = 1.0
 #: Innovations of the paper regressor's fit before its variance bounds the noise.
 BOUND_WARMUP = 3
+#: Within how much of the optimum's |V| a strategy counts as good enough (a share).
+TOLERANCE = 0.05
+#: The most probable optima whose chance to be within tolerance is computed.
+CANDIDATES = 8
+#: A strategy at least this likely to be within tolerance of the optimum ties with it.
+TIE = 0.5
+#: A strategy shown in full that is less likely than this to be within tolerance is
+#: ruled out: never taught again.
+RULED_OUT = 0.05
 
 
 @dataclass(frozen=True)
@@ -59,6 +77,18 @@ class Belief:
     next_demonstration: Strategy  # the strategy to teach next
     leader: Strategy              # the most probable optimum
     prob_optimal: Dict[Strategy, float]  # strategy -> probability of being the optimum
+    #: Posterior probability that ``strategy``'s V is within ``tolerance`` of the optimum.
+    near_confidence: float = 0.0
+    #: strategy -> probability of being within ``tolerance`` of the optimum, for
+    #: ``strategy``, the hint and the ``CANDIDATES`` most probable optima.
+    near: Dict[Strategy, float] = field(default_factory=dict)
+    tolerance: float = TOLERANCE
+
+    @property
+    def ties(self) -> Tuple[Strategy, ...]:
+        """Return the strategies other than ``strategy`` that tie with it, likeliest first."""
+        return tuple(f for f in sorted(self.near, key=lambda f: -self.near[f])
+                     if f != self.strategy and self.near[f] >= TIE)
 
 
 def sample(est: 'OnlineEstimator', n: int, rng: np.random.Generator,
@@ -159,14 +189,17 @@ def gains(P: np.ndarray, r: np.ndarray, strategy: Strategy) -> np.ndarray:
     return g
 
 
-def next_demonstration(est: 'OnlineEstimator', best: np.ndarray,
-                       leader: Strategy) -> Strategy:
+def next_demonstration(est: 'OnlineEstimator', best: np.ndarray, leader: Strategy,
+                       near: Optional[Dict[Strategy, float]] = None) -> Strategy:
     """
     Return the strategy to teach next, from the samples' optima ``best`` (n, m).
 
     Per state: a decision never seen there first; else, of the two decisions most
     often optimal there across the samples (the leader's and its challenger), the one
     shown less so far. A state where every sample agrees gets the leader's decision.
+    ``near`` (strategy -> probability of being within tolerance of the optimum): a
+    hint so made that was shown in full and is ruled out gives way to the most
+    probable optimum that is not, whose pairs apart from the leader's were shown least.
     """
     visits = est.visits  # (K, m)
     out = []
@@ -181,7 +214,29 @@ def next_demonstration(est: 'OnlineEstimator', best: np.ndarray,
             out.append(int(leader[i]))
         else:
             out.append(min(top, key=lambda k: (visits[k, i], k != leader[i])))
-    return tuple(out)
+    hint = tuple(out)
+    if near is None or hint not in near or near[hint] >= RULED_OUT or \
+            any(visits[k, i] <= 0 for i, k in enumerate(hint)):
+        return hint
+    alive = [f for f in near if near[f] >= RULED_OUT and f != leader]
+
+    def shown(f: Strategy) -> float:
+        apart = [visits[k, i] for i, k in enumerate(f) if k != leader[i]]
+        return float(min(apart)) if apart else float('inf')
+    return min(alive, key=lambda f: (shown(f), -near[f])) if alive else leader
+
+
+def within(P: np.ndarray, r: np.ndarray, best: np.ndarray, strategies: List[Strategy],
+           tolerance: float) -> Dict[Strategy, float]:
+    """
+    Return each strategy's probability of being within ``tolerance`` of the optimum.
+
+    Per sample, its ``V`` against the ``V`` of that sample's optimum (``best``, (n, m)):
+    within when short of it by no more than ``tolerance`` of the optimum's ``|V|``.
+    """
+    top, _ = evaluate_many(P, r, best)
+    slack = top - tolerance * np.abs(top) - 1e-12 * np.maximum(1.0, np.abs(top))
+    return {f: float(np.mean(gains(P, r, f) >= slack)) for f in strategies}
 
 
 def belief_rng(seed: int, est: 'OnlineEstimator') -> np.random.Generator:
@@ -195,8 +250,14 @@ def belief_rng(seed: int, est: 'OnlineEstimator') -> np.random.Generator:
 
 
 def belief(est: 'OnlineEstimator', rng: np.random.Generator, samples: int = SAMPLES,
-           method: str = 'policy-iteration') -> Optional[Belief]:
-    """Return the learner's :class:`Belief`, or None before its first presentation."""
+           method: str = 'policy-iteration', tolerance: float = TOLERANCE,
+           rule_out: bool = True) -> Optional[Belief]:
+    """
+    Return the learner's :class:`Belief`, or None before its first presentation.
+
+    ``rule_out``: the hint never asks again for a strategy shown and ruled out (False:
+    the leader-or-challenger rule alone, the baseline ``bench teaching`` compares).
+    """
     if est.presentations == 0:
         return None
     point = tuple(int(k) for k in est.solve(method).strategy)
@@ -206,5 +267,10 @@ def belief(est: 'OnlineEstimator', rng: np.random.Generator, samples: int = SAMP
     prob = {tuple(int(k) for k in key): c / samples for key, c in zip(keys, counts)}
     leader = max(prob, key=lambda f: prob[f])
     lo, hi = np.quantile(gains(P, r, point), [(1 - LEVEL) / 2, (1 + LEVEL) / 2])
+    hint = next_demonstration(est, best, leader)
+    likeliest = sorted(prob, key=lambda f: (-prob[f], f))[:CANDIDATES]
+    near = within(P, r, best, list(dict.fromkeys([point, hint, *likeliest])), tolerance)
     return Belief(point, float(prob.get(point, 0.0)), (float(lo), float(hi)),
-                  next_demonstration(est, best, leader), leader, prob)
+                  next_demonstration(est, best, leader, near if rule_out else None),
+                  leader, prob,
+                  near[point], near, tolerance)

@@ -24,9 +24,9 @@ class SimulatedLearner:
     """A learning session fed presentations as they come, keeping its belief after each."""
 
     def __init__(self, m: int, K: int, seed: int = 0, step_payoffs: str = 'use',
-                 **estimator: Any) -> None:
+                 rule_out: bool = True, **estimator: Any) -> None:
         self.session = LearningSession(m, K, step_payoffs, **estimator)
-        self.seed = seed
+        self.seed, self.rule_out = seed, rule_out
         self.beliefs: List[Optional[Belief]] = []  # the Belief after each presentation
 
     @property
@@ -38,7 +38,8 @@ class SimulatedLearner:
         """Learn the presentations of ``done`` not yet learned; return the last Belief."""
         for p in done[len(self.beliefs):]:
             self.session.offer(p)
-            self.beliefs.append(belief(self.est, belief_rng(self.seed, self.est)))
+            self.beliefs.append(belief(self.est, belief_rng(self.seed, self.est),
+                                       rule_out=self.rule_out))
         return self.beliefs[-1] if self.beliefs else None
 
     def hint(self, done: List[Presentation]) -> Optional[Strategy]:

@@ -54,7 +54,9 @@ from bumper_mdp.nodes.common import (
     BUMPS, declare_params, LATCHED_QOS, Param, PAYOFF, PRESENTATIONS_QOS, run, STREAM_QOS,
     subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
-from bumper_mdp.nodes.messages import reactions_from_msg, stamp_s, strategy_from_msg
+from bumper_mdp.mdp.model import format_strategy
+from bumper_mdp.nodes.messages import (
+    reactions_from_msg, stamp_s, strategies_from_msg, strategy_from_msg)
 from bumper_mdp.robot.reactions import describe_reactions
 from bumper_mdp.robot.teleop_screen import (
     ARROWS, ClockRate, DEFAULT_SIZE, LINK_TIMEOUT, MOVES, REACTION_SCORES, screen, SHOWN,
@@ -112,6 +114,8 @@ class KeyboardTeleop(ReactiveDriver):
         # what an executor runs (none does in teach: nothing is said of one)
         subscribe(self, Int32MultiArray, 'active_strategy', self.on_strategy, LATCHED_QOS)
         subscribe(self, Float64, 'confidence', self.on_confidence, LATCHED_QOS)
+        subscribe(self, Float64, 'near_confidence', self.on_near_confidence, LATCHED_QOS)
+        subscribe(self, Int32MultiArray, 'near_optimal', self.on_near_optimal, LATCHED_QOS)
         subscribe(self, Int32MultiArray, 'next_demonstration', self.on_hint, LATCHED_QOS)
         subscribe(self, Float64MultiArray, 'reaction_strategy', self.on_reactions, LATCHED_QOS)
         subscribe(self, DiagnosticArray, '/diagnostics', self.on_diagnostics, STREAM_QOS)
@@ -194,10 +198,17 @@ class KeyboardTeleop(ReactiveDriver):
         self.dirty = True
 
     def on_diagnostics(self, msg):
-        """Show what the discovering learner tries and believes best."""
+        """Take the learner's tolerance; show what a discovering one tries and believes best."""
         for status in msg.status:
             if status.name.endswith(': inverse problem'):
                 values = {kv.key: kv.value for kv in status.values}
+                if 'tolerance' in values:
+                    tolerance = float_or_none(values['tolerance'])
+                    if tolerance is None or not 0.0 <= tolerance <= 1.0:
+                        raise InputError('/diagnostics tolerance', values['tolerance'][:20],
+                                         'must be a share between 0 and 1')
+                    if tolerance != self.view.tolerance:
+                        self.view.tolerance, self.dirty = tolerance, True
                 if 'reaction_steps' in values:
                     trial = values.get('reaction_trial', 'none')
                     self.view.trial = None if trial == 'none' else trial[:200]
@@ -211,6 +222,21 @@ class KeyboardTeleop(ReactiveDriver):
         if not math.isfinite(msg.data) or not 0.0 <= msg.data <= 1.0:
             raise InputError('confidence.data', msg.data, 'must be a probability')
         self.view.confidence = msg.data
+        self.dirty = True
+
+    def on_near_confidence(self, msg):
+        """Take how sure the learner is that its belief is within its tolerance."""
+        if not math.isfinite(msg.data) or not 0.0 <= msg.data <= 1.0:
+            raise InputError('near_confidence.data', msg.data, 'must be a probability')
+        self.view.near_confidence = msg.data
+        self.dirty = True
+
+    def on_near_optimal(self, msg):
+        """Take the belief's ties: ``near_optimal``'s rows after the first."""
+        rows = strategies_from_msg(msg, self.states, self.decisions)
+        if len(rows) > 64:
+            raise InputError('layout.dim[0].size', len(rows), 'more strategies than shown')
+        self.view.ties = tuple(format_strategy(f) for f in rows[1:])
         self.dirty = True
 
     def on_source(self, msg):
@@ -445,6 +471,15 @@ class KeyboardTeleop(ReactiveDriver):
             self.out.flush()
             if view.waiting is not None and self.bump_shown_at is None:
                 self.bump_shown_at = time.monotonic()
+
+
+def float_or_none(text):
+    """Return ``text`` as a finite float, or None where it is not one."""
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        return None
+    return value if math.isfinite(value) else None
 
 
 def main(args=None):

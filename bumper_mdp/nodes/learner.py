@@ -8,8 +8,8 @@ depth 1000): the recorder's presentations, named by ``session``, ``run`` and
 
 Publishes after each update, at most every ``publish_period`` s, all latched:
 ``strategy`` (or with ``discover`` ``reaction_strategy``), ``best_strategy``,
-``payoff_estimates``, ``transition_estimates``, ``confidence``,
-``mean_payoff_interval``, ``next_demonstration``, ``learned_presentations`` (the
+``payoff_estimates``, ``transition_estimates``, ``confidence``, ``near_confidence``,
+``near_optimal``, ``mean_payoff_interval``, ``next_demonstration``, ``learned_presentations`` (the
 recorders' acknowledgement), and ``/diagnostics`` once a second too. Their layouts
 are :mod:`bumper_mdp.nodes.messages`'; docs/interfaces.md has the whole contract.
 The strategy is published once identifiable, or confident (``publish_when``), and
@@ -38,7 +38,8 @@ from bumper_mdp.nodes.common import (
     declare_params, LATCHED_QOS, PRESENTATIONS_QOS, rejected, run, STREAM_QOS, subscribe)
 from bumper_mdp.nodes.learner_parameters import declare_choices, declare_learning, NODE
 from bumper_mdp.nodes.messages import (
-    diagnostic_array, float_array, labelled_array, reactions_msg, strategy_msg)
+    diagnostic_array, float_array, labelled_array, reactions_msg, strategies_msg,
+    strategy_msg)
 from bumper_mdp.robot.learning import OnlineLearner
 
 
@@ -57,6 +58,8 @@ class Learner(Node):
         self.reaction_pub = pub(Float64MultiArray, 'reaction_strategy', LATCHED_QOS)
         self.best_pub = pub(Int32MultiArray, 'best_strategy', LATCHED_QOS)
         self.confidence_pub = pub(Float64, 'confidence', LATCHED_QOS)
+        self.near_pub = pub(Float64, 'near_confidence', LATCHED_QOS)
+        self.near_optimal_pub = pub(Int32MultiArray, 'near_optimal', LATCHED_QOS)
         self.interval_pub = pub(Float64MultiArray, 'mean_payoff_interval', LATCHED_QOS)
         self.hint_pub = pub(Int32MultiArray, 'next_demonstration', LATCHED_QOS)
         self.strategy_pub = pub(Int32MultiArray, 'strategy', LATCHED_QOS)
@@ -136,6 +139,9 @@ class Learner(Node):
         b = out.belief
         if b is not None:
             self.confidence_pub.publish(Float64(data=b.confidence))
+            self.near_pub.publish(Float64(data=b.near_confidence))
+            self.near_optimal_pub.publish(strategies_msg((b.strategy, *b.ties),
+                                                         len(self.states)))
             self.interval_pub.publish(labelled_array(Float64MultiArray, list(b.interval),
                                                      [('bound', 2)]))
             self.hint_pub.publish(strategy_msg(b.next_demonstration))

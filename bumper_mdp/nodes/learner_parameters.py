@@ -64,6 +64,9 @@ CHOICES = (
           choices=PUBLISH_WHEN),
     Param('confidence_threshold', L.threshold, 'confidence needed with publish_when: '
           'confident', writable=True, float_range=(0.0, 1.0)),
+    Param('tolerance', L.tolerance, 'near_confidence: how sure it is that best_strategy '
+          "is within this share of the optimum's mean payoff", writable=True,
+          float_range=(0.0, 1.0)),
     Param('exploration', L.exploration, 'what the executor runs after each update',
           writable=True, choices=EXPLORATION),
     Param('epsilon', L.epsilon, 'probability of a random strategy with exploration: '

@@ -13,6 +13,11 @@ Topic layouts (docs/interfaces.md has the whole topic contract):
 * ``transition_estimates``: dims ``decision`` x ``state`` x ``next_state``.
 * ``mean_payoff_interval``: ``std_msgs/Float64MultiArray``, one dim ``bound`` of size
   2, ``[lo, hi]``; ``confidence``: ``std_msgs/Float64``, a probability.
+* ``near_confidence``: ``std_msgs/Float64``, the probability that ``best_strategy`` is
+  within the learner's ``tolerance`` of the optimum. ``near_optimal``:
+  ``std_msgs/Int32MultiArray`` dims ``strategy`` (n) x ``state`` (m), row-major: row 0
+  is ``best_strategy``, the rows after it its ties (each at least even odds to be
+  within the tolerance too), likeliest first.
 * ``learned_presentations``: ``std_msgs/String``, JSON, per source ``taken``,
   ``last`` and ``missing``.
 * ``presentations``: ``std_msgs/String``, one presentation as JSON
@@ -76,6 +81,28 @@ def strategy_msg(strategy):
     """``Int32MultiArray`` of a 0-based strategy (dim ``state``)."""
     return labelled_array(Int32MultiArray, [int(k) for k in strategy],
                           [('state', len(strategy))])
+
+
+def strategies_msg(strategies, m):
+    """``Int32MultiArray`` of 0-based strategies: dims ``strategy`` x ``state`` (m)."""
+    return labelled_array(Int32MultiArray, [int(k) for f in strategies for k in f],
+                          [('strategy', len(strategies)), ('state', m)])
+
+
+def strategies_from_msg(msg, states, decisions):
+    """Validate a ``near_optimal`` message; return its 0-based strategies, or InputError."""
+    rows = array_from_msg(msg, ('strategy', 'state'))
+    out = []
+    for n, row in enumerate(rows):
+        if len(row) != len(states):
+            raise InputError('layout.dim[1].size', len(row), f'must be {len(states)} '
+                             'states')
+        for i, k in enumerate(row):
+            if not 0 <= k < len(decisions):
+                raise InputError(f'data[{n * len(states) + i}]', k, 'unknown decision for '
+                                 f'state {states[i]!r}, expected 0..{len(decisions) - 1}')
+        out.append(tuple(int(k) for k in row))
+    return tuple(out)
 
 
 def per_state(msg, states, what):

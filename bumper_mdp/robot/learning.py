@@ -34,7 +34,7 @@ from bumper_mdp.mdp.direct import Solution
 from bumper_mdp.mdp.exploration import DEFAULT_EXPLORATION, explore, THOMPSON_SCALE
 from bumper_mdp.mdp.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator
 from bumper_mdp.mdp.model import describe_strategy
-from bumper_mdp.mdp.posterior import Belief, belief, belief_rng, SAMPLES
+from bumper_mdp.mdp.posterior import Belief, belief, belief_rng, SAMPLES, TOLERANCE
 from bumper_mdp.mdp.session import LearningSession, Outcome
 from bumper_mdp.robot.discovery import DEFAULT_TRIAL_SHARE, Discovery, ReactionSpace
 from bumper_mdp.robot.reactions import describe_reactions, reaction_name
@@ -125,8 +125,9 @@ class OnlineLearner:
     Learn presentations as they come; say what to run and how sure it is (module docstring).
 
     The writable settings are plain attributes, read at each choice: ``exploration``,
-    ``epsilon``, ``thompson_scale``, ``publish_when``, ``threshold`` and
-    ``require_identifiable``; ``trial_share`` for reaction discovery.
+    ``epsilon``, ``thompson_scale``, ``publish_when``, ``threshold``,
+    ``require_identifiable`` and ``tolerance`` (of the belief's within-tolerance
+    confidence); ``trial_share`` for reaction discovery.
     """
 
     # the writable settings' defaults (the node's parameters take theirs from here)
@@ -136,6 +137,7 @@ class OnlineLearner:
     publish_when: str = 'identifiable'
     threshold: float = 0.95
     require_identifiable: bool = True
+    tolerance: float = TOLERANCE
 
     def __init__(self, settings: LearnerSettings, log: Log) -> None:
         self.settings = settings
@@ -260,7 +262,8 @@ class OnlineLearner:
         """Sample the posterior: confidence, interval and hint (None if it cannot)."""
         s = self.settings
         try:
-            self.belief = belief(self.est, belief_rng(s.seed, self.est), s.samples, s.method)
+            self.belief = belief(self.est, belief_rng(s.seed, self.est), s.samples, s.method,
+                                 self.tolerance)
         except (LinAlgError, ValueError) as e:
             self.log.warn(f'posterior not computed: {e}')
             self.belief = None
@@ -408,9 +411,13 @@ class OnlineLearner:
             values['disk'] = self.disk_error or self.save_error or 'ok'
         if b is not None:
             values['confidence'] = f'{b.confidence:.4g}'
+            values['near_confidence'] = f'{b.near_confidence:.4g}'
+            values['ties'] = '; '.join(describe_strategy(f, s.states, s.decisions)
+                                       for f in b.ties) or 'none'
             values['mean_payoff_interval'] = f'{b.interval[0]:.6g} .. {b.interval[1]:.6g}'
             values['next_demonstration'] = describe_strategy(
                 b.next_demonstration, s.states, s.decisions)
+        values['tolerance'] = self.tolerance
         values['exploration'] = self.exploration
         if running is not None:
             values['running'] = describe_strategy(running, s.states, s.decisions)

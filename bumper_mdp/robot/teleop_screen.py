@@ -20,6 +20,7 @@ import textwrap
 from typing import Optional
 
 from bumper_mdp.io.errors import printable
+from bumper_mdp.mdp.posterior import TOLERANCE
 from bumper_mdp.robot.reactions import reaction_name
 
 #: Driving keys, as teleop_twist_keyboard lays them out: (forward, turn) factors.
@@ -100,6 +101,9 @@ class TeleopView:
     finished: list = field(default_factory=list)  # the recorder's presentations (dicts)
     belief: Optional[str] = None         # the learner's best_strategy, shown with names
     confidence: Optional[float] = None   # the learner's confidence in ``belief``
+    near_confidence: Optional[float] = None  # ... that ``belief`` is within ``tolerance``
+    ties: tuple = ()                     # strategies tied with ``belief`` (short names)
+    tolerance: float = TOLERANCE         # the learner's, a share of the best's value
     strategy: Optional[str] = None       # what the learner has the robot run
     reactions: Optional[str] = None      # discovering: the turns the robot runs
     trial: Optional[str] = None          # discovering: the reaction being tried
@@ -159,6 +163,26 @@ def stopped_because(view):
     if not view.cruising:
         return 'robot stopped: cruise is off (c: cruise, or a driving key)'
     return None
+
+
+def belief_confidence(view: TeleopView) -> str:
+    """
+    Return how sure the learner is of its belief, and its ties, as the screen says it.
+
+    Within the tolerance of the best where the learner says so (``near_confidence``):
+    near-ties are as good as each other, and of being *the* best it can stay unsure
+    for ever; ``enough taught`` at ``CONFIDENT``. Else of being the best.
+    """
+    if view.near_confidence is not None:
+        sure = view.near_confidence
+        text = f'  {sure:.0%} sure it is within {view.tolerance:.0%} of the best'
+    elif view.confidence is not None:
+        sure = view.confidence
+        text = f'  {sure:.0%} sure it is the best'
+    else:
+        return ''
+    text += ' (enough taught)' if sure >= CONFIDENT else ''
+    return text + ('; tied with ' + ', '.join(view.ties) if view.ties else '')
 
 
 def progress(view):
@@ -233,10 +257,10 @@ def render(view, size=DEFAULT_SIZE):
     if why:
         top.append(why)
     top += progress(view)
-    conf = '' if view.confidence is None else f' ({view.confidence:.0%} sure'
-    conf += ', enough taught)' if conf and view.confidence >= CONFIDENT else ')' if conf else ''
-    bottom = ['', 'learner believes' + (conf if view.belief else '') + ': '
-              + (view.belief or 'nothing yet')]
+    bottom = ['', 'learner believes: ' + (view.belief or 'nothing yet')]
+    sure = belief_confidence(view) if view.belief else ''
+    if sure:
+        bottom.append(sure)
     if view.strategy is not None and view.strategy != view.belief:
         bottom.append(f'robot tries next: {view.strategy} (exploring)')
     if view.reactions is not None:
