@@ -39,6 +39,7 @@ fi
 # Reinstall the package when any of its files changed (non-editable, so data_files land
 # in the prefix exactly as colcon would put them).
 pkg_files=$(cd "$ROOT" && find bumper_mdp config launch resource setup.py setup.cfg package.xml \
+  scripts/setup-venv.sh \
   -type f ! -name '*.pyc' 2>/dev/null | sort)
 pkg_stamp="$(cd "$ROOT" && stamp $pkg_files)"
 if [ "$(cat "$VENV/.package.stamp" 2>/dev/null)" != "$pkg_stamp" ]; then
@@ -57,8 +58,11 @@ for ep in md.distribution('bumper_mdp').entry_points:
     module, func = ep.value.split(':')
     path = os.path.join(venv, 'lib', 'bumper_mdp', ep.name)
     with open(path, 'w') as f:
+        # guarded, as pip's own: multiprocessing's spawn runs this file again in
+        # each child as __mp_main__, where it must not start the command again
         f.write(f'#!{venv}/bin/python\n# bumper_mdp executable {ep.name!r}\n'
-                f'import sys\nfrom {module} import {func}\nsys.exit({func}())\n')
+                f'import sys\nfrom {module} import {func}\n'
+                f"if __name__ == '__main__':\n    sys.exit({func}())\n")
     os.chmod(path, 0o755)
 PY
   echo "$pkg_stamp" > "$VENV/.package.stamp"

@@ -215,3 +215,17 @@ def test_learn_reports_binary_and_nested_lines_and_uses_the_good(tmp_path, capsy
     assert f'{path}:3: encoding: not UTF-8' in captured.err
     assert f'{path}:6: json: nested too deeply' in captured.err
     assert 'Traceback' not in captured.err
+
+
+def test_the_installed_command_can_start_spawned_workers():
+    """
+    The benchmarks' spawn pools run the command's file again in each child.
+
+    As ``__mp_main__`` it must not run the command: unguarded, every child ran
+    ``bumper-mdp`` again and ``bumper-mdp bench ties`` (or ``rooms``) died at once.
+    """
+    import runpy
+    import shutil
+    path = shutil.which('bumper-mdp')
+    assert path is not None
+    runpy.run_path(path, run_name='__mp_main__')  # raised SystemExit from argparse
