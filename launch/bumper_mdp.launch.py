@@ -185,11 +185,13 @@ def nodes(context):
         if spec.executable == 'keyboard_teleop':
             which = f' robot {spec.namespace}' if spec.namespace else ''
             ns = pushed + spec.namespace
-            waits = '' if executor.get('enabled', True) else (
-                f'; policy_executor waits until  ros2 param set {ns}/policy_executor '
-                'enabled true')
+            waiting = not executor.get('enabled', True)
+            waits = '' if not waiting else (
+                '; policy_executor waits: press r in the teleop to hand the robot to it '
+                f'(or  ros2 param set {ns}/policy_executor enabled true)')
             out.append(LogInfo(msg=f'you teach{which}: in a terminal run  ' +
-                               keyboard_command(params, sim, spec.remaps, ns) + waits))
+                               keyboard_command(params, sim, spec.remaps, ns, waiting)
+                               + waits))
             continue
         odom = {} if robot == 'sim' else {  # a robot's odometry comes best effort
             f'qos_overrides.{pushed}{spec.namespace}/odom.subscription.reliability':
@@ -203,12 +205,16 @@ def nodes(context):
     return out
 
 
-def keyboard_command(params, sim, remaps, ns):
-    """Return the ``ros2 run`` line that wires keyboard_teleop as the launch wires the rest."""
+def keyboard_command(params, sim, remaps, ns, hand_over=False):
+    """
+    Return the ``ros2 run`` line that wires keyboard_teleop as the launch wires the rest.
+
+    ``hand_over``: the executor waits for the teleop's ``r`` key (its ``executor``).
+    """
     line = ['ros2', 'run', 'bumper_mdp', 'keyboard_teleop', '--ros-args',
             '--params-file', params]
     line += [f'-p use_sim_time:={str(v).lower()}' for v in sim.values()]
-    line += ['-p release_after:=2.0']
+    line += ['-p release_after:=2.0'] + (['-p executor:=policy_executor'] if hand_over else [])
     if ns:
         line += [f'-r __ns:={ns}']
     line += [f'-r {a}:={b}' for a, b in remaps.items()]

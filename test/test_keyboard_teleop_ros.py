@@ -486,24 +486,60 @@ def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
         assert spin_until(ros_node, lambda: 'presentation 1: 2 bumps' in term.screen(), 60)
         assert spin_until(ros_node, lambda: '% of the best' in term.screen(), 30), \
             term.screen()
-        # the third reaction's bump has come: Ctrl-C mid-presentation, the bump waiting
-        # (the terminal signals teach and its teleop, one process group: it exited 130
-        # without a summary, where the help says q quits as Ctrl-C does)
-        assert spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 60), term.screen()
+        # hand the robot to what it learned: the executor drives presentation 2 on
+        for _ in range(20):  # refused while the third reaction runs: press again
+            term.type(b'r')
+            if spin_until(ros_node, lambda: 'handed over' in term.screen(), 3):
+                break
+            assert 'react first' in term.screen(), term.screen()
+        assert spin_until(ros_node, lambda: 'driving the robot: executor' in term.screen(),
+                          20), term.screen()
+        assert 'handed over' in term.screen()
+        assert spin_until(ros_node, lambda: 'presentation 2: 2 bumps' in term.screen(), 60), \
+            term.screen()
+        assert '>>> BUMP' not in term.screen()  # the executor's bumps are its own
+        term.type(b'c')  # a driving key takes over
+        assert spin_until(ros_node, lambda: 'driving the robot: teleop' in term.screen(), 20), \
+            term.screen()
+        # a bump while the person drives is theirs; Ctrl-C at a bump that waits in the
+        # middle of a presentation, once the person reacted to one (the terminal signals
+        # teach and its teleop, one process group: it exited 130 without a summary,
+        # where the help says q quits as Ctrl-C does)
+        taken = 0
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline:
+            assert spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 60), \
+                term.screen()
+            if taken and spin_until(ros_node, lambda: 'in progress: 2 of 2' in
+                                    term.screen(), 1):
+                break
+            spin_for(ros_node, 0.3)
+            term.type(b'1')
+            taken += 1
+            assert spin_until(ros_node, lambda: '>>> BUMP' not in term.screen(), 10)
         os.killpg(term.proc.pid, signal.SIGINT)
         assert spin_until(ros_node, lambda: term.proc.poll() is not None, 60)
         out = term.read()
     finally:
         term.stop()
     assert term.proc.returncode == 0, out[-2000:]
-    assert 'teaching ended' in out and '2 presentations: the learner believes' in out
+    assert 'teaching ended' in out and 'presentations: the learner believes' in out
     lines = [json.loads(x) for x in
              (tmp_path / 'sessions' / 'mine.jsonl').read_text().splitlines()]
     assert lines[0]['decisions'] == ['back_turn_right', 'back_turn_right']
-    # what was taught before the quit is kept as what it is (it was dropped unsaid)
+    assert lines[0]['decided_by'] == ['teleop', 'teleop']  # the disabled executor: never
+    # the third key's reaction, then the executor's own once handed over
+    assert lines[1]['decisions'][0] == 'back_turn_right'
+    assert lines[1]['decided_by'] == ['teleop', 'executor'] and lines[1]['ended_by'] == 'bumps'
+    # taken over: the person's reaction is theirs, after the executor's
+    by = [(b, d) for p in lines[1:] for b, d in zip(p['decided_by'], p['decisions'])]
+    executor = [n for n, (b, _) in enumerate(by) if b == 'executor']
+    assert executor and executor == list(range(1, executor[-1] + 1)), by  # one stretch
+    assert by[executor[-1] + 1:] == [('teleop', 'back_turn_left')] * taken, by
+    # what was done before the quit is kept as what it is (it was dropped unsaid)
     # (written as the recorder stops; the summary learns it, and so does the session's
     # learner when the session goes on: the recorder publishes its file again)
-    assert lines[1]['decisions'] == ['back_turn_right'] and lines[1]['ended_by'] == 'quit'
+    assert lines[-1]['ended_by'] == 'quit' and lines[-1]['decided_by'][-1] == 'teleop'
     assert (tmp_path / 'sessions' / 'mine.learner.journal.jsonl').exists()
     left = subprocess.run(['pgrep', '-f', "session_name:='mine'"], capture_output=True,
                           timeout=10)

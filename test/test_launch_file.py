@@ -286,6 +286,7 @@ def test_sim_is_the_default_robot_and_the_keyboard_command_says_a_pushed_namespa
         launch_configurations = {'ros_namespace': '/lab'}
     logs = [r.kwargs['msg'] for r in module.nodes(Context()) if 'msg' in r.kwargs]
     assert '-r __ns:=/lab' in logs[0] and 'ros2 param set /lab/policy_executor' in logs[0]
+    assert '-p executor:=policy_executor' in logs[0] and 'press r' in logs[0]
     executor = next(n.kwargs for n in module.nodes(Context())
                     if n.kwargs.get('executable') == 'policy_executor')
     assert executor['parameters'][1] == {'enabled': False}  # it waits for you

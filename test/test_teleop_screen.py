@@ -141,3 +141,16 @@ def test_the_score_prompt_names_the_presentation_that_waits_and_keys_fit_80():
     assert '>>> SCORE presentation 1:' in text
     assert 'the learner waits for the score of presentation 1' in ' '.join(text.split())
     assert any(line.endswith('q: quit') for line in lines), lines[:4]
+
+
+def test_handing_over_is_on_the_key_line_and_said_while_the_robot_drives():
+    assert 'r: robot drives' not in '\n'.join(render(view()))  # no executor to hand to
+    lines = render(view(can_hand_over=True))
+    assert 'r: robot drives' in lines[3] and len(lines[3]) <= 80
+    handed = render(view(can_hand_over=True, handed=True, hand_back=2.0, driver='executor'))
+    text = '\n'.join(handed)
+    assert 'handed over: the robot drives what it learned' in text
+    assert '2 s without one hands back; r: you drive again' in text
+    assert all(len(line) <= 80 for line in handed)
+    assert any('r hands the robot' in line for line in
+               render(view(can_hand_over=True, help=True), (80, 40)))

@@ -2,11 +2,14 @@
 ``bumper-mdp teach``: teach the robot by hand in one terminal.
 
 Starts the simulated robot (``base_sim``, room world), ``cmd_vel_mux``,
-``teleop_recorder`` and ``learner`` as node processes in the background (their logs
-in ``<session_dir>/<session>.logs/``), then runs ``keyboard_teleop`` on this
-terminal, wired as the launch file wires it (``cmd_vel`` -> ``teleop_cmd_vel``
-through the mux). When you quit the teleop (``q``) the nodes are stopped, and it
-prints where the recording is and what was learned from it.
+``teleop_recorder``, ``learner`` and ``policy_executor`` as node processes in the
+background (their logs in ``<session_dir>/<session>.logs/``), then runs
+``keyboard_teleop`` on this terminal, wired as the launch file wires it (``cmd_vel``
+-> ``teleop_cmd_vel`` through the mux). The executor starts disabled and runs the
+learner's ``best_strategy``, swapped in as the learner goes on: the teleop's ``r``
+hands the robot to it, a driving key takes over. When you quit the teleop (``q``)
+the nodes are stopped, and it prints where the recording is and what was learned
+from it.
 
 The learner's checkpoint is ``<session_dir>/<session>.learner.json``: one per
 session, so a session never resumes another one's learning.
@@ -89,8 +92,14 @@ def node_parameters(settings, session):
                                                session + '.learner.json'),
                     'payoff': settings.payoff,
                     'world': world_id(settings.world, settings.room)},
-        'keyboard_teleop': dict(common, release_after=0.0),
+        'policy_executor': {'use_sim_time': sim, 'enabled': False},
+        'keyboard_teleop': dict(common, release_after=0.0, executor='policy_executor'),
     }
+
+
+#: The executor runs what the learner believes best, not an explored strategy: the
+#: person hands the robot to what it learned.
+EXECUTOR_REMAPS = dict(REMAPS['policy_executor'], strategy='best_strategy')
 
 
 def teleop_command(params):
@@ -117,8 +126,10 @@ def run_teach(settings, out=sys.stdout):
         signal.signal(sig, hang_up)
     failed = None
     try:
-        for name in ('base_sim', 'cmd_vel_mux', 'teleop_recorder', 'learner'):
-            procs.append(NodeProcess(name, logs, params[name], remaps=REMAPS.get(name)))
+        for name in ('base_sim', 'cmd_vel_mux', 'teleop_recorder', 'learner',
+                     'policy_executor'):
+            remaps = EXECUTOR_REMAPS if name == 'policy_executor' else REMAPS.get(name)
+            procs.append(NodeProcess(name, logs, params[name], remaps=remaps))
         failed = wait_started(procs)
         if failed is None:
             teleop = subprocess.Popen(teleop_command(params), env=child_env(logs))

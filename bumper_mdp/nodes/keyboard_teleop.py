@@ -32,6 +32,12 @@ remapped to ``teleop_cmd_vel``): with ``release_after`` > 0 it publishes only wh
 you drive: from a key until ``release_after`` seconds without one, as long as no
 cruise, manoeuvre or bump waits for you. Then the mux's timeout hands the robot back
 to the executor; a bump while you are not driving is the executor's.
+
+Handing over with ``r`` (``executor`` names the executor node, as ``bumper-mdp teach``
+sets it): the teleop enables the executor (its ``enabled`` parameter, through its
+``set_parameters`` service) and lets go; a driving key takes the robot back and
+disables the executor, and ``release_after`` (``HAND_BACK`` s where it is 0) without
+a key hands it back. ``r`` again: the person drives, the executor disabled.
 """
 
 from collections import deque
@@ -43,7 +49,9 @@ import sys
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.srv import SetParameters
 from rclpy.clock import Clock, ClockType
+from rclpy.parameter import Parameter
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
 
 from bumper_mdp.io.errors import InputError
@@ -77,7 +85,13 @@ PARAMETERS = (
     Param('release_after', 0.0, 'seconds without a key after which it stops publishing and '
           'hands the robot back (0: it always drives)', writable=True,
           float_range=(0.0, 3600.0), attr='release_after'),
+    Param('executor', '', "the executor node the r key hands the robot to, setting its "
+          "'enabled' (relative names in this node's namespace; empty: no r key)"),
 )
+
+#: With ``release_after`` 0, how long after the last key a robot handed over with
+#: ``r`` is handed back to the executor (s).
+HAND_BACK = 2.0
 
 
 class KeyboardTeleop(ReactiveDriver):
@@ -108,6 +122,13 @@ class KeyboardTeleop(ReactiveDriver):
         # on simulated time, the screen shows how fast it runs: a speed asked of a
         # simulator that it cannot reach is seen as the factor it does reach
         self.clock_rate = ClockRate()
+        # the r key: the executor's parameter service, and whether it was told to drive
+        # (None: not told yet; it is told not to as soon as it answers)
+        executor = values['executor']
+        self.executor_client = self.create_client(SetParameters, f'{executor}/set_parameters') \
+            if executor else None
+        self.executor_enabled = None
+        self.view.can_hand_over = self.executor_client is not None
         subscribe(self, String, 'presentations', self.on_presentation, PRESENTATIONS_QOS)
         subscribe(self, String, 'recording', self.on_recording, LATCHED_QOS)
         subscribe(self, Int32MultiArray, 'best_strategy', self.on_belief, LATCHED_QOS)
@@ -258,11 +279,68 @@ class KeyboardTeleop(ReactiveDriver):
 
     # -- driving ---------------------------------------------------------------------
     def in_control(self):
-        """Whether the person drives now (always, with ``release_after`` 0)."""
-        if self.release_after <= 0.0:
+        """
+        Whether the person drives now.
+
+        Always with ``release_after`` 0, until the robot is handed to the executor
+        (``r``); then, as with ``release_after`` > 0, from a driving key until that
+        long without one (``HAND_BACK`` s where it is 0), while nothing waits for them.
+        """
+        after = self.hand_back() if self.view.handed else self.release_after
+        if after <= 0.0:
             return True
         return (self.view.waiting is not None or self.view.cruising or self.active is not None
-                or time.monotonic() - self.last_key < self.release_after)
+                or time.monotonic() - self.last_key < after)
+
+    def hand_back(self):
+        """Return how long after the last key the robot goes back to the executor (s)."""
+        return self.release_after if self.release_after > 0.0 else HAND_BACK
+
+    def on_hand_over_key(self):
+        """``r``: hand the robot to the executor, or take it back for good."""
+        view = self.view
+        if self.executor_client is None:
+            view.message = 'no executor to hand over to (the executor parameter is empty)'
+            return
+        if view.waiting is not None or self.active is not None:
+            view.message = 'react first: the bump is yours'
+            return
+        if not view.handed and not self.executor_client.service_is_ready():
+            view.message = f'no executor answers at {self.executor_client.srv_name}'
+            return
+        view.handed = not view.handed
+        view.hand_back = self.hand_back()
+        if view.handed:
+            view.cruising, self.held, self.last_key = False, (0.0, 0.0), -math.inf
+            view.message = 'the robot drives what it learned'
+        else:
+            view.message = 'you drive (r: hand over again)'
+        self.sync_executor()
+
+    def sync_executor(self):
+        """Enable the executor while the robot is handed over and the person lets go."""
+        if self.executor_client is None:
+            return
+        want = self.view.handed and not self.in_control()
+        if want == self.executor_enabled or not self.executor_client.service_is_ready():
+            return
+        self.executor_enabled = want
+        request = SetParameters.Request(parameters=[
+            Parameter('enabled', value=want).to_parameter_msg()])
+        future = self.executor_client.call_async(request)
+        future.add_done_callback(lambda f, want=want: self.executor_answered(f, want))
+
+    def executor_answered(self, future, want):
+        """Say when the executor refused or did not answer; the person drives then."""
+        try:
+            ok = all(r.successful for r in future.result().results)
+        except Exception as e:  # the service went away mid-call
+            ok = False
+            self.get_logger().warn(f'executor did not answer: {e}')
+        if not ok and want:
+            self.view.handed, self.executor_enabled = False, False
+            self.view.message = 'the executor did not take the robot: you drive'
+            self.dirty = True
 
     def choose(self, state):
         """
@@ -391,6 +469,8 @@ class KeyboardTeleop(ReactiveDriver):
                 view.cruising = False
                 self.held = (lin * self.forward_speed, ang * self.turn_rate)
                 view.message = ''
+        elif key == 'r':
+            self.on_hand_over_key()
         elif key == 's' and view.scores:
             view.typing = ''
             view.message = ''
@@ -449,6 +529,7 @@ class KeyboardTeleop(ReactiveDriver):
 
     def redraw(self):
         """Redraw the screen in place when something changed (or the terminal's size)."""
+        self.sync_executor()  # handed over: the person let go long enough, or took over
         view = self.view
         connected = time.monotonic() - self.last_odom < LINK_TIMEOUT
         view.forward_speed, view.turn_rate = self.forward_speed, self.turn_rate

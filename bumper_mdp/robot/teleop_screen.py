@@ -104,6 +104,9 @@ class TeleopView:
     near_confidence: Optional[float] = None  # ... that ``belief`` is within ``tolerance``
     ties: tuple = ()                     # strategies tied with ``belief`` (short names)
     tolerance: float = TOLERANCE         # the learner's, a share of the best's value
+    can_hand_over: bool = False          # an executor to hand the robot to (the r key)
+    handed: bool = False                 # handed over: the executor drives, keys take over
+    hand_back: float = 2.0               # s without a key after which it is handed back
     strategy: Optional[str] = None       # what the learner has the robot run
     reactions: Optional[str] = None      # discovering: the turns the robot runs
     trial: Optional[str] = None          # discovering: the reaction being tried
@@ -133,7 +136,8 @@ def key_map(view):
             + ('s: score  g/b: good/bad  ' if view.scores else '')  # 80 columns hold it
             + 'h: help  q: quit',
             '      after a bump: ' + '  '.join(f'{k + 1}: {d}' for k, d in
-                                               enumerate(view.decisions))]
+                                               enumerate(view.decisions))
+            + ('  r: robot drives' if view.can_hand_over else '')]
 
 
 def help_lines(view):
@@ -147,7 +151,11 @@ def help_lines(view):
             'Driving keys are ignored while a bump waits and while the reaction runs,',
             'so the reaction recorded is the one you chose. ' + cut + ';',
             'the learner learns it. "believes" is its best strategy and how sure it is;',
-            '"teach next" is what it would most like to be shown.']
+            '"teach next" is what it would most like to be shown.'] + ([
+                'r hands the robot to what it learned (the executor, on best_strategy,',
+                'swapped as the learner goes on): a driving key takes over, and letting',
+                'go hands back; what you do meanwhile is recorded as yours. r again: you',
+                'drive.'] if view.can_hand_over else [])
 
 
 def stopped_because(view):
@@ -244,6 +252,9 @@ def render(view, size=DEFAULT_SIZE):
                f'cruise {"on" if view.cruising else "off"}; now {v:+.2f} m/s {w:+.2f} rad/s')
     if view.driver is not None:
         top.append(f'driving the robot: {view.driver or "nobody"} (cmd_vel_mux)')
+    if view.handed:
+        top.append('handed over: the robot drives what it learned; a driving key takes')
+        top.append(f'  over, {view.hand_back:g} s without one hands back; r: you drive again')
     if view.waiting is not None:
         top.append(f'>>> BUMP {view.states[view.waiting]}: react with '
                    + ', '.join(f'{k + 1}={d}' for k, d in enumerate(view.decisions)))
