@@ -163,6 +163,36 @@ def test_drive_react_score_and_quit_with_q(ros_node):
     assert '\n[keyboard_teleop] stopped cleanly' in out.replace('\r', ''), out[-300:]
 
 
+def test_quitting_with_a_score_owed_asks_once_more(ros_node):
+    """With operator_score a presentation without its score is lost: q said nothing."""
+    rec = ros_node.create_publisher(String, '/kq/recording', LATCHED_QOS)
+    owed = {'session': 's', 'index': 3, 'bumps': 1, 'decisions': 0, 'scored': 0,
+            'bumps_per_presentation': 2, 'payoff_kind': 'operator_score',
+            'waiting_for': 'score', 'score_for': 2, 'seen': []}
+    rec.publish(String(data=json.dumps(owed)))
+    term = Terminal('-r', '__ns:=/kq', '-p', 'payoff:=operator_score')
+    try:
+        assert spin_until(ros_node, lambda: '>>> SCORE presentation 3' in term.screen(), 20)
+        term.type(b'q')
+        assert spin_until(ros_node, lambda: 'presentation 3 waits for its score (s); q again '
+                          'quits without it (lost)' in term.screen(), 5), term.screen()
+        spin_for(ros_node, 0.5)
+        assert term.proc.poll() is None  # still there
+        term.type(b'x')  # another key: the next q asks again
+        term.type(b'q')
+        spin_for(ros_node, 0.5)
+        assert term.proc.poll() is None
+        # every reaction of the one in progress scored: kept by their sum, nothing asked
+        rec.publish(String(data=json.dumps(dict(owed, waiting_for=None, score_for=None,
+                                                decisions=2, scored=2))))
+        assert spin_until(ros_node, lambda: '>>> SCORE' not in term.screen(), 10)
+        term.type(b'q')
+        assert spin_until(ros_node, lambda: term.proc.poll() is not None, 10), term.screen()
+    finally:
+        code, _ = term.stop()
+    assert code == 0
+
+
 def test_the_screen_agrees_with_the_recording(ros_node, nodes, tmp_path):
     """Against base_sim, the recorder and the learner; 'j' then '1' once disagreed."""
     common = {'use_sim_time': True, 'model_file': str(TABLE1), 'bumps_per_presentation': 2}

@@ -167,3 +167,58 @@ def test_parameter_file_sections_are_ros_parameters():
     data = yaml.safe_load((ROOT / 'config' / 'bumper_mdp.yaml').read_text())
     assert set(data) == {'/**'} | {f'/**/{n}' for n in NODES if n != 'keyboard_teleop'}
     assert all(set(v) == {'ros__parameters'} for v in data.values())
+
+
+def module_imports(path):
+    """
+    Return the package's modules a file imports, at its top or inside a function.
+
+    ``from bumper_mdp.bench import learning`` is the module ``bumper_mdp.bench.learning``;
+    a name that is no module is its package's ``__init__``. Imports for the type
+    checker alone (``if TYPE_CHECKING:``) are never run, and left out.
+    """
+    out = set()
+    tree = ast.parse(path.read_text())
+    typing_only = {id(n) for block in ast.walk(tree) if isinstance(block, ast.If) and
+                   isinstance(block.test, ast.Name) and block.test.id == 'TYPE_CHECKING'
+                   for n in ast.walk(block)}
+    for node in ast.walk(tree):
+        if id(node) in typing_only:
+            continue
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [f'{node.module}.{a.name}' for a in node.names] + [node.module]
+        else:
+            continue
+        for name in names:
+            if name.startswith('bumper_mdp.'):
+                file = ROOT / (name.replace('.', '/') + '.py')
+                if file.is_file():
+                    out.add(name)
+                elif (ROOT / name.replace('.', '/') / '__init__.py').is_file() and \
+                        not any(f'{name}.' in n for n in out):
+                    out.add(name)
+    return out
+
+
+def test_no_module_imports_itself_through_others():
+    """``cli`` imported ``bench``, whose ``fleet`` and ``horizon`` imported ``cli`` again."""
+    graph = {}
+    for path in sorted((ROOT / 'bumper_mdp').rglob('*.py')):
+        parts = path.relative_to(ROOT).with_suffix('').parts
+        name = '.'.join(parts[:-1] if parts[-1] == '__init__' else parts)
+        graph[name] = module_imports(path) - {name}
+    # each module's reach; a cycle is a module that reaches itself
+    cycles = []
+    for start in graph:
+        seen, todo = set(), list(graph[start])
+        while todo:
+            m = todo.pop()
+            if m == start:
+                cycles.append(start)
+                break
+            if m not in seen:
+                seen.add(m)
+                todo.extend(graph.get(m, ()))
+    assert not cycles, cycles

@@ -121,3 +121,21 @@ def test_the_recorder_knows_how_far_behind_the_learner_is(make_node, tmp_path):
     finish(2)  # the learner is gone: these two are not acknowledged
     assert recorder.learner_behind == 2 and status[-1]['learner_behind'] == 2
     executor.shutdown()
+
+
+def test_a_recorder_stopped_while_a_score_is_owed_says_what_it_did_not_keep(
+        make_node, tmp_path, capfd):
+    """It was lost without a word (a quit at the score prompt, in a by-hand session)."""
+    from test_recording import Drive
+    recorder = make_node(TeleopRecorder, session_dir=str(tmp_path), session_name='s',
+                         payoff='operator_score', bumps_per_presentation=2)
+    d = Drive(recorder.cutter)
+    d.bump('left_bumper')
+    for state in ('right_bumper', 'left_bumper'):
+        d.leg(state)
+    assert recorder.cutter.waiting_for_score
+    recorder.destroy_node()
+    err = capfd.readouterr().err
+    assert '1 presentation(s) not kept: stopped while waiting for the score ' \
+        '(decisions: 2)' in err, err
+    assert not (tmp_path / 's.jsonl').read_text().strip()  # and indeed none was written

@@ -11,6 +11,7 @@ import sys
 
 import numpy as np
 
+from bumper_mdp.app.demo_args import add_demo_arguments
 from bumper_mdp.app.progress import Progress
 from bumper_mdp.app.teach import FIRST_SESSION_BUMPS, TEACH_WORLDS
 from bumper_mdp.io.errors import InputError, MultichainError
@@ -23,8 +24,6 @@ from bumper_mdp.mdp.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.mdp.operator import parse_strategies
 from bumper_mdp.mdp.posterior import belief, belief_rng, LEVEL
 from bumper_mdp.mdp.session import LearningSession, STEP_PAYOFFS
-from bumper_mdp.robot.reactions import REACTION_CONTROLS
-from bumper_mdp.sim.worlds import WORLDS
 from bumper_mdp.mdp.teaching import teach, TEACHING
 
 
@@ -382,55 +381,7 @@ def build_parser():
     p.set_defaults(func=cmd_reproduce)
 
     p = sub.add_parser('demo', help='the closed loop: teach, learn, hot-swap, run')
-    p.add_argument('--world', choices=list(WORLDS), default='room',
-                   help='room: kinematic, lock-stepped (fast); markov: the paper\'s chain; '
-                   'mujoco: physics, free-running at --rtf (default real time)')
-    p.add_argument('--model', help='model file (markov world; names for all nodes)')
-    p.add_argument('--room', help='room YAML (room and mujoco worlds), e.g. '
-                   'config/rooms/corridor.yaml')
-    p.add_argument('--reaction-control', choices=REACTION_CONTROLS,
-                   default=REACTION_CONTROLS[0], help="the drivers' reactions: closed on "
-                   'odometry (default) or timed')
-    p.add_argument('--teach', type=int, help='at most this many presentations taught by '
-                   'the operator (phase 1 ends earlier once the learner is confident)')
-    p.add_argument('--confidence', type=float, default=0.95,
-                   help='confidence of the learner that ends phase 1')
-    p.add_argument('--run', type=int, help='presentations driven by the learned policy')
-    p.add_argument('--bumps', type=int, help='bumps per presentation')
-    p.add_argument('--rtf', type=float, help='simulated seconds per wall second')
-    p.add_argument('--lockstep', action=argparse.BooleanOptionalAction, default=True,
-                   help='base_sim steps once per command, so every manoeuvre is driven as '
-                   'commanded at any --rtf (default; --no-lockstep: free-running)')
-    p.add_argument('--horizon', action=argparse.BooleanOptionalAction, default=True,
-                   help='lock-stepped, the drivers say how long each command holds and '
-                   'base_sim integrates that in one step (default; --no-horizon: one '
-                   'step per command, the fixed tick)')
-    p.add_argument('--lockstep-timeout', type=float, help="wall s base_sim waits for a "
-                   'late command before it steps anyway (default 0.05; longer: every '
-                   'command waited for on a busy machine, slower)')
-    p.add_argument('--seed', type=int, default=0)
-    p.add_argument('--strategies', help='what the operator demonstrates, e.g. "1,1 2,2"')
-    p.add_argument('--epsilon', type=float, default=0.0, help='operator mixing')
-    p.add_argument('--robots', type=int, default=1, help='a fleet: N robots in /robot1.. '
-                   '/robotN feeding one learner')
-    p.add_argument('--sensor', choices=['bumper', 'scan'], default='bumper',
-                   help="scan: bumps from scan_bumper on the simulated lidar (room world)")
-    p.add_argument('--exploration', choices=EXPLORATION, default=DEFAULT_EXPLORATION,
-                   help='what the learner has the executor run (default %(default)s)')
-    p.add_argument('--step-payoffs', choices=STEP_PAYOFFS, default='use',
-                   help="the learner's step_payoffs: use each step's path (default), or "
-                   'ignore them and learn the totals only, as the paper')
-    p.add_argument('--discover', action='store_true', help='room world: the learner '
-                   'discovers reactions (turns) the operator never showed, and the executor '
-                   'runs them')
-    p.add_argument('--max-trial-share', type=float, help="with --discover: the learner's "
-                   'max_trial_share (share of bumps spent on trials)')
-    p.add_argument('--drift', help='the world changes to this file (model or room) ...')
-    p.add_argument('--drift-at', type=int, help='... after this many presentations')
-    p.add_argument('--out', default='out/demo', help='session files and logs')
-    p.add_argument('--summary', help='also write the summary as JSON here')
-    p.add_argument('--timeout', type=float, help='wall seconds per phase (default 300; '
-                   '3600 in the mujoco world)')
+    add_demo_arguments(p)
     p.set_defaults(func=cmd_demo)
 
     p = sub.add_parser('teach', help='teach by hand: the simulated robot, recorder and '

@@ -36,11 +36,10 @@ MODES: Tuple[Tuple[str, List[str]], ...] = (
 
 def one_demo(world, seed, extra):
     """Run one demo quietly; return its summary with the whole run's wall time."""
-    from bumper_mdp.app.cli import build_parser
     from bumper_mdp.app.demo import Demo
+    from bumper_mdp.app.demo_args import demo_args
     with tempfile.TemporaryDirectory() as out:
-        argv = ['demo', '--world', world, '--seed', str(seed), '--out', out]
-        args = build_parser().parse_args(argv + extra)
+        args = demo_args(['--world', world, '--seed', str(seed), '--out', out] + extra)
         t0 = time.monotonic()
         with contextlib.redirect_stdout(io.StringIO()):
             summary = Demo(args).main()

@@ -67,8 +67,8 @@ from bumper_mdp.nodes.messages import (
     reactions_from_msg, stamp_s, strategies_from_msg, strategy_from_msg)
 from bumper_mdp.robot.reactions import describe_reactions
 from bumper_mdp.robot.teleop_screen import (
-    ARROWS, ClockRate, DEFAULT_SIZE, LINK_TIMEOUT, MOVES, REACTION_SCORES, screen, SHOWN,
-    TeleopView)
+    ARROWS, ClockRate, DEFAULT_SIZE, LINK_TIMEOUT, MOVES, REACTION_SCORES, score_for, screen,
+    SHOWN, TeleopView)
 
 #: A reaction key read sooner than this after the bump was drawn was typed before it
 #: (faster than anyone reacts to what they see, s).
@@ -122,6 +122,7 @@ class KeyboardTeleop(ReactiveDriver):
         # on simulated time, the screen shows how fast it runs: a speed asked of a
         # simulator that it cannot reach is seen as the factor it does reach
         self.clock_rate = ClockRate()
+        self.quit_armed = False  # q once more quits, though it loses what is unscored
         # the r key: the executor's parameter service, and whether it was told to drive
         # (None: not told yet; it is told not to as soon as it answers)
         executor = values['executor']
@@ -424,10 +425,29 @@ class KeyboardTeleop(ReactiveDriver):
                 self.on_key('\x1b')  # Esc alone
                 n += 1
 
+    def unkept_on_quit(self):
+        """
+        Say what quitting now would not keep, or ''.
+
+        With ``operator_score`` a presentation is kept with its score, or with every
+        reaction scored: one that waits for its score, or is still running, is lost.
+        """
+        view = self.view
+        if not view.scores or view.recording is None:
+            return ''
+        if view.score_wanted:
+            return f'presentation {score_for(view) + 1} waits for its score (s)'
+        decisions = view.recording.get('decisions', 0)
+        if decisions > 0 and view.recording.get('scored', 0) < decisions:
+            return f'presentation {view.recording.get("index", 0) + 1} is unfinished, unscored'
+        return ''
+
     def on_key(self, key):
         """Handle one key press; every key says on screen what it did."""
         view = self.view
         self.dirty = True
+        if key != 'q':
+            self.quit_armed = False
         if view.typing is None and (key in MOVES or key == 'c' or key.isdigit()):
             self.last_key = time.monotonic()  # a driving key takes the robot
         if view.typing is not None:
@@ -487,6 +507,11 @@ class KeyboardTeleop(ReactiveDriver):
             view.message = ('Enter does nothing here' + (' (s: score)' if view.scores
                                                          else '') + '; h: help')
         elif key == 'q':
+            unkept = self.unkept_on_quit()
+            if unkept and not self.quit_armed:
+                self.quit_armed = True
+                view.message = unkept + '; q again quits without it (lost)'
+                return
             view.message = 'quitting'
             self.context.try_shutdown()
         else:

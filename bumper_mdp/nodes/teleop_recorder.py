@@ -504,6 +504,14 @@ class TeleopRecorder(Node):
         try:
             if self.cutter.stop('quit'):
                 self._flush()
+            unscored = [c for c in self.cutter.closing if c.payoff is None]
+            if unscored and self.cutter.payoff_kind == 'operator_score':
+                # never silently: a presentation is kept with its score, or with every
+                # reaction scored; these had neither when the recording stopped
+                self.get_logger().warn(
+                    f'{len(unscored)} presentation(s) not kept: stopped while waiting for '
+                    f'the score (decisions: {", ".join(str(len(c.decisions)) for c in unscored)}'
+                    '); score every reaction (g/b) or the presentation (s) before quitting')
         except InputError as e:
             self.get_logger().warn(loggable(f'the presentation in progress is lost: {e}'))
         except Exception as e:  # noqa: B902 - rclpy refuses to publish once shut down
