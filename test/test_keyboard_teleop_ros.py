@@ -13,6 +13,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
 import pytest
 from std_msgs.msg import Float64, Header, Int32MultiArray, String
+from std_srvs.srv import Trigger
 
 from bumper_mdp.app.processes import node_executable as executable
 from bumper_mdp.app.teach import node_parameters, TeachSettings
@@ -182,10 +183,27 @@ def test_quitting_with_a_score_owed_asks_once_more(ros_node):
         term.type(b'q')
         spin_for(ros_node, 0.5)
         assert term.proc.poll() is None
+        # unfinished and unscored: e has the recorder end it, so it can be scored
+        ended = []
+
+        def end(request, response):
+            ended.append(True)
+            response.success, response.message = True, 'presentation ended'
+            return response
+        ros_node.create_service(Trigger, '/kq/teleop_recorder/end_presentation', end)
+        rec.publish(String(data=json.dumps(dict(owed, waiting_for=None, score_for=None,
+                                                decisions=2, scored=1))))
+        assert spin_until(ros_node, lambda: '>>> SCORE' not in term.screen(), 10)
+        term.type(b'q')
+        assert spin_until(ros_node, lambda: 'presentation 4 is unfinished: e ends it to score '
+                          'it; q again quits' in term.screen(), 5), term.screen()
+        term.type(b'e')
+        assert spin_until(ros_node, lambda: ended and 'presentation ended' in term.screen(),
+                          10), term.screen()
         # every reaction of the one in progress scored: kept by their sum, nothing asked
         rec.publish(String(data=json.dumps(dict(owed, waiting_for=None, score_for=None,
                                                 decisions=2, scored=2))))
-        assert spin_until(ros_node, lambda: '>>> SCORE' not in term.screen(), 10)
+        spin_for(ros_node, 0.5)
         term.type(b'q')
         assert spin_until(ros_node, lambda: term.proc.poll() is not None, 10), term.screen()
     finally:

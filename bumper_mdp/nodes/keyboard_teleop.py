@@ -53,8 +53,9 @@ from rcl_interfaces.srv import SetParameters
 from rclpy.clock import Clock, ClockType
 from rclpy.parameter import Parameter
 from std_msgs.msg import Float64, Float64MultiArray, Int32MultiArray, String
+from std_srvs.srv import Trigger
 
-from bumper_mdp.io.errors import InputError
+from bumper_mdp.io.errors import InputError, printable
 from bumper_mdp.io.presentations import (
     finite_number, load_obj, PAYOFFS, presentation_from_obj, presentation_id)
 from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
@@ -87,6 +88,8 @@ PARAMETERS = (
           float_range=(0.0, 3600.0), attr='release_after'),
     Param('executor', '', "the executor node the r key hands the robot to, setting its "
           "'enabled' (relative names in this node's namespace; empty: no r key)"),
+    Param('recorder', 'teleop_recorder', 'the recorder node whose end_presentation the e '
+          'key calls with operator_score, to score a presentation before it is full'),
 )
 
 #: With ``release_after`` 0, how long after the last key a robot handed over with
@@ -122,7 +125,7 @@ class KeyboardTeleop(ReactiveDriver):
         # on simulated time, the screen shows how fast it runs: a speed asked of a
         # simulator that it cannot reach is seen as the factor it does reach
         self.clock_rate = ClockRate()
-        self.quit_armed = False  # q once more quits, though it loses what is unscored
+        self.quit_armed = ''  # what q said it would lose: q once more quits all the same
         # the r key: the executor's parameter service, and whether it was told to drive
         # (None: not told yet; it is told not to as soon as it answers)
         executor = values['executor']
@@ -130,6 +133,7 @@ class KeyboardTeleop(ReactiveDriver):
             if executor else None
         self.executor_enabled = None
         self.view.can_hand_over = self.executor_client is not None
+        self.end_client = self.create_client(Trigger, f'{values["recorder"]}/end_presentation')
         subscribe(self, String, 'presentations', self.on_presentation, PRESENTATIONS_QOS)
         subscribe(self, String, 'recording', self.on_recording, LATCHED_QOS)
         subscribe(self, Int32MultiArray, 'best_strategy', self.on_belief, LATCHED_QOS)
@@ -425,6 +429,24 @@ class KeyboardTeleop(ReactiveDriver):
                 self.on_key('\x1b')  # Esc alone
                 n += 1
 
+    def end_presentation(self):
+        """``e``: have the recorder end the presentation now, so it can be scored."""
+        if not self.end_client.service_is_ready():
+            self.view.message = f'no recorder answers at {self.end_client.srv_name}'
+            return
+        self.view.message = 'ending the presentation...'
+        future = self.end_client.call_async(Trigger.Request())
+        future.add_done_callback(self.presentation_ended)
+
+    def presentation_ended(self, future):
+        """Say what the recorder did with ``e``."""
+        try:
+            response = future.result()
+            self.view.message = printable(response.message)[:100]
+        except Exception as e:  # the recorder went away mid-call
+            self.view.message = f'the recorder did not answer ({type(e).__name__})'
+        self.dirty = True
+
     def unkept_on_quit(self):
         """
         Say what quitting now would not keep, or ''.
@@ -439,7 +461,8 @@ class KeyboardTeleop(ReactiveDriver):
             return f'presentation {score_for(view) + 1} waits for its score (s)'
         decisions = view.recording.get('decisions', 0)
         if decisions > 0 and view.recording.get('scored', 0) < decisions:
-            return f'presentation {view.recording.get("index", 0) + 1} is unfinished, unscored'
+            return (f'presentation {view.recording.get("index", 0) + 1} is unfinished: e ends it '
+                    'to score it')
         return ''
 
     def on_key(self, key):
@@ -447,7 +470,7 @@ class KeyboardTeleop(ReactiveDriver):
         view = self.view
         self.dirty = True
         if key != 'q':
-            self.quit_armed = False
+            self.quit_armed = ''
         if view.typing is None and (key in MOVES or key == 'c' or key.isdigit()):
             self.last_key = time.monotonic()  # a driving key takes the robot
         if view.typing is not None:
@@ -491,6 +514,8 @@ class KeyboardTeleop(ReactiveDriver):
                 view.message = ''
         elif key == 'r':
             self.on_hand_over_key()
+        elif key == 'e' and view.scores:
+            self.end_presentation()
         elif key == 's' and view.scores:
             view.typing = ''
             view.message = ''
@@ -508,8 +533,8 @@ class KeyboardTeleop(ReactiveDriver):
                                                          else '') + '; h: help')
         elif key == 'q':
             unkept = self.unkept_on_quit()
-            if unkept and not self.quit_armed:
-                self.quit_armed = True
+            if unkept and unkept != self.quit_armed:  # asked again once it is another
+                self.quit_armed = unkept
                 view.message = unkept + '; q again quits without it (lost)'
                 return
             view.message = 'quitting'
