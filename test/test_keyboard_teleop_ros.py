@@ -519,10 +519,16 @@ def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
         assert spin_until(ros_node, lambda: 'driving the robot: teleop' in term.screen(), 10), \
             term.screen()
         # lock-stepped at --speed 3: the screen says how fast the simulated time does run
-        assert spin_until(ros_node, lambda: 'simulated time at' in term.screen(), 10), \
-            term.screen()
-        factor = float(term.screen().split('simulated time at ')[1].split('x')[0])
-        assert 0.3 < factor < 3.3, term.screen()
+        # (slower while six nodes start on two cores), never faster than asked
+        factors = []
+
+        def rate_shown():
+            screen = term.screen()
+            if 'simulated time at ' in screen:
+                factors.append(float(screen.split('simulated time at ')[1].split('x')[0]))
+            return bool(factors) and factors[-1] > 0.5
+        assert spin_until(ros_node, rate_shown, 20), term.screen()
+        assert max(factors) < 3.3, (factors, term.screen())
         term.type(b'c')
         deadline = time.monotonic() + 90
         while pressed < 3 and time.monotonic() < deadline:
@@ -589,6 +595,10 @@ def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
     # learner when the session goes on: the recorder publishes its file again)
     assert lines[-1]['ended_by'] == 'quit' and lines[-1]['decided_by'][-1] == 'teleop'
     assert (tmp_path / 'sessions' / 'mine.learner.journal.jsonl').exists()
+    recorder_log = ''.join(p.read_text() for p in
+                           (tmp_path / 'sessions' / 'mine.logs').glob('teleop_recorder*'))
+    assert 'written, not published' in recorder_log  # the quit presentation, said
+    assert 'Failed to publish log message' not in recorder_log, recorder_log[-1000:]
     left = subprocess.run(['pgrep', '-f', "session_name:='mine'"], capture_output=True,
                           timeout=10)
     assert left.stdout == b''  # no node outlives the session

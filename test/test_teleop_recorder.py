@@ -139,3 +139,25 @@ def test_a_recorder_stopped_while_a_score_is_owed_says_what_it_did_not_keep(
     assert '1 presentation(s) not kept: stopped while waiting for the score ' \
         '(decisions: 2)' in err, err
     assert not (tmp_path / 's.jsonl').read_text().strip()  # and indeed none was written
+
+
+def test_what_a_stopping_recorder_says_after_the_shutdown_reaches_the_log_cleanly(
+        make_node, tmp_path, capfd):
+    """
+    Once the context is down it says so on stderr, not through the logger.
+
+    Through the logger, every teach stop ended the recorder's log with rcl's
+    'Failed to publish log message to rosout' (the teach test reads that log).
+    """
+    from test_recording import Drive
+    recorder = make_node(TeleopRecorder, session_dir=str(tmp_path), session_name='s',
+                         bumps_per_presentation=8)
+    d = Drive(recorder.cutter)
+    d.bump('left_bumper')
+    d.leg('right_bumper')  # one decision whose next bump came: kept as quit
+    recorder.context.try_shutdown()  # as ros2 launch and teach stop a node
+    recorder.destroy_node()
+    err = capfd.readouterr().err
+    assert 'info: the presentation in progress was written, not published' in err, err
+    assert 'Failed to publish log message to rosout' not in err, err
+    assert '"ended_by":"quit"' in (tmp_path / 's.jsonl').read_text()

@@ -49,6 +49,7 @@ import datetime
 import json
 import math
 import os
+import sys
 import uuid
 
 from geometry_msgs.msg import Twist, TwistStamped
@@ -493,6 +494,18 @@ class TeleopRecorder(Node):
                 f'presentation {done.index + 1}: {len(p.decisions)} decisions, payoff '
                 f'{p.payoff:.2f} ({p.payoff / len(p.decisions):.2f} per bump)')
 
+    def say_at_stop(self, level, text):
+        """
+        Log while stopping: through the logger while the context runs, else on stderr.
+
+        After rclpy has shut the context down, a log call still prints but also
+        fails to reach /rosout, which rcl reports in a line of its own.
+        """
+        if self.context.ok():
+            getattr(self.get_logger(), level)(text)
+        else:
+            print(f'[{self.get_name()}] {level}: {text}', file=sys.stderr, flush=True)
+
     def destroy_node(self):
         """
         Keep the presentation in progress (``ended_by: quit``), then close the files.
@@ -508,25 +521,25 @@ class TeleopRecorder(Node):
             if unscored and self.cutter.payoff_kind == 'operator_score':
                 # never silently: a presentation is kept with its score, or with every
                 # reaction scored; these had neither when the recording stopped
-                self.get_logger().warn(
-                    f'{len(unscored)} presentation(s) not kept: stopped while waiting for '
+                self.say_at_stop(
+                    'warn', f'{len(unscored)} presentation(s) not kept: stopped while waiting for '
                     f'the score (decisions: {", ".join(str(len(c.decisions)) for c in unscored)}'
                     '); score every reaction (g/b) or the presentation (s) before quitting')
         except InputError as e:
-            self.get_logger().warn(loggable(f'the presentation in progress is lost: {e}'))
+            self.say_at_stop('warn', loggable(f'the presentation in progress is lost: {e}'))
         except Exception as e:  # noqa: B902 - rclpy refuses to publish once shut down
-            self.get_logger().info(f'the presentation in progress was written, not '
-                                   f'published ({type(e).__name__})')
+            self.say_at_stop('info', f'the presentation in progress was written, not '
+                             f'published ({type(e).__name__})')
         if self.bag is not None:
             try:
                 self.bag.close()
             except OSError as e:
-                self.get_logger().error(f'bag {self.bag.path} not closed: {e.strerror or e}')
+                self.say_at_stop('error', f'bag {self.bag.path} not closed: {e.strerror or e}')
             self.bag = None
         if self.jsonl is not None:
             if self.jsonl.pending and self.write_line(None):
-                self.get_logger().error(
-                    f'{len(self.jsonl.pending)} presentations were published but never '
+                self.say_at_stop(
+                    'error', f'{len(self.jsonl.pending)} presentations were published but never '
                     f'written to {self.jsonl.path} ({self.disk_error}): they are lost '
                     'from the file (the learner has them if it heard them)')
             self.jsonl.close()
