@@ -222,3 +222,14 @@ def test_no_module_imports_itself_through_others():
                 seen.add(m)
                 todo.extend(graph.get(m, ()))
     assert not cycles, cycles
+
+
+def test_no_module_branches_on_a_payoff_kind_s_name():
+    """What a kind measures and its rules are asked of PAYOFF_KINDS, never of its name."""
+    import re
+    from bumper_mdp.io.presentations import PAYOFF_KINDS
+    names = '|'.join(PAYOFF_KINDS)
+    branch = re.compile(rf"[=!]=\s*'({names})'|'({names})'\s*[=!]=|in \(\s*'({names})'")
+    found = [f'{path.relative_to(ROOT)}:{n}' for path in (ROOT / 'bumper_mdp').rglob('*.py')
+             for n, line in enumerate(path.read_text().splitlines(), 1) if branch.search(line)]
+    assert not found, found

@@ -24,10 +24,38 @@ from bumper_mdp.io.errors import InputError
 MAX_NAME = 256
 #: Largest presentation index accepted (a JSON integer every reader keeps exactly).
 MAX_INDEX = 2**53
-#: What a presentation's payoff measures (``payoff_kind``): path, area, a score.
-PAYOFFS = ('useful_path', 'coverage', 'operator_score')
-#: Payoffs that cannot be negative: a distance and an area.
-NONNEGATIVE_PAYOFFS = ('useful_path', 'coverage')
+
+
+@dataclass(frozen=True)
+class PayoffKind:
+    """
+    What a presentation's payoff measures (its ``payoff_kind``), and its rules.
+
+    ``measured``: how the recorder gets it: ``path`` (forward travel on the odometry,
+    at each bump), ``area`` (the ``coverage`` topic, at each bump) or ``score`` (the
+    operator types it: ``operator_score``, and per reaction ``reaction_score``).
+    ``nonnegative``: neither the payoff nor any step's can be below 0.
+    """
+
+    name: str
+    measured: str
+    nonnegative: bool
+    unit: str
+
+    @property
+    def scored(self) -> bool:
+        """Whether the operator gives it (the score keys and prompts are for it)."""
+        return self.measured == 'score'
+
+
+#: Every payoff kind, by name: the recorder, the learner and the teleop ask these.
+PAYOFF_KINDS = {k.name: k for k in (
+    PayoffKind('useful_path', 'path', True, 'm'),
+    PayoffKind('coverage', 'area', True, 'm^2'),
+    PayoffKind('operator_score', 'score', False, 'points'),
+)}
+#: Their names (a parameter's choices).
+PAYOFFS = tuple(PAYOFF_KINDS)
 #: Beyond what any payoff per step can be (m, m^2 or a score): refused outright, so no
 #: sum or square the learner forms from accepted payoffs can overflow.
 MAX_STEP_PAYOFF = 1e6
@@ -43,7 +71,7 @@ class Presentation:
 
     States and decisions are 0-based indices; ``payoff`` is the session's total.
     ``nonnegative``: its payoff cannot be negative by what it measures (a path or an
-    area, :data:`NONNEGATIVE_PAYOFFS`), nor can the payoff of any of its steps.
+    area, :attr:`PayoffKind.nonnegative`), nor can the payoff of any of its steps.
     ``kind``: what the payoff measures (:data:`PAYOFFS`; None: not said). A learner
     learns one kind; it is not part of the presentation's identity. ``source``:
     ``(session or session#run, index)`` where the record names them (a recorder's
@@ -187,7 +215,8 @@ def presentation_from_obj(obj, states, decisions):
             source = presentation_id(obj)
         except InputError:
             source = None  # a file's line without a usable name: learned, never a repeat
-    p = Presentation(idx[0], idx[1], payoff, kind in NONNEGATIVE_PAYOFFS, kind, source,
+    nonnegative = kind is not None and PAYOFF_KINDS[kind].nonnegative
+    p = Presentation(idx[0], idx[1], payoff, nonnegative, kind, source,
                      steps, turns)
     return p.check(len(states), len(decisions))
 

@@ -518,7 +518,7 @@ class TeleopRecorder(Node):
             if self.cutter.stop('quit'):
                 self._flush()
             unscored = [c for c in self.cutter.closing if c.payoff is None]
-            if unscored and self.cutter.payoff_kind == 'operator_score':
+            if unscored and self.cutter.kind.scored:
                 # never silently: a presentation is kept with its score, or with every
                 # reaction scored; these had neither when the recording stopped
                 self.say_at_stop(

@@ -28,7 +28,7 @@ from bumper_mdp.io.errors import InputError, loggable, MultichainError, shown
 from bumper_mdp.io.journal import (
     CheckpointLock, Journal, journal_path, read_snapshot, replay, write_snapshot)
 from bumper_mdp.io.presentations import (
-    load_obj, NONNEGATIVE_PAYOFFS, Presentation, presentation_from_obj, presentation_id,
+    load_obj, PAYOFF_KINDS, Presentation, presentation_from_obj, presentation_id,
     presentation_to_obj)
 from bumper_mdp.mdp.direct import Solution
 from bumper_mdp.mdp.exploration import DEFAULT_EXPLORATION, explore, THOMPSON_SCALE
@@ -111,7 +111,7 @@ def own_kind(p: Presentation, s: LearnerSettings) -> Presentation:
     """
     if p.kind is None:
         return dataclasses.replace(p, kind=s.payoff_kind,
-                                   nonnegative=s.payoff_kind in NONNEGATIVE_PAYOFFS).check(
+                                   nonnegative=PAYOFF_KINDS[s.payoff_kind].nonnegative).check(
             len(s.states), len(s.decisions))
     if p.kind != s.payoff_kind:
         raise InputError('payoff_kind', p.kind, f'this learner learns {s.payoff_kind} '

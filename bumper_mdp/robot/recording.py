@@ -40,7 +40,7 @@ import math
 from typing import Optional
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.io.presentations import NONNEGATIVE_PAYOFFS, PAYOFFS, Presentation
+from bumper_mdp.io.presentations import PAYOFF_KINDS, PAYOFFS, Presentation
 from bumper_mdp.mdp.angles import wrap_angle
 from bumper_mdp.robot.reactions import classify_reaction, UNCLEAR_MARGIN
 
@@ -115,6 +115,7 @@ class PresentationCutter:
         #: decision is the nearest named one, and no turn is unclear.
         self.discover = bool(discover)
         self.payoff_kind = payoff
+        self.kind = PAYOFF_KINDS[payoff]  # what it measures, and how it is had
         self.recording = self.per_presentation > 0  # manual mode waits for start()
         self.finished = []   # Finished, in order
         self._odom = deque(maxlen=4096)  # (t, useful path so far, yaw)
@@ -180,7 +181,7 @@ class PresentationCutter:
         if not math.isfinite(value):
             raise InputError('operator_score', value, 'must be a finite number')
         for c in self._closing:
-            if c.payoff is None and self.payoff_kind == 'operator_score':
+            if c.payoff is None and self.kind.scored:
                 c.payoff = float(value)
                 break
         else:
@@ -198,7 +199,7 @@ class PresentationCutter:
         """
         if not math.isfinite(value):
             raise InputError('reaction_score', value, 'must be a finite number')
-        if self.payoff_kind != 'operator_score':
+        if not self.kind.scored:
             raise InputError('reaction_score', value, f'the payoff is {self.payoff_kind}, '
                              'not operator_score')
         for c in [self._current] + self._closing[::-1]:
@@ -281,8 +282,7 @@ class PresentationCutter:
     @property
     def waiting_for_score(self):
         """Whether a presentation ended and waits for the operator's score."""
-        return any(c.payoff is None for c in self._closing) and \
-            self.payoff_kind == 'operator_score'
+        return any(c.payoff is None for c in self._closing) and self.kind.scored
 
     # -- service mode --------------------------------------------------------------------
     def start(self):
@@ -441,7 +441,7 @@ class PresentationCutter:
         cur, self._current = self._current, None
         cur.t_end = t_end
         cur.payoff = (self._coverage - cur.coverage_start
-                      if self.payoff_kind == 'coverage' else None)
+                      if self.kind.measured == 'area' else None)
         self._closing.append(cur)
         self._try_close()
 
@@ -450,20 +450,20 @@ class PresentationCutter:
             c = self._closing[0]
             n = len(c.decisions)
             steps = None
-            if self.payoff_kind == 'useful_path':
+            if self.kind.measured == 'path':
                 self._resolve(c)
                 if len(c.useful) <= n:
                     return
                 c.payoff = c.useful[n] - c.useful[0]
                 steps = c.useful[:n + 1]
-            elif self.payoff_kind == 'coverage':  # the area at each bump, then at the end
+            elif self.kind.measured == 'area':  # the area at each bump, then at the end
                 steps = c.covered[:n] + [c.coverage_start + c.payoff]
             elif c.payoff is None and n and len(c.scores) == n:  # all scored: their sum
                 c.payoff = math.fsum(c.scores.values())
             if c.payoff is None:
                 return
             self._closing.pop(0)
-            if self.payoff_kind == 'operator_score' and c.scores:
+            if self.kind.scored and c.scores:
                 steps = tuple(c.scores.get(k) for k in range(n))
             elif steps is not None:  # from the value at each bump to the steps' payoffs
                 steps = tuple(b - a for a, b in zip(steps, steps[1:]))
@@ -472,7 +472,7 @@ class PresentationCutter:
                 else:  # what rounding made a hair below 0
                     steps = tuple(max(v, 0.0) for v in steps)
             p = Presentation(tuple(c.states), tuple(c.decisions), c.payoff,
-                             self.payoff_kind in NONNEGATIVE_PAYOFFS, step_payoffs=steps,
+                             self.kind.nonnegative, step_payoffs=steps,
                              turns=tuple(c.turns) if self.discover else None)
             try:
                 p.check(len(self.states), len(self.decisions))

@@ -20,6 +20,7 @@ import textwrap
 from typing import Optional
 
 from bumper_mdp.io.errors import printable
+from bumper_mdp.io.presentations import PAYOFF_KINDS
 from bumper_mdp.mdp.posterior import TOLERANCE
 from bumper_mdp.robot.reactions import reaction_name
 
@@ -121,7 +122,8 @@ class TeleopView:
     @property
     def scores(self):
         """Whether the recorder's payoff is the operator's score (the s key works)."""
-        return self.payoff_kind == 'operator_score'
+        kind = PAYOFF_KINDS.get(self.payoff_kind)
+        return kind is not None and kind.scored
 
     @property
     def score_wanted(self):
@@ -228,8 +230,9 @@ def score_for(view):
 def presentation_lines(view, p, width):
     """Return a finished presentation's lines, wrapped at word boundaries."""
     steps = len(p['decisions'])
+    kind = PAYOFF_KINDS.get(p.get('payoff_kind'))
     scored = sum(v is not None for v in p.get('step_payoffs') or ()) \
-        if p.get('payoff_kind') == 'operator_score' else 0
+        if kind is not None and kind.scored else 0
     text = (f'presentation {p["index"] + 1}: {steps} bumps, payoff {p["payoff"]:.2f} '
             f'({p["payoff"] / steps:.2f} per bump'
             + (f'; {scored} reactions scored)' if scored else ')')
