@@ -98,7 +98,8 @@ class Journal:
     A disk that refuses a write (full, read-only, gone) changes nothing on disk:
     :meth:`append` cuts a part-written line off again and raises. :meth:`write`
     keeps what the disk refused (``pending``) and writes it, in order, before the
-    next line, as a database keeps its log buffer until the disk takes it again.
+    next line, as a database keeps its log buffer until the disk takes it again;
+    ``refused`` says why the disk refused the last write ('' once it took them all).
     """
 
     def __init__(self, path):
@@ -107,6 +108,7 @@ class Journal:
         self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
         self.offset = os.lseek(self._fd, 0, os.SEEK_END)
         self.pending: List[bytes] = []  # lines the disk refused, oldest first
+        self.refused = ''  # why the disk refused the last write ('' while it takes them)
 
     def append(self, line):
         """Append one line and make it durable before returning; OSError leaves none."""
@@ -138,8 +140,10 @@ class Journal:
             try:
                 self._append(self.pending[0])
             except OSError as e:
+                self.refused = e.strerror or str(e)
                 return e
             self.pending.pop(0)
+        self.refused = ''
         return None
 
     def close(self):

@@ -137,7 +137,6 @@ class TeleopRecorder(Node):
         self.repeated_logged = 0
         self.jsonl = self.bag = None
         self.session_dir = ''
-        self.disk_error = ''  # why the disk refuses the JSONL ('' while it takes it)
         self.bag_lost = ''    # the bag part the disk refused, until a new one opens
         self.published = 0       # presentations this run published
         self.acknowledged = None  # of those, how many the learner says it took
@@ -235,16 +234,16 @@ class TeleopRecorder(Node):
         and are written with the next one or by the retry timer; it is said once when
         it starts and once when they are all on disk.
         """
+        was = self.jsonl.refused
         error = self.jsonl.write(line) if line is not None else self.jsonl.write_pending()
         waiting = len(self.jsonl.pending)
-        if error is not None and not self.disk_error:
+        if error is not None and not was:
             self.get_logger().error(loggable(
                 f'cannot write {self.jsonl.path}: {error.strerror or error}; presentations '
                 'are still published, and kept in memory until the disk takes them'))
-        elif error is None and self.disk_error:
+        elif error is None and was:
             self.get_logger().warn(f'{self.jsonl.path} is written again: the presentations '
                                    'kept meanwhile are on disk, in order')
-        self.disk_error = (error.strerror or str(error)) if error is not None else ''
         if error is None and self.bag is None and self.bag_lost:
             try:
                 bag, _ = self.open_bag()
@@ -540,7 +539,7 @@ class TeleopRecorder(Node):
             if self.jsonl.pending and self.write_line(None):
                 self.say_at_stop(
                     'error', f'{len(self.jsonl.pending)} presentations were published but never '
-                    f'written to {self.jsonl.path} ({self.disk_error}): they are lost '
+                    f'written to {self.jsonl.path} ({self.jsonl.refused}): they are lost '
                     'from the file (the learner has them if it heard them)')
             self.jsonl.close()
             self.jsonl = None

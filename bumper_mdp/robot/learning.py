@@ -145,7 +145,6 @@ class OnlineLearner:
         self._trial_share = DEFAULT_TRIAL_SHARE
         self.journal: Optional[Journal] = None
         self.lock: Optional[CheckpointLock] = None
-        self.disk_error = ''  # why the disk refuses the journal ('' while it takes it)
         self.save_error = ''  # why the last snapshot could not be written
         self.reset()
 
@@ -204,8 +203,9 @@ class OnlineLearner:
 
         def write() -> None:
             if journal and self.journal is not None:
-                self.disk(self.journal.write(line if line is not None else
-                                             json.dumps(obj, separators=(',', ':'))))
+                was = self.journal.refused
+                self.disk(was, self.journal.write(line if line is not None else
+                                                  json.dumps(obj, separators=(',', ':'))))
 
         out = self.session.offer(p, write)
         if journal:
@@ -408,7 +408,7 @@ class OnlineLearner:
             'step_correlation': f'{est.step_correlation:.3g}', **self.session.counts}
         if self.journal is not None:
             values['not_on_disk'] = len(self.journal.pending)
-            values['disk'] = self.disk_error or self.save_error or 'ok'
+            values['disk'] = self.journal.refused or self.save_error or 'ok'
         if b is not None:
             values['confidence'] = f'{b.confidence:.4g}'
             values['near_confidence'] = f'{b.near_confidence:.4g}'
@@ -527,23 +527,24 @@ class OnlineLearner:
         self.session = session
         return offset
 
-    def disk(self, error: Optional[OSError]) -> None:
+    def disk(self, was: str, error: Optional[OSError]) -> None:
         """
         Say when the disk starts refusing the journal, and when it takes it again.
+
+        ``was``: the journal's ``refused`` before the write that gave ``error``.
 
         Meanwhile the learner keeps learning: the lines the disk refused wait in the
         journal (``pending``), in order, and no snapshot is written past them.
         """
-        if error is not None and not self.disk_error:
+        if error is not None and not was:
             self.log.warn(loggable(
                 f'cannot write the journal {self.journal.path if self.journal else ""}: '
                 f'{error.strerror or error}; learning goes on, and the presentations '
                 'learned meanwhile are written when the disk takes them (until then a '
                 'crash loses them here: their recorder still has them)'))
-        elif error is None and self.disk_error:
+        elif error is None and was:
             self.log.info('the journal is written again: every presentation learned is '
                           'on disk')
-        self.disk_error = error.strerror or str(error) if error is not None else ''
 
     def save(self) -> Optional[str]:
         """
@@ -556,10 +557,11 @@ class OnlineLearner:
         if not s.checkpoint:
             return 'no checkpoint parameter set'
         if self.journal is not None and self.journal.pending:
-            self.disk(self.journal.write_pending())
+            was = self.journal.refused
+            self.disk(was, self.journal.write_pending())
             if self.journal.pending:
                 return (f'not saved: {len(self.journal.pending)} presentations learned '
-                        f'are not in the journal yet ({self.disk_error})')
+                        f'are not in the journal yet ({self.journal.refused})')
         try:
             write_snapshot(s.checkpoint, {
                 'format': SNAPSHOT_FORMAT, 'states': list(s.states),
