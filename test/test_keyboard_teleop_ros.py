@@ -564,10 +564,11 @@ def test_bumper_mdp_teach_runs_a_session_in_one_terminal(ros_node, tmp_path):
         while time.monotonic() < deadline:
             assert spin_until(ros_node, lambda: '>>> BUMP' in term.screen(), 60), \
                 term.screen()
-            if taken and spin_until(ros_node, lambda: 'in progress: 2 of 2' in
-                                    term.screen(), 1):
+            # the bump is drawn before the recorder's count of it comes: both, settled
+            # (nothing bumps while a bump waits), or it was the closing bump
+            spin_for(ros_node, 0.5)
+            if taken and 'in progress: 2 of 2' in term.screen():
                 break
-            spin_for(ros_node, 0.3)
             term.type(b'1')
             taken += 1
             assert spin_until(ros_node, lambda: '>>> BUMP' not in term.screen(), 10)
