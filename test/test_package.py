@@ -233,3 +233,22 @@ def test_no_module_branches_on_a_payoff_kind_s_name():
     found = [f'{path.relative_to(ROOT)}:{n}' for path in (ROOT / 'bumper_mdp').rglob('*.py')
              for n, line in enumerate(path.read_text().splitlines(), 1) if branch.search(line)]
     assert not found, found
+
+
+def test_every_module_has_tests_of_its_name_or_names_them():
+    """A reader finds a module's tests: test_<name>[_ros].py, or its docstring says."""
+    import re
+    missing = []
+    for path in sorted((ROOT / 'bumper_mdp').rglob('*.py')):
+        if path.name == '__init__.py':
+            continue
+        names = {f'test_{path.stem}.py', f'test_{path.stem}_ros.py',
+                 f'test_{path.parent.name}_{path.stem}.py'}
+        if any((ROOT / 'test' / n).is_file() for n in names):
+            continue
+        doc = ast.get_docstring(ast.parse(path.read_text())) or ''
+        named = re.findall(r'test_\w+\.py', doc)
+        if not (named and all((ROOT / 'test' / n).is_file() for n in named)) and \
+                'No test of its own' not in doc:
+            missing.append(str(path.relative_to(ROOT)))
+    assert not missing, missing

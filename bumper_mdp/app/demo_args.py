@@ -5,6 +5,8 @@ The closed-loop demo's options: one home for ``bumper-mdp demo`` and the benchma
 :func:`demo_args` parses a list of them into the Namespace that
 :class:`bumper_mdp.app.demo.Demo` takes, so a benchmark runs the demo as the command
 line does without importing the command line.
+
+Tests: test_demo.py (the options, through the command line) and test_demo_ros.py.
 """
 
 import argparse

@@ -6,6 +6,8 @@ Reads what the demo left in ``DIR``: ``summary.json`` (world, model, room, when 
 fleet: the presentations) and the first session's rosbag2 (odometry). It
 learns the presentations again as the learner did (same defaults, same posterior
 seeds), so the confidence drawn is the one the learner published.
+
+Tests: test_cli.py (``bumper-mdp report``) and test_demo_ros.py (the demo's figure).
 """
 
 import json

@@ -14,6 +14,9 @@ how the reactions were driven: the turn each reaction made (from the recorded
 odometry, degrees; the manoeuvre commands 90 degrees, which whole time steps of
 0.05 s make 91.7). The room world runs the README's command (L room, seeds 1-6;
 ``--quick``: 1-2); the markov world the paper experiment (Table 1).
+
+No test of its own: it times the demos that test_demo_ros.py and test_base_sim_ros.py
+test; ``bumper-mdp bench horizon --quick`` runs it.
 """
 
 import contextlib

@@ -4,6 +4,9 @@ Benchmarks over DDS: reaction latency, simulator speed-up, the node pipeline.
 Every node runs in its own process, on loopback DDS, exactly as in the demo.
 Baselines in the same run: a bare rclpy echo node for the latency, real time
 (1x) for the speed-up, and the offline core for the pipeline.
+
+No test of its own: it times the nodes that the test_*_ros.py files test;
+``bumper-mdp bench ros --quick`` runs it.
 """
 
 import contextlib

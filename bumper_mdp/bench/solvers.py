@@ -6,6 +6,8 @@ user would reach for on PyPI. Random MDPs up to m=1000, K=10, dense fast-mixing
 ones and slowly mixing ones (self-transition probability 0.99, a robot that mostly
 stays in one sensor state). Agreement is checked by evaluating each returned
 strategy exactly with our stationary-law evaluation.
+
+Tests: test_bench.py.
 """
 
 import time

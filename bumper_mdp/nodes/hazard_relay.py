@@ -11,6 +11,8 @@ the Create 3 publishes it). Only ``BUMP`` detections count; each detection's
 (:mod:`bumper_mdp.robot.contacts`). A frame not reported for ``release_timeout`` s is
 released. Needs the irobot_create_msgs package; without it the node says how to get
 it and exits 2.
+
+Tests: test_relays_ros.py (and test_contacts.py for what it does per report).
 """
 
 import sys

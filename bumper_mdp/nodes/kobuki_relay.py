@@ -8,6 +8,8 @@ CENTER or RIGHT (0, 1, 2), ``state`` PRESSED or RELEASED; any QoS). Publishes
 contact, none while it is held, none on release (:mod:`bumper_mdp.robot.contacts`).
 Needs the kobuki_ros_interfaces package; without it the node says how to get it and
 exits 2.
+
+Tests: test_relays_ros.py (and test_contacts.py for what it does per event).
 """
 
 import sys

@@ -6,6 +6,8 @@ launch``'s SIGINT, in that time raised KeyboardInterrupt in the middle of an imp
 and printed a traceback (exit -2), as a launch whose other node failed at once does
 to all of them. Here the signal is only noted while the node's module is imported;
 the node then says it stopped while starting and exits 0, as it does once running.
+
+Tests: test_common_ros.py.
 """
 
 import _signal  # the C module: in place within a millisecond (``signal`` takes ten)

@@ -8,6 +8,9 @@ it takes a random other decision, as a real operator mixes. The options are thos
 of ``bumper-mdp simulate``. With ``follow_hints`` it demonstrates, in each new
 presentation, the learner's latest ``next_demonstration`` (std_msgs/Int32MultiArray,
 latched, dim ``state``) instead, as ``simulate --teach hints`` does.
+
+Tests: test_operator.py (the operator it runs), test_posterior.py (its hints) and
+test_learning_loop_ros.py.
 """
 
 from dataclasses import replace
