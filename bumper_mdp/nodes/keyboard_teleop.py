@@ -16,7 +16,8 @@ the last reaction, then). Subscribes ``bumper`` (std_msgs/Header), ``odom``
 (nav_msgs/Odometry), the recorder's ``presentations`` and latched ``recording``
 (std_msgs/String), the learner's latched ``best_strategy`` (its belief),
 ``strategy`` (what the robot will run, explored), ``next_demonstration``
-(std_msgs/Int32MultiArray), ``confidence`` (std_msgs/Float64),
+(std_msgs/Int32MultiArray), ``confidence`` and ``near_confidence`` (std_msgs/Float64),
+``near_optimal`` (std_msgs/Int32MultiArray: the belief's ties),
 ``cmd_vel_source`` (std_msgs/String: who drives, shown), and for reaction
 discovery ``reaction_strategy`` (std_msgs/Float64MultiArray: the turns the robot
 runs) and ``/diagnostics`` (diagnostic_msgs/DiagnosticArray: the learner's trial and
