@@ -132,7 +132,10 @@ def test_drive_react_score_and_quit_with_q(ros_node):
             reaction.pop(0)
         assert reaction[0][1] < 0.0  # backs up
         turn = held_turn(reaction)  # each command held until the next one was sent
-        assert turn == pytest.approx(-math.pi / 2, abs=0.35)
+        # a right turn of about 90 degrees: timed, its size on the command stamps is as
+        # late as the timer (-2.73 rad once, on a busy fresh-clone run); the turns
+        # closed on odometry are measured on the pose in the tests with a robot
+        assert -math.pi < turn < -0.8, turn
         assert cmds[-1][1:] == (0.0, 0.0)  # and then nothing: the 'i' was not kept
         assert 'reaction: right_bumper -> back_turn_right' in term.screen()
         term.type(b's43\x7f2.5\r')  # Backspace takes back the typo
