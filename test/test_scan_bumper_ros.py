@@ -14,7 +14,7 @@ import pytest
 from std_msgs.msg import Header
 
 from bumper_mdp.nodes.common import EVENTS_QOS
-from ros_harness import spin_for
+from ros_harness import spin_for, spin_until
 
 pytestmark = pytest.mark.ros
 NS = '/scan_test'
@@ -26,10 +26,9 @@ def test_a_scan_zone_fires_before_the_physical_contact(ros_node, nodes, tmp_path
                     'obstacles: []\nstart: [3.2, 2.0, -0.35]\n')
     events = {'bumper': [], 'contact': []}
     pose = []
-    for topic in events:
-        ros_node.create_subscription(Header, f'{NS}/{topic}', lambda m, t=topic: events[
-            t].append((m.frame_id, m.stamp.sec + m.stamp.nanosec * 1e-9,
-                       pose[-1] if pose else None)), EVENTS_QOS)
+    subs = [ros_node.create_subscription(Header, f'{NS}/{topic}', lambda m, t=topic: events[
+        t].append((m.frame_id, m.stamp.sec + m.stamp.nanosec * 1e-9,
+                   pose[-1] if pose else None)), EVENTS_QOS) for topic in events]
     ros_node.create_subscription(Odometry, f'{NS}/odom', lambda m: pose.append(
         m.pose.pose.position.x), 10)
     cmd = ros_node.create_publisher(Twist, f'{NS}/cmd_vel', 10)
@@ -38,6 +37,11 @@ def test_a_scan_zone_fires_before_the_physical_contact(ros_node, nodes, tmp_path
     nodes('scan_bumper', remaps={'__ns': NS})
     forward = Twist()
     forward.linear.x = 0.2
+    # matched before the robot moves, not only started: a busy fresh-clone run lost the
+    # left zone's event to a match that came late, and its first event was the right one
+    assert spin_until(ros_node, lambda: all(s.get_publisher_count() >= 1 for s in subs)
+                      and cmd.get_subscription_count() >= 1, 30)
+    spin_for(ros_node, 0.5)  # the nodes' side of the matches
 
     def contact():
         cmd.publish(forward)
