@@ -114,8 +114,11 @@ def driving_executor(ros_node, nodes, ns, *initial, bump_qos=EVENTS_QOS):
     probe = Probe(ros_node, ns, bump_qos)
     params = dict(FAST, initial_strategy=list(initial)) if initial else FAST
     ex = nodes('policy_executor', params, remaps={'__ns': f'/{ns}'})
-    assert spin_until(ros_node, lambda: len(probe.cmds) > 3 and probe.active, 30), \
-        ex.output()
+    # and hears the probe: a bump sent before the match goes to nobody
+    assert spin_until(ros_node, lambda: len(probe.cmds) > 3 and probe.active and
+                      probe.bump_pub.get_subscription_count() >= 1 and
+                      probe.odom_pub.get_subscription_count() >= 1, 30), ex.output()
+    spin_for(ros_node, 0.3)  # the executor's side of the matches
     return probe
 
 
