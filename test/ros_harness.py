@@ -28,17 +28,22 @@ def spin_for(node, seconds):
         rclpy.spin_once(node, timeout_sec=0.01)
 
 
-def wait_subscribed(node, subscribers, timeout=30.0):
+def wait_subscribed(node, subscribers, timeout=30.0, publishers=()):
     """
     Spin until every topic of ``subscribers`` (topic -> node names) has them subscribed.
 
     A node that is still starting, or not yet discovered, misses what is published
-    before; under load that is seconds. Returns whether they all were in time.
+    before; under load that is seconds. In the graph is not matched yet: each of
+    ``publishers`` (this side's) must also count a subscription, and the other side
+    gets a moment to match. Returns whether they all were in time.
     """
     def joined():
         return all(set(names) <= {i.node_name for i in node.get_subscriptions_info_by_topic(t)}
-                   for t, names in subscribers.items())
-    return spin_until(node, joined, timeout)
+                   for t, names in subscribers.items()) and \
+            all(p.get_subscription_count() >= 1 for p in publishers)
+    ok = spin_until(node, joined, timeout)
+    spin_for(node, 0.3)  # the other side of the match (a busy run lost a bump to it)
+    return ok
 
 
 def call(node, srv_type, name, request=None, timeout=10.0):

@@ -110,7 +110,8 @@ def test_a_dead_executor_s_promise_keeps_nothing_moving_and_promises_select_noth
         msg.header.stamp = (ros_node.get_clock().now() + rclpy_duration(seconds)).to_msg()
         return msg
     # a teleop that drove 1.5 s ago, then sends only promises: it drives no more
-    assert wait_subscribed(ros_node, {f'{ns}/teleop_cmd_vel': ['cmd_vel_mux']})
+    assert wait_subscribed(ros_node, {f'{ns}/teleop_cmd_vel': ['cmd_vel_mux']},
+                           publishers=[teleop, promise, bump])
     teleop.publish(Twist())
     assert spin_until(ros_node, lambda: sources[-1] == 'teleop', 5)
     spin_for(ros_node, 1.5)

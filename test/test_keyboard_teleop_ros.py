@@ -354,7 +354,8 @@ def test_a_digit_typed_as_the_bump_arrives_reacts_to_nothing(ros_node):
     term = Terminal('-r', '__ns:=/kbe', '-p', 'reaction_control:=timed')  # no odometry here
     try:
         assert spin_until(ros_node, lambda: 'keys:' in term.screen(), 20)
-        assert wait_subscribed(ros_node, {'/kbe/bumper': ['keyboard_teleop']})
+        assert wait_subscribed(ros_node, {'/kbe/bumper': ['keyboard_teleop']},
+                               publishers=[bump])
         bump.publish(Header(frame_id='left_bumper'))
         term.type(b'2')  # pressed at the same moment: the screen had not shown the bump
         assert spin_until(ros_node, lambda: '>>> BUMP left_bumper' in term.screen(), 10), \
@@ -383,7 +384,8 @@ def test_the_screen_fits_80x24_and_follows_a_resize(ros_node):
     try:
         assert spin_until(ros_node, lambda: 'keys:' in term.screen(), 20)
         assert wait_subscribed(ros_node, {'/kbf/presentations': ['keyboard_teleop'],
-                                          '/kbf/recording': ['keyboard_teleop']})
+                                          '/kbf/recording': ['keyboard_teleop']},
+                               publishers=[pres, rec])
         for n in range(4):
             pres.publish(String(data=json.dumps({
                 'states': states, 'decisions': decisions, 'payoff': 61.5 + n,

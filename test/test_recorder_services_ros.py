@@ -71,7 +71,8 @@ def test_end_presentation_while_the_robot_drives_on_ends_it_at_the_next_bump(ros
                      remaps={'__ns': NS})
     robot = Robot(ros_node)
     assert wait_subscribed(ros_node, {f'{NS}/odom': ['teleop_recorder'],
-                                      f'{NS}/bumper': ['teleop_recorder']})
+                                      f'{NS}/bumper': ['teleop_recorder']},
+                           publishers=[robot.odom, robot.bumper])
     service = f'{NS}/teleop_recorder/'
     assert call(ros_node, Trigger, service + 'start_presentation').success
     robot.forward(1.0)
