@@ -112,7 +112,8 @@ def test_lockstep_steps_once_per_command_and_steps_anyway_after_its_timeout(ros_
     sim = nodes('base_sim', {'world': 'markov', 'publish_clock': True, 'time_step': 0.05,
                              'real_time_factor': 10000.0, 'lockstep': True,
                              'lockstep_timeout': 0.5}, remaps={'__ns': '/lockstep'})
-    assert spin_until(ros_node, lambda: len(w.clock) >= 1, 20), sim.output()
+    assert spin_until(ros_node, lambda: len(w.clock) >= 1 and
+                      pub.get_subscription_count() >= 1, 20), sim.output()
     spin_for(ros_node, 2.0)  # nobody commands: one step per lockstep_timeout
     idle = len(w.clock)
     assert 2 <= idle <= 7, idle  # free-running at 10000x it would be ~400,000

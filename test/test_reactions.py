@@ -200,3 +200,24 @@ def test_a_lock_stepped_base_turns_in_few_steps_each_ending_at_the_goal():
         steps += 1
     assert theta == pytest.approx(math.pi / 2) and x == pytest.approx(-0.1)
     assert steps <= 4  # back-up 0.5 s, turn 0.79 s: promises of at most 0.5 s
+
+
+def test_a_robot_still_coasting_forward_after_the_bump_has_not_backed_up():
+    """
+    The back-up counted any distance from where it began, forward too.
+
+    A base that still rolls on at cruise speed for a moment after the bump (its own
+    latency, a late odometry) ended the back-up at once; the robot never backed up
+    (a busy run of the executor's probe: the first command was already the turn).
+    """
+    m = manoeuvre(-math.pi / 2, 0.2, 0.5, 2.0)  # back up 0.1 m, then turn right
+    run = ClosedLoopRun(m, 0.0, OdomSample(0.0, 0.0, 0.0, 0.0, v=0.25))
+    assert run.command(0.0)[:2] == (-0.2, 0.0)
+    run.observe(OdomSample(0.2, 0.05, 0.0, 0.0, v=0.25))  # 5 cm on, forward
+    run.observe(OdomSample(0.4, 0.1, 0.0, 0.0, v=0.0))    # 10 cm on: stopped at last
+    assert run.command(0.4)[:2] == (-0.2, 0.0)  # it has not backed up yet
+    run.observe(OdomSample(0.9, 0.0, 0.0, 0.0, v=-0.2))  # back where it bumped
+    assert run.command(0.9)[:2] == (-0.2, 0.0)
+    # 0.1 m behind the bump: backed up (it was the distance from the bump, either way)
+    run.observe(OdomSample(1.4, -0.1, 0.0, 0.0, v=0.0))
+    assert run.command(1.4)[:2] == (0.0, -2.0)  # on to the turn

@@ -239,8 +239,10 @@ class ClosedLoopRun(MeasuredRun):
     """
     A manoeuvre run on odometry: each phase ends on what the robot did.
 
-    The back-up (a segment with v < 0) ends once the robot moved ``|v| * d`` m from
-    where the phase began; each turn once the heading, accumulated from the bump
+    The back-up (a segment with v < 0) ends once the robot moved ``|v| * d`` m
+    backwards from where the phase began, along its heading there: a robot still
+    coasting forward after the bump (a late base, a late odometry) has not backed up
+    by that; each turn once the heading, accumulated from the bump
     (so a 180 degree turn is not wrapped), is within ``turn_tolerance`` of the sum
     of the turns so far (one that went past it turns back). Near the goal the turn
     slows down, so that a late odometry message or command costs little overshoot.
@@ -277,17 +279,19 @@ class ClosedLoopRun(MeasuredRun):
     def _enter(self, n: int) -> None:
         self.segment = n
         self.origin = (self.odom.x, self.odom.y)
+        self.origin_heading = self.odom.theta
         if n < len(self.manoeuvre.segments):
             _, w, d = self.manoeuvre.segments[n]
             self.goal_turn += w * d
 
     def _estimate(self, now: float) -> Tuple[float, float]:
-        """Return (turned rad, moved m in this segment) at ``now``, extrapolated."""
+        """Return (turned rad, moved m forward in this segment) at ``now``, extrapolated."""
         age = min(max(now - self.odom.t, 0.0), self.settings.odom_timeout)
         turned = self.turned + self.odom.w * age
         x = self.odom.x + self.odom.v * age * math.cos(self.odom.theta)
         y = self.odom.y + self.odom.v * age * math.sin(self.odom.theta)
-        return turned, math.hypot(x - self.origin[0], y - self.origin[1])
+        h = self.origin_heading
+        return turned, (x - self.origin[0]) * math.cos(h) + (y - self.origin[1]) * math.sin(h)
 
     def _finish(self, now: float, how: str) -> None:
         super()._finish(now, how)
@@ -323,6 +327,7 @@ class ClosedLoopRun(MeasuredRun):
         s = self.settings
         if w == 0.0:
             goal = abs(v) * d
+            moved = abs(moved) if v == 0.0 else math.copysign(1.0, v) * moved  # the way it goes
             if moved >= goal - s.distance_tolerance:
                 return None
             return v, 0.0, min(now + (goal - moved) / abs(v), now + s.odom_timeout)
