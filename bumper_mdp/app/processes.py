@@ -35,8 +35,7 @@ LOCKSTEP_TIME_STEP = 0.05
 #: In a fleet sharing one learner, the learner's topics: every robot's recorder feeds
 #: ``/presentations``, every robot's executor and teleop reads the rest from the root.
 FLEET_SHARED = ('presentations', 'strategy', 'best_strategy', 'confidence', 'near_confidence',
-                'near_optimal',
-                'next_demonstration', 'learned_presentations')
+                'near_optimal', 'next_demonstration', 'learned_presentations')
 
 
 def robot_remaps(node, namespace, shared_learner):

@@ -97,15 +97,16 @@ def node_parameters(settings, session):
     }
 
 
-#: The executor runs what the learner believes best, not an explored strategy: the
-#: person hands the robot to what it learned.
-EXECUTOR_REMAPS = dict(REMAPS['policy_executor'], strategy='best_strategy')
+#: The session's wiring: the launch file's, but the executor runs what the learner
+#: believes best, not an explored strategy: the person hands the robot to what it learned.
+TEACH_REMAPS = dict(REMAPS, policy_executor=dict(REMAPS['policy_executor'],
+                                                 strategy='best_strategy'))
 
 
 def teleop_command(params):
     """Return the keyboard_teleop command line of a session, wired as the launch does."""
     return [node_executable('keyboard_teleop')] + ros_arguments(
-        params['keyboard_teleop'], remaps=REMAPS['keyboard_teleop'])
+        params['keyboard_teleop'], remaps=TEACH_REMAPS['keyboard_teleop'])
 
 
 def run_teach(settings, out=sys.stdout):
@@ -128,8 +129,7 @@ def run_teach(settings, out=sys.stdout):
     try:
         for name in ('base_sim', 'cmd_vel_mux', 'teleop_recorder', 'learner',
                      'policy_executor'):
-            remaps = EXECUTOR_REMAPS if name == 'policy_executor' else REMAPS.get(name)
-            procs.append(NodeProcess(name, logs, params[name], remaps=remaps))
+            procs.append(NodeProcess(name, logs, params[name], remaps=TEACH_REMAPS.get(name)))
         failed = wait_started(procs)
         if failed is None:
             teleop = subprocess.Popen(teleop_command(params), env=child_env(logs))

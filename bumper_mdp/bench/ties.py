@@ -21,6 +21,8 @@ from typing import List, Optional, Tuple
 
 import numpy as np
 
+from bumper_mdp.app.teach import FIRST_SESSION_BUMPS
+from bumper_mdp.bench.discovery import present
 from bumper_mdp.bench.rooms import Drive, table
 from bumper_mdp.bench.teaching import bootstrap_ratio, summary
 from bumper_mdp.io.presentations import Presentation
@@ -30,12 +32,11 @@ from bumper_mdp.mdp.model import format_strategy
 from bumper_mdp.mdp.posterior import TOLERANCE
 from bumper_mdp.mdp.teaching import SimulatedLearner
 from bumper_mdp.robot.reactions import DEFAULT_MANOEUVRE
+from bumper_mdp.robot.teleop_screen import CONFIDENT
 from bumper_mdp.sim.room import BUMPERS, load_room
 
 #: Bumps per presentation, as a person teaches (teach's default).
-BUMPS = 8
-#: The confidence at which the screen says ``enough taught``.
-CONFIDENT = 0.95
+BUMPS = FIRST_SESSION_BUMPS
 #: How the truth is measured: ``bench rooms``' starts and simulated seconds.
 TRUTH_STARTS = 8
 TRUTH_SECONDS = 600.0
@@ -68,20 +69,13 @@ def taught(job) -> List[Step]:
     out: List[Step] = []
     strategy: Tuple[int, ...] = FIRST
     for _ in range(count):
-        state: Optional[int] = drive.state
-        states: List[Optional[int]] = [state]
-        decisions: List[int] = []
-        steps: List[float] = []
-        while state is not None and len(decisions) < BUMPS:
-            k = strategy[state]
-            _, useful, state = drive.react(DEFAULT_MANOEUVRE.turn_angles[k])
-            decisions.append(k)
-            steps.append(useful)
-            states.append(state)
-        if state is None:
+        angles = [DEFAULT_MANOEUVRE.turn_angles[k] for k in strategy]
+        states, _, steps = present(drive, angles, BUMPS)
+        if states[-1] is None:
             break  # the robot stopped bumping: nothing more to show
-        done.append(Presentation(tuple(states), tuple(decisions), float(sum(steps)), True,
-                                 'useful_path', step_payoffs=tuple(steps)))
+        done.append(Presentation(tuple(states), tuple(strategy[i] for i in states[:-1]),
+                                 float(sum(steps)), True, 'useful_path',
+                                 step_payoffs=tuple(steps)))
         b = learner.take(done)
         assert b is not None
         out.append(Step(b.strategy, b.confidence, b.near_confidence, b.ties))

@@ -198,9 +198,15 @@ def next_demonstration(est: 'OnlineEstimator', best: np.ndarray, leader: Strateg
     often optimal there across the samples (the leader's and its challenger), the one
     shown less so far. A state where every sample agrees gets the leader's decision.
     ``near`` (strategy -> probability of being within tolerance of the optimum): a
-    hint so made that was shown in full and is ruled out gives way to the most
-    probable optimum that is not, whose pairs apart from the leader's were shown least.
+    hint so made that was shown in full and is ruled out gives way
+    (:func:`give_way`).
     """
+    hint = contender_hint(est, best, leader)
+    return hint if near is None else give_way(est, hint, leader, near)
+
+
+def contender_hint(est: 'OnlineEstimator', best: np.ndarray, leader: Strategy) -> Strategy:
+    """Return :func:`next_demonstration`'s per-state rule alone: unseen, then contenders."""
     visits = est.visits  # (K, m)
     out = []
     for i in range(est.m):
@@ -214,8 +220,19 @@ def next_demonstration(est: 'OnlineEstimator', best: np.ndarray, leader: Strateg
             out.append(int(leader[i]))
         else:
             out.append(min(top, key=lambda k: (visits[k, i], k != leader[i])))
-    hint = tuple(out)
-    if near is None or hint not in near or near[hint] >= RULED_OUT or \
+    return tuple(out)
+
+
+def give_way(est: 'OnlineEstimator', hint: Strategy, leader: Strategy,
+             near: Dict[Strategy, float]) -> Strategy:
+    """
+    Return ``hint``, or, where it was shown in full and is ruled out, another.
+
+    The other is the most probable optimum in ``near`` that is not ruled out, whose
+    pairs apart from the leader's were shown least (the leader if none is left).
+    """
+    visits = est.visits
+    if hint not in near or near[hint] >= RULED_OUT or \
             any(visits[k, i] <= 0 for i, k in enumerate(hint)):
         return hint
     alive = [f for f in near if near[f] >= RULED_OUT and f != leader]
@@ -267,10 +284,10 @@ def belief(est: 'OnlineEstimator', rng: np.random.Generator, samples: int = SAMP
     prob = {tuple(int(k) for k in key): c / samples for key, c in zip(keys, counts)}
     leader = max(prob, key=lambda f: prob[f])
     lo, hi = np.quantile(gains(P, r, point), [(1 - LEVEL) / 2, (1 + LEVEL) / 2])
-    hint = next_demonstration(est, best, leader)
+    hint = contender_hint(est, best, leader)
     likeliest = sorted(prob, key=lambda f: (-prob[f], f))[:CANDIDATES]
     near = within(P, r, best, list(dict.fromkeys([point, hint, *likeliest])), tolerance)
-    return Belief(point, float(prob.get(point, 0.0)), (float(lo), float(hi)),
-                  next_demonstration(est, best, leader, near if rule_out else None),
-                  leader, prob,
-                  near[point], near, tolerance)
+    if rule_out:
+        hint = give_way(est, hint, leader, near)
+    return Belief(point, float(prob.get(point, 0.0)), (float(lo), float(hi)), hint, leader,
+                  prob, near[point], near, tolerance)

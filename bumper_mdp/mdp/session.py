@@ -142,11 +142,14 @@ class LearningSession:
         out = {}
         for group in runs_of.values():
             for source, seen in group:
-                first = seen.runs[0][0] if seen.runs else 0
+                if not seen.runs:  # nothing seen: nothing skipped
+                    out[source] = 0
+                    continue
+                first = seen.runs[0][0]
                 before = max((r[1] for k, s in group if k != source for r in s.runs
                               if r[1] < first), default=-1)
                 # seen.missing() counts all of 0..first-1; only before+1..first-1 are
-                out[source] = seen.missing() - before - 1 if seen.runs else 0
+                out[source] = seen.missing() - before - 1
         return out
 
     @property

@@ -69,8 +69,8 @@ from bumper_mdp.nodes.messages import (
     reactions_from_msg, stamp_s, strategies_from_msg, strategy_from_msg)
 from bumper_mdp.robot.reactions import describe_reactions
 from bumper_mdp.robot.teleop_screen import (
-    ARROWS, ClockRate, DEFAULT_SIZE, LINK_TIMEOUT, MOVES, REACTION_SCORES, score_for, screen,
-    SHOWN, TeleopView)
+    ARROWS, ClockRate, DEFAULT_SIZE, HAND_BACK, LINK_TIMEOUT, MOVES, REACTION_SCORES,
+    score_for, screen, SHOWN, TeleopView)
 
 #: A reaction key read sooner than this after the bump was drawn was typed before it
 #: (faster than anyone reacts to what they see, s).
@@ -92,10 +92,6 @@ PARAMETERS = (
     Param('recorder', 'teleop_recorder', 'the recorder node whose end_presentation the e '
           'key calls with operator_score, to score a presentation before it is full'),
 )
-
-#: With ``release_after`` 0, how long after the last key a robot handed over with
-#: ``r`` is handed back to the executor (s).
-HAND_BACK = 2.0
 
 
 class KeyboardTeleop(ReactiveDriver):
@@ -230,10 +226,7 @@ class KeyboardTeleop(ReactiveDriver):
             if status.name.endswith(': inverse problem'):
                 values = {kv.key: kv.value for kv in status.values}
                 if 'tolerance' in values:
-                    tolerance = float_or_none(values['tolerance'])
-                    if tolerance is None or not 0.0 <= tolerance <= 1.0:
-                        raise InputError('/diagnostics tolerance', values['tolerance'][:20],
-                                         'must be a share between 0 and 1')
+                    tolerance = share('/diagnostics tolerance', values['tolerance'])
                     if tolerance != self.view.tolerance:
                         self.view.tolerance, self.dirty = tolerance, True
                 if 'reaction_steps' in values:
@@ -246,16 +239,12 @@ class KeyboardTeleop(ReactiveDriver):
                     self.dirty = True
 
     def on_confidence(self, msg):
-        if not math.isfinite(msg.data) or not 0.0 <= msg.data <= 1.0:
-            raise InputError('confidence.data', msg.data, 'must be a probability')
-        self.view.confidence = msg.data
+        self.view.confidence = share('confidence.data', msg.data)
         self.dirty = True
 
     def on_near_confidence(self, msg):
         """Take how sure the learner is that its belief is within its tolerance."""
-        if not math.isfinite(msg.data) or not 0.0 <= msg.data <= 1.0:
-            raise InputError('near_confidence.data', msg.data, 'must be a probability')
-        self.view.near_confidence = msg.data
+        self.view.near_confidence = share('near_confidence.data', msg.data)
         self.dirty = True
 
     def on_near_optimal(self, msg):
@@ -315,7 +304,6 @@ class KeyboardTeleop(ReactiveDriver):
             view.message = f'no executor answers at {self.executor_client.srv_name}'
             return
         view.handed = not view.handed
-        view.hand_back = self.hand_back()
         if view.handed:
             view.cruising, self.held, self.last_key = False, (0.0, 0.0), -math.inf
             view.message = 'the robot drives what it learned'
@@ -582,6 +570,8 @@ class KeyboardTeleop(ReactiveDriver):
         """Redraw the screen in place when something changed (or the terminal's size)."""
         self.sync_executor()  # handed over: the person let go long enough, or took over
         view = self.view
+        if self.hand_back() != view.hand_back:  # release_after is writable
+            view.hand_back, self.dirty = self.hand_back(), True
         connected = time.monotonic() - self.last_odom < LINK_TIMEOUT
         view.forward_speed, view.turn_rate = self.forward_speed, self.turn_rate
         if connected != view.connected:
@@ -605,13 +595,15 @@ class KeyboardTeleop(ReactiveDriver):
                 self.bump_shown_at = time.monotonic()
 
 
-def float_or_none(text):
-    """Return ``text`` as a finite float, or None where it is not one."""
+def share(field, value):
+    """Return ``value`` (a number, or a diagnostics string) as a float in [0, 1]."""
     try:
-        value = float(text)
+        out = float(value)
     except (TypeError, ValueError):
-        return None
-    return value if math.isfinite(value) else None
+        out = math.nan
+    if not 0.0 <= out <= 1.0:  # NaN is not either
+        raise InputError(field, str(value)[:20], 'must be a share (a probability) in [0, 1]')
+    return out
 
 
 def main(args=None):

@@ -92,17 +92,10 @@ def strategies_msg(strategies, m):
 def strategies_from_msg(msg, states, decisions):
     """Validate a ``near_optimal`` message; return its 0-based strategies, or InputError."""
     rows = array_from_msg(msg, ('strategy', 'state'))
-    out = []
-    for n, row in enumerate(rows):
-        if len(row) != len(states):
-            raise InputError('layout.dim[1].size', len(row), f'must be {len(states)} '
-                             'states')
-        for i, k in enumerate(row):
-            if not 0 <= k < len(decisions):
-                raise InputError(f'data[{n * len(states) + i}]', k, 'unknown decision for '
-                                 f'state {states[i]!r}, expected 0..{len(decisions) - 1}')
-        out.append(tuple(int(k) for k in row))
-    return tuple(out)
+    if rows and len(rows[0]) != len(states):
+        raise InputError('layout.dim[1].size', len(rows[0]), f'must be {len(states)} states')
+    return tuple(decisions_of(row, states, decisions, n * len(states))
+                 for n, row in enumerate(rows))
 
 
 def per_state(msg, states, what):
@@ -120,12 +113,20 @@ def per_state(msg, states, what):
 
 def strategy_from_msg(msg, states, decisions):
     """Validate a strategy message; returns the 0-based tuple or raises InputError."""
-    data = per_state(msg, states, 'decision')
-    for i, k in enumerate(data):
+    return decisions_of(per_state(msg, states, 'decision'), states, decisions)
+
+
+def decisions_of(row, states, decisions, first=0):
+    """
+    Return a row of 0-based decisions, one per state, as a tuple; InputError if one is none.
+
+    ``first``: the row's first index in the message's ``data`` (named in the error).
+    """
+    for i, k in enumerate(row):
         if not 0 <= k < len(decisions):
-            raise InputError(f'data[{i}]', k, f'unknown decision for state {states[i]!r}, '
-                             f'expected 0..{len(decisions) - 1}')
-    return tuple(int(k) for k in data)
+            raise InputError(f'data[{first + i}]', k, f'unknown decision for state '
+                             f'{states[i]!r}, expected 0..{len(decisions) - 1}')
+    return tuple(int(k) for k in row)
 
 
 def reactions_msg(angles):

@@ -516,8 +516,8 @@ class TeleopRecorder(Node):
         try:
             if self.cutter.stop('quit'):
                 self._flush()
-            unscored = [c for c in self.cutter.closing if c.payoff is None]
-            if unscored and self.cutter.kind.scored:
+            unscored = self.cutter.unscored
+            if unscored:
                 # never silently: a presentation is kept with its score, or with every
                 # reaction scored; these had neither when the recording stopped
                 self.say_at_stop(

@@ -327,8 +327,8 @@ class ClosedLoopRun(MeasuredRun):
         s = self.settings
         if w == 0.0:
             goal = abs(v) * d
-            moved = abs(moved) if v == 0.0 else math.copysign(1.0, v) * moved  # the way it goes
-            if moved >= goal - s.distance_tolerance:
+            moved *= math.copysign(1.0, v)  # the way it goes: the other way is no progress
+            if goal == 0.0 or moved >= goal - s.distance_tolerance:
                 return None
             return v, 0.0, min(now + (goal - moved) / abs(v), now + s.odom_timeout)
         left = self.goal_turn - turned  # past the goal: turn back

@@ -280,9 +280,15 @@ class PresentationCutter:
         return tuple(self._closing)
 
     @property
+    def unscored(self):
+        """Return the presentations that ended and wait for the operator's score."""
+        return tuple(c for c in self._closing if c.payoff is None) if self.kind.scored \
+            else ()
+
+    @property
     def waiting_for_score(self):
         """Whether a presentation ended and waits for the operator's score."""
-        return any(c.payoff is None for c in self._closing) and self.kind.scored
+        return bool(self.unscored)
 
     # -- service mode --------------------------------------------------------------------
     def start(self):

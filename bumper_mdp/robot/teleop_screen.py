@@ -43,6 +43,9 @@ LAGGING = 3
 CONFIDENT = 0.95
 #: The screen's size when the terminal does not tell (columns, rows).
 DEFAULT_SIZE = (80, 24)
+#: With ``release_after`` 0, how long after the last key a robot handed over with
+#: ``r`` is handed back to the executor (s).
+HAND_BACK = 2.0
 
 
 class ClockRate:
@@ -107,7 +110,7 @@ class TeleopView:
     tolerance: float = TOLERANCE         # the learner's, a share of the best's value
     can_hand_over: bool = False          # an executor to hand the robot to (the r key)
     handed: bool = False                 # handed over: the executor drives, keys take over
-    hand_back: float = 2.0               # s without a key after which it is handed back
+    hand_back: float = HAND_BACK         # s without a key after which it is handed back
     strategy: Optional[str] = None       # what the learner has the robot run
     reactions: Optional[str] = None      # discovering: the turns the robot runs
     trial: Optional[str] = None          # discovering: the reaction being tried
