@@ -28,8 +28,16 @@ from launch.actions import DeclareLaunchArgument, LogInfo, OpaqueFunction, Shutd
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 
-from bumper_mdp.app.processes import node_graph, world_id
+from bumper_mdp.app.processes import ros_value
+from bumper_mdp.app.run_spec import (
+    file_parameters, OPERATORS, render, ROBOTS, RunSpec, SENSORS)
+from bumper_mdp.mdp.exploration import EXPLORATION
+from bumper_mdp.io.errors import InputError
 from bumper_mdp.sim.worlds import WORLDS
+
+#: How long the keyboard teleop keeps the robot after the last key, when the executor
+#: drives between your keys (s).
+KEYBOARD_RELEASE_AFTER = 2.0
 
 #: name, default, description, choices (None: any value). '' as a default: not given,
 #: the parameter file's value (or the node's default) holds.
@@ -37,7 +45,7 @@ ARGUMENTS = (
     ('params_file', None, 'parameter file every node loads', None),
     ('world', '', "base_sim's world: room (kinematic), markov (the paper's chain) or mujoco "
      "(physics, free-running: a robot's stand-in) (default: the parameter file's; the "
-     'shipped one: room)', ('', 'room', 'markov', 'mujoco')),
+     'shipped one: room)', ('', *WORLDS)),
     ('use_sim_time', '', 'true: base_sim publishes /clock and every node runs on it '
      "(default: the parameter file's; the shipped one: false)", ('', 'true', 'false')),
     ('real_time_factor', '', 'simulated seconds per wall second, with use_sim_time:=true '
@@ -48,20 +56,20 @@ ARGUMENTS = (
     ('robot', 'sim', 'sim (base_sim) or a real robot, whose own driver runs: create3 '
      '(hazard_relay on hazard_detection), kobuki (kobuki_relay on events/bumper) or '
      'turtlebot3 (scan_bumper on its lidar); no base_sim then (docs/robots.md)',
-     ('sim', 'create3', 'kobuki', 'turtlebot3')),
+     ROBOTS),
     ('operator', '', 'scripted (teaches by itself) or keyboard (you teach: the launch '
      'prints the keyboard_teleop command to run in a terminal) (default: scripted in '
-     'simulation, keyboard on a real robot)', ('', 'scripted', 'keyboard')),
+     'simulation, keyboard on a real robot)', ('', *OPERATORS)),
     ('executor_enabled', '', 'let policy_executor drive from the start (default: the '
      "parameter file's, else true with the scripted operator, which overrides it while it "
      'teaches; false with the keyboard: it takes every new strategy and waits until you '
      'set its enabled)', ('', 'true', 'false')),
     ('sensor', 'bumper', "bumper (the base reports contacts) or scan (scan_bumper makes "
      "bumps of the lidar's scan; base_sim's contacts go to contact_bumper)",
-     ('bumper', 'scan')),
+     SENSORS),
     ('exploration', '', "what the learner has the executor run: none (the estimates' "
      "optimum), thompson or epsilon (default: the parameter file's; the learner's own: "
-     'thompson)', ('', 'none', 'thompson', 'epsilon')),
+     'thompson)', ('', *EXPLORATION)),
     ('discover', '', 'true: reaction discovery, the learner proposes turns never shown and '
      "the recorder records every turn (default: the parameter file's; the nodes' own: "
      'false)', ('', 'true', 'false')),
@@ -94,127 +102,74 @@ def check(arg):
             raise ValueError("launch argument real_time_factor:="
                              f"'{arg['real_time_factor']}': must be a number > 0 "
                              '(simulated seconds per wall second)')
-    if arg['robot'] != 'sim':
-        for name in ('world', 'use_sim_time', 'real_time_factor', 'lockstep'):
-            if arg[name]:
-                raise ValueError(f"launch argument {name}:='{arg[name]}': only with "
-                                 f"robot:=sim (robot:={arg['robot']} runs on its own clock)")
-        if arg['sensor'] != 'bumper':
-            raise ValueError(f"launch argument sensor:='{arg['sensor']}': only with "
-                             'robot:=sim (robot:=turtlebot3 uses its lidar)')
     return robots
 
 
-def file_parameters(params_file, node):
-    """
-    Return the parameters ``params_file`` sets for ``node``, read once.
+def spec_of(arg):
+    """Return the run the arguments describe; an argument left out is ``None``."""
+    robot = arg['robot']
 
-    As rcl reads them for a node in any namespace: ``/**``, overridden by the
-    ``/**/<node>`` section, overridden by the node's own.
-    """
-    import yaml
-    try:
-        with open(params_file, encoding='utf-8') as f:
-            data = yaml.safe_load(f) or {}
-    except (OSError, yaml.YAMLError) as e:
-        raise ValueError(f"launch argument params_file:='{params_file}': {e}") from None
-    out = {}
-    for section in ('/**', f'/**/{node}', f'/{node}'):
-        out.update((data.get(section) or {}).get('ros__parameters') or {})
-    return out
+    def flag(name):
+        return arg[name].lower() == 'true' if arg[name] else None
+    return RunSpec(
+        robot=robot, robots=check(arg), learner_per_robot=flag('learner_per_robot') is True,
+        sensor=arg['sensor'], operator=arg['operator'] or (
+            'scripted' if robot == 'sim' else 'keyboard'),
+        world=arg['world'] or None, use_sim_time=flag('use_sim_time'),
+        real_time_factor=float(arg['real_time_factor']) if arg['real_time_factor'] else None,
+        lockstep=flag('lockstep'), executor_enabled=flag('executor_enabled'),
+        exploration=arg['exploration'] or None, discover=flag('discover'),
+        release_after=KEYBOARD_RELEASE_AFTER)
 
 
 def nodes(context):
     """Build the nodes for the arguments given."""
     arg = {name: LaunchConfiguration(name).perform(context) for name, _, _, _ in ARGUMENTS}
-    robots = check(arg)
-    robot = arg['robot']
-    operator = arg['operator'] or ('scripted' if robot == 'sim' else 'keyboard')
     # a PushRosNamespace around this file: the nodes get it from launch_ros, the printed
-    # keyboard command must say it
+    # keyboard command and the names parameters hold must say it
     pushed = (context.launch_configurations.get('ros_namespace', '') or '').rstrip('/') \
         if context is not None else ''
-    params = arg['params_file']
-    shared = robots > 1 and arg['learner_per_robot'].lower() != 'true'
-    given = {k: v.lower() == 'true' for k, v in arg.items()
-             if k in ('use_sim_time', 'lockstep', 'executor_enabled', 'discover') and v}
-    sim = {'use_sim_time': given['use_sim_time']} if 'use_sim_time' in given else {}
-    base = {}
-    if arg['world']:
-        base['world'] = arg['world']
-    if 'use_sim_time' in given:  # base_sim is the clock, it never waits for one
-        base.update(publish_clock=given['use_sim_time'], use_sim_time=False)
-    if arg['real_time_factor']:
-        base['real_time_factor'] = float(arg['real_time_factor'])
-    if 'lockstep' in given:
-        base['lockstep'] = given['lockstep']
-    executor = {'enabled': given['executor_enabled']} if 'executor_enabled' in given else (
-        {'enabled': False} if operator == 'keyboard' else {})  # it waits for you
-    # what the learner learns about: its checkpoint is that world's, never another's
-    sim_file = file_parameters(params, 'base_sim')
-    world = arg['world'] or sim_file.get('world', 'room')
-    # the mux lets promises keep a source alive only for a base_sim that is lock-stepped
-    # (on the clock it publishes); on a robot a dead driver's promise holds nothing
-    lockstepped = base.get('lockstep', sim_file.get('lockstep', False)) is True and \
-        base.get('publish_clock', sim_file.get('publish_clock', False)) is True and \
-        world in WORLDS and not WORLDS[world].free_running
-    mux = {'lockstepped_base': True} if lockstepped else {}
-    learner = {'world': world_id(world, sim_file.get('room_file', ''),
-                                 sim_file.get('model_file', '')) if robot == 'sim'
-               else f'robot:{robot}'}  # a robot's room is what it learns in
-    if arg['exploration']:
-        learner['exploration'] = arg['exploration']
-    recorder = {}
-    if 'discover' in given:  # the recorder records the turns the learner learns from
-        learner['discover'] = recorder['discover'] = given['discover']
-        if given['discover'] and robots > 1:
-            raise ValueError("launch argument discover:='true': runs one robot (a fleet "
-                             'shares no reaction_strategy)')
+    try:
+        spec = spec_of(arg)
+        return actions(spec, arg['params_file'], pushed)
+    except InputError as e:
+        raise ValueError(f"launch argument {e.field}:='{arg.get(e.field, e.value)}': "
+                         f'{e.reason}') from None
 
-    def node(executable, ns, overrides=None, remaps=None):
-        values = dict(sim, **(overrides or {}))
-        return Node(package='bumper_mdp', executable=executable, name=executable,
-                    namespace=ns, output='screen',
-                    parameters=[params] + ([values] if values else []),
-                    remappings=list((remaps or {}).items()),
-                    on_exit=Shutdown(reason=f'{executable} exited: the loop cannot run '
-                                     'without it'))
+
+def actions(spec, params, pushed=''):
+    """
+    Return the launch actions of ``spec``: a Node each, a LogInfo for a keyboard teleop.
+
+    Each node loads ``params`` and then what the spec gives it (:func:`render`).
+    """
     out = []
-    for spec in node_graph(robots, arg['sensor'], operator, not shared, robot):
-        seed = {'seed': spec.robot} if robots > 1 else {}
-        if spec.executable == 'keyboard_teleop':
-            which = f' robot {spec.namespace}' if spec.namespace else ''
-            ns = pushed + spec.namespace
-            waiting = not executor.get('enabled', True)
+    for run in render(spec, file_parameters(params), pushed):
+        node, values = run.node, run.parameters
+        if node.executable == 'keyboard_teleop':
+            which = f' robot {node.namespace}' if node.namespace else ''
+            ns = pushed + node.namespace
+            waiting = 'executor' in values
             waits = '' if not waiting else (
                 '; policy_executor waits: press r in the teleop to hand the robot to it '
                 f'(or  ros2 param set {ns}/policy_executor enabled true)')
             out.append(LogInfo(msg=f'you teach{which}: in a terminal run  ' +
-                               keyboard_command(params, sim, spec.remaps, ns, waiting)
-                               + waits))
+                               keyboard_command(params, values, node.remaps, ns) + waits))
             continue
-        odom = {} if robot == 'sim' else {  # a robot's odometry comes best effort
-            f'qos_overrides.{pushed}{spec.namespace}/odom.subscription.reliability':
-            'best_effort'}
-        overrides = {'base_sim': dict(base, **seed), 'scripted_operator': seed,
-                     'teleop_recorder': dict(recorder, **odom), 'policy_executor': executor,
-                     'cmd_vel_mux': mux,
-                     'learner': learner if spec.robot is not None else
-                     dict(learner, use_sim_time=False)}.get(spec.executable)
-        out.append(node(spec.executable, spec.namespace, overrides, spec.remaps))
+        out.append(Node(package='bumper_mdp', executable=node.executable,
+                        name=node.executable, namespace=node.namespace, output='screen',
+                        parameters=[params] + ([values] if values else []),
+                        remappings=list(node.remaps.items()),
+                        on_exit=Shutdown(reason=f'{node.executable} exited: the loop '
+                                         'cannot run without it')))
     return out
 
 
-def keyboard_command(params, sim, remaps, ns, hand_over=False):
-    """
-    Return the ``ros2 run`` line that wires keyboard_teleop as the launch wires the rest.
-
-    ``hand_over``: the executor waits for the teleop's ``r`` key (its ``executor``).
-    """
+def keyboard_command(params, values, remaps, ns):
+    """Return the ``ros2 run`` line that wires keyboard_teleop as the launch wires the rest."""
     line = ['ros2', 'run', 'bumper_mdp', 'keyboard_teleop', '--ros-args',
             '--params-file', params]
-    line += [f'-p use_sim_time:={str(v).lower()}' for v in sim.values()]
-    line += ['-p release_after:=2.0'] + (['-p executor:=policy_executor'] if hand_over else [])
+    line += [f'-p {k}:={v if isinstance(v, str) else ros_value(v)}' for k, v in values.items()]
     if ns:
         line += [f'-r __ns:={ns}']
     line += [f'-r {a}:={b}' for a, b in remaps.items()]

@@ -55,6 +55,21 @@ def held_turn(commands):
     return sum(w * (t2 - t1) for (t1, _, w), (t2, _, _) in zip(commands, commands[1:]))
 
 
+@pytest.fixture
+def new_world(monkeypatch):
+    """
+    Register a world kind of the tests' own, as a new world's one registry line does.
+
+    ``arena``: the kinematic room world in the corridor by default. Returns its name.
+    """
+    from bumper_mdp.sim import worlds
+    room = worlds.WORLDS['room']
+    monkeypatch.setitem(worlds.WORLDS, 'arena', worlds.WorldKind(
+        'arena', 'room_file', 'rooms/corridor.yaml', room.load, room.check_drift,
+        room.build, room.decisions, scans=True))
+    return 'arena'
+
+
 @pytest.fixture(scope='session', autouse=True)
 def ros_log_dir(tmp_path_factory):
     """Give every node started by the tests a log directory under tmp."""

@@ -107,7 +107,7 @@ def test_discovering_phase_2_opens_with_the_turns_the_executor_took_from_the_lea
 def test_the_mux_trusts_promises_only_when_the_demo_lock_steps(tmp_path):
     def mux(*args):
         demo = Demo(build_parser().parse_args(['demo', '--out', str(tmp_path)] + list(args)))
-        return demo.params('cmd_vel_mux')['lockstepped_base']
+        return demo.parameters('cmd_vel_mux').get('lockstepped_base', False)
     assert mux() and not mux('--no-lockstep') and not mux('--world', 'mujoco')
 
 

@@ -73,7 +73,9 @@ def test_every_launch_argument_is_described_in_the_launch_file_and_the_docs():
     tree = ast.parse((ROOT / 'launch' / 'bumper_mdp.launch.py').read_text())
     table = next(n.value for n in tree.body if isinstance(n, ast.Assign) and
                  getattr(n.targets[0], 'id', '') == 'ARGUMENTS')
-    args = ast.literal_eval(table)  # (name, default, description, choices), each declared
+    # (name, default, description, choices), each declared; the choices may be computed
+    args = [(ast.literal_eval(t.elts[0]), None, ast.literal_eval(t.elts[2]), None)
+            for t in table.elts]
     interfaces = (ROOT / 'docs' / 'interfaces.md').read_text()
     assert len(args) >= 6
     for name, _, description, _ in args:

@@ -173,7 +173,7 @@ def test_arguments_with_choices_declare_them(launch_module):
                 for r in launch_module.module.generate_launch_description().args[0] if r.args}
     assert declared['world']['choices'] == ['', *WORLDS]  # every kind base_sim has
     assert declared['operator']['choices'] == ['', 'scripted', 'keyboard']
-    from bumper_mdp.app.processes import ROBOTS
+    from bumper_mdp.app.run_spec import ROBOTS
     assert declared['robot']['choices'] == list(ROBOTS)  # every kind node_graph knows
     for kwargs in declared.values():  # the default is one of them, as launch requires
         assert 'choices' not in kwargs or kwargs['default_value'] in kwargs['choices']
@@ -222,23 +222,84 @@ def test_rcl_lets_the_launch_dict_beat_the_file_so_only_given_arguments_go_in(tm
     assert got == [20.0, 5.0]
 
 
-@pytest.mark.parametrize('robots, sensor', [('1', 'bumper'), ('2', 'scan')])
-def test_the_launch_and_the_demo_start_one_node_graph(launch_module, tmp_path, robots, sensor):
+def demo_of(tmp_path, argv):
     from bumper_mdp.app.cli import build_parser
     from bumper_mdp.app.demo import Demo
-    launched = [(n['executable'], n['namespace'], dict(n['remappings']))
-                for n in launch_module(robots=robots, sensor=sensor)]
-    args = build_parser().parse_args(['demo', '--robots', robots, '--sensor', sensor,
-                                      '--out', str(tmp_path)])
-    demo = Demo(args)
-    assert launched == [(s.executable, s.namespace, s.remaps) for s in demo.graph]
-    learners = [s for s in demo.graph if s.executable == 'learner']
-    assert len(learners) == 1 and (learners[0].namespace == '') and \
-        (learners[0].robot is None) == (robots == '2')
-    if sensor == 'scan':
-        sims = [s for s in demo.graph if s.executable == 'base_sim']
-        assert all(s.remaps['bumper'] == 'contact_bumper' for s in sims)
-        assert all(s.remaps['/clock'] == f'/robot{s.robot + 1}/clock' for s in sims)
+    return Demo(build_parser().parse_args(['demo', '--out', str(tmp_path)] + argv))
+
+
+DEMOS = [[], ['--robots', '2', '--sensor', 'scan'], ['--discover', '--seed', '3'],
+         ['--world', 'markov', '--no-lockstep'], ['--world', 'mujoco', '--robots', '3']]
+
+
+@pytest.mark.parametrize('argv', DEMOS)
+def test_the_launch_and_the_demo_render_one_spec_alike(launch_module, tmp_path, argv):
+    """The demo's spec through the launch file's actions: the same nodes, given the same."""
+    import yaml
+    from bumper_mdp.io.resources import config_path
+    demo = demo_of(tmp_path, argv)
+    written = yaml.safe_load(demo.write_params().read_text())
+    config = str(config_path('bumper_mdp.yaml'))
+    launched = [n.kwargs for n in launch_module.module.actions(demo.spec, config)]
+    assert [(n['executable'], n['name'], n['namespace'], dict(n['remappings']),
+             n['parameters']) for n in launched] == [
+        (s.executable, s.executable, s.namespace, s.remaps,
+         [config, written[s.full_name]['ros__parameters']]) for s in demo.graph]
+    counts = {p['bumps_per_presentation'] for n in launched for p in n['parameters'][1:]
+              if 'bumps_per_presentation' in p}
+    assert counts == {demo.bumps}  # one count, in every node that counts
+
+
+@pytest.mark.ros
+def test_rcl_gives_each_node_of_the_demo_s_file_what_the_launch_gives_it(
+        launch_module, tmp_path):
+    """
+    The demo's one file against the launch's file and dict, as rcl reads them for a node.
+
+    The demo writes each node's values in a section of its full name after the shipped
+    sections; launch_ros passes them as a file of their own after the shipped file.
+    """
+    import rclpy
+    import yaml
+    from bumper_mdp.io.resources import config_path
+    demo = demo_of(tmp_path, ['--robots', '2', '--seed', '5'])
+    demo_file = demo.write_params()
+    config = str(config_path('bumper_mdp.yaml'))
+    launched = {(n.kwargs['namespace'], n.kwargs['executable']): n.kwargs['parameters'][1]
+                for n in launch_module.module.actions(demo.spec, config)}
+
+    def values(files, name, namespace):
+        context = rclpy.Context()
+        rclpy.init(context=context, args=['--ros-args'] + [
+            a for f in files for a in ('--params-file', str(f))])
+        try:
+            node = rclpy.create_node(name, namespace=namespace or None, context=context,
+                                     automatically_declare_parameters_from_overrides=True)
+            out = {k: p.value for k, p in node._parameters.items()}
+            node.destroy_node()
+            return out
+        finally:
+            rclpy.shutdown(context=context)
+    for namespace, name in (('/robot2', 'base_sim'), ('', 'learner'),
+                            ('/robot1', 'teleop_recorder')):
+        own = tmp_path / f'launch_{name}.yaml'
+        own.write_text(yaml.safe_dump({f'{namespace}/{name}': {
+            'ros__parameters': launched[(namespace, name)]}}))
+        from_demo = values([demo_file], name, namespace)
+        assert from_demo == values([config, own], name, namespace), name
+        if name == 'base_sim':
+            assert from_demo['seed'] == 6 and from_demo['bumps_per_presentation'] == 8
+        if name == 'learner':  # the demo's own, over the shipped file's
+            assert from_demo['checkpoint'] == str(tmp_path / 'learner_checkpoint.json')
+
+
+def test_a_new_world_kind_is_a_launch_choice_and_reaches_base_sim(new_world, launch_module):
+    declared = {r.args[0]: r.kwargs
+                for r in launch_module.module.generate_launch_description().args[0] if r.args}
+    assert new_world in declared['world']['choices']
+    nodes = {n['executable']: n for n in launch_module(world=new_world)}
+    assert nodes['base_sim']['parameters'][1] == {'world': new_world}
+    assert nodes['learner']['parameters'][1]['world'].startswith(f'{new_world}:corridor@')
 
 
 def test_the_mux_trusts_promises_only_of_a_lock_stepped_base_sim(launch_module):

@@ -4,8 +4,7 @@ import sys
 
 import pytest
 
-from bumper_mdp.app.processes import NodeProcess, ros_value, world_id
-from bumper_mdp.io.errors import InputError
+from bumper_mdp.app.processes import NodeProcess, ros_value
 
 
 def test_output_stays_readable_after_close(tmp_path):
@@ -14,21 +13,6 @@ def test_output_stays_readable_after_close(tmp_path):
     proc.close()
     assert 'hello' in proc.output()
     assert proc.proc.returncode == 0
-
-
-def test_a_world_is_named_by_its_kind_its_file_and_the_files_content(tmp_path):
-    assert world_id('room').startswith('room:square@')  # the shipped defaults
-    assert world_id('markov').startswith('markov:paper_table1@')
-    room = tmp_path / 'mine.yaml'
-    room.write_text('a')
-    first = world_id('room', room_file=str(room), model_file='ignored.yaml')
-    room.write_text('b')  # an edited copy is another world
-    assert first.startswith('room:mine@') and world_id('room', str(room)) != first
-    with pytest.raises(InputError,
-                       match=r"world: must be room or markov or mujoco \(got 'lawn'\)"):
-        world_id('lawn')
-    with pytest.raises(InputError, match=r'model_file: cannot be read: .*gone.yaml'):
-        world_id('markov', room_file=str(room), model_file=str(tmp_path / 'gone.yaml'))
 
 
 def test_parameter_values_are_written_as_ros_args_want_them():

@@ -26,7 +26,7 @@ def test_teach_wires_the_nodes_as_the_launch_does_and_refuses_bad_options(tmp_pa
 
 def test_teach_lock_steps_off_real_time_and_runs_free_at_it():
     """Lock-stepped, one step per control tick: a finer step waits out the timeout."""
-    from bumper_mdp.app.processes import LOCKSTEP_TIME_STEP
+    from bumper_mdp.app.run_spec import LOCKSTEP_TIME_STEP
     fast = node_parameters(TeachSettings(speed=3.0), 's')['base_sim']
     assert fast['lockstep'] and fast['publish_clock']
     assert fast['time_step'] == LOCKSTEP_TIME_STEP == 1 / 20.0  # the drivers' control_rate
@@ -35,7 +35,7 @@ def test_teach_lock_steps_off_real_time_and_runs_free_at_it():
     assert real['world'] == 'mujoco'
     # the mux trusts the drivers' promises only while base_sim is lock-stepped
     assert node_parameters(TeachSettings(speed=3.0), 's')['cmd_vel_mux']['lockstepped_base']
-    assert not node_parameters(TeachSettings(), 's')['cmd_vel_mux']['lockstepped_base']
+    assert not node_parameters(TeachSettings(), 's')['cmd_vel_mux'].get('lockstepped_base')
     with pytest.raises(InputError, match='--speed'):
         TeachSettings(world='mujoco', speed=2.0).check()
     with pytest.raises(InputError, match='--world'):

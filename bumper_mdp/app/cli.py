@@ -13,7 +13,7 @@ import numpy as np
 
 from bumper_mdp.app.demo_args import add_demo_arguments
 from bumper_mdp.app.progress import Progress
-from bumper_mdp.app.teach import FIRST_SESSION_BUMPS, TEACH_WORLDS
+from bumper_mdp.app.teach import FIRST_SESSION_BUMPS, teach_worlds
 from bumper_mdp.io.errors import InputError, MultichainError
 from bumper_mdp.io.presentations import PAYOFFS, write_jsonl
 from bumper_mdp.mdp.direct import METHODS, solve
@@ -386,7 +386,7 @@ def build_parser():
 
     p = sub.add_parser('teach', help='teach by hand: the simulated robot, recorder and '
                        'learner, and you at the keyboard teleop, in this terminal')
-    p.add_argument('--world', choices=TEACH_WORLDS, default='room',
+    p.add_argument('--world', choices=teach_worlds(), default='room',
                    help='room: kinematic (default); mujoco: physics')
     p.add_argument('--room', default='', help='room YAML (default: the square room)')
     p.add_argument('--bumps', type=int, default=FIRST_SESSION_BUMPS,

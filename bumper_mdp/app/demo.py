@@ -23,16 +23,18 @@ the start, so you can watch the executor follow it (or, with ``none``, not). Wit
 included (``DISCOVER_RUN`` presentations unless ``--run`` says otherwise).
 """
 
+from dataclasses import dataclass, replace
 import json
 import os
 from pathlib import Path
 import threading
 import time
+from typing import Optional
 
 import numpy as np
 
-from bumper_mdp.app.processes import (
-    child_env, LOCKSTEP_TIME_STEP, node_graph, NodeProcess, world_id)
+from bumper_mdp.app.processes import child_env, NodeProcess
+from bumper_mdp.app.run_spec import file_parameters, LOCKSTEP_TIME_STEP, render, RunSpec
 from bumper_mdp.app.report import per_bump
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.journal import journal_path
@@ -45,16 +47,39 @@ from bumper_mdp.sim.worlds import WORLDS
 #: Set by ``bumper-mdp demo``'s SIGTERM handler: the demo's loops stop as on Ctrl-C.
 TERMINATED = threading.Event()
 
-#: Per world: at most ``teach`` presentations in phase 1 (it ends earlier once the
-#: learner is confident), ``run`` in phase 2, of ``bumps`` bumps each. The room world's
-#: default room is the L: its best strategy stands out from the next ones, so a user
-#: sees the difference; in the empty square the good ones are close (docs/benchmarks.md).
-DEFAULTS = {'room': {'teach': 20, 'run': 10, 'bumps': 8, 'rtf': 60.0,
-                     'room': 'rooms/l_shaped.yaml'},
-            'markov': {'teach': 12, 'run': 4, 'bumps': 30, 'rtf': 60.0, 'room': None},
-            # physics, free-running on its own clock as a robot: at real time by default
-            'mujoco': {'teach': 20, 'run': 10, 'bumps': 8, 'rtf': 1.0,
-                       'room': 'rooms/l_shaped.yaml'}}
+
+@dataclass(frozen=True)
+class PhaseDefaults:
+    """
+    What a world's demo runs unless its options say otherwise.
+
+    At most ``teach`` presentations in phase 1 (it ends earlier once the learner is
+    confident), ``run`` in phase 2, of ``bumps`` bumps each, at ``rtf``; in ``room``
+    (config-relative; None: the world's own file).
+    """
+
+    teach: int
+    run: int
+    bumps: int
+    rtf: float
+    room: Optional[str]
+
+
+#: A world with walls (a room): the L room, whose best strategy stands out from the next
+#: ones, so a user sees the difference (in the empty square the good ones are close,
+#: docs/benchmarks.md). A chain: the paper's 30-bump presentations. A free-running
+#: world (physics, on its own clock as a robot) runs at real time.
+ROOM_DEMO = PhaseDefaults(teach=20, run=10, bumps=8, rtf=60.0, room='rooms/l_shaped.yaml')
+CHAIN_DEMO = PhaseDefaults(teach=12, run=4, bumps=30, rtf=60.0, room=None)
+
+
+def demo_defaults(world: str) -> PhaseDefaults:
+    """Return the demo's defaults for a world kind, by what the kind is."""
+    kind = WORLDS[world]
+    base = ROOM_DEMO if kind.scans else CHAIN_DEMO
+    return replace(base, rtf=1.0) if kind.free_running else base
+
+
 #: Wall seconds a phase may take unless ``--timeout`` says; a free-running world runs
 #: at real time by default, so its phases take as long as a robot's.
 PHASE_TIMEOUT, FREE_RUNNING_TIMEOUT = 300.0, 3600.0
@@ -130,8 +155,8 @@ class Demo:
     def __init__(self, args):
         self.args = args
         self.world = args.world
-        d = DEFAULTS[self.world]
-        self.teach = given(args.teach, d['teach'])
+        d = demo_defaults(self.world)
+        self.teach = given(args.teach, d.teach)
         self.discover = args.discover
         kind = WORLDS[self.world]
         check_args(args)
@@ -141,9 +166,9 @@ class Demo:
         if self.discover and args.robots > 1:
             raise InputError('--discover', f'--robots {args.robots}', 'runs one robot (a '
                              'fleet shares no reaction_strategy)')
-        self.run_n = given(args.run, DISCOVER_RUN if self.discover else d['run'])
-        self.bumps = given(args.bumps, d['bumps'])
-        self.rtf = given(args.rtf, d['rtf'])
+        self.run_n = given(args.run, DISCOVER_RUN if self.discover else d.run)
+        self.bumps = given(args.bumps, d.bumps)
+        self.rtf = given(args.rtf, d.rtf)
         # lock-stepped, what the nodes command is what the world does at any speed-up;
         # the physics world never waits for a command, as a robot does not
         self.lockstep = args.lockstep and not kind.free_running
@@ -156,7 +181,7 @@ class Demo:
         self.out = Path(args.out)
         self.out.mkdir(parents=True, exist_ok=True)
         self.model_path = args.model or str(config_path('paper_table1.yaml'))
-        self.room_path = args.room or (str(config_path(d['room'])) if d['room'] else '')
+        self.room_path = args.room or (str(config_path(d.room)) if d.room else '')
         self.threshold = args.confidence
         self.model = load_model(self.model_path)
         self.exploration = args.exploration
@@ -170,54 +195,36 @@ class Demo:
             raise InputError('--sensor', 'scan', 'needs the room world (the markov world '
                              'has no geometry to scan)')
         self.robots = args.robots
-        #: The node graph the launch file starts too: one learner for a fleet.
-        self.graph = node_graph(self.robots, self.sensor)
+        #: The run, as the launch file describes one: one learner for a fleet.
+        self.spec = RunSpec(
+            robots=self.robots, sensor=self.sensor, world=self.world,
+            room_file=self.room_path, model_file=self.model_path,
+            drift_file=self.drift or '', drift_at=self.drift_at, use_sim_time=True,
+            real_time_factor=self.rtf, lockstep=self.lockstep,
+            lockstep_timeout=self.lockstep_timeout, time_step=LOCKSTEP_TIME_STEP,
+            seed=args.seed, bumps=self.bumps, session_dir=str(self.out),
+            session_name='demo', discover=self.discover,
+            checkpoint=str(self.out / 'learner_checkpoint.json'),
+            exploration=self.exploration, step_payoffs=args.step_payoffs,
+            max_trial_share=args.max_trial_share,
+            # it publishes after every presentation, so each line below shows the
+            # confidence that presentation gave
+            publish_period=0.0, executor_enabled=False,
+            reaction_control=self.reaction_control, command_horizon=self.horizon,
+            strategies=args.strategies or '', epsilon=args.epsilon).check()
+        self.runs = render(self.spec, file_parameters(str(config_path('bumper_mdp.yaml'))))
+        self.graph = [run.node for run in self.runs]
         self.nodes = tuple(dict.fromkeys(spec.executable for spec in self.graph))
         # one robot: the plain names; a fleet: /robot1, /robot2, ... and one learner
         self.namespaces = [''] if self.robots == 1 else [f'/robot{i + 1}'
                                                          for i in range(self.robots)]
-        self.sessions = ['demo'] if self.robots == 1 else [f'demo_robot{i + 1}'
-                                                           for i in range(self.robots)]
+        self.sessions = [run.parameters['session_name'] for run in self.runs
+                         if run.executable == 'teleop_recorder']
         self.procs = {}
 
-    def params(self, name):
-        common = {'use_sim_time': True, 'model_file': self.model_path}
-        p = {
-            'base_sim': {'use_sim_time': False, 'world': self.world, 'publish_clock': True,
-                         'real_time_factor': self.rtf, 'seed': self.args.seed,
-                         'time_step': LOCKSTEP_TIME_STEP, 'lockstep': self.lockstep,
-                         'model_file': self.model_path,
-                         'room_file': self.room_path, 'drift_file': self.drift or '',
-                         'drift_at_presentation': self.drift_at,
-                         'bumps_per_presentation': self.bumps},
-            'scripted_operator': dict(common, seed=self.args.seed,
-                                      reaction_control=self.reaction_control,
-                                      command_horizon=self.horizon,
-                                      bumps_per_presentation=self.bumps,
-                                      strategies=self.args.strategies or '',
-                                      epsilon=self.args.epsilon),
-            'teleop_recorder': dict(common, bumps_per_presentation=self.bumps,
-                                    session_dir=str(self.out), session_name='demo',
-                                    discover=self.discover),
-            # the learner follows no robot's clock: it controls nothing, and /clock at
-            # a high real-time factor would wake it far more often than people look
-            # and it publishes after every presentation, so each line below shows
-            # the confidence that presentation gave
-            'learner': dict(common, checkpoint=str(self.out / 'learner_checkpoint.json'),
-                            exploration=self.exploration, use_sim_time=False,
-                            publish_period=0.0,
-                            step_payoffs=self.args.step_payoffs, discover=self.discover,
-                            **({'max_trial_share': self.args.max_trial_share}
-                               if self.args.max_trial_share is not None else {}),
-                            world=world_id(self.world, self.room_path, self.model_path)),
-            'cmd_vel_mux': dict(common, lockstepped_base=self.lockstep),
-            'scan_bumper': dict(common),
-            'policy_executor': dict(common, enabled=False, command_horizon=self.horizon,
-                                    reaction_control=self.reaction_control),
-        }[name]
-        if name == 'base_sim' and self.lockstep_timeout is not None:
-            p['lockstep_timeout'] = self.lockstep_timeout
-        return p
+    def parameters(self, key):
+        """Return what the demo gives the node ``key`` (``robot1/base_sim``, ``learner``)."""
+        return next(run.parameters for run in self.runs if run.node.key == key)
 
     def start(self):
         """Start the nodes on a clean folder: nothing of an earlier run is resumed."""
@@ -239,24 +246,17 @@ class Demo:
 
     def write_params(self):
         """
-        Write ``params.yaml``: config/bumper_mdp.yaml with the demo's settings merged.
+        Write ``params.yaml``: config/bumper_mdp.yaml, then each node's rendered values.
 
-        A node-specific section of a parameter file wins over ``-p`` overrides (which
-        rcl files under ``/**``), so the demo's values go into the sections themselves.
+        Each node's values go into a section of its full name after the file's own
+        sections: rcl takes a later section's value, and a node section of a parameter
+        file would win over ``-p`` overrides (which rcl files under ``/**``).
         """
         import yaml
         with open(config_path('bumper_mdp.yaml'), encoding='utf-8') as f:
             data = yaml.safe_load(f)
-        for name in self.nodes:
-            section = data.setdefault(f'/**/{name}', {}).setdefault('ros__parameters', {})
-            section.update(self.params(name))
-        if self.robots > 1:  # after the /** sections, so these win for their robot
-            for i, ns in enumerate(self.namespaces):
-                seed = self.args.seed + i
-                for name, values in (('base_sim', {'seed': seed}),
-                                     ('scripted_operator', {'seed': seed}),
-                                     ('teleop_recorder', {'session_name': self.sessions[i]})):
-                    data[f'{ns}/{name}'] = {'ros__parameters': values}
+        for run in self.runs:
+            data[run.node.full_name] = {'ros__parameters': dict(run.parameters)}
         path = self.out / 'params.yaml'
         with open(path, 'w', encoding='utf-8') as f:
             yaml.safe_dump(data, f, sort_keys=False)

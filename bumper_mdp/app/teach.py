@@ -23,24 +23,26 @@ import subprocess
 import sys
 import time
 
-from bumper_mdp.app.processes import (
-    child_env, LOCKSTEP_TIME_STEP, node_executable, NodeProcess, REMAPS, ros_arguments,
-    world_id)
+from bumper_mdp.app.processes import child_env, node_executable, NodeProcess, ros_arguments
+from bumper_mdp.app.run_spec import LOCKSTEP_TIME_STEP, render, RunSpec
 from bumper_mdp.io.errors import InputError, printable
 from bumper_mdp.io.presentations import PAYOFFS
 from bumper_mdp.sim.worlds import WORLDS
 
 #: A first session that is worth it in about ten minutes: presentations of 8 bumps.
 FIRST_SESSION_BUMPS = 8
-#: The worlds a person can teach in: those with walls to drive between.
-TEACH_WORLDS = tuple(name for name, kind in WORLDS.items() if kind.scans)
+
+
+def teach_worlds():
+    """Return the worlds a person can teach in: those with walls to drive between."""
+    return tuple(name for name, kind in WORLDS.items() if kind.scans)
 
 
 @dataclass(frozen=True)
 class TeachSettings:
     """What ``bumper-mdp teach`` was asked for."""
 
-    world: str = 'room'             # one of TEACH_WORLDS: room (kinematic), mujoco (physics)
+    world: str = 'room'             # one of teach_worlds(): room (kinematic), mujoco (physics)
     room: str = ''                  # room YAML; empty: the shipped square room
     bumps: int = FIRST_SESSION_BUMPS
     payoff: str = 'useful_path'
@@ -51,8 +53,8 @@ class TeachSettings:
 
     def check(self):
         """Refuse settings that cannot work, naming the option."""
-        if self.world not in TEACH_WORLDS:
-            raise InputError('--world', self.world, f'must be one of {list(TEACH_WORLDS)}')
+        if self.world not in teach_worlds():
+            raise InputError('--world', self.world, f'must be one of {list(teach_worlds())}')
         if WORLDS[self.world].free_running and self.speed != 1.0:
             raise InputError('--speed', self.speed, f'the {self.world} world runs at real '
                              'time, free-running as a robot: only --speed 1')
@@ -67,46 +69,42 @@ class TeachSettings:
         return self
 
 
-def node_parameters(settings, session):
+def teach_spec(settings, session):
     """
-    Return each node's parameters (``-p`` overrides) for a teaching session.
+    Return the run a teaching session starts: the keyboard teleop teaches.
 
     At ``--speed 1`` the world runs free on the wall clock, as a robot; at any other
     speed the kinematic world is lock-stepped on simulated time, so what the keys
     command is what the robot does however busy the machine is. Either way the
-    reactions close on odometry.
+    reactions close on odometry. The executor waits for the teleop's ``r`` key and
+    runs what the learner believes best (``best_strategy``), not an explored
+    strategy: the person hands the robot to what it learned.
     """
     sim = settings.speed != 1.0
-    common = {'use_sim_time': sim, 'bumps_per_presentation': settings.bumps,
-              'payoff': settings.payoff}
-    return {
-        'base_sim': dict({'world': settings.world, 'room_file': settings.room,
-                          'seed': settings.seed, 'publish_clock': sim, 'lockstep': sim,
-                          'real_time_factor': settings.speed,
-                          'bumps_per_presentation': settings.bumps},
-                         **({'time_step': LOCKSTEP_TIME_STEP} if sim else {})),
-        'cmd_vel_mux': {'use_sim_time': sim, 'lockstepped_base': sim},
-        'teleop_recorder': dict(common, session_dir=settings.session_dir,
-                                session_name=session),
-        'learner': {'checkpoint': os.path.join(settings.session_dir,
-                                               session + '.learner.json'),
-                    'payoff': settings.payoff,
-                    'world': world_id(settings.world, settings.room)},
-        'policy_executor': {'use_sim_time': sim, 'enabled': False},
-        'keyboard_teleop': dict(common, release_after=0.0, executor='policy_executor'),
-    }
+    return RunSpec(
+        operator='keyboard', world=settings.world, room_file=settings.room,
+        seed=settings.seed, use_sim_time=sim, lockstep=sim,
+        real_time_factor=settings.speed, time_step=LOCKSTEP_TIME_STEP if sim else None,
+        bumps=settings.bumps, payoff=settings.payoff, session_dir=settings.session_dir,
+        session_name=session,
+        checkpoint=os.path.join(settings.session_dir, session + '.learner.json'),
+        executor_enabled=False, executor_follows='best_strategy', release_after=0.0)
 
 
-#: The session's wiring: the launch file's, but the executor runs what the learner
-#: believes best, not an explored strategy: the person hands the robot to what it learned.
-TEACH_REMAPS = dict(REMAPS, policy_executor=dict(REMAPS['policy_executor'],
-                                                 strategy='best_strategy'))
+def session_nodes(settings, session):
+    """Return the session's nodes by name (:class:`NodeRun`), as :func:`render` gives them."""
+    return {run.executable: run for run in render(teach_spec(settings, session))}
 
 
-def teleop_command(params):
+def node_parameters(settings, session):
+    """Return each node's parameters (``-p`` overrides) for a teaching session."""
+    return {name: run.parameters for name, run in session_nodes(settings, session).items()}
+
+
+def teleop_command(teleop):
     """Return the keyboard_teleop command line of a session, wired as the launch does."""
     return [node_executable('keyboard_teleop')] + ros_arguments(
-        params['keyboard_teleop'], remaps=TEACH_REMAPS['keyboard_teleop'])
+        teleop.parameters, remaps=teleop.node.remaps)
 
 
 def run_teach(settings, out=sys.stdout):
@@ -118,7 +116,7 @@ def run_teach(settings, out=sys.stdout):
     session = settings.session or datetime.datetime.now().strftime('teach_%Y%m%d_%H%M%S')
     os.makedirs(settings.session_dir, exist_ok=True)
     logs = os.path.join(settings.session_dir, session + '.logs')
-    params = node_parameters(settings, session)
+    nodes = session_nodes(settings, session)
     procs, code = [], None
 
     def hang_up(signum, frame):  # the terminal closed: stop the nodes all the same
@@ -129,10 +127,12 @@ def run_teach(settings, out=sys.stdout):
     try:
         for name in ('base_sim', 'cmd_vel_mux', 'teleop_recorder', 'learner',
                      'policy_executor'):
-            procs.append(NodeProcess(name, logs, params[name], remaps=TEACH_REMAPS.get(name)))
+            run = nodes[name]
+            procs.append(NodeProcess(name, logs, run.parameters, remaps=run.node.remaps))
         failed = wait_started(procs)
         if failed is None:
-            teleop = subprocess.Popen(teleop_command(params), env=child_env(logs))
+            teleop = subprocess.Popen(teleop_command(nodes['keyboard_teleop']),
+                                      env=child_env(logs))
             failed = watch(teleop, procs)
             code = teleop.returncode
     finally:

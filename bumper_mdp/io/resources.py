@@ -8,6 +8,7 @@ checkout's own ``config/`` is used, so code and data come from the same tree.
 """
 
 from pathlib import Path
+from typing import Optional
 
 from bumper_mdp.io.errors import InputError
 
@@ -15,7 +16,7 @@ PACKAGE = 'bumper_mdp'
 _SOURCE = Path(__file__).resolve().parent.parent
 
 
-def _ament(function):
+def _ament(function: str) -> Path:
     try:
         from ament_index_python import packages
         return Path(getattr(packages, function)(PACKAGE))
@@ -29,7 +30,7 @@ def _ament(function):
                          'or scripts/setup-venv.sh') from None
 
 
-def _own_prefix():
+def _own_prefix() -> Optional[Path]:
     """
     Return the ament prefix this copy of the package is installed in, or None.
 
@@ -46,29 +47,29 @@ def _own_prefix():
     return None
 
 
-def _env_prefixes():
+def _env_prefixes() -> str:
     import os
     return os.environ.get('AMENT_PREFIX_PATH', '')
 
 
-def share_dir():
+def share_dir() -> Path:
     """Return the share directory: the source checkout, else the ament index's."""
     if (_SOURCE / 'package.xml').is_file() and (_SOURCE / 'config').is_dir():
         return _SOURCE
     return _ament('get_package_share_directory')
 
 
-def prefix():
+def prefix() -> Path:
     """Return the install prefix holding ``lib/bumper_mdp/<name>`` (ament index)."""
     return _ament('get_package_prefix')
 
 
-def config_dir():
+def config_dir() -> Path:
     """``config/`` of the package."""
     return share_dir() / 'config'
 
 
-def config_path(name):
+def config_path(name: str) -> Path:
     """Path of a shipped config file; InputError if it is not there."""
     path = config_dir() / name
     if not path.exists():
