@@ -81,3 +81,26 @@ def test_every_launch_argument_is_described_in_the_launch_file_and_the_docs():
     for name, _, description, _ in args:
         assert len(description) > 10, name
         assert f'| `{name}` |' in interfaces, name
+
+
+def test_the_worked_examples_of_extending_run(monkeypatch):
+    """Every Python block of docs/extending.md, in order, as one reader would type them."""
+    from bumper_mdp.app import run_spec
+    from bumper_mdp.io import presentations
+    from bumper_mdp.sim import worlds
+    for registry in (worlds.WORLDS, presentations.PAYOFF_KINDS, run_spec.ROBOT_SENSORS):
+        for key, value in list(registry.items()):  # put back as they were afterwards
+            monkeypatch.setitem(registry, key, value)
+    text = (ROOT / 'docs' / 'extending.md').read_text()
+    blocks = re.findall(r'```python\n(.*?)```', text, re.S)
+    assert len(blocks) >= 7
+    added = {'slippery': worlds.WORLDS, 'stars': presentations.PAYOFF_KINDS,
+             'bitmask': run_spec.ROBOT_SENSORS}
+    namespace = {}
+    try:
+        for block in blocks:
+            exec(compile(block, 'docs/extending.md', 'exec'), namespace)
+        assert all(name in registry for name, registry in added.items())
+    finally:
+        for name, registry in added.items():
+            registry.pop(name, None)

@@ -139,7 +139,7 @@ class RunSpec:
 
     def check(self) -> 'RunSpec':
         """Refuse a spec that cannot run, naming the field and its value."""
-        for name, value, kinds in (('robot', self.robot, ROBOTS),
+        for name, value, kinds in (('robot', self.robot, tuple(ROBOT_SENSORS)),
                                    ('sensor', self.sensor, SENSORS),
                                    ('operator', self.operator, OPERATORS),
                                    ('executor_follows', self.executor_follows,

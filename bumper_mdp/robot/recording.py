@@ -40,7 +40,7 @@ import math
 from typing import Optional
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.io.presentations import PAYOFF_KINDS, PAYOFFS, Presentation
+from bumper_mdp.io.presentations import PAYOFF_KINDS, Presentation
 from bumper_mdp.mdp.angles import wrap_angle
 from bumper_mdp.robot.reactions import classify_reaction, UNCLEAR_MARGIN
 
@@ -103,8 +103,8 @@ class PresentationCutter:
 
     def __init__(self, states, decisions, turn_angles, bumps_per_presentation=DEFAULT_BUMPS,
                  payoff='useful_path', debounce=DEFAULT_DEBOUNCE, discover=False):
-        if payoff not in PAYOFFS:
-            raise InputError('payoff', payoff, f'must be one of {list(PAYOFFS)}')
+        if payoff not in PAYOFF_KINDS:
+            raise InputError('payoff', payoff, f'must be one of {list(PAYOFF_KINDS)}')
         if bumps_per_presentation < 0:
             raise InputError('bumps_per_presentation', bumps_per_presentation,
                              'must be >= 1, or 0 for start/end by service')

@@ -5,7 +5,7 @@ from typing import Any, Optional, Protocol
 
 class World(Protocol):
     """
-    What ``base_sim`` drives: both worlds have this interface.
+    What ``base_sim`` drives: every world has this interface (docs/extending.md).
 
     Pose ``x``, ``y`` (m) and ``theta`` (rad, REP 103: x forward, counter-clockwise
     positive) in the odometry frame; ``v``, ``w`` the twist the wheels actually do.
@@ -37,3 +37,10 @@ class World(Protocol):
 
     def switch(self, new) -> None:
         """Change the world while running: a new model, a room with furniture moved."""
+
+
+class ScanningWorld(World, Protocol):
+    """A world with walls a simulated lidar sees: its kind ``scans`` (the room, physics)."""
+
+    def scan(self, rays: int, range_min: float, range_max: float) -> Any:
+        """Return the ranges of ``rays`` beams, counter-clockwise from ahead (m)."""

@@ -36,8 +36,8 @@ class WorldKind:
     definition it could not switch to (``(file, definition, drift, options)``);
     ``build`` makes the world; ``decisions`` names the decisions its reactions are
     classified into (None: it takes any turn); ``scans``: it has walls a simulated
-    lidar can see; ``free_running``: it runs on its own clock and is never
-    lock-stepped, as a robot (a physics engine).
+    lidar can see (it is a :class:`~bumper_mdp.sim.ScanningWorld`); ``free_running``:
+    it runs on its own clock and is never lock-stepped, as a robot (a physics engine).
     """
 
     name: str
