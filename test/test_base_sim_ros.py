@@ -129,6 +129,29 @@ def test_lockstep_steps_once_per_command_and_steps_anyway_after_its_timeout(ros_
     assert all(b - a == pytest.approx(0.05) for a, b in zip(t, t[1:]))
 
 
+def test_a_paused_world_and_its_clock_stand_still_until_it_is_started(ros_node, nodes):
+    """What a run does to start simulated time only once every node is connected."""
+    from geometry_msgs.msg import Twist
+    from ros_harness import set_parameter
+    w = Watch(ros_node, 'paused')
+    pub = ros_node.create_publisher(Twist, '/paused/cmd_vel', 10)
+    sim = nodes('base_sim', {'publish_clock': True, 'time_step': 0.05, 'paused': True,
+                             'real_time_factor': 100.0, 'lockstep': True,
+                             'lockstep_timeout': 0.05}, remaps={'__ns': '/paused'})
+    assert spin_until(ros_node, lambda: pub.get_subscription_count() >= 1, 20), sim.output()
+    cmd = Twist()
+    cmd.linear.x = 0.2
+    for _ in range(20):  # commands while paused move nothing
+        pub.publish(cmd)
+        spin_for(ros_node, 0.05)
+    assert w.clock == [] and all(o.pose.pose.position.x == w.odom[0].pose.pose.position.x
+                                 for o in w.odom), sim.output()
+    assert set_parameter(ros_node, '/paused/base_sim', 'paused', False).successful
+    assert spin_until(ros_node, lambda: len(w.clock) >= 5, 10), sim.output()
+    t = [c.clock.sec + c.clock.nanosec * 1e-9 for c in w.clock]
+    assert t[0] == pytest.approx(0.05)  # from where it stood: no time made up for
+
+
 def test_markers_at_most_once_per_wall_second_whatever_the_speed_up(ros_node, nodes):
     from visualization_msgs.msg import MarkerArray
     from bumper_mdp.nodes.common import LATCHED_QOS

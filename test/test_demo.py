@@ -6,6 +6,7 @@ import pytest
 
 from bumper_mdp.app.cli import build_parser, main as cli
 from bumper_mdp.app.demo import Demo
+from bumper_mdp.app.demo_args import demo_options
 from bumper_mdp.nodes.demo_monitor import Monitor
 
 
@@ -35,13 +36,18 @@ class LateMonitor(SimpleNamespace):
     active = Monitor.active  # and the first robot's executor's strategy
 
 
+def demo_of(tmp_path, *argv):
+    """The demo of a ``bumper-mdp demo`` line."""
+    return Demo(demo_options(build_parser().parse_args(['demo', '--out', str(tmp_path),
+                                                        *argv])))
+
+
 def markov_demo(tmp_path):
-    args = build_parser().parse_args(['demo', '--world', 'markov', '--out', str(tmp_path)])
-    return Demo(args)
+    return demo_of(tmp_path, '--world', 'markov')
 
 
 def discovering_demo(tmp_path):
-    return Demo(build_parser().parse_args(['demo', '--discover', '--out', str(tmp_path)]))
+    return demo_of(tmp_path, '--discover')
 
 
 def monitor(demo, **heard):
@@ -106,7 +112,7 @@ def test_discovering_phase_2_opens_with_the_turns_the_executor_took_from_the_lea
 
 def test_the_mux_trusts_promises_only_when_the_demo_lock_steps(tmp_path):
     def mux(*args):
-        demo = Demo(build_parser().parse_args(['demo', '--out', str(tmp_path)] + list(args)))
+        demo = demo_of(tmp_path, *args)
         return demo.parameters('cmd_vel_mux').get('lockstepped_base', False)
     assert mux() and not mux('--no-lockstep') and not mux('--world', 'mujoco')
 

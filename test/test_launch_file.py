@@ -225,7 +225,9 @@ def test_rcl_lets_the_launch_dict_beat_the_file_so_only_given_arguments_go_in(tm
 def demo_of(tmp_path, argv):
     from bumper_mdp.app.cli import build_parser
     from bumper_mdp.app.demo import Demo
-    return Demo(build_parser().parse_args(['demo', '--out', str(tmp_path)] + argv))
+    from bumper_mdp.app.demo_args import demo_options
+    return Demo(demo_options(build_parser().parse_args(['demo', '--out', str(tmp_path)] +
+                                                       argv)))
 
 
 DEMOS = [[], ['--robots', '2', '--sensor', 'scan'], ['--discover', '--seed', '3'],

@@ -107,13 +107,13 @@ def test_a_new_world_kind_is_one_registry_line_for_the_demo_and_teach(new_world,
     """A world registered beside the others: every front end takes it, no other edit."""
     from bumper_mdp.app.cli import build_parser
     from bumper_mdp.app.demo import Demo
+    from bumper_mdp.app.demo_args import DemoOptions
     from bumper_mdp.app.teach import node_parameters, TeachSettings
     assert world_id(new_world).startswith(f'{new_world}:corridor@')
     nodes = by_key(RunSpec(world=new_world, sensor='scan'))
     assert nodes['base_sim']['world'] == new_world and 'scan_bumper' in nodes
     assert nodes['learner']['world'].startswith(f'{new_world}:corridor@')
-    demo = Demo(build_parser().parse_args(['demo', '--world', new_world, '--out',
-                                           str(tmp_path)]))
+    demo = Demo(DemoOptions(world=new_world, out=str(tmp_path)))
     assert demo.parameters('base_sim')['world'] == new_world and demo.bumps == 8
     args = build_parser().parse_args(['teach', '--world', new_world])
     settings = TeachSettings(world=args.world, session_dir=str(tmp_path)).check()

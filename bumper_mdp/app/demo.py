@@ -33,6 +33,7 @@ from typing import Optional
 
 import numpy as np
 
+from bumper_mdp.app.demo_args import demo_options, DemoOptions
 from bumper_mdp.app.processes import child_env, NodeProcess
 from bumper_mdp.app.run_spec import file_parameters, LOCKSTEP_TIME_STEP, render, RunSpec
 from bumper_mdp.app.report import per_bump
@@ -152,7 +153,7 @@ class DemoError(RuntimeError):
 class Demo:
     """Start the nodes, switch phases, collect the figures, stop the nodes."""
 
-    def __init__(self, args):
+    def __init__(self, args: DemoOptions):
         self.args = args
         self.world = args.world
         d = demo_defaults(self.world)
@@ -202,6 +203,7 @@ class Demo:
             drift_file=self.drift or '', drift_at=self.drift_at, use_sim_time=True,
             real_time_factor=self.rtf, lockstep=self.lockstep,
             lockstep_timeout=self.lockstep_timeout, time_step=LOCKSTEP_TIME_STEP,
+            paused=True,
             seed=args.seed, bumps=self.bumps, session_dir=str(self.out),
             session_name='demo', discover=self.discover,
             checkpoint=str(self.out / 'learner_checkpoint.json'),
@@ -287,6 +289,9 @@ class Demo:
             rclpy.init()
             mon = Monitor(self.model, self.namespaces)
             self.wait_connected(mon)
+            self.wait_graph(mon)
+            for ns in self.namespaces:  # every node is up and connected: time starts
+                mon.set_flag(f'{ns}/base_sim'.lstrip('/'), 'paused', False)
             wall0 = time.monotonic()
             shown, last = self.phase(mon, 1, self.taught_enough(mon), self.teach)
             switch = mon.mark_switch(self.sessions)
@@ -400,6 +405,35 @@ class Demo:
             mon.spin_once()
             self.check_alive()
         raise DemoError(f'the nodes did not connect within {timeout:.0f} s')
+
+    def wait_graph(self, mon, timeout=30.0, still=0.5):
+        """
+        Wait until every node of the run is up and the graph stood still ``still`` s.
+
+        base_sim starts paused: simulated time starts only once every node is there
+        and the topics between them no longer change (the links have been made), so a
+        seeded run starts the same way whatever start-up took.
+        """
+        wanted = {spec.full_name for spec in self.graph}
+        deadline = time.monotonic() + timeout
+        last, since = None, time.monotonic()
+        while time.monotonic() < deadline:
+            mon.spin_once()
+            self.check_alive()
+            have = {f"{ns.rstrip('/')}/{name}" for name, ns in
+                    mon.get_node_names_and_namespaces()}
+            graph = tuple(sorted(
+                (topic, tuple(sorted((i.node_namespace, i.node_name) for i in
+                                     mon.get_publishers_info_by_topic(topic))),
+                 tuple(sorted((i.node_namespace, i.node_name) for i in
+                              mon.get_subscriptions_info_by_topic(topic))))
+                for topic, _ in mon.get_topic_names_and_types()))
+            if graph != last or not wanted <= have:
+                last, since = graph, time.monotonic()
+            elif time.monotonic() - since >= still:
+                return
+        raise DemoError(f'the nodes did not all come up within {timeout:.0f} s: missing '
+                        + ', '.join(sorted(wanted - have)))
 
     def phase(self, mon, n, done, total):
         print(f'phase {n}: ' + (f'scripted_operator teaches until the learner is confident '
@@ -527,7 +561,8 @@ class Demo:
 
 
 def run_demo(args):
-    """``bumper-mdp demo``: returns the exit code."""
+    """``bumper-mdp demo``: returns the exit code (``args``: its parsed line)."""
+    args = demo_options(args)
     demo = Demo(args)
     s = demo.main()
     print('\nsummary')

@@ -68,6 +68,7 @@ PARAMETERS: Dict[str, Tuple[Tuple[str, ...], str]] = {
     'real_time_factor': (('base_sim',), 'real_time_factor'),
     'lockstep': (('base_sim',), 'lockstep'),
     'lockstep_timeout': (('base_sim',), 'lockstep_timeout'),
+    'paused': (('base_sim',), 'paused'),
     'time_step': (('base_sim',), 'time_step'),
     'bumps': (COUNTS_BUMPS, 'bumps_per_presentation'),
     'payoff': (('teleop_recorder', 'learner', 'keyboard_teleop'), 'payoff'),
@@ -114,6 +115,7 @@ class RunSpec:
     real_time_factor: Optional[float] = None
     lockstep: Optional[bool] = None
     lockstep_timeout: Optional[float] = None
+    paused: Optional[bool] = None   # base_sim starts paused: the run starts it
     time_step: Optional[float] = None
     seed: Optional[int] = None
     # presentations

@@ -24,15 +24,14 @@ def one_fleet(robots, presentations, seed=0):
     """Run ``robots`` robots until ``presentations`` are learned; returns the figures."""
     import rclpy
     from bumper_mdp.app.demo import Demo
-    from bumper_mdp.app.demo_args import demo_args
+    from bumper_mdp.app.demo_args import DemoOptions
     from bumper_mdp.app.processes import child_env
     from bumper_mdp.nodes.demo_monitor import Monitor
     with tempfile.TemporaryDirectory() as out:
-        args = demo_args([
-            '--world', 'markov', '--model', str(config_path('paper_table1.yaml')),
-            '--teach', str(presentations), '--run', '1', '--bumps', str(BUMPS),
-            '--rtf', str(RTF), '--seed', str(seed), '--out', out, '--robots', str(robots),
-            '--exploration', 'none'])
+        args = DemoOptions(
+            world='markov', model=str(config_path('paper_table1.yaml')), teach=presentations,
+            run=1, bumps=BUMPS, rtf=RTF, seed=seed, out=out, robots=robots,
+            exploration='none')
         demo = Demo(args)
         os.environ.update(child_env(out))
         rclpy.init()

@@ -26,23 +26,23 @@ import os
 from pathlib import Path
 import tempfile
 import time
-from typing import List, Tuple
+from typing import Any, Dict, Tuple
 
 import numpy as np
 
 
-#: The modes compared: label and the demo's extra arguments.
-MODES: Tuple[Tuple[str, List[str]], ...] = (
-    ('horizon', []), ('fixed tick', ['--no-horizon']),
-    ('fixed, waits', ['--no-horizon', '--lockstep-timeout', '0.5']))
+#: The modes compared: label and the demo's options that make it.
+MODES: Tuple[Tuple[str, Dict[str, Any]], ...] = (
+    ('horizon', {}), ('fixed tick', {'horizon': False}),
+    ('fixed, waits', {'horizon': False, 'lockstep_timeout': 0.5}))
 
 
 def one_demo(world, seed, extra):
     """Run one demo quietly; return its summary with the whole run's wall time."""
     from bumper_mdp.app.demo import Demo
-    from bumper_mdp.app.demo_args import demo_args
+    from bumper_mdp.app.demo_args import DemoOptions
     with tempfile.TemporaryDirectory() as out:
-        args = demo_args(['--world', world, '--seed', str(seed), '--out', out] + extra)
+        args = DemoOptions(world=world, seed=seed, out=out, **extra)
         t0 = time.monotonic()
         with contextlib.redirect_stdout(io.StringIO()):
             summary = Demo(args).main()

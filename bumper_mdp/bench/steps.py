@@ -138,7 +138,7 @@ def room(quick=False):
     claims = {mode: [] for mode in ('use', 'ignore')}
     for mode in ('use', 'ignore'):
         for seed in range(1, 4 if quick else 7):
-            s = one_demo('room', seed, ['--step-payoffs', mode])
+            s = one_demo('room', seed, {'step_payoffs': mode})
             right = tuple(k - 1 for k in s['strategy_index']) == best \
                 if s['strategy_index'] else False
             print(f'    {mode:6s} seed {seed}: phase 1 {s["presentations"]:2d} presentations, '

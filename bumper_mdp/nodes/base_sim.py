@@ -40,6 +40,9 @@ with no command for ``lockstep_timeout`` wall seconds it steps anyway. At a high
 ``real_time_factor`` a free-running world outruns busy controllers: their clock
 jumps, a manoeuvre's turn falls between two of its ticks, commands queue up and are
 overwritten; lock-stepped, every manoeuvre is driven as commanded.
+Paused (``paused``, writable): the world does not step and its clock stands still,
+as a simulator paused; a run that must start only once every node is up and
+connected starts it paused and sets ``paused`` false then (``bumper-mdp demo``).
 Command horizons (lockstep only): ``cmd_vel_horizon`` (geometry_msgs/TwistStamped)
 is a controller's promise that the command ``twist`` holds until ``header.stamp``
 (the end of a manoeuvre's segment, or a bounded stretch of cruising). A command on
@@ -135,6 +138,8 @@ PARAMETERS = (
     Param('lockstep_timeout', 0.05, 'lockstep: step anyway after this long without a '
           'command (wall s)', writable=True, float_range=(0.0, 60.0),
           attr='lockstep_timeout'),
+    Param('paused', False, "the world stands still and so does its clock (as a simulator's "
+          'pause); set false to start it', writable=True),
     Param('enable_stamped_cmd_vel', False, 'subscribe cmd_vel as TwistStamped',
           attr='stamped'),
     # a real base saturates its wheels; an absurd command must not stall the steps
@@ -175,7 +180,9 @@ class BaseSim(Node):
 
     def __init__(self, **kwargs):
         super().__init__('base_sim', **kwargs)
-        values = declare_params(self, PARAMETERS)
+        values = declare_params(self, PARAMETERS, apply=lambda name: {
+            'paused': self.set_paused}.get(name))
+        self.paused = values['paused']
         self.scan_limits = (values['scan_range_min'], values['scan_range_max'])
         self.drift_bump = values['bumps_per_presentation'] * values['drift_at_presentation']
         self.kind = WORLDS[self.world_kind]
@@ -265,7 +272,8 @@ class BaseSim(Node):
         self.world.command(v, w)
         if self.lockstep and self.sim_time is not None:
             self._commanded = True
-            if time.monotonic() >= max(self._pace_until, self._last_step + self.period):
+            if not self.paused and \
+                    time.monotonic() >= max(self._pace_until, self._last_step + self.period):
                 self.step()  # at once: the controller is waiting for the next tick
 
     def on_horizon(self, msg):
@@ -327,8 +335,25 @@ class BaseSim(Node):
         self.get_logger().info(response.message)
         return response
 
+    def set_paused(self, paused):
+        """
+        Pause the world, or go on from where it stood.
+
+        Going on, it steps at once (lock-stepped, nothing would command before the
+        clock moves) and a free-running world does not make up for the pause.
+        """
+        if self.paused and not paused:
+            wall = time.monotonic()
+            factor = self.rtf if self.sim_time is not None else 1.0
+            self._wall_start = wall - self._steps * self.dt / factor
+            self._pace_until = self._last_step = wall
+            self._commanded = True
+        self.paused = bool(paused)
+
     def step(self):
         """Advance the world: free-running on the wall clock, or paced on sim time."""
+        if self.paused:
+            return
         if self.sim_time is None or self.kind.free_running:
             self.free_run()
             return

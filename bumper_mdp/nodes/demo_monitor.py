@@ -165,15 +165,19 @@ class Monitor(Node):
 
     def set_enabled(self, node, value, timeout=10.0):
         """Set ``enabled`` on another node through its parameter service."""
+        self.set_flag(node, 'enabled', value, timeout)
+
+    def set_flag(self, node, name, value, timeout=10.0):
+        """Set the bool parameter ``name`` of another node through its parameter service."""
         client = self.create_client(SetParameters, f'{node}/set_parameters')
         if not client.wait_for_service(timeout_sec=timeout):
             raise RuntimeError(f'{node} has no parameter service')
         req = SetParameters.Request(parameters=[Parameter(
-            name='enabled', value=ParameterValue(type=ParameterType.PARAMETER_BOOL,
-                                                 bool_value=value))])
+            name=name, value=ParameterValue(type=ParameterType.PARAMETER_BOOL,
+                                            bool_value=value))])
         future = client.call_async(req)
         rclpy.spin_until_future_complete(self, future, timeout_sec=timeout)
         result = future.result()
         if result is None or not result.results[0].successful:
-            raise RuntimeError(f'could not set {node}.enabled={value}')
+            raise RuntimeError(f'could not set {node}.{name}={value}')
         self.destroy_client(client)
