@@ -15,7 +15,7 @@ def stepped(make_node, late, **params):
     sim._pace_until -= late
     sim.cmd, sim.cmd_time = (0.25, 0.0), sim.now().nanoseconds * 1e-9
     sim.world.command(0.25, 0.0)
-    sim.timeout = 0.0  # the command never goes stale here
+    sim.settings.cmd_vel_timeout = 0.0  # the command never goes stale here
     sim.step()
     return sim, before, abs(sim.world.x - x0)
 
@@ -23,23 +23,25 @@ def stepped(make_node, late, **params):
 def test_on_the_system_clock_a_late_timer_is_made_up_for(make_node):
     """Teaching at real time once gave 15.8 Hz odometry of 20: the world fell behind."""
     sim, _, moved = stepped(make_node, 0.5)
-    assert sim._steps == pytest.approx(0.5 / sim.dt, abs=1)  # 25 steps of 0.02 s
+    assert sim._steps == pytest.approx(0.5 / sim.settings.time_step, abs=1)  # 25 of 0.02 s
     assert moved == pytest.approx(0.25 * 0.5, rel=0.1)
 
 
 def test_a_physics_world_keeps_its_pace_on_sim_time_and_a_kinematic_one_slows(make_node):
     sim, before, _ = stepped(make_node, 0.3, world='mujoco', publish_clock=True,
                              real_time_factor=2.0)
-    assert sim.sim_time - before == pytest.approx(0.6, abs=sim.dt)  # 2x the 0.3 s late
+    dt = sim.settings.time_step
+    assert sim.sim_time - before == pytest.approx(0.6, abs=dt)  # 2x the 0.3 s late
     sim, before, _ = stepped(make_node, 0.3, world='room', publish_clock=True,
                              real_time_factor=2.0)
-    assert sim.sim_time - before == pytest.approx(sim.dt)  # one step: it slows instead
+    assert sim.sim_time - before == pytest.approx(dt)  # one step: it slows instead
 
 
 def test_far_behind_it_skips_and_counts_what_it_skipped(make_node):
     sim, _, _ = stepped(make_node, MAX_CATCH_UP + 2.0)
-    assert sim._steps - sim._skipped == int(MAX_CATCH_UP / sim.dt)
-    assert sim._skipped * sim.dt == pytest.approx(2.0, abs=2 * sim.dt)
+    dt = sim.settings.time_step
+    assert sim._steps - sim._skipped == int(MAX_CATCH_UP / dt)
+    assert sim._skipped * dt == pytest.approx(2.0, abs=2 * dt)
 
 
 def test_a_command_from_before_the_clock_jumped_back_has_expired(make_node):
@@ -52,5 +54,5 @@ def test_a_command_from_before_the_clock_jumped_back_has_expired(make_node):
     sim.advance(now)
     assert sim.world.x == x0  # expired: it stands
     sim.cmd_time = now
-    sim.advance(now + sim.dt)
+    sim.advance(now + sim.settings.time_step)
     assert sim.world.x > x0   # a fresh one drives

@@ -1,45 +1,81 @@
 """What the nodes share: a parameter spec declared on a real rclpy node."""
 
+from dataclasses import dataclass
+
 import pytest
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from bumper_mdp.nodes.common import declare_params, Param
+from bumper_mdp.nodes.common import declare_params, declare_settings, Param
 
-SPEC = (Param('speed', 0.25, 'cruise speed (m/s)', writable=True, float_range=(0.0, 2.0),
-              attr='v'),
-        Param('frame', 'odom', 'odometry frame', attr='frame_odom'),
+SPEC = (Param('speed', 0.25, 'cruise speed (m/s)', writable=True, float_range=(0.0, 2.0)),
+        Param('frame', 'odom', 'odometry frame'),
         Param('mode', 'a', 'a mode', writable=True, choices=('a', 'b')),
-        Param('count', 3, 'a count', int_range=(1, 10)))
+        Param('topics.teleop.count', 3, 'a count', int_range=(1, 10)))
+
+
+@dataclass
+class SpecSettings:
+    speed: float
+    frame: str
+    mode: str
+    topics_teleop_count: int
+    fixed: bool = True  # a setting of this kind of node, with no parameter
 
 
 class Spec(Node):
     def __init__(self, **kwargs):
         super().__init__('spec', **kwargs)
         self.modes = []
-        self.values = declare_params(self, SPEC, apply=lambda name: (
-            self.modes.append if name == 'mode' else None))
+        self.settings = declare_settings(self, SpecSettings, SPEC, apply=lambda name: (
+            self.seen if name == 'mode' else None))
+
+    def seen(self, mode):
+        self.modes.append((mode, self.settings.mode))  # the new one, and the one before
 
 
-def test_a_spec_declares_keeps_and_applies_its_parameters(make_node):
+def test_a_spec_declares_its_parameters_as_a_typed_record_a_set_updates(make_node):
     node = make_node(Spec, speed=0.5)
-    assert node.values == {'speed': 0.5, 'frame': 'odom', 'mode': 'a', 'count': 3}
-    assert (node.v, node.frame_odom) == (0.5, 'odom') and not hasattr(node, 'count')
+    s = node.settings
+    assert (s.speed, s.frame, s.mode, s.topics_teleop_count, s.fixed) == (
+        0.5, 'odom', 'a', 3, True)
     d = node.describe_parameter('speed')
     assert d.description == 'cruise speed (m/s)' and not d.read_only
     assert d.floating_point_range[0].to_value == 2.0
     assert node.describe_parameter('frame').read_only
-    assert node.describe_parameter('count').integer_range[0].to_value == 10
+    assert node.describe_parameter('topics.teleop.count').integer_range[0].to_value == 10
     assert node.set_parameters([Parameter('speed', value=1.5)])[0].successful
-    assert node.v == 1.5  # a writable one with an attribute sets it again
+    assert node.settings.speed == 1.5  # a writable one: its field follows
     assert node.set_parameters([Parameter('mode', value='b')])[0].successful
-    assert node.modes == ['b']  # its own setter instead
+    assert node.modes == [('b', 'a')] and node.settings.mode == 'b'  # its setter first
     result = node.set_parameters([Parameter('mode', value='c')])[0]
-    assert not result.successful and 'mode' in result.reason and node.modes == ['b']
+    assert not result.successful and 'mode' in result.reason and node.settings.mode == 'b'
     assert not node.set_parameters([Parameter('frame', value='map')])[0].successful
+    assert node.settings.frame == 'odom'
 
 
-def test_a_writable_parameter_without_attribute_or_setter_is_refused_at_declaration(
+def test_settings_and_parameters_that_differ_are_refused_at_declaration(make_node):
+    @dataclass
+    class Short:
+        speed: float
+
+    class Bad(Node):
+        def __init__(self, **kwargs):
+            super().__init__('bad', **kwargs)
+            declare_settings(self, Short, SPEC)
+    with pytest.raises(TypeError, match=r"Short: fields and parameters differ: \['frame'"):
+        make_node(Bad)
+
+
+def test_plain_values_by_name_for_a_node_that_keeps_none(make_node):
+    class Plain(Node):
+        def __init__(self, **kwargs):
+            super().__init__('plain', **kwargs)
+            self.values = declare_params(self, SPEC[1:2] + SPEC[3:])
+    assert make_node(Plain).values == {'frame': 'odom', 'topics.teleop.count': 3}
+
+
+def test_a_writable_parameter_without_a_setter_is_refused_at_declaration(
         make_node):
     class Bad(Node):
         def __init__(self, **kwargs):

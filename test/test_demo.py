@@ -37,7 +37,7 @@ class LateMonitor(SimpleNamespace):
 
 
 def demo_of(tmp_path, *argv):
-    """The demo of a ``bumper-mdp demo`` line."""
+    """Return the demo of a ``bumper-mdp demo`` line."""
     return Demo(demo_options(build_parser().parse_args(['demo', '--out', str(tmp_path),
                                                         *argv])))
 

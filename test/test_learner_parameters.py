@@ -3,8 +3,7 @@
 import pytest
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.nodes.learner_parameters import (
-    CHOICE_ATTRIBUTES, CHOICES, LEARNING, learner_settings, NODE)
+from bumper_mdp.nodes.learner_parameters import CHOICES, LEARNING, learner_settings, NODE
 from bumper_mdp.robot.learning import LearnerSettings, OnlineLearner
 from conftest import NAMES, Said
 
@@ -22,11 +21,12 @@ def test_the_default_settings_are_the_ros_free_learners():
     assert s.space is None  # discover is off by default
 
 
-def test_every_writable_choice_sets_an_attribute_the_online_learner_has():
+def test_every_writable_choice_is_a_choice_of_the_online_learner_with_its_default():
     learner = OnlineLearner(LearnerSettings(*NAMES), Said())
+    assert [p.name for p in CHOICES] == list(vars(learner.choices))
     for p in CHOICES:
         assert p.writable
-        assert getattr(learner, CHOICE_ATTRIBUTES.get(p.name, p.name)) == p.default, p.name
+        assert getattr(learner.choices, p.name) == p.default, p.name
     names = [p.name for p in (*LEARNING, *CHOICES, *NODE)]
     assert len(names) == len(set(names))  # one home each
     assert not any(p.writable for p in LEARNING)

@@ -27,14 +27,14 @@ def test_what_holds_the_strategy_back_is_named_and_follows_the_settings(table1):
     core, _ = learner(table1)
     assert core.held_back() == 'nothing learned yet'
     core.take(obj(Presentation((0, 1, 0, 1), (1, 0, 0), 120.0), table1, 0))  # never 2 in 2
-    core.exploration = 'none'
+    core.choices.exploration = 'none'
     assert core.held_back() == 'no identifiable strategy yet'
-    core.require_identifiable = False
+    core.choices.require_identifiable = False
     assert core.held_back() is None
-    core.publish_when, core.threshold = 'confident', 1.0
+    core.choices.publish_when, core.choices.confidence_threshold = 'confident', 1.0
     core.update_belief()
     assert core.held_back() == 'not confident enough yet'
-    core.exploration = 'thompson'  # exploring, it need not be identifiable: confidence still
+    core.choices.exploration = 'thompson'  # exploring, need not be identifiable: confidence still
     assert core.held_back() == 'not confident enough yet'
 
 
@@ -118,7 +118,7 @@ def test_diagnostics_say_what_discovery_tried(table1):
 def test_an_update_gives_what_is_new_to_publish_once(table1):
     from bumper_mdp.mdp.model import describe_strategy
     core, log = learner(table1)
-    core.exploration = 'none'
+    core.choices.exploration = 'none'
     ps = simulate(table1, 3, 30, np.random.default_rng(16))
     core.take(obj(ps[0], table1, 0))
     held = core.update()  # not identifiable yet: the optimum is new, nothing runs
@@ -137,7 +137,7 @@ def test_an_update_gives_what_is_new_to_publish_once(table1):
     assert again.best is None and again.strategy is None  # the same: not again
     assert core.update(force=True).strategy == core.running  # unless asked for
     # held back, nothing is run, however it is asked
-    core.publish_when, core.threshold = 'confident', 1.0
+    core.choices.publish_when, core.choices.confidence_threshold = 'confident', 1.0
     core.running = None
     assert core.update(force=True).strategy is None and core.running is None
     core.forget()

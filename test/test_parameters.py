@@ -50,15 +50,15 @@ def test_driver_speeds_angles_and_enabled_apply_at_once(make_node):
     for name, value in (('forward_speed', 0.4), ('backup_speed', 0.3),
                         ('backup_duration', 0.7), ('turn_rate', 3.0)):
         assert set_param(ex, name, value).successful
-        assert getattr(ex, name) == value
+        assert getattr(ex.settings, name) == value
     assert set_param(ex, 'turn_angles', [0.5, -1.0]).successful
     assert ex.turn_angles == [0.5, -1.0]
-    assert set_param(ex, 'enabled', False).successful and ex.enabled is False
+    assert set_param(ex, 'enabled', False).successful and ex.settings.enabled is False
     # a request with one bad value applies none of its values
     result = ex.set_parameters_atomically([Parameter('forward_speed', value=0.1),
                                            Parameter('turn_angles', value=[0.5, 0.5])])
     assert not result.successful and 'turn_angles[1]' in result.reason
-    assert ex.forward_speed == 0.4
+    assert ex.settings.forward_speed == 0.4
 
 
 @pytest.mark.parametrize('angles, field', [([math.nan, 0.0], 'turn_angles[0]'),
@@ -91,10 +91,12 @@ def test_base_sim_seed_timeout_and_repeat(make_node):
     assert not result.successful  # out of range: the next ~/reset would have raised
     assert set_param(sim, 'seed', 7).successful
     sim.reset_world()
-    assert sim.seed == 7
-    assert set_param(sim, 'cmd_vel_timeout', 2.5).successful and sim.timeout == 2.5
-    assert set_param(sim, 'bump_repeat', 0.0).successful and sim.repeat == 0.0
-    assert set_param(sim, 'lockstep_timeout', 0.2).successful and sim.lockstep_timeout == 0.2
+    s = sim.settings  # typed, and what a set made it
+    assert s.seed == 7
+    assert set_param(sim, 'cmd_vel_timeout', 2.5).successful and s.cmd_vel_timeout == 2.5
+    assert set_param(sim, 'bump_repeat', 0.0).successful and s.bump_repeat == 0.0
+    assert set_param(sim, 'lockstep_timeout', 0.2).successful and s.lockstep_timeout == 0.2
+    assert not set_param(sim, 'bump_repeat', -1.0).successful and s.bump_repeat == 0.0
     assert not set_param(sim, 'lockstep', True).successful  # read-only: fixed at start
 
 
@@ -250,7 +252,7 @@ def test_keyboard_teleop_lets_go_after_release_after_and_shows_who_drives(make_n
     teleop.on_key('h')                       # not a driving key: still let go
     assert teleop.idle_command() is None
     teleop.on_key('i')
-    assert teleop.idle_command() == (teleop.forward_speed, 0.0)
+    assert teleop.idle_command() == (teleop.settings.forward_speed, 0.0)
     assert teleop.choose(1) is None and teleop.view.waiting == 1  # a bump waits for you
     time.sleep(0.2)                          # on screen, then seen
     teleop.on_key('2')                       # react: the manoeuvre runs, still yours

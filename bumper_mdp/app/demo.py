@@ -29,7 +29,7 @@ import os
 from pathlib import Path
 import threading
 import time
-from typing import Optional
+from typing import Dict, Optional
 
 import numpy as np
 
@@ -222,7 +222,7 @@ class Demo:
                                                          for i in range(self.robots)]
         self.sessions = [run.parameters['session_name'] for run in self.runs
                          if run.executable == 'teleop_recorder']
-        self.procs = {}
+        self.procs: Dict[str, NodeProcess] = {}
 
     def parameters(self, key):
         """Return what the demo gives the node ``key`` (``robot1/base_sim``, ``learner``)."""

@@ -91,7 +91,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.resources import config_path
 from bumper_mdp.nodes.common import (
-    declare_manoeuvre, declare_params, EVENTS_QOS, LATCHED_QOS, Param, run, STREAM_QOS,
+    declare_manoeuvre, declare_settings, EVENTS_QOS, LATCHED_QOS, Param, run, STREAM_QOS,
     subscribe, WHOLE_STREAM_QOS)
 from bumper_mdp.nodes.messages import set_yaw
 from bumper_mdp.robot.mux import MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED
@@ -107,64 +107,91 @@ MAX_CATCH_UP = 1.0
 
 #: Its parameters (``turn_angles`` too in the markov world: ``declare_manoeuvre``).
 PARAMETERS = (
-    Param('world', 'room', 'simulated world', choices=tuple(WORLDS), attr='world_kind'),
+    Param('world', 'room', 'simulated world', choices=tuple(WORLDS)),
     Param('room_file', '', 'room YAML (empty: the shipped config/rooms/square.yaml)'),
     Param('model_file', '', 'model YAML for the markov world (empty: the paper Table 1)'),
     # read by reset_world, so ~/reset uses the new one
     Param('seed', 0, 'random seed; applied by ~/reset', writable=True,
-          int_range=(0, 2**31 - 1), attr='seed'),
-    Param('time_step', 0.02, 'simulated seconds per step', float_range=(1e-4, 1.0),
-          attr='dt'),
-    Param('publish_clock', False, 'publish /clock and run on simulated time',
-          attr='publish_clock'),
+          int_range=(0, 2**31 - 1)),
+    Param('time_step', 0.02, 'simulated seconds per step', float_range=(1e-4, 1.0)),
+    Param('publish_clock', False, 'publish /clock and run on simulated time'),
     Param('real_time_factor', 1.0, 'simulated seconds per wall second (with publish_clock)',
-          float_range=(0.01, 10000.0), attr='rtf'),
-    Param('odom_rate', 20.0, 'odometry rate, Hz of sim time', float_range=(0.1, 1000.0),
-          attr='odom_rate'),
+          float_range=(0.01, 10000.0)),
+    Param('odom_rate', 20.0, 'odometry rate, Hz of sim time', float_range=(0.1, 1000.0)),
     Param('cmd_vel_timeout', 0.5, 'stop when cmd_vel is silent this long (s; 0: never, as '
-          'a twist_mux timeout of 0)', writable=True, float_range=(0.0, 60.0),
-          attr='timeout'),
-    Param('robot_radius', 0.17, 'robot disc radius (m)', float_range=(0.01, 2.0),
-          attr='radius'),
+          'a twist_mux timeout of 0)', writable=True, float_range=(0.0, 60.0)),
+    Param('robot_radius', 0.17, 'robot disc radius (m)', float_range=(0.01, 2.0)),
     Param('metres_per_payoff', 1.0, 'markov world: forward travel per payoff unit (m)',
-          float_range=(1e-6, 1e6), attr='metres_per_payoff'),
+          float_range=(1e-6, 1e6)),
     Param('bump_repeat', 2.0, 'repeat the bump event while the robot keeps pushing forward '
-          'this long (s, 0: never)', writable=True, float_range=(0.0, 600.0), attr='repeat'),
+          'this long (s, 0: never)', writable=True, float_range=(0.0, 600.0)),
     Param('bump_debounce', DEFAULT_DEBOUNCE, 'a contact within this long after the bumper '
           'was released is the same contact, no new bump (s, 0: every contact is a bump)',
-          writable=True, float_range=(0.0, 10.0), attr='debounce'),
+          writable=True, float_range=(0.0, 10.0)),
     Param('lockstep', False, 'with publish_clock: one time step per cmd_vel message (see '
-          'lockstep_timeout)', attr='lockstep'),
+          'lockstep_timeout)'),
     Param('lockstep_timeout', 0.05, 'lockstep: step anyway after this long without a '
-          'command (wall s)', writable=True, float_range=(0.0, 60.0),
-          attr='lockstep_timeout'),
+          'command (wall s)', writable=True, float_range=(0.0, 60.0)),
     Param('paused', False, "the world stands still and so does its clock (as a simulator's "
           'pause); set false to start it', writable=True),
-    Param('enable_stamped_cmd_vel', False, 'subscribe cmd_vel as TwistStamped',
-          attr='stamped'),
+    Param('enable_stamped_cmd_vel', False, 'subscribe cmd_vel as TwistStamped'),
     # a real base saturates its wheels; an absurd command must not stall the steps
     Param('max_linear_speed', MAX_LINEAR_SPEED, 'commands are clipped to this speed (m/s)',
-          float_range=(0.01, 10.0), attr='max_v'),
+          float_range=(0.01, 10.0)),
     Param('max_angular_speed', MAX_ANGULAR_SPEED, 'commands are clipped to this turn rate '
-          '(rad/s)', float_range=(0.01, 100.0), attr='max_w'),
+          '(rad/s)', float_range=(0.01, 100.0)),
     Param('scan_rate', 5.0, 'room world: laser scans per second of sim time (0: none)',
-          float_range=(0.0, 100.0), attr='scan_rate'),
-    Param('scan_rays', 360, 'beams per scan', int_range=(1, 100_000), attr='scan_rays'),
+          float_range=(0.0, 100.0)),
+    Param('scan_rays', 360, 'beams per scan', int_range=(1, 100_000)),
     Param('scan_range_min', 0.12, 'nearest range read (m)', float_range=(0.0, 100.0)),
     Param('scan_range_max', 3.5, 'farthest range read (m)', float_range=(0.01, 1000.0)),
-    Param('scan_frame', 'base_scan', 'laser frame (at the robot centre, axes as base_link)',
-          attr='frame_scan'),
-    Param('odom_frame', 'odom', 'odometry frame', attr='frame_odom'),
-    Param('base_frame', 'base_link', 'robot frame', attr='frame_base'),
-    Param('drift_file', '', 'the world it switches to (room or model file; empty: none)',
-          attr='drift_file'),
+    Param('scan_frame', 'base_scan', 'laser frame (at the robot centre, axes as base_link)'),
+    Param('odom_frame', 'odom', 'odometry frame'),
+    Param('base_frame', 'base_link', 'robot frame'),
+    Param('drift_file', '', 'the world it switches to (room or model file; empty: none)'),
     Param('bumps_per_presentation', DEFAULT_BUMPS, 'bumps per presentation, to count '
           'drift_at_presentation', int_range=(1, 1_000_000)),
     Param('drift_at_presentation', 0, 'switch to drift_file after this many presentations '
           '(0: never)', int_range=(0, 10**9)),
     Param('drift_at_time', 0.0, "switch to drift_file at this time of the world's clock "
-          '(s, 0: never)', float_range=(0.0, 1e9), attr='drift_time'),
+          '(s, 0: never)', float_range=(0.0, 1e9)),
 )
+
+
+@dataclass
+class BaseSimSettings:
+    """base_sim's parameters, by name (see :data:`PARAMETERS`)."""
+
+    world: str
+    room_file: str
+    model_file: str
+    seed: int
+    time_step: float
+    publish_clock: bool
+    real_time_factor: float
+    odom_rate: float
+    cmd_vel_timeout: float
+    robot_radius: float
+    metres_per_payoff: float
+    bump_repeat: float
+    bump_debounce: float
+    lockstep: bool
+    lockstep_timeout: float
+    paused: bool
+    enable_stamped_cmd_vel: bool
+    max_linear_speed: float
+    max_angular_speed: float
+    scan_rate: float
+    scan_rays: int
+    scan_range_min: float
+    scan_range_max: float
+    scan_frame: str
+    odom_frame: str
+    base_frame: str
+    drift_file: str
+    bumps_per_presentation: int
+    drift_at_presentation: int
+    drift_at_time: float
 
 
 @dataclass
@@ -180,22 +207,23 @@ class BaseSim(Node):
 
     def __init__(self, **kwargs):
         super().__init__('base_sim', **kwargs)
-        values = declare_params(self, PARAMETERS, apply=lambda name: {
-            'paused': self.set_paused}.get(name))
-        self.paused = values['paused']
-        self.scan_limits = (values['scan_range_min'], values['scan_range_max'])
-        self.drift_bump = values['bumps_per_presentation'] * values['drift_at_presentation']
-        self.kind = WORLDS[self.world_kind]
-        self.definition = self.kind.load(values[self.kind.file_parameter] or
+        self.settings = declare_settings(self, BaseSimSettings, PARAMETERS,
+                                         apply={'paused': self.set_paused}.get)
+        values = self.settings
+        self.scan_limits = (values.scan_range_min, values.scan_range_max)
+        self.drift_bump = values.bumps_per_presentation * values.drift_at_presentation
+        self.kind = WORLDS[self.settings.world]
+        given = {'room_file': values.room_file, 'model_file': values.model_file}
+        self.definition = self.kind.load(given[self.kind.file_parameter] or
                                          config_path(self.kind.default_file))
         decisions = self.kind.decisions(self.definition)
         self.turn_angles = () if decisions is None else declare_manoeuvre(
             self, decisions, apply=self.set_turn_angles)
         self.drift = None
-        if self.drift_file:
-            self.drift = self.kind.load(self.drift_file)
+        if self.settings.drift_file:
+            self.drift = self.kind.load(self.settings.drift_file)
             # refused at start, not when it switches
-            self.kind.check_drift(self.drift_file, self.definition, self.drift,
+            self.kind.check_drift(self.settings.drift_file, self.definition, self.drift,
                                   self.options())
 
         self.bumper_pub = self.create_publisher(Header, 'bumper', EVENTS_QOS)
@@ -203,12 +231,12 @@ class BaseSim(Node):
         self.coverage_pub = self.create_publisher(Float64, 'coverage', STREAM_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, 'markers', LATCHED_QOS)
         self.scan_pub = self.create_publisher(LaserScan, 'scan', qos_profile_sensor_data) \
-            if self.kind.scans and self.scan_rate > 0 else None
+            if self.kind.scans and self.settings.scan_rate > 0 else None
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10) \
-            if self.publish_clock else None
-        msg_type = TwistStamped if self.stamped else Twist
+            if self.settings.publish_clock else None
+        msg_type = TwistStamped if self.settings.enable_stamped_cmd_vel else Twist
         self._promise = None  # (until ns, linear, angular) of the latest cmd_vel_horizon
-        if self.lockstep and self.publish_clock:
+        if self.settings.lockstep and self.settings.publish_clock:
             # before cmd_vel: a promise and its command ready together are taken in order
             subscribe(self, TwistStamped, 'cmd_vel_horizon', self.on_horizon, WHOLE_STREAM_QOS)
         subscribe(self, msg_type, 'cmd_vel', self.on_cmd_vel, WHOLE_STREAM_QOS)
@@ -217,7 +245,7 @@ class BaseSim(Node):
         self.reset_world()
         self.truth_pub = self.create_publisher(Odometry, 'ground_truth', STREAM_QOS) \
             if hasattr(self.world, 'truth') else None
-        self.sim_time = 0.0 if self.publish_clock else None
+        self.sim_time = 0.0 if self.settings.publish_clock else None
         self.tf_pub = self.static_tf()
         self._last_odom = -math.inf
         self._last_coverage = (None, -math.inf)  # (area, time) last published
@@ -227,21 +255,23 @@ class BaseSim(Node):
         self._commanded = False  # lockstep: a command came since the last step
         self._steps = self._skipped = 0  # free-running: time steps run, and skipped
         self._raw_cmd = (0.0, 0.0)  # the last command as it came, to match a promise
-        self.period = self.dt / self.rtf if self.publish_clock else self.dt
+        self.period = values.time_step / values.real_time_factor if values.publish_clock \
+            else values.time_step
         # Stepping runs on the wall clock, whatever use_sim_time says: we *are* the clock.
         # Lock-stepped, commands step it and the timer only waits out a late one: at
         # most 1 kHz (a faster timer costs a core at a high real-time factor, bench ros).
-        timer_period = max(self.period, 1e-3) if self.lockstep and self.sim_time is not None \
+        timer_period = max(self.period, 1e-3) if values.lockstep and self.sim_time is not None \
             else self.period
         self.create_timer(timer_period, self.step, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
-            f'{self.world_kind} world ready'
-            + (f', sim time at {self.rtf:g}x real time' if self.publish_clock else ''))
+            f'{self.settings.world} world ready'
+            + (f', sim time at {values.real_time_factor:g}x real time' if values.publish_clock
+               else ''))
 
     # -- world ---------------------------------------------------------------------------
     def reset_world(self):
         """(Re)build the world from the parameters and the current seed."""
-        self.world = self.kind.build(self.definition, np.random.default_rng(self.seed),
+        self.world = self.kind.build(self.definition, np.random.default_rng(self.settings.seed),
                                      self.options())
         self.cmd = (0.0, 0.0)
         self.cmd_time = -math.inf
@@ -259,20 +289,20 @@ class BaseSim(Node):
         return self.get_clock().now()
 
     def on_cmd_vel(self, msg):
-        twist = msg.twist if self.stamped else msg
+        twist = msg.twist if self.settings.enable_stamped_cmd_vel else msg
         v, w = twist.linear.x, twist.angular.z
         for field, value in (('linear.x', v), ('angular.z', w)):
             if not math.isfinite(value):
                 raise InputError(f'cmd_vel.{field}', value, 'must be finite')
         self._raw_cmd = (v, w)
-        v = min(max(v, -self.max_v), self.max_v)
-        w = min(max(w, -self.max_w), self.max_w)
+        v = min(max(v, -self.settings.max_linear_speed), self.settings.max_linear_speed)
+        w = min(max(w, -self.settings.max_angular_speed), self.settings.max_angular_speed)
         self.cmd = (v, w)
         self.cmd_time = self.now().nanoseconds * 1e-9
         self.world.command(v, w)
-        if self.lockstep and self.sim_time is not None:
+        if self.settings.lockstep and self.sim_time is not None:
             self._commanded = True
-            if not self.paused and \
+            if not self.settings.paused and \
                     time.monotonic() >= max(self._pace_until, self._last_step + self.period):
                 self.step()  # at once: the controller is waiting for the next tick
 
@@ -307,11 +337,12 @@ class BaseSim(Node):
         """Report the achieved speed-up over real time, then shut down."""
         wall = time.monotonic() - self._wall_start
         if self.sim_time is not None or self._skipped:
-            world_time = (self._steps - self._skipped) * self.dt if self.sim_time is None \
+            dt = self.settings.time_step
+            world_time = (self._steps - self._skipped) * dt if self.sim_time is None \
                 else self.sim_time
             text = (f'simulated {world_time:.1f} s in {wall:.1f} s wall: '
                     f'{world_time / max(wall, 1e-9):.2f}x real time, {self.bumps} bumps'
-                    + (f', {self._skipped * self.dt:.1f} s skipped behind' if self._skipped
+                    + (f', {self._skipped * dt:.1f} s skipped behind' if self._skipped
                        else ''))
             if self.context.ok():
                 self.get_logger().info(text)
@@ -321,7 +352,8 @@ class BaseSim(Node):
 
     def options(self):
         """Return what the parameters say of the world, for its kind to build or check."""
-        return WorldOptions(self.radius, tuple(self.turn_angles), self.metres_per_payoff)
+        return WorldOptions(self.settings.robot_radius, tuple(self.turn_angles),
+                            self.settings.metres_per_payoff)
 
     def set_turn_angles(self, angles):
         """Markov world: classify reactions with the new angles from now on."""
@@ -331,7 +363,7 @@ class BaseSim(Node):
     def on_reset(self, request, response):
         self.reset_world()
         response.success = True
-        response.message = f'world reset with seed {self.seed}'
+        response.message = f'world reset with seed {self.settings.seed}'
         self.get_logger().info(response.message)
         return response
 
@@ -342,17 +374,16 @@ class BaseSim(Node):
         Going on, it steps at once (lock-stepped, nothing would command before the
         clock moves) and a free-running world does not make up for the pause.
         """
-        if self.paused and not paused:
+        if self.settings.paused and not paused:
             wall = time.monotonic()
-            factor = self.rtf if self.sim_time is not None else 1.0
-            self._wall_start = wall - self._steps * self.dt / factor
+            factor = self.settings.real_time_factor if self.sim_time is not None else 1.0
+            self._wall_start = wall - self._steps * self.settings.time_step / factor
             self._pace_until = self._last_step = wall
             self._commanded = True
-        self.paused = bool(paused)
 
     def step(self):
         """Advance the world: free-running on the wall clock, or paced on sim time."""
-        if self.paused:
+        if self.settings.paused:
             return
         if self.sim_time is None or self.kind.free_running:
             self.free_run()
@@ -369,9 +400,10 @@ class BaseSim(Node):
         world's time, it skips the rest and counts it (said at exit): the factor it
         does reach.
         """
-        factor = self.rtf if self.sim_time is not None else 1.0
-        due = int((time.monotonic() - self._wall_start) * factor / self.dt) - self._steps
-        most = max(1, int(MAX_CATCH_UP / self.dt))
+        factor = self.settings.real_time_factor if self.sim_time is not None else 1.0
+        dt = self.settings.time_step
+        due = int((time.monotonic() - self._wall_start) * factor / dt) - self._steps
+        most = max(1, int(MAX_CATCH_UP / dt))
         if due > most:
             self._skipped += due - most
             self._steps += due - most
@@ -379,7 +411,7 @@ class BaseSim(Node):
         for _ in range(due):
             self._steps += 1
             if self.sim_time is not None:
-                self.sim_time += self.dt
+                self.sim_time += dt
                 self.clock_pub.publish(ClockMsg(clock=self.now().to_msg()))
             self.tick()
 
@@ -395,21 +427,21 @@ class BaseSim(Node):
         wall = time.monotonic()
         if wall < self._pace_until:
             return  # after a long step: at most real_time_factor times the wall clock
-        if self.lockstep and not self._commanded and \
-                wall - self._pace_until < self.lockstep_timeout:
+        if self.settings.lockstep and not self._commanded and \
+                wall - self._pace_until < self.settings.lockstep_timeout:
             return  # lockstep: the controller has not answered the last tick yet
         until = self._promised_until() if self._commanded else None
         self._commanded, self._last_step = False, wall
         if until is None:
             self._pace_until = wall
-            self.sim_time += self.dt
+            self.sim_time += self.settings.time_step
             self.clock_pub.publish(ClockMsg(clock=self.now().to_msg()))
             self.tick()
             return
         steps, fired = 0, None
         while True:  # each time step the controller would have started with this command
             steps += 1
-            self.sim_time += self.dt
+            self.sim_time += self.settings.time_step
             t_ns = self.now().nanoseconds
             fired = self.advance(t_ns * 1e-9)
             if fired is not None or t_ns >= until:
@@ -429,25 +461,27 @@ class BaseSim(Node):
     def advance(self, t):
         """Move the world by one time step ending at ``t`` s; return the new bump or None."""
         v, w = self.cmd
-        if self.timeout > 0.0 and (t - self.cmd_time > self.timeout or t < self.cmd_time):
+        timeout = self.settings.cmd_vel_timeout
+        if timeout > 0.0 and (t - self.cmd_time > timeout or t < self.cmd_time):
             # a dead teleop never leaves the base driving; nor does a command taken
             # before an external clock jumped back (it is stamped in the future)
             v = w = 0.0
-        fired = self.world.step(v, w, self.dt)
+        fired = self.world.step(v, w, self.settings.time_step)
+        repeat = self.settings.bump_repeat
         if fired is not None:
             self.cmd = (0.0, 0.0)  # stop on contact until the next command
-            if self.released is not None and t - self.released[1] < self.debounce:
+            if self.released is not None and t - self.released[1] < self.settings.bump_debounce:
                 # let go of for less than the debounce time: the same contact again
                 self.pressed, fired = self.released[0], None
         if fired is not None:
             self.bumps += 1
             self.pressed = Contact(fired, t)
-        elif self.world.in_contact and self.pressed and v > 0.0 and self.repeat > 0.0 and \
-                t - self.pressed.last_event >= self.repeat:
+        elif self.world.in_contact and self.pressed and v > 0.0 and repeat > 0.0 and \
+                t - self.pressed.last_event >= repeat:
             # Still pushing against it: the bumper stays pressed, say so again (a real
             # bumper reports its state; an event lost on the way must not stall the loop).
             fired, self.pressed.last_event = self.pressed.zone, t
-            self.get_logger().warn(f'{fired} still pressed after {self.repeat:g} s of '
+            self.get_logger().warn(f'{fired} still pressed after {repeat:g} s of '
                                    'forward commands: bump event repeated')
         if not self.world.in_contact and self.pressed is not None:
             self.pressed, self.released = None, (self.pressed, t)
@@ -461,12 +495,12 @@ class BaseSim(Node):
         if t < self._last_odom:  # an external clock jumped back: publish on from here
             self._last_odom = self._last_scan = -math.inf
             self._last_coverage = (None, -math.inf)
-        if odom or t - self._last_odom >= 1.0 / self.odom_rate or fired is not None:
+        if odom or t - self._last_odom >= 1.0 / self.settings.odom_rate or fired is not None:
             self._last_odom = t
             self.publish_odom()  # first: the pose at the contact comes before the bump
         if fired is not None:
             self.bumper_pub.publish(Header(stamp=now.to_msg(), frame_id=fired))
-        if self.scan_pub is not None and t - self._last_scan >= 1.0 / self.scan_rate:
+        if self.scan_pub is not None and t - self._last_scan >= 1.0 / self.settings.scan_rate:
             self._last_scan = t
             self.publish_scan(now)
         wall = time.monotonic()
@@ -479,10 +513,10 @@ class BaseSim(Node):
         if self.drift is None or self.drifted:
             return
         if (self.drift_bump and self.bumps >= self.drift_bump) or \
-                (self.drift_time and t - self.started >= self.drift_time):
+                (self.settings.drift_at_time and t - self.started >= self.settings.drift_at_time):
             self.world.switch(self.drift)
             self.drifted = True
-            self.get_logger().warn(f'the world changed to {self.drift_file} after '
+            self.get_logger().warn(f'the world changed to {self.settings.drift_file} after '
                                    f'{self.bumps} bumps, {t - self.started:.1f} s')
 
     # -- output --------------------------------------------------------------------------
@@ -505,8 +539,8 @@ class BaseSim(Node):
         self._tf_types = TFMessage, TransformStamped  # for each odometry message
         static = self.create_publisher(TFMessage, '/tf_static', LATCHED_QOS)
         if self.kind.scans:
-            t = TransformStamped(child_frame_id=self.frame_scan)
-            t.header.stamp, t.header.frame_id = self.now().to_msg(), self.frame_base
+            t = TransformStamped(child_frame_id=self.settings.scan_frame)
+            t.header.stamp, t.header.frame_id = self.now().to_msg(), self.settings.base_frame
             t.transform.rotation.w = 1.0  # at the centre, axes as base_link
             static.publish(TFMessage(transforms=[t]))
         self._static_tf = static  # kept: transient local serves late joiners
@@ -516,20 +550,20 @@ class BaseSim(Node):
         w = self.world
         msg = Odometry()
         msg.header.stamp = self.now().to_msg()
-        msg.header.frame_id = self.frame_odom
-        msg.child_frame_id = self.frame_base
+        msg.header.frame_id = self.settings.odom_frame
+        msg.child_frame_id = self.settings.base_frame
         msg.pose.pose.position.x, msg.pose.pose.position.y = w.x, w.y
         set_yaw(msg.pose.pose.orientation, w.theta)
         msg.twist.twist.linear.x, msg.twist.twist.angular.z = w.v, w.w
         self.odom_pub.publish(msg)
         if self.tf_pub is not None:
             TFMessage, TransformStamped = self._tf_types
-            t = TransformStamped(header=msg.header, child_frame_id=self.frame_base)
+            t = TransformStamped(header=msg.header, child_frame_id=self.settings.base_frame)
             t.transform.translation.x, t.transform.translation.y = w.x, w.y
             t.transform.rotation = msg.pose.pose.orientation
             self.tf_pub.publish(TFMessage(transforms=[t]))
         if self.truth_pub is not None:
-            truth = Odometry(header=msg.header, child_frame_id=self.frame_base)
+            truth = Odometry(header=msg.header, child_frame_id=self.settings.base_frame)
             truth.header.frame_id = 'world'
             truth.pose.pose.position.x, truth.pose.pose.position.y, yaw = w.truth
             set_yaw(truth.pose.pose.orientation, yaw)
@@ -543,12 +577,12 @@ class BaseSim(Node):
             self.coverage_pub.publish(Float64(data=w.covered_area))
 
     def publish_scan(self, now):
-        n = self.scan_rays
+        n = self.settings.scan_rays
         lo, hi = self.scan_limits
         msg = LaserScan(angle_min=0.0, angle_max=2 * math.pi * (n - 1) / n,
                         angle_increment=2 * math.pi / n, time_increment=0.0,
-                        scan_time=1.0 / self.scan_rate, range_min=lo, range_max=hi)
-        msg.header.stamp, msg.header.frame_id = now.to_msg(), self.frame_scan
+                        scan_time=1.0 / self.settings.scan_rate, range_min=lo, range_max=hi)
+        msg.header.stamp, msg.header.frame_id = now.to_msg(), self.settings.scan_frame
         msg.ranges = self.world.scan(n, lo, hi).tolist()
         self.scan_pub.publish(msg)
 
@@ -557,7 +591,7 @@ class BaseSim(Node):
         out = MarkerArray()
         if len(self.world.walls):
             walls = Marker(type=Marker.LINE_LIST, ns='room', id=0, action=Marker.ADD)
-            walls.header.frame_id, walls.header.stamp = self.frame_odom, stamp
+            walls.header.frame_id, walls.header.stamp = self.settings.odom_frame, stamp
             walls.scale.x = 0.03
             walls.color.r = walls.color.g = walls.color.b = 0.2
             walls.color.a = 1.0
@@ -566,7 +600,7 @@ class BaseSim(Node):
                                  Point(x=float(b[0]), y=float(b[1]))]
             out.markers.append(walls)
         path = Marker(type=Marker.LINE_STRIP, ns='path', id=1, action=Marker.ADD)
-        path.header.frame_id, path.header.stamp = self.frame_odom, stamp
+        path.header.frame_id, path.header.stamp = self.settings.odom_frame, stamp
         path.scale.x = 0.02
         path.color.b, path.color.a = 1.0, 0.8
         path.points = [Point(x=float(x), y=float(y)) for x, y in self.path]

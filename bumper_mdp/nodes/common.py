@@ -2,8 +2,10 @@
 What the nodes share: QoS profiles, parameter declaration, guarded callbacks, main().
 
 A node's parameters can be written as a spec, one :class:`Param` record each (name,
-default, one line of doc, limits, writable), that :func:`declare_params` declares, as
-generate_parameter_library does for C++ nodes.
+default, one line of doc, limits, writable), that :func:`declare_settings` declares
+into a typed record of the node's settings (a dataclass, updated when a writable one
+is set), as generate_parameter_library does for C++ nodes; :func:`declare_params`
+returns plain values by name, for what a node reads once.
 
 Messages and the records they carry are converted in :mod:`bumper_mdp.nodes.messages`.
 """
@@ -16,7 +18,7 @@ import signal
 import sys
 import time
 import weakref
-from typing import Any, Callable, Dict, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Optional, Sequence, Tuple, Type, TypeVar
 
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -264,7 +266,6 @@ class Param:
     choices: Optional[Tuple[str, ...]] = None
     float_range: Optional[Tuple[float, float]] = None
     int_range: Optional[Tuple[int, int]] = None
-    attr: Optional[str] = None  # the node attribute that holds its value, if any
 
     def declare(self, node, apply=None):
         """Declare it on ``node``; return its value (``apply``: how a set takes effect)."""
@@ -288,23 +289,55 @@ def declare_params(node, spec: Sequence[Param],
     """
     Declare a spec's parameters; return their values by name.
 
-    A parameter with an ``attr`` is kept in that attribute of the node, and a
-    writable one sets it again when set at run time, unless ``apply(name)`` returns
-    another setter.
+    A writable one needs ``apply(name)`` to give its setter; a node that keeps its
+    settings takes them as a record instead (:func:`declare_settings`).
     """
-    values = {}
-    for p in spec:
-        setter = apply(p.name) if p.writable and apply is not None else None
-        if p.writable and setter is None and p.attr:
-            setter = _attribute_setter(node, p.attr)
-        values[p.name] = p.declare(node, setter)
-        if p.attr:
-            setattr(node, p.attr, values[p.name])
-    return values
+    return {p.name: p.declare(node, apply(p.name) if p.writable and apply is not None
+                              else None) for p in spec}
 
 
-def _attribute_setter(node, attr):
-    return lambda value: setattr(node, attr, value)
+Settings = TypeVar('Settings')
+
+
+def field_of(parameter: str) -> str:
+    """Return the settings field of a parameter: its name, dots as underscores."""
+    return parameter.replace('.', '_')
+
+
+def declare_settings(node, settings: Type[Settings], spec: Sequence[Param],
+                     apply: Optional[Callable[[str], Optional[Callable[[Any], None]]]] = None
+                     ) -> Settings:
+    """
+    Declare ``spec``'s parameters; return their values as a ``settings`` record.
+
+    ``settings`` is a dataclass with one field per parameter, named as it
+    (:func:`field_of`), so editors and type checkers see every setting a node has (a
+    field with a default may have no parameter: a setting this kind of node fixes). A
+    writable parameter set at run time updates its field; ``apply(name)`` may give a
+    setter that acts on it first, while the record still holds the old value.
+    TypeError (at start) if the fields and the parameters differ.
+    """
+    import dataclasses
+    fields = dataclasses.fields(settings)  # type: ignore[arg-type]
+    by_field = {field_of(p.name): p for p in spec}
+    needed = {f.name for f in fields if f.default is dataclasses.MISSING and
+              f.default_factory is dataclasses.MISSING}
+    odd = (set(by_field) - {f.name for f in fields}) | (needed - set(by_field))
+    if odd:
+        raise TypeError(f'{settings.__name__}: fields and parameters differ: {sorted(odd)}')
+    record: Dict[str, Any] = {}
+
+    def setter(field: str, own: Optional[Callable[[Any], None]]) -> Callable[[Any], None]:
+        def take(value: Any) -> None:
+            if own is not None:
+                own(value)
+            vars(made)[field] = value  # the record's own field: it is a plain dataclass
+        return take
+    for field, p in by_field.items():
+        own = apply(p.name) if p.writable and apply is not None else None
+        record[field] = p.declare(node, setter(field, own) if p.writable else None)
+    made = settings(**record)
+    return made
 
 
 def _finite_check(name, check):

@@ -41,7 +41,7 @@ from std_msgs.msg import Float64MultiArray, Header
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.common import (
-    BUMPER_QOS, declare_manoeuvre, declare_names, declare_params, EVENTS_QOS, Param, STREAM_QOS,
+    BUMPER_QOS, declare_manoeuvre, declare_names, declare_settings, EVENTS_QOS, Param, STREAM_QOS,
     subscribe)
 from bumper_mdp.nodes.messages import reaction_result_msg, stamp_s, yaw_of
 from bumper_mdp.robot.reactions import (
@@ -56,28 +56,41 @@ CLOCK_MISMATCH = 1.0
 #: ``declare_names``, ``declare_manoeuvre``). The manoeuvre's numbers default to
 #: robot.reactions.DEFAULT_MANOEUVRE.
 PARAMETERS = tuple(
-    Param(key, getattr(DEFAULT_MANOEUVRE, key), doc, writable=True, float_range=bounds,
-          attr=key)
+    Param(key, getattr(DEFAULT_MANOEUVRE, key), doc, writable=True, float_range=bounds)
     for key, doc, bounds in (('forward_speed', 'cruise speed (m/s)', (0.0, 2.0)),
                              ('backup_speed', 'back-up speed (m/s)', (0.0, 2.0)),
                              ('backup_duration', 'back-up time (s)', (0.0, 10.0)),
                              ('turn_rate', 'turn rate in place (rad/s)', (0.01, 10.0)))) + (
     Param('enabled', True, 'drive the robot (false: another operator is in control and '
-          'nothing is published)', writable=True, attr='enabled'),
+          'nothing is published)', writable=True),
     Param('control_rate', 20.0, 'command rate (Hz)', float_range=(1.0, 1000.0)),
-    Param('enable_stamped_cmd_vel', False, 'publish cmd_vel as TwistStamped', attr='stamped'),
+    Param('enable_stamped_cmd_vel', False, 'publish cmd_vel as TwistStamped'),
     Param('reaction_control', REACTION_CONTROLS[0], 'end each phase of a reaction on the '
           "odometry ('odometry') or on the clock ('timed': only for a lock-stepped base); "
-          'from the next reaction', choices=REACTION_CONTROLS, writable=True,
-          attr='reaction_control'),
+          'from the next reaction', choices=REACTION_CONTROLS, writable=True),
     Param('odom_timeout', ClosedLoop.odom_timeout, 'odometry older than this is lost: the '
-          'robot stands still (s)', writable=True, float_range=(0.01, 10.0),
-          attr='odom_timeout'),
+          'robot stands still (s)', writable=True, float_range=(0.01, 10.0)),
 )
 #: A driver that plans its commands ahead (``PROMISES``) also has this one.
 HORIZON = Param('command_horizon', 1.0, "promise each cruise command for this long on "
                 "cmd_vel_horizon, each manoeuvre command to its segment's end (s, 0: no "
-                'promises)', writable=True, float_range=(0.0, 10.0), attr='horizon')
+                'promises)', writable=True, float_range=(0.0, 10.0))
+
+
+@dataclass
+class DriverSettings:
+    """A driver's parameters, by name (:data:`PARAMETERS`, and :data:`HORIZON`)."""
+
+    forward_speed: float
+    backup_speed: float
+    backup_duration: float
+    turn_rate: float
+    enabled: bool
+    control_rate: float
+    enable_stamped_cmd_vel: bool
+    reaction_control: str
+    odom_timeout: float
+    command_horizon: float = 0.0  # a driver that makes no promises (PROMISES) has none
 
 
 @dataclass
@@ -107,18 +120,20 @@ class ReactiveDriver(Node):
     def __init__(self, name, **kwargs):
         super().__init__(name, **kwargs)
         self.states, self.decisions = declare_names(self)
-        self.turn_angles = declare_manoeuvre(self, self.decisions,
-                                             apply=lambda v: setattr(self, 'turn_angles', v))
+        self.turn_angles = declare_manoeuvre(self, self.decisions, apply=self.set_turn_angles)
         self.active = None  # the RunningManoeuvre, if any
         self.odom: Optional[OdomSample] = None  # the latest odometry
         self.settling: List[RunningManoeuvre] = []  # ended, their turn still measured
         self._stale_ticks = 0   # control ticks since the last odometry message
         self._lost_said = False
-        self.horizon, self.horizon_pub = 0.0, None
+        self.horizon_pub = None
         spec = PARAMETERS + ((HORIZON,) if self.PROMISES else ())
-        rate = declare_params(self, spec, apply={'enabled': self.set_enabled}.get)['control_rate']
-        self.cmd_pub = self.create_publisher(TwistStamped if self.stamped else Twist,
-                                             'cmd_vel', STREAM_QOS)
+        self.settings = declare_settings(self, DriverSettings, spec,
+                                         apply={'enabled': self.set_enabled}.get)
+        rate = self.settings.control_rate
+        stamped = self.settings.enable_stamped_cmd_vel
+        self.cmd_pub = self.create_publisher(TwistStamped if stamped else Twist, 'cmd_vel',
+                                             STREAM_QOS)
         if self.PROMISES:
             self.horizon_pub = self.create_publisher(TwistStamped, 'cmd_vel_horizon',
                                                      STREAM_QOS)
@@ -139,7 +154,7 @@ class ReactiveDriver(Node):
         if jump.delta.nanoseconds >= 0:
             return
         self.cut_manoeuvre()
-        if self.enabled:
+        if self.settings.enabled:
             self.publish(0.0, 0.0)
         self.get_logger().warn(f'the clock jumped by {jump.delta.nanoseconds * 1e-9:.3f} s: '
                                'manoeuvre cancelled, stopped')
@@ -166,12 +181,16 @@ class ReactiveDriver(Node):
 
     def idle_command(self):
         """Return the command between manoeuvres: cruise forward (None: publish nothing)."""
-        return (self.forward_speed, 0.0)
+        return (self.settings.forward_speed, 0.0)
 
     # -- parameters ----------------------------------------------------------------------
+    def set_turn_angles(self, angles):
+        """Run each decision's new turn angle from the next manoeuvre on."""
+        self.turn_angles = angles
+
     def set_enabled(self, value):
         """Hand the robot over (false) or take it (true); a running manoeuvre is cut."""
-        self.enabled = value
+        self.settings.enabled = value
         self.cut_manoeuvre()
         if not value and self.horizon_pub is not None:
             # a promise that ends now: the mux need not wait for the last one to end
@@ -217,7 +236,7 @@ class ReactiveDriver(Node):
 
     def odometry_lost(self, now):
         """Whether odometry has been silent for ``odom_timeout`` s (and 3 control ticks)."""
-        return self.odom is None or (now - self.odom.t > self.odom_timeout and
+        return self.odom is None or (now - self.odom.t > self.settings.odom_timeout and
                                      self._stale_ticks >= 3)
 
     def publish_results(self, now):
@@ -248,7 +267,7 @@ class ReactiveDriver(Node):
         if state not in self.states:
             raise InputError('bumper.frame_id', state, f'unknown bumper, expected one of '
                              f'{list(self.states)}')
-        if not self.enabled:
+        if not self.settings.enabled:
             return
         if self.active is not None:  # a new contact ends the manoeuvre: react to it
             self.cut_manoeuvre()
@@ -259,17 +278,17 @@ class ReactiveDriver(Node):
 
     def start_manoeuvre(self, i, k):
         """Run decision ``k``'s manoeuvre for a bump in state ``i``."""
-        m = manoeuvre(self.turn_of(i, k), self.backup_speed, self.backup_duration,
-                      self.turn_rate)
+        s = self.settings
+        m = manoeuvre(self.turn_of(i, k), s.backup_speed, s.backup_duration, s.turn_rate)
         now = self.now()
-        if self.reaction_control == 'timed':
+        if self.settings.reaction_control == 'timed':
             run = ManoeuvreRun(m, now, self.odom)
         elif self.odometry_lost(now):
             self.say_lost()
             self.publish(0.0, 0.0)
             return
         else:
-            run = ClosedLoopRun(m, now, self.odom, ClosedLoop(odom_timeout=self.odom_timeout))
+            run = ClosedLoopRun(m, now, self.odom, ClosedLoop(odom_timeout=s.odom_timeout))
         self.active = RunningManoeuvre(run, i, k)
         self.get_logger().debug(f'bump {self.states[i]}: {self.decisions[k]}')
         first = self.active.run.command(now)
@@ -283,7 +302,8 @@ class ReactiveDriver(Node):
         if not self._lost_said:
             self._lost_said = True
             self.get_logger().warn(f'no odometry on {self.resolve_topic_name("odom")} for '
-                                   f'{self.odom_timeout:g} s: standing still until it comes')
+                                   f'{self.settings.odom_timeout:g} s: standing still until '
+                                   'it comes')
 
     def on_timer(self):
         """Publish the manoeuvre's command, or cruise; stand still while odometry is lost."""
@@ -291,7 +311,7 @@ class ReactiveDriver(Node):
         self._stale_ticks += 1
         if self.settling:
             self.publish_results(now)
-        if not self.enabled:
+        if not self.settings.enabled:
             return
         if self.active is not None:
             cmd = self.active.run.command(now)
@@ -301,18 +321,19 @@ class ReactiveDriver(Node):
             ended, self.active = self.active, None
             self.ended(ended)
             self.manoeuvre_done()
-        if self.reaction_control != 'timed' and self.STILL_WITHOUT_ODOMETRY and \
+        if self.settings.reaction_control != 'timed' and self.STILL_WITHOUT_ODOMETRY and \
                 self.odometry_lost(now):
             self.say_lost()
             self.publish(0.0, 0.0)
             return
         cmd = self.idle_command()
         if cmd is not None:
-            self.publish(*cmd, until=now + self.horizon if self.cruising(cmd) else None)
+            ahead = self.settings.command_horizon
+            self.publish(*cmd, until=now + ahead if self.cruising(cmd) else None)
 
     def cruising(self, cmd):
         """Whether ``cmd`` from ``idle_command`` is the plain cruise, planned ahead."""
-        return cmd == (self.forward_speed, 0.0)
+        return cmd == (self.settings.forward_speed, 0.0)
 
     def publish(self, v, w, until=None):
         """
@@ -323,10 +344,11 @@ class ReactiveDriver(Node):
         """
         twist = Twist()
         twist.linear.x, twist.angular.z = float(v), float(w)
-        if until is not None and self.horizon > 0.0 and self.horizon_pub is not None:
+        ahead = self.settings.command_horizon
+        if until is not None and ahead > 0.0 and self.horizon_pub is not None:
             self.promise(twist, Time(nanoseconds=int(round(
-                min(until, self.now() + self.horizon) * 1e9))))
-        if self.stamped:
+                min(until, self.now() + self.settings.command_horizon) * 1e9))))
+        if self.settings.enable_stamped_cmd_vel:
             msg = TwistStamped(twist=twist)
             msg.header.stamp = self.get_clock().now().to_msg()
             msg.header.frame_id = 'base_link'

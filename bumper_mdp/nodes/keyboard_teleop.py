@@ -42,7 +42,7 @@ a key hands it back. ``r`` again: the person drives, the executor disabled.
 """
 
 from collections import deque
-from dataclasses import replace
+from dataclasses import dataclass, replace
 import math
 import os
 import select
@@ -61,7 +61,7 @@ from bumper_mdp.io.presentations import (
     finite_number, load_obj, PAYOFFS, presentation_from_obj, presentation_id)
 from bumper_mdp.nodes.cmd_vel_mux import TELEOP_SOURCE
 from bumper_mdp.nodes.common import (
-    BUMPS, declare_params, LATCHED_QOS, Param, PAYOFF, PRESENTATIONS_QOS, run, STREAM_QOS,
+    BUMPS, declare_settings, LATCHED_QOS, Param, PAYOFF, PRESENTATIONS_QOS, run, STREAM_QOS,
     subscribe)
 from bumper_mdp.nodes.driver import ReactiveDriver
 from bumper_mdp.mdp.model import format_strategy
@@ -86,12 +86,23 @@ PARAMETERS = (
     replace(PAYOFF, doc="the recorder's payoff (the score key works with operator_score)"),
     Param('release_after', 0.0, 'seconds without a key after which it stops publishing and '
           'hands the robot back (0: it always drives)', writable=True,
-          float_range=(0.0, 3600.0), attr='release_after'),
+          float_range=(0.0, 3600.0)),
     Param('executor', '', "the executor node the r key hands the robot to, setting its "
           "'enabled' (relative names in this node's namespace; empty: no r key)"),
     Param('recorder', 'teleop_recorder', 'the recorder node whose end_presentation the e '
           'key calls with operator_score, to score a presentation before it is full'),
 )
+
+
+@dataclass
+class TeleopSettings:
+    """The keyboard teleop's own parameters, by name (:data:`PARAMETERS`)."""
+
+    bumps_per_presentation: int
+    payoff: str
+    release_after: float
+    executor: str
+    recorder: str
 
 
 class KeyboardTeleop(ReactiveDriver):
@@ -104,11 +115,11 @@ class KeyboardTeleop(ReactiveDriver):
         super().__init__('keyboard_teleop', **kwargs)
         self.stream = stream or sys.stdin
         self.out = out or sys.stdout
-        values = declare_params(self, PARAMETERS)
-        per, payoff = values['bumps_per_presentation'], values['payoff']
+        self.teleop = values = declare_settings(self, TeleopSettings, PARAMETERS)
+        per, payoff = values.bumps_per_presentation, values.payoff
         self.last_key = -math.inf   # steady clock
         self.view = TeleopView(self.decisions, self.states, per, payoff,
-                               self.forward_speed, self.turn_rate)
+                               self.settings.forward_speed, self.settings.turn_rate)
         self.score_pub = self.create_publisher(Float64, 'operator_score', STREAM_QOS)
         self.reaction_score_pub = self.create_publisher(Float64, 'reaction_score',
                                                         STREAM_QOS)
@@ -125,12 +136,12 @@ class KeyboardTeleop(ReactiveDriver):
         self.quit_armed = ''  # what q said it would lose: q once more quits all the same
         # the r key: the executor's parameter service, and whether it was told to drive
         # (None: not told yet; it is told not to as soon as it answers)
-        executor = values['executor']
+        executor = values.executor
         self.executor_client = self.create_client(SetParameters, f'{executor}/set_parameters') \
             if executor else None
         self.executor_enabled = None
         self.view.can_hand_over = self.executor_client is not None
-        self.end_client = self.create_client(Trigger, f'{values["recorder"]}/end_presentation')
+        self.end_client = self.create_client(Trigger, f'{values.recorder}/end_presentation')
         subscribe(self, String, 'presentations', self.on_presentation, PRESENTATIONS_QOS)
         subscribe(self, String, 'recording', self.on_recording, LATCHED_QOS)
         subscribe(self, Int32MultiArray, 'best_strategy', self.on_belief, LATCHED_QOS)
@@ -281,7 +292,7 @@ class KeyboardTeleop(ReactiveDriver):
         (``r``); then, as with ``release_after`` > 0, from a driving key until that
         long without one (``HAND_BACK`` s where it is 0), while nothing waits for them.
         """
-        after = self.hand_back() if self.view.handed else self.release_after
+        after = self.hand_back() if self.view.handed else self.teleop.release_after
         if after <= 0.0:
             return True
         return (self.view.waiting is not None or self.view.cruising or self.active is not None
@@ -289,7 +300,7 @@ class KeyboardTeleop(ReactiveDriver):
 
     def hand_back(self):
         """Return how long after the last key the robot goes back to the executor (s)."""
-        return self.release_after if self.release_after > 0.0 else HAND_BACK
+        return self.teleop.release_after if self.teleop.release_after > 0.0 else HAND_BACK
 
     def on_hand_over_key(self):
         """``r``: hand the robot to the executor, or take it back for good."""
@@ -374,7 +385,7 @@ class KeyboardTeleop(ReactiveDriver):
             return None
         if self.view.waiting is not None:
             return (0.0, 0.0)
-        return (self.forward_speed, 0.0) if self.view.cruising else self.held
+        return (self.settings.forward_speed, 0.0) if self.view.cruising else self.held
 
     def publish(self, v, w, until=None):
         """Publish, and show what the robot is told."""
@@ -499,7 +510,7 @@ class KeyboardTeleop(ReactiveDriver):
             else:
                 lin, ang = MOVES[key]
                 view.cruising = False
-                self.held = (lin * self.forward_speed, ang * self.turn_rate)
+                self.held = (lin * self.settings.forward_speed, ang * self.settings.turn_rate)
                 view.message = ''
         elif key == 'r':
             self.on_hand_over_key()
@@ -573,7 +584,7 @@ class KeyboardTeleop(ReactiveDriver):
         if self.hand_back() != view.hand_back:  # release_after is writable
             view.hand_back, self.dirty = self.hand_back(), True
         connected = time.monotonic() - self.last_odom < LINK_TIMEOUT
-        view.forward_speed, view.turn_rate = self.forward_speed, self.turn_rate
+        view.forward_speed, view.turn_rate = self.settings.forward_speed, self.settings.turn_rate
         if connected != view.connected:
             view.connected, self.dirty = connected, True
         factor = None

@@ -35,8 +35,9 @@ from bumper_mdp.io.errors import bytes_over, InputError
 from bumper_mdp.io.presentations import load_obj
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.common import (
-    declare_params, LATCHED_QOS, PRESENTATIONS_QOS, rejected, run, STREAM_QOS, subscribe)
-from bumper_mdp.nodes.learner_parameters import declare_choices, declare_learning, NODE
+    declare_settings, LATCHED_QOS, PRESENTATIONS_QOS, rejected, run, STREAM_QOS, subscribe)
+from bumper_mdp.nodes.learner_parameters import (
+    declare_choices, declare_learning, LearnerNodeSettings, NODE)
 from bumper_mdp.nodes.messages import (
     diagnostic_array, float_array, labelled_array, reactions_msg, strategies_msg,
     strategy_msg)
@@ -50,7 +51,7 @@ class Learner(Node):
         super().__init__('learner', **kwargs)
         self.core = OnlineLearner(declare_learning(self), self.get_logger())
         self.states, self.decisions = self.core.settings.states, self.core.settings.decisions
-        own = declare_params(self, NODE)
+        self.own = own = declare_settings(self, LearnerNodeSettings, NODE)
         declare_choices(self, self.core, self.mark_dirty)
         self.dirty, self.last_publish = False, -1e9
         self.last_diagnostics = None  # the DiagnosticArray published last
@@ -68,7 +69,7 @@ class Learner(Node):
         self.diag_pub = pub(DiagnosticArray, '/diagnostics', STREAM_QOS)
         self.ack_pub = pub(String, 'learned_presentations', LATCHED_QOS)
         self.started = False  # priming and recovery publish once, when they are done
-        self.core.recover([p for p in own['prime_files'] if p])
+        self.core.recover([p for p in own.prime_files if p])
         self.started = True
         subscribe(self, String, 'presentations', self.on_presentation, PRESENTATIONS_QOS,
                   event_callbacks=SubscriptionEventCallbacks(message_lost=self.on_lost))
@@ -105,10 +106,10 @@ class Learner(Node):
     # -- input ---------------------------------------------------------------------------
     def on_presentation(self, msg):
         """Validate, drop repeats, journal, learn; a bad message changes nothing."""
-        size = bytes_over(msg.data, self.max_bytes)
+        size = bytes_over(msg.data, self.own.max_message_bytes)
         if size is not None:
             raise InputError('presentations.data', f'{size} bytes',
-                             f'longer than max_message_bytes ({self.max_bytes})')
+                             f'longer than max_message_bytes ({self.own.max_message_bytes})')
         self.take(load_obj(msg.data), line=msg.data)
 
     def take(self, obj, line=None, journal=True):
@@ -129,7 +130,7 @@ class Learner(Node):
     # -- output --------------------------------------------------------------------------
     def publish_if_dirty(self):
         """Publish what changed, at most every ``publish_period`` seconds."""
-        if self.dirty and time.monotonic() - self.last_publish >= self.publish_period:
+        if self.dirty and time.monotonic() - self.last_publish >= self.own.publish_period:
             self.publish_all()
 
     def publish_all(self, force=False):

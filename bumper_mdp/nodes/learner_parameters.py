@@ -2,11 +2,14 @@
 The ``learner`` node's parameters, one :class:`~bumper_mdp.nodes.common.Param` each.
 
 The defaults are those of the ROS-free learner (:class:`LearnerSettings` for what is
-fixed for its life, :class:`OnlineLearner` and reaction discovery for what may change
-while it runs), so each has one home; docs/interfaces.md's table is checked against
+fixed for its life, :class:`LearnerChoices` for what may change while it runs), so
+each has one home; docs/interfaces.md's table is checked against
 the declared values.
 ``model_file``, ``states`` and ``decisions`` are every node's (``declare_names``).
 """
+
+from dataclasses import dataclass
+from typing import List
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.journal import checkpoint_path
@@ -14,12 +17,12 @@ from bumper_mdp.mdp.direct import METHODS
 from bumper_mdp.mdp.exploration import EXPLORATION
 from bumper_mdp.mdp.inverse import REGRESSORS
 from bumper_mdp.mdp.session import STEP_PAYOFFS
-from bumper_mdp.nodes.common import declare_names, declare_params, Param, PAYOFF
+from bumper_mdp.nodes.common import declare_names, declare_params, declare_settings, Param, PAYOFF
 from bumper_mdp.robot.discovery import (
-    DEFAULT_RANGE, DEFAULT_RESOLUTION, DEFAULT_TRIAL_SHARE, ReactionSpace)
-from bumper_mdp.robot.learning import LearnerSettings, OnlineLearner, PUBLISH_WHEN
+    DEFAULT_RANGE, DEFAULT_RESOLUTION, ReactionSpace)
+from bumper_mdp.robot.learning import LearnerChoices, LearnerSettings, OnlineLearner, PUBLISH_WHEN
 
-S, L = LearnerSettings, OnlineLearner
+S, L = LearnerSettings, LearnerChoices
 
 #: Fixed for the learner's life (read-only): how it learns and where it keeps it.
 LEARNING = (
@@ -62,7 +65,7 @@ CHOICES = (
           'every (state, decision) pair has been seen', writable=True),
     Param('publish_when', L.publish_when, 'publish the strategy once', writable=True,
           choices=PUBLISH_WHEN),
-    Param('confidence_threshold', L.threshold, 'confidence needed with publish_when: '
+    Param('confidence_threshold', L.confidence_threshold, 'confidence needed with publish_when: '
           'confident', writable=True, float_range=(0.0, 1.0)),
     Param('tolerance', L.tolerance, 'near_confidence: how sure it is that best_strategy '
           "is within this share of the optimum's mean payoff", writable=True,
@@ -74,22 +77,29 @@ CHOICES = (
     Param('thompson_scale', L.thompson_scale, "spread of Thompson sampling's posterior "
           "sample, a share of the posterior's (1: the posterior itself; less explores "
           'less)', writable=True, float_range=(0.01, 1.0)),
-    Param('max_trial_share', DEFAULT_TRIAL_SHARE, 'share of bumps reaction discovery may spend '
+    Param('max_trial_share', L.max_trial_share, 'share of bumps reaction discovery may spend '
           'on trials', writable=True, float_range=(0.0, 1.0)),
 )
-
-#: Which attribute of :class:`OnlineLearner` each of :data:`CHOICES` sets.
-CHOICE_ATTRIBUTES = {'confidence_threshold': 'threshold', 'max_trial_share': 'trial_share'}
 
 #: The node's own: what it takes from the topic, how often it publishes, priming.
 NODE = (
     Param('max_message_bytes', 1_000_000, 'longest presentation message taken',
-          int_range=(100, 2**31 - 1), attr='max_bytes'),
+          int_range=(100, 2**31 - 1)),
     Param('publish_period', 0.05, 'shortest time between two publications of the '
-          'estimates (s)', writable=True, float_range=(0.0, 10.0), attr='publish_period'),
+          'estimates (s)', writable=True, float_range=(0.0, 10.0)),
     Param('prime_files', [''], 'presentations JSONL or rosbag2 to learn from at start, '
           'when there is no checkpoint'),
 )
+
+
+@dataclass
+class LearnerNodeSettings:
+    """The learner node's own parameters, by name (:data:`NODE`)."""
+
+    max_message_bytes: int
+    publish_period: float
+    prime_files: List[str]
+
 
 #: The reaction space as a list. Its default, [0.0] (a turn of 0 is no reaction), means
 #: unset: rcl has no empty double array, and a parameter with no value is left out of
@@ -125,15 +135,16 @@ def declare_learning(node) -> LearnerSettings:
 
 def declare_choices(node, core: OnlineLearner, changed) -> None:
     """
-    Declare the writable :data:`CHOICES` on ``node``, kept on ``core``.
+    Declare the writable :data:`CHOICES` on ``node``: they are ``core``'s choices.
 
     Set at run time, one takes effect at once, and ``changed()`` is called so the
     node publishes what it changes.
     """
     def setter(name):
         def apply(value):
-            setattr(core, CHOICE_ATTRIBUTES.get(name, name), value)
+            if name == 'max_trial_share':  # discovery takes it at once
+                core.trial_share = value
             changed()
         return apply
-    for name, value in declare_params(node, CHOICES, setter).items():
-        setattr(core, CHOICE_ATTRIBUTES.get(name, name), value)
+    core.choices = declare_settings(node, LearnerChoices, CHOICES, setter)
+    core.trial_share = core.choices.max_trial_share  # the declared one, in discovery too

@@ -110,7 +110,7 @@ class PolicyExecutor(ReactiveDriver):
 
     def offer(self, strategy, reactions):
         """Swap now, or once the running manoeuvre ends (never mid-manoeuvre)."""
-        if self.active is None or not self.enabled:
+        if self.active is None or not self.settings.enabled:
             self.swap(strategy, reactions)
         else:
             self.pending = (strategy, reactions)

@@ -13,14 +13,14 @@ Tests: test_operator.py (the operator it runs), test_posterior.py (its hints) an
 test_learning_loop_ros.py.
 """
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from std_msgs.msg import Int32MultiArray
 
 from bumper_mdp.mdp.operator import parse_strategies, ScriptedOperator
-from bumper_mdp.nodes.common import BUMPS, declare_params, LATCHED_QOS, Param, run, subscribe
+from bumper_mdp.nodes.common import BUMPS, declare_settings, LATCHED_QOS, Param, run, subscribe
 from bumper_mdp.nodes.driver import ReactiveDriver
 from bumper_mdp.nodes.messages import strategy_from_msg
 
@@ -32,11 +32,21 @@ PARAMETERS = (
     Param('epsilon', 0.0, 'probability per bump of a random other decision',
           float_range=(0.0, 1.0)),
     Param('seed', 0, 'random seed', int_range=(0, 2**31 - 1)),
-    replace(BUMPS, doc='bumps before a new strategy is drawn', int_range=(1, 1_000_000),
-            attr='per_presentation'),
+    replace(BUMPS, doc='bumps before a new strategy is drawn', int_range=(1, 1_000_000)),
     Param('follow_hints', False, "demonstrate the learner's next_demonstration in each new "
-          'presentation', writable=True, attr='follow_hints'),
+          'presentation', writable=True),
 )
+
+
+@dataclass
+class ScriptSettings:
+    """The scripted operator's own parameters, by name (:data:`PARAMETERS`)."""
+
+    strategies: str
+    epsilon: float
+    seed: int
+    bumps_per_presentation: int
+    follow_hints: bool
 
 
 class ScriptedOperatorNode(ReactiveDriver):
@@ -44,12 +54,12 @@ class ScriptedOperatorNode(ReactiveDriver):
 
     def __init__(self, **kwargs):
         super().__init__('scripted_operator', **kwargs)
-        values = declare_params(self, PARAMETERS)
+        self.script = values = declare_settings(self, ScriptSettings, PARAMETERS)
         m, K = len(self.states), len(self.decisions)
-        text = values['strategies']
+        text = values.strategies
         strategies = parse_strategies(text, m, K) if text.strip() else None
-        self.operator = ScriptedOperator(m, K, np.random.default_rng(values['seed']),
-                                         strategies, values['epsilon'])
+        self.operator = ScriptedOperator(m, K, np.random.default_rng(values.seed),
+                                         strategies, values.epsilon)
         self.hint = None
         subscribe(self, Int32MultiArray, 'next_demonstration', self.on_hint, LATCHED_QOS)
         self.bumps = 0
@@ -61,9 +71,9 @@ class ScriptedOperatorNode(ReactiveDriver):
 
     def choose(self, state):
         """Take the demonstrated strategy's decision (or a mixed one)."""
-        if self.bumps and self.bumps % self.per_presentation == 0:
+        if self.bumps and self.bumps % self.script.bumps_per_presentation == 0:
             self.operator.new_presentation()
-            if self.follow_hints and self.hint is not None:
+            if self.script.follow_hints and self.hint is not None:
                 self.operator.current = self.hint
             self.get_logger().info(f'demonstrating {self.show(self.operator.current)}')
         self.bumps += 1

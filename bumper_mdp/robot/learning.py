@@ -120,29 +120,38 @@ def own_kind(p: Presentation, s: LearnerSettings) -> Presentation:
     return p
 
 
+@dataclass
+class LearnerChoices:
+    """
+    What a learner publishes and how much it explores: writable, read at each choice.
+
+    Named as the learner node's writable parameters: ``confidence_threshold`` for
+    ``publish_when: confident``, ``tolerance`` of the belief's within-tolerance
+    confidence, ``max_trial_share`` for reaction discovery.
+    """
+
+    require_identifiable: bool = True
+    publish_when: str = 'identifiable'
+    confidence_threshold: float = 0.95
+    tolerance: float = TOLERANCE
+    exploration: str = DEFAULT_EXPLORATION
+    epsilon: float = 0.1
+    thompson_scale: float = THOMPSON_SCALE
+    max_trial_share: float = DEFAULT_TRIAL_SHARE
+
+
 class OnlineLearner:
     """
     Learn presentations as they come; say what to run and how sure it is (module docstring).
 
-    The writable settings are plain attributes, read at each choice: ``exploration``,
-    ``epsilon``, ``thompson_scale``, ``publish_when``, ``threshold``,
-    ``require_identifiable`` and ``tolerance`` (of the belief's within-tolerance
-    confidence); ``trial_share`` for reaction discovery.
+    Its writable settings are ``choices`` (:class:`LearnerChoices`), read at each
+    choice; ``trial_share`` sets discovery's share of trials at once.
     """
-
-    # the writable settings' defaults (the node's parameters take theirs from here)
-    exploration: str = DEFAULT_EXPLORATION
-    epsilon: float = 0.1
-    thompson_scale: float = THOMPSON_SCALE
-    publish_when: str = 'identifiable'
-    threshold: float = 0.95
-    require_identifiable: bool = True
-    tolerance: float = TOLERANCE
 
     def __init__(self, settings: LearnerSettings, log: Log) -> None:
         self.settings = settings
         self.log = log
-        self._trial_share = DEFAULT_TRIAL_SHARE
+        self.choices = LearnerChoices()
         self.journal: Optional[Journal] = None
         self.lock: Optional[CheckpointLock] = None
         self.save_error = ''  # why the last snapshot could not be written
@@ -154,7 +163,7 @@ class OnlineLearner:
         self.session = LearningSession(
             len(s.states), len(s.decisions), s.step_payoffs, regressor=s.regressor,
             forgetting=s.forgetting, prior=s.prior, gate=s.gate, keep_history=False)
-        self.discovery = Discovery(len(s.states), s.space, self._trial_share) \
+        self.discovery = Discovery(len(s.states), s.space, self.choices.max_trial_share) \
             if s.space is not None else None
         self.trial: Optional[Tuple[int, int]] = None  # (state, candidate) last asked for
         self.solution: Optional[Solution] = None
@@ -174,12 +183,12 @@ class OnlineLearner:
     @property
     def trial_share(self) -> float:
         """Return the share of bumps discovery may spend on trials (``max_trial_share``)."""
-        return self._trial_share
+        return self.choices.max_trial_share
 
     @trial_share.setter
     def trial_share(self, value: float) -> None:
         """Apply ``max_trial_share`` from the next choice on."""
-        self._trial_share = value
+        self.choices.max_trial_share = value
         if self.discovery is not None:
             self.discovery.max_trial_share = value
 
@@ -263,7 +272,7 @@ class OnlineLearner:
         s = self.settings
         try:
             self.belief = belief(self.est, belief_rng(s.seed, self.est), s.samples, s.method,
-                                 self.tolerance)
+                                 self.choices.tolerance)
         except (LinAlgError, ValueError) as e:
             self.log.warn(f'posterior not computed: {e}')
             self.belief = None
@@ -271,12 +280,12 @@ class OnlineLearner:
 
     def to_run(self, best: Tuple[int, ...]) -> Tuple[int, ...]:
         """Return the strategy the executor runs now, by ``exploration``."""
-        if self.exploration == 'none':
+        if self.choices.exploration == 'none':
             return best
         rng = np.random.default_rng([self.settings.seed, self.est.presentations, 1])
         try:
-            return tuple(explore(self.est, self.exploration, rng, self.epsilon,
-                                 self.settings.method, best, self.thompson_scale))
+            return tuple(explore(self.est, self.choices.exploration, rng, self.choices.epsilon,
+                                 self.settings.method, best, self.choices.thompson_scale))
         except (LinAlgError, ValueError) as e:
             self.log.warn(f'exploration failed, running the optimum: {e}')
             return best
@@ -292,10 +301,11 @@ class OnlineLearner:
         """
         if not self.est.presentations:
             return 'nothing learned yet'
-        if self.publish_when == 'confident' and not (
-                self.belief is not None and self.belief.confidence >= self.threshold):
+        c = self.choices
+        if c.publish_when == 'confident' and not (
+                self.belief is not None and self.belief.confidence >= c.confidence_threshold):
             return 'not confident enough yet'
-        if self.exploration == 'none' and self.require_identifiable and \
+        if self.choices.exploration == 'none' and self.choices.require_identifiable and \
                 not self.est.identifiable():
             return 'no identifiable strategy yet'
         return None
@@ -417,8 +427,8 @@ class OnlineLearner:
             values['mean_payoff_interval'] = f'{b.interval[0]:.6g} .. {b.interval[1]:.6g}'
             values['next_demonstration'] = describe_strategy(
                 b.next_demonstration, s.states, s.decisions)
-        values['tolerance'] = self.tolerance
-        values['exploration'] = self.exploration
+        values['tolerance'] = self.choices.tolerance
+        values['exploration'] = self.choices.exploration
         if running is not None:
             values['running'] = describe_strategy(running, s.states, s.decisions)
         if sol is not None:
