@@ -13,15 +13,17 @@ from conftest import TABLE1, TABLE1_SWAPPED
 
 def test_after_a_drift_the_change_detector_finds_the_new_optimum_the_paper_does_not(
         table1, table1_swapped):
-    # with the detector (the default gate) the greedy rule and Thompson both follow the
-    # drift; the paper's rule as the paper has it (no detector, gate 0) does not
+    # with the detector (the default gate) Thompson follows the drift; the greedy rule,
+    # held back as the node holds it (after a change the fresh estimates are not
+    # identifiable, so what ran runs on), follows it only where the taught strategy
+    # shows the new optimum; the paper's rule as the paper has it (gate 0) rarely
     runs = {(ex, gate): [closed_loop(table1, 160, 30, 4, ex, np.random.default_rng(seed),
                                      drift_model=table1_swapped, drift_at=60, gate=gate)
                          for seed in range(6)]
             for ex, gate in (('none', 6.0), ('thompson', 6.0), ('none', 0.0))}
     late = {key: np.mean([np.mean(r.optimal[90:]) for r in rs]) for key, rs in runs.items()}
     regret = {key: np.median([r.regret for r in rs]) for key, rs in runs.items()}
-    assert late['thompson', 6.0] >= 0.9 and late['none', 6.0] >= 0.9
+    assert late['thompson', 6.0] >= 0.9 and late['none', 6.0] < late['thompson', 6.0]
     assert late['none', 0.0] < 0.6
     assert regret['thompson', 6.0] < 0.3 * regret['none', 0.0]
     r = runs['thompson', 6.0][0]
@@ -82,3 +84,18 @@ def test_bad_arguments_name_the_field(table1):
         closed_loop(table1, 10, 30, 11, 'none', np.random.default_rng(0))
     with pytest.raises(InputError, match="outlier_gate.*-1"):
         closed_loop(table1, 10, 30, 2, 'none', np.random.default_rng(0), gate=-1.0)
+
+
+def test_the_closed_loop_holds_back_as_the_learner_node_does(table1):
+    """Certainty equivalence runs an optimum only once the estimates are identifiable."""
+    from bumper_mdp.mdp.exploration import held_back
+    from bumper_mdp.mdp.operator import simulate
+    from bumper_mdp.mdp.session import LearningSession
+    run = closed_loop(table1, 6, 30, 1, 'none', np.random.default_rng(5)).strategies
+    # what one taught presentation shows of Table 1: its strategy's decisions only
+    one = simulate(table1, 1, 30, np.random.default_rng(0), teacher=lambda done: run[0])
+    session = LearningSession(table1.m, table1.K, 'ignore')
+    session.offer(one[0])
+    assert held_back(session.est, 'none') == 'no identifiable strategy yet'
+    assert held_back(session.est, 'thompson') is None  # exploring, it may run
+    assert run == [run[0]] * 6  # never identifiable: what was taught runs on

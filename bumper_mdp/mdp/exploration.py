@@ -30,6 +30,28 @@ DEFAULT_EXPLORATION = 'thompson'
 THOMPSON_SCALE = 0.4
 
 
+def held_back(est: 'OnlineEstimator', exploration: str, require_identifiable: bool = True,
+              confident: Optional[bool] = None) -> Optional[str]:
+    """
+    Return why no strategy may be run from ``est`` yet, or None if one may.
+
+    With nothing learned there is nothing to run. It must be confident enough, where
+    that is asked (``confident``: whether the belief reached its threshold; None: not
+    asked). Running the estimates' optimum (``none``) it must be identifiable, unless
+    ``require_identifiable`` is off; while it explores it need not: running what it is
+    unsure of is how it gets sure. The learner node and
+    :func:`bumper_mdp.sim.closed_loop.closed_loop` both hold back by it; what ran
+    before runs on.
+    """
+    if not est.presentations:
+        return 'nothing learned yet'
+    if confident is False:
+        return 'not confident enough yet'
+    if exploration == 'none' and require_identifiable and not est.identifiable():
+        return 'no identifiable strategy yet'
+    return None
+
+
 def explore(est: 'OnlineEstimator', exploration: str, rng: np.random.Generator,
             epsilon: float = 0.1, method: str = 'policy-iteration',
             best: Optional[Strategy] = None,

@@ -31,7 +31,7 @@ from bumper_mdp.io.presentations import (
     load_obj, PAYOFF_KINDS, Presentation, presentation_from_obj, presentation_id,
     presentation_to_obj)
 from bumper_mdp.mdp.direct import Solution
-from bumper_mdp.mdp.exploration import DEFAULT_EXPLORATION, explore, THOMPSON_SCALE
+from bumper_mdp.mdp.exploration import DEFAULT_EXPLORATION, explore, held_back, THOMPSON_SCALE
 from bumper_mdp.mdp.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.mdp.posterior import Belief, belief, belief_rng, SAMPLES, TOLERANCE
@@ -294,21 +294,14 @@ class OnlineLearner:
         """
         Return why the strategy may not be published yet, or None if it may.
 
-        It must be identifiable, and confident enough. While it explores
-        (``exploration`` not ``none``) it need not be identifiable: running what it is
-        unsure of is how it gets sure. ``publish_when: confident`` holds it back
-        whatever the exploration. With nothing learned there is nothing to publish.
+        As :func:`bumper_mdp.mdp.exploration.held_back` says, with the choices:
+        ``publish_when: confident`` asks the belief to reach ``confidence_threshold``,
+        whatever the exploration.
         """
-        if not self.est.presentations:
-            return 'nothing learned yet'
         c = self.choices
-        if c.publish_when == 'confident' and not (
-                self.belief is not None and self.belief.confidence >= c.confidence_threshold):
-            return 'not confident enough yet'
-        if self.choices.exploration == 'none' and self.choices.require_identifiable and \
-                not self.est.identifiable():
-            return 'no identifiable strategy yet'
-        return None
+        confident = None if c.publish_when != 'confident' else (
+            self.belief is not None and self.belief.confidence >= c.confidence_threshold)
+        return held_back(self.est, c.exploration, c.require_identifiable, confident)
 
     def update(self, force: bool = False) -> Publication:
         """

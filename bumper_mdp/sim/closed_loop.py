@@ -3,7 +3,10 @@ The learner in closed loop: after some teaching, the learner's choice runs each 
 
 What runs in presentation q (0-based): a random pure strategy while ``q < teach``;
 then what ``exploration`` chooses, as the learner node chooses it
-(:mod:`bumper_mdp.mdp.exploration`: ``none``, ``thompson`` or ``epsilon``).
+(:mod:`bumper_mdp.mdp.exploration`: ``none``, ``thompson`` or ``epsilon``), and held
+back as the node holds it back (``held_back``: the estimates' optimum only once it is
+identifiable): while held back, what ran last runs on, as the executor keeps what it
+has.
 
 The learner learns from every presentation, its own included. Regret sums, over the
 presentations, the true optimum's ``V`` minus ``V`` of the strategy run, with the
@@ -17,7 +20,7 @@ import numpy as np
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.mdp.direct import (
     BRUTE_FORCE_LIMIT, brute_force, mean_payoff, solve)
-from bumper_mdp.mdp.exploration import explore, EXPLORATION, THOMPSON_SCALE
+from bumper_mdp.mdp.exploration import explore, EXPLORATION, held_back, THOMPSON_SCALE
 from bumper_mdp.mdp.inverse import DEFAULT_GATE
 from bumper_mdp.mdp.operator import random_strategy, simulate
 from bumper_mdp.mdp.session import LearningSession
@@ -75,6 +78,8 @@ def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.
         est = session.est
         if len(done) < teach or est.presentations == 0:
             f = random_strategy(rng, model.m, model.K)
+        elif held_back(est, exploration) is not None:
+            f = run[-1] if run else random_strategy(rng, model.m, model.K)
         else:
             f = explore(est, exploration, rng, epsilon, method,
                         thompson_scale=thompson_scale)
