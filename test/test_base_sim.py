@@ -2,7 +2,8 @@
 
 import pytest
 
-from bumper_mdp.nodes.base_sim import BaseSim, MAX_CATCH_UP
+from bumper_mdp.nodes.base_sim import BaseSim
+from bumper_mdp.sim.pacing import MAX_CATCH_UP
 
 
 def stepped(make_node, late, **params):
@@ -56,3 +57,40 @@ def test_a_command_from_before_the_clock_jumped_back_has_expired(make_node):
     sim.cmd_time = now
     sim.advance(now + sim.settings.time_step)
     assert sim.world.x > x0   # a fresh one drives
+
+
+def test_the_bumper_switch_debounces_a_bounce_and_repeats_a_held_push():
+    from bumper_mdp.sim.bumper_switch import BumperSwitch
+    s = BumperSwitch()
+
+    def step(t, fired=None, touching=True, pushing=False, debounce=0.3, repeat=2.0):
+        e = s.step(t, fired, touching, pushing, debounce, repeat)
+        return None if e is None else (e.zone, e.repeated)
+    assert step(1.0, 'left_bumper') == ('left_bumper', False) and s.bumps == 1
+    assert step(1.1, touching=False) is None  # released
+    assert step(1.2, 'left_bumper') is None and s.bumps == 1  # within the debounce: a bounce
+    assert step(2.0, pushing=True) is None  # pushed on, 1 s after its last event
+    assert step(3.0, pushing=True) == ('left_bumper', True)  # 2 s: said again
+    assert step(3.5, pushing=True, repeat=0.0) is None  # repeat 0: never again
+    assert step(3.6, touching=False) is None
+    assert step(4.0, 'right_bumper') == ('right_bumper', False) and s.bumps == 2
+    assert step(4.1, touching=False) is None
+    assert step(4.2, 'left_bumper', debounce=0.0) == ('left_bumper', False)  # 0: every one
+
+
+def test_a_promise_holds_only_for_its_own_twist_while_nothing_can_cut_it_short():
+    from bumper_mdp.sim.pacing import MAX_HORIZON, Promise, promised_until, steps_due
+    p = Promise(5 * 10**9, 0.25, 0.0)
+    assert promised_until(p, (0.25, 0.0), 10**9, False, False) == 5 * 10**9
+    assert promised_until(p, (0.25, 0.1), 10**9, False, False) is None  # another twist
+    assert promised_until(None, (0.25, 0.0), 10**9, False, False) is None
+    assert promised_until(p, (0.25, 0.0), 10**9, False, True) is None  # the scan is read
+    assert promised_until(p, (0.25, 0.0), 10**9, True, False) is None  # against a wall
+    back = Promise(5 * 10**9, -0.2, 0.0)  # backing away from it is promised
+    assert promised_until(back, (-0.2, 0.0), 10**9, True, False) == 5 * 10**9
+    assert promised_until(p, (0.25, 0.0), 6 * 10**9, False, False) is None  # ended
+    far = Promise(10**12, 0.25, 0.0)
+    assert promised_until(far, (0.25, 0.0), 0, False, False) == int(MAX_HORIZON * 1e9)
+    assert steps_due(0.5, 1.0, 0.02, 0) == (25, 0)
+    assert steps_due(0.5, 1.0, 0.02, 25) == (0, 0) and steps_due(0.5, 1.0, 0.02, 30) == (0, 0)
+    assert steps_due(3.0, 1.0, 0.02, 0) == (int(MAX_CATCH_UP / 0.02), 100)

@@ -7,11 +7,12 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Checked with ``--strict``: every function typed, no implicit Any. The maths (every
-#: module of ``mdp/``), the errors it raises, where shipped files are found, and the
-#: description of a run.
+#: module of ``mdp/``), the errors it raises, where shipped files are found, the
+#: description of a run, and base_sim's debounce and pacing.
 STRICT = tuple(str(p.relative_to(ROOT)) for p in sorted((ROOT / 'bumper_mdp' / 'mdp').glob(
     '*.py'))) + ('bumper_mdp/io/errors.py', 'bumper_mdp/io/resources.py',
-                 'bumper_mdp/app/run_spec.py')
+                 'bumper_mdp/app/run_spec.py', 'bumper_mdp/sim/bumper_switch.py',
+                 'bumper_mdp/sim/pacing.py')
 
 
 def mypy(tmp_path_factory, *args):

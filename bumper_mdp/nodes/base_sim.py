@@ -8,10 +8,11 @@ Publishes:
   ``bumper`` (std_msgs/Header): one message per new contact; ``header.frame_id`` names
   the bumper zone that fired (the state name, as the Create 3 names its hazard zones),
   ``header.stamp`` is the contact time. Debounced as a real bumper driver debounces
-  its switch: a contact within ``bump_debounce`` s of the bumper's release is the
-  same contact (a command still in flight when the robot stopped pushes it against
-  the wall again), no new event. The odometry stamped at the contact is published
-  before the bump, so a subscriber that hears the bump already has the pose there.
+  its switch (:mod:`bumper_mdp.sim.bumper_switch`): a contact within
+  ``bump_debounce`` s of the bumper's release is the same contact (a command still in
+  flight when the robot stopped pushes it against the wall again), no new event. The
+  odometry stamped at the contact is published before the bump, so a subscriber that
+  hears the bump already has the pose there.
   ``odom`` (nav_msgs/Odometry): pose and twist in ``odom`` -> ``base_link``; in the
   ``mujoco`` world integrated from the wheel encoders, so wheel slip shows.
   ``ground_truth`` (nav_msgs/Odometry, ``mujoco`` world only): the chassis' true pose
@@ -43,12 +44,13 @@ overwritten; lock-stepped, every manoeuvre is driven as commanded.
 Paused (``paused``, writable): the world does not step and its clock stands still,
 as a simulator paused; a run that must start only once every node is up and
 connected starts it paused and sets ``paused`` false then (``bumper-mdp demo``).
-Command horizons (lockstep only): ``cmd_vel_horizon`` (geometry_msgs/TwistStamped)
-is a controller's promise that the command ``twist`` holds until ``header.stamp``
-(the end of a manoeuvre's segment, or a bounded stretch of cruising). A command on
+Command horizons (lockstep only; :mod:`bumper_mdp.sim.pacing`): ``cmd_vel_horizon``
+(geometry_msgs/TwistStamped) is a controller's promise that the command ``twist``
+holds until ``header.stamp`` (the end of a manoeuvre's segment, or a bounded stretch
+of cruising). A command on
 ``cmd_vel`` equal to the latest promise's twist, before its stamp, advances the world
 in one step through every time step at whose start the controller would still have
-sent it (at most ``MAX_HORIZON`` s), with the same sub-step physics, ending early at a
+sent it (at most ``pacing.MAX_HORIZON`` s), with the same sub-step physics, ending early at a
 contact. The clock then jumps to the step's end; odometry and coverage are published
 there and at each contact, not at ``odom_rate`` in between. Commands without a
 promise (a person, any third-party teleop) step once each, as above, and so does a
@@ -96,13 +98,9 @@ from bumper_mdp.nodes.common import (
 from bumper_mdp.nodes.messages import set_yaw
 from bumper_mdp.robot.mux import MAX_ANGULAR_SPEED, MAX_LINEAR_SPEED
 from bumper_mdp.robot.recording import DEFAULT_BUMPS, DEFAULT_DEBOUNCE
+from bumper_mdp.sim.bumper_switch import BumperSwitch
+from bumper_mdp.sim.pacing import Promise, promised_until, steps_due
 from bumper_mdp.sim.worlds import WORLDS, WorldOptions
-
-
-#: The longest stretch of simulated time one promised command is integrated (s).
-MAX_HORIZON = 10.0
-#: Free-running: the most world time one timer call makes up for (s); beyond, skipped.
-MAX_CATCH_UP = 1.0
 
 
 #: Its parameters (``turn_angles`` too in the markov world: ``declare_manoeuvre``).
@@ -194,14 +192,6 @@ class BaseSimSettings:
     drift_at_time: float
 
 
-@dataclass
-class Contact:
-    """A bumper held pressed: its zone and when its last event was published."""
-
-    zone: str
-    last_event: float  # s
-
-
 class BaseSim(Node):
     """The simulated robot base; see the module docstring for its interface."""
 
@@ -235,7 +225,7 @@ class BaseSim(Node):
         self.clock_pub = self.create_publisher(ClockMsg, '/clock', 10) \
             if self.settings.publish_clock else None
         msg_type = TwistStamped if self.settings.enable_stamped_cmd_vel else Twist
-        self._promise = None  # (until ns, linear, angular) of the latest cmd_vel_horizon
+        self._promise = None  # the latest cmd_vel_horizon's Promise
         if self.settings.lockstep and self.settings.publish_clock:
             # before cmd_vel: a promise and its command ready together are taken in order
             subscribe(self, TwistStamped, 'cmd_vel_horizon', self.on_horizon, WHOLE_STREAM_QOS)
@@ -276,9 +266,7 @@ class BaseSim(Node):
         self.cmd = (0.0, 0.0)
         self.cmd_time = -math.inf
         self.path = deque([(self.world.x, self.world.y)], maxlen=5000)  # shown as a marker
-        self.bumps = 0
-        self.pressed = None  # the Contact while a bumper is pressed
-        self.released = None  # (Contact, world time) of the last release, for debouncing
+        self.contacts = BumperSwitch()  # the contacts, debounced into bump events
         self.drifted = False
         self.started = None  # the world's clock at its first step, s
 
@@ -316,22 +304,14 @@ class BaseSim(Node):
         if until < 0:
             raise InputError('cmd_vel_horizon.header.stamp', msg.header.stamp.sec,
                              'must not be before time 0')
-        self._promise = (until, v, w)
+        self._promise = Promise(until, v, w)
 
     def _promised_until(self):
         """Return the promise's end (ns) if it holds for the command just taken."""
         promise, self._promise = self._promise, None
-        if promise is None or (promise[1], promise[2]) != self._raw_cmd:
-            return None
-        if self.scan_pub is not None and self.scan_pub.get_subscription_count() > 0:
-            return None  # a bump from the scan may come at any tick
-        if self.world.in_contact and self._raw_cmd[0] > 0.0:
-            # pushing against what it bumped: a cruise sent before the bump was heard;
-            # the reaction comes with the next command
-            return None
-        now_ns = self.now().nanoseconds
-        return min(promise[0], now_ns + int(MAX_HORIZON * 1e9)) \
-            if promise[0] > now_ns else None
+        scanned = self.scan_pub is not None and self.scan_pub.get_subscription_count() > 0
+        return promised_until(promise, self._raw_cmd, self.now().nanoseconds,
+                              self.world.in_contact, scanned)
 
     def destroy_node(self):
         """Report the achieved speed-up over real time, then shut down."""
@@ -341,7 +321,7 @@ class BaseSim(Node):
             world_time = (self._steps - self._skipped) * dt if self.sim_time is None \
                 else self.sim_time
             text = (f'simulated {world_time:.1f} s in {wall:.1f} s wall: '
-                    f'{world_time / max(wall, 1e-9):.2f}x real time, {self.bumps} bumps'
+                    f'{world_time / max(wall, 1e-9):.2f}x real time, {self.contacts.bumps} bumps'
                     + (f', {self._skipped * dt:.1f} s skipped behind' if self._skipped
                        else ''))
             if self.context.ok():
@@ -396,18 +376,15 @@ class BaseSim(Node):
 
         As a robot does not wait, a late timer (a busy machine) is made up for: the
         world runs ``real_time_factor`` times the wall clock (1 on the system clock),
-        whatever its controllers do. Behind by more than ``MAX_CATCH_UP`` s of the
+        whatever its controllers do. Behind by more than ``pacing.MAX_CATCH_UP`` s of the
         world's time, it skips the rest and counts it (said at exit): the factor it
         does reach.
         """
         factor = self.settings.real_time_factor if self.sim_time is not None else 1.0
         dt = self.settings.time_step
-        due = int((time.monotonic() - self._wall_start) * factor / dt) - self._steps
-        most = max(1, int(MAX_CATCH_UP / dt))
-        if due > most:
-            self._skipped += due - most
-            self._steps += due - most
-            due = most
+        due, skipped = steps_due(time.monotonic() - self._wall_start, factor, dt, self._steps)
+        self._skipped += skipped
+        self._steps += skipped
         for _ in range(due):
             self._steps += 1
             if self.sim_time is not None:
@@ -467,24 +444,15 @@ class BaseSim(Node):
             # before an external clock jumped back (it is stamped in the future)
             v = w = 0.0
         fired = self.world.step(v, w, self.settings.time_step)
-        repeat = self.settings.bump_repeat
         if fired is not None:
             self.cmd = (0.0, 0.0)  # stop on contact until the next command
-            if self.released is not None and t - self.released[1] < self.settings.bump_debounce:
-                # let go of for less than the debounce time: the same contact again
-                self.pressed, fired = self.released[0], None
-        if fired is not None:
-            self.bumps += 1
-            self.pressed = Contact(fired, t)
-        elif self.world.in_contact and self.pressed and v > 0.0 and repeat > 0.0 and \
-                t - self.pressed.last_event >= repeat:
-            # Still pushing against it: the bumper stays pressed, say so again (a real
-            # bumper reports its state; an event lost on the way must not stall the loop).
-            fired, self.pressed.last_event = self.pressed.zone, t
-            self.get_logger().warn(f'{fired} still pressed after {repeat:g} s of '
-                                   'forward commands: bump event repeated')
-        if not self.world.in_contact and self.pressed is not None:
-            self.pressed, self.released = None, (self.pressed, t)
+        event = self.contacts.step(t, fired, self.world.in_contact, v > 0.0,
+                                   self.settings.bump_debounce, self.settings.bump_repeat)
+        fired = event.zone if event is not None else None
+        if event is not None and event.repeated:
+            self.get_logger().warn(f'{fired} still pressed after '
+                                   f'{self.settings.bump_repeat:g} s of forward commands: '
+                                   'bump event repeated')
         self.started = t if self.started is None else self.started
         self.maybe_drift(t)
         return fired
@@ -512,12 +480,12 @@ class BaseSim(Node):
         """Switch to the drift world once its presentation or time has come."""
         if self.drift is None or self.drifted:
             return
-        if (self.drift_bump and self.bumps >= self.drift_bump) or \
+        if (self.drift_bump and self.contacts.bumps >= self.drift_bump) or \
                 (self.settings.drift_at_time and t - self.started >= self.settings.drift_at_time):
             self.world.switch(self.drift)
             self.drifted = True
             self.get_logger().warn(f'the world changed to {self.settings.drift_file} after '
-                                   f'{self.bumps} bumps, {t - self.started:.1f} s')
+                                   f'{self.contacts.bumps} bumps, {t - self.started:.1f} s')
 
     # -- output --------------------------------------------------------------------------
     def static_tf(self):
