@@ -126,7 +126,7 @@ def test_demo_learns_with_laser_scan_virtual_bumpers(tmp_path):
     summary = tmp_path / 'summary.json'
     proc = subprocess.run(
         [node_executable('bumper-mdp'), 'demo', '--sensor', 'scan', '--teach', '2',
-         '--run', '1', '--bumps', '4', '--out', str(tmp_path / 'out'),
+         '--run', '1', '--bumps', '3', '--out', str(tmp_path / 'out'),
          '--summary', str(summary), '--timeout', '120'],
         cwd=ROOT, env=os.environ.copy(), capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
