@@ -106,7 +106,7 @@ def test_the_learner_on_a_full_disk_keeps_learning_and_saves_when_it_can(
         for q in range(1, 8):
             take(q)  # neither raises nor loses what it learned
         assert learner.est.presentations == 8
-        assert len(learner.core.journal.pending) == 7
+        assert len(learner.core.store.journal.pending) == 7
         why = learner.core.save()
         assert why is not None and 'not in the journal yet' in why
         values = learner.core.diagnostics(0)
@@ -114,7 +114,7 @@ def test_the_learner_on_a_full_disk_keeps_learning_and_saves_when_it_can(
         os.unlink(ballast)
         for q in range(8, 12):
             take(q)
-        assert not learner.core.journal.pending and learner.core.save() is None
+        assert not learner.core.store.journal.pending and learner.core.save() is None
         learner.destroy_node()
         again = make_node(Learner, model_file=str(TABLE1), checkpoint=str(path))
         assert again.est.presentations == 12  # every one, from the snapshot and journal

@@ -56,7 +56,8 @@ def test_snapshot_size_does_not_grow_with_the_history(make_node, tmp_path, table
             take(learner, p, 's', q)
         learner.core.save()
         sizes.append(path.stat().st_size)
-        assert learner.core.journal.offset == (tmp_path / f'ckpt{n}.journal.jsonl').stat().st_size
+        journal = tmp_path / f'ckpt{n}.journal.jsonl'
+        assert learner.core.store.journal.offset == journal.stat().st_size
     assert abs(sizes[1] - sizes[0]) < 200, sizes  # the numbers' digits, not the history
 
 

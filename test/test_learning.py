@@ -67,7 +67,7 @@ def test_a_refused_snapshot_leaves_the_checkpoint_free(table1, tmp_path):
     core, _ = learner(table1, checkpoint=str(checkpoint))
     with pytest.raises(InputError, match='other states'):
         core.recover([])
-    assert core.lock is None
+    assert core.store.lock is None
     checkpoint.unlink()
     free, _ = learner(table1, checkpoint=str(checkpoint))
     free.recover([])  # would raise if the first had kept the lock

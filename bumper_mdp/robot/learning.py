@@ -2,7 +2,8 @@
 The learner, without ROS: what the ``learner`` node does with presentations and files.
 
 :class:`OnlineLearner` owns a :class:`~bumper_mdp.mdp.session.LearningSession`, the
-reaction discovery (``discover``), the checkpoint (snapshot, journal and its lock) and
+reaction discovery (``discover``), its files (a
+:class:`~bumper_mdp.robot.learner_store.LearnerStore`: snapshot, journal and lock) and
 the choices made from what was learned: the estimates' optimum, the strategy to run
 by ``exploration``, why a strategy is held back, the posterior's belief, the
 reaction strategy, and after each update what is new to publish (:class:`Publication`).
@@ -17,16 +18,12 @@ from collections import OrderedDict
 import dataclasses
 from dataclasses import dataclass
 import json
-import os
-import time
-from typing import Any, Dict, List, Optional, Protocol, Tuple
+from typing import Any, Dict, List, Optional, Tuple
 
 import numpy as np
 from numpy.linalg import LinAlgError
 
 from bumper_mdp.io.errors import InputError, loggable, MultichainError, shown
-from bumper_mdp.io.journal import (
-    CheckpointLock, Journal, journal_path, read_snapshot, replay, write_snapshot)
 from bumper_mdp.io.presentations import (
     load_obj, PAYOFF_KINDS, Presentation, presentation_from_obj, presentation_id,
     presentation_to_obj)
@@ -37,6 +34,7 @@ from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.mdp.posterior import Belief, belief, belief_rng, SAMPLES, TOLERANCE
 from bumper_mdp.mdp.session import LearningSession, Outcome
 from bumper_mdp.robot.discovery import DEFAULT_TRIAL_SHARE, Discovery, ReactionSpace
+from bumper_mdp.robot.learner_store import LearnerStore, Log, SNAPSHOT_FORMAT
 from bumper_mdp.robot.reactions import describe_reactions, reaction_name
 
 #: Fewer bytes than any presentation's journal line has (two states, a decision, a
@@ -47,18 +45,6 @@ MIN_JOURNAL_LINE = 40
 ACK_SOURCES = 256
 #: When the strategy may first be published.
 PUBLISH_WHEN = ('identifiable', 'confident')
-#: The snapshot's format: a learner refuses a snapshot of another.
-SNAPSHOT_FORMAT = 'bumper_mdp.learner/2'
-
-
-class Log(Protocol):
-    """Where the learner says what it did: an rclpy logger, or anything with these."""
-
-    def info(self, message: str) -> Any:
-        """Say what happened."""
-
-    def warn(self, message: str) -> Any:
-        """Say what went wrong and was survived."""
 
 
 @dataclass(frozen=True)
@@ -152,9 +138,8 @@ class OnlineLearner:
         self.settings = settings
         self.log = log
         self.choices = LearnerChoices()
-        self.journal: Optional[Journal] = None
-        self.lock: Optional[CheckpointLock] = None
-        self.save_error = ''  # why the last snapshot could not be written
+        #: What it learned, on disk: its snapshot, journal and lock.
+        self.store = LearnerStore(settings.checkpoint, log)
         self.reset()
 
     def reset(self) -> None:
@@ -211,10 +196,9 @@ class OnlineLearner:
             self.recent.popitem(last=False)
 
         def write() -> None:
-            if journal and self.journal is not None:
-                was = self.journal.refused
-                self.disk(was, self.journal.write(line if line is not None else
-                                                  json.dumps(obj, separators=(',', ':'))))
+            if journal:
+                self.store.append(line if line is not None else
+                                  json.dumps(obj, separators=(',', ':')))
 
         out = self.session.offer(p, write)
         if journal:
@@ -409,9 +393,10 @@ class OnlineLearner:
             'missing': self.session.missing, 'step_payoffs': s.step_payoffs,
             'learned_steps': est.step_observations, 'learned_totals': est.total_observations,
             'step_correlation': f'{est.step_correlation:.3g}', **self.session.counts}
-        if self.journal is not None:
-            values['not_on_disk'] = len(self.journal.pending)
-            values['disk'] = self.journal.refused or self.save_error or 'ok'
+        journal = self.store.journal
+        if journal is not None:
+            values['not_on_disk'] = len(journal.pending)
+            values['disk'] = journal.refused or self.store.save_error or 'ok'
         if b is not None:
             values['confidence'] = f'{b.confidence:.4g}'
             values['near_confidence'] = f'{b.near_confidence:.4g}'
@@ -467,26 +452,24 @@ class OnlineLearner:
             raise
 
     def _recover(self, prime: List[str]) -> None:
-        checkpoint = self.settings.checkpoint
-        if not checkpoint:
+        store = self.store
+        if not store.checkpoint:
             self.prime(prime)
             return
-        self.lock = CheckpointLock(checkpoint)  # before anything is read
-        path = journal_path(checkpoint)
-        offset = 0
-        if os.path.exists(checkpoint):
-            offset = self.load(read_snapshot(checkpoint, SNAPSHOT_FORMAT))
+        store.take_lock()  # before anything is read
+        data = store.snapshot()
+        offset = self.load(data) if data is not None else 0
         replayed = 0
-        for line, _ in replay(path, offset):
+        for line in store.replay(offset):
             try:
                 self.take(load_obj(line), journal=False)
                 replayed += 1
             except InputError as e:
                 self.log.warn(f'journal line refused again: {e}')
-        self.journal = Journal(path)
+        store.open_journal()
         if offset or replayed:
-            self.log.info(f'resumed from {checkpoint} and {replayed} journal lines after '
-                          f'it: {self.est.presentations} presentations')
+            self.log.info(f'resumed from {store.checkpoint} and {replayed} journal lines '
+                          f'after it: {self.est.presentations} presentations')
         else:
             self.prime(prime)
         if replayed:
@@ -530,59 +513,22 @@ class OnlineLearner:
         self.session = session
         return offset
 
-    def disk(self, was: str, error: Optional[OSError]) -> None:
-        """
-        Say when the disk starts refusing the journal, and when it takes it again.
-
-        ``was``: the journal's ``refused`` before the write that gave ``error``.
-
-        Meanwhile the learner keeps learning: the lines the disk refused wait in the
-        journal (``pending``), in order, and no snapshot is written past them.
-        """
-        if error is not None and not was:
-            self.log.warn(loggable(
-                f'cannot write the journal {self.journal.path if self.journal else ""}: '
-                f'{error.strerror or error}; learning goes on, and the presentations '
-                'learned meanwhile are written when the disk takes them (until then a '
-                'crash loses them here: their recorder still has them)'))
-        elif error is None and was:
-            self.log.info('the journal is written again: every presentation learned is '
-                          'on disk')
-
     def save(self) -> Optional[str]:
         """
-        Write a snapshot (atomic) covering the journal so far; return why not, if not.
+        Write a snapshot covering the journal so far; return why not, if not.
 
-        A disk that refuses it leaves the old snapshot in place; it is said once, and
-        learning goes on.
+        A disk that refuses it leaves the old snapshot in place (:class:`LearnerStore`),
+        and learning goes on.
         """
         s = self.settings
-        if not s.checkpoint:
-            return 'no checkpoint parameter set'
-        if self.journal is not None and self.journal.pending:
-            was = self.journal.refused
-            self.disk(was, self.journal.write_pending())
-            if self.journal.pending:
-                return (f'not saved: {len(self.journal.pending)} presentations learned '
-                        f'are not in the journal yet ({self.journal.refused})')
-        try:
-            write_snapshot(s.checkpoint, {
-                'format': SNAPSHOT_FORMAT, 'states': list(s.states),
-                'decisions': list(s.decisions), 'world': s.world,
-                'journal_offset': self.journal.offset if self.journal else 0,
-                **self.session.to_dict(),
-                **({'discovery': self.discovery.to_dict()} if self.discovery else {})})
-        except OSError as e:
-            why = f'cannot write the snapshot {s.checkpoint}: {e.strerror or e}'
-            if why != self.save_error:
-                self.log.warn(loggable(why + '; the last one stays, learning goes on'))
-            self.save_error = why
-            return why
-        if self.save_error:
-            self.log.info(f'snapshot written again to {s.checkpoint}')
-        self.save_error = ''
-        self.since_snapshot = 0
-        return None
+        why = self.store.save(lambda offset: {
+            'format': SNAPSHOT_FORMAT, 'states': list(s.states),
+            'decisions': list(s.decisions), 'world': s.world, 'journal_offset': offset,
+            **self.session.to_dict(),
+            **({'discovery': self.discovery.to_dict()} if self.discovery else {})})
+        if why is None:
+            self.since_snapshot = 0
+        return why
 
     def prime(self, files: List[str]) -> None:
         """Learn from presentation files (journalled like any other)."""
@@ -609,9 +555,9 @@ class OnlineLearner:
         the disk refuses, nothing is forgotten.
         """
         message = 'estimator reset'
-        if self.journal is not None:
+        if self.store.journal is not None:
             try:
-                old = self._set_journal_aside()
+                old = self.store.set_aside()
             except OSError as e:
                 return False, (f'not reset: cannot set the journal aside '
                                f'({e.strerror or e}); nothing was forgotten')
@@ -620,41 +566,10 @@ class OnlineLearner:
         why = self.save()
         return True, message + (f' ({why})' if why else '')
 
-    def _set_journal_aside(self) -> str:
-        """Move the journal to a new ``.reset`` name and start an empty one; the name."""
-        assert self.journal is not None
-        error = self.journal.write_pending()
-        if error is not None:
-            raise error
-        path = self.journal.path
-        stamp = time.strftime('%Y%m%d_%H%M%S')
-        for n in range(1, 10_000):
-            old = f'{path}.{stamp}{"" if n == 1 else f".{n}"}.reset'
-            try:
-                os.link(path, old)  # fails if ``old`` exists: never overwrites
-                break
-            except FileExistsError:
-                continue
-        else:
-            raise OSError(0, f'{path}: every reset name of {stamp} is taken')
-        self.journal.close()
-        os.unlink(path)
-        self.journal = Journal(path)
-        return old
-
     def close(self) -> None:
         """Write a last snapshot, so the next start replays nothing; free the checkpoint."""
-        if self.journal is not None:
-            why = self.save()
-            if why and self.journal.pending:
-                self.log.warn(f'stopping with {len(self.journal.pending)} presentations '
-                              f'learned but not on disk: {why}')
-            self.journal.close()
-            self.journal = None
-        self.release()
+        self.store.close(self.save)
 
     def release(self) -> None:
         """Free the checkpoint's lock, if held."""
-        if self.lock is not None:
-            self.lock.release()
-            self.lock = None
+        self.store.release()
