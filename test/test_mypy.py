@@ -7,12 +7,12 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Checked with ``--strict``: every function typed, no implicit Any. The maths (every
-#: module of ``mdp/``), the errors it raises, where shipped files are found, the
-#: description of a run, and base_sim's debounce and pacing.
-STRICT = tuple(str(p.relative_to(ROOT)) for p in sorted((ROOT / 'bumper_mdp' / 'mdp').glob(
-    '*.py'))) + ('bumper_mdp/io/errors.py', 'bumper_mdp/io/resources.py',
-                 'bumper_mdp/app/run_spec.py', 'bumper_mdp/sim/bumper_switch.py',
-                 'bumper_mdp/sim/pacing.py')
+#: module of ``mdp/``), the records and files (every module of ``io/``), the description
+#: of a run, the learner's store, and base_sim's debounce and pacing.
+STRICT = tuple(str(p.relative_to(ROOT)) for folder in ('mdp', 'io')
+               for p in sorted((ROOT / 'bumper_mdp' / folder).glob('*.py'))) + (
+    'bumper_mdp/app/run_spec.py', 'bumper_mdp/robot/learner_store.py',
+    'bumper_mdp/sim/bumper_switch.py', 'bumper_mdp/sim/pacing.py')
 
 
 def mypy(tmp_path_factory, *args):

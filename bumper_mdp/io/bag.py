@@ -11,18 +11,19 @@ when the recorder stops.
 from dataclasses import dataclass
 import json
 import os
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
 
 from bumper_mdp.io.errors import InputError
-from bumper_mdp.io.presentations import presentation_from_obj, read_jsonl
+from bumper_mdp.io.presentations import Presentation, presentation_from_obj, read_jsonl
 
 PRESENTATIONS_TOPIC = 'presentations'
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
 
-def chunk_storage(writer):
+def chunk_storage(writer: Any) -> Any:
     """
     Return the MCAP storage object behind a rosbags Writer, whose chunks ``flush`` closes.
 
@@ -50,7 +51,7 @@ class TopicQos:
     transient_local: bool = False
     depth: int = 10
 
-    def rosbags(self):
+    def rosbags(self) -> Any:
         """Return it as a rosbags ``Qos`` (rmw's numbering; no deadline, no lifespan)."""
         from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
                                         QosReliability, QosTime)
@@ -71,14 +72,15 @@ class BagWriter:
     subscriber (the learner's ``presentations``) matches the player.
     """
 
-    def __init__(self, path):
+    def __init__(self, path: 'os.PathLike[str] | str') -> None:
         self.path = str(path)
         self._writer = Writer(self.path, version=9, storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
         self._storage = chunk_storage(self._writer)
-        self._connections = {}
+        self._connections: Dict[str, Any] = {}
 
-    def write(self, topic, msgtype, data, stamp_ns, qos=None):
+    def write(self, topic: str, msgtype: str, data: bytes, stamp_ns: int,
+              qos: Optional[TopicQos] = None) -> None:
         """Write one serialized message (``msgtype`` like ``std_msgs/msg/Header``)."""
         conn = self._connections.get(topic)
         if conn is None:
@@ -88,7 +90,7 @@ class BagWriter:
             self._connections[topic] = conn
         self._writer.write(conn, int(stamp_ns), bytes(data))
 
-    def flush(self):
+    def flush(self) -> None:
         """Close the pending chunk and fsync, so everything written so far is on disk."""
         storage = self._storage
         if storage.chunk.bio.tell():
@@ -96,17 +98,19 @@ class BagWriter:
             storage.bio.flush()
             os.fsync(storage.bio.fileno())
 
-    def close(self):
+    def close(self) -> None:
         """Write the summary and metadata.yaml."""
         self._writer.close()
 
 
-def read_bag_presentations(path, states, decisions):
+def read_bag_presentations(given: 'os.PathLike[str] | str', states: Sequence[str],
+                           decisions: Sequence[str]) -> Tuple[List[Presentation], List[str]]:
     """Presentations recorded on the ``presentations`` topic; ``(list, errors)``."""
-    path = str(path)
+    path = str(given)
     if path.endswith('.mcap'):
         path = os.path.dirname(path) or '.'
-    good, errors = [], []
+    good: List[Presentation] = []
+    errors: List[str] = []
     try:
         reader = Reader(path)
         reader.open()
@@ -117,7 +121,8 @@ def read_bag_presentations(path, states, decisions):
             PRESENTATIONS_TOPIC)]
         for n, (conn, _, raw) in enumerate(reader.messages(connections=conns), 1):
             try:
-                text = TYPESTORE.deserialize_cdr(raw, conn.msgtype).data
+                msg: Any = TYPESTORE.deserialize_cdr(raw, conn.msgtype)
+                text = msg.data
                 good.append(presentation_from_obj(json.loads(text), states, decisions))
             except (InputError, ValueError) as e:
                 errors.append(f'{path}:{conn.topic}#{n}: {e}')
@@ -126,7 +131,8 @@ def read_bag_presentations(path, states, decisions):
     return good, errors
 
 
-def read_presentations(path, states, decisions):
+def read_presentations(path: 'os.PathLike[str] | str', states: Sequence[str],
+                       decisions: Sequence[str]) -> Tuple[List[Presentation], List[str]]:
     """Presentations from a JSONL file or a rosbag2 recording; ``(list, errors)``."""
     if str(path).endswith(('.jsonl', '.json')):
         return read_jsonl(path, states, decisions)

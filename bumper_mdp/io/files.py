@@ -15,10 +15,10 @@ def _loader() -> Any:
     import yaml
     from yaml.events import AliasEvent
 
-    class Bounded(yaml.SafeLoader):
+    class Bounded(yaml.SafeLoader):  # type: ignore[misc]  # (PyYAML has no types here)
         depth = 0
 
-        def compose_node(self, parent, index):
+        def compose_node(self, parent: Any, index: Any) -> Any:
             if self.check_event(AliasEvent):
                 event = self.peek_event()
                 raise yaml.composer.ComposerError(

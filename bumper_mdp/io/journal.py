@@ -14,13 +14,13 @@ import bisect
 from dataclasses import dataclass, field
 import json
 import os
-from typing import Any, Iterable, List, Sequence
+from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple
 
 from bumper_mdp.io.errors import InputError, printable
 from bumper_mdp.io.presentations import MAX_INDEX
 
 
-def journal_path(checkpoint):
+def journal_path(checkpoint: str) -> str:
     """Return the journal beside a snapshot: ``x.json`` -> ``x.journal.jsonl``."""
     base = checkpoint[:-5] if checkpoint.endswith('.json') else checkpoint
     return base + '.journal.jsonl'
@@ -83,7 +83,7 @@ class SeenIndices:
             (self.runs[0][0] if self.runs else 0)
 
 
-def write_all(fd, data):
+def write_all(fd: int, data: bytes) -> None:
     """Write all of ``data`` to ``fd`` (``os.write`` may take part of it), then fsync."""
     view = memoryview(data)
     while view:
@@ -102,19 +102,22 @@ class Journal:
     ``refused`` says why the disk refused the last write ('' once it took them all).
     """
 
-    def __init__(self, path):
+    def __init__(self, path: str) -> None:
         self.path = str(path)
         os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
-        self._fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        self._fd: Optional[int] = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT,
+                                          0o644)
         self.offset = os.lseek(self._fd, 0, os.SEEK_END)
         self.pending: List[bytes] = []  # lines the disk refused, oldest first
         self.refused = ''  # why the disk refused the last write ('' while it takes them)
 
-    def append(self, line):
+    def append(self, line: str) -> None:
         """Append one line and make it durable before returning; OSError leaves none."""
         self._append(line.encode('utf-8') + b'\n')
 
-    def _append(self, data):
+    def _append(self, data: bytes) -> None:
+        if self._fd is None:
+            raise OSError(0, f'{self.path}: the journal is closed')
         try:
             write_all(self._fd, data)
         except OSError:
@@ -125,7 +128,7 @@ class Journal:
             raise
         self.offset += len(data)
 
-    def write(self, line):
+    def write(self, line: str) -> Optional[OSError]:
         """
         Append ``line`` after the lines still pending; keep it if the disk refuses.
 
@@ -134,7 +137,7 @@ class Journal:
         self.pending.append(line.encode('utf-8') + b'\n')
         return self.write_pending()
 
-    def write_pending(self):
+    def write_pending(self) -> Optional[OSError]:
         """Write the pending lines in order; None once all are on disk, else the OSError."""
         while self.pending:
             try:
@@ -146,14 +149,14 @@ class Journal:
         self.refused = ''
         return None
 
-    def close(self):
+    def close(self) -> None:
         """Close the file (pending lines are not written)."""
         if self._fd is not None:
             os.close(self._fd)
             self._fd = None
 
 
-def replay(path, offset=0):
+def replay(path: str, offset: int = 0) -> Iterator[Tuple[str, int]]:
     """
     ``(line, end offset)`` of each complete line from ``offset`` on.
 
@@ -191,31 +194,32 @@ class CheckpointLock:
     is refused with that name.
     """
 
-    def __init__(self, checkpoint):
+    def __init__(self, checkpoint: str) -> None:
         import fcntl
         import socket
         self.path = checkpoint + '.lock'
         os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
         try:  # never through a symlink: it would write the holder's name elsewhere
-            self.fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o644)
         except OSError as e:
             raise InputError('checkpoint', checkpoint, f'cannot open its lock file '
                              f'{self.path}: {os.strerror(e.errno) if e.errno else e}'
                              + (' (a symbolic link: not followed)'
                                 if os.path.islink(self.path) else '')) from None
+        self.fd: Optional[int] = fd
         try:
-            fcntl.flock(self.fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
-            holder = os.pread(self.fd, 200, 0).decode('utf-8', 'replace').strip()
-            os.close(self.fd)
+            holder = os.pread(fd, 200, 0).decode('utf-8', 'replace').strip()
+            os.close(fd)
             holder = printable(holder[:200]) or 'another process'
             raise InputError('checkpoint', checkpoint, f'is in use by {holder}: one learner '
                              'per checkpoint') from None
-        os.ftruncate(self.fd, 0)
-        os.pwrite(self.fd, f'a learner, pid {os.getpid()} on {socket.gethostname()}\n'
+        os.ftruncate(fd, 0)
+        os.pwrite(fd, f'a learner, pid {os.getpid()} on {socket.gethostname()}\n'
                   .encode(), 0)
 
-    def release(self):
+    def release(self) -> None:
         """Give the checkpoint up (the file stays; only the lock on it matters)."""
         if self.fd is not None:
             import fcntl
@@ -224,7 +228,7 @@ class CheckpointLock:
             self.fd = None
 
 
-def checkpoint_path(value, world=''):
+def checkpoint_path(value: str, world: str = '') -> str:
     """
     Expand a ``checkpoint`` parameter: ``$ROS_HOME``, ``~``, ``{world}``.
 
@@ -241,7 +245,7 @@ def checkpoint_path(value, world=''):
     return os.path.expanduser(os.path.expandvars(out))
 
 
-def write_snapshot(path, data):
+def write_snapshot(path: str, data: Dict[str, Any]) -> None:
     """
     Write ``data`` as JSON atomically: a crash leaves the old file or the new one.
 
@@ -267,7 +271,7 @@ def write_snapshot(path, data):
     os.replace(tmp, path)
 
 
-def read_snapshot(path, fmt):
+def read_snapshot(path: str, fmt: str) -> Dict[str, Any]:
     """Read a snapshot written by :func:`write_snapshot`; InputError if unreadable."""
     try:
         with open(path, encoding='utf-8') as f:

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import json
 import math
 import os
-from typing import Optional
+from typing import Any, Dict, Iterable, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -83,14 +83,14 @@ class Presentation:
     itself, which reaction discovery learns from.
     """
 
-    states: tuple
-    decisions: tuple
+    states: Tuple[int, ...]
+    decisions: Tuple[int, ...]
     payoff: float
     nonnegative: bool = False
     kind: Optional[str] = dataclasses.field(default=None, compare=False)
-    source: Optional[tuple] = dataclasses.field(default=None, compare=False)
-    step_payoffs: Optional[tuple] = None
-    turns: Optional[tuple] = None
+    source: Optional[Tuple[str, int]] = dataclasses.field(default=None, compare=False)
+    step_payoffs: Optional[Tuple[Optional[float], ...]] = None
+    turns: Optional[Tuple[float, ...]] = None
 
     def check(self, m: int, K: int) -> 'Presentation':
         """Raise InputError naming the field if this does not fit m states, K decisions."""
@@ -123,16 +123,17 @@ class Presentation:
                     raise InputError(f'turns[{n}]', a, 'must be a turn in [-pi, pi] rad')
         return self
 
-    def _check_steps(self, steps):
+    def _check_steps(self, steps: int) -> None:
         values = self.step_payoffs
+        assert values is not None
         if len(values) != steps:
             raise InputError('step_payoffs', f'{len(values)} entries', f'must have one per '
                              f'decision ({steps}), null for a step without a payoff')
-        given = []
-        for n, v in enumerate(values):
-            if v is None:
+        given: List[float] = []
+        for n, raw in enumerate(values):
+            if raw is None:
                 continue
-            v = finite_number(f'step_payoffs[{n}]', v)
+            v = finite_number(f'step_payoffs[{n}]', raw)
             if abs(v) > MAX_STEP_PAYOFF:
                 raise InputError(f'step_payoffs[{n}]', v, f'beyond any payoff of a step '
                                  f'(at most {MAX_STEP_PAYOFF:g})')
@@ -162,7 +163,7 @@ class Presentation:
             dataclasses.replace(self, step_payoffs=None)
 
 
-def finite_number(field, value):
+def finite_number(field: str, value: Any) -> float:
     """``float(value)`` for a JSON number that is finite as a float; InputError if not."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InputError(field, value, 'must be a number')
@@ -175,7 +176,8 @@ def finite_number(field, value):
     return out
 
 
-def presentation_from_obj(obj, states, decisions):
+def presentation_from_obj(obj: Any, states: Sequence[str],
+                          decisions: Sequence[str]) -> Presentation:
     """Turn a decoded JSON object into a 0-based Presentation; InputError names the field."""
     if not isinstance(obj, dict):
         raise InputError('presentation', obj, 'must be a JSON object')
@@ -186,7 +188,7 @@ def presentation_from_obj(obj, states, decisions):
     kind = obj.get('payoff_kind')
     if kind is not None and kind not in PAYOFFS:
         raise InputError('payoff_kind', kind, f'must be one of {list(PAYOFFS)}')
-    idx = []
+    idx: List[Tuple[int, ...]] = []
     for field, names in (('states', states), ('decisions', decisions)):
         values = obj[field]
         if not isinstance(values, list):
@@ -198,18 +200,19 @@ def presentation_from_obj(obj, states, decisions):
                                  f'{list(names)}')
             out.append(names.index(name))
         idx.append(tuple(out))
-    steps = obj.get('step_payoffs')
-    if steps is not None:
-        if not isinstance(steps, list):
-            raise InputError('step_payoffs', steps, 'must be a list of numbers or nulls')
+    given_steps, steps = obj.get('step_payoffs'), None
+    if given_steps is not None:
+        if not isinstance(given_steps, list):
+            raise InputError('step_payoffs', given_steps, 'must be a list of numbers or '
+                             'nulls')
         steps = tuple(None if v is None else finite_number(f'step_payoffs[{n}]', v)
-                      for n, v in enumerate(steps))
-    turns = obj.get('turns')
-    if turns is not None:
-        if not isinstance(turns, list):
-            raise InputError('turns', turns, 'must be a list of angles (rad)')
-        turns = tuple(finite_number(f'turns[{n}]', v) for n, v in enumerate(turns))
-    source = None
+                      for n, v in enumerate(given_steps))
+    given_turns, turns = obj.get('turns'), None
+    if given_turns is not None:
+        if not isinstance(given_turns, list):
+            raise InputError('turns', given_turns, 'must be a list of angles (rad)')
+        turns = tuple(finite_number(f'turns[{n}]', v) for n, v in enumerate(given_turns))
+    source: Optional[Tuple[str, int]] = None
     if 'session' in obj and 'index' in obj:
         try:
             source = presentation_id(obj)
@@ -221,10 +224,12 @@ def presentation_from_obj(obj, states, decisions):
     return p.check(len(states), len(decisions))
 
 
-def presentation_to_obj(p, states, decisions):
+def presentation_to_obj(p: Presentation, states: Sequence[str],
+                        decisions: Sequence[str]) -> Dict[str, Any]:
     """Inverse of :func:`presentation_from_obj`."""
-    obj = {'states': [states[i] for i in p.states],
-           'decisions': [decisions[k] for k in p.decisions], 'payoff': p.payoff}
+    obj: Dict[str, Any] = {'states': [states[i] for i in p.states],
+                           'decisions': [decisions[k] for k in p.decisions],
+                           'payoff': p.payoff}
     if p.step_payoffs is not None:
         obj['step_payoffs'] = list(p.step_payoffs)
     if p.turns is not None:
@@ -232,7 +237,7 @@ def presentation_to_obj(p, states, decisions):
     return obj
 
 
-def presentation_id(obj):
+def presentation_id(obj: Dict[str, Any]) -> Tuple[str, int]:
     """
     ``(source, index)`` of a presentation on the topic; InputError names a bad field.
 
@@ -252,7 +257,7 @@ def presentation_id(obj):
     return (f'{session}#{run}' if run else session), index
 
 
-def load_obj(line):
+def load_obj(line: str) -> Any:
     """Decode one line's JSON; InputError ``json`` if it is not valid or too deep."""
     try:
         return json.loads(line)
@@ -264,12 +269,13 @@ def load_obj(line):
         raise InputError('json', line[:60], str(e)[:120]) from None
 
 
-def parse_line(line, states, decisions):
+def parse_line(line: str, states: Sequence[str], decisions: Sequence[str]) -> Presentation:
     """Parse one JSONL line (also the payload of the ``presentations`` topic)."""
     return presentation_from_obj(load_obj(line), states, decisions)
 
 
-def iter_lines(path):
+def iter_lines(path: 'os.PathLike[str] | str'
+               ) -> Iterator[Tuple[int, Union[str, InputError]]]:
     """``(line number, text)`` of each non-blank line; a line not in UTF-8 is an error."""
     with open(path, 'rb') as f:
         for lineno, raw in enumerate(f, 1):
@@ -282,14 +288,16 @@ def iter_lines(path):
                 yield lineno, text
 
 
-def read_jsonl(path, states, decisions):
+def read_jsonl(path: 'os.PathLike[str] | str', states: Sequence[str],
+               decisions: Sequence[str]) -> Tuple[List[Presentation], List[str]]:
     """
     Read a presentations file; returns ``(presentations, errors)``.
 
     A malformed line is reported as ``path:line: field: reason (got value)`` and
     skipped; the good lines are still used.
     """
-    good, errors = [], []
+    good: List[Presentation] = []
+    errors: List[str] = []
     for lineno, line in iter_lines(path):
         try:
             if isinstance(line, InputError):
@@ -300,21 +308,24 @@ def read_jsonl(path, states, decisions):
     return good, errors
 
 
-def dumps(p, states, decisions, extra=None):
+def dumps(p: Presentation, states: Sequence[str], decisions: Sequence[str],
+          extra: Optional[Dict[str, Any]] = None) -> str:
     """One JSONL line (no newline) for a presentation, with optional extra fields."""
     obj = presentation_to_obj(p, states, decisions)
     obj.update(extra or {})
     return json.dumps(obj, separators=(',', ':'))
 
 
-def session_lines(path, session):
+def session_lines(path: str, session: str) -> List[Tuple[int, str]]:
     """``(index, line)`` of each named presentation of ``session`` in a file, in order."""
-    out = []
+    out: List[Tuple[int, str]] = []
     if not os.path.exists(path):
         return out
     for _, line in iter_lines(path):
         try:
-            obj = load_obj(line) if isinstance(line, str) else None
+            if not isinstance(line, str):
+                continue
+            obj = load_obj(line)
             if isinstance(obj, dict) and obj.get('session') == session:
                 out.append((presentation_id(obj)[1], line.strip()))
         except InputError:
@@ -322,7 +333,8 @@ def session_lines(path, session):
     return out
 
 
-def write_jsonl(path, presentations, states, decisions):
+def write_jsonl(path: 'os.PathLike[str] | str', presentations: Iterable[Presentation],
+                states: Sequence[str], decisions: Sequence[str]) -> None:
     """Write a whole presentations file."""
     with open(path, 'w', encoding='utf-8') as f:
         for p in presentations:
