@@ -2,19 +2,20 @@
 
 import sys
 import time
+from typing import Any, Optional, TextIO
 
 
 class Progress:
     """``with Progress(total, 'learning') as p: p.step()``: redraws at most 10 times/s."""
 
-    def __init__(self, total, label, stream=None):
+    def __init__(self, total: int, label: str, stream: Optional[TextIO] = None) -> None:
         self.total, self.label = total, label
         self.stream = stream or sys.stderr
         self.enabled = self.stream.isatty()
         self.done = 0
         self._last = 0.0
 
-    def step(self, n=1, note=''):
+    def step(self, n: int = 1, note: str = '') -> None:
         """Advance by ``n`` and redraw if due."""
         self.done += n
         now = time.monotonic()
@@ -23,10 +24,10 @@ class Progress:
             self.stream.write(f'\r{self.label}: {self.done}/{self.total} {note}\x1b[K')
             self.stream.flush()
 
-    def __enter__(self):
+    def __enter__(self) -> 'Progress':
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: Any) -> None:
         if self.enabled:
             self.stream.write('\n')
             self.stream.flush()

@@ -13,7 +13,7 @@ a release between, are one bump. No ROS here: the relays (``nodes/hazard_relay.p
 """
 
 import math
-from typing import Dict, Iterable, List, Mapping, Optional, Sequence
+from typing import Dict, Iterable, List, Mapping, Optional, Sequence, Set
 
 from bumper_mdp.io.errors import InputError
 
@@ -63,7 +63,7 @@ class ContactEdges:
         self.release_timeout = float(release_timeout)
         self.seen: Dict[str, float] = {}   # contact held -> when last reported (s)
 
-    def _held_states(self, now: float) -> set:
+    def _held_states(self, now: float) -> Set[str]:
         return {self.state_of[c] for c, t in self.seen.items()
                 if not self.release_timeout or now - t <= self.release_timeout}
 
@@ -89,7 +89,7 @@ class ContactEdges:
         """Take a release event."""
         self.seen.pop(contact, None)
 
-    def _fired(self, before: set, now: float) -> List[str]:
+    def _fired(self, before: Set[str], now: float) -> List[str]:
         fired = self._held_states(now) - before
         return sorted(fired)
 

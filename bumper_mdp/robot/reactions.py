@@ -17,25 +17,30 @@ told when it is told (a lock-stepped simulator).
 
 from dataclasses import dataclass
 import math
-from typing import Optional, Tuple
+from typing import List, Optional, Sequence, Tuple
 
 from bumper_mdp.mdp.angles import wrap_angle
 
+#: A manoeuvre's segment: linear m/s, angular rad/s, duration s (or until, s).
+Segment = Tuple[float, float, float]
 
-def reaction_name(angle):
+
+def reaction_name(angle: float) -> str:
     """Name a reaction for people: ``turn_+135`` (degrees, + = left)."""
     deg = int(round(math.degrees(angle)))
     return 'turn_180' if abs(deg) == 180 else f'turn_{deg:+d}'
 
 
-def describe_reactions(angles, states):
+def describe_reactions(angles: Sequence[float], states: Sequence[str]) -> str:
     """Show a turn per state to people: ``left_bumper -> turn_-135, right_bumper -> ...``."""
     return ', '.join(f'{s} -> {reaction_name(a)}' for s, a in zip(states, angles))
 
 
-def classify_turn(angle, turn_angles):
+def classify_turn(angle: float, turn_angles: Sequence[float]) -> int:
     """0-based decision whose turn angle is nearest to the observed heading change."""
-    return classify_reaction(angle, turn_angles, margin=0.0)
+    k = classify_reaction(angle, turn_angles, margin=0.0)
+    assert k is not None  # with no margin one decision is always nearest
+    return k
 
 
 #: A turn is between two decisions, and no decision, when its distances to their
@@ -43,7 +48,8 @@ def classify_turn(angle, turn_angles):
 UNCLEAR_MARGIN = 0.1
 
 
-def classify_reaction(angle, turn_angles, margin=UNCLEAR_MARGIN):
+def classify_reaction(angle: float, turn_angles: Sequence[float],
+                      margin: float = UNCLEAR_MARGIN) -> Optional[int]:
     """
     Return the 0-based decision of an observed heading change, or None if unclear.
 
@@ -64,14 +70,14 @@ def classify_reaction(angle, turn_angles, margin=UNCLEAR_MARGIN):
 class Manoeuvre:
     """Timed segments ``(linear m/s, angular rad/s, duration s)`` of one reaction."""
 
-    segments: list
+    segments: List[Segment]
 
     @property
-    def duration(self):
+    def duration(self) -> float:
         """Return the manoeuvre's total duration in seconds."""
         return sum(d for _, _, d in self.segments)
 
-    def command_at(self, t):
+    def command_at(self, t: float) -> Optional[Tuple[float, float]]:
         """Return ``(linear, angular)`` at ``t`` s into the manoeuvre, or None after it."""
         for v, w, d in self.segments:
             if t < d:
@@ -130,7 +136,7 @@ class ReactionResult:
         return self.measured_turn - self.commanded_turn
 
 
-def turn_errors_deg(results) -> list:
+def turn_errors_deg(results: Sequence['ReactionResult']) -> List[float]:
     """
     Return |measured - commanded| turn (degrees) of each ``ReactionResult``.
 
@@ -148,7 +154,8 @@ class MeasuredRun:
     keeps counting for ``settle`` s after the end, as the robot comes to rest.
     """
 
-    def __init__(self, manoeuvre, start: float, odom: Optional[OdomSample], settle: float):
+    def __init__(self, manoeuvre: Manoeuvre, start: float, odom: Optional[OdomSample],
+                 settle: float) -> None:
         self.manoeuvre, self.start, self.settle = manoeuvre, start, settle
         self.last = odom                  # the latest odometry (None: none yet)
         self.turned = 0.0                 # rad, accumulated since the bump
@@ -217,11 +224,11 @@ class ManoeuvreRun(MeasuredRun):
     robot did, as :class:`ClosedLoopRun` does, but does not act on it.
     """
 
-    def __init__(self, manoeuvre, start, odom: Optional[OdomSample] = None,
-                 settle: float = ClosedLoop.settle):
+    def __init__(self, manoeuvre: Manoeuvre, start: float, odom: Optional[OdomSample] = None,
+                 settle: float = ClosedLoop.settle) -> None:
         super().__init__(manoeuvre, start, odom, settle)
 
-    def command(self, now):
+    def command(self, now: float) -> Optional[Segment]:
         """Return ``(linear, angular, until)`` at clock time ``now``, or None after it."""
         segments = self.manoeuvre.segments
         while self.segment < len(segments):
@@ -255,8 +262,8 @@ class ClosedLoopRun(MeasuredRun):
     ``odom_timeout`` ahead.
     """
 
-    def __init__(self, manoeuvre, start: float, odom: OdomSample,
-                 settings: ClosedLoop = ClosedLoop()):
+    def __init__(self, manoeuvre: Manoeuvre, start: float, odom: OdomSample,
+                 settings: ClosedLoop = ClosedLoop()) -> None:
         super().__init__(manoeuvre, start, odom, settings.settle)
         self.settings = settings
         self.stale_calls = 0
@@ -322,7 +329,8 @@ class ClosedLoopRun(MeasuredRun):
         self._finish(now, TIMEOUT if self.timed_out else DONE)
         return None
 
-    def _phase_command(self, now, v, w, d, turned, moved):
+    def _phase_command(self, now: float, v: float, w: float, d: float, turned: float,
+                       moved: float) -> Optional[Segment]:
         """Return the segment's command, or None when its goal is reached."""
         s = self.settings
         if w == 0.0:
@@ -352,9 +360,9 @@ class ManoeuvreSettings:
     backup_speed: float = 0.2          # m/s
     backup_duration: float = 0.5       # s
     turn_rate: float = 2.0             # rad/s, turning in place
-    turn_angles: tuple = (math.pi / 2, -math.pi / 2)  # rad per decision, + = left
+    turn_angles: Tuple[float, ...] = (math.pi / 2, -math.pi / 2)  # rad per decision, + = left
 
-    def of(self, decision):
+    def of(self, decision: int) -> Manoeuvre:
         """Return the :class:`Manoeuvre` of a 0-based decision."""
         return manoeuvre(self.turn_angles[decision], self.backup_speed,
                          self.backup_duration, self.turn_rate)
@@ -363,9 +371,10 @@ class ManoeuvreSettings:
 DEFAULT_MANOEUVRE = ManoeuvreSettings()
 
 
-def manoeuvre(turn_angle, backup_speed, backup_duration, turn_rate):
+def manoeuvre(turn_angle: float, backup_speed: float, backup_duration: float,
+              turn_rate: float) -> Manoeuvre:
     """Back up straight for ``backup_duration`` s, then turn in place by ``turn_angle``."""
-    segments = []
+    segments: List[Segment] = []
     if backup_duration > 0.0 and backup_speed > 0.0:
         segments.append((-abs(backup_speed), 0.0, backup_duration))
     if turn_angle != 0.0:

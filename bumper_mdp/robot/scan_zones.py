@@ -17,6 +17,7 @@ no obstacle.
 
 from dataclasses import dataclass
 import math
+from typing import Any, Iterable, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -40,7 +41,7 @@ class Zone:
     pressed: bool = False
     last_event: float = -math.inf
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for field in ('min_angle', 'max_angle', 'distance', 'release_distance'):
             if not math.isfinite(getattr(self, field)):
                 raise InputError(f'zones.{self.name}.{field}', getattr(self, field),
@@ -56,7 +57,7 @@ class Zone:
                              f'must be >= distance ({self.distance})')
 
 
-def wrap(a):
+def wrap(a: Any) -> np.ndarray:
     """Wrap bearings to [-pi, pi)."""
     return (np.asarray(a) + math.pi) % (2 * math.pi) - math.pi
 
@@ -64,14 +65,15 @@ def wrap(a):
 class ZoneDetector:
     """Feed scans with :meth:`update`; it returns the zone that fires, if any."""
 
-    def __init__(self, zones, repeat=2.0):
+    def __init__(self, zones: Iterable['Zone'], repeat: float = 2.0) -> None:
         self.zones = list(zones)
         names = [z.name for z in self.zones]
         if not names or len(set(names)) != len(names):
             raise InputError('zones', names, 'must be one or more distinct names')
         self.repeat = float(repeat)
 
-    def nearest(self, angle_min, angle_increment, ranges, range_min, range_max):
+    def nearest(self, angle_min: float, angle_increment: float, ranges: Sequence[float],
+                range_min: float, range_max: float) -> List[float]:
         """Return each zone's nearest valid return (inf: none), validating the scan."""
         for field, v in (('angle_min', angle_min), ('angle_increment', angle_increment),
                          ('range_min', range_min), ('range_max', range_max)):
@@ -89,16 +91,17 @@ class ZoneDetector:
         r = np.where(too_close, 0.0, r)
         with np.errstate(invalid='ignore'):
             valid = too_close | (np.isfinite(r) & (r >= range_min) & (r <= range_max))
-        out = []
+        out: List[float] = []
         for z in self.zones:
             inside = valid & (bearing >= z.min_angle) & (bearing <= z.max_angle)
             out.append(float(r[inside].min()) if inside.any() else math.inf)
         return out
 
-    def update(self, t, angle_min, angle_increment, ranges, range_min, range_max):
+    def update(self, t: float, angle_min: float, angle_increment: float,
+               ranges: Sequence[float], range_min: float, range_max: float) -> Optional[str]:
         """Take one scan stamped ``t`` (s); returns the name of the zone that fires."""
         near = self.nearest(angle_min, angle_increment, ranges, range_min, range_max)
-        fired = []
+        fired: List[Tuple[float, Zone]] = []
         for z, d in zip(self.zones, near):
             if z.pressed and d > z.release_distance:
                 z.pressed = False

@@ -35,7 +35,7 @@ class World(Protocol):
     def step(self, v: float, w: float, dt: float) -> Optional[str]:
         """Drive at ``(v, w)`` for ``dt`` s; return the bumper zone that newly fired."""
 
-    def switch(self, new) -> None:
+    def switch(self, new: Any) -> None:
         """Change the world while running: a new model, a room with furniture moved."""
 
 

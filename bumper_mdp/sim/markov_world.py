@@ -10,55 +10,59 @@ Motion otherwise integrates the commanded twist, so odometry looks like a robot'
 """
 
 import math
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from bumper_mdp.mdp.angles import wrap_angle
-from bumper_mdp.mdp.model import check_same_names
+from bumper_mdp.mdp.model import check_same_names, ControlledMarkovChain
 from bumper_mdp.robot.reactions import classify_turn
 
 
 class MarkovWorld:
     """A :class:`bumper_mdp.sim.World` whose bumps follow a controlled Markov chain."""
 
-    def __init__(self, model, turn_angles, rng, metres_per_payoff=1.0, width=0.34,
-                 start_distance=0.5):
-        self.model, self.turn_angles, self.rng = model, list(turn_angles), rng
+    def __init__(self, model: ControlledMarkovChain, turn_angles: Sequence[float],
+                 rng: np.random.Generator, metres_per_payoff: float = 1.0,
+                 width: float = 0.34, start_distance: float = 0.5) -> None:
+        self.model, self.rng = model, rng
+        self.turn_angles: List[float] = list(turn_angles)
         self.metres_per_payoff = float(metres_per_payoff)
         self.width = float(width)
         self.x = self.y = self.theta = 0.0
         self.v = self.w = 0.0
         self.covered_area = 0.0                 # m^2 swept by the forward legs
         start = model.start if model.start is not None else np.full(model.m, 1 / model.m)
-        self.state = None                      # state of the pending bump, 0-based
+        self.state: Optional[int] = None       # state of the pending bump, 0-based
         self.next_state = int(rng.choice(model.m, p=start))
         self.to_travel = float(start_distance)  # metres until the first bump fires
         self.bump_heading = 0.0
         self.reacting = False                   # the reaction to the pending bump began
-        self.last_step = None                   # (i, k, j, payoff) of the last step
+        #: (i, k, j, payoff) of the last step
+        self.last_step: Optional[Tuple[int, int, int, float]] = None
 
-    def switch(self, model):
+    def switch(self, model: ControlledMarkovChain) -> None:
         """Change the world: transitions and payoffs follow ``model`` from the next bump."""
         check_same_names('drift_file', model.states, self.model, model)
         self.model = model
 
     @property
-    def walls(self):
+    def walls(self) -> np.ndarray:
         """Return no walls: the chain's bumps touch none (shape (0, 2, 2))."""
         return np.empty((0, 2, 2))
 
     @property
-    def in_contact(self):
+    def in_contact(self) -> bool:
         """Whether the robot is held at a bump, waiting for its reaction."""
         return self.state is not None
 
-    def _advance(self, d):
+    def _advance(self, d: float) -> None:
         self.x += d * math.cos(self.theta)
         self.y += d * math.sin(self.theta)
         if d > 0:
             self.covered_area += d * self.width
 
-    def command(self, v, w):
+    def command(self, v: float, w: float) -> None:
         """
         Note a command as it arrives.
 
@@ -68,14 +72,14 @@ class MarkovWorld:
         if self.state is not None and (v < 0.0 or w != 0.0):
             self.reacting = True
 
-    def _bump(self, j):
+    def _bump(self, j: int) -> str:
         """Stop against the obstacle of state ``j``; returns its name."""
         self.state, self.bump_heading = j, self.theta
         self.reacting = False
         self.v = 0.0
         return self.model.states[j]
 
-    def step(self, v, w, dt):
+    def step(self, v: float, w: float, dt: float) -> Optional[str]:
         """Drive at (v, w) for dt s; returns the state name of a new bump, or None."""
         self.v, self.w = v, w
         if self.state is not None:

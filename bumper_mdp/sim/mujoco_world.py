@@ -122,7 +122,7 @@ def mjcf(room: Room, start: Tuple[float, float, float], base: BaseModel) -> str:
 """
 
 
-def _mujoco():
+def _mujoco() -> Any:
     try:
         import mujoco
     except ImportError as err:
@@ -136,7 +136,7 @@ class MujocoWorld:
 
     def __init__(self, room: Room, rng: np.random.Generator, radius: float = 0.17,
                  base: Optional[BaseModel] = None, start_jitter: float = 0.1,
-                 heading_jitter: float = 0.3):
+                 heading_jitter: float = 0.3) -> None:
         self.mj = _mujoco()
         self.base = base or BaseModel(radius=radius)
         self.room, self.radius = room, float(self.base.radius)
@@ -184,7 +184,8 @@ class MujocoWorld:
     def command(self, v: float, w: float) -> None:
         """Note a command as it arrives (the wheels take it at the next step)."""
 
-    def scan(self, rays: int = 360, range_min: float = 0.12, range_max: float = 3.5):
+    def scan(self, rays: int = 360, range_min: float = 0.12,
+             range_max: float = 3.5) -> np.ndarray:
         """Cast a laser scan from the shell's true centre (see ``room.cast_scan``)."""
         x, y, th = self.truth
         return cast_scan(self.room.segments, x, y, th, rays, range_min, range_max)

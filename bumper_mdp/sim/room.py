@@ -9,6 +9,8 @@ grid cells the disc has swept.
 
 from dataclasses import dataclass, field
 import math
+import os
+from typing import Any, List, Optional, Tuple
 
 import numpy as np
 
@@ -24,22 +26,23 @@ class Room:
 
     name: str
     outline: np.ndarray
-    obstacles: list
-    start: tuple
+    obstacles: List[np.ndarray]
+    start: Tuple[float, float, float]
     segments: np.ndarray = field(init=False)
 
-    def __post_init__(self):
-        segs = []
+    def __post_init__(self) -> None:
+        segs: List[Tuple[Any, Any]] = []
         for poly in [self.outline] + list(self.obstacles):
             segs += [(poly[n], poly[(n + 1) % len(poly)]) for n in range(len(poly))]
         self.segments = np.array(segs, float).reshape(-1, 2, 2)
 
     @property
-    def bounds(self):
+    def bounds(self) -> Tuple[float, float, float, float]:
         """Return ``(xmin, ymin, xmax, ymax)`` of the outline."""
-        return (*self.outline.min(axis=0), *self.outline.max(axis=0))
+        (x0, y0), (x1, y1) = self.outline.min(axis=0), self.outline.max(axis=0)
+        return float(x0), float(y0), float(x1), float(y1)
 
-    def nearest(self, x, y):
+    def nearest(self, x: float, y: float) -> Tuple[float, float, float]:
         """Return ``(distance, contact x, contact y)`` of the nearest wall point."""
         a, b = self.segments[:, 0], self.segments[:, 1]
         ab = b - a
@@ -50,9 +53,9 @@ class Room:
         n = int(np.argmin(d))
         return float(d[n]), float(c[n, 0]), float(c[n, 1])
 
-    def contains(self, x, y):
+    def contains(self, x: float, y: float) -> bool:
         """Whether a point is inside the outline and outside every obstacle."""
-        def inside(poly):
+        def inside(poly: np.ndarray) -> bool:
             xs, ys = poly[:, 0], poly[:, 1]
             xj, yj = np.roll(xs, 1), np.roll(ys, 1)
             cross = ((ys > y) != (yj > y)) & \
@@ -61,7 +64,7 @@ class Room:
         return inside(self.outline) and not any(inside(o) for o in self.obstacles)
 
 
-def _polygon(field_name, value):
+def _polygon(field_name: str, value: Any) -> np.ndarray:
     try:
         poly = np.array(value, float)
     except (TypeError, ValueError):
@@ -71,15 +74,15 @@ def _polygon(field_name, value):
     return poly
 
 
-def room_from_dict(data, name='room'):
+def room_from_dict(data: Any, name: str = 'room') -> Room:
     """Build a room from its YAML layout; InputError naming the field."""
     if not isinstance(data, dict):
         raise InputError('room', data, 'must be a mapping with walls and start')
     outline = _polygon('walls', data.get('walls'))
-    obstacles = data.get('obstacles') or []
-    if not isinstance(obstacles, list):
-        raise InputError('obstacles', obstacles, 'must be a list of polygons')
-    obstacles = [_polygon(f'obstacles[{n}]', o) for n, o in enumerate(obstacles)]
+    given = data.get('obstacles') or []
+    if not isinstance(given, list):
+        raise InputError('obstacles', given, 'must be a list of polygons')
+    obstacles = [_polygon(f'obstacles[{n}]', o) for n, o in enumerate(given)]
     start = data.get('start')
     if not (isinstance(start, list) and len(start) == 3 and all(
             isinstance(s, (int, float)) and not isinstance(s, bool) and math.isfinite(s)
@@ -88,13 +91,13 @@ def room_from_dict(data, name='room'):
     label = data.get('name', name)
     if not isinstance(label, str):
         raise InputError('name', label, 'must be a string')
-    room = Room(label, outline, obstacles, tuple(float(s) for s in start))
-    if not room.contains(*room.start[:2]):
+    room = Room(label, outline, obstacles, (float(start[0]), float(start[1]), float(start[2])))
+    if not room.contains(room.start[0], room.start[1]):
         raise InputError('start', start, 'must be inside the room, outside the obstacles')
     return room
 
 
-def load_room(path):
+def load_room(path: 'os.PathLike[str] | str') -> Room:
     """Load a room YAML file (see config/rooms)."""
     return room_from_dict(read_yaml(path, 'room_file'), name=str(path))
 
@@ -102,7 +105,8 @@ def load_room(path):
 class Coverage:
     """Grid of swept cells; ``area`` in square metres."""
 
-    def __init__(self, bounds, radius, cell=0.05):
+    def __init__(self, bounds: Tuple[float, float, float, float], radius: float,
+                 cell: float = 0.05) -> None:
         self.x0, self.y0, x1, y1 = bounds
         self.cell = cell
         self.grid = np.zeros((int(math.ceil((y1 - self.y0) / cell)) + 1,
@@ -112,29 +116,30 @@ class Coverage:
         keep = np.hypot(ox, oy) * cell <= radius
         self.offsets = (oy[keep], ox[keep])
 
-    def sweep(self, x, y):
+    def sweep(self, x: float, y: float) -> float:
         """Mark the cells under a disc centred at (x, y); returns newly covered m^2."""
         cy = int(round((y - self.y0) / self.cell)) + self.offsets[0]
         cx = int(round((x - self.x0) / self.cell)) + self.offsets[1]
         ok = (cy >= 0) & (cy < self.grid.shape[0]) & (cx >= 0) & (cx < self.grid.shape[1])
         cy, cx = cy[ok], cx[ok]
-        new = np.count_nonzero(~self.grid[cy, cx])
+        new = int(np.count_nonzero(~self.grid[cy, cx]))
         self.grid[cy, cx] = True
         return new * self.cell ** 2
 
     @property
-    def area(self):
+    def area(self) -> float:
         """Return the covered area in m^2."""
         return float(np.count_nonzero(self.grid)) * self.cell ** 2
 
 
-def check_start(room, radius):
+def check_start(room: Room, radius: float) -> None:
     """Refuse a room whose start leaves no room for a robot of ``radius``."""
-    if room.nearest(*room.start[:2])[0] <= radius:
+    if room.nearest(room.start[0], room.start[1])[0] <= radius:
         raise InputError('start', room.start, 'robot does not fit there')
 
 
-def cast_scan(segments, x, y, theta, rays=360, range_min=0.12, range_max=3.5):
+def cast_scan(segments: np.ndarray, x: float, y: float, theta: float, rays: int = 360,
+              range_min: float = 0.12, range_max: float = 3.5) -> np.ndarray:
     """
     Cast a laser scan from ``(x, y)``, heading ``theta``, against wall ``segments``.
 
@@ -155,10 +160,13 @@ def cast_scan(segments, x, y, theta, rays=360, range_min=0.12, range_max=3.5):
         u = (ap[None, :, 0] * d[:, None, 1] - ap[None, :, 1] * d[:, None, 0]) / cross
     hit = (np.abs(cross) > 1e-12) & (t >= 0) & (u >= 0) & (u <= 1)
     r = np.where(hit, t, np.inf).min(axis=1)
-    return np.where(r > range_max, np.inf, np.where(r < range_min, -np.inf, r))
+    out: np.ndarray = np.where(r > range_max, np.inf, np.where(r < range_min, -np.inf, r))
+    return out
 
 
-def jittered_start(room, rng, radius, start_jitter=0.1, heading_jitter=0.3):
+def jittered_start(room: Room, rng: np.random.Generator, radius: float,
+                   start_jitter: float = 0.1,
+                   heading_jitter: float = 0.3) -> Tuple[float, float, float]:
     """
     Return a seeded start ``(x, y, heading)``: a little jitter around the room's start.
 
@@ -167,12 +175,12 @@ def jittered_start(room, rng, radius, start_jitter=0.1, heading_jitter=0.3):
     """
     x, y, th = room.start
     for _ in range(100):
-        px, py = x + rng.uniform(-start_jitter, start_jitter), \
-            y + rng.uniform(-start_jitter, start_jitter)
+        px = x + float(rng.uniform(-start_jitter, start_jitter))
+        py = y + float(rng.uniform(-start_jitter, start_jitter))
         if room.contains(px, py) and room.nearest(px, py)[0] > radius:
             x, y = px, py
             break
-    heading = th + rng.uniform(-heading_jitter, heading_jitter)
+    heading = th + float(rng.uniform(-heading_jitter, heading_jitter))
     if room.nearest(x, y)[0] <= radius:
         raise InputError('start', room.start, 'robot does not fit there')
     return x, y, heading
@@ -181,7 +189,8 @@ def jittered_start(room, rng, radius, start_jitter=0.1, heading_jitter=0.3):
 class RoomWorld:
     """A :class:`bumper_mdp.sim.World`: a diff-drive disc robot in a polygon room."""
 
-    def __init__(self, room, rng, radius=0.17, start_jitter=0.1, heading_jitter=0.3):
+    def __init__(self, room: Room, rng: np.random.Generator, radius: float = 0.17,
+                 start_jitter: float = 0.1, heading_jitter: float = 0.3) -> None:
         self.room, self.radius = room, float(radius)
         self.x, self.y, self.theta = jittered_start(room, rng, self.radius, start_jitter,
                                                     heading_jitter)
@@ -191,21 +200,22 @@ class RoomWorld:
         self.v = self.w = 0.0  # what the wheels actually do after contact handling
 
     @property
-    def covered_area(self):
+    def covered_area(self) -> float:
         """Return the area swept so far, m^2."""
         return self.coverage.area
 
     @property
-    def walls(self):
+    def walls(self) -> np.ndarray:
         """Return the wall and obstacle segments now, shape (s, 2, 2) (m, odom frame)."""
         return self.room.segments
 
-    def scan(self, rays=360, range_min=0.12, range_max=3.5):
+    def scan(self, rays: int = 360, range_min: float = 0.12,
+             range_max: float = 3.5) -> np.ndarray:
         """Cast a laser scan from the robot's centre (see :func:`cast_scan`)."""
         return cast_scan(self.room.segments, self.x, self.y, self.theta, rays, range_min,
                          range_max)
 
-    def switch(self, room):
+    def switch(self, room: Room) -> None:
         """
         Change the world: furniture moved (the coverage grid stays the old room's).
 
@@ -218,10 +228,10 @@ class RoomWorld:
         self.room = room
         self.in_contact = False
 
-    def command(self, v, w):
+    def command(self, v: float, w: float) -> None:
         """Note a command as it arrives (the room needs nothing more than ``step``)."""
 
-    def bumper_of(self, cx, cy):
+    def bumper_of(self, cx: float, cy: float) -> Optional[str]:
         """Bumper zone hit by a contact at (cx, cy), or None if behind the robot."""
         a = math.atan2(cy - self.y, cx - self.x) - self.theta
         a = (a + math.pi) % (2 * math.pi) - math.pi
@@ -229,9 +239,9 @@ class RoomWorld:
             return None
         return BUMPERS[0] if a >= 0 else BUMPERS[1]
 
-    def step(self, v, w, dt):
+    def step(self, v: float, w: float, dt: float) -> Optional[str]:
         """Drive at (v, w) for dt s; returns the bumper that newly fired, or None."""
-        fired = None
+        fired: Optional[str] = None
         n = max(1, int(math.ceil(max(abs(v) * dt / 0.01, abs(w) * dt / 0.05))))
         h = dt / n
         self.v, self.w = v, w
