@@ -29,12 +29,14 @@ bump was. From them:
 
 from dataclasses import dataclass
 import math
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
 from bumper_mdp.io.errors import InputError, shown
 from bumper_mdp.mdp.angles import wrap_angle
 from bumper_mdp.mdp.direct import mean_payoff, policy_iteration, stationary_distribution
+from bumper_mdp.mdp.model import ControlledMarkovChain
 
 #: A candidate is run as the best reaction in a state only after this many steps there
 #: (1: once seen; docs/benchmarks.md compares it with 3).
@@ -53,7 +55,7 @@ DEFAULT_RESOLUTION = math.radians(15.0)
 TURN_TOLERANCE = (math.radians(5.0), math.radians(15.0))
 
 
-def _same(a, b):
+def _same(a: float, b: float) -> bool:
     return abs(wrap_angle(a - b)) < 1e-6
 
 
@@ -61,10 +63,10 @@ def _same(a, b):
 class ReactionSpace:
     """The candidate turn angles (rad, + = left): ``angles`` sorted, unique on the circle."""
 
-    angles: tuple
+    angles: Tuple[float, ...]
 
     @classmethod
-    def from_range(cls, smallest, largest, resolution):
+    def from_range(cls, smallest: float, largest: float, resolution: float) -> 'ReactionSpace':
         """Build the turns of ``smallest``..``largest`` rad either way, every ``resolution``."""
         for name, v in (('reaction_range[0]', smallest), ('reaction_range[1]', largest),
                         ('reaction_resolution', resolution)):
@@ -81,9 +83,9 @@ class ReactionSpace:
         return cls.from_list(angles)
 
     @classmethod
-    def from_list(cls, angles, field='reaction_angles'):
+    def from_list(cls, angles: Sequence[Any], field: str = 'reaction_angles') -> 'ReactionSpace':
         """Build an explicit list of turn angles (rad); duplicates on the circle count once."""
-        out = []
+        out: List[float] = []
         for n, a in enumerate(angles):
             if isinstance(a, bool) or not isinstance(a, (int, float)) or \
                     not math.isfinite(a) or abs(a) > math.pi:
@@ -95,15 +97,15 @@ class ReactionSpace:
             raise InputError(field, list(angles), 'needs at least one angle')
         return cls(tuple(sorted(out)))
 
-    def __len__(self):
+    def __len__(self) -> int:
         return len(self.angles)
 
-    def nearest(self, angle):
+    def nearest(self, angle: float) -> int:
         """Return the 0-based candidate nearest to a turn (rad)."""
         return int(np.argmin([abs(wrap_angle(angle - a)) for a in self.angles]))
 
     @property
-    def tolerance(self):
+    def tolerance(self) -> float:
         """
         How far (rad) a turn may be from its candidate and still be that candidate.
 
@@ -116,16 +118,17 @@ class ReactionSpace:
         lo, hi = TURN_TOLERANCE
         return min(max(min(gaps) / 2.0, lo), hi)
 
-    def candidate(self, angle):
+    def candidate(self, angle: float) -> Optional[int]:
         """Return the candidate of a turn (rad), or None if it is outside the space."""
         c = self.nearest(angle)
         return c if abs(wrap_angle(angle - self.angles[c])) <= self.tolerance else None
 
 
-def _kernel(a, b, length):
+def _kernel(a: np.ndarray, b: np.ndarray, length: float) -> np.ndarray:
     """Periodic squared-exponential correlation of angles ``a`` (n,) and ``b`` (k,)."""
     d = np.sin((a[:, None] - b[None, :]) / 2.0)
-    return np.exp(-2.0 * d * d / (length * length))
+    out: np.ndarray = np.exp(-2.0 * d * d / (length * length))
+    return out
 
 
 @dataclass
@@ -137,15 +140,17 @@ class StatePosterior:
     length: float      # the chosen length scale, rad
 
     @property
-    def sd(self):
+    def sd(self) -> np.ndarray:
         """Return the posterior sd per candidate."""
-        return np.sqrt(np.clip(np.diag(self.cov), 0.0, None))
+        sd: np.ndarray = np.sqrt(np.clip(np.diag(self.cov), 0.0, None))
+        return sd
 
 
 class Discovery:
     """Steps at candidate angles in, the incumbent and trial strategies out (module doc)."""
 
-    def __init__(self, m, space, max_trial_share=DEFAULT_TRIAL_SHARE):
+    def __init__(self, m: int, space: ReactionSpace,
+                 max_trial_share: float = DEFAULT_TRIAL_SHARE) -> None:
         if not 0.0 <= max_trial_share <= 1.0:
             raise InputError('max_trial_share', max_trial_share, 'must be in [0, 1]')
         self.m, self.space = int(m), space
@@ -158,10 +163,12 @@ class Discovery:
         self.bumps = 0                      # steps learned
         self.trial_bumps = 0                # of those, trials
         self.outside = 0                    # turns outside the space, not learned
-        self._beliefs = {}                  # posteriors and incumbent, until the next step
+        #: posteriors and incumbent, until the next step
+        self._beliefs: Dict[str, Any] = {}
 
     # -- learning -----------------------------------------------------------------------
-    def learn_step(self, state, angle, payoff, next_state, trial=False):
+    def learn_step(self, state: int, angle: float, payoff: float, next_state: Optional[int],
+                   trial: bool = False) -> None:
         """Learn one step: a bump in ``state``, a turn of ``angle`` rad, its payoff."""
         c = self.space.nearest(angle)
         self.n[c, state] += 1
@@ -173,7 +180,9 @@ class Discovery:
         self.trial_bumps += bool(trial)
         self._beliefs = {}
 
-    def learn(self, states, turns, step_payoffs, trial=None):
+    def learn(self, states: Sequence[int], turns: Sequence[float],
+              step_payoffs: Sequence[Optional[float]],
+              trial: Optional[Tuple[int, int]] = None) -> int:
         """
         Learn a presentation's steps; return how many turns were outside the space.
 
@@ -205,7 +214,7 @@ class Discovery:
         return outside
 
     # -- beliefs ------------------------------------------------------------------------
-    def noise(self):
+    def noise(self) -> float:
         """Pooled variance of one step's payoff about its candidate's mean."""
         dof = float(np.sum(np.maximum(self.n - 1, 0)))
         if dof < 2:
@@ -213,14 +222,15 @@ class Discovery:
         ss = self.squares - self.total ** 2 / np.maximum(self.n, 1)  # 0 where none
         return max(1e-9, float(np.sum(np.clip(ss, 0, None))) / dof)
 
-    def posterior(self, state):
+    def posterior(self, state: int) -> StatePosterior:
         """Return the :class:`StatePosterior` of the payoffs in ``state``."""
         if 'posteriors' not in self._beliefs:
             noise = self.noise()
             self._beliefs['posteriors'] = [self._posterior(i, noise) for i in range(self.m)]
-        return self._beliefs['posteriors'][state]
+        post: StatePosterior = self._beliefs['posteriors'][state]
+        return post
 
-    def _posterior(self, i, noise):
+    def _posterior(self, i: int, noise: float) -> StatePosterior:
         x = np.array(self.space.angles)
         n = self.n[:, i]
         seen = n > 0
@@ -231,14 +241,15 @@ class Discovery:
         mu = float(np.sum(self.total[:, i]) / np.sum(n))
         spread = max(float(np.var(y)), noise / max(float(np.mean(n[seen])), 1.0), 1e-9)
         nd = noise / n[seen]
-        best = None
+        best: Optional[Tuple[float, float, np.ndarray, np.ndarray]] = None
         for length in LENGTH_SCALES:
             K = spread * _kernel(x[seen], x[seen], length) + np.diag(nd)
             L = np.linalg.cholesky(K + 1e-9 * np.eye(len(y)))
             alpha = np.linalg.solve(L.T, np.linalg.solve(L, y - mu))
-            ll = -0.5 * (y - mu) @ alpha - np.sum(np.log(np.diag(L)))
+            ll = float(-0.5 * (y - mu) @ alpha - np.sum(np.log(np.diag(L))))
             if best is None or ll > best[0]:
                 best = (ll, length, L, alpha)
+        assert best is not None  # LENGTH_SCALES is not empty
         _, length, L, alpha = best
         Ks = spread * _kernel(x, x[seen], length)
         mean = mu + Ks @ alpha
@@ -246,20 +257,22 @@ class Discovery:
         cov = spread * _kernel(x, x, length) - V.T @ V
         return StatePosterior(mean, (cov + cov.T) / 2.0, length)
 
-    def transitions(self, rng=None):
+    def transitions(self, rng: Optional[np.random.Generator] = None) -> np.ndarray:
         """Mean transition rows (C, m, m), or one Dirichlet draw with ``rng``."""
         pooled = self.counts.sum(axis=0) + 1.0
         prior = pooled / pooled.sum(axis=1, keepdims=True)
         alpha = self.counts + prior[None]
         if rng is None:
-            return alpha / alpha.sum(axis=2, keepdims=True)
-        return np.apply_along_axis(rng.dirichlet, 2, alpha)
+            mean: np.ndarray = alpha / alpha.sum(axis=2, keepdims=True)
+            return mean
+        draw: np.ndarray = np.apply_along_axis(rng.dirichlet, 2, alpha)
+        return draw
 
-    def payoffs(self):
+    def payoffs(self) -> np.ndarray:
         """Posterior mean payoff per candidate and state, (C, m)."""
         return np.stack([self.posterior(i).mean for i in range(self.m)], axis=1)
 
-    def retired(self):
+    def retired(self) -> np.ndarray:
         """Boolean (C, m): candidates clearly worse than the incumbent in that state."""
         inc = self.incumbent()
         out = np.zeros((len(self.space), self.m), bool)
@@ -271,13 +284,14 @@ class Discovery:
             out[:, i] = post.mean + RETIRE_Z * post.sd < lower
         return out
 
-    def incumbent(self):
+    def incumbent(self) -> Optional[Tuple[int, ...]]:
         """0-based candidate per state, the best seen; None until each state has one."""
         if 'incumbent' not in self._beliefs:
             self._beliefs['incumbent'] = self._incumbent()
-        return self._beliefs['incumbent']
+        inc: Optional[Tuple[int, ...]] = self._beliefs['incumbent']
+        return inc
 
-    def _incumbent(self):
+    def _incumbent(self) -> Optional[Tuple[int, ...]]:
         seen = self.n >= MIN_STEPS
         if not seen.any(axis=0).all():
             seen = self.n > 0
@@ -285,17 +299,18 @@ class Discovery:
                 return None
         return self._optimum(self.payoffs(), self.transitions(), seen)
 
-    def _optimum(self, r, P, allowed):
+    def _optimum(self, r: np.ndarray, P: np.ndarray, allowed: np.ndarray) -> Tuple[int, ...]:
         low = r.min() - 1e3 * (abs(r).max() + 1.0)
         r = np.where(allowed, r, low)
         start = np.argmax(r, axis=0)
         return tuple(int(k) for k in policy_iteration(P, r, start).strategy)
 
-    def value(self, strategy):
+    def value(self, strategy: Sequence[int]) -> float:
         """Posterior mean payoff per step of a candidate strategy."""
         return float(mean_payoff(self.transitions(), self.payoffs(), np.array(strategy)))
 
-    def choose(self, rng, expected_bumps):
+    def choose(self, rng: np.random.Generator, expected_bumps: float
+               ) -> Tuple[Optional[Tuple[int, ...]], Optional[Tuple[int, int]]]:
         """
         Choose what to run next.
 
@@ -318,7 +333,7 @@ class Discovery:
         for i in range(self.m):
             allowed[inc[i], i] = True
         sample = self._optimum(r, P, allowed)
-        gains = [r[sample[i], i] - r[inc[i], i] if sample[i] != inc[i] else -np.inf
+        gains = [float(r[sample[i], i] - r[inc[i], i]) if sample[i] != inc[i] else -np.inf
                  for i in range(self.m)]
         i = int(np.argmax(gains))
         if not np.isfinite(gains[i]):
@@ -327,13 +342,13 @@ class Discovery:
         out[i] = sample[i]
         return tuple(out), (i, sample[i])
 
-    def angles(self, strategy):
+    def angles(self, strategy: Sequence[int]) -> Tuple[float, ...]:
         """Return the turns (rad) of a candidate strategy, one per state."""
         return tuple(self.space.angles[c] for c in strategy)
 
-    def summary(self):
+    def summary(self) -> List[List[Tuple[float, int, float, float, bool]]]:
         """Per state: the candidates tried (angle, steps, mean payoff, sd) for people."""
-        out = []
+        out: List[List[Tuple[float, int, float, float, bool]]] = []
         retired = self.retired()
         for i in range(self.m):
             post = self.posterior(i)
@@ -343,21 +358,21 @@ class Discovery:
         return out
 
     # -- snapshots ----------------------------------------------------------------------
-    def to_dict(self):
+    def to_dict(self) -> Dict[str, Any]:
         """Plain data: the space and what was learned at each candidate."""
         return {'angles': list(self.space.angles), 'n': self.n.tolist(),
                 'total': self.total.tolist(), 'squares': self.squares.tolist(),
                 'counts': self.counts.tolist(), 'bumps': self.bumps,
                 'trial_bumps': self.trial_bumps, 'outside': self.outside}
 
-    def load(self, data):
+    def load(self, data: Any) -> 'Discovery':
         """Take what :meth:`to_dict` saved, for this same space; InputError if it does not fit."""
         C = len(self.space)
         if not isinstance(data, dict) or len(data.get('angles') or []) != C or any(
                 not _same(a, b) for a, b in zip(data['angles'], self.space.angles)):
             raise InputError('discovery.angles', shown(data), 'was saved for another '
                              'reaction space')
-        arrays = {}
+        arrays: Dict[str, np.ndarray] = {}
         for name, shape in (('n', (C, self.m)), ('total', (C, self.m)),
                             ('squares', (C, self.m)), ('counts', (C, self.m, self.m))):
             try:
@@ -370,16 +385,16 @@ class Discovery:
             if name != 'total' and (a < 0).any():
                 raise InputError(f'discovery.{name}', float(a.min()), 'must be >= 0')
             arrays[name] = a
-        counters = {}
+        counters: Dict[str, int] = {}
         for name in ('bumps', 'trial_bumps', 'outside'):
             v = data.get(name, 0)
             if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 2 ** 53:
                 raise InputError(f'discovery.{name}', v, 'must be a count (0..2**53)')
             counters[name] = v
-        for name, a in arrays.items():
-            setattr(self, name, a)
-        for name, v in counters.items():
-            setattr(self, name, v)
+        self.n, self.total = arrays['n'], arrays['total']
+        self.squares, self.counts = arrays['squares'], arrays['counts']
+        self.bumps, self.trial_bumps = counters['bumps'], counters['trial_bumps']
+        self.outside = counters['outside']
         self._beliefs = {}
         return self
 
@@ -394,7 +409,7 @@ class AngleFamily:
     offline.
     """
 
-    def __init__(self, model):
+    def __init__(self, model: ControlledMarkovChain) -> None:
         if model.turn_angles is None:
             raise InputError('turn_angles', None, 'the model must give each decision its '
                              'turn (rad) to be a family over the angle')
@@ -403,7 +418,7 @@ class AngleFamily:
         self.anchors = np.array(model.turn_angles)[order]
         self.P, self.R = model.P[order], model.R[order]
 
-    def at(self, angle, state):
+    def at(self, angle: float, state: int) -> Tuple[np.ndarray, np.ndarray]:
         """Return ``(P row, R row)`` of a turn of ``angle`` rad in ``state``."""
         a = self.anchors
         x = wrap_angle(angle - a[0]) % (2 * math.pi) + a[0]  # in [a0, a0 + 2 pi)
@@ -419,7 +434,7 @@ class AngleFamily:
         R = (1 - w) * self.R[lo, state] + w * self.R[hi, state]
         return P, R
 
-    def chain(self, angles):
+    def chain(self, angles: Sequence[float]) -> Tuple[np.ndarray, np.ndarray]:
         """Return ``(P, r)`` over the candidate turns ``angles``: shapes (C, m, m), (C, m)."""
         m = self.model.m
         P = np.empty((len(angles), m, m))
@@ -430,7 +445,7 @@ class AngleFamily:
                 r[c, i] = P[c, i] @ R
         return P, r
 
-    def value(self, strategy_angles):
+    def value(self, strategy_angles: Sequence[float]) -> float:
         """Return the mean payoff per step of running a turn per state."""
         rows = [self.at(a, i) for i, a in enumerate(strategy_angles)]
         Pf = np.array([P for P, _ in rows])

@@ -23,6 +23,7 @@ selects a source: one from a source that has expired is ignored.
 
 from dataclasses import dataclass
 import math
+from typing import Any, Iterable, List, Optional, Sequence
 
 from bumper_mdp.io.errors import InputError
 
@@ -32,9 +33,9 @@ PRIORITY_RANGE = (0, 255)
 MAX_LINEAR_SPEED, MAX_ANGULAR_SPEED = 2.0, 10.0
 
 
-def clipped(values, limit, field='twist'):
+def clipped(values: Iterable[float], limit: float, field: str = 'twist') -> List[float]:
     """Return ``values`` clipped to +-``limit``; InputError ``field`` if one is not finite."""
-    out = []
+    out: List[float] = []
     for v in values:
         if not math.isfinite(v):
             raise InputError(field, v, 'must be finite')
@@ -54,10 +55,10 @@ class Input:
     value: bool = False        # a lock's last message
     hold: float = -math.inf    # a source's command holds until then (clock s)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         check_input(self.name, self.topic, self.timeout, self.priority)
 
-    def expired(self, now):
+    def expired(self, now: float) -> bool:
         """
         Whether the last message is older than the timeout (never with timeout 0).
 
@@ -69,7 +70,7 @@ class Input:
         return self.timeout > 0.0 and now - max(self.stamp, self.hold) > self.timeout
 
 
-def check_input(name, topic, timeout, priority):
+def check_input(name: str, topic: Any, timeout: Any, priority: Any) -> None:
     """Refuse a source or lock that cannot work, naming the parameter and value."""
     if not isinstance(topic, str) or not topic:
         raise InputError(f'{name}.topic', topic, 'must be a topic name')
@@ -84,7 +85,8 @@ def check_input(name, topic, timeout, priority):
 class Arbiter:
     """Chooses which source drives; feed it messages, ask it what goes out."""
 
-    def __init__(self, sources, locks=(), lockstepped=False):
+    def __init__(self, sources: Iterable[Input], locks: Iterable[Input] = (),
+                 lockstepped: bool = False) -> None:
         self.sources, self.locks = list(sources), list(locks)
         self.lockstepped = lockstepped  # promises keep sources alive (see the module)
         names = [s.name for s in self.sources] + [lk.name for lk in self.locks]
@@ -93,15 +95,16 @@ class Arbiter:
         if not self.sources:
             raise InputError('topics', [], 'at least one velocity source is needed')
 
-    def lock_priority(self, now):
+    def lock_priority(self, now: float) -> int:
         """Return the highest priority of an engaged lock (0: none engaged)."""
         return max((lk.priority for lk in self.locks
                     if lk.value or lk.expired(now)), default=0)
 
-    def selected(self, now):
+    def selected(self, now: float) -> Optional[Input]:
         """Return the source that drives now, or None."""
         floor = self.lock_priority(now)
-        best, top = None, 0
+        best: Optional[Input] = None
+        top = 0
         for s in self.sources:
             if s.expired(now) or s.stamp == -math.inf or s.priority < floor:
                 continue
@@ -109,13 +112,13 @@ class Arbiter:
                 best, top = s, s.priority
         return best
 
-    def command(self, name, now):
+    def command(self, name: str, now: float) -> bool:
         """Take a command from source ``name``; returns whether it goes out."""
         source = self._find(self.sources, name)
         source.stamp = now
         return self.selected(now) is source
 
-    def promise(self, name, until, now):
+    def promise(self, name: str, until: float, now: float) -> bool:
         """
         Take source ``name``'s promise that its command holds until ``until``.
 
@@ -130,13 +133,13 @@ class Arbiter:
             source.hold = until
         return self.selected(now) is source
 
-    def lock(self, name, value, now):
+    def lock(self, name: str, value: bool, now: float) -> None:
         """Take a lock's message (true: engaged)."""
         lk = self._find(self.locks, name)
         lk.stamp, lk.value = now, bool(value)
 
     @staticmethod
-    def _find(inputs, name):
+    def _find(inputs: Sequence[Input], name: str) -> Input:
         for x in inputs:
             if x.name == name:
                 return x
