@@ -37,7 +37,7 @@ discovery) every turn is a reaction: each presentation records the turn driven i
 from collections import deque
 from dataclasses import dataclass, field
 import math
-from typing import Optional
+from typing import Deque, Dict, List, Optional, Sequence, Tuple
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.presentations import PAYOFF_KINDS, Presentation
@@ -69,14 +69,15 @@ class OpenPresentation:
 
     t_start: float
     coverage_start: float
-    states: list = field(default_factory=list)     # 0-based, one more than decisions
-    times: list = field(default_factory=list)      # stamp of each state's bump
-    decisions: list = field(default_factory=list)  # 0-based
-    decided_by: list = field(default_factory=list)  # source per decision, or None
-    turns: list = field(default_factory=list)    # rad, the turn of each decision
-    useful: list = field(default_factory=list)   # useful path at each bump, once known
-    covered: list = field(default_factory=list)  # covered area at each bump
-    scores: dict = field(default_factory=dict)   # decision number -> the operator's score
+    states: List[int] = field(default_factory=list)  # 0-based, one more than decisions
+    times: List[float] = field(default_factory=list)  # stamp of each state's bump
+    decisions: List[int] = field(default_factory=list)  # 0-based
+    decided_by: List[Optional[str]] = field(default_factory=list)  # source per decision
+    turns: List[float] = field(default_factory=list)    # rad, the turn of each decision
+    useful: List[float] = field(default_factory=list)   # useful path at each bump, once known
+    covered: List[float] = field(default_factory=list)  # covered area at each bump
+    #: decision number -> the operator's score
+    scores: Dict[int, float] = field(default_factory=dict)
     t_end: Optional[float] = None
     payoff: Optional[float] = None
     ended_by: str = 'bumps'  # or 'service', 'bump without reaction', 'odometry lost',
@@ -94,15 +95,17 @@ class Finished:
     t_end: float
     index: int
     ended_by: str = 'bumps'
-    decided_by: Optional[tuple] = None  # source per decision; None: never told one
+    decided_by: Optional[Tuple[Optional[str], ...]] = None  # per decision; None: never told
     unclear_turn: Optional[float] = None  # rad, with ended_by 'unclear reaction'
 
 
 class PresentationCutter:
     """Feed ``bump``, ``odom``, ``coverage`` and ``score``; collect ``finished``."""
 
-    def __init__(self, states, decisions, turn_angles, bumps_per_presentation=DEFAULT_BUMPS,
-                 payoff='useful_path', debounce=DEFAULT_DEBOUNCE, discover=False):
+    def __init__(self, states: Sequence[str], decisions: Sequence[str],
+                 turn_angles: Sequence[float], bumps_per_presentation: int = DEFAULT_BUMPS,
+                 payoff: str = 'useful_path', debounce: float = DEFAULT_DEBOUNCE,
+                 discover: bool = False) -> None:
         if payoff not in PAYOFF_KINDS:
             raise InputError('payoff', payoff, f'must be one of {list(PAYOFF_KINDS)}')
         if bumps_per_presentation < 0:
@@ -117,26 +120,28 @@ class PresentationCutter:
         self.payoff_kind = payoff
         self.kind = PAYOFF_KINDS[payoff]  # what it measures, and how it is had
         self.recording = self.per_presentation > 0  # manual mode waits for start()
-        self.finished = []   # Finished, in order
-        self._odom = deque(maxlen=4096)  # (t, useful path so far, yaw)
+        self.finished: List[Finished] = []   # in order
+        #: (t, useful path so far, yaw)
+        self._odom: Deque[Tuple[float, float, float]] = deque(maxlen=4096)
         self._useful = 0.0
-        self._last_pose = None
+        self._last_pose: Optional[Tuple[float, float, float]] = None
         self._coverage = 0.0
-        self._reaction = None  # Reaction to the last bump, until it is decided
-        self._current = None   # OpenPresentation being recorded
-        self._closing = []     # OpenPresentations waiting for odometry or a score
+        self._reaction: Optional[Reaction] = None  # to the last bump, until it is decided
+        self._current: Optional[OpenPresentation] = None   # being recorded
+        self._closing: List[OpenPresentation] = []  # waiting for odometry or a score
         self.count = 0
         self.debounce = float(debounce)
-        self._waiting = deque()  # (state, t) of bumps waiting for odometry up to t
+        #: (state, t) of bumps waiting for odometry up to t
+        self._waiting: Deque[Tuple[str, float]] = deque()
         #: Bumps taken for the contact before them (no motion, within the debounce).
         self.repeated_bumps = 0
         #: The velocity source driving now (``cmd_vel_mux``'s ``cmd_vel_source``):
         #: each decision is marked with the one driving when its reaction started.
-        self.source = None
+        self.source: Optional[str] = None
         self._sources_heard = False
 
     # -- inputs --------------------------------------------------------------------------
-    def odom(self, t, x, y, yaw, v, w):
+    def odom(self, t: float, x: float, y: float, yaw: float, v: float, w: float) -> None:
         """Take one odometry sample (stamp s, pose, twist)."""
         if self._last_pose is not None:
             px, py, pyaw = self._last_pose
@@ -158,7 +163,7 @@ class PresentationCutter:
                 self._decide(yaw)
         self._try_close()
 
-    def set_source(self, name):
+    def set_source(self, name: Optional[str]) -> None:
         """
         Take the name of the velocity source driving now ('' or None: nobody).
 
@@ -172,11 +177,11 @@ class PresentationCutter:
         self.source = name or self.source
         self._sources_heard = True
 
-    def coverage(self, area):
+    def coverage(self, area: float) -> None:
         """Take the covered area so far (m^2)."""
         self._coverage = float(area)
 
-    def score(self, value):
+    def score(self, value: float) -> None:
         """Take the operator's score for the presentation waiting for one."""
         if not math.isfinite(value):
             raise InputError('operator_score', value, 'must be a finite number')
@@ -189,7 +194,7 @@ class PresentationCutter:
                              'score')
         self._try_close()
 
-    def score_reaction(self, value):
+    def score_reaction(self, value: float) -> int:
         """
         Take the operator's score of the last reaction decided; returns its 0-based step.
 
@@ -211,7 +216,7 @@ class PresentationCutter:
                 return n
         raise InputError('reaction_score', value, 'no reaction to score yet')
 
-    def check_bump(self, state, t):
+    def check_bump(self, state: str, t: float) -> None:
         """Refuse a bump that cannot be taken (InputError naming the field); changes nothing."""
         if state not in self.states:
             raise InputError('bumper.frame_id', state, f'unknown state, expected one of '
@@ -219,7 +224,7 @@ class PresentationCutter:
         if not math.isfinite(t):
             raise InputError('bumper.header.stamp', t, 'must be finite')
 
-    def bump(self, state, t):
+    def bump(self, state: str, t: float) -> None:
         """
         Take a bump in ``state`` (a name) stamped ``t``.
 
@@ -239,7 +244,7 @@ class PresentationCutter:
             return
         self._take_bump(state, t)
 
-    def _take_bump(self, state, t):
+    def _take_bump(self, state: str, t: float) -> None:
         """Take a bump once the odometry up to it is in (or cannot come)."""
         i = self.states.index(state)
         r = self._reaction
@@ -270,35 +275,35 @@ class PresentationCutter:
 
     # -- what is being recorded ---------------------------------------------------------
     @property
-    def current(self):
+    def current(self) -> Optional[OpenPresentation]:
         """Return the :class:`OpenPresentation` being recorded, or None."""
         return self._current
 
     @property
-    def closing(self):
+    def closing(self) -> Tuple[OpenPresentation, ...]:
         """Return the presentations that ended and wait for their payoff."""
         return tuple(self._closing)
 
     @property
-    def unscored(self):
+    def unscored(self) -> Tuple[OpenPresentation, ...]:
         """Return the presentations that ended and wait for the operator's score."""
         return tuple(c for c in self._closing if c.payoff is None) if self.kind.scored \
             else ()
 
     @property
-    def waiting_for_score(self):
+    def waiting_for_score(self) -> bool:
         """Whether a presentation ended and waits for the operator's score."""
         return bool(self.unscored)
 
     # -- service mode --------------------------------------------------------------------
-    def start(self):
+    def start(self) -> None:
         """Begin a presentation at the next bump (service mode)."""
         if self._current is not None:
             raise InputError('start_presentation', len(self._current.decisions),
                              'a presentation is already running')
         self.recording = True
 
-    def end(self):
+    def end(self) -> bool:
         """
         End the running presentation at its last decided bump (service mode).
 
@@ -323,7 +328,7 @@ class PresentationCutter:
         self._close(cur.times[n])
         return True
 
-    def stop(self, reason='quit'):
+    def stop(self, reason: str = 'quit') -> bool:
         """
         End the running presentation as the recording stops; returns whether it kept one.
 
@@ -349,27 +354,27 @@ class PresentationCutter:
         return True
 
     # -- internals -----------------------------------------------------------------------
-    def _sample_at(self, t):
+    def _sample_at(self, t: float) -> Optional[Tuple[float, float, float]]:
         """Return the last odometry sample stamped at or before ``t`` (None if none is)."""
         for sample in reversed(self._odom):  # newest first: t is nearly always recent
             if sample[0] <= t:
                 return sample
         return None
 
-    def _yaw_at(self, t):
+    def _yaw_at(self, t: float) -> float:
         sample = self._sample_at(t)
         if sample is not None:
             return sample[2]
         return self._odom[-1][2] if self._odom else 0.0
 
-    def _useful_at(self, t):
+    def _useful_at(self, t: float) -> Optional[float]:
         """Return the useful path at ``t``, or None until odometry up to ``t`` arrived."""
         if not self._odom or self._odom[-1][0] < t:
             return None
         sample = self._sample_at(t)
         return (sample if sample is not None else self._odom[0])[1]
 
-    def _resolve(self, cur):
+    def _resolve(self, cur: Optional[OpenPresentation]) -> None:
         """
         Read the useful path at each of a presentation's bumps as soon as odometry has it.
 
@@ -382,9 +387,9 @@ class PresentationCutter:
                 return
             cur.useful.append(value)
 
-    def _decide(self, yaw):
+    def _decide(self, yaw: float) -> None:
         r, self._reaction = self._reaction, None
-        if self._current is None:
+        if self._current is None or r is None:
             return
         turn = wrap_angle(yaw - self._yaw_at(r.t))
         k = classify_reaction(turn, self.turn_angles,
@@ -398,7 +403,7 @@ class PresentationCutter:
             self._current.turns.append(turn)
             self._current.decided_by.append(r.decided_by if r.started else self.source)
 
-    def _still_since(self, r, t):
+    def _still_since(self, r: Reaction, t: float) -> bool:
         """
         Whether the robot neither reacted nor moved from the bump ``r`` to ``t``.
 
@@ -408,11 +413,12 @@ class PresentationCutter:
         """
         if r.started or not self._odom or self._odom[-1][0] < t:
             return False
-        moved = self._useful_at(t) - self._useful_at(r.t)
+        now, then = self._useful_at(t), self._useful_at(r.t)
+        moved = 0.0 if now is None or then is None else now - then  # both in: t >= r.t
         turned = abs(wrap_angle(self._yaw_at(t) - self._yaw_at(r.t)))
         return moved < 1e-3 and turned < 1e-3
 
-    def _lost_since(self, r, t):
+    def _lost_since(self, r: Reaction, t: float) -> bool:
         """
         Whether odometry from the bump ``r`` up to ``t`` was lost, though later came.
 
@@ -424,7 +430,7 @@ class PresentationCutter:
         sample = self._sample_at(t)  # the newest up to t: none after the bump means lost
         return sample is None or sample[0] <= r.t
 
-    def _cut(self, reason, turn=None):
+    def _cut(self, reason: str, turn: Optional[float] = None) -> None:
         """
         End the presentation at the last bump (``reason``: ``ended_by``).
 
@@ -443,40 +449,41 @@ class PresentationCutter:
         cur.ended_by, cur.unclear_turn = reason, turn
         self._close(cur.times[len(cur.decisions)])
 
-    def _close(self, t_end):
+    def _close(self, t_end: float) -> None:
         cur, self._current = self._current, None
+        assert cur is not None  # only the presentation being recorded is closed
         cur.t_end = t_end
         cur.payoff = (self._coverage - cur.coverage_start
                       if self.kind.measured == 'area' else None)
         self._closing.append(cur)
         self._try_close()
 
-    def _try_close(self):
+    def _try_close(self) -> None:
         while self._closing:
             c = self._closing[0]
             n = len(c.decisions)
-            steps = None
+            at_bumps: Optional[List[float]] = None  # the value at each bump, then at the end
             if self.kind.measured == 'path':
                 self._resolve(c)
                 if len(c.useful) <= n:
                     return
                 c.payoff = c.useful[n] - c.useful[0]
-                steps = c.useful[:n + 1]
-            elif self.kind.measured == 'area':  # the area at each bump, then at the end
-                steps = c.covered[:n] + [c.coverage_start + c.payoff]
+                at_bumps = c.useful[:n + 1]
+            elif self.kind.measured == 'area' and c.payoff is not None:
+                at_bumps = c.covered[:n] + [c.coverage_start + c.payoff]
             elif c.payoff is None and n and len(c.scores) == n:  # all scored: their sum
                 c.payoff = math.fsum(c.scores.values())
             if c.payoff is None:
                 return
             self._closing.pop(0)
+            steps: Optional[Tuple[Optional[float], ...]] = None
             if self.kind.scored and c.scores:
                 steps = tuple(c.scores.get(k) for k in range(n))
-            elif steps is not None:  # from the value at each bump to the steps' payoffs
-                steps = tuple(b - a for a, b in zip(steps, steps[1:]))
-                if min(steps) < -1e-9:  # an area that shrank (a world reset): total only
-                    steps = None
-                else:  # what rounding made a hair below 0
-                    steps = tuple(max(v, 0.0) for v in steps)
+            elif at_bumps is not None:  # from the value at each bump to the steps' payoffs
+                diffs = [b - a for a, b in zip(at_bumps, at_bumps[1:])]
+                # an area that shrank (a world reset): the total only; else what rounding
+                # made a hair below 0 is 0
+                steps = None if min(diffs) < -1e-9 else tuple(max(v, 0.0) for v in diffs)
             p = Presentation(tuple(c.states), tuple(c.decisions), c.payoff,
                              self.kind.nonnegative, step_payoffs=steps,
                              turns=tuple(c.turns) if self.discover else None)
@@ -485,6 +492,7 @@ class PresentationCutter:
             except InputError as e:  # dropped, so the ones after it are not held up
                 raise InputError('presentation', c.t_start, f'dropped: {e}') from None
             by = tuple(c.decided_by) if self._sources_heard else None
+            assert c.t_end is not None  # it was closed
             self.finished.append(Finished(p, c.t_start, c.t_end, self.count, c.ended_by, by,
                                           c.unclear_turn))
             self.count += 1
