@@ -17,7 +17,7 @@ text.
 from collections import deque
 from dataclasses import dataclass, field
 import textwrap
-from typing import Optional
+from typing import Any, Deque, Dict, List, Optional, Tuple
 
 from bumper_mdp.io.errors import printable
 from bumper_mdp.io.presentations import PAYOFF_KINDS
@@ -61,7 +61,7 @@ class ClockRate:
 
     def __init__(self, window: float = 4.0, least: float = 2.0) -> None:
         self.window, self.least = window, least
-        self.samples: deque = deque()
+        self.samples: Deque[Tuple[float, float]] = deque()
 
     def add(self, wall: float, sim: float) -> None:
         """Take the two clocks' readings at one moment (seconds)."""
@@ -80,33 +80,34 @@ class ClockRate:
         s_mean = sum(s for _, s in self.samples) / n
         sww = sum((w - w_mean) ** 2 for w, _ in self.samples)
         sws = sum((w - w_mean) * (s - s_mean) for w, s in self.samples)
-        return sws / sww
+        return float(sws / sww)
 
 
 @dataclass
 class TeleopView:
     """Everything the screen shows."""
 
-    decisions: tuple
-    states: tuple
+    decisions: Tuple[str, ...]
+    states: Tuple[str, ...]
     bumps_per_presentation: int = 0      # 0: cut by the recorder's services
     payoff_kind: str = 'useful_path'
     forward_speed: float = 0.25
     turn_rate: float = 2.0
     cruising: bool = False
-    command: tuple = (0.0, 0.0)          # what the robot is told now (m/s, rad/s)
+    command: Tuple[float, float] = (0.0, 0.0)  # what the robot is told now (m/s, rad/s)
     connected: bool = False
     waiting: Optional[int] = None        # state of a bump waiting for its reaction
     last_bump: Optional[str] = None
     last_reaction: Optional[str] = None
     reacting: bool = False               # a manoeuvre chosen by the person runs
     bumps_now: int = 0                   # bumps of the presentation in progress
-    recording: Optional[dict] = None     # the recorder's ``recording``, once heard
-    finished: list = field(default_factory=list)  # the recorder's presentations (dicts)
+    recording: Optional[Dict[str, Any]] = None  # the recorder's ``recording``, once heard
+    #: the recorder's presentations, as published
+    finished: List[Dict[str, Any]] = field(default_factory=list)
     belief: Optional[str] = None         # the learner's best_strategy, shown with names
     confidence: Optional[float] = None   # the learner's confidence in ``belief``
     near_confidence: Optional[float] = None  # ... that ``belief`` is within ``tolerance``
-    ties: tuple = ()                     # strategies tied with ``belief`` (short names)
+    ties: Tuple[str, ...] = ()           # strategies tied with ``belief`` (short names)
     tolerance: float = TOLERANCE         # the learner's, a share of the best's value
     can_hand_over: bool = False          # an executor to hand the robot to (the r key)
     handed: bool = False                 # handed over: the executor drives, keys take over
@@ -123,18 +124,18 @@ class TeleopView:
     time_factor: Optional[float] = None  # simulated s per wall s (None: the wall clock)
 
     @property
-    def scores(self):
+    def scores(self) -> bool:
         """Whether the recorder's payoff is the operator's score (the s key works)."""
         kind = PAYOFF_KINDS.get(self.payoff_kind)
         return kind is not None and kind.scored
 
     @property
-    def score_wanted(self):
+    def score_wanted(self) -> bool:
         """Whether the recorder waits for the score of the presentation that ended."""
         return bool(self.recording and self.recording.get('waiting_for') == 'score')
 
 
-def key_map(view):
+def key_map(view: TeleopView) -> List[str]:
     """Return the key map, always on screen."""
     return ['keys: i/Up forward  ,/Down back  j/Left l/Right turn  u/o forward-turn',
             '      k/space stop  c: cruise on/off  '
@@ -145,7 +146,7 @@ def key_map(view):
             + ('  r: robot drives' if view.can_hand_over else '')]
 
 
-def help_lines(view):
+def help_lines(view: TeleopView) -> List[str]:
     """Return the help text (the ``h`` key)."""
     n = view.bumps_per_presentation
     cut = (f'Every {n} bumps the recorder closes a presentation' if n else
@@ -163,7 +164,7 @@ def help_lines(view):
                 'drive.'] if view.can_hand_over else [])
 
 
-def stopped_because(view):
+def stopped_because(view: TeleopView) -> Optional[str]:
     """Say why the robot stands still, or None while it moves or reacts."""
     if view.waiting is not None:  # stopped on contact, and held still by the teleop
         return 'robot stopped: a bump waits for your reaction'
@@ -198,7 +199,7 @@ def belief_confidence(view: TeleopView) -> str:
     return text + ('; tied with ' + ', '.join(view.ties) if view.ties else '')
 
 
-def progress(view):
+def progress(view: TeleopView) -> List[str]:
     """Return the presentation-in-progress lines, from the recorder once it was heard."""
     n = view.bumps_per_presentation
     rec = view.recording
@@ -223,17 +224,20 @@ def progress(view):
             + (f' of {n}' if n else ' (cut by service)')]
 
 
-def score_for(view):
+def score_for(view: TeleopView) -> int:
     """Return the 0-based index of the presentation that waits for its score."""
     rec = view.recording or {}
     index = rec.get('score_for')
-    return index if isinstance(index, int) else rec.get('index', 0)
+    if not isinstance(index, int):
+        index = rec.get('index', 0)
+    return index if isinstance(index, int) else 0
 
 
-def presentation_lines(view, p, width):
+def presentation_lines(view: TeleopView, p: Dict[str, Any], width: int) -> List[str]:
     """Return a finished presentation's lines, wrapped at word boundaries."""
     steps = len(p['decisions'])
-    kind = PAYOFF_KINDS.get(p.get('payoff_kind'))
+    name = p.get('payoff_kind')
+    kind = PAYOFF_KINDS.get(name) if isinstance(name, str) else None
     scored = sum(v is not None for v in p.get('step_payoffs') or ()) \
         if kind is not None and kind.scored else 0
     text = (f'presentation {p["index"] + 1}: {steps} bumps, payoff {p["payoff"]:.2f} '
@@ -245,7 +249,7 @@ def presentation_lines(view, p, width):
                          break_long_words=True, break_on_hyphens=False)
 
 
-def render(view, size=DEFAULT_SIZE):
+def render(view: TeleopView, size: Tuple[int, int] = DEFAULT_SIZE) -> List[str]:
     """Return the screen's lines for a terminal of ``size`` (columns, rows)."""
     width, height = max(size[0], 20), max(size[1], 8)
     clock = '' if view.time_factor is None else \
@@ -303,7 +307,7 @@ def render(view, size=DEFAULT_SIZE):
     return [fit(line, width) for line in lines[:height]]
 
 
-def fit(line, width):
+def fit(line: str, width: int) -> str:
     """
     Cut a line to the terminal's width (the last character says it was cut).
 
@@ -314,9 +318,9 @@ def fit(line, width):
     return line if len(line) <= width else line[:width - 1] + '>'
 
 
-def shown_decisions(p):
+def shown_decisions(p: Dict[str, Any]) -> str:
     """Return a recorded presentation's decisions (its turns, if any), counted per state."""
-    counts = {}
+    counts: Dict[Tuple[str, str], int] = {}
     reactions = p['decisions']
     if p.get('turns'):  # what was driven, not only its nearest decision
         reactions = [reaction_name(t) for t in p['turns']]
@@ -325,6 +329,6 @@ def shown_decisions(p):
     return ', '.join(f'{s}->{d} x{n}' for (s, d), n in sorted(counts.items()))
 
 
-def screen(view, size=DEFAULT_SIZE):
+def screen(view: TeleopView, size: Tuple[int, int] = DEFAULT_SIZE) -> str:
     """Return the whole screen as one string that redraws the terminal in place."""
     return CLEAR + '\r\n'.join(render(view, size))
