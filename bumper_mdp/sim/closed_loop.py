@@ -14,6 +14,7 @@ model that is true at that presentation (``drift_model`` from ``drift_at`` on).
 """
 
 from dataclasses import dataclass
+from typing import List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -22,24 +23,33 @@ from bumper_mdp.mdp.direct import (
     BRUTE_FORCE_LIMIT, brute_force, mean_payoff, solve)
 from bumper_mdp.mdp.exploration import explore, EXPLORATION, held_back, THOMPSON_SCALE
 from bumper_mdp.mdp.inverse import DEFAULT_GATE
+from bumper_mdp.mdp.model import ControlledMarkovChain
 from bumper_mdp.mdp.operator import random_strategy, simulate
 from bumper_mdp.mdp.session import LearningSession
+from bumper_mdp.io.presentations import Presentation
+from bumper_mdp.robot.discovery import ReactionSpace
+
+#: A pure strategy: a 0-based decision per state.
+Strategy = Tuple[int, ...]
 
 
 @dataclass
 class ClosedLoop:
     """What ran, what was best, and the regret of a closed-loop run (0-based)."""
 
-    strategies: list     # the strategy run in each presentation
-    true_optimum: list   # the true optimum at each presentation
-    optimal: list        # whether they were the same
+    strategies: List[Strategy]    # the strategy run in each presentation
+    true_optimum: List[Strategy]  # the true optimum at each presentation
+    optimal: List[bool]           # whether they were the same
     regret: float        # sum of V* - V^run over the presentations
 
 
-def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.1,
-                forgetting=1.0, drift_model=None, drift_at=None, regressor='auto',
-                thompson_scale=THOMPSON_SCALE, gate=DEFAULT_GATE, method='policy-iteration',
-                step_noise=0.0, step_payoffs='ignore', restart_at=None):
+def closed_loop(model: ControlledMarkovChain, presentations: int, steps: int, teach: int,
+                exploration: str, rng: np.random.Generator, epsilon: float = 0.1,
+                forgetting: float = 1.0, drift_model: Optional[ControlledMarkovChain] = None,
+                drift_at: Optional[int] = None, regressor: str = 'auto',
+                thompson_scale: float = THOMPSON_SCALE, gate: float = DEFAULT_GATE,
+                method: str = 'policy-iteration', step_noise: float = 0.0,
+                step_payoffs: str = 'ignore', restart_at: Optional[int] = None) -> ClosedLoop:
     """
     Run the loop; returns a :class:`ClosedLoop` (see the module docstring).
 
@@ -62,13 +72,14 @@ def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.
     if not gate >= 0.0:
         raise InputError('outlier_gate', gate, 'must be >= 0 (0: no change detector)')
 
-    def fresh():
+    def fresh() -> LearningSession:
         return LearningSession(model.m, model.K, step_payoffs, regressor=regressor,
                                forgetting=forgetting, gate=gate)
 
-    session, run, taken = fresh(), [], [0]
+    session, taken = fresh(), [0]
+    run: List[Strategy] = []
 
-    def choose(done):
+    def choose(done: List[Presentation]) -> Strategy:
         nonlocal session
         for q, p in enumerate(done[taken[0]:], taken[0]):
             if q == restart_at:
@@ -92,12 +103,15 @@ def closed_loop(model, presentations, steps, teach, exploration, rng, epsilon=0.
     return score(model, run, drift_model, drift_at)
 
 
-def score(model, run, drift_model=None, drift_at=None):
+def score(model: ControlledMarkovChain, run: List[Strategy],
+          drift_model: Optional[ControlledMarkovChain] = None,
+          drift_at: Optional[int] = None) -> ClosedLoop:
     """Return the :class:`ClosedLoop` of the strategies ``run``, one per presentation."""
     # the truth by brute force where it can be enumerated, else by policy iteration
     best = {id(m): brute_force(m.P, m.r) if m.K ** m.m <= BRUTE_FORCE_LIMIT else
             solve(m.P, m.r, 'policy-iteration') for m in (model, drift_model) if m is not None}
-    truths = [drift_model if drift_model is not None and q >= drift_at else model
+    truths = [drift_model if drift_model is not None and drift_at is not None and
+              q >= drift_at else model
               for q in range(len(run))]
     optimum = [tuple(int(k) for k in best[id(t)].strategy) for t in truths]
     regret = sum(best[id(t)].mean_payoff - mean_payoff(t, np.asarray(f))
@@ -109,17 +123,19 @@ def score(model, run, drift_model=None, drift_at=None):
 class DiscoveryLoop:
     """What a closed loop with reaction discovery ran, against the best it could run."""
 
-    angles: list        # the turn per state run in each presentation (rad)
-    values: list        # the mean payoff per step of each
-    oracle: tuple       # the best candidate turns per state
+    angles: List[Tuple[float, ...]]  # the turn per state run in each presentation (rad)
+    values: List[float]              # the mean payoff per step of each
+    oracle: Tuple[float, ...]        # the best candidate turns per state
     oracle_value: float
     shown_value: float  # the best of the strategies over the decisions shown
     regret: float       # sum over presentations of oracle_value - value
     trial_share: float  # share of the steps that were trials
 
 
-def discovery_loop(model, presentations, steps, teach, rng, space, shown=(0, 1),
-                   max_trial_share=0.2, step_noise=0.0):
+def discovery_loop(model: ControlledMarkovChain, presentations: int, steps: int, teach: int,
+                   rng: np.random.Generator, space: ReactionSpace,
+                   shown: Sequence[int] = (0, 1), max_trial_share: float = 0.2,
+                   step_noise: float = 0.0) -> DiscoveryLoop:
     """
     Teach with the decisions ``shown`` for ``teach`` presentations, then discover.
 
@@ -130,7 +146,9 @@ def discovery_loop(model, presentations, steps, teach, rng, space, shown=(0, 1),
     """
     from bumper_mdp.mdp.direct import all_strategies, policy_iteration
     from bumper_mdp.robot.discovery import AngleFamily, Discovery
-    family = AngleFamily(model)
+    family = AngleFamily(model)  # InputError unless each decision has its turn
+    decision_turns = model.turn_angles
+    assert decision_turns is not None
     for n, k in enumerate(shown):
         if not 0 <= k < model.K:
             raise InputError(f'shown[{n}]', k + 1, f'must be a decision in 1..{model.K}')
@@ -140,21 +158,25 @@ def discovery_loop(model, presentations, steps, teach, rng, space, shown=(0, 1),
     best = tuple(int(c) for c in policy_iteration(P, r).strategy)
     oracle = tuple(space.angles[c] for c in best)
     oracle_value = family.value(oracle)
-    shown_value = max(family.value([model.turn_angles[shown[k]] for k in f])
+    shown_value = max(family.value([decision_turns[shown[k]] for k in f])
                       for f in all_strategies(model.m, len(shown)))
     d = Discovery(model.m, space, max_trial_share)
     start = model.start if model.start is not None else np.full(model.m, 1.0 / model.m)
     state = int(rng.choice(model.m, p=start))
-    run, values = [], []
+    run: List[Tuple[float, ...]] = []
+    values: List[float] = []
     for q in range(presentations):
         trial = None
         if q < teach or d.incumbent() is None:
-            angles = tuple(model.turn_angles[shown[rng.integers(len(shown))]]
+            angles = tuple(decision_turns[shown[int(rng.integers(len(shown)))]]
                            for _ in range(model.m))
         else:
             f, trial = d.choose(rng, steps)
+            assert f is not None  # there is an incumbent
             angles = d.angles(f)
-        states, turns, ys = [state], [], []
+        states: List[int] = [state]
+        turns: List[float] = []
+        ys: List[Optional[float]] = []
         for _ in range(steps):
             p_row, r_row = family.at(angles[state], state)
             nxt = int(rng.choice(model.m, p=p_row))
