@@ -1,4 +1,4 @@
-"""Type checks: mypy on the whole package, strict on everything that holds no ROS."""
+"""Type checks: mypy on the whole package, strict on all that holds no ROS and more."""
 
 from pathlib import Path
 
@@ -8,11 +8,12 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 #: Checked with ``--strict``: every function typed, no implicit Any. Everything that
 #: holds no ROS: the maths (``mdp/``), the records and files (``io/``), the robot's
-#: behaviour (``robot/``) and the worlds (``sim/``); and of the front ends, the
-#: description of a run and the progress bar.
+#: behaviour (``robot/``) and the worlds (``sim/``); of the nodes, their message
+#: conversions; of the front ends, the description of a run and the progress bar.
 STRICT = tuple(str(p.relative_to(ROOT)) for folder in ('mdp', 'io', 'robot', 'sim')
                for p in sorted((ROOT / 'bumper_mdp' / folder).glob('*.py'))) + (
-    'bumper_mdp/app/run_spec.py', 'bumper_mdp/app/progress.py')
+    'bumper_mdp/nodes/messages.py', 'bumper_mdp/app/run_spec.py',
+    'bumper_mdp/app/progress.py')
 
 
 def mypy(tmp_path_factory, *args):
@@ -28,7 +29,7 @@ def test_mypy_finds_nothing_in_the_package(tmp_path_factory):
 
 
 @pytest.mark.linter
-def test_mypy_strict_finds_nothing_in_what_holds_no_ros(tmp_path_factory):
+def test_mypy_strict_finds_nothing_in_the_typed_modules(tmp_path_factory):
     rc, report = mypy(tmp_path_factory, '--strict', '--follow-imports=silent',
                       *(str(ROOT / f) for f in STRICT))
     assert rc == 0, report

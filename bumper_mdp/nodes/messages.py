@@ -33,6 +33,7 @@ A conversion from a message checks it and raises InputError naming the field.
 """
 
 import math
+from typing import Any, Dict, Iterable, List, Sequence, Tuple
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import Float64MultiArray, Int32MultiArray, MultiArrayDimension
@@ -41,7 +42,8 @@ from bumper_mdp.io.errors import InputError
 from bumper_mdp.robot.reactions import ENDINGS, ReactionResult
 
 
-def labelled_array(msg_type, values, dims):
+def labelled_array(msg_type: Any, values: Iterable[Any],
+                   dims: Sequence[Tuple[str, int]]) -> Any:
     """Fill a ``*MultiArray`` with row-major ``values`` and ``(label, size)`` dims."""
     msg = msg_type()
     stride = 1
@@ -55,13 +57,14 @@ def labelled_array(msg_type, values, dims):
     return msg
 
 
-def float_array(array, labels):
+def float_array(array: Any, labels: Sequence[str]) -> Float64MultiArray:
     """``Float64MultiArray`` of a numpy array with one label per axis."""
     return labelled_array(Float64MultiArray, [float(v) for v in array.ravel()],
                           list(zip(labels, array.shape)))
 
 
-def diagnostic_array(name, ok, message, values, stamp):
+def diagnostic_array(name: str, ok: bool, message: str, values: Dict[str, Any],
+                     stamp: Any) -> DiagnosticArray:
     """``DiagnosticArray`` of one status: OK or WARN, a key-value pair per ``values`` item."""
     status = DiagnosticStatus(level=DiagnosticStatus.OK if ok else DiagnosticStatus.WARN,
                               name=name, hardware_id='bumper_mdp', message=message,
@@ -72,24 +75,25 @@ def diagnostic_array(name, ok, message, values, stamp):
     return msg
 
 
-def stamp_s(stamp):
+def stamp_s(stamp: Any) -> float:
     """Return a builtin_interfaces/Time as seconds."""
-    return stamp.sec + stamp.nanosec * 1e-9
+    return float(stamp.sec + stamp.nanosec * 1e-9)
 
 
-def strategy_msg(strategy):
+def strategy_msg(strategy: Sequence[int]) -> Int32MultiArray:
     """``Int32MultiArray`` of a 0-based strategy (dim ``state``)."""
     return labelled_array(Int32MultiArray, [int(k) for k in strategy],
                           [('state', len(strategy))])
 
 
-def strategies_msg(strategies, m):
+def strategies_msg(strategies: Sequence[Sequence[int]], m: int) -> Int32MultiArray:
     """``Int32MultiArray`` of 0-based strategies: dims ``strategy`` x ``state`` (m)."""
     return labelled_array(Int32MultiArray, [int(k) for f in strategies for k in f],
                           [('strategy', len(strategies)), ('state', m)])
 
 
-def strategies_from_msg(msg, states, decisions):
+def strategies_from_msg(msg: Any, states: Sequence[str],
+                        decisions: Sequence[str]) -> Tuple[Tuple[int, ...], ...]:
     """Validate a ``near_optimal`` message; return its 0-based strategies, or InputError."""
     rows = array_from_msg(msg, ('strategy', 'state'))
     if rows and len(rows[0]) != len(states):
@@ -98,7 +102,7 @@ def strategies_from_msg(msg, states, decisions):
                  for n, row in enumerate(rows))
 
 
-def per_state(msg, states, what):
+def per_state(msg: Any, states: Sequence[str], what: str) -> List[Any]:
     """Return the data of a message with one dim ``state``, one ``what`` per state."""
     dims = list(msg.layout.dim)
     if len(dims) != 1 or dims[0].label != 'state':
@@ -111,12 +115,14 @@ def per_state(msg, states, what):
     return data
 
 
-def strategy_from_msg(msg, states, decisions):
+def strategy_from_msg(msg: Any, states: Sequence[str],
+                      decisions: Sequence[str]) -> Tuple[int, ...]:
     """Validate a strategy message; returns the 0-based tuple or raises InputError."""
     return decisions_of(per_state(msg, states, 'decision'), states, decisions)
 
 
-def decisions_of(row, states, decisions, first=0):
+def decisions_of(row: Sequence[Any], states: Sequence[str], decisions: Sequence[str],
+                 first: int = 0) -> Tuple[int, ...]:
     """
     Return a row of 0-based decisions, one per state, as a tuple; InputError if one is none.
 
@@ -129,13 +135,15 @@ def decisions_of(row, states, decisions, first=0):
     return tuple(int(k) for k in row)
 
 
-def reactions_msg(angles):
+def reactions_msg(angles: Sequence[float]) -> Float64MultiArray:
     """``Float64MultiArray`` of a reaction strategy: dim ``state``, the turn (rad) per state."""
     return labelled_array(Float64MultiArray, [float(a) for a in angles],
                           [('state', len(angles))])
 
 
-def reactions_from_msg(msg, states, limits=(-math.pi, math.pi)):
+def reactions_from_msg(msg: Any, states: Sequence[str],
+                       limits: Tuple[float, float] = (-math.pi, math.pi)
+                       ) -> Tuple[float, ...]:
     """Validate a reaction strategy message; returns the turns (rad) or raises InputError."""
     data = per_state(msg, states, 'turn')
     lo, hi = limits
@@ -146,7 +154,8 @@ def reactions_from_msg(msg, states, limits=(-math.pi, math.pi)):
     return tuple(float(a) for a in data)
 
 
-def reaction_result_msg(state, decision, result):
+def reaction_result_msg(state: int, decision: int,
+                        result: ReactionResult) -> Float64MultiArray:
     """``Float64MultiArray`` of one reaction's ``ReactionResult`` (dim ``field``)."""
     return labelled_array(Float64MultiArray, [
         float(state), float(decision), result.commanded_turn, result.measured_turn,
@@ -154,7 +163,7 @@ def reaction_result_msg(state, decision, result):
         [('field', 7)])
 
 
-def reaction_result_from_msg(msg):
+def reaction_result_from_msg(msg: Any) -> Tuple[int, int, ReactionResult]:
     """Return ``(state, decision, ReactionResult)`` of a ``reaction_result`` message."""
     data = [v for row in array_from_msg(msg, ['field']) for v in row]
     if len(data) != 7 or not all(math.isfinite(v) for v in data):
@@ -165,7 +174,7 @@ def reaction_result_from_msg(msg):
         data[2], data[3], data[4], data[5], ENDINGS[int(data[6])])
 
 
-def array_from_msg(msg, labels):
+def array_from_msg(msg: Any, labels: Sequence[str]) -> List[List[Any]]:
     """Return the data of a labelled ``*MultiArray`` as rows: a list per leading index."""
     dims = list(msg.layout.dim)
     if [d.label for d in dims] != list(labels):
@@ -180,12 +189,12 @@ def array_from_msg(msg, labels):
     return [data[k * inner:(k + 1) * inner] for k in range(dims[0].size)]
 
 
-def yaw_of(q):
+def yaw_of(q: Any) -> float:
     """Return the heading of a ``geometry_msgs/Quaternion`` (rad, REP 103)."""
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
-def set_yaw(q, yaw):
+def set_yaw(q: Any, yaw: float) -> None:
     """Set a ``geometry_msgs/Quaternion`` to a heading about z (rad)."""
     q.z = math.sin(yaw / 2)
     q.w = math.cos(yaw / 2)
