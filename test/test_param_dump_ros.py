@@ -57,6 +57,10 @@ def test_a_dump_loads_back_into_the_same_parameters(ros_node, nodes, tmp_path, n
     path = tmp_path / 'dump.yaml'
     path.write_text(yaml.safe_dump(before))
     first.stop()
+    # gone from the graph first: a service client could otherwise match the stopped
+    # node's service and wait for an answer that never comes (a 3-worker run did)
+    assert spin_until(ros_node, lambda: (name, ns) not in
+                      ros_node.get_node_names_and_namespaces(), 30)
     second = nodes(name, params_file=str(path), remaps={'__ns': ns})
     assert spin_until(ros_node, lambda: second.alive() and 'zones' in second.output()
                       if name == 'scan_bumper' else second.alive(), 30), second.output()
