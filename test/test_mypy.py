@@ -9,11 +9,12 @@ ROOT = Path(__file__).resolve().parents[1]
 #: Checked with ``--strict``: every function typed, no implicit Any. Everything that
 #: holds no ROS: the maths (``mdp/``), the records and files (``io/``), the robot's
 #: behaviour (``robot/``) and the worlds (``sim/``); of the nodes, their message
-#: conversions; of the front ends, the description of a run and the progress bar.
+#: conversions; of the front ends, the description of a run, starting node processes
+#: and the progress bar.
 STRICT = tuple(str(p.relative_to(ROOT)) for folder in ('mdp', 'io', 'robot', 'sim')
                for p in sorted((ROOT / 'bumper_mdp' / folder).glob('*.py'))) + (
     'bumper_mdp/nodes/messages.py', 'bumper_mdp/app/run_spec.py',
-    'bumper_mdp/app/progress.py')
+    'bumper_mdp/app/processes.py', 'bumper_mdp/app/progress.py')
 
 
 def mypy(tmp_path_factory, *args):

@@ -14,11 +14,13 @@ from pathlib import Path
 import signal
 import subprocess
 import time
+from types import TracebackType
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Type
 
 from bumper_mdp.io.errors import InputError
 
 
-def node_executable(name):
+def node_executable(name: str) -> str:
     """Find a node where ``ros2 run`` would: ``<prefix>/lib/bumper_mdp/<name>``."""
     from bumper_mdp.io.resources import prefix
     path = prefix() / 'lib' / 'bumper_mdp' / name
@@ -28,7 +30,8 @@ def node_executable(name):
     return str(path)
 
 
-def child_env(log_dir=None, base=None):
+def child_env(log_dir: 'Optional[os.PathLike[str] | str]' = None,
+              base: Optional[Mapping[str, str]] = None) -> Dict[str, str]:
     """Environment of node processes: inherited, DDS on loopback by default."""
     env = dict(os.environ if base is None else base)
     env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
@@ -37,7 +40,7 @@ def child_env(log_dir=None, base=None):
     return env
 
 
-def ros_value(value):
+def ros_value(value: Any) -> str:
     """Format a parameter value as ``-p name:=value`` wants it (YAML)."""
     if isinstance(value, bool):
         return 'true' if value else 'false'
@@ -48,7 +51,9 @@ def ros_value(value):
     return repr(value)
 
 
-def ros_arguments(params=None, params_file=None, remaps=None):
+def ros_arguments(params: Optional[Mapping[str, Any]] = None,
+                  params_file: 'Optional[os.PathLike[str] | str]' = None,
+                  remaps: Optional[Mapping[str, str]] = None) -> List[str]:
     """Return ``--ros-args`` with a parameter file, ``-p`` overrides and ``-r`` remaps."""
     line = ['--ros-args']
     if params_file:
@@ -60,7 +65,7 @@ def ros_arguments(params=None, params_file=None, remaps=None):
     return line
 
 
-def stop_processes(procs, timeout=10.0):
+def stop_processes(procs: Iterable['subprocess.Popen[Any]'], timeout: float = 10.0) -> None:
     """
     SIGINT to each process group, as ros2 launch does; SIGKILL what hangs.
 
@@ -90,10 +95,11 @@ def stop_processes(procs, timeout=10.0):
 class _gone:
     """Ignore ProcessLookupError: the group may have exited already."""
 
-    def __enter__(self):
+    def __enter__(self) -> '_gone':
         return self
 
-    def __exit__(self, kind, value, tb):
+    def __exit__(self, kind: Optional[Type[BaseException]], value: Optional[BaseException],
+                 tb: Optional[TracebackType]) -> bool:
         return kind is ProcessLookupError
 
 
@@ -106,8 +112,12 @@ class NodeProcess:
     replaces the executable (a baseline process). Output goes to a log file.
     """
 
-    def __init__(self, name, log_dir, params=None, params_file=None, remaps=None, args=(),
-                 env=None, cmd=None, cwd=None):
+    def __init__(self, name: str, log_dir: 'os.PathLike[str] | str',
+                 params: Optional[Mapping[str, Any]] = None,
+                 params_file: 'Optional[os.PathLike[str] | str]' = None,
+                 remaps: Optional[Mapping[str, str]] = None, args: Sequence[str] = (),
+                 env: Optional[Mapping[str, str]] = None, cmd: Optional[Sequence[str]] = None,
+                 cwd: 'Optional[os.PathLike[str] | str]' = None) -> None:
         self.name = name
         exe = list(cmd) if cmd else [node_executable(name)]
         line = exe + list(args) + ros_arguments(params, params_file, remaps)
@@ -119,38 +129,38 @@ class NodeProcess:
                                      start_new_session=True)
 
     @property
-    def pid(self):
+    def pid(self) -> int:
         """Process id (= its process group id)."""
         return self.proc.pid
 
-    def output(self):
+    def output(self) -> str:
         """Everything the node printed so far (also after :meth:`close`)."""
         if not self.log.closed:
             self.log.flush()
         with open(self.log_path, errors='replace') as f:
             return f.read()
 
-    def alive(self):
+    def alive(self) -> bool:
         """Whether the process is still running."""
         return self.proc.poll() is None
 
-    def signal(self, sig=signal.SIGINT):
+    def signal(self, sig: int = signal.SIGINT) -> None:
         """Send ``sig`` to the node's process group, as a terminal does on Ctrl-C."""
         with _gone():
             os.killpg(self.proc.pid, sig)
 
-    def stop(self, timeout=10.0):
+    def stop(self, timeout: float = 10.0) -> Optional[int]:
         """SIGINT to the process group; SIGKILL if it hangs. Returns the exit code."""
         stop_processes([self.proc], timeout)
         self.log.flush()
         return self.proc.returncode
 
-    def kill(self):
+    def kill(self) -> None:
         """SIGKILL, as a crash would."""
         self.signal(signal.SIGKILL)
         self.proc.wait()
 
-    def close(self):
+    def close(self) -> None:
         """Stop it and close its log."""
         self.stop()
         if not self.log.closed:
