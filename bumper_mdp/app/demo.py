@@ -213,16 +213,19 @@ class Demo:
             # confidence that presentation gave
             publish_period=0.0, executor_enabled=False,
             reaction_control=self.reaction_control, command_horizon=self.horizon,
-            strategies=args.strategies or '', epsilon=args.epsilon).check()
+            strategies=args.strategies or '', epsilon=args.epsilon)
         self.runs = render(self.spec, file_parameters(str(config_path('bumper_mdp.yaml'))))
-        self.graph = [run.node for run in self.runs]
-        self.nodes = tuple(dict.fromkeys(spec.executable for spec in self.graph))
         # one robot: the plain names; a fleet: /robot1, /robot2, ... and one learner
-        self.namespaces = [''] if self.robots == 1 else [f'/robot{i + 1}'
-                                                         for i in range(self.robots)]
+        self.namespaces = list(dict.fromkeys(s.namespace for s in self.graph
+                                             if s.robot is not None))
         self.sessions = [run.parameters['session_name'] for run in self.runs
                          if run.executable == 'teleop_recorder']
         self.procs: Dict[str, NodeProcess] = {}
+
+    @property
+    def graph(self):
+        """Return the nodes of the run (``run_spec.NodeSpec``), as the launch file starts them."""
+        return [run.node for run in self.runs]
 
     def parameters(self, key):
         """Return what the demo gives the node ``key`` (``robot1/base_sim``, ``learner``)."""
@@ -231,7 +234,7 @@ class Demo:
     def start(self):
         """Start the nodes on a clean folder: nothing of an earlier run is resumed."""
         import shutil
-        checkpoint = self.out / 'learner_checkpoint.json'
+        checkpoint = Path(self.spec.checkpoint)
         for f in (checkpoint, Path(journal_path(str(checkpoint))),
                   self.out / 'summary.json', self.out / 'report.png'):
             f.unlink(missing_ok=True)

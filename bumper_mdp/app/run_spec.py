@@ -13,7 +13,7 @@ on its command line; the demo and teach give everything they decide.
 Tests: test_run_spec.py, test_launch_file.py (the launch and the demo render one graph).
 """
 
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, fields
 import hashlib
 from pathlib import Path
 from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
@@ -180,10 +180,6 @@ class RunSpec:
         return {f.name: getattr(self, f.name) for f in fields(self)
                 if getattr(self, f.name) is not None}
 
-    def with_(self, **changes: Any) -> 'RunSpec':
-        """Return a copy with ``changes``, checked."""
-        return replace(self, **changes).check()
-
 
 @dataclass(frozen=True)
 class NodeSpec:
@@ -251,7 +247,7 @@ def node_graph(robots: int = 1, sensor: str = 'bumper', operator: str = 'scripte
     or one at the root for the fleet (``learner_per_robot`` false, more than one robot).
     """
     if robot not in ROBOT_SENSORS:
-        raise InputError('robot', robot, f'must be one of {list(ROBOTS)}')
+        raise InputError('robot', robot, f'must be one of {list(ROBOT_SENSORS)}')
     shared = robots > 1 and not learner_per_robot
     out = []
     for i in range(robots):

@@ -200,7 +200,6 @@ class BaseSim(Node):
         self.settings = declare_settings(self, BaseSimSettings, PARAMETERS,
                                          apply={'paused': self.set_paused}.get)
         values = self.settings
-        self.scan_limits = (values.scan_range_min, values.scan_range_max)
         self.drift_bump = values.bumps_per_presentation * values.drift_at_presentation
         self.kind = WORLDS[self.settings.world]
         given = {'room_file': values.room_file, 'model_file': values.model_file}
@@ -546,7 +545,7 @@ class BaseSim(Node):
 
     def publish_scan(self, now):
         n = self.settings.scan_rays
-        lo, hi = self.scan_limits
+        lo, hi = self.settings.scan_range_min, self.settings.scan_range_max
         msg = LaserScan(angle_min=0.0, angle_max=2 * math.pi * (n - 1) / n,
                         angle_increment=2 * math.pi / n, time_increment=0.0,
                         scan_time=1.0 / self.settings.scan_rate, range_min=lo, range_max=hi)
