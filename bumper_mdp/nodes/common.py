@@ -325,18 +325,17 @@ def declare_settings(node, settings: Type[Settings], spec: Sequence[Param],
     odd = (set(by_field) - {f.name for f in fields}) | (needed - set(by_field))
     if odd:
         raise TypeError(f'{settings.__name__}: fields and parameters differ: {sorted(odd)}')
-    record: Dict[str, Any] = {}
 
-    def setter(field: str, own: Optional[Callable[[Any], None]]) -> Callable[[Any], None]:
+    def setter(name: str) -> Callable[[Any], None]:  # for each writable one
+        own = apply(name) if apply is not None else None
+
         def take(value: Any) -> None:
             if own is not None:
                 own(value)
-            vars(made)[field] = value  # the record's own field: it is a plain dataclass
+            vars(made)[field_of(name)] = value  # the record's own field: a plain dataclass
         return take
-    for field, p in by_field.items():
-        own = apply(p.name) if p.writable and apply is not None else None
-        record[field] = p.declare(node, setter(field, own) if p.writable else None)
-    made = settings(**record)
+    values = declare_params(node, spec, setter)
+    made = settings(**{field_of(name): value for name, value in values.items()})
     return made
 
 
