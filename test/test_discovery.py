@@ -280,3 +280,35 @@ def test_discovery_learns_only_what_the_learner_learned_inside_its_space(make_no
     space = learner.discovery.space
     assert space.candidate(math.radians(47)) == space.nearest(math.pi / 4)  # 2 deg off
     assert space.candidate(math.radians(37)) is None  # 8 deg below its 45 deg end
+
+
+def test_a_confident_record_of_whole_presentations_overrules_the_chain():
+    """A chain that misjudges a whole strategy gives way to what driving it made."""
+    rng = np.random.default_rng(3)
+    d = Discovery(2, ReactionSpace.from_list([-math.pi / 2, math.pi / 2]), 0.2)
+    right, left = 0, 1  # candidates: -90 (turn right), +90 (turn left)
+    for _ in range(40):  # the chain: turning left pays 1.0 everywhere, right 0.8
+        for i in range(2):
+            d.learn_step(i, math.pi / 2, 1.0 + rng.normal(0, 0.1), int(rng.integers(2)))
+            d.learn_step(i, -math.pi / 2, 0.8 + rng.normal(0, 0.1), int(rng.integers(2)))
+    assert d.incumbent() == (left, left)
+    ran = (right, right)
+    states, turns = [0, 1, 0, 1], [-math.pi / 2] * 3
+    # a presentation in which one turn was not the strategy's is no record of it
+    d.learn(states, [-math.pi / 2, math.pi / 2, -math.pi / 2], [1.6] * 3, strategy=ran)
+    assert ran not in d.records
+    d.learn(states, turns, [1.5, 1.6, 1.4], strategy=ran)
+    first = d.confirmed_value(ran)
+    assert d.value(ran) < first < 1.5  # the prediction moved towards the record
+    for y in (1.45, 1.55, 1.5, 1.52):
+        d.learn(states, turns, [y] * 3, strategy=ran)
+    assert d.confirmed_value(ran) > first and d.incumbent() == ran
+    # the records are kept in a snapshot, and a bad one is refused by name
+    again = Discovery(2, d.space).load(json.loads(json.dumps(d.to_dict())))
+    assert again.records == d.records and again.incumbent() == ran
+    bad = d.to_dict()
+    bad['records'][0][0] = [0, 7]
+    with pytest.raises(InputError, match=r'discovery.records\[0\]'):
+        Discovery(2, d.space).load(bad)
+    with pytest.raises(InputError, match='strategy'):
+        d.learn(states, turns, [1.0] * 3, strategy=(0,))

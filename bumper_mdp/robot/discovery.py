@@ -24,7 +24,15 @@ bump was. From them:
   only (the one whose sampled gain is largest), among the candidates not
   **retired**: a candidate whose upper bound is below the incumbent's lower bound in
   that state is clearly worse and not tried again while that holds;
-* **the budget**: trials take at most ``max_trial_share`` of the bumps.
+* **the budget**: trials take at most ``max_trial_share`` of the bumps;
+* **on-policy records**: a presentation driven wholly with one strategy is that
+  strategy's record (its mean payoff per step). A chain over the states need not be
+  Markov in a room, and then it misjudges whole strategies (a strategy that settles
+  into a repeating path is worth more than the chain predicts). So a strategy's value
+  is the chain's prediction as a prior, with a spread of :data:`MODEL_MISFIT` of it,
+  updated by its record (the presentations' spread pooled over the records): once the
+  record is confident, it overrules the prediction. The incumbent is the best of the
+  chain's optimum and the recorded strategies by that value.
 """
 
 from dataclasses import dataclass
@@ -45,6 +53,12 @@ MIN_STEPS = 1
 RETIRE_Z = 2.0
 #: Default share of bumps that may be trials.
 DEFAULT_TRIAL_SHARE = 0.2
+#: How far (a share of it) the chain's prediction of a whole strategy may be off: the
+#: prior spread of a strategy's value before its record (chains over bumper zones were
+#: 19-32% off in the shipped rooms).
+MODEL_MISFIT = 0.25
+#: Strategies with records kept; the least driven go first beyond it.
+MAX_RECORDS = 256
 #: Length scales (rad) the marginal likelihood chooses from, per state.
 LENGTH_SCALES = (0.13, 0.26, 0.52, 1.05)
 #: The default reaction space: turns of 45 to 180 degrees either way, every 15.
@@ -163,6 +177,9 @@ class Discovery:
         self.bumps = 0                      # steps learned
         self.trial_bumps = 0                # of those, trials
         self.outside = 0                    # turns outside the space, not learned
+        #: per strategy (a candidate per state): [presentations, sum and sum of squares
+        #: of their mean payoff per step]
+        self.records: Dict[Tuple[int, ...], List[float]] = {}
         #: posteriors and incumbent, until the next step
         self._beliefs: Dict[str, Any] = {}
 
@@ -182,7 +199,8 @@ class Discovery:
 
     def learn(self, states: Sequence[int], turns: Sequence[float],
               step_payoffs: Sequence[Optional[float]],
-              trial: Optional[Tuple[int, int]] = None) -> int:
+              trial: Optional[Tuple[int, int]] = None,
+              strategy: Optional[Sequence[int]] = None) -> int:
         """
         Learn a presentation's steps; return how many turns were outside the space.
 
@@ -190,7 +208,9 @@ class Discovery:
         skipped, and so is a turn farther than the space's ``tolerance`` from every
         candidate). ``trial``: ``(state,
         candidate)`` of the trial that was asked for; a step that ran it counts
-        against the budget. Checked first, so it is all or nothing.
+        against the budget. ``strategy``: the candidate per state the whole
+        presentation was driven with, if it was; it goes to that strategy's record
+        when every step ran it. Checked first, so it is all or nothing.
         """
         steps = list(zip(states, turns, step_payoffs))
         if len(steps) != len(turns) or len(states) != len(turns) + 1:
@@ -203,15 +223,34 @@ class Discovery:
                 raise InputError(f'turns[{n}]', a, 'must be a finite angle')
             if y is not None and not math.isfinite(y):
                 raise InputError(f'step_payoffs[{n}]', y, 'must be finite')
-        outside = 0
+        if strategy is not None:
+            strategy = tuple(int(c) for c in strategy)
+            if len(strategy) != self.m or not all(0 <= c < len(self.space) for c in strategy):
+                raise InputError('strategy', list(strategy), f'must be a candidate '
+                                 f'(0..{len(self.space) - 1}) per state ({self.m})')
+        outside, ran = 0, strategy is not None
         for n, (i, a, y) in enumerate(steps):
             c = self.space.candidate(a)
+            ran = ran and strategy is not None and c == strategy[i]
             if c is None:
                 outside += 1  # no turn of the space: nothing to learn of one
             elif y is not None:
                 self.learn_step(i, a, y, states[n + 1], trial=(i, c) == trial)
         self.outside += outside
+        ys = [y for y in step_payoffs if y is not None]
+        if ran and strategy is not None and ys:
+            self._record(strategy, float(np.mean(ys)))
         return outside
+
+    def _record(self, strategy: Tuple[int, ...], value: float) -> None:
+        rec = self.records.setdefault(strategy, [0.0, 0.0, 0.0])
+        rec[0] += 1
+        rec[1] += value
+        rec[2] += value * value
+        if len(self.records) > MAX_RECORDS:
+            least = min(self.records, key=lambda f: self.records[f][0])
+            del self.records[least]
+        self._beliefs = {}
 
     # -- beliefs ------------------------------------------------------------------------
     def noise(self) -> float:
@@ -297,7 +336,36 @@ class Discovery:
             seen = self.n > 0
             if not seen.any(axis=0).all():
                 return None
-        return self._optimum(self.payoffs(), self.transitions(), seen)
+        best = self._optimum(self.payoffs(), self.transitions(), seen)
+        if not self.records:
+            return best
+        return max([best] + [f for f in self.records if f != best],
+                   key=self.confirmed_value)
+
+    def record_noise(self) -> float:
+        """Pooled variance of a presentation's mean payoff per step about its strategy's."""
+        dof = sum(r[0] - 1 for r in self.records.values() if r[0] > 1)
+        if dof < 1:
+            # no strategy driven twice yet: one step's noise over a presentation's steps
+            per = self.bumps / max(sum(r[0] for r in self.records.values()), 1.0)
+            return self.noise() / max(per, 1.0)
+        ss = sum(r[2] - r[1] * r[1] / r[0] for r in self.records.values() if r[0] > 1)
+        return max(1e-9, ss / dof)
+
+    def confirmed_value(self, strategy: Sequence[int]) -> float:
+        """
+        Return a strategy's value per step: the chain's prediction updated by its record.
+
+        The prediction is a prior of spread :data:`MODEL_MISFIT` of itself; each
+        presentation of the record counts with :meth:`record_noise`.
+        """
+        prior = self.value(strategy)
+        rec = self.records.get(tuple(strategy))
+        if rec is None:
+            return prior
+        tau2 = max((MODEL_MISFIT * abs(prior)) ** 2, 1e-12)
+        w = rec[0] / self.record_noise()
+        return (prior / tau2 + w * rec[1] / rec[0]) / (1.0 / tau2 + w)
 
     def _optimum(self, r: np.ndarray, P: np.ndarray, allowed: np.ndarray) -> Tuple[int, ...]:
         low = r.min() - 1e3 * (abs(r).max() + 1.0)
@@ -363,7 +431,8 @@ class Discovery:
         return {'angles': list(self.space.angles), 'n': self.n.tolist(),
                 'total': self.total.tolist(), 'squares': self.squares.tolist(),
                 'counts': self.counts.tolist(), 'bumps': self.bumps,
-                'trial_bumps': self.trial_bumps, 'outside': self.outside}
+                'trial_bumps': self.trial_bumps, 'outside': self.outside,
+                'records': [[list(f), *r] for f, r in self.records.items()]}
 
     def load(self, data: Any) -> 'Discovery':
         """Take what :meth:`to_dict` saved, for this same space; InputError if it does not fit."""
@@ -391,12 +460,33 @@ class Discovery:
             if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v <= 2 ** 53:
                 raise InputError(f'discovery.{name}', v, 'must be a count (0..2**53)')
             counters[name] = v
+        records = _records(data.get('records', []), self.m, C)
         self.n, self.total = arrays['n'], arrays['total']
         self.squares, self.counts = arrays['squares'], arrays['counts']
         self.bumps, self.trial_bumps = counters['bumps'], counters['trial_bumps']
         self.outside = counters['outside']
+        self.records = records
         self._beliefs = {}
         return self
+
+
+def _records(data: Any, m: int, C: int) -> Dict[Tuple[int, ...], List[float]]:
+    """Check the records :meth:`Discovery.to_dict` saved; InputError naming the bad one."""
+    if not isinstance(data, list) or len(data) > MAX_RECORDS:
+        raise InputError('discovery.records', shown(data), f'must be a list of at most '
+                         f'{MAX_RECORDS}')
+    out: Dict[Tuple[int, ...], List[float]] = {}
+    for n, rec in enumerate(data):
+        ok = isinstance(rec, list) and len(rec) == 4 and isinstance(rec[0], list) and \
+            len(rec[0]) == m and all(isinstance(c, int) and not isinstance(c, bool) and
+                                     0 <= c < C for c in rec[0]) and \
+            all(isinstance(v, (int, float)) and not isinstance(v, bool) and
+                math.isfinite(v) for v in rec[1:]) and rec[1] >= 1 and rec[3] >= 0
+        if not ok:
+            raise InputError(f'discovery.records[{n}]', shown(rec), f'must be [a candidate '
+                             f'per state ({m}), presentations >= 1, sum, sum of squares]')
+        out[tuple(rec[0])] = [float(v) for v in rec[1:]]
+    return out
 
 
 class AngleFamily:

@@ -151,6 +151,9 @@ class OnlineLearner:
         self.discovery = Discovery(len(s.states), s.space, self.choices.max_trial_share) \
             if s.space is not None else None
         self.trial: Optional[Tuple[int, int]] = None  # (state, candidate) last asked for
+        #: discovery's candidate per state last asked for: a presentation run wholly with
+        #: it is that strategy's record
+        self.candidates_running: Optional[Tuple[int, ...]] = None
         self.solution: Optional[Solution] = None
         self.belief: Optional[Belief] = None
         self.since_snapshot = 0
@@ -208,7 +211,8 @@ class OnlineLearner:
         # discovery learns what the estimator learned: nothing the gate held back
         if self.discovery is not None and p.turns is not None and \
                 p.step_payoffs is not None and out.kind in ('learned', 'change'):
-            outside = self.discovery.learn(p.states, p.turns, p.step_payoffs, self.trial)
+            outside = self.discovery.learn(p.states, p.turns, p.step_payoffs, self.trial,
+                                           strategy=self.candidates_running)
             if outside and journal:
                 self.log.warn(loggable(f'presentation {source} {index}: {outside} turns '
                                        'outside the reaction space, not learned by '
@@ -358,6 +362,7 @@ class OnlineLearner:
         except (LinAlgError, ValueError) as e:
             self.log.warn(f'reaction discovery failed, running the incumbent: {e}')
             f, self.trial = d.incumbent(), None
+        self.candidates_running = f
         return None if f is None else tuple(d.angles(f))
 
     def acknowledgements(self) -> Dict[str, Dict[str, Any]]:

@@ -185,7 +185,7 @@ def discovery_loop(model: ControlledMarkovChain, presentations: int, steps: int,
             turns.append(angles[state])
             states.append(nxt)
             state = nxt
-        d.learn(states, turns, ys, trial)
+        d.learn(states, turns, ys, trial, strategy=[space.nearest(a) for a in angles])
         run.append(angles)
         values.append(family.value(angles))
     regret = float(sum(oracle_value - v for v in values))
