@@ -31,6 +31,7 @@ from launch_ros.actions import Node
 from bumper_mdp.app.processes import ros_value
 from bumper_mdp.app.run_spec import (
     file_parameters, OPERATORS, render, ROBOTS, RunSpec, SENSORS)
+from bumper_mdp.mdp.context import CONTEXT_KINDS
 from bumper_mdp.mdp.exploration import EXPLORATION
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.sim.worlds import WORLDS
@@ -73,6 +74,9 @@ ARGUMENTS = (
     ('discover', '', 'true: reaction discovery, the learner proposes turns never shown and '
      "the recorder records every turn (default: the parameter file's; the nodes' own: "
      'false)', ('', 'true', 'false')),
+    ('context', '', 'what a state adds to its bumper zone: none, short_leg, previous_zone '
+     "or previous_zone_short_leg (default: the parameter file's; the nodes' own: none)",
+     ('', *CONTEXT_KINDS)),
     ('robots', '1', 'how many robots (1 or more), each in /robotI when more than one', None),
     ('learner_per_robot', 'false', 'with robots > 1: a learner in each namespace '
      'instead of one for the fleet', ('true', 'false')),
@@ -119,6 +123,7 @@ def spec_of(arg):
         real_time_factor=float(arg['real_time_factor']) if arg['real_time_factor'] else None,
         lockstep=flag('lockstep'), executor_enabled=flag('executor_enabled'),
         exploration=arg['exploration'] or None, discover=flag('discover'),
+        context=arg['context'] or None,
         release_after=KEYBOARD_RELEASE_AFTER)
 
 

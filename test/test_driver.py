@@ -136,3 +136,32 @@ def test_a_new_bump_ends_the_running_manoeuvre_and_is_reacted_to(make_node):
     ex.on_bump(Header(frame_id='right_bumper'))
     assert ex.active is not first and ex.active.state == 1
     assert first.run.ended == 'cut' and first in ex.settling
+
+
+def test_with_a_context_the_executor_reacts_to_the_zone_and_the_leg_before_it(make_node):
+    """short_leg: 'turn away by 90 after a short leg, turn around after a long one'."""
+    from std_msgs.msg import Header
+    clock = [0.0]
+    ex = make_node(PolicyExecutor, context='short_leg', reaction_control='timed',
+                   initial_strategy=['back_turn_right', 'back_turn_left',
+                                     'back_turn_left', 'back_turn_right'])
+    ex.now = lambda: clock[0]
+    assert ex.states == ('left_bumper|short', 'left_bumper|long',
+                         'right_bumper|short', 'right_bumper|long')
+    states = []
+    ex.start_manoeuvre = lambda i, k: states.append((ex.states[i], ex.decisions[k]))
+    x = 0.0
+    for zone, leg in (('left_bumper', 0.0), ('left_bumper', 3.0), ('right_bumper', 0.5),
+                      ('right_bumper', 2.5), ('left_bumper', 1.0)):
+        for _ in range(10):  # forward along x, as odometry
+            x += leg / 10
+            clock[0] += 0.05
+            ex.on_odom(odometry(clock[0], x=x))
+        ex.on_bump(Header(frame_id=zone))
+    assert states == [('left_bumper|long', 'back_turn_left'),  # no leg before: long
+                      ('left_bumper|long', 'back_turn_left'),
+                      ('right_bumper|short', 'back_turn_left'),
+                      ('right_bumper|long', 'back_turn_right'),
+                      ('left_bumper|short', 'back_turn_right')]
+    with pytest.raises(Exception, match='left_bumper.short'):
+        ex.on_bump(Header(frame_id='left_bumper|short'))  # a bump names its zone

@@ -73,3 +73,22 @@ def test_file_round_trip_and_error_names_the_file(tmp_path):
 def test_model_arrays_are_read_only(table1):
     with pytest.raises(ValueError):
         table1.P[0, 0, 0] = 1.0
+
+
+def test_a_model_file_with_a_context_names_its_zones_and_has_their_states(tmp_path):
+    P = [[[0.25] * 4 for _ in range(4)] for _ in range(2)]
+    R = [[[1.0] * 4 for _ in range(4)] for _ in range(2)]
+    data = {'states': ['left_bumper', 'right_bumper'], 'context': 'short_leg',
+            'decisions': ['back_turn_left', 'back_turn_right'], 'P': P, 'R': R}
+    path = tmp_path / 'context.yaml'
+    path.write_text(yaml.safe_dump(data))
+    model = load_model(str(path))
+    assert model.m == 4 and model.states[1] == 'left_bumper|long'
+    assert model.zones == ('left_bumper', 'right_bumper')
+    again = model_from_dict(model.to_dict())
+    assert again.states == model.states and again.to_dict() == model.to_dict() == \
+        dict(data, P=P, R=R)
+    with pytest.raises(ModelError, match='P'):  # the arrays are over the states
+        model_from_dict(dict(data, P=P[0][:2]))
+    with pytest.raises(ModelError, match='context'):
+        model_from_dict(dict(data, context='sideways'))

@@ -86,6 +86,35 @@ def test_bumps_decisions_and_useful_path():
     assert q.payoff == pytest.approx(5.0)
 
 
+def test_with_a_context_a_bump_s_state_is_its_zone_and_its_leg():
+    """The leg before a bump is the useful path since the bump before (SHORT_LEG = 2 m)."""
+    c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=3,
+                           context='short_leg')
+    assert c.states == ('left_bumper|short', 'left_bumper|long',
+                        'right_bumper|short', 'right_bumper|long')
+    d = Drive(c)
+    d.forward(1.0)
+    d.bump('left_bumper')          # no bump before it: the leg is unknown, long
+    d.react(math.pi / 2)           # its back-up is no leg
+    d.forward(2.5)
+    d.bump('right_bumper', odom_first=False)   # 2.5 m: long
+    d.react(-1.5)
+    d.forward(0.5)
+    d.bump('right_bumper')         # 0.5 m: short
+    d.react(1.5)
+    d.forward(1.9)
+    d.bump('left_bumper')          # 1.9 m: short
+    d.react(1.5)
+    d.forward(3.0)
+    p = c.finished[0].presentation
+    assert p.states == (1, 3, 2, 0) and p.decisions == (0, 1, 0)
+    assert p.payoff == pytest.approx(4.9)  # the payoff means what it meant
+    with pytest.raises(InputError, match='left_bumper.short'):
+        c.bump('left_bumper|short', d.t + 1)  # a bump names its zone
+    with pytest.raises(InputError, match='context'):
+        PresentationCutter(STATES, DECISIONS, ANGLES, context='later')
+
+
 def test_presentation_waits_for_odometry_up_to_its_last_bump():
     c = PresentationCutter(STATES, DECISIONS, ANGLES, bumps_per_presentation=1)
     d = Drive(c)

@@ -36,10 +36,11 @@ import numpy as np
 from bumper_mdp.app.demo_args import demo_options, DemoOptions
 from bumper_mdp.app.processes import child_env, NodeProcess
 from bumper_mdp.app.run_spec import file_parameters, LOCKSTEP_TIME_STEP, render, RunSpec
-from bumper_mdp.app.report import per_bump
+from bumper_mdp.app.report import names_model, per_bump
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.journal import journal_path
 from bumper_mdp.io.resources import config_path
+from bumper_mdp.mdp.context import DEFAULT_CONTEXT
 from bumper_mdp.mdp.direct import brute_force
 from bumper_mdp.mdp.model import describe_strategy, format_strategy, load_model
 from bumper_mdp.robot.reactions import turn_errors_deg
@@ -185,6 +186,11 @@ class Demo:
         self.room_path = args.room or (str(config_path(d.room)) if d.room else '')
         self.threshold = args.confidence
         self.model = load_model(self.model_path)
+        if args.context != DEFAULT_CONTEXT:
+            if not kind.scans:
+                raise InputError('--context', self.world, 'needs a world with walls (the '
+                                 'markov world has no legs to observe)')
+            self.model = names_model(self.model, args.context)
         self.exploration = args.exploration
         self.drift = args.drift
         self.drift_at = args.drift_at or 0
@@ -206,6 +212,7 @@ class Demo:
             paused=True,
             seed=args.seed, bumps=self.bumps, session_dir=str(self.out),
             session_name='demo', discover=self.discover,
+            context=None if args.context == DEFAULT_CONTEXT else args.context,
             checkpoint=str(self.out / 'learner_checkpoint.json'),
             exploration=self.exploration, step_payoffs=args.step_payoffs,
             max_trial_share=args.max_trial_share,
@@ -526,6 +533,7 @@ class Demo:
                                               if mon.actives.get(ns) else None)}
                           for ns, session in zip(self.namespaces, self.sessions)],
                'drift_at': self.drift_at or None, 'discover': self.discover,
+               'context': self.args.context,
                'reaction_control': self.reaction_control,
                'reaction_turn_error_deg': turn_error_summary(mon.reaction_results),
                'executor_reactions': self.reaction_names(mon),

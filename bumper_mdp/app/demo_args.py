@@ -15,6 +15,7 @@ from dataclasses import dataclass, fields
 from typing import Optional
 
 from bumper_mdp.app.run_spec import SENSORS
+from bumper_mdp.mdp.context import CONTEXT_KINDS, DEFAULT_CONTEXT
 from bumper_mdp.mdp.exploration import DEFAULT_EXPLORATION, EXPLORATION
 from bumper_mdp.mdp.session import STEP_PAYOFFS
 from bumper_mdp.robot.reactions import REACTION_CONTROLS
@@ -49,6 +50,7 @@ class DemoOptions:
     exploration: str = DEFAULT_EXPLORATION
     step_payoffs: str = 'use'
     discover: bool = False
+    context: str = DEFAULT_CONTEXT
     max_trial_share: Optional[float] = None
     drift: Optional[str] = None
     drift_at: Optional[int] = None
@@ -108,6 +110,10 @@ def add_demo_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument('--discover', action='store_true', help='room world: the learner '
                    'discovers reactions (turns) the operator never showed, and the executor '
                    'runs them')
+    p.add_argument('--context', choices=list(CONTEXT_KINDS), default=_D.context,
+                   help='what a state adds to its bumper zone, observed at the bump '
+                   '(e.g. short_leg: whether the leg before it was short); the states are '
+                   'then left_bumper|short ... (default %(default)s)')
     p.add_argument('--max-trial-share', type=float, help="with --discover: the learner's "
                    'max_trial_share (share of bumps spent on trials)')
     p.add_argument('--drift', help='the world changes to this file (model or room) ...')

@@ -18,7 +18,8 @@ import numpy as np
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.presentations import (
     finite_number, iter_lines, load_obj, presentation_from_obj)
-from bumper_mdp.mdp.model import format_strategy, load_model
+from bumper_mdp.mdp.context import ContextStates, DEFAULT_CONTEXT
+from bumper_mdp.mdp.model import ControlledMarkovChain, format_strategy, load_model
 
 
 def path_of(bag_dir):
@@ -33,6 +34,19 @@ def path_of(bag_dir):
             p, s = msg.pose.pose.position, msg.header.stamp
             out.append((s.sec + s.nanosec * 1e-9, p.x, p.y))
     return np.array(out).reshape(-1, 3)
+
+
+def names_model(model: ControlledMarkovChain, context: str) -> ControlledMarkovChain:
+    """
+    Return a model of ``model``'s zones under ``context``, for its names only.
+
+    A room world has no chain of its own: the demo reads only the state and decision
+    names of its model, so the arrays are placeholders (uniform, no payoff).
+    """
+    names = ContextStates.of(model.zones, context).names
+    m, K = len(names), model.K
+    return ControlledMarkovChain(names, model.decisions, np.full((K, m, m), 1.0 / m),
+                                 np.zeros((K, m, m)), context=context)
 
 
 def per_bump(objs):
@@ -118,6 +132,8 @@ def draw(out_dir, path=None):
     out = Path(out_dir)
     summary = read_summary(out)
     model = load_model(summary['model_file'])
+    if summary.get('context', DEFAULT_CONTEXT) != DEFAULT_CONTEXT:
+        model = names_model(model, summary['context'])
     sessions = summary.get('sessions', ['demo'])  # a fleet: one per robot
     objs = sorted(read_session_lines(out, sessions), key=lambda o: o['t_end'])
     switch = summary['switch_time']  # a fleet: per session, each robot's own clock

@@ -20,6 +20,7 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.resources import config_path
+from bumper_mdp.mdp.context import context_kind
 from bumper_mdp.sim.worlds import WORLDS
 
 #: The drivers feed the mux, which alone drives the base; each command's horizon goes
@@ -57,10 +58,15 @@ EXECUTOR_FOLLOWS = ('strategy', 'best_strategy')
 #: The nodes that count bumps into presentations: they must agree on how many.
 COUNTS_BUMPS = ('base_sim', 'scripted_operator', 'teleop_recorder', 'keyboard_teleop')
 
+#: The nodes that name states and decisions (``declare_names``): they must agree on them.
+NAMES_STATES = ('scripted_operator', 'policy_executor', 'keyboard_teleop', 'teleop_recorder',
+                'learner')
+
 #: Which nodes take a spec field, and as which parameter; ``*``: every node. The
 #: fields not here are rendered by rules of their own in :func:`render`.
 PARAMETERS: Dict[str, Tuple[Tuple[str, ...], str]] = {
     'model_file': (('*',), 'model_file'),
+    'context': (NAMES_STATES, 'context'),
     'world': (('base_sim',), 'world'),
     'room_file': (('base_sim',), 'room_file'),
     'drift_file': (('base_sim',), 'drift_file'),
@@ -124,6 +130,7 @@ class RunSpec:
     session_dir: Optional[str] = None
     session_name: Optional[str] = None
     discover: Optional[bool] = None
+    context: Optional[str] = None   # a context kind (bumper_mdp.mdp.context)
     # the learner
     checkpoint: Optional[str] = None
     exploration: Optional[str] = None
@@ -150,6 +157,8 @@ class RunSpec:
                 raise InputError(name, value, f'must be one of {list(kinds)}')
         if self.world is not None and self.world not in WORLDS:
             raise InputError('world', self.world, f'must be one of {list(WORLDS)}')
+        if self.context is not None:
+            context_kind(self.context)
         if isinstance(self.robots, bool) or not isinstance(self.robots, int) or \
                 self.robots < 1:
             raise InputError('robots', self.robots, 'must be a whole number, 1 or more')

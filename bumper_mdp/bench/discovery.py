@@ -25,6 +25,7 @@ import numpy as np
 
 from bumper_mdp.bench.rooms import Drive
 from bumper_mdp.io.resources import config_dir
+from bumper_mdp.mdp.context import ContextStates, DEFAULT_CONTEXT
 from bumper_mdp.robot.discovery import Discovery, ReactionSpace
 from bumper_mdp.robot.reactions import reaction_name
 from bumper_mdp.sim.room import BUMPERS, load_room
@@ -36,21 +37,28 @@ LATE = 30
 SHOWN = [(a, b) for a in (math.pi / 2, -math.pi / 2) for b in (math.pi / 2, -math.pi / 2)]
 
 
-def present(drive, angles, bumps=BUMPS):
-    """Drive one presentation of a turn per state; return (states, turns, step paths)."""
-    states, turns, steps = [drive.state], [], []
+def present(drive, angles, bumps=BUMPS, context=None):
+    """
+    Drive one presentation of a turn per state; return (states, turns, step paths).
+
+    ``context``: the :class:`~bumper_mdp.mdp.context.ContextStates` the states are
+    of (None: the bumper zones); ``angles`` has a turn per state.
+    """
+    def state():
+        return drive.state if context is None else context.state(drive.seen)
+    states, turns, steps = [state()], [], []
     for _ in range(bumps):
-        turn, useful, nxt = drive.react(angles[drive.state])
+        turn, useful, nxt = drive.react(angles[states[-1]])
         turns.append(turn)
         steps.append(useful)
-        states.append(nxt)
+        states.append(None if nxt is None else state())
         if nxt is None:
             break
     return states, turns, steps
 
 
 def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teach=TEACH,
-        fixed=None, then=None, switch=None):
+        fixed=None, then=None, switch=None, context=None):
     """
     Return the path per bump of each presentation and the final incumbent's angles.
 
@@ -58,10 +66,14 @@ def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teac
     strategy driven after the operator's presentations instead of discovery's.
     ``then``: a fixed strategy also driven, on a copy of the world taken after
     presentation 30, over presentations 31-40; its path per bump of those is returned
-    third (None without ``then``).
+    third (None without ``then``). ``context``: a context kind's name; a strategy given
+    per zone turns alike in each context, and so does the operator's.
     """
     rng = np.random.default_rng(seed + 1000)
-    d = Discovery(len(BUMPERS), space or ReactionSpace.from_list(fixed or switch), share)
+    states = ContextStates.of(BUMPERS, context or DEFAULT_CONTEXT)
+    fixed, then, switch = (None if f is None else tuple(f) if len(f) == states.m
+                           else states.spread(f) for f in (fixed, then, switch))
+    d = Discovery(states.m, space or ReactionSpace.from_list(fixed or switch), share)
     drive = Drive(room, seed)
     drive.first_bump()
     out, fork = [], None
@@ -72,28 +84,35 @@ def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teac
         if fixed is not None:
             angles = fixed
         elif q < teach:
-            angles = SHOWN[rng.integers(len(SHOWN))]
+            angles = states.spread(SHOWN[rng.integers(len(SHOWN))])
         elif switch is not None:
             angles = switch
         else:
             f, trial = d.choose(rng, bumps)
             # a state never bumped while taught: nothing to run there yet, the
             # operator shows one more presentation
-            angles = d.angles(f) if f is not None else SHOWN[rng.integers(len(SHOWN))]
-        states, turns, steps = present(drive, angles, bumps)
-        d.learn(states, turns, steps, trial)
+            angles = d.angles(f) if f is not None else \
+                states.spread(SHOWN[rng.integers(len(SHOWN))])
+        seen, turns, steps = present(drive, angles, bumps, states)
+        d.learn(seen, turns, steps, trial, strategy=[d.space.nearest(a) for a in angles])
         out.append(sum(steps) / len(steps))
     inc = d.incumbent()
     then_per = None
     if fork is not None:
-        then_per = [np.mean(present(fork, then, bumps)[2]) for _ in range(LATE, presentations)]
+        then_per = [np.mean(present(fork, then, bumps, states)[2])
+                    for _ in range(LATE, presentations)]
     return np.array(out), (d.angles(inc) if inc else None), then_per
 
 
 def fixed_runs(job):
-    """Per-presentation path per bump of a fixed strategy: ``job`` = (room file, angles, seed)."""
-    path, angles, seed = job
-    return run(load_room(path), seed, None, 0.0, fixed=angles)[0]
+    """
+    Per-presentation path per bump of a fixed strategy.
+
+    ``job`` = (room file, angles, seed[, context]): a turn per zone, or per state of
+    the context.
+    """
+    path, angles, seed, *context = job
+    return run(load_room(path), seed, None, 0.0, fixed=angles, context=context and context[0])[0]
 
 
 def switched_runs(job):
@@ -106,11 +125,12 @@ def discovery_runs(job):
     """
     Return the learner's path per bump in each presentation, its choice and the oracle's.
 
-    ``job`` = (room file, space, share, seed, oracle): the oracle's strategy is driven
-    from where the learner is after presentation 30 (:func:`run`'s ``then``).
+    ``job`` = (room file, space, share, seed, oracle[, context]): the oracle's strategy
+    is driven from where the learner is after presentation 30 (:func:`run`'s ``then``).
     """
-    path, space, share, seed, oracle = job
-    return run(load_room(path), seed, space, share, then=oracle)
+    path, space, share, seed, oracle, *context = job
+    return run(load_room(path), seed, space, share, then=oracle,
+               context=context and context[0])
 
 
 def random_presentations(job):
@@ -119,13 +139,15 @@ def random_presentations(job):
 
     Each presentation turns by a random member of the space per state; returns
     ``(states, turns, step paths)`` of each, as :func:`present` does.
+    ``job`` may end with a context kind's name: a random turn per state of it then.
     """
-    path, space, seed, count = job
+    path, space, seed, count, *context = job
+    states = ContextStates.of(BUMPERS, context[0] if context else DEFAULT_CONTEXT)
     rng = np.random.default_rng(seed + 5000)
     drive = Drive(load_room(path), seed)
     drive.first_bump()
-    return [present(drive, [space.angles[rng.integers(len(space))] for _ in BUMPERS])
-            for _ in range(count)]
+    return [present(drive, [space.angles[rng.integers(len(space))] for _ in range(states.m)],
+                    BUMPS, states) for _ in range(count)]
 
 
 @dataclass
@@ -165,6 +187,43 @@ def chain_check(pool, path, space, oracle, seeds, data_seeds=range(1, 11),
     own = d.value(tuple(space.nearest(a) for a in oracle))
     rank = 1 + sum(v > own + 1e-12 for v in values)
     return ChainCheck(chosen, real, d.value(inc), own, rank, len(values), d.bumps)
+
+
+#: The contexts ``bench discovery`` compares with the bumper zones alone.
+CONTEXTS = ('short_leg', 'previous_zone_short_leg')
+
+
+@dataclass
+class ContextRow:
+    """What discovery over a context makes, and what its chain concludes from random steps."""
+
+    robot: float          # presentations 31-40 of discovery over it (median of the seeds)
+    per_seed: list        # the same, per seed
+    pick: str             # its model's optimum from random steps, for people
+    real: float           # that optimum driven (31-40, median of the seeds)
+    model: float          # what the model says it makes per step
+    oracle_model: float   # what the model says the oracle pair makes
+    steps: int            # the random steps it learned
+
+
+def context_row(pool, path, space, held_out, seeds, context, oracle):
+    """Drive discovery over ``context`` on ``held_out`` seeds; check its chain on ``seeds``."""
+    runs = pool.map(discovery_runs, [(path, space, 0.2, s, None, context) for s in held_out])
+    per_seed = [late(p) for p, _, _ in runs]
+    states = ContextStates.of(BUMPERS, context)
+    d = Discovery(states.m, space, 0.0)
+    for part in pool.map(random_presentations,
+                         [(path, space, s, PRESENTATIONS, context) for s in range(1, 11)]):
+        for seen, turns, steps in part:
+            d.learn(seen, turns, steps)
+    inc = d.incumbent()
+    chosen = d.angles(inc)
+    real = float(np.median([late(p) for p in pool.map(
+        fixed_runs, [(path, chosen, s, context) for s in seeds])]))
+    pick = ', '.join(f'{n} {reaction_name(a)}' for n, a in zip(states.names, chosen))
+    own = d.value(tuple(space.nearest(a) for a in states.spread(oracle)))
+    return ContextRow(float(np.median(per_seed)), per_seed, pick, real, d.value(inc), own,
+                      d.bumps)
 
 
 def mirror_symmetric(space):
@@ -272,6 +331,15 @@ def main(quick=False, workers=2):
             print(f'  {"":<10} presentations 1-10: oracle\'s {early[oracle_f]:5.2f}, best '
                   f'+-90\'s {early[best90]:5.2f}; turning around {early[around]:5.2f} in '
                   f'1-10, {value[around]:5.2f} in 31-40', flush=True)
+            for context in CONTEXTS:
+                r = context_row(pool, path, space, held_out, seeds, context, oracle_f)
+                print(f'  {"":<10} context {context}, held-out seeds: robot {r.robot:5.2f} = '
+                      f'{r.robot / fresh_oracle:4.2f} x oracle pair, '
+                      f'{r.robot / fresh90:4.2f} x +-90, {r.robot / fresh_rob:4.2f} x '
+                      f'bumper-only (per seed {" ".join(f"{v:.2f}" for v in r.per_seed)}); '
+                      f'its model fed {r.steps} random steps picks {r.pick}: {r.real:5.2f} '
+                      f'driven, {r.model:4.2f} in the model ({r.model / r.real:4.2f} x '
+                      f'driven); the oracle pair {r.oracle_model:4.2f} in it', flush=True)
 
 
 def shown(angles):

@@ -21,6 +21,7 @@ from bumper_mdp.io.resources import config_dir
 from bumper_mdp.mdp.angles import wrap_angle
 from bumper_mdp.mdp.direct import all_strategies
 from bumper_mdp.mdp.model import format_strategy
+from bumper_mdp.mdp.context import ContextTracker, Observation
 from bumper_mdp.robot.reactions import (ClosedLoop, ClosedLoopRun, DEFAULT_MANOEUVRE,
                                         manoeuvre, ManoeuvreRun, OdomSample)
 from bumper_mdp.sim.room import BUMPERS, load_room
@@ -53,6 +54,9 @@ class Drive:
         self.control = CONTROL[world] if control is None else control
         self.ticks = 0  # control ticks so far: time is counted, never summed in floats
         self.state = None
+        #: what was observed at the current bump, for context states
+        self.tracker = ContextTracker()
+        self.seen: Optional[Observation] = None
 
     @property
     def t(self):
@@ -78,7 +82,9 @@ class Drive:
             self.ticks += 1
             x1, y1, _ = self.pose()
             useful += math.hypot(x1 - x, y1 - y)
+            self.tracker.moved(math.hypot(x1 - x, y1 - y))
             if fired:
+                self.seen = self.tracker.bumped(BUMPERS.index(fired))
                 return useful, BUMPERS.index(fired)
         return useful, None
 
@@ -113,6 +119,7 @@ class Drive:
             self.ticks += 1
             if fired:
                 self.state = BUMPERS.index(fired)
+                self.seen = self.tracker.bumped(self.state)
                 return wrap_angle(self.pose()[2] - yaw0), 0.0, self.state
         turn = wrap_angle(self.pose()[2] - yaw0)
         useful, self.state = self._cruise(self.t + 600.0 if until is None else until)

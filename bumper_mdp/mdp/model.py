@@ -14,6 +14,7 @@ import yaml
 
 from bumper_mdp.io.errors import InputError, ModelError
 from bumper_mdp.io.files import read_yaml
+from bumper_mdp.mdp.context import ContextStates, DEFAULT_CONTEXT, SEPARATOR
 
 ROW_SUM_TOLERANCE = 1e-9
 
@@ -77,9 +78,21 @@ class ControlledMarkovChain:
     #: Optional: the turn (rad, + = left) of each decision, for a model family over
     #: the angle (:class:`bumper_mdp.robot.discovery.AngleFamily`).
     turn_angles: Optional[Tuple[float, ...]] = None
+    #: The context kind of the states (:mod:`bumper_mdp.mdp.context`): ``states`` are
+    #: then the zones times its labels, named ``zone|label``, zone-major.
+    context: str = DEFAULT_CONTEXT
 
     def __post_init__(self) -> None:
         states = check_names('states', self.states)
+        if self.context != DEFAULT_CONTEXT:
+            zones = tuple(dict.fromkeys(s.split(SEPARATOR, 1)[0] for s in states))
+            try:
+                names = ContextStates.of(zones, self.context).names
+            except InputError as e:
+                raise ModelError(e.field, e.value, e.reason) from None
+            if names != states:
+                raise ModelError('states', list(states), f'must be the zones under context '
+                                 f'{self.context}: {list(names)}')
         decisions = check_names('decisions', self.decisions)
         shape = (len(decisions), len(states), len(states))
         P = _array('P', self.P, shape)
@@ -103,6 +116,12 @@ class ControlledMarkovChain:
             object.__setattr__(self, name, value)
 
     @property
+    def zones(self) -> Tuple[str, ...]:
+        """Return the bumper zones the states are of (the states, without a context)."""
+        return tuple(dict.fromkeys(s.split(SEPARATOR, 1)[0] for s in self.states)) \
+            if self.context != DEFAULT_CONTEXT else self.states
+
+    @property
     def m(self) -> int:
         """Return the number of states m."""
         return len(self.states)
@@ -124,8 +143,10 @@ class ControlledMarkovChain:
     def to_dict(self) -> Dict[str, Any]:
         """Plain-data form, the same layout as the YAML model file."""
         out: Dict[str, Any] = {
-            'states': list(self.states), 'decisions': list(self.decisions),
+            'states': list(self.zones), 'decisions': list(self.decisions),
             'P': self.P.tolist(), 'R': self.R.tolist()}
+        if self.context != DEFAULT_CONTEXT:
+            out['context'] = self.context
         if self.start is not None:
             out['start'] = self.start.tolist()
         if self.turn_angles is not None:
@@ -138,16 +159,24 @@ def model_from_dict(data: Any, source: str = 'model') -> ControlledMarkovChain:
     if not isinstance(data, dict):
         raise ModelError(source, type(data).__name__, 'must be a mapping with states, '
                          'decisions, P and R')
-    known = ('states', 'decisions', 'P', 'R', 'start', 'description', 'turn_angles')
+    known = ('states', 'decisions', 'P', 'R', 'start', 'description', 'turn_angles',
+             'context')
     unknown = [k for k in data if k not in known]
     if unknown:
         raise ModelError(str(unknown[0]), data[unknown[0]], 'unknown field')
     for field in ('states', 'decisions', 'P', 'R'):
         if field not in data:
             raise ModelError(field, None, 'missing')
-    return ControlledMarkovChain(states=data['states'], decisions=data['decisions'],
+    context = data.get('context', DEFAULT_CONTEXT)
+    states = data['states']
+    if context != DEFAULT_CONTEXT:  # the file names the zones; the states are theirs
+        try:
+            states = ContextStates.of(check_names('states', states), context).names
+        except InputError as e:
+            raise ModelError(e.field, e.value, e.reason) from None
+    return ControlledMarkovChain(states=states, decisions=data['decisions'],
                                  P=data['P'], R=data['R'], start=data.get('start'),
-                                 turn_angles=data.get('turn_angles'))
+                                 turn_angles=data.get('turn_angles'), context=context)
 
 
 def load_model(path: str) -> ControlledMarkovChain:

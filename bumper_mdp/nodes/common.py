@@ -377,23 +377,31 @@ NAMES = (
           'use states and decisions)'),
     Param('states', list(DEFAULT_STATES), 'state names = bumper frame ids, in model order'),
     Param('decisions', list(DEFAULT_DECISIONS), 'decision names, in model order'),
+    Param('context', 'none', 'what a state adds to its bumper zone, observed at the bump: '
+          'none | short_leg | previous_zone | previous_zone_short_leg (a model_file\'s own '
+          'wins); the states are then named zone|label'),
 )
 
 
 def declare_names(node):
     """
-    Declare ``model_file``, ``states``, ``decisions``; returns the two name tuples.
+    Declare ``model_file``, ``states``, ``decisions``, ``context``.
 
-    A non-empty ``model_file`` supplies the names (and wins over ``states`` and
-    ``decisions``), so every node can be pointed at the same model.
+    Returns the :class:`~bumper_mdp.mdp.context.ContextStates` (the zones, which are
+    the bumper frame ids, under the context) and the decision names. A non-empty
+    ``model_file`` supplies the names (and wins over the parameters), so every node can
+    be pointed at the same model; its context, if it has one, wins over ``context``.
     """
+    from bumper_mdp.mdp.context import ContextStates, DEFAULT_CONTEXT
     from bumper_mdp.mdp.model import check_names, load_model
     values = declare_params(node, NAMES)
-    model_file, states, decisions = (values[p.name] for p in NAMES)
+    model_file, states, decisions, context = (values[p.name] for p in NAMES)
     if model_file:
         model = load_model(model_file)
-        return model.states, model.decisions
-    return check_names('states', list(states)), check_names('decisions', list(decisions))
+        own = model.context if model.context != DEFAULT_CONTEXT else context
+        return ContextStates.of(model.zones, own), model.decisions
+    return (ContextStates.of(check_names('states', list(states)), context),
+            check_names('decisions', list(decisions)))
 
 
 def declare_manoeuvre(node, decisions, apply):

@@ -39,6 +39,7 @@ from rclpy.time import Time
 from std_msgs.msg import Float64MultiArray, Header
 
 from bumper_mdp.io.errors import InputError
+from bumper_mdp.mdp.context import ContextTracker, forward_path
 from bumper_mdp.mdp.model import describe_strategy
 from bumper_mdp.nodes.common import (
     BUMPER_QOS, declare_manoeuvre, declare_names, declare_settings, EVENTS_QOS, Param, STREAM_QOS,
@@ -119,7 +120,10 @@ class ReactiveDriver(Node):
 
     def __init__(self, name, **kwargs):
         super().__init__(name, **kwargs)
-        self.states, self.decisions = declare_names(self)
+        #: the states: bumper zones (the frame ids) under the context observed at a bump
+        self.state_space, self.decisions = declare_names(self)
+        self.states = self.state_space.names
+        self.tracker = ContextTracker()
         self.turn_angles = declare_manoeuvre(self, self.decisions, apply=self.set_turn_angles)
         self.active = None  # the RunningManoeuvre, if any
         self.odom: Optional[OdomSample] = None  # the latest odometry
@@ -226,6 +230,9 @@ class ReactiveDriver(Node):
             t = now  # the base stamps on a clock of its own: as of its arrival
         if self.odom is not None and t < self.odom.t:
             return  # older than what we have (a reordered message)
+        if self.odom is not None:
+            o = self.odom
+            self.tracker.moved(forward_path((o.x, o.y, o.theta), values[:3]))
         self.odom = OdomSample(t, *values)
         self._stale_ticks = 0
         if self._lost_said:
@@ -263,15 +270,16 @@ class ReactiveDriver(Node):
     # -- driving -------------------------------------------------------------------------
     def on_bump(self, msg):
         """React to a bump: start the chosen decision's manoeuvre at once."""
-        state = msg.frame_id
-        if state not in self.states:
-            raise InputError('bumper.frame_id', state, f'unknown bumper, expected one of '
-                             f'{list(self.states)}')
+        zone = msg.frame_id
+        if zone not in self.state_space.zones:
+            raise InputError('bumper.frame_id', zone, f'unknown bumper, expected one of '
+                             f'{list(self.state_space.zones)}')
+        # the state: the zone under the context (the leg, the zone before) at this bump
+        i = self.state_space.state(self.tracker.bumped(self.state_space.zones.index(zone)))
         if not self.settings.enabled:
             return
         if self.active is not None:  # a new contact ends the manoeuvre: react to it
             self.cut_manoeuvre()
-        i = self.states.index(state)
         k = self.choose(i)
         if k is not None:
             self.start_manoeuvre(i, k)

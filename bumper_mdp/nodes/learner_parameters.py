@@ -126,7 +126,8 @@ def learner_settings(states, decisions, values, listed=None):
 
 def declare_learning(node) -> LearnerSettings:
     """Declare the names and the read-only :data:`LEARNING` parameters; return the settings."""
-    states, decisions = declare_names(node)
+    context, decisions = declare_names(node)
+    states = context.names
     values = declare_params(node, LEARNING + (REACTION_ANGLES,))
     listed = list(values.pop(REACTION_ANGLES.name))
     return learner_settings(states, decisions, values,

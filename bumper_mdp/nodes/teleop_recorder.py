@@ -118,7 +118,8 @@ class TeleopRecorder(Node):
 
     def __init__(self, **kwargs):
         super().__init__('teleop_recorder', **kwargs)
-        self.states, self.decisions = declare_names(self)
+        context, self.decisions = declare_names(self)
+        self.states = context.names
         angles = declare_manoeuvre(self, self.decisions, apply=self.set_turn_angles)
         values = declare_params(self, PARAMETERS, apply={'bump_debounce': self.set_debounce}.get)
         default_name = datetime.datetime.now().strftime('session_%Y%m%d_%H%M%S')
@@ -130,9 +131,9 @@ class TeleopRecorder(Node):
         #: presentation, so a restarted recorder is never taken for its own backlog.
         self.run_id = uuid.uuid4().hex[:12]
         self.cutter = PresentationCutter(
-            self.states, self.decisions, angles, values['bumps_per_presentation'],
-            values['payoff'], values['bump_debounce'], values['discover'])
-        self.seen_states = set()
+            context.zones, self.decisions, angles, values['bumps_per_presentation'],
+            values['payoff'], values['bump_debounce'], values['discover'], context.kind.name)
+        self.seen_states = set()  # named in the session's presentations before this run
         self.status = None  # the last ``recording`` published
         self.repeated_logged = 0
         self.jsonl = self.bag = None
@@ -315,7 +316,6 @@ class TeleopRecorder(Node):
         self.record('bumper', 'std_msgs/msg/Header', msg)
         try:
             self.cutter.bump(msg.frame_id, t)
-            self.seen_states.add(msg.frame_id)
         finally:
             self.flush()
 
@@ -447,7 +447,8 @@ class TeleopRecorder(Node):
                   'bumps_per_presentation': c.per_presentation,
                   'payoff_kind': c.payoff_kind, 'waiting_for': waiting,
                   'score_for': c.count if waiting else None,
-                  'seen': sorted(self.seen_states, key=self.states.index),
+                  'seen': sorted(self.seen_states | {self.states[i] for i in c.seen},
+                                 key=self.states.index),
                   'learner_behind': self.learner_behind,
                   'not_written': len(self.jsonl.pending) if self.jsonl is not None else 0}
         if status != self.status:

@@ -32,16 +32,20 @@ decision either: the presentation ends at its bump (``ended_by: unclear
 reaction``, with the turn in ``unclear_turn``). With ``discover`` (reaction
 discovery) every turn is a reaction: each presentation records the turn driven in
 ``turns`` and the nearest named decision in ``decisions``, and no turn is unclear.
+With a ``context`` (:mod:`bumper_mdp.mdp.context`), a bump names its zone and its
+state is the zone under the context observed: the leg is the useful path since the
+bump before, on the odometry up to the bump.
 """
 
 from collections import deque
 from dataclasses import dataclass, field
 import math
-from typing import Deque, Dict, List, Optional, Sequence, Tuple
+from typing import Deque, Dict, List, Optional, Sequence, Set, Tuple
 
 from bumper_mdp.io.errors import InputError
 from bumper_mdp.io.presentations import PAYOFF_KINDS, Presentation
 from bumper_mdp.mdp.angles import wrap_angle
+from bumper_mdp.mdp.context import ContextStates, DEFAULT_CONTEXT, forward_path, Observation
 from bumper_mdp.robot.reactions import classify_reaction, UNCLEAR_MARGIN
 
 #: The same bumper again within this long, with no motion, is the same contact (s);
@@ -105,13 +109,16 @@ class PresentationCutter:
     def __init__(self, states: Sequence[str], decisions: Sequence[str],
                  turn_angles: Sequence[float], bumps_per_presentation: int = DEFAULT_BUMPS,
                  payoff: str = 'useful_path', debounce: float = DEFAULT_DEBOUNCE,
-                 discover: bool = False) -> None:
+                 discover: bool = False, context: str = DEFAULT_CONTEXT) -> None:
         if payoff not in PAYOFF_KINDS:
             raise InputError('payoff', payoff, f'must be one of {list(PAYOFF_KINDS)}')
         if bumps_per_presentation < 0:
             raise InputError('bumps_per_presentation', bumps_per_presentation,
                              'must be >= 1, or 0 for start/end by service')
-        self.states, self.decisions = tuple(states), tuple(decisions)
+        #: the states: the bumper zones (``states``) times the context's labels; a bump
+        #: names its zone, and its state is the zone's under the context observed
+        self.context = ContextStates.of(tuple(states), context)
+        self.states, self.decisions = self.context.names, tuple(decisions)
         self.turn_angles = list(turn_angles)
         self.per_presentation = int(bumps_per_presentation)
         #: Reaction discovery: every turn is a reaction, recorded in ``turns``; its
@@ -124,6 +131,10 @@ class PresentationCutter:
         #: (t, useful path so far, yaw)
         self._odom: Deque[Tuple[float, float, float]] = deque(maxlen=4096)
         self._useful = 0.0
+        #: the states bumped so far (0-based)
+        self.seen: Set[int] = set()
+        #: the zone of the last bump taken, and the useful path at it: the leg's start
+        self._previous: Optional[Tuple[int, Optional[float]]] = None
         self._last_pose: Optional[Tuple[float, float, float]] = None
         self._coverage = 0.0
         self._reaction: Optional[Reaction] = None  # to the last bump, until it is decided
@@ -144,10 +155,7 @@ class PresentationCutter:
     def odom(self, t: float, x: float, y: float, yaw: float, v: float, w: float) -> None:
         """Take one odometry sample (stamp s, pose, twist)."""
         if self._last_pose is not None:
-            px, py, pyaw = self._last_pose
-            dx, dy = x - px, y - py
-            if dx * math.cos(pyaw) + dy * math.sin(pyaw) > 0.0:
-                self._useful += math.hypot(dx, dy)
+            self._useful += forward_path(self._last_pose, (x, y, yaw))
         self._last_pose = (x, y, yaw)
         self._odom.append((t, self._useful, yaw))
         self._resolve(self._current)
@@ -218,9 +226,9 @@ class PresentationCutter:
 
     def check_bump(self, state: str, t: float) -> None:
         """Refuse a bump that cannot be taken (InputError naming the field); changes nothing."""
-        if state not in self.states:
+        if state not in self.context.zones:
             raise InputError('bumper.frame_id', state, f'unknown state, expected one of '
-                             f'{list(self.states)}')
+                             f'{list(self.context.zones)}')
         if not math.isfinite(t):
             raise InputError('bumper.header.stamp', t, 'must be finite')
 
@@ -246,17 +254,18 @@ class PresentationCutter:
 
     def _take_bump(self, state: str, t: float) -> None:
         """Take a bump once the odometry up to it is in (or cannot come)."""
-        i = self.states.index(state)
+        zone = self.context.zones.index(state)
         r = self._reaction
         if r is not None and self._lost_since(r, t):
             self._cut('odometry lost')  # what the robot did is unknown: not guessed
         elif r is not None and self._still_since(r, t):
-            if r.state == i and t - r.t < self.debounce:
+            if self.context.zone(r.state) == zone and t - r.t < self.debounce:
                 self.repeated_bumps += 1  # the same contact, reported twice
                 return
             self._cut('bump without reaction')  # odometry up to it: no motion at all
         elif r is not None:  # bumped again before driving on: decide now
             self._decide(self._yaw_at(t))
+        i = self._observe(zone, t)
         if self._current is not None:
             self._current.states.append(i)
             self._current.times.append(t)
@@ -272,6 +281,23 @@ class PresentationCutter:
                                              covered=[self._coverage])
         if self._current is not None:
             self._reaction = Reaction(t, i)
+
+    def _observe(self, zone: int, t: float) -> int:
+        """
+        Return the state of a bump in ``zone`` at ``t``: the zone under its context.
+
+        The leg is read on the odometry up to ``t``, or on the newest if that has not
+        come yet (a sample short at most: the bump overtook it).
+        """
+        useful = self._useful_at(t)
+        if useful is None and self._odom:
+            useful = self._useful
+        before, self._previous = self._previous, (zone, useful)
+        leg = None if before is None or before[1] is None or useful is None \
+            else useful - before[1]
+        i = self.context.state(Observation(zone, leg, None if before is None else before[0]))
+        self.seen.add(i)
+        return i
 
     # -- what is being recorded ---------------------------------------------------------
     @property
