@@ -53,3 +53,34 @@ def short_runs(job):
     path, angles, seed = job
     return bench.run(load_room(path), seed, None, 0.0, fixed=angles,
                      presentations=bench.LATE + 10, bumps=1)[0]
+
+
+def test_a_fleet_feeds_one_learner_and_each_robot_drives_its_own_room():
+    room = load_room(config_dir() / 'rooms' / 'square.yaml')
+    space = ReactionSpace.from_range(math.radians(90), math.pi, math.radians(90))
+    out = bench.fleet_run(room, 1, space, 0.2, robots=2, presentations=5, bumps=2, teach=1,
+                          context='short_leg')
+    assert out.shape == (2, 5) and np.all(np.isfinite(out)) and np.all(out >= 0)
+    assert not np.array_equal(out[0], out[1])  # two starts, two paths
+
+
+def test_a_context_row_drives_discovery_over_the_context_and_checks_its_chain():
+    path = config_dir() / 'rooms' / 'square.yaml'
+    space = ReactionSpace.from_range(math.radians(90), math.pi, math.radians(90))
+
+    def learn(job):
+        path, space, share, seed, oracle, context = job
+        assert context == 'short_leg'
+        per, _, _ = bench.run(load_room(path), seed, space, share, presentations=bench.LATE + 10,
+                              bumps=1, context=context)
+        return per, None, None
+
+    def drive(job):
+        path, angles, seed, context = job
+        assert len(angles) == 4  # a turn per state of the context
+        return bench.run(load_room(path), seed, None, 0.0, fixed=angles, context=context,
+                         presentations=bench.LATE + 10, bumps=1)[0]
+    r = bench.context_row(map_pool(), path, space, [2], [1], 'short_leg', (math.pi, math.pi),
+                          data_seeds=[1], data_presentations=3, drive=drive, learn=learn)
+    assert r.steps == 3 * bench.BUMPS and len(r.per_seed) == 1 and r.robot > 0
+    assert r.pick.count('|') == 4 and r.real > 0 and r.model > 0

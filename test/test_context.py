@@ -70,3 +70,10 @@ def test_forward_path_counts_only_moves_along_the_heading():
     assert forward_path((0, 0, 0), (-0.3, 0.0, 0.0)) == 0.0  # a back-up
     assert forward_path((1, 1, math.pi / 2), (1, 1.2, 0.0)) == pytest.approx(0.2)
     assert forward_path((1, 1, math.pi / 2), (1, 1.0, 1.0)) == 0.0  # a turn in place
+
+
+def test_the_zone_of_each_state_is_read_from_its_name():
+    from bumper_mdp.mdp.context import zones_of
+    s = ContextStates.of(ZONES, 'previous_zone_short_leg')
+    assert zones_of(s.names) == s.zones_of_states == (0, 0, 0, 0, 1, 1, 1, 1)
+    assert zones_of(ZONES) == (0, 1)

@@ -312,3 +312,33 @@ def test_a_confident_record_of_whole_presentations_overrules_the_chain():
         Discovery(2, d.space).load(bad)
     with pytest.raises(InputError, match='strategy'):
         d.learn(states, turns, [1.0] * 3, strategy=(0,))
+
+
+def test_the_contexts_of_a_zone_share_what_they_learn_as_far_as_the_data_say():
+    """A context seen only at one turn starts from what its zone's other context knows."""
+    rng = np.random.default_rng(5)
+    space = ReactionSpace.from_range(45 * DEG, math.pi, 45 * DEG)
+
+    def learned(zones, alike):
+        d = Discovery(2, space, zones=zones)
+        for _ in range(30):  # state 0 (zone 0, context 0): every turn; best at +135
+            for a in space.angles:
+                d.learn_step(0, a, 1.0 + math.cos(a - 135 * DEG) + rng.normal(0, 0.1), 0)
+        for _ in range(30):  # state 1 (zone 0, context 1): one turn only
+            y = 1.0 + math.cos(alike(-90 * DEG)) + rng.normal(0, 0.1)
+            d.learn_step(1, -90 * DEG, y, 1)
+        return d.posterior(1)
+    best = space.angles.index(135 * DEG)
+    apart = learned(None, lambda a: a - 135 * DEG)
+    shared = learned((0, 0), lambda a: a - 135 * DEG)
+    # alone, state 1 knows nothing of +135 (flat); sharing, it expects it best
+    seen = space.angles.index(-90 * DEG)
+    assert apart.mean[best] == pytest.approx(apart.mean[seen], abs=1e-6)
+    assert int(np.argmax(shared.mean)) == best
+    assert shared.mean[best] > shared.mean[seen] + 1.0
+    # a context unlike its zone's other: what they share is what the data allow
+    unlike = learned((0, 0), lambda a: a + 45 * DEG)  # best at -45 there
+    assert unlike.mean[space.angles.index(-90 * DEG)] == pytest.approx(
+        1.0 + math.cos(-45 * DEG), abs=0.1)
+    with pytest.raises(InputError, match='zones'):
+        Discovery(2, space, zones=(0,))

@@ -15,6 +15,12 @@ consecutive presentations once the learner drives (as a share of the best +-90),
 and the reactions it settled on; and the chain check (:func:`chain_check`): what the
 robot's own model, fed ten runs of steps under random strategies, picks and makes,
 and where it ranks the oracle.
+
+Then, on the held-out seeds: the bumper zones alone with on-policy records against
+the chain alone; a fleet of :data:`FLEET` robots feeding one learner; and each of
+:data:`CONTEXTS` (:mod:`bumper_mdp.mdp.context`): discovery over the context states,
+as ratios to the oracle pair, the best +-90 and the bumper zones alone, and its chain
+check (:func:`context_row`).
 """
 
 import copy
@@ -58,7 +64,7 @@ def present(drive, angles, bumps=BUMPS, context=None):
 
 
 def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teach=TEACH,
-        fixed=None, then=None, switch=None, context=None):
+        fixed=None, then=None, switch=None, context=None, records=True):
     """
     Return the path per bump of each presentation and the final incumbent's angles.
 
@@ -67,13 +73,15 @@ def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teac
     ``then``: a fixed strategy also driven, on a copy of the world taken after
     presentation 30, over presentations 31-40; its path per bump of those is returned
     third (None without ``then``). ``context``: a context kind's name; a strategy given
-    per zone turns alike in each context, and so does the operator's.
+    per zone turns alike in each context, and so does the operator's. ``records``:
+    discovery keeps on-policy records (False: the chain alone, to compare).
     """
     rng = np.random.default_rng(seed + 1000)
     states = ContextStates.of(BUMPERS, context or DEFAULT_CONTEXT)
     fixed, then, switch = (None if f is None else tuple(f) if len(f) == states.m
                            else states.spread(f) for f in (fixed, then, switch))
-    d = Discovery(states.m, space or ReactionSpace.from_list(fixed or switch), share)
+    d = Discovery(states.m, space or ReactionSpace.from_list(fixed or switch), share,
+                  zones=states.zones_of_states, records=records)
     drive = Drive(room, seed)
     drive.first_bump()
     out, fork = [], None
@@ -104,6 +112,40 @@ def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teac
     return np.array(out), (d.angles(inc) if inc else None), then_per
 
 
+def fleet_run(room, seed, space, share, robots=None, presentations=PRESENTATIONS,
+              bumps=BUMPS, teach=TEACH, context=None):
+    """
+    Return each robot's path per bump of each presentation: a fleet feeding one learner.
+
+    Robot ``r`` (0-based) starts from seed ``seed * 100 + r``; in each round every robot
+    drives one presentation, with what the shared :class:`Discovery` chooses for it
+    (its own trial or the incumbent), and every robot's steps feed it.
+    """
+    robots = FLEET if robots is None else robots
+    rng = np.random.default_rng(seed + 2000)
+    states = ContextStates.of(BUMPERS, context or DEFAULT_CONTEXT)
+    d = Discovery(states.m, space, share, zones=states.zones_of_states)
+    drives = [Drive(room, seed * 100 + r) for r in range(robots)]
+    for drive in drives:
+        drive.first_bump()
+    out = np.zeros((robots, presentations))
+    for q in range(presentations):
+        for r, drive in enumerate(drives):
+            f, trial = (None, None) if q < teach else d.choose(rng, bumps)
+            angles = d.angles(f) if f is not None else \
+                states.spread(SHOWN[rng.integers(len(SHOWN))])
+            seen, turns, steps = present(drive, angles, bumps, states)
+            d.learn(seen, turns, steps, trial, strategy=[space.nearest(a) for a in angles])
+            out[r, q] = sum(steps) / len(steps)
+    return out
+
+
+def fleet_runs(job):
+    """:func:`fleet_run` of ``job`` = (room file, space, share, seed, context)."""
+    path, space, share, seed, context = job
+    return fleet_run(load_room(path), seed, space, share, context=context)
+
+
 def fixed_runs(job):
     """
     Per-presentation path per bump of a fixed strategy.
@@ -125,12 +167,15 @@ def discovery_runs(job):
     """
     Return the learner's path per bump in each presentation, its choice and the oracle's.
 
-    ``job`` = (room file, space, share, seed, oracle[, context]): the oracle's strategy
-    is driven from where the learner is after presentation 30 (:func:`run`'s ``then``).
+    ``job`` = (room file, space, share, seed, oracle[, context[, records]]): the
+    oracle's strategy is driven from where the learner is after presentation 30
+    (:func:`run`'s ``then``).
     """
-    path, space, share, seed, oracle, *context = job
-    return run(load_room(path), seed, space, share, then=oracle,
-               context=context and context[0])
+    path, space, share, seed, oracle, *more = job
+    context = more[0] if more else None
+    records = more[1] if len(more) > 1 else True
+    return run(load_room(path), seed, space, share, then=oracle, context=context,
+               records=records)
 
 
 def random_presentations(job):
@@ -189,6 +234,8 @@ def chain_check(pool, path, space, oracle, seeds, data_seeds=range(1, 11),
     return ChainCheck(chosen, real, d.value(inc), own, rank, len(values), d.bumps)
 
 
+#: The robots of ``bench discovery``'s fleet.
+FLEET = 3
 #: The contexts ``bench discovery`` compares with the bumper zones alone.
 CONTEXTS = ('short_leg', 'previous_zone_short_leg')
 
@@ -206,20 +253,27 @@ class ContextRow:
     steps: int            # the random steps it learned
 
 
-def context_row(pool, path, space, held_out, seeds, context, oracle):
-    """Drive discovery over ``context`` on ``held_out`` seeds; check its chain on ``seeds``."""
-    runs = pool.map(discovery_runs, [(path, space, 0.2, s, None, context) for s in held_out])
+def context_row(pool, path, space, held_out, seeds, context, oracle, data_seeds=range(1, 11),
+                data_presentations=PRESENTATIONS, drive=fixed_runs, learn=discovery_runs):
+    """
+    Drive discovery over ``context`` on ``held_out`` seeds; check its chain on ``seeds``.
+
+    The chain is fed ``data_presentations`` presentations under random strategies from
+    each of ``data_seeds``, as :func:`chain_check` does; its optimum is driven with
+    ``drive``.
+    """
+    runs = pool.map(learn, [(path, space, 0.2, s, None, context) for s in held_out])
     per_seed = [late(p) for p, _, _ in runs]
     states = ContextStates.of(BUMPERS, context)
-    d = Discovery(states.m, space, 0.0)
+    d = Discovery(states.m, space, 0.0, zones=states.zones_of_states)
     for part in pool.map(random_presentations,
-                         [(path, space, s, PRESENTATIONS, context) for s in range(1, 11)]):
+                         [(path, space, s, data_presentations, context) for s in data_seeds]):
         for seen, turns, steps in part:
             d.learn(seen, turns, steps)
     inc = d.incumbent()
     chosen = d.angles(inc)
     real = float(np.median([late(p) for p in pool.map(
-        fixed_runs, [(path, chosen, s, context) for s in seeds])]))
+        drive, [(path, chosen, s, context) for s in seeds])]))
     pick = ', '.join(f'{n} {reaction_name(a)}' for n, a in zip(states.names, chosen))
     own = d.value(tuple(space.nearest(a) for a in states.spread(oracle)))
     return ContextRow(float(np.median(per_seed)), per_seed, pick, real, d.value(inc), own,
@@ -331,15 +385,30 @@ def main(quick=False, workers=2):
             print(f'  {"":<10} presentations 1-10: oracle\'s {early[oracle_f]:5.2f}, best '
                   f'+-90\'s {early[best90]:5.2f}; turning around {early[around]:5.2f} in '
                   f'1-10, {value[around]:5.2f} in 31-40', flush=True)
+            chain_only = float(np.median([late(p) for p, _, _ in pool.map(
+                discovery_runs, [(path, space, 0.2, s, None, None, False) for s in held_out])]))
+            print(f'  {"":<10} held-out, the bumper zones alone: with records (above) '
+                  f'{fresh_rob:5.2f}, the chain alone {chain_only:5.2f} (records / chain '
+                  f'{fresh_rob / chain_only:4.2f})', flush=True)
+            fleets = {c: float(np.median([np.mean(f[:, LATE:LATE + 10]) for f in pool.map(
+                fleet_runs, [(path, space, 0.2, s, c) for s in held_out])]))
+                for c in (None,) + CONTEXTS[:1]}
+            print(f'  {"":<10} a fleet of {FLEET} feeding one learner, held-out, presentations '
+                  f'31-40 of every robot: ' + ', '.join(
+                      f'{c or "zones alone"} {v:5.2f} = {v / fresh_oracle:4.2f} x oracle pair'
+                      for c, v in fleets.items()), flush=True)
             for context in CONTEXTS:
                 r = context_row(pool, path, space, held_out, seeds, context, oracle_f)
-                print(f'  {"":<10} context {context}, held-out seeds: robot {r.robot:5.2f} = '
+                print(f'  {"":<10} context {context}, held-out: robot {r.robot:5.2f} = '
                       f'{r.robot / fresh_oracle:4.2f} x oracle pair, '
                       f'{r.robot / fresh90:4.2f} x +-90, {r.robot / fresh_rob:4.2f} x '
-                      f'bumper-only (per seed {" ".join(f"{v:.2f}" for v in r.per_seed)}); '
-                      f'its model fed {r.steps} random steps picks {r.pick}: {r.real:5.2f} '
-                      f'driven, {r.model:4.2f} in the model ({r.model / r.real:4.2f} x '
-                      f'driven); the oracle pair {r.oracle_model:4.2f} in it', flush=True)
+                      f'zones with records, {r.robot / chain_only:4.2f} x zones by the chain '
+                      f'alone (per seed {" ".join(f"{v:.2f}" for v in r.per_seed)})',
+                      flush=True)
+                print(f'  {"":<10}   its chain fed {r.steps} random steps picks {r.pick}: '
+                      f'{r.real:5.2f} driven, {r.model:4.2f} in the chain '
+                      f'({r.model / r.real:4.2f} x driven); the oracle pair {r.oracle_model:4.2f} '
+                      f'in it', flush=True)
 
 
 def shown(angles):

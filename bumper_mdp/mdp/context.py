@@ -144,6 +144,11 @@ class ContextStates:
             raise InputError('leg', observation.leg, 'must be a finite distance')
         return z * len(self.labels) + self.kind.label(observation, len(self.zones))
 
+    @property
+    def zones_of_states(self) -> Tuple[int, ...]:
+        """Return the 0-based zone of each state."""
+        return tuple(self.zone(i) for i in range(self.m))
+
     def zone(self, state: int) -> int:
         """Return the 0-based zone of a state."""
         return state // len(self.labels)
@@ -158,6 +163,12 @@ class ContextStates:
             raise InputError('per_zone', len(per_zone), f'must have one per zone '
                              f'({len(self.zones)})')
         return tuple(per_zone[self.zone(i)] for i in range(self.m))
+
+
+def zones_of(states: Sequence[str]) -> Tuple[int, ...]:
+    """Return the 0-based zone of each state, by its name (``zone|label``)."""
+    zones = list(dict.fromkeys(s.split(SEPARATOR, 1)[0] for s in states))
+    return tuple(zones.index(s.split(SEPARATOR, 1)[0]) for s in states)
 
 
 def forward_path(before: Tuple[float, float, float], after: Tuple[float, float, float]

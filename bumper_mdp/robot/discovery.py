@@ -25,8 +25,9 @@ bump was. From them:
   **retired**: a candidate whose upper bound is below the incumbent's lower bound in
   that state is clearly worse and not tried again while that holds;
 * **the budget**: trials take at most ``max_trial_share`` of the bumps;
-* **on-policy records**: a presentation driven wholly with one strategy is that
-  strategy's record (its mean payoff per step). A chain over the states need not be
+* **on-policy records**: a presentation driven wholly with one strategy is a record
+  (its mean payoff per step) of every strategy that decides alike in the states it
+  went to: any of them would have driven it so. A chain over the states need not be
   Markov in a room, and then it misjudges whole strategies (a strategy that settles
   into a repeating path is worth more than the chain predicts). So a strategy's value
   is the chain's prediction as a prior, with a spread of :data:`MODEL_MISFIT` of it,
@@ -57,8 +58,12 @@ DEFAULT_TRIAL_SHARE = 0.2
 #: prior spread of a strategy's value before its record (chains over bumper zones were
 #: 19-32% off in the shipped rooms).
 MODEL_MISFIT = 0.25
+#: A record's decision in a state its presentations never went to.
+UNVISITED = -1
 #: Strategies with records kept; the least driven go first beyond it.
 MAX_RECORDS = 256
+#: Correlations between the contexts of one zone the marginal likelihood chooses from.
+GROUP_CORRELATIONS = (0.0, 0.5, 0.8, 0.95)
 #: Length scales (rad) the marginal likelihood chooses from, per state.
 LENGTH_SCALES = (0.13, 0.26, 0.52, 1.05)
 #: The default reaction space: turns of 45 to 180 degrees either way, every 15.
@@ -164,10 +169,17 @@ class Discovery:
     """Steps at candidate angles in, the incumbent and trial strategies out (module doc)."""
 
     def __init__(self, m: int, space: ReactionSpace,
-                 max_trial_share: float = DEFAULT_TRIAL_SHARE) -> None:
+                 max_trial_share: float = DEFAULT_TRIAL_SHARE,
+                 zones: Optional[Sequence[int]] = None, records: bool = True) -> None:
         if not 0.0 <= max_trial_share <= 1.0:
             raise InputError('max_trial_share', max_trial_share, 'must be in [0, 1]')
+        if zones is not None and len(zones) != m:
+            raise InputError('zones', list(zones), f'must give each of the {m} states its zone')
         self.m, self.space = int(m), space
+        #: the states that share a payoff process: those of one zone (every state its
+        #: own without ``zones``)
+        self.groups: List[List[int]] = [[i] for i in range(self.m)] if zones is None else \
+            [[i for i in range(self.m) if zones[i] == z] for z in dict.fromkeys(zones)]
         self.max_trial_share = float(max_trial_share)
         C = len(space)
         self.n = np.zeros((C, m))           # steps per candidate and state
@@ -178,8 +190,9 @@ class Discovery:
         self.trial_bumps = 0                # of those, trials
         self.outside = 0                    # turns outside the space, not learned
         #: per strategy (a candidate per state): [presentations, sum and sum of squares
-        #: of their mean payoff per step]
+        #: of their mean payoff per step]; none kept unless ``records`` (to compare)
         self.records: Dict[Tuple[int, ...], List[float]] = {}
+        self.keeps_records = bool(records)
         #: posteriors and incumbent, until the next step
         self._beliefs: Dict[str, Any] = {}
 
@@ -238,8 +251,12 @@ class Discovery:
                 self.learn_step(i, a, y, states[n + 1], trial=(i, c) == trial)
         self.outside += outside
         ys = [y for y in step_payoffs if y is not None]
-        if ran and strategy is not None and ys:
-            self._record(strategy, float(np.mean(ys)))
+        if ran and strategy is not None and ys and self.keeps_records:
+            # what it decided where it went: any strategy that decides so there would
+            # have driven this presentation alike
+            visited = set(states[:-1])
+            self._record(tuple(c if i in visited else UNVISITED
+                               for i, c in enumerate(strategy)), float(np.mean(ys)))
         return outside
 
     def _record(self, strategy: Tuple[int, ...], value: float) -> None:
@@ -265,36 +282,62 @@ class Discovery:
         """Return the :class:`StatePosterior` of the payoffs in ``state``."""
         if 'posteriors' not in self._beliefs:
             noise = self.noise()
-            self._beliefs['posteriors'] = [self._posterior(i, noise) for i in range(self.m)]
+            posts: Dict[int, StatePosterior] = {}
+            for group in self.groups:
+                posts.update(self._group_posteriors(group, noise))
+            self._beliefs['posteriors'] = [posts[i] for i in range(self.m)]
         post: StatePosterior = self._beliefs['posteriors'][state]
         return post
 
-    def _posterior(self, i: int, noise: float) -> StatePosterior:
+    def _group_posteriors(self, group: Sequence[int], noise: float
+                          ) -> Dict[int, StatePosterior]:
+        """
+        Return the payoff posteriors of the states of one group (the contexts of a zone).
+
+        One Gaussian process over (angle, state): the correlation of two candidates is
+        the angle kernel's, times ``rho`` between two states of the group (1 within a
+        state). The length scale and ``rho`` are chosen by the marginal likelihood, so
+        the contexts of a zone share what they learn as far as the data say they are
+        alike. A group of one state is that state's own process.
+        """
         x = np.array(self.space.angles)
-        n = self.n[:, i]
+        C, S = len(x), len(group)
+        n = self.n[:, group].T.reshape(-1)          # (S * C,), state-major
+        total = self.total[:, group].T.reshape(-1)
         seen = n > 0
-        C = len(x)
         if not seen.any():
-            return StatePosterior(np.zeros(C), np.eye(C) * 1e6, LENGTH_SCALES[-1])
-        y = self.total[seen, i] / n[seen]
-        mu = float(np.sum(self.total[:, i]) / np.sum(n))
+            return {i: StatePosterior(np.zeros(C), np.eye(C) * 1e6, LENGTH_SCALES[-1])
+                    for i in group}
+        ax = np.tile(x, S)                          # each point's angle
+        st = np.repeat(np.arange(S), C)             # and its state in the group
+        y = total[seen] / n[seen]
+        mu = float(np.sum(total) / np.sum(n))
         spread = max(float(np.var(y)), noise / max(float(np.mean(n[seen])), 1.0), 1e-9)
         nd = noise / n[seen]
-        best: Optional[Tuple[float, float, np.ndarray, np.ndarray]] = None
-        for length in LENGTH_SCALES:
-            K = spread * _kernel(x[seen], x[seen], length) + np.diag(nd)
-            L = np.linalg.cholesky(K + 1e-9 * np.eye(len(y)))
-            alpha = np.linalg.solve(L.T, np.linalg.solve(L, y - mu))
-            ll = float(-0.5 * (y - mu) @ alpha - np.sum(np.log(np.diag(L))))
-            if best is None or ll > best[0]:
-                best = (ll, length, L, alpha)
+        same = (st[:, None] == st[None, :])
+        best: Optional[Tuple[float, float, float, np.ndarray, np.ndarray]] = None
+        for rho in (GROUP_CORRELATIONS if S > 1 else (0.0,)):
+            corr = np.where(same, 1.0, rho)
+            for length in LENGTH_SCALES:
+                K_all = spread * _kernel(ax, ax, length) * corr
+                K = K_all[np.ix_(seen, seen)] + np.diag(nd)
+                L = np.linalg.cholesky(K + 1e-9 * np.eye(len(y)))
+                alpha = np.linalg.solve(L.T, np.linalg.solve(L, y - mu))
+                ll = float(-0.5 * (y - mu) @ alpha - np.sum(np.log(np.diag(L))))
+                if best is None or ll > best[0]:
+                    best = (ll, length, rho, L, alpha)
         assert best is not None  # LENGTH_SCALES is not empty
-        _, length, L, alpha = best
-        Ks = spread * _kernel(x, x[seen], length)
-        mean = mu + Ks @ alpha
-        V = np.linalg.solve(L, Ks.T)
-        cov = spread * _kernel(x, x, length) - V.T @ V
-        return StatePosterior(mean, (cov + cov.T) / 2.0, length)
+        _, length, rho, L, alpha = best
+        K_all = spread * _kernel(ax, ax, length) * np.where(same, 1.0, rho)
+        out = {}
+        for g, i in enumerate(group):
+            rows = slice(g * C, (g + 1) * C)
+            Ks = K_all[rows][:, seen]
+            mean = mu + Ks @ alpha
+            V = np.linalg.solve(L, Ks.T)
+            cov = K_all[rows, rows] - V.T @ V
+            out[i] = StatePosterior(mean, (cov + cov.T) / 2.0, length)
+        return out
 
     def transitions(self, rng: Optional[np.random.Generator] = None) -> np.ndarray:
         """Mean transition rows (C, m, m), or one Dirichlet draw with ``rng``."""
@@ -339,8 +382,23 @@ class Discovery:
         best = self._optimum(self.payoffs(), self.transitions(), seen)
         if not self.records:
             return best
-        return max([best] + [f for f in self.records if f != best],
-                   key=self.confirmed_value)
+        # each record's decisions, the optimum's where the record went nowhere
+        recorded = [tuple(b if c == UNVISITED else c for c, b in zip(key, best))
+                    for key in self.records]
+        return max(dict.fromkeys([best] + recorded), key=self.confirmed_value)
+
+    def record_of(self, strategy: Sequence[int]) -> Optional[List[float]]:
+        """
+        Return the record of a strategy: [presentations, sum, sum of squares] (None: none).
+
+        It pools every presentation run with decisions the strategy shares on all the
+        states that presentation went to.
+        """
+        out = [0.0, 0.0, 0.0]
+        for key, rec in self.records.items():
+            if all(c == UNVISITED or c == s for c, s in zip(key, strategy)):
+                out = [a + b for a, b in zip(out, rec)]
+        return out if out[0] else None
 
     def record_noise(self) -> float:
         """Pooled variance of a presentation's mean payoff per step about its strategy's."""
@@ -360,7 +418,7 @@ class Discovery:
         presentation of the record counts with :meth:`record_noise`.
         """
         prior = self.value(strategy)
-        rec = self.records.get(tuple(strategy))
+        rec = self.record_of(strategy)
         if rec is None:
             return prior
         tau2 = max((MODEL_MISFIT * abs(prior)) ** 2, 1e-12)
@@ -479,12 +537,13 @@ def _records(data: Any, m: int, C: int) -> Dict[Tuple[int, ...], List[float]]:
     for n, rec in enumerate(data):
         ok = isinstance(rec, list) and len(rec) == 4 and isinstance(rec[0], list) and \
             len(rec[0]) == m and all(isinstance(c, int) and not isinstance(c, bool) and
-                                     0 <= c < C for c in rec[0]) and \
+                                     UNVISITED <= c < C for c in rec[0]) and \
             all(isinstance(v, (int, float)) and not isinstance(v, bool) and
                 math.isfinite(v) for v in rec[1:]) and rec[1] >= 1 and rec[3] >= 0
         if not ok:
             raise InputError(f'discovery.records[{n}]', shown(rec), f'must be [a candidate '
-                             f'per state ({m}), presentations >= 1, sum, sum of squares]')
+                             f'per state ({m}; {UNVISITED}: not gone to), presentations '
+                             f'>= 1, sum, sum of squares]')
         out[tuple(rec[0])] = [float(v) for v in rec[1:]]
     return out
 
