@@ -84,3 +84,13 @@ def test_a_context_row_drives_discovery_over_the_context_and_checks_its_chain():
                           data_seeds=[1], data_presentations=3, drive=drive, learn=learn)
     assert r.steps == 3 * bench.BUMPS and len(r.per_seed) == 1 and r.robot > 0
     assert r.pick.count('|') == 4 and r.real > 0 and r.model > 0
+
+
+def test_choosing_the_context_scores_every_kind_on_the_same_observed_steps():
+    from bumper_mdp.mdp.context import CONTEXT_KINDS
+    path = config_dir() / 'rooms' / 'square.yaml'
+    space = ReactionSpace.from_range(math.radians(90), math.pi, math.radians(90))
+    scores = bench.choose_context(map_pool(), path, space, data_seeds=[1], data_presentations=3)
+    assert sorted(s.context for s in scores) == sorted(CONTEXT_KINDS)
+    assert {s.steps for s in scores} == {3 * bench.BUMPS}  # one set of steps for all
+    assert [s.total for s in scores] == sorted((s.total for s in scores), reverse=True)

@@ -31,7 +31,8 @@ import numpy as np
 
 from bumper_mdp.bench.rooms import Drive
 from bumper_mdp.io.resources import config_dir
-from bumper_mdp.mdp.context import ContextStates, DEFAULT_CONTEXT
+from bumper_mdp.mdp.context import CONTEXT_KINDS, ContextStates, DEFAULT_CONTEXT
+from bumper_mdp.robot.context_choice import chosen, score_contexts
 from bumper_mdp.robot.discovery import Discovery, ReactionSpace
 from bumper_mdp.robot.reactions import reaction_name
 from bumper_mdp.sim.room import BUMPERS, load_room
@@ -43,14 +44,17 @@ LATE = 30
 SHOWN = [(a, b) for a in (math.pi / 2, -math.pi / 2) for b in (math.pi / 2, -math.pi / 2)]
 
 
-def present(drive, angles, bumps=BUMPS, context=None):
+def present(drive, angles, bumps=BUMPS, context=None, observed=None):
     """
     Drive one presentation of a turn per state; return (states, turns, step paths).
 
     ``context``: the :class:`~bumper_mdp.mdp.context.ContextStates` the states are
-    of (None: the bumper zones); ``angles`` has a turn per state.
+    of (None: the bumper zones); ``angles`` has a turn per state. ``observed``: a list
+    that gets what was observed at each bump.
     """
     def state():
+        if observed is not None:
+            observed.append(drive.seen)
         return drive.state if context is None else context.state(drive.seen)
     states, turns, steps = [state()], [], []
     for _ in range(bumps):
@@ -195,6 +199,37 @@ def random_presentations(job):
                     BUMPS, states) for _ in range(count)]
 
 
+def observed_presentations(job):
+    """
+    Presentations under random strategies over the finest context, as observed.
+
+    ``job`` = (room file, space, seed, count): each presentation turns by a random
+    member of the space per state of :data:`FINEST`; returns what was observed at
+    each bump, the turns and the step paths of each (for :func:`score_contexts`).
+    """
+    path, space, seed, count = job
+    states = ContextStates.of(BUMPERS, FINEST)
+    rng = np.random.default_rng(seed + 7000)
+    drive = Drive(load_room(path), seed)
+    drive.first_bump()
+    out = []
+    for _ in range(count):
+        observed = []
+        _, turns, steps = present(drive, [space.angles[rng.integers(len(space))]
+                                          for _ in range(states.m)], BUMPS, states, observed)
+        out.append((observed[:len(turns) + 1], turns, steps))
+    return out
+
+
+def choose_context(pool, path, space, data_seeds=range(1, 11),
+                   data_presentations=PRESENTATIONS):
+    """Score every context on random presentations (:func:`score_contexts`); best first."""
+    runs = [r for part in pool.map(observed_presentations,
+                                   [(path, space, s, data_presentations) for s in data_seeds])
+            for r in part]
+    return score_contexts(runs, BUMPERS, space, list(CONTEXT_KINDS))
+
+
 @dataclass
 class ChainCheck:
     """What :func:`chain_check` found: the model's optimum, and the oracle in the model."""
@@ -238,6 +273,8 @@ def chain_check(pool, path, space, oracle, seeds, data_seeds=range(1, 11),
 FLEET = 3
 #: The contexts ``bench discovery`` compares with the bumper zones alone.
 CONTEXTS = ('short_leg', 'previous_zone_short_leg')
+#: The context the others are coarser than: random data over it serves them all.
+FINEST = 'previous_zone_short_leg'
 
 
 @dataclass
@@ -397,6 +434,9 @@ def main(quick=False, workers=2):
                   f'31-40 of every robot: ' + ', '.join(
                       f'{c or "zones alone"} {v:5.2f} = {v / fresh_oracle:4.2f} x oracle pair'
                       for c, v in fleets.items()), flush=True)
+            print(f'  {"":<10} choosing the context on 3,200 random steps, by the held-out '
+                  f'likelihood of the next zone and the payoff: '
+                  f'{chosen(choose_context(pool, path, space))}', flush=True)
             for context in CONTEXTS:
                 r = context_row(pool, path, space, held_out, seeds, context, oracle_f)
                 print(f'  {"":<10} context {context}, held-out: robot {r.robot:5.2f} = '
