@@ -77,3 +77,15 @@ def test_the_zone_of_each_state_is_read_from_its_name():
     s = ContextStates.of(ZONES, 'previous_zone_short_leg')
     assert zones_of(s.names) == s.zones_of_states == (0, 0, 0, 0, 1, 1, 1, 1)
     assert zones_of(ZONES) == (0, 1)
+
+
+def test_zones_named_left_and_right_are_each_other_s_mirror_images():
+    from bumper_mdp.mdp.context import mirror_zone, mirrors_of, shared_mirrors_of
+    s = ContextStates.of(ZONES, 'short_leg')
+    assert s.mirrors == (2, 3, 0, 1) == mirrors_of(s.names)  # same context, other zone
+    assert s.shared_mirrors == s.mirrors and ContextStates.of(ZONES).shared_mirrors is None
+    assert shared_mirrors_of(ZONES) is None and shared_mirrors_of(s.names) == s.mirrors
+    lidar = ContextStates.of(('front_left', 'front', 'front_right'))
+    assert lidar.mirrors == (2, None, 0)  # the front is its own image: not shared
+    assert mirror_zone('bump_front_left') == 'bump_front_right'
+    assert mirror_zone('leftover') == 'leftover'  # whole words only

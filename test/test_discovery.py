@@ -342,3 +342,21 @@ def test_the_contexts_of_a_zone_share_what_they_learn_as_far_as_the_data_say():
         1.0 + math.cos(-45 * DEG), abs=0.1)
     with pytest.raises(InputError, match='zones'):
         Discovery(2, space, zones=(0,))
+
+
+def test_a_zone_and_its_mirror_image_share_a_turn_as_its_opposite():
+    """Learned at the left bumper: turning right by 135 pays; at the right one, left by 135."""
+    rng = np.random.default_rng(2)
+    space = ReactionSpace.from_range(45 * DEG, math.pi, 45 * DEG)
+    d = Discovery(2, space, zones=(0, 1), mirrors=(1, 0))
+    for _ in range(20):
+        for a in space.angles:  # the left bumper, every turn
+            d.learn_step(0, a, 1.0 + math.cos(a + 135 * DEG) + rng.normal(0, 0.1), 0)
+        d.learn_step(1, -90 * DEG, 1.0 + math.cos(-90 * DEG - 135 * DEG) + rng.normal(0, 0.1), 1)
+    right = d.posterior(1)
+    assert space.angles[int(np.argmax(right.mean))] == pytest.approx(135 * DEG)
+    alone = Discovery(2, space, zones=(0, 1))
+    alone.load(d.to_dict())
+    assert np.ptp(alone.posterior(1).mean) < 1e-6  # apart, it knows one turn only
+    with pytest.raises(InputError, match='mirrors'):
+        Discovery(2, space, zones=(0, 0), mirrors=(1, 0))  # an image is another zone's

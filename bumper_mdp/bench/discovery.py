@@ -85,7 +85,8 @@ def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teac
     fixed, then, switch = (None if f is None else tuple(f) if len(f) == states.m
                            else states.spread(f) for f in (fixed, then, switch))
     d = Discovery(states.m, space or ReactionSpace.from_list(fixed or switch), share,
-                  zones=states.zones_of_states, records=records)
+                  zones=states.zones_of_states, records=records,
+                  mirrors=states.shared_mirrors)
     drive = Drive(room, seed)
     drive.first_bump()
     out, fork = [], None
@@ -128,7 +129,8 @@ def fleet_run(room, seed, space, share, robots=None, presentations=PRESENTATIONS
     robots = FLEET if robots is None else robots
     rng = np.random.default_rng(seed + 2000)
     states = ContextStates.of(BUMPERS, context or DEFAULT_CONTEXT)
-    d = Discovery(states.m, space, share, zones=states.zones_of_states)
+    d = Discovery(states.m, space, share, zones=states.zones_of_states,
+                  mirrors=states.shared_mirrors)
     drives = [Drive(room, seed * 100 + r) for r in range(robots)]
     for drive in drives:
         drive.first_bump()
@@ -302,7 +304,8 @@ def context_row(pool, path, space, held_out, seeds, context, oracle, data_seeds=
     runs = pool.map(learn, [(path, space, 0.2, s, None, context) for s in held_out])
     per_seed = [late(p) for p, _, _ in runs]
     states = ContextStates.of(BUMPERS, context)
-    d = Discovery(states.m, space, 0.0, zones=states.zones_of_states)
+    d = Discovery(states.m, space, 0.0, zones=states.zones_of_states,
+                  mirrors=states.shared_mirrors)
     for part in pool.map(random_presentations,
                          [(path, space, s, data_presentations, context) for s in data_seeds]):
         for seen, turns, steps in part:

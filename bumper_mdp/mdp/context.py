@@ -23,7 +23,7 @@ The first bump's previous zone is its own.
 
 from dataclasses import dataclass
 import math
-from typing import Callable, Dict, Optional, Sequence, Tuple
+from typing import Callable, Dict, List, Optional, Sequence, Tuple
 
 from bumper_mdp.io.errors import InputError
 
@@ -149,6 +149,37 @@ class ContextStates:
         """Return the 0-based zone of each state."""
         return tuple(self.zone(i) for i in range(self.m))
 
+    @property
+    def mirrors(self) -> Tuple[Optional[int], ...]:
+        """
+        Return each state's mirror image: the same context in the mirrored zone (or None).
+
+        Zones whose names differ by ``left`` and ``right`` are each other's images
+        (:func:`mirror_zone`): on a robot symmetric about its heading, a turn of ``a``
+        at one is like a turn of ``-a`` at the other.
+        """
+        L = len(self.labels)
+        out: List[Optional[int]] = []
+        for i in range(self.m):
+            other = mirror_zone(self.zones[self.zone(i)])
+            out.append(None if other not in self.zones or other == self.zones[self.zone(i)]
+                       else self.zones.index(other) * L + i % L)
+        return tuple(out)
+
+    @property
+    def shared_mirrors(self) -> Optional[Tuple[Optional[int], ...]]:
+        """
+        Return the mirror images discovery shares what it learns with: with a context only.
+
+        Over the zones alone a state has the data of a whole zone, and sharing with the
+        mirror only biases it where a room is not symmetric (the square's best turns
+        are -135 and 180 degrees): seeds 16-25 of ``bench discovery``, 3.45 m per bump
+        apart against 3.12 shared. Over the short-leg contexts, where each state has a
+        fraction of the data, it gains: 3.60 to 3.95 in the square, 1.97 to 2.31 in
+        the furnished room (docs/benchmarks.md).
+        """
+        return None if self.kind.name == DEFAULT_CONTEXT else self.mirrors
+
     def zone(self, state: int) -> int:
         """Return the 0-based zone of a state."""
         return state // len(self.labels)
@@ -163,6 +194,28 @@ class ContextStates:
             raise InputError('per_zone', len(per_zone), f'must have one per zone '
                              f'({len(self.zones)})')
         return tuple(per_zone[self.zone(i)] for i in range(self.m))
+
+
+def mirror_zone(zone: str) -> str:
+    """Return the name of a zone's mirror image: ``left`` and ``right`` swapped."""
+    return '_'.join({'left': 'right', 'right': 'left'}.get(w, w) for w in zone.split('_'))
+
+
+def mirrors_of(states: Sequence[str]) -> Tuple[Optional[int], ...]:
+    """Return each state's mirror image (:attr:`ContextStates.mirrors`), by the names."""
+    return tuple(None if (m := f'{mirror_zone(z)}{rest}') == s or m not in states
+                 else states.index(m)
+                 for s in states for z, rest in [_split(s)])
+
+
+def _split(state: str) -> Tuple[str, str]:
+    zone, sep, label = state.partition(SEPARATOR)
+    return zone, sep + label
+
+
+def shared_mirrors_of(states: Sequence[str]) -> Optional[Tuple[Optional[int], ...]]:
+    """Return :attr:`ContextStates.shared_mirrors` of states by their names."""
+    return mirrors_of(states) if any(SEPARATOR in s for s in states) else None
 
 
 def zones_of(states: Sequence[str]) -> Tuple[int, ...]:

@@ -64,6 +64,9 @@ UNVISITED = -1
 MAX_RECORDS = 256
 #: Correlations between the contexts of one zone the marginal likelihood chooses from.
 GROUP_CORRELATIONS = (0.0, 0.5, 0.8, 0.95)
+#: Correlations between a zone and its mirror image (a turn of ``a`` in one, ``-a`` in
+#: the other) the marginal likelihood chooses from.
+MIRROR_CORRELATIONS = (0.0, 0.5, 0.9)
 #: Length scales (rad) the marginal likelihood chooses from, per state.
 LENGTH_SCALES = (0.13, 0.26, 0.52, 1.05)
 #: The default reaction space: turns of 45 to 180 degrees either way, every 15.
@@ -170,16 +173,36 @@ class Discovery:
 
     def __init__(self, m: int, space: ReactionSpace,
                  max_trial_share: float = DEFAULT_TRIAL_SHARE,
-                 zones: Optional[Sequence[int]] = None, records: bool = True) -> None:
+                 zones: Optional[Sequence[int]] = None, records: bool = True,
+                 mirrors: Optional[Sequence[Optional[int]]] = None) -> None:
         if not 0.0 <= max_trial_share <= 1.0:
             raise InputError('max_trial_share', max_trial_share, 'must be in [0, 1]')
         if zones is not None and len(zones) != m:
             raise InputError('zones', list(zones), f'must give each of the {m} states its zone')
+        if mirrors is not None and (zones is None or len(mirrors) != m or any(
+                j is not None and not (0 <= j < m and zones[j] != zones[i])
+                for i, j in enumerate(mirrors))):
+            raise InputError('mirrors', None if mirrors is None else list(mirrors),
+                             f'must give each of the {m} states its mirror image in '
+                             'another zone (or None), with zones')
         self.m, self.space = int(m), space
-        #: the states that share a payoff process: those of one zone (every state its
-        #: own without ``zones``)
-        self.groups: List[List[int]] = [[i] for i in range(self.m)] if zones is None else \
-            [[i for i in range(self.m) if zones[i] == z] for z in dict.fromkeys(zones)]
+        #: each state's zone (all apart without ``zones``), and its mirror image
+        self.zones: Tuple[int, ...] = tuple(range(self.m)) if zones is None else tuple(zones)
+        self.mirrors: Tuple[Optional[int], ...] = (None,) * self.m if mirrors is None \
+            else tuple(mirrors)
+        #: the states that share a payoff process: those of one zone and of its mirror
+        root = {z: z for z in self.zones}
+
+        def find(z: int) -> int:
+            while root[z] != z:
+                z = root[z]
+            return z
+        for i, j in enumerate(self.mirrors):
+            if j is not None:
+                root[find(self.zones[i])] = find(self.zones[j])
+        self.groups: List[List[int]] = [
+            [k for k in range(self.m) if find(self.zones[k]) == r]
+            for r in dict.fromkeys(find(z) for z in self.zones)]
         self.max_trial_share = float(max_trial_share)
         C = len(space)
         self.n = np.zeros((C, m))           # steps per candidate and state
@@ -292,13 +315,16 @@ class Discovery:
     def _group_posteriors(self, group: Sequence[int], noise: float
                           ) -> Dict[int, StatePosterior]:
         """
-        Return the payoff posteriors of the states of one group (the contexts of a zone).
+        Return the payoff posteriors of the states of one group (a zone's contexts).
 
-        One Gaussian process over (angle, state): the correlation of two candidates is
-        the angle kernel's, times ``rho`` between two states of the group (1 within a
-        state). The length scale and ``rho`` are chosen by the marginal likelihood, so
-        the contexts of a zone share what they learn as far as the data say they are
-        alike. A group of one state is that state's own process.
+        One Gaussian process over (angle, state): the correlation of two candidates in
+        one zone is the angle kernel's, times ``rho`` between two of its contexts (1
+        within one). A zone and its mirror image (``mirrors``) correlate as a turn of
+        ``a`` in one and ``-a`` in the other, times ``rho_m`` (and ``rho`` between
+        contexts that are not each other's image). The length scale, ``rho`` and
+        ``rho_m`` are chosen by the marginal likelihood, so the states share what they
+        learn as far as the data say they are alike. A group of one state is that
+        state's own process.
         """
         x = np.array(self.space.angles)
         C, S = len(x), len(group)
@@ -309,26 +335,46 @@ class Discovery:
             return {i: StatePosterior(np.zeros(C), np.eye(C) * 1e6, LENGTH_SCALES[-1])
                     for i in group}
         ax = np.tile(x, S)                          # each point's angle
-        st = np.repeat(np.arange(S), C)             # and its state in the group
+        st = np.repeat(np.array(group), C)          # and its state
         y = total[seen] / n[seen]
         mu = float(np.sum(total) / np.sum(n))
         spread = max(float(np.var(y)), noise / max(float(np.mean(n[seen])), 1.0), 1e-9)
         nd = noise / n[seen]
-        same = (st[:, None] == st[None, :])
-        best: Optional[Tuple[float, float, float, np.ndarray, np.ndarray]] = None
-        for rho in (GROUP_CORRELATIONS if S > 1 else (0.0,)):
-            corr = np.where(same, 1.0, rho)
-            for length in LENGTH_SCALES:
-                K_all = spread * _kernel(ax, ax, length) * corr
-                K = K_all[np.ix_(seen, seen)] + np.diag(nd)
-                L = np.linalg.cholesky(K + 1e-9 * np.eye(len(y)))
-                alpha = np.linalg.solve(L.T, np.linalg.solve(L, y - mu))
-                ll = float(-0.5 * (y - mu) @ alpha - np.sum(np.log(np.diag(L))))
-                if best is None or ll > best[0]:
-                    best = (ll, length, rho, L, alpha)
-        assert best is not None  # LENGTH_SCALES is not empty
-        _, length, rho, L, alpha = best
-        K_all = spread * _kernel(ax, ax, length) * np.where(same, 1.0, rho)
+        zone = np.array(self.zones)[st]
+        same_zone = zone[:, None] == zone[None, :]
+        same = st[:, None] == st[None, :]
+        mirror_of = np.array([-1 if self.mirrors[i] is None else self.mirrors[i] for i in st])
+        mirror_zone = np.array([-1 if self.mirrors[i] is None else self.zones[self.mirrors[i]]
+                                for i in st])
+        across = mirror_zone[:, None] == zone[None, :]   # p's mirror zone is q's zone
+        images = mirror_of[:, None] == st[None, :]       # q is p's own mirror image
+        rhos = GROUP_CORRELATIONS if S > 1 else (0.0,)
+        mirrored = MIRROR_CORRELATIONS if across.any() else (0.0,)
+        best: Optional[Tuple[float, float, float, float, np.ndarray, np.ndarray]] = None
+        for length in LENGTH_SCALES:
+            k_same, k_flip = _kernel(ax, ax, length), _kernel(ax, -ax, length)
+            for rho in rhos:
+                for rho_m in mirrored:
+                    K_all = spread * np.where(same_zone, k_same * np.where(same, 1.0, rho), 0.0)
+                    if rho_m:
+                        K_all += spread * rho_m * np.where(
+                            across, k_flip * np.where(images, 1.0, rho), 0.0)
+                    K = K_all[np.ix_(seen, seen)] + np.diag(nd)
+                    try:
+                        L = np.linalg.cholesky(K + 1e-9 * np.eye(len(y)))
+                    except np.linalg.LinAlgError:
+                        continue
+                    alpha = np.linalg.solve(L.T, np.linalg.solve(L, y - mu))
+                    ll = float(-0.5 * (y - mu) @ alpha - np.sum(np.log(np.diag(L))))
+                    if best is None or ll > best[0]:
+                        best = (ll, length, rho, rho_m, L, alpha)
+        assert best is not None  # no mirror, no context: always positive definite
+        _, length, rho, rho_m, L, alpha = best
+        K_all = spread * np.where(same_zone, _kernel(ax, ax, length) * np.where(same, 1.0, rho),
+                                  0.0)
+        if rho_m:
+            K_all += spread * rho_m * np.where(
+                across, _kernel(ax, -ax, length) * np.where(images, 1.0, rho), 0.0)
         out = {}
         for g, i in enumerate(group):
             rows = slice(g * C, (g + 1) * C)
