@@ -87,15 +87,17 @@ def test_the_worked_examples_of_extending_run(monkeypatch):
     """Every Python block of docs/extending.md, in order, as one reader would type them."""
     from bumper_mdp.app import run_spec
     from bumper_mdp.io import presentations
+    from bumper_mdp.mdp import context
     from bumper_mdp.sim import worlds
-    for registry in (worlds.WORLDS, presentations.PAYOFF_KINDS, run_spec.ROBOT_SENSORS):
+    for registry in (worlds.WORLDS, presentations.PAYOFF_KINDS, run_spec.ROBOT_SENSORS,
+                     context.CONTEXT_KINDS):
         for key, value in list(registry.items()):  # put back as they were afterwards
             monkeypatch.setitem(registry, key, value)
     text = (ROOT / 'docs' / 'extending.md').read_text()
     blocks = re.findall(r'```python\n(.*?)```', text, re.S)
-    assert len(blocks) >= 7
+    assert len(blocks) >= 9
     added = {'slippery': worlds.WORLDS, 'stars': presentations.PAYOFF_KINDS,
-             'bitmask': run_spec.ROBOT_SENSORS}
+             'bitmask': run_spec.ROBOT_SENSORS, 'leg4': context.CONTEXT_KINDS}
     namespace = {}
     try:
         for block in blocks:
