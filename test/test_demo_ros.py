@@ -104,6 +104,32 @@ def test_demo_discover_hands_the_executor_turns_it_was_never_shown(tmp_path):
     assert (tmp_path / 'out' / 'report.png').stat().st_size > 10_000
 
 
+def test_a_fleet_discovers_over_context_states_with_one_learner(tmp_path):
+    """Two robots, states ``zone|short`` and ``zone|long``: every node names them alike."""
+    summary = tmp_path / 'summary.json'
+    proc = subprocess.run(
+        [node_executable('bumper-mdp'), 'demo', '--discover', '--context', 'short_leg',
+         '--robots', '2', '--teach', '2', '--run', '2', '--bumps', '6',
+         '--out', str(tmp_path / 'out'), '--summary', str(summary), '--timeout', '120'],
+        cwd=ROOT, env=os.environ.copy(), capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    s = json.loads(summary.read_text())
+    assert s['context'] == 'short_leg' and len(s['executor_reactions']) == 4
+    names = {'left_bumper|short', 'left_bumper|long', 'right_bumper|short',
+             'right_bumper|long'}
+    bumped = set()
+    for robot in ('robot1', 'robot2'):
+        lines = (tmp_path / 'out' / f'demo_{robot}.jsonl').read_text().splitlines()
+        presentations = [json.loads(line) for line in lines]
+        assert presentations and all(set(p['states']) <= names for p in presentations)
+        bumped |= {state for p in presentations for state in p['states']}
+    assert len(bumped) >= 3  # short and long legs both met
+    phase2 = [line for line in proc.stdout.splitlines()
+              if line.startswith('phase 2: policy_executor drives with (')]
+    assert len(phase2) == 1 and 'left_bumper|long -> turn_' in phase2[0], proc.stdout
+    assert s['decided_by']['executor'] >= 2 * 6
+
+
 def test_demo_drift_option_changes_the_world_mid_run(tmp_path):
     summary = tmp_path / 'summary.json'
     proc = subprocess.run(

@@ -108,8 +108,13 @@ def test_discover_reaches_the_learner_and_the_recorder_only_when_given(launch_mo
     assert params('learner', discover='true')['discover'] is True
     assert params('teleop_recorder', discover='true')['discover'] is True
     assert params('teleop_recorder', discover='false')['discover'] is False
-    with pytest.raises(ValueError, match="discover:='true'"):
-        launch_module(discover='true', robots='2')
+    # a fleet discovers with its one learner: every executor runs its reaction_strategy
+    fleet = launch_module(discover='true', robots='2', context='short_leg')
+    executors = [n for n in fleet if n['executable'] == 'policy_executor']
+    assert len(executors) == 2 and all(
+        dict(n['remappings'])['reaction_strategy'] == '/reaction_strategy' for n in executors)
+    assert all({k: v for p in n['parameters'] if isinstance(p, dict)
+                for k, v in p.items()}['context'] == 'short_leg' for n in executors)
 
 
 def test_a_fleet_shares_one_learner_and_keeps_its_clocks_apart(launch_module):

@@ -71,7 +71,7 @@ def test_a_teaching_run_hands_the_robot_over_to_the_best_strategy():
     ({'robot': 'roomba'}, 'robot'), ({'sensor': 'sonar'}, 'sensor'),
     ({'operator': 'ai'}, 'operator'), ({'world': 'lawn'}, 'world'),
     ({'robots': 0}, 'robots'), ({'robots': True}, 'robots'),
-    ({'robots': 2, 'discover': True}, 'discover'),
+    ({'context': 'sideways'}, 'context'),
     ({'robot': 'kobuki', 'lockstep': True}, 'lockstep'),
     ({'robot': 'create3', 'sensor': 'scan'}, 'sensor'),
     ({'world': 'markov', 'sensor': 'scan'}, 'sensor'),

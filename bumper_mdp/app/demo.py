@@ -165,9 +165,6 @@ class Demo:
         if self.discover and not kind.scans:
             raise InputError('--discover', self.world, 'needs the room world (the markov '
                              'world has no turns to discover)')
-        if self.discover and args.robots > 1:
-            raise InputError('--discover', f'--robots {args.robots}', 'runs one robot (a '
-                             'fleet shares no reaction_strategy)')
         self.run_n = given(args.run, DISCOVER_RUN if self.discover else d.run)
         self.bumps = given(args.bumps, d.bumps)
         self.rtf = given(args.rtf, d.rtf)

@@ -39,7 +39,8 @@ LOCKSTEP_TIME_STEP = 0.05
 #: In a fleet sharing one learner, the learner's topics: every robot's recorder feeds
 #: ``/presentations``, every robot's executor and teleop reads the rest from the root.
 FLEET_SHARED = ('presentations', 'strategy', 'best_strategy', 'confidence', 'near_confidence',
-                'near_optimal', 'next_demonstration', 'learned_presentations')
+                'near_optimal', 'next_demonstration', 'learned_presentations',
+                'reaction_strategy')
 
 #: What stands for the robot in each kind of run: the simulated base, or the relay (or
 #: scan_bumper) that makes a real robot's contacts the ``bumper`` events.
@@ -162,9 +163,6 @@ class RunSpec:
         if isinstance(self.robots, bool) or not isinstance(self.robots, int) or \
                 self.robots < 1:
             raise InputError('robots', self.robots, 'must be a whole number, 1 or more')
-        if self.discover and self.robots > 1:
-            raise InputError('discover', self.discover, 'runs one robot (a fleet shares '
-                             'no reaction_strategy)')
         if self.robot != 'sim':
             for name in ('world', 'use_sim_time', 'real_time_factor', 'lockstep'):
                 if getattr(self, name) is not None:
