@@ -413,9 +413,10 @@ def main(quick=False, workers=2):
                   f'operator has taught: {after:5.2f} (robot / that {robot / after:4.2f})',
                   flush=True)
             print(f'  {"":<10} held-out seeds {held_out[0]}-{held_out[-1]}: oracle\'s '
-                  f'strategy {fresh_oracle:5.2f}, best +-90\'s {fresh90:5.2f}, robot '
-                  f'{fresh_rob:5.2f} = {fresh_rob / fresh_oracle:4.2f} x oracle, '
-                  f'{fresh_rob / fresh90:4.2f} x +-90', flush=True)
+                  f'strategy {fresh_oracle:5.2f} (per seed '
+                  f'{" ".join(f"{late(p):.2f}" for p in fresh[:k])}), best +-90\'s '
+                  f'{fresh90:5.2f}, robot {fresh_rob:5.2f} = {fresh_rob / fresh_oracle:4.2f} x '
+                  f'oracle, {fresh_rob / fresh90:4.2f} x +-90', flush=True)
             c = chain_check(pool, path, space, oracle_f, seeds)
             print(f'  {"":<10} the robot\'s model fed {c.steps} steps under random '
                   f'strategies picks {shown(c.chosen)} ({c.model:4.2f} in the model): '
