@@ -55,8 +55,9 @@ class ContextKind:
     """
     One way to observe a context: its labels, given the zones, and an observation's label.
 
-    ``labels(zones)`` names the context's values; ``label(observation, zones)`` is the
-    0-based one an observation has.
+    ``labels(zones)`` names the context's values (``zones``: their names);
+    ``label(observation, m)`` is the 0-based one an observation has (``m``: how many
+    zones there are).
     """
 
     name: str
