@@ -84,9 +84,8 @@ def run(room, seed, space, share, presentations=PRESENTATIONS, bumps=BUMPS, teac
     states = ContextStates.of(BUMPERS, context or DEFAULT_CONTEXT)
     fixed, then, switch = (None if f is None else tuple(f) if len(f) == states.m
                            else states.spread(f) for f in (fixed, then, switch))
-    d = Discovery(states.m, space or ReactionSpace.from_list(fixed or switch), share,
-                  zones=states.zones_of_states, records=records,
-                  mirrors=states.shared_mirrors)
+    d = Discovery.over(states.names, space or ReactionSpace.from_list(fixed or switch), share,
+                       records)
     drive = Drive(room, seed)
     drive.first_bump()
     out, fork = [], None
@@ -129,8 +128,7 @@ def fleet_run(room, seed, space, share, robots=None, presentations=PRESENTATIONS
     robots = FLEET if robots is None else robots
     rng = np.random.default_rng(seed + 2000)
     states = ContextStates.of(BUMPERS, context or DEFAULT_CONTEXT)
-    d = Discovery(states.m, space, share, zones=states.zones_of_states,
-                  mirrors=states.shared_mirrors)
+    d = Discovery.over(states.names, space, share)
     drives = [Drive(room, seed * 100 + r) for r in range(robots)]
     for drive in drives:
         drive.first_bump()
@@ -160,7 +158,8 @@ def fixed_runs(job):
     the context.
     """
     path, angles, seed, *context = job
-    return run(load_room(path), seed, None, 0.0, fixed=angles, context=context and context[0])[0]
+    return run(load_room(path), seed, None, 0.0, fixed=angles,
+               context=context[0] if context else None)[0]
 
 
 def switched_runs(job):
@@ -304,8 +303,7 @@ def context_row(pool, path, space, held_out, seeds, context, oracle, data_seeds=
     runs = pool.map(learn, [(path, space, 0.2, s, None, context) for s in held_out])
     per_seed = [late(p) for p, _, _ in runs]
     states = ContextStates.of(BUMPERS, context)
-    d = Discovery(states.m, space, 0.0, zones=states.zones_of_states,
-                  mirrors=states.shared_mirrors)
+    d = Discovery.over(states.names, space, 0.0)
     for part in pool.map(random_presentations,
                          [(path, space, s, data_presentations, context) for s in data_seeds]):
         for seen, turns, steps in part:

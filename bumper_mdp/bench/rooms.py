@@ -81,8 +81,9 @@ class Drive:
             fired = self.w.step(self.s.forward_speed, 0.0, DT)
             self.ticks += 1
             x1, y1, _ = self.pose()
-            useful += math.hypot(x1 - x, y1 - y)
-            self.tracker.moved(math.hypot(x1 - x, y1 - y))
+            step = math.hypot(x1 - x, y1 - y)
+            useful += step
+            self.tracker.moved(step)
             if fired:
                 self.seen = self.tracker.bumped(BUMPERS.index(fired))
                 return useful, BUMPERS.index(fired)

@@ -23,7 +23,7 @@ The first bump's previous zone is its own.
 
 from dataclasses import dataclass
 import math
-from typing import Callable, Dict, List, Optional, Sequence, Tuple
+from typing import Callable, Dict, Optional, Sequence, Tuple
 
 from bumper_mdp.io.errors import InputError
 
@@ -38,7 +38,7 @@ class Observation:
     """What is known when a bumper fires (0-based zone numbers)."""
 
     zone: int                            # the zone that fired
-    leg: Optional[float] = None          # m driven forward since the last reaction ended
+    leg: Optional[float] = None          # m driven forward since the bump before
     previous_zone: Optional[int] = None  # the zone of the bump before
 
 
@@ -148,38 +148,17 @@ class ContextStates:
     @property
     def zones_of_states(self) -> Tuple[int, ...]:
         """Return the 0-based zone of each state."""
-        return tuple(self.zone(i) for i in range(self.m))
+        return zones_of(self.names)
 
     @property
     def mirrors(self) -> Tuple[Optional[int], ...]:
-        """
-        Return each state's mirror image: the same context in the mirrored zone (or None).
-
-        Zones whose names differ by ``left`` and ``right`` are each other's images
-        (:func:`mirror_zone`): on a robot symmetric about its heading, a turn of ``a``
-        at one is like a turn of ``-a`` at the other.
-        """
-        L = len(self.labels)
-        out: List[Optional[int]] = []
-        for i in range(self.m):
-            other = mirror_zone(self.zones[self.zone(i)])
-            out.append(None if other not in self.zones or other == self.zones[self.zone(i)]
-                       else self.zones.index(other) * L + i % L)
-        return tuple(out)
+        """Return each state's mirror image (:func:`mirrors_of`)."""
+        return mirrors_of(self.names)
 
     @property
     def shared_mirrors(self) -> Optional[Tuple[Optional[int], ...]]:
-        """
-        Return the mirror images discovery shares what it learns with: with a context only.
-
-        Over the zones alone a state has the data of a whole zone, and sharing with the
-        mirror only biases it where a room is not symmetric (the square's best turns
-        are -135 and 180 degrees): seeds 16-25 of ``bench discovery``, 3.45 m per bump
-        apart against 3.12 shared. Over the short-leg contexts, where each state has a
-        fraction of the data, it gains: 3.60 to 3.95 in the square, 1.97 to 2.31 in
-        the furnished room (docs/benchmarks.md).
-        """
-        return None if self.kind.name == DEFAULT_CONTEXT else self.mirrors
+        """Return the mirror images discovery shares with (:func:`shared_mirrors_of`)."""
+        return shared_mirrors_of(self.names)
 
     def zone(self, state: int) -> int:
         """Return the 0-based zone of a state."""
@@ -203,7 +182,13 @@ def mirror_zone(zone: str) -> str:
 
 
 def mirrors_of(states: Sequence[str]) -> Tuple[Optional[int], ...]:
-    """Return each state's mirror image (:attr:`ContextStates.mirrors`), by the names."""
+    """
+    Return each state's mirror image: the same context in the mirrored zone (or None).
+
+    Zones whose names differ by ``left`` and ``right`` are each other's images
+    (:func:`mirror_zone`): on a robot symmetric about its heading, a turn of ``a`` at
+    one is like a turn of ``-a`` at the other. A zone that is its own image has none.
+    """
     return tuple(None if (m := f'{mirror_zone(z)}{rest}') == s or m not in states
                  else states.index(m)
                  for s in states for z, rest in [_split(s)])
@@ -215,14 +200,28 @@ def _split(state: str) -> Tuple[str, str]:
 
 
 def shared_mirrors_of(states: Sequence[str]) -> Optional[Tuple[Optional[int], ...]]:
-    """Return :attr:`ContextStates.shared_mirrors` of states by their names."""
+    """
+    Return the mirror images discovery shares what it learns with: with a context only.
+
+    Over the zones alone a state has the data of a whole zone, and sharing with the
+    mirror only biases it where a room is not symmetric (the square's best turns are
+    -135 and 180 degrees): seeds 16-25 of ``bench discovery``, 3.45 m per bump apart
+    against 3.12 shared. Over the short-leg contexts, where each state has a fraction
+    of the data, it gains: 3.60 to 3.95 in the square, 1.97 to 2.31 in the furnished
+    room (docs/benchmarks.md).
+    """
     return mirrors_of(states) if any(SEPARATOR in s for s in states) else None
+
+
+def zone_names(states: Sequence[str]) -> Tuple[str, ...]:
+    """Return the zones states are of, in order, by their names (``zone|label``)."""
+    return tuple(dict.fromkeys(_split(s)[0] for s in states))
 
 
 def zones_of(states: Sequence[str]) -> Tuple[int, ...]:
     """Return the 0-based zone of each state, by its name (``zone|label``)."""
-    zones = list(dict.fromkeys(s.split(SEPARATOR, 1)[0] for s in states))
-    return tuple(zones.index(s.split(SEPARATOR, 1)[0]) for s in states)
+    zones = zone_names(states)
+    return tuple(zones.index(_split(s)[0]) for s in states)
 
 
 def forward_path(before: Tuple[float, float, float], after: Tuple[float, float, float]

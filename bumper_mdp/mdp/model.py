@@ -14,7 +14,7 @@ import yaml
 
 from bumper_mdp.io.errors import InputError, ModelError
 from bumper_mdp.io.files import read_yaml
-from bumper_mdp.mdp.context import ContextStates, DEFAULT_CONTEXT, SEPARATOR
+from bumper_mdp.mdp.context import ContextStates, DEFAULT_CONTEXT, zone_names
 
 ROW_SUM_TOLERANCE = 1e-9
 
@@ -85,9 +85,8 @@ class ControlledMarkovChain:
     def __post_init__(self) -> None:
         states = check_names('states', self.states)
         if self.context != DEFAULT_CONTEXT:
-            zones = tuple(dict.fromkeys(s.split(SEPARATOR, 1)[0] for s in states))
             try:
-                names = ContextStates.of(zones, self.context).names
+                names = ContextStates.of(zone_names(states), self.context).names
             except InputError as e:
                 raise ModelError(e.field, e.value, e.reason) from None
             if names != states:
@@ -118,8 +117,7 @@ class ControlledMarkovChain:
     @property
     def zones(self) -> Tuple[str, ...]:
         """Return the bumper zones the states are of (the states, without a context)."""
-        return tuple(dict.fromkeys(s.split(SEPARATOR, 1)[0] for s in self.states)) \
-            if self.context != DEFAULT_CONTEXT else self.states
+        return zone_names(self.states) if self.context != DEFAULT_CONTEXT else self.states
 
     @property
     def m(self) -> int:

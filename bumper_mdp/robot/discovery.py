@@ -44,6 +44,7 @@ import numpy as np
 
 from bumper_mdp.io.errors import InputError, shown
 from bumper_mdp.mdp.angles import wrap_angle
+from bumper_mdp.mdp.context import shared_mirrors_of, zones_of
 from bumper_mdp.mdp.direct import mean_payoff, policy_iteration, stationary_distribution
 from bumper_mdp.mdp.model import ControlledMarkovChain
 
@@ -219,6 +220,20 @@ class Discovery:
         #: posteriors and incumbent, until the next step
         self._beliefs: Dict[str, Any] = {}
 
+    @classmethod
+    def over(cls, states: Sequence[str], space: ReactionSpace,
+             max_trial_share: float = DEFAULT_TRIAL_SHARE, records: bool = True
+             ) -> 'Discovery':
+        """
+        Build discovery over named states: their zones, and with a context their mirrors.
+
+        ``states`` are names (``left_bumper|short``): the contexts of a zone share one
+        process, and with a context a zone shares with its mirror image
+        (:func:`~bumper_mdp.mdp.context.shared_mirrors_of`).
+        """
+        return cls(len(states), space, max_trial_share, zones=zones_of(states),
+                   records=records, mirrors=shared_mirrors_of(states))
+
     # -- learning -----------------------------------------------------------------------
     def learn_step(self, state: int, angle: float, payoff: float, next_state: Optional[int],
                    trial: bool = False) -> None:
@@ -350,7 +365,7 @@ class Discovery:
         images = mirror_of[:, None] == st[None, :]       # q is p's own mirror image
         rhos = GROUP_CORRELATIONS if S > 1 else (0.0,)
         mirrored = MIRROR_CORRELATIONS if across.any() else (0.0,)
-        best: Optional[Tuple[float, float, float, float, np.ndarray, np.ndarray]] = None
+        best: Optional[Tuple[float, float, np.ndarray, np.ndarray, np.ndarray]] = None
         for length in LENGTH_SCALES:
             k_same, k_flip = _kernel(ax, ax, length), _kernel(ax, -ax, length)
             for rho in rhos:
@@ -367,14 +382,9 @@ class Discovery:
                     alpha = np.linalg.solve(L.T, np.linalg.solve(L, y - mu))
                     ll = float(-0.5 * (y - mu) @ alpha - np.sum(np.log(np.diag(L))))
                     if best is None or ll > best[0]:
-                        best = (ll, length, rho, rho_m, L, alpha)
+                        best = (ll, length, K_all, L, alpha)
         assert best is not None  # no mirror, no context: always positive definite
-        _, length, rho, rho_m, L, alpha = best
-        K_all = spread * np.where(same_zone, _kernel(ax, ax, length) * np.where(same, 1.0, rho),
-                                  0.0)
-        if rho_m:
-            K_all += spread * rho_m * np.where(
-                across, _kernel(ax, -ax, length) * np.where(images, 1.0, rho), 0.0)
+        _, length, K_all, L, alpha = best
         out = {}
         for g, i in enumerate(group):
             rows = slice(g * C, (g + 1) * C)
@@ -448,6 +458,12 @@ class Discovery:
 
     def record_noise(self) -> float:
         """Pooled variance of a presentation's mean payoff per step about its strategy's."""
+        if 'record_noise' not in self._beliefs:  # one per incumbent: many values ask it
+            self._beliefs['record_noise'] = self._record_noise()
+        noise: float = self._beliefs['record_noise']
+        return noise
+
+    def _record_noise(self) -> float:
         dof = sum(r[0] - 1 for r in self.records.values() if r[0] > 1)
         if dof < 1:
             # no strategy driven twice yet: one step's noise over a presentation's steps

@@ -27,7 +27,6 @@ from bumper_mdp.io.errors import InputError, loggable, MultichainError, shown
 from bumper_mdp.io.presentations import (
     load_obj, PAYOFF_KINDS, Presentation, presentation_from_obj, presentation_id,
     presentation_to_obj)
-from bumper_mdp.mdp.context import shared_mirrors_of, zones_of
 from bumper_mdp.mdp.direct import Solution
 from bumper_mdp.mdp.exploration import DEFAULT_EXPLORATION, explore, held_back, THOMPSON_SCALE
 from bumper_mdp.mdp.inverse import DEFAULT_GATE, DEFAULT_REGRESSOR, OnlineEstimator
@@ -149,9 +148,7 @@ class OnlineLearner:
         self.session = LearningSession(
             len(s.states), len(s.decisions), s.step_payoffs, regressor=s.regressor,
             forgetting=s.forgetting, prior=s.prior, gate=s.gate, keep_history=False)
-        self.discovery = Discovery(len(s.states), s.space, self.choices.max_trial_share,
-                                   zones=zones_of(s.states),
-                                   mirrors=shared_mirrors_of(s.states)) \
+        self.discovery = Discovery.over(s.states, s.space, self.choices.max_trial_share) \
             if s.space is not None else None
         self.trial: Optional[Tuple[int, int]] = None  # (state, candidate) last asked for
         #: discovery's candidate per state last asked for: a presentation run wholly with
